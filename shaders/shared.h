@@ -1,0 +1,93 @@
+/* shared.h: everything that crosses the C/GLSL boundary.
+ *
+ * Included by C (src/) and by every shader (compiled with -DFAUST_GLSL).
+ * Uniform blocks are std140 and storage blocks std430; every member is a
+ * vec4, uvec4 or mat4 so both layouts equal the C layout, and src/shared.c
+ * static-asserts the sizes. Each #define says why it has its value.
+ */
+#ifndef FAUST_SHARED_H
+#define FAUST_SHARED_H
+
+#ifdef FAUST_GLSL
+#define F_VEC4(n) vec4 n
+#define F_UVEC4(n) uvec4 n
+#define F_MAT4(n) mat4 n
+#define F_STRUCT(n) struct n
+#else
+#include <stdint.h>
+#define F_VEC4(n) float n[4]
+#define F_UVEC4(n) uint32_t n[4]
+#define F_MAT4(n) float n[16]
+#define F_STRUCT(n) struct n
+#endif
+
+/* >>tunables */
+#define PT_WORKGROUP_X 8      /* compute passes: 8x8 threads, a common warp-friendly tile */
+#define PT_WORKGROUP_Y 8
+#define PT_DEFAULT_SPP 4      /* the reference renderer's */
+#define PT_DEFAULT_BOUNCES 32 /* the reference renderer's */
+#define PT_MAX_BOUNCES 256    /* bounds the loop in raygen whatever the user asks */
+#define PT_RR_START 3         /* with --russian-roulette: bounces before it starts */
+#define PT_RAY_OFFSET 1.9e-6  /* 2^-19: 16 ulps of the largest coordinate (see offset_ray) */
+#define PT_MISS_T -1.0        /* payload t of a miss */
+
+/* >>specialization constants (pt.c builds variants from the scene's features) */
+#define SC_MIRRORS 0          /* scene has mirrors: keep the specular branch */
+#define SC_EMISSIVE 1         /* scene has emitters: keep the emission lookup */
+#define SC_RUSSIAN_ROULETTE 2 /* --russian-roulette */
+
+/* >>frame flags (FrameUniforms.size.z) */
+#define FRAME_FLAG_ACCUM_RESET 1u   /* accumulation restarts this frame */
+#define FRAME_FLAG_ACCUM_NAIVE 2u   /* plain fp32 sums, for the drift test only */
+
+/* >>material types (scene.h's enum, repeated for GLSL) */
+#define MAT_DIFFUSE 0u
+#define MAT_MIRROR 1u
+
+/* >>descriptor set 0: the path tracer */
+#define B_TLAS 0        /* top-level acceleration structure */
+#define B_FRAME 1       /* FrameUniforms */
+#define B_INSTANCES 2   /* InstanceData[], indexed by gl_InstanceCustomIndexEXT */
+#define B_MATERIALS 3   /* MaterialData[] */
+#define B_POSITIONS 4   /* float[3 * vertices], all meshes */
+#define B_NORMALS 5     /* float[3 * vertices] */
+#define B_INDICES 6     /* uint[3 * triangles], all meshes, mesh-local indices */
+#define B_RADIANCE 7    /* rgba32f: this frame's mean over its samples */
+#define B_ACCUM 8       /* rgba32f: running sum of frames (reference, --accumulate) */
+#define B_ACCUM_C 9     /* rgba32f: Kahan compensation of B_ACCUM */
+#define B_OUTPUT 10     /* rgba8: tonemapped, sRGB-encoded result */
+#define B_COUNT 11
+
+F_STRUCT(FrameUniforms) {
+	F_MAT4(view);
+	F_MAT4(proj);
+	F_MAT4(view_inv);
+	F_MAT4(proj_inv);
+	F_MAT4(view_proj);
+	F_MAT4(prev_view_proj);
+	F_VEC4(camera_pos);  /* xyz; w = time in seconds (mod 2^16, for shaders only) */
+	F_UVEC4(frame);      /* x frame index, y seed, z spp, w max bounces */
+	F_UVEC4(size);       /* x width, y height, z FRAME_FLAG_*, w frames accumulated before this one */
+	F_VEC4(params);      /* x exposure (stops), yzw reserved */
+};
+
+F_STRUCT(InstanceData) {
+	F_MAT4(model);       /* object to world, this frame */
+	F_MAT4(prev_model);  /* object to world, previous frame (motion vectors) */
+	F_MAT4(normal_model);/* inverse transpose of model (upper 3x3 used) */
+	F_UVEC4(info);       /* x material, y first index in B_INDICES, z first vertex, w mesh id */
+};
+
+F_STRUCT(MaterialData) {
+	F_VEC4(albedo);      /* rgb; w unused */
+	F_VEC4(emission);    /* rgb radiance */
+	F_UVEC4(info);       /* x MAT_* type */
+};
+
+#ifndef FAUST_GLSL
+#define SHARED_FRAME_UNIFORMS_SIZE 448
+#define SHARED_INSTANCE_DATA_SIZE 208
+#define SHARED_MATERIAL_DATA_SIZE 48
+#endif
+
+#endif

@@ -1,0 +1,50 @@
+/* err.h: faust's exit codes and the one way to report a failure.
+ *
+ * Every failure path prints one line on stderr, "faust: <what>", or
+ * "file:line: <what>" for bad input, and returns one of these codes up to
+ * main(), which exits with it. The list is an X-macro so the README table,
+ * `faust --help` and the tests all read the same codes.
+ * Does not: abort, longjmp, or allocate.
+ */
+#ifndef FAUST_ERR_H
+#define FAUST_ERR_H
+
+#include <stdarg.h>
+
+#define FAUST_EXIT_LIST(X)                                                   \
+	X(OK, 0, "success")                                                  \
+	X(FAIL, 1, "a self-test or check failed")                            \
+	X(USAGE, 2, "bad command line")                                      \
+	X(INPUT, 3, "bad input file (scene, mesh, board profile)")           \
+	X(VULKAN, 4, "a Vulkan call failed")                                 \
+	X(MEMORY, 5, "arena or device memory budget too small")              \
+	X(NO_DEVICE, 6, "no Vulkan device can run faust")                    \
+	X(DISPLAY, 7, "no usable display")                                   \
+	X(VALIDATION, 8, "the validation layer reported an error")           \
+	X(IO, 9, "a file could not be read or written")
+
+enum faust_exit {
+#define X(name, code, text) FAUST_EXIT_##name = code,
+	FAUST_EXIT_LIST(X)
+#undef X
+};
+
+/* Prints "faust: <fmt>" and a newline on stderr; returns code. */
+int err_fail(int code, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* Prints "<file>:<line>: <fmt>" (bad input); returns FAUST_EXIT_INPUT. */
+int err_input(const char *file, int line, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
+/* The table's text for an exit code, for --help. */
+const char *err_exit_text(int code);
+
+/* Propagate a non-zero status. */
+#define TRY(expr)                                                            \
+	do {                                                                 \
+		int try_status_ = (expr);                                    \
+		if (try_status_ != 0)                                        \
+			return try_status_;                                  \
+	} while (0)
+
+#define ARRAY_SIZE(a) (sizeof(a) / sizeof((a)[0]))
+
+#endif

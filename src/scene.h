@@ -1,0 +1,117 @@
+/* scene.h: what the renderer draws, as loaded from a scene file or built in.
+ *
+ * A scene is materials, meshes (triangles in world-independent object space),
+ * instances (mesh + material + base transform + animation) and a camera.
+ * Everything lives in the permanent arena; nothing here touches Vulkan.
+ * Time is a double in seconds; headless rendering uses frame * time_step.
+ *
+ * Matrices are column-major float[16] (GLSL's layout), m[col*4 + row].
+ */
+#ifndef FAUST_SCENE_H
+#define FAUST_SCENE_H
+
+#include "arena.h"
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#define SCENE_NAME_MAX 32
+
+enum scene_material_type {
+	SCENE_MAT_DIFFUSE = 0, /* Lambertian, albedo */
+	SCENE_MAT_MIRROR = 1,  /* ideal specular reflector, albedo tints it */
+};
+
+struct scene_material {
+	char name[SCENE_NAME_MAX];
+	uint32_t type; /* enum scene_material_type */
+	float albedo[3];
+	float emission[3]; /* radiance emitted (W sr^-1 m^-2, linear RGB); any type */
+};
+
+struct scene_mesh {
+	char name[SCENE_NAME_MAX];
+	uint32_t vertex_count;
+	uint32_t triangle_count;
+	float *positions;  /* 3 per vertex */
+	float *normals;    /* 3 per vertex, unit length; never NaN */
+	uint32_t *indices; /* 3 per triangle, each < vertex_count, no degenerate triangles */
+	float bounds_min[3];
+	float bounds_max[3];
+};
+
+enum scene_anim_kind {
+	SCENE_ANIM_NONE = 0,
+	SCENE_ANIM_SPIN,  /* rotate about axis through the object's origin: angle = phase + speed*t */
+	SCENE_ANIM_ORBIT, /* rotate about axis through center: angle = phase + speed*t */
+	SCENE_ANIM_PATH,  /* keyframed translation, linear between keys, clamped at the ends */
+};
+
+struct scene_anim {
+	uint32_t kind; /* enum scene_anim_kind */
+	float axis[3]; /* unit */
+	float center[3];
+	float speed;   /* radians per second */
+	float phase;   /* radians */
+	uint32_t key_count;
+	float *key_times;  /* key_count, strictly increasing */
+	float *key_pos;    /* 3 per key: translation added to the base transform */
+};
+
+struct scene_instance {
+	char name[SCENE_NAME_MAX];
+	uint32_t mesh;
+	uint32_t material;
+	float transform[16]; /* base object-to-world */
+	struct scene_anim anim;
+};
+
+struct scene_camera {
+	float position[3];
+	float target[3];
+	float up[3];
+	float fov_y_deg;
+	struct scene_anim anim; /* moves position and target together */
+};
+
+struct scene {
+	char name[64];
+	struct scene_camera camera;
+	struct scene_material *materials;
+	uint32_t material_count;
+	struct scene_mesh *meshes;
+	uint32_t mesh_count;
+	struct scene_instance *instances;
+	uint32_t instance_count;
+	double time_step; /* seconds per frame in headless rendering (default 1/30) */
+};
+
+/* What the scene calls for: pipelines are specialized on this, and per-frame
+ * work nobody needs is skipped (see pt.c, frame.c). */
+struct scene_features {
+	bool mirrors;          /* some instance's material is a mirror */
+	bool emissive;         /* some instance emits */
+	bool instances_moving; /* some instance is animated */
+	bool lights_moving;    /* some emissive instance is animated */
+	bool camera_moving;
+	bool anything_moving;  /* instances_moving || camera_moving */
+	uint64_t triangles;    /* sum over instances */
+	uint64_t unique_triangles; /* sum over meshes */
+};
+
+/* Loads a scene file into a (permanent arena). Returns 0 or an exit code
+ * after printing "file:line: what is wrong". */
+int scene_load(arena *a, const char *path, struct scene *out);
+/* The built-in Cornell box (red/green walls, area light, mirror sphere,
+ * diffuse box); same as scenes/cornell.scene. */
+void scene_builtin_cornell(arena *a, struct scene *out);
+void scene_features_of(const struct scene *s, struct scene_features *f);
+
+/* Object-to-world of instance i at time t (base transform then animation). */
+void scene_instance_matrix(const struct scene_instance *inst, double t, float out[16]);
+/* Camera position and target at time t. */
+void scene_camera_at(const struct scene_camera *c, double t, float pos[3], float target[3]);
+/* Applies an animation to a point (used for the camera and tests). */
+void scene_anim_point(const struct scene_anim *an, double t, const float in[3], float out[3]);
+
+#endif

@@ -1,0 +1,98 @@
+/* support.c: the test harness (see support.h). */
+#include "support.h"
+
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+
+int test_failed_now;
+int test_skipped_now;
+static int passed, failed, skipped;
+
+void
+test_fail_at(const char *file, int line, const char *fmt, ...)
+{
+	va_list ap;
+	if (!test_failed_now)
+		printf("\n");
+	printf("    %s:%d: ", file, line);
+	va_start(ap, fmt);
+	vprintf(fmt, ap);
+	va_end(ap);
+	printf("\n");
+	test_failed_now = 1;
+}
+
+void
+test_run(const char *name, void (*fn)(void))
+{
+	test_failed_now = 0;
+	test_skipped_now = 0;
+	fflush(stdout);
+	fn();
+	if (test_failed_now) {
+		printf("FAIL %s\n", name);
+		failed++;
+	} else if (test_skipped_now) {
+		printf("SKIP %s\n", name);
+		skipped++;
+	} else {
+		printf("PASS %s\n", name);
+		passed++;
+	}
+	fflush(stdout);
+}
+
+int
+test_summary(const char *binary)
+{
+	printf("%s: %d passed, %d failed, %d skipped\n", binary, passed, failed, skipped);
+	return failed ? 1 : 0;
+}
+
+arena *
+test_arena(size_t bytes)
+{
+	arena *a = malloc(sizeof(*a));
+	void *mem = malloc(bytes);
+	if (!a || !mem) {
+		fprintf(stderr, "test_arena: out of memory\n");
+		exit(1);
+	}
+	arena_init(a, "test", mem, bytes);
+	return a;
+}
+
+int
+test_sh(char *out, size_t cap, const char *fmt, ...)
+{
+	char cmd[4096];
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(cmd, sizeof(cmd), fmt, ap);
+	va_end(ap);
+	strncat(cmd, " 2>&1", sizeof(cmd) - strlen(cmd) - 1);
+	FILE *p = popen(cmd, "r");
+	if (!p)
+		return -1;
+	size_t n = 0;
+	if (out && cap) {
+		n = fread(out, 1, cap - 1, p);
+		out[n] = '\0';
+	}
+	char sink[4096];
+	while (fread(sink, 1, sizeof(sink), p) > 0) {
+	}
+	int st = pclose(p);
+	return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+const char *
+test_faust(void)
+{
+	static char path[1024];
+	const char *o = getenv("O");
+	snprintf(path, sizeof(path), "%s/faust", o ? o : "build/release");
+	return path;
+}

@@ -1,0 +1,56 @@
+/* support.h: the small test harness every test binary uses.
+ *
+ *   TEST(name) { CHECK(x == 1, "x is %d", x); CHECK_NEAR(a, b, tol); }
+ *   int main(void) { RUN(name); ...; return test_summary("file"); }
+ *
+ * Each binary prints "PASS name" / "FAIL name: file:line: reason" lines and
+ * ends with "<binary>: N passed, N failed" (tests/run-all adds them up).
+ * A test that cannot run calls SKIP("reason"), which prints a skip line.
+ */
+#ifndef FAUST_TEST_SUPPORT_H
+#define FAUST_TEST_SUPPORT_H
+
+#include "arena.h"
+
+#include <math.h>
+#include <stdio.h>
+
+extern int test_failed_now;
+extern int test_skipped_now;
+void test_fail_at(const char *file, int line, const char *fmt, ...)
+	__attribute__((format(printf, 3, 4)));
+void test_run(const char *name, void (*fn)(void));
+int test_summary(const char *binary);
+
+#define TEST(name) static void name(void)
+#define RUN(name) test_run(#name, name)
+#define CHECK(cond, ...)                                                     \
+	do {                                                                 \
+		if (!(cond))                                                 \
+			test_fail_at(__FILE__, __LINE__, __VA_ARGS__);       \
+	} while (0)
+#define CHECK_NEAR(a, b, tol)                                                \
+	do {                                                                 \
+		double a_ = (double)(a), b_ = (double)(b), t_ = (double)(tol); \
+		if (!(fabs(a_ - b_) <= t_))                                  \
+			test_fail_at(__FILE__, __LINE__, "%s = %.9g, expected %s = %.9g within %.3g", \
+				     #a, a_, #b, b_, t_);                    \
+	} while (0)
+#define SKIP(...)                                                            \
+	do {                                                                 \
+		printf("SKIP: ");                                            \
+		printf(__VA_ARGS__);                                         \
+		printf("\n");                                                \
+		test_skipped_now = 1;                                        \
+		return;                                                      \
+	} while (0)
+
+/* An arena over malloc'ed memory (tests may use libc; src/ may not). */
+arena *test_arena(size_t bytes);
+/* Runs a shell command, captures stdout+stderr (truncated to cap) and
+ * returns its exit status (or -1). */
+int test_sh(char *out, size_t cap, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+/* The faust binary under test: $O/faust (O set by tests/run-all). */
+const char *test_faust(void);
+
+#endif
