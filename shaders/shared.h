@@ -56,7 +56,8 @@
 #define B_ACCUM 8       /* rgba32f: running sum of frames (reference, --accumulate) */
 #define B_ACCUM_C 9     /* rgba32f: Kahan compensation of B_ACCUM */
 #define B_OUTPUT 10     /* rgba8: tonemapped, sRGB-encoded result */
-#define B_COUNT 11
+#define B_RESOLVED 11   /* rgba32f: linear result (accumulated mean or this frame) */
+#define B_COUNT 12
 
 F_STRUCT(FrameUniforms) {
 	F_MAT4(view);

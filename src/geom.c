@@ -1,0 +1,114 @@
+/* geom.c: geometry buffers (see geom.h). */
+#include "geom.h"
+
+#include "err.h"
+
+#include <cglm/cglm.h>
+#include <string.h>
+
+int
+geom_plan(struct geom *g, struct gpumem *m, arena *a, const struct scene *s)
+{
+	memset(g, 0, sizeof(*g));
+	g->scene = s;
+	g->first_vertex = arena_push(a, uint32_t, s->mesh_count);
+	g->first_index = arena_push(a, uint32_t, s->mesh_count);
+	for (uint32_t i = 0; i < s->mesh_count; i++) {
+		g->first_vertex[i] = (uint32_t)g->vertex_count;
+		g->first_index[i] = (uint32_t)g->index_count;
+		g->vertex_count += s->meshes[i].vertex_count;
+		g->index_count += 3ull * s->meshes[i].triangle_count;
+	}
+	if (g->index_count > UINT32_MAX || g->vertex_count > UINT32_MAX / 3)
+		return err_fail(FAUST_EXIT_INPUT, "scene too large: %llu vertices, %llu indices",
+				(unsigned long long)g->vertex_count, (unsigned long long)g->index_count);
+	const VkBufferUsageFlags geo_use = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
+					   VK_BUFFER_USAGE_TRANSFER_DST_BIT |
+					   VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT |
+					   VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR;
+	const VkMemoryPropertyFlags dl = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
+	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+	VkDeviceSize vbytes = g->vertex_count * 3 * sizeof(float);
+	VkDeviceSize ibytes = g->index_count * sizeof(uint32_t);
+	VkDeviceSize mbytes = (VkDeviceSize)s->material_count * sizeof(struct MaterialData);
+	TRY(gpumem_buffer(m, "positions", GPUMEM_PASS_GEOMETRY, vbytes, geo_use, 0, dl, &g->positions));
+	TRY(gpumem_buffer(m, "normals", GPUMEM_PASS_GEOMETRY, vbytes, geo_use, 0, dl, &g->normals));
+	TRY(gpumem_buffer(m, "indices", GPUMEM_PASS_GEOMETRY, ibytes, geo_use, 0, dl, &g->indices));
+	TRY(gpumem_buffer(m, "materials", GPUMEM_PASS_GEOMETRY, mbytes,
+			  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, 0, dl,
+			  &g->materials));
+	TRY(gpumem_buffer(m, "geometry staging", GPUMEM_PASS_UNIFORM, 2 * vbytes + ibytes + mbytes,
+			  VK_BUFFER_USAGE_TRANSFER_SRC_BIT, hv, 0, &g->staging));
+	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+		char name[GPUMEM_NAME_MAX];
+		snprintf(name, sizeof(name), "instance data [%u]", f);
+		TRY(gpumem_buffer(m, name, GPUMEM_PASS_UNIFORM,
+				  (VkDeviceSize)s->instance_count * sizeof(struct InstanceData),
+				  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, hv, 0, &g->instances[f]));
+	}
+	return 0;
+}
+
+void
+geom_upload(struct geom *g, struct gpumem *m, VkCommandBuffer cmd)
+{
+	const struct scene *s = g->scene;
+	uint8_t *st = gpumem_get(m, g->staging)->map;
+	VkDeviceSize vbytes = g->vertex_count * 3 * sizeof(float);
+	VkDeviceSize ibytes = g->index_count * sizeof(uint32_t);
+	for (uint32_t i = 0; i < s->mesh_count; i++) {
+		const struct scene_mesh *me = &s->meshes[i];
+		size_t vb = (size_t)me->vertex_count * 3 * sizeof(float);
+		memcpy(st + (size_t)g->first_vertex[i] * 12, me->positions, vb);
+		memcpy(st + vbytes + (size_t)g->first_vertex[i] * 12, me->normals, vb);
+		memcpy(st + 2 * vbytes + (size_t)g->first_index[i] * 4, me->indices,
+		       (size_t)me->triangle_count * 3 * sizeof(uint32_t));
+	}
+	struct MaterialData *md = (struct MaterialData *)(st + 2 * vbytes + ibytes);
+	for (uint32_t i = 0; i < s->material_count; i++) {
+		memset(&md[i], 0, sizeof(md[i]));
+		memcpy(md[i].albedo, s->materials[i].albedo, sizeof(float) * 3);
+		memcpy(md[i].emission, s->materials[i].emission, sizeof(float) * 3);
+		md[i].info[0] = s->materials[i].type;
+	}
+	VkBuffer src = gpumem_get(m, g->staging)->buffer;
+	VkBufferCopy c = {0, 0, vbytes};
+	vkCmdCopyBuffer(cmd, src, gpumem_get(m, g->positions)->buffer, 1, &c);
+	c.srcOffset = vbytes;
+	vkCmdCopyBuffer(cmd, src, gpumem_get(m, g->normals)->buffer, 1, &c);
+	c.srcOffset = 2 * vbytes;
+	c.size = ibytes;
+	vkCmdCopyBuffer(cmd, src, gpumem_get(m, g->indices)->buffer, 1, &c);
+	c.srcOffset = 2 * vbytes + ibytes;
+	c.size = (VkDeviceSize)s->material_count * sizeof(struct MaterialData);
+	vkCmdCopyBuffer(cmd, src, gpumem_get(m, g->materials)->buffer, 1, &c);
+	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+	mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+	mb.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR;
+	vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT,
+			     VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR |
+				     VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR |
+				     VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+			     0, 1, &mb, 0, NULL, 0, NULL);
+}
+
+void
+geom_write_instances(struct geom *g, struct gpumem *m, uint32_t slot, double t, double prev_t)
+{
+	const struct scene *s = g->scene;
+	struct InstanceData *d = gpumem_get(m, g->instances[slot])->map;
+	for (uint32_t i = 0; i < s->instance_count; i++) {
+		const struct scene_instance *in = &s->instances[i];
+		scene_instance_matrix(in, t, d[i].model);
+		scene_instance_matrix(in, prev_t, d[i].prev_model);
+		mat4 mm, inv;
+		memcpy(mm, d[i].model, sizeof(mm));
+		glm_mat4_inv(mm, inv);
+		glm_mat4_transpose(inv);
+		memcpy(d[i].normal_model, inv, sizeof(inv));
+		d[i].info[0] = in->material;
+		d[i].info[1] = g->first_index[in->mesh];
+		d[i].info[2] = g->first_vertex[in->mesh];
+		d[i].info[3] = i;
+	}
+}

@@ -1,0 +1,536 @@
+/* gpu.c: instance, device selection, device, allocation callbacks, and
+ * failure reporting (see gpu.h). */
+#include "gpu.h"
+
+#include "err.h"
+
+#include <ctype.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* >>results */
+const char *
+gpu_result_name(VkResult r)
+{
+	switch (r) {
+#define R(x) case x: return #x;
+	R(VK_SUCCESS) R(VK_NOT_READY) R(VK_TIMEOUT) R(VK_EVENT_SET) R(VK_EVENT_RESET)
+	R(VK_INCOMPLETE) R(VK_ERROR_OUT_OF_HOST_MEMORY) R(VK_ERROR_OUT_OF_DEVICE_MEMORY)
+	R(VK_ERROR_INITIALIZATION_FAILED) R(VK_ERROR_DEVICE_LOST) R(VK_ERROR_MEMORY_MAP_FAILED)
+	R(VK_ERROR_LAYER_NOT_PRESENT) R(VK_ERROR_EXTENSION_NOT_PRESENT)
+	R(VK_ERROR_FEATURE_NOT_PRESENT) R(VK_ERROR_INCOMPATIBLE_DRIVER) R(VK_ERROR_TOO_MANY_OBJECTS)
+	R(VK_ERROR_FORMAT_NOT_SUPPORTED) R(VK_ERROR_FRAGMENTED_POOL) R(VK_ERROR_UNKNOWN)
+	R(VK_ERROR_OUT_OF_POOL_MEMORY) R(VK_ERROR_INVALID_EXTERNAL_HANDLE) R(VK_ERROR_FRAGMENTATION)
+	R(VK_ERROR_INVALID_OPAQUE_CAPTURE_ADDRESS) R(VK_ERROR_SURFACE_LOST_KHR)
+	R(VK_ERROR_NATIVE_WINDOW_IN_USE_KHR) R(VK_SUBOPTIMAL_KHR) R(VK_ERROR_OUT_OF_DATE_KHR)
+	R(VK_ERROR_INCOMPATIBLE_DISPLAY_KHR) R(VK_ERROR_VALIDATION_FAILED_EXT)
+	R(VK_THREAD_IDLE_KHR) R(VK_THREAD_DONE_KHR) R(VK_OPERATION_DEFERRED_KHR)
+	R(VK_OPERATION_NOT_DEFERRED_KHR) R(VK_PIPELINE_COMPILE_REQUIRED)
+#undef R
+	default: return "VK_RESULT_UNKNOWN";
+	}
+}
+
+int
+gpu_fail(VkResult r, const char *call, const char *file, int line)
+{
+	const char *paren = strchr(call, '(');
+	int name_len = paren ? (int)(paren - call) : (int)strlen(call);
+	int code = FAUST_EXIT_VULKAN;
+	if (r == VK_ERROR_OUT_OF_HOST_MEMORY || r == VK_ERROR_OUT_OF_DEVICE_MEMORY)
+		code = FAUST_EXIT_MEMORY;
+	err_fail(code, "%.*s failed: %s (%d) at %s:%d%s", name_len, call, gpu_result_name(r), (int)r,
+		 file, line,
+		 r == VK_ERROR_OUT_OF_HOST_MEMORY ? "; the driver heap is full: raise --arena-mib"
+		 : r == VK_ERROR_OUT_OF_DEVICE_MEMORY ? "; see faust memreport"
+						      : "");
+	return code;
+}
+
+/* >>allocation callbacks: the driver's host memory comes from our heap.
+ * The spec lets a driver call these from its own threads, so they lock. */
+static pthread_mutex_t heap_lock = PTHREAD_MUTEX_INITIALIZER;
+
+static void *VKAPI_PTR
+cb_alloc(void *user, size_t size, size_t align, VkSystemAllocationScope scope)
+{
+	pthread_mutex_lock(&heap_lock);
+	void *p = heap_alloc(user, size, align, (int)scope);
+	pthread_mutex_unlock(&heap_lock);
+	return p;
+}
+
+static void *VKAPI_PTR
+cb_realloc(void *user, void *orig, size_t size, size_t align, VkSystemAllocationScope scope)
+{
+	pthread_mutex_lock(&heap_lock);
+	void *p = heap_realloc(user, orig, size, align, (int)scope);
+	pthread_mutex_unlock(&heap_lock);
+	return p;
+}
+
+static void VKAPI_PTR
+cb_free(void *user, void *p)
+{
+	pthread_mutex_lock(&heap_lock);
+	heap_free(user, p);
+	pthread_mutex_unlock(&heap_lock);
+}
+
+static struct gpu *notify_gpu; /* internal-allocation notifications carry no gpu */
+
+static void VKAPI_PTR
+cb_internal_alloc(void *user, size_t size, VkInternalAllocationType type, VkSystemAllocationScope scope)
+{
+	(void)user;
+	(void)type;
+	(void)scope;
+	if (notify_gpu)
+		notify_gpu->driver_internal_bytes += size;
+}
+
+static void VKAPI_PTR
+cb_internal_free(void *user, size_t size, VkInternalAllocationType type, VkSystemAllocationScope scope)
+{
+	(void)user;
+	(void)type;
+	(void)scope;
+	if (notify_gpu)
+		notify_gpu->driver_internal_bytes -= size;
+}
+
+/* >>validation */
+static VkBool32 VKAPI_PTR
+on_debug_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity, VkDebugUtilsMessageTypeFlagsEXT types,
+		 const VkDebugUtilsMessengerCallbackDataEXT *data, void *user)
+{
+	struct gpu *g = user;
+	(void)types;
+	if (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) {
+		g->validation_errors++;
+		fprintf(stderr, "faust: validation error: %s\n", data->pMessage);
+	} else if (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
+		fprintf(stderr, "faust: validation warning: %s\n", data->pMessage);
+	}
+	return VK_FALSE;
+}
+
+static bool
+layer_present(const char *name)
+{
+	uint32_t n = 0;
+	VkLayerProperties props[64];
+	if (vkEnumerateInstanceLayerProperties(&n, NULL) != VK_SUCCESS)
+		return false;
+	if (n > ARRAY_SIZE(props))
+		n = ARRAY_SIZE(props);
+	if (vkEnumerateInstanceLayerProperties(&n, props) < 0)
+		return false;
+	for (uint32_t i = 0; i < n; i++)
+		if (strcmp(props[i].layerName, name) == 0)
+			return true;
+	return false;
+}
+
+static void
+setup_callbacks(struct gpu *g, heap *h)
+{
+	g->heap = h;
+	g->alloc = (VkAllocationCallbacks){
+		.pUserData = h,
+		.pfnAllocation = cb_alloc,
+		.pfnReallocation = cb_realloc,
+		.pfnFree = cb_free,
+		.pfnInternalAllocation = cb_internal_alloc,
+		.pfnInternalFree = cb_internal_free,
+	};
+	notify_gpu = g;
+}
+
+static int
+create_instance(struct gpu *g, bool validate)
+{
+	VkApplicationInfo app = {VK_STRUCTURE_TYPE_APPLICATION_INFO};
+	app.pApplicationName = "faust";
+	app.applicationVersion = 1;
+	app.pEngineName = "faust";
+	/* 1.2: buffer device address and descriptor indexing are core; the
+	 * validation layer Debian 12 ships knows 1.3 at most */
+	app.apiVersion = VK_API_VERSION_1_2;
+	const char *layers[1] = {"VK_LAYER_KHRONOS_validation"};
+	const char *exts[1] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
+	VkDebugUtilsMessengerCreateInfoEXT mci = {VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
+	mci.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT |
+			      VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT;
+	mci.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT |
+			  VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+			  VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
+	mci.pfnUserCallback = on_debug_message;
+	mci.pUserData = g;
+
+	VkInstanceCreateInfo ci = {VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
+	ci.pApplicationInfo = &app;
+	if (validate) {
+		if (!layer_present(layers[0]))
+			return err_fail(FAUST_EXIT_VALIDATION,
+					"--validate: VK_LAYER_KHRONOS_validation is not installed "
+					"(Debian: vulkan-validationlayers)");
+		ci.enabledLayerCount = 1;
+		ci.ppEnabledLayerNames = layers;
+		ci.enabledExtensionCount = 1;
+		ci.ppEnabledExtensionNames = exts;
+		ci.pNext = &mci; /* also covers vkCreateInstance itself */
+	}
+	VkResult r = vkCreateInstance(&ci, &g->alloc, &g->instance);
+	if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
+		return err_fail(FAUST_EXIT_NO_DEVICE,
+				"no Vulkan driver found (vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER); "
+				"install mesa-vulkan-drivers or set VK_DRIVER_FILES");
+	VK_CHECK(r);
+	if (validate) {
+		PFN_vkCreateDebugUtilsMessengerEXT create = (PFN_vkCreateDebugUtilsMessengerEXT)
+			vkGetInstanceProcAddr(g->instance, "vkCreateDebugUtilsMessengerEXT");
+		if (!create)
+			return err_fail(FAUST_EXIT_VULKAN, "vkCreateDebugUtilsMessengerEXT not found");
+		VK_CHECK(create(g->instance, &mci, &g->alloc, &g->messenger));
+	}
+	g->validate = validate;
+	return 0;
+}
+
+/* >>device selection */
+static const char *const required_exts[] = {
+	VK_KHR_ACCELERATION_STRUCTURE_EXTENSION_NAME,
+	VK_KHR_RAY_TRACING_PIPELINE_EXTENSION_NAME,
+	VK_KHR_DEFERRED_HOST_OPERATIONS_EXTENSION_NAME,
+};
+
+static bool
+has_ext(const VkExtensionProperties *e, uint32_t n, const char *name)
+{
+	for (uint32_t i = 0; i < n; i++)
+		if (strcmp(e[i].extensionName, name) == 0)
+			return true;
+	return false;
+}
+
+/* Can this device run faust? If not, why (in why). Optional extensions are
+ * reported through has_budget/has_calib. */
+static bool
+device_usable(VkPhysicalDevice p, uint32_t *family, bool *has_budget, bool *has_calib, char *why,
+	      size_t cap)
+{
+	VkPhysicalDeviceProperties props;
+	vkGetPhysicalDeviceProperties(p, &props);
+	if (props.apiVersion < VK_API_VERSION_1_2) {
+		snprintf(why, cap, "Vulkan %u.%u, faust needs 1.2", VK_API_VERSION_MAJOR(props.apiVersion),
+			 VK_API_VERSION_MINOR(props.apiVersion));
+		return false;
+	}
+	static VkExtensionProperties exts[512];
+	uint32_t n = ARRAY_SIZE(exts);
+	if (vkEnumerateDeviceExtensionProperties(p, NULL, &n, exts) < 0) {
+		snprintf(why, cap, "cannot list its extensions");
+		return false;
+	}
+	for (size_t i = 0; i < ARRAY_SIZE(required_exts); i++)
+		if (!has_ext(exts, n, required_exts[i])) {
+			snprintf(why, cap, "no %s%s", required_exts[i],
+				 props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU
+					 ? " (lavapipe has it from Mesa 24.1)" : "");
+			return false;
+		}
+	*has_budget = has_ext(exts, n, VK_EXT_MEMORY_BUDGET_EXTENSION_NAME);
+	*has_calib = has_ext(exts, n, VK_EXT_CALIBRATED_TIMESTAMPS_EXTENSION_NAME);
+	VkPhysicalDeviceRayTracingPipelineFeaturesKHR rt = {
+		VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_FEATURES_KHR};
+	VkPhysicalDeviceAccelerationStructureFeaturesKHR as = {
+		VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR, &rt};
+	VkPhysicalDeviceVulkan12Features v12 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &as};
+	VkPhysicalDeviceFeatures2 f2 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
+	vkGetPhysicalDeviceFeatures2(p, &f2);
+	if (!rt.rayTracingPipeline || !as.accelerationStructure || !v12.bufferDeviceAddress) {
+		snprintf(why, cap, "ray tracing pipeline, acceleration structure or buffer device address feature missing");
+		return false;
+	}
+	VkQueueFamilyProperties q[16];
+	uint32_t nq = ARRAY_SIZE(q);
+	vkGetPhysicalDeviceQueueFamilyProperties(p, &nq, q);
+	for (uint32_t i = 0; i < nq; i++) {
+		VkQueueFlags need = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
+		if ((q[i].queueFlags & need) == need && q[i].timestampValidBits > 0) {
+			*family = i;
+			why[0] = '\0';
+			return true;
+		}
+	}
+	snprintf(why, cap, "no queue family with graphics, compute and timestamps");
+	return false;
+}
+
+static int
+type_rank(VkPhysicalDeviceType t)
+{
+	switch (t) {
+	case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return 4;
+	case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return 3;
+	case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return 2;
+	case VK_PHYSICAL_DEVICE_TYPE_CPU: return 1;
+	default: return 0;
+	}
+}
+
+static const char *
+type_name(VkPhysicalDeviceType t)
+{
+	switch (t) {
+	case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete GPU";
+	case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated GPU";
+	case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual GPU";
+	case VK_PHYSICAL_DEVICE_TYPE_CPU: return "CPU";
+	default: return "other";
+	}
+}
+
+static bool
+name_matches(const char *name, const char *want)
+{
+	size_t n = strlen(want);
+	for (const char *s = name; *s; s++) {
+		size_t i = 0;
+		while (i < n && s[i] && tolower((unsigned char)s[i]) == tolower((unsigned char)want[i]))
+			i++;
+		if (i == n)
+			return true;
+	}
+	return false;
+}
+
+#define GPU_MAX_DEVICES 16
+
+static int
+select_device(struct gpu *g, const char *want)
+{
+	VkPhysicalDevice devs[GPU_MAX_DEVICES];
+	uint32_t n = GPU_MAX_DEVICES;
+	VkResult r = vkEnumeratePhysicalDevices(g->instance, &n, devs);
+	if (r != VK_SUCCESS && r != VK_INCOMPLETE)
+		VK_CHECK(r);
+	if (n == 0)
+		return err_fail(FAUST_EXIT_NO_DEVICE,
+				"no Vulkan device found; install mesa-vulkan-drivers (lavapipe) or a GPU driver");
+	bool by_index = want && want[0] && strspn(want, "0123456789") == strlen(want);
+	bool any = !want || !want[0] || strcmp(want, "auto") == 0;
+	int best = -1, best_rank = -1;
+	char reasons[1024] = "";
+	for (uint32_t i = 0; i < n; i++) {
+		VkPhysicalDeviceProperties p;
+		vkGetPhysicalDeviceProperties(devs[i], &p);
+		if (by_index && strtoul(want, NULL, 10) != i)
+			continue;
+		if (!any && !by_index && !name_matches(p.deviceName, want))
+			continue;
+		char why[160];
+		uint32_t fam = 0;
+		bool budget = false, calib = false;
+		if (!device_usable(devs[i], &fam, &budget, &calib, why, sizeof(why))) {
+			size_t len = strlen(reasons);
+			snprintf(reasons + len, sizeof(reasons) - len, "%s device %u (%s): %s",
+				 len ? ";" : "", i, p.deviceName, why);
+			continue;
+		}
+		if (type_rank(p.deviceType) > best_rank) {
+			best = (int)i;
+			best_rank = type_rank(p.deviceType);
+			g->queue_family = fam;
+			g->has_memory_budget = budget;
+			g->has_calibrated_timestamps = calib;
+		}
+	}
+	if (best < 0) {
+		if (!any && !reasons[0])
+			return err_fail(FAUST_EXIT_NO_DEVICE, "--device %s: no such device (see faust devices)", want);
+		return err_fail(FAUST_EXIT_NO_DEVICE, "no Vulkan device can run faust:%s", reasons);
+	}
+	g->phys = devs[best];
+	return 0;
+}
+
+int
+gpu_list_devices(FILE *out, heap *driver_heap)
+{
+	struct gpu g;
+	memset(&g, 0, sizeof(g));
+	setup_callbacks(&g, driver_heap);
+	TRY(create_instance(&g, false));
+	VkPhysicalDevice devs[GPU_MAX_DEVICES];
+	uint32_t n = GPU_MAX_DEVICES;
+	VkResult r = vkEnumeratePhysicalDevices(g.instance, &n, devs);
+	if (r != VK_SUCCESS && r != VK_INCOMPLETE)
+		VK_CHECK(r);
+	fprintf(out, "%-5s %-40s %-15s %-8s %s\n", "index", "name", "type", "vulkan", "runs faust");
+	for (uint32_t i = 0; i < n; i++) {
+		VkPhysicalDeviceProperties p;
+		vkGetPhysicalDeviceProperties(devs[i], &p);
+		char why[160];
+		uint32_t fam;
+		bool b, c;
+		bool ok = device_usable(devs[i], &fam, &b, &c, why, sizeof(why));
+		fprintf(out, "%-5u %-40s %-15s %u.%u.%-4u %s%s\n", i, p.deviceName, type_name(p.deviceType),
+			VK_API_VERSION_MAJOR(p.apiVersion), VK_API_VERSION_MINOR(p.apiVersion),
+			VK_API_VERSION_PATCH(p.apiVersion), ok ? "yes" : "no: ", ok ? "" : why);
+	}
+	if (n == 0)
+		fprintf(out, "(no Vulkan devices: install mesa-vulkan-drivers or a GPU driver)\n");
+	vkDestroyInstance(g.instance, &g.alloc);
+	notify_gpu = NULL;
+	return 0;
+}
+
+/* >>device */
+int
+gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
+{
+	memset(g, 0, sizeof(*g));
+	setup_callbacks(g, driver_heap);
+	TRY(create_instance(g, o->validate));
+	TRY(select_device(g, o->device));
+
+	g->rt_props.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_PROPERTIES_KHR;
+	g->as_props.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_PROPERTIES_KHR;
+	g->as_props.pNext = &g->rt_props;
+	VkPhysicalDeviceProperties2 p2 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &g->as_props};
+	vkGetPhysicalDeviceProperties2(g->phys, &p2);
+	g->props = p2.properties;
+	g->as_props.pNext = NULL;
+	g->rt_props.pNext = NULL;
+	vkGetPhysicalDeviceMemoryProperties(g->phys, &g->mem_props);
+
+	float prio = 1.0f;
+	VkDeviceQueueCreateInfo qci = {VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
+	qci.queueFamilyIndex = g->queue_family;
+	qci.queueCount = 1;
+	qci.pQueuePriorities = &prio;
+
+	VkPhysicalDeviceRayTracingPipelineFeaturesKHR rt = {
+		VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_FEATURES_KHR};
+	rt.rayTracingPipeline = VK_TRUE;
+	VkPhysicalDeviceAccelerationStructureFeaturesKHR as = {
+		VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_FEATURES_KHR, &rt};
+	as.accelerationStructure = VK_TRUE;
+	VkPhysicalDeviceVulkan12Features v12 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &as};
+	v12.bufferDeviceAddress = VK_TRUE;
+	VkPhysicalDeviceFeatures2 f2 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
+
+	const char *exts[ARRAY_SIZE(required_exts) + 2];
+	uint32_t ne = 0;
+	for (size_t i = 0; i < ARRAY_SIZE(required_exts); i++)
+		exts[ne++] = required_exts[i];
+	if (g->has_memory_budget)
+		exts[ne++] = VK_EXT_MEMORY_BUDGET_EXTENSION_NAME;
+
+	VkDeviceCreateInfo dci = {VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &f2};
+	dci.queueCreateInfoCount = 1;
+	dci.pQueueCreateInfos = &qci;
+	dci.enabledExtensionCount = ne;
+	dci.ppEnabledExtensionNames = exts;
+	VK_CHECK(vkCreateDevice(g->phys, &dci, &g->alloc, &g->device));
+	vkGetDeviceQueue(g->device, g->queue_family, 0, &g->queue);
+
+#define X(fn)                                                                \
+	g->fn = (PFN_##fn)vkGetDeviceProcAddr(g->device, #fn);               \
+	if (!g->fn)                                                          \
+		return err_fail(FAUST_EXIT_VULKAN, "vkGetDeviceProcAddr(%s) returned NULL", #fn);
+	GPU_DEVICE_FUNCS(X)
+#undef X
+	return 0;
+}
+
+int
+gpu_destroy(struct gpu *g)
+{
+	if (g->device) {
+		vkDeviceWaitIdle(g->device);
+		vkDestroyDevice(g->device, &g->alloc);
+		g->device = VK_NULL_HANDLE;
+	}
+	if (g->messenger) {
+		PFN_vkDestroyDebugUtilsMessengerEXT destroy = (PFN_vkDestroyDebugUtilsMessengerEXT)
+			vkGetInstanceProcAddr(g->instance, "vkDestroyDebugUtilsMessengerEXT");
+		if (destroy)
+			destroy(g->instance, g->messenger, &g->alloc);
+		g->messenger = VK_NULL_HANDLE;
+	}
+	if (g->instance) {
+		vkDestroyInstance(g->instance, &g->alloc);
+		g->instance = VK_NULL_HANDLE;
+	}
+	notify_gpu = NULL;
+	if (g->validation_errors)
+		return err_fail(FAUST_EXIT_VALIDATION, "the validation layer reported %u error(s)",
+				g->validation_errors);
+	return 0;
+}
+
+uint32_t
+gpu_memory_type(const struct gpu *g, uint32_t type_bits, VkMemoryPropertyFlags want,
+		VkMemoryPropertyFlags prefer)
+{
+	uint32_t fallback = UINT32_MAX;
+	for (uint32_t i = 0; i < g->mem_props.memoryTypeCount; i++) {
+		VkMemoryPropertyFlags f = g->mem_props.memoryTypes[i].propertyFlags;
+		if (!(type_bits & (1u << i)) || (f & want) != want)
+			continue;
+		if ((f & prefer) == prefer)
+			return i;
+		if (fallback == UINT32_MAX)
+			fallback = i;
+	}
+	return fallback;
+}
+
+int
+gpu_begin_once(struct gpu *g, VkCommandPool pool, VkCommandBuffer *cmd)
+{
+	VkCommandBufferAllocateInfo ai = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+	ai.commandPool = pool;
+	ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+	ai.commandBufferCount = 1;
+	VK_CHECK(vkAllocateCommandBuffers(g->device, &ai, cmd));
+	VkCommandBufferBeginInfo bi = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+	bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+	VK_CHECK(vkBeginCommandBuffer(*cmd, &bi));
+	return 0;
+}
+
+int
+gpu_end_once(struct gpu *g, VkCommandPool pool, VkCommandBuffer cmd)
+{
+	VK_CHECK(vkEndCommandBuffer(cmd));
+	VkSubmitInfo si = {VK_STRUCTURE_TYPE_SUBMIT_INFO};
+	si.commandBufferCount = 1;
+	si.pCommandBuffers = &cmd;
+	VK_CHECK(vkQueueSubmit(g->queue, 1, &si, VK_NULL_HANDLE));
+	VK_CHECK(vkQueueWaitIdle(g->queue));
+	vkFreeCommandBuffers(g->device, pool, 1, &cmd);
+	return 0;
+}
+
+void
+gpu_name(struct gpu *g, VkObjectType type, uint64_t handle, const char *name)
+{
+	if (!g->validate)
+		return;
+	static PFN_vkSetDebugUtilsObjectNameEXT set;
+	if (!set)
+		set = (PFN_vkSetDebugUtilsObjectNameEXT)vkGetInstanceProcAddr(g->instance,
+									     "vkSetDebugUtilsObjectNameEXT");
+	if (!set)
+		return;
+	VkDebugUtilsObjectNameInfoEXT ni = {VK_STRUCTURE_TYPE_DEBUG_UTILS_OBJECT_NAME_INFO_EXT};
+	ni.objectType = type;
+	ni.objectHandle = handle;
+	ni.pObjectName = name;
+	(void)set(g->device, &ni);
+}

@@ -1,0 +1,93 @@
+/* gpu.h: the Vulkan instance, device and queue, and how failures are told.
+ *
+ * gpu_create() picks a device that runs ray tracing pipelines (a GPU first,
+ * lavapipe as fallback, or the one --device names), creates it with every
+ * host allocation going through VkAllocationCallbacks backed by the arena's
+ * TLSF heap, and loads the extension entry points. With validation on, a
+ * debug messenger counts every validation error; gpu_destroy() reports them
+ * and faust then exits FAUST_EXIT_VALIDATION.
+ * Does not: allocate device memory (gpumem.c) or create pipelines.
+ * Lifetime: gpu_create ... gpu_destroy, once per process.
+ */
+#ifndef FAUST_GPU_H
+#define FAUST_GPU_H
+
+#include "arena.h"
+#include "heap.h"
+
+#include <stdbool.h>
+#include <stdio.h>
+#include <vulkan/vulkan.h>
+
+/* Device-level entry points of extensions (not exported by the loader). */
+#define GPU_DEVICE_FUNCS(X)                         \
+	X(vkCreateAccelerationStructureKHR)         \
+	X(vkDestroyAccelerationStructureKHR)        \
+	X(vkGetAccelerationStructureBuildSizesKHR)  \
+	X(vkGetAccelerationStructureDeviceAddressKHR) \
+	X(vkCmdBuildAccelerationStructuresKHR)      \
+	X(vkCreateRayTracingPipelinesKHR)           \
+	X(vkGetRayTracingShaderGroupHandlesKHR)     \
+	X(vkCmdTraceRaysKHR)
+
+struct gpu_options {
+	const char *device; /* NULL/"auto", a name substring, or an index */
+	bool validate;
+	bool list_only;     /* faust devices: instance only, no device */
+};
+
+struct gpu {
+	VkInstance instance;
+	VkDebugUtilsMessengerEXT messenger;
+	VkPhysicalDevice phys;
+	VkDevice device;
+	VkQueue queue;
+	uint32_t queue_family;
+	VkAllocationCallbacks alloc;
+	heap *heap;
+	bool validate;
+	uint32_t validation_errors;
+	uint64_t driver_internal_bytes; /* reported by internal allocation notifications */
+
+	VkPhysicalDeviceProperties props;
+	VkPhysicalDeviceMemoryProperties mem_props;
+	VkPhysicalDeviceRayTracingPipelinePropertiesKHR rt_props;
+	VkPhysicalDeviceAccelerationStructurePropertiesKHR as_props;
+	bool has_memory_budget;
+	bool has_calibrated_timestamps;
+
+#define X(fn) PFN_##fn fn;
+	GPU_DEVICE_FUNCS(X)
+#undef X
+};
+
+/* Reports a failed call ("vkCreateDevice(...) failed: VK_ERROR_... at
+ * file:line") and returns the exit code for it. */
+int gpu_fail(VkResult r, const char *call, const char *file, int line);
+const char *gpu_result_name(VkResult r);
+
+#define VK_CHECK(call)                                                       \
+	do {                                                                 \
+		VkResult vk_check_r_ = (call);                               \
+		if (vk_check_r_ != VK_SUCCESS)                               \
+			return gpu_fail(vk_check_r_, #call, __FILE__, __LINE__); \
+	} while (0)
+
+/* driver_heap: the TLSF heap for the driver's host allocations. */
+int gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o);
+/* Waits for the device to go idle, destroys it. Returns 0, or
+ * FAUST_EXIT_VALIDATION when the validation layer reported errors. */
+int gpu_destroy(struct gpu *g);
+/* faust devices: every device, whether it can run faust and why not. */
+int gpu_list_devices(FILE *out, heap *driver_heap);
+/* First memory type in type_bits with all of want (then prefer all of
+ * prefer too). UINT32_MAX if none. */
+uint32_t gpu_memory_type(const struct gpu *g, uint32_t type_bits, VkMemoryPropertyFlags want,
+			 VkMemoryPropertyFlags prefer);
+/* One-shot command buffer on the queue, waited for (uploads, AS builds). */
+int gpu_begin_once(struct gpu *g, VkCommandPool pool, VkCommandBuffer *cmd);
+int gpu_end_once(struct gpu *g, VkCommandPool pool, VkCommandBuffer cmd);
+/* Names an object for validation messages and tools. */
+void gpu_name(struct gpu *g, VkObjectType type, uint64_t handle, const char *name);
+
+#endif

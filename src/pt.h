@@ -1,0 +1,37 @@
+/* pt.h: the path tracing pass: ray tracing pipeline, shader binding table.
+ *
+ * The pipeline is specialized on what the scene calls for (mirrors,
+ * emitters, Russian roulette): shaders drop branches the scene cannot reach.
+ * Inputs and outputs are bound through the renderer's descriptor set 0
+ * (shared.h's B_* bindings); this module owns no images.
+ * Lifetime: pt_plan (SBT buffer, before allocation), pt_create, pt_record per frame, pt_destroy.
+ */
+#ifndef FAUST_PT_H
+#define FAUST_PT_H
+
+#include "gpumem.h"
+
+struct pt_variant {
+	bool mirrors;
+	bool emissive;
+	bool russian_roulette;
+};
+
+struct pt {
+	struct pt_variant variant;
+	VkPipeline pipeline;
+	uint32_t sbt;                 /* gpumem id */
+	VkDeviceSize handle_stride;
+	VkStridedDeviceAddressRegionKHR rgen, miss, hit, call;
+};
+
+int pt_plan(struct pt *p, struct gpu *g, struct gpumem *m);
+int pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout,
+	      const struct pt_variant *v);
+void pt_record(struct pt *p, struct gpu *g, VkCommandBuffer cmd, VkPipelineLayout layout, VkDescriptorSet set,
+	       uint32_t width, uint32_t height);
+void pt_destroy(struct pt *p, struct gpu *g);
+/* Shader module from the baked-in table; fails if name is unknown. */
+int pt_shader_module(struct gpu *g, const char *name, VkShaderModule *out);
+
+#endif

@@ -1,0 +1,497 @@
+/* renderer.c: the frame's passes and their shared resources (see renderer.h). */
+#include "renderer.h"
+
+#include "err.h"
+#include "shared.h"
+
+#include <cglm/cglm.h>
+#include <string.h>
+
+_Static_assert(sizeof(struct FrameUniforms) == SHARED_FRAME_UNIFORMS_SIZE, "FrameUniforms layout");
+_Static_assert(sizeof(struct InstanceData) == SHARED_INSTANCE_DATA_SIZE, "InstanceData layout");
+_Static_assert(sizeof(struct MaterialData) == SHARED_MATERIAL_DATA_SIZE, "MaterialData layout");
+
+#define TIMESTAMPS_PER_SLOT (RENDER_TIMER_COUNT + 1)
+
+const char *
+renderer_timer_name(uint32_t i)
+{
+	static const char *const names[] = {
+#define X(id, name) [RENDER_TIMER_##id] = name,
+		RENDER_TIMER_LIST(X)
+#undef X
+	};
+	return i < ARRAY_SIZE(names) ? names[i] : "?";
+}
+
+/* >>plan: every buffer and image, before any memory exists */
+static int
+plan_create(struct renderer *r)
+{
+	struct gpu *g = r->g;
+	arena *a = &r->mem->permanent;
+	gpumem_init(&r->gm, g, a, 256);
+	r->gm.budget = r->o.device_budget;
+	TRY(geom_plan(&r->geo, &r->gm, a, r->scene));
+	TRY(accel_plan(&r->ac, g, &r->gm, a, &r->geo, r->features.anything_moving, r->o.tlas_update));
+	TRY(pt_plan(&r->pt, g, &r->gm));
+	uint32_t w = r->o.width, h = r->o.height;
+	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+	TRY(gpumem_image(&r->gm, "radiance", GPUMEM_PASS_PT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, st, &r->radiance));
+	TRY(gpumem_image(&r->gm, "resolved", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, st,
+			 &r->resolved));
+	TRY(gpumem_image(&r->gm, "output", GPUMEM_PASS_OUTPUT, VK_FORMAT_R8G8B8A8_UNORM, w, h, st, &r->output));
+	/* accumulation only when asked: no resources for disabled passes */
+	uint32_t aw = r->o.accumulate ? w : 1, ah = r->o.accumulate ? h : 1;
+	TRY(gpumem_image(&r->gm, "accumulation sum", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, aw, ah, st,
+			 &r->accum));
+	TRY(gpumem_image(&r->gm, "accumulation compensation", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, aw,
+			 ah, st, &r->accum_c));
+	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+	TRY(gpumem_buffer(&r->gm, "readback rgba8", GPUMEM_PASS_OUTPUT, (VkDeviceSize)w * h * 4,
+			  VK_BUFFER_USAGE_TRANSFER_DST_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT, &r->readback_ldr));
+	TRY(gpumem_buffer(&r->gm, "readback rgba32f", GPUMEM_PASS_OUTPUT, (VkDeviceSize)w * h * 16,
+			  VK_BUFFER_USAGE_TRANSFER_DST_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT, &r->readback_hdr));
+	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+		char name[GPUMEM_NAME_MAX];
+		snprintf(name, sizeof(name), "frame uniforms [%u]", f);
+		TRY(gpumem_buffer(&r->gm, name, GPUMEM_PASS_UNIFORM, sizeof(struct FrameUniforms),
+				  VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, hv, 0, &r->uniforms[f]));
+	}
+	return 0;
+}
+
+static void
+plan_destroy(struct renderer *r)
+{
+	gpumem_finish(&r->gm);
+}
+
+static int
+memory_create(struct renderer *r)
+{
+	return gpumem_allocate(&r->gm);
+}
+
+static int
+accel_step_create(struct renderer *r)
+{
+	return accel_create(&r->ac, r->g, &r->gm);
+}
+
+static void
+accel_step_destroy(struct renderer *r)
+{
+	accel_destroy(&r->ac, r->g);
+}
+
+/* >>commands */
+static int
+commands_create(struct renderer *r)
+{
+	struct gpu *g = r->g;
+	VkCommandPoolCreateInfo pci = {VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
+	pci.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+	pci.queueFamilyIndex = g->queue_family;
+	VK_CHECK(vkCreateCommandPool(g->device, &pci, &g->alloc, &r->cmd_pool));
+	VkCommandBufferAllocateInfo ai = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+	ai.commandPool = r->cmd_pool;
+	ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+	ai.commandBufferCount = FRAME_LAG;
+	VK_CHECK(vkAllocateCommandBuffers(g->device, &ai, r->cmds));
+	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+		VkFenceCreateInfo fci = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+		VK_CHECK(vkCreateFence(g->device, &fci, &g->alloc, &r->fences[f]));
+	}
+	VkQueryPoolCreateInfo qci = {VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+	qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
+	qci.queryCount = FRAME_LAG * TIMESTAMPS_PER_SLOT;
+	VK_CHECK(vkCreateQueryPool(g->device, &qci, &g->alloc, &r->queries));
+	return 0;
+}
+
+static void
+commands_destroy(struct renderer *r)
+{
+	struct gpu *g = r->g;
+	vkDestroyQueryPool(g->device, r->queries, &g->alloc);
+	for (uint32_t f = FRAME_LAG; f-- > 0;)
+		vkDestroyFence(g->device, r->fences[f], &g->alloc);
+	vkDestroyCommandPool(g->device, r->cmd_pool, &g->alloc);
+}
+
+/* >>upload: geometry, BLAS builds, image layouts; once */
+static void
+image_barrier(VkCommandBuffer cmd, VkImage img, VkImageLayout from, VkImageLayout to)
+{
+	VkImageMemoryBarrier b = {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+	b.srcAccessMask = 0;
+	b.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
+	b.oldLayout = from;
+	b.newLayout = to;
+	b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+	b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+	b.image = img;
+	b.subresourceRange = (VkImageSubresourceRange){VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+	vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, NULL, 0,
+			     NULL, 1, &b);
+}
+
+static int
+upload_create(struct renderer *r)
+{
+	VkCommandBuffer cmd;
+	TRY(gpu_begin_once(r->g, r->cmd_pool, &cmd));
+	geom_upload(&r->geo, &r->gm, cmd);
+	accel_build_blas(&r->ac, r->g, &r->gm, &r->geo, cmd);
+	for (uint32_t i = 0; i < r->gm.count; i++) {
+		struct gpumem_res *res = gpumem_get(&r->gm, i);
+		if (res->is_image)
+			image_barrier(cmd, res->image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL);
+	}
+	return gpu_end_once(r->g, r->cmd_pool, cmd);
+}
+
+/* >>descriptors: one layout for the path tracer and resolve (shared.h's B_*) */
+static int
+descriptors_create(struct renderer *r)
+{
+	struct gpu *g = r->g;
+	static const VkDescriptorType types[B_COUNT] = {
+		[B_TLAS] = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR,
+		[B_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
+		[B_INSTANCES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+		[B_MATERIALS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+		[B_POSITIONS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+		[B_NORMALS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+		[B_INDICES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+		[B_RADIANCE] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+		[B_ACCUM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+		[B_ACCUM_C] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+		[B_OUTPUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+		[B_RESOLVED] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	};
+	VkDescriptorSetLayoutBinding b[B_COUNT];
+	for (uint32_t i = 0; i < B_COUNT; i++)
+		b[i] = (VkDescriptorSetLayoutBinding){i, types[i], 1,
+						      VK_SHADER_STAGE_RAYGEN_BIT_KHR |
+							      VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR |
+							      VK_SHADER_STAGE_MISS_BIT_KHR | VK_SHADER_STAGE_COMPUTE_BIT,
+						      NULL};
+	VkDescriptorSetLayoutCreateInfo lci = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+	lci.bindingCount = B_COUNT;
+	lci.pBindings = b;
+	VK_CHECK(vkCreateDescriptorSetLayout(g->device, &lci, &g->alloc, &r->set_layout));
+	VkPushConstantRange pc = {VK_SHADER_STAGE_COMPUTE_BIT, 0, 16};
+	VkPipelineLayoutCreateInfo plci = {VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+	plci.setLayoutCount = 1;
+	plci.pSetLayouts = &r->set_layout;
+	plci.pushConstantRangeCount = 1;
+	plci.pPushConstantRanges = &pc;
+	VK_CHECK(vkCreatePipelineLayout(g->device, &plci, &g->alloc, &r->layout));
+
+	VkDescriptorPoolSize sizes[] = {
+		{VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, FRAME_LAG},
+		{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, FRAME_LAG},
+		{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 5 * FRAME_LAG},
+		{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 5 * FRAME_LAG},
+	};
+	VkDescriptorPoolCreateInfo pci = {VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+	pci.maxSets = FRAME_LAG;
+	pci.poolSizeCount = ARRAY_SIZE(sizes);
+	pci.pPoolSizes = sizes;
+	VK_CHECK(vkCreateDescriptorPool(g->device, &pci, &g->alloc, &r->pool));
+	VkDescriptorSetLayout layouts[FRAME_LAG];
+	for (uint32_t f = 0; f < FRAME_LAG; f++)
+		layouts[f] = r->set_layout;
+	VkDescriptorSetAllocateInfo sai = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+	sai.descriptorPool = r->pool;
+	sai.descriptorSetCount = FRAME_LAG;
+	sai.pSetLayouts = layouts;
+	VK_CHECK(vkAllocateDescriptorSets(g->device, &sai, r->sets));
+
+	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+		VkWriteDescriptorSet w[B_COUNT];
+		VkDescriptorBufferInfo bi[B_COUNT];
+		VkDescriptorImageInfo ii[B_COUNT];
+		VkWriteDescriptorSetAccelerationStructureKHR asw = {
+			VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
+		asw.accelerationStructureCount = 1;
+		asw.pAccelerationStructures = &r->ac.tlas[f];
+		const uint32_t buf_of[B_COUNT] = {
+			[B_FRAME] = r->uniforms[f], [B_INSTANCES] = r->geo.instances[f],
+			[B_MATERIALS] = r->geo.materials, [B_POSITIONS] = r->geo.positions,
+			[B_NORMALS] = r->geo.normals, [B_INDICES] = r->geo.indices,
+			[B_RADIANCE] = r->radiance, [B_ACCUM] = r->accum, [B_ACCUM_C] = r->accum_c,
+			[B_OUTPUT] = r->output, [B_RESOLVED] = r->resolved,
+		};
+		for (uint32_t i = 0; i < B_COUNT; i++) {
+			w[i] = (VkWriteDescriptorSet){VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+			w[i].dstSet = r->sets[f];
+			w[i].dstBinding = i;
+			w[i].descriptorCount = 1;
+			w[i].descriptorType = types[i];
+			if (i == B_TLAS) {
+				w[i].pNext = &asw;
+			} else if (types[i] == VK_DESCRIPTOR_TYPE_STORAGE_IMAGE) {
+				ii[i] = (VkDescriptorImageInfo){VK_NULL_HANDLE, gpumem_get(&r->gm, buf_of[i])->view,
+								VK_IMAGE_LAYOUT_GENERAL};
+				w[i].pImageInfo = &ii[i];
+			} else {
+				bi[i] = (VkDescriptorBufferInfo){gpumem_get(&r->gm, buf_of[i])->buffer, 0,
+								 VK_WHOLE_SIZE};
+				w[i].pBufferInfo = &bi[i];
+			}
+		}
+		vkUpdateDescriptorSets(g->device, B_COUNT, w, 0, NULL);
+	}
+	return 0;
+}
+
+static void
+descriptors_destroy(struct renderer *r)
+{
+	struct gpu *g = r->g;
+	vkDestroyDescriptorPool(g->device, r->pool, &g->alloc);
+	vkDestroyPipelineLayout(g->device, r->layout, &g->alloc);
+	vkDestroyDescriptorSetLayout(g->device, r->set_layout, &g->alloc);
+}
+
+/* >>pipelines, specialized on the scene's features */
+static int
+pipelines_create(struct renderer *r)
+{
+	struct gpu *g = r->g;
+	struct pt_variant v = {
+		.mirrors = r->o.force_general || r->features.mirrors,
+		.emissive = r->o.force_general || r->features.emissive,
+		.russian_roulette = r->o.russian_roulette,
+	};
+	TRY(pt_create(&r->pt, g, &r->gm, r->layout, &v));
+	VkShaderModule mod;
+	TRY(pt_shader_module(g, "resolve_comp", &mod));
+	VkComputePipelineCreateInfo ci = {VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+	ci.stage = (VkPipelineShaderStageCreateInfo){VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+	ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+	ci.stage.module = mod;
+	ci.stage.pName = "main";
+	ci.layout = r->layout;
+	VkResult res = vkCreateComputePipelines(g->device, VK_NULL_HANDLE, 1, &ci, &g->alloc, &r->resolve_pipeline);
+	vkDestroyShaderModule(g->device, mod, &g->alloc);
+	VK_CHECK(res);
+	return 0;
+}
+
+static void
+pipelines_destroy(struct renderer *r)
+{
+	vkDestroyPipeline(r->g->device, r->resolve_pipeline, &r->g->alloc);
+	pt_destroy(&r->pt, r->g);
+}
+
+/* Init walks this forwards, teardown backwards. Each step needs the ones
+ * above it: accel objects need memory, descriptors need the TLAS handles. */
+static const struct init_step {
+	const char *name;
+	int (*create)(struct renderer *r);
+	void (*destroy)(struct renderer *r);
+} init_steps[] = {
+	{"plan", plan_create, plan_destroy},
+	{"memory", memory_create, NULL},
+	{"acceleration structures", accel_step_create, accel_step_destroy},
+	{"commands", commands_create, commands_destroy},
+	{"upload", upload_create, NULL},
+	{"descriptors", descriptors_create, descriptors_destroy},
+	{"pipelines", pipelines_create, pipelines_destroy},
+};
+
+int
+renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
+		const struct render_options *o)
+{
+	memset(r, 0, sizeof(*r));
+	r->g = g;
+	r->mem = mem;
+	r->scene = s;
+	r->o = *o;
+	scene_features_of(s, &r->features);
+	for (uint32_t i = 0; i < ARRAY_SIZE(init_steps); i++) {
+		int st = init_steps[i].create(r);
+		if (st != 0) {
+			renderer_destroy(r);
+			return st;
+		}
+		r->init_done = i + 1;
+	}
+	return 0;
+}
+
+void
+renderer_destroy(struct renderer *r)
+{
+	if (r->g && r->g->device)
+		vkDeviceWaitIdle(r->g->device);
+	/* a step whose create failed may have made part of its objects;
+	 * its destroy is not run, the device teardown reclaims them */
+	for (uint32_t i = r->init_done; i-- > 0;)
+		if (init_steps[i].destroy)
+			init_steps[i].destroy(r);
+	r->init_done = 0;
+}
+
+/* >>frame */
+static void
+write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
+{
+	struct FrameUniforms *u = gpumem_get(&r->gm, r->uniforms[slot])->map;
+	memset(u, 0, sizeof(*u));
+	const struct scene_camera *c = &r->scene->camera;
+	float aspect = (float)r->o.width / (float)r->o.height;
+	mat4 view, proj, vp, pview, pvp, inv;
+	vec3 pos, tgt, up = {c->up[0], c->up[1], c->up[2]};
+	scene_camera_at(c, t, pos, tgt);
+	glm_lookat_rh(pos, tgt, up, view);
+	glm_perspective_rh_zo(glm_rad(c->fov_y_deg), aspect, 0.01f, 1000.0f, proj);
+	proj[1][1] = -proj[1][1]; /* Vulkan's clip space has y down */
+	glm_mat4_mul(proj, view, vp);
+	vec3 ppos, ptgt;
+	scene_camera_at(c, prev_t, ppos, ptgt);
+	glm_lookat_rh(ppos, ptgt, up, pview);
+	glm_mat4_mul(proj, pview, pvp);
+	memcpy(u->view, view, sizeof(mat4));
+	memcpy(u->proj, proj, sizeof(mat4));
+	glm_mat4_inv(view, inv);
+	memcpy(u->view_inv, inv, sizeof(mat4));
+	glm_mat4_inv(proj, inv);
+	memcpy(u->proj_inv, inv, sizeof(mat4));
+	memcpy(u->view_proj, vp, sizeof(mat4));
+	memcpy(u->prev_view_proj, pvp, sizeof(mat4));
+	memcpy(u->camera_pos, pos, sizeof(vec3));
+	u->camera_pos[3] = (float)fmod(t, 65536.0);
+	u->frame[0] = (uint32_t)r->frame;
+	u->frame[1] = r->o.seed;
+	u->frame[2] = r->o.spp;
+	u->frame[3] = r->o.bounces;
+	u->size[0] = r->o.width;
+	u->size[1] = r->o.height;
+	u->size[2] = (r->accumulated == 0 ? FRAME_FLAG_ACCUM_RESET : 0) |
+		     (r->o.accumulate_naive ? FRAME_FLAG_ACCUM_NAIVE : 0);
+	u->size[3] = r->accumulated;
+	u->params[0] = r->o.exposure;
+}
+
+static void
+compute_to_compute(VkCommandBuffer cmd, VkPipelineStageFlags src, VkPipelineStageFlags dst)
+{
+	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+	mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+	mb.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT;
+	vkCmdPipelineBarrier(cmd, src, dst, 0, 1, &mb, 0, NULL, 0, NULL);
+}
+
+/* Waits for slot's previous frame and takes its timestamps. */
+static int
+wait_slot(struct renderer *r, uint32_t slot)
+{
+	struct gpu *g = r->g;
+	if (!r->slot_pending[slot])
+		return 0;
+	VK_CHECK(vkWaitForFences(g->device, 1, &r->fences[slot], VK_TRUE, UINT64_MAX));
+	VK_CHECK(vkResetFences(g->device, 1, &r->fences[slot]));
+	r->slot_pending[slot] = false;
+	uint64_t ts[TIMESTAMPS_PER_SLOT];
+	VkResult res = vkGetQueryPoolResults(g->device, r->queries, slot * TIMESTAMPS_PER_SLOT, TIMESTAMPS_PER_SLOT,
+					     sizeof(ts), ts, sizeof(uint64_t), VK_QUERY_RESULT_64_BIT);
+	if (res == VK_SUCCESS) {
+		double period_ms = (double)g->props.limits.timestampPeriod * 1e-6;
+		for (uint32_t i = 0; i < RENDER_TIMER_COUNT; i++)
+			r->last_ms[i] = (double)(ts[i + 1] - ts[i]) * period_ms;
+	} else if (res != VK_NOT_READY) {
+		VK_CHECK(res);
+	}
+	return 0;
+}
+
+int
+renderer_frame(struct renderer *r, double t, double prev_t)
+{
+	struct gpu *g = r->g;
+	uint32_t slot = (uint32_t)(r->frame % FRAME_LAG);
+	TRY(wait_slot(r, slot));
+	arena_reset(&r->mem->frame);
+	write_uniforms(r, slot, t, prev_t);
+	geom_write_instances(&r->geo, &r->gm, slot, t, prev_t);
+
+	VkCommandBuffer cmd = r->cmds[slot];
+	VK_CHECK(vkResetCommandBuffer(cmd, 0));
+	VkCommandBufferBeginInfo bi = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+	bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+	VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
+	uint32_t q0 = slot * TIMESTAMPS_PER_SLOT;
+	vkCmdResetQueryPool(cmd, r->queries, q0, TIMESTAMPS_PER_SLOT);
+	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, r->queries, q0);
+
+	accel_record_tlas(&r->ac, g, &r->gm, &r->geo, slot, t, cmd);
+	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR, r->queries,
+			    q0 + 1 + RENDER_TIMER_TLAS);
+
+	/* the previous frame's resolve may still read the radiance image */
+	compute_to_compute(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR);
+	pt_record(&r->pt, g, cmd, r->layout, r->sets[slot], r->o.width, r->o.height);
+	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR, r->queries,
+			    q0 + 1 + RENDER_TIMER_TRACE);
+
+	compute_to_compute(cmd, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->resolve_pipeline);
+	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->layout, 0, 1, &r->sets[slot], 0, NULL);
+	uint32_t push[4] = {r->o.accumulate ? 1u : 0u, 0, 0, 0};
+	vkCmdPushConstants(cmd, r->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), push);
+	vkCmdDispatch(cmd, (r->o.width + PT_WORKGROUP_X - 1) / PT_WORKGROUP_X,
+		      (r->o.height + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y, 1);
+	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, r->queries, q0 + 1 + RENDER_TIMER_RESOLVE);
+	compute_to_compute(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+			   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT);
+	VK_CHECK(vkEndCommandBuffer(cmd));
+
+	VkSubmitInfo si = {VK_STRUCTURE_TYPE_SUBMIT_INFO};
+	si.commandBufferCount = 1;
+	si.pCommandBuffers = &cmd;
+	VK_CHECK(vkQueueSubmit(g->queue, 1, &si, r->fences[slot]));
+	r->slot_pending[slot] = true;
+	r->frame++;
+	if (r->o.accumulate)
+		r->accumulated++;
+	return 0;
+}
+
+static void
+copy_image(VkCommandBuffer cmd, struct gpumem_res *img, struct gpumem_res *buf)
+{
+	VkBufferImageCopy c = {0};
+	c.imageSubresource = (VkImageSubresourceLayers){VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+	c.imageExtent = (VkExtent3D){img->width, img->height, 1};
+	vkCmdCopyImageToBuffer(cmd, img->image, VK_IMAGE_LAYOUT_GENERAL, buf->buffer, 1, &c);
+}
+
+int
+renderer_read(struct renderer *r, const uint8_t **ldr, const float **hdr)
+{
+	for (uint32_t f = 0; f < FRAME_LAG; f++)
+		TRY(wait_slot(r, f));
+	VkCommandBuffer cmd;
+	TRY(gpu_begin_once(r->g, r->cmd_pool, &cmd));
+	compute_to_compute(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+	copy_image(cmd, gpumem_get(&r->gm, r->output), gpumem_get(&r->gm, r->readback_ldr));
+	copy_image(cmd, gpumem_get(&r->gm, r->resolved), gpumem_get(&r->gm, r->readback_hdr));
+	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+	mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+	mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+	vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, NULL, 0,
+			     NULL);
+	TRY(gpu_end_once(r->g, r->cmd_pool, cmd));
+	if (ldr)
+		*ldr = gpumem_get(&r->gm, r->readback_ldr)->map;
+	if (hdr)
+		*hdr = gpumem_get(&r->gm, r->readback_hdr)->map;
+	return 0;
+}

@@ -1,0 +1,89 @@
+/* renderer.h: the passes of a frame, in order, and their shared resources.
+ *
+ * A frame: update instance data and the TLAS (only when something moves),
+ * trace (pt.c), then resolve (accumulate, tonemap) into the output image; the
+ * SVGF passes slot in between trace and resolve. Init and teardown walk one
+ * ordered table forwards and backwards (renderer.c, init_steps[]).
+ * Per-frame objects live in [FRAME_LAG] arrays indexed by frame % FRAME_LAG.
+ * Does not: present (present_*.c) or parse options (cli.c).
+ */
+#ifndef FAUST_RENDERER_H
+#define FAUST_RENDERER_H
+
+#include "accel.h"
+#include "geom.h"
+#include "gpumem.h"
+#include "mem.h"
+#include "pt.h"
+#include "scene.h"
+
+struct render_options {
+	uint32_t width, height;
+	uint32_t spp, bounces;
+	uint32_t seed;
+	float exposure;         /* stops */
+	bool accumulate;        /* average frames (static scenes, references) */
+	bool accumulate_naive;  /* plain fp32 sums (drift test only) */
+	bool russian_roulette;
+	bool force_general;     /* build the general pipeline variant whatever the scene */
+	uint32_t tlas_update;   /* enum accel_tlas_update */
+	VkDeviceSize device_budget; /* bytes, 0 = none */
+};
+
+/* GPU timestamps per pass, in frame order */
+#define RENDER_TIMER_LIST(X) \
+	X(TLAS, "tlas")      \
+	X(TRACE, "trace")    \
+	X(RESOLVE, "resolve")
+
+enum render_timer {
+#define X(id, name) RENDER_TIMER_##id,
+	RENDER_TIMER_LIST(X)
+#undef X
+	RENDER_TIMER_COUNT
+};
+
+struct renderer {
+	struct gpu *g;
+	struct mem *mem;
+	const struct scene *scene;
+	struct scene_features features;
+	struct render_options o;
+	struct gpumem gm;
+	struct geom geo;
+	struct accel ac;
+	struct pt pt;
+
+	/* images and buffers (gpumem ids) */
+	uint32_t radiance, accum, accum_c, resolved, output;
+	uint32_t readback_ldr, readback_hdr;
+	uint32_t uniforms[FRAME_LAG];
+
+	VkDescriptorSetLayout set_layout;
+	VkPipelineLayout layout;
+	VkDescriptorPool pool;
+	VkDescriptorSet sets[FRAME_LAG];
+	VkPipeline resolve_pipeline;
+	VkCommandPool cmd_pool;
+	VkCommandBuffer cmds[FRAME_LAG];
+	VkFence fences[FRAME_LAG];
+	VkQueryPool queries;
+	bool slot_pending[FRAME_LAG];
+
+	uint32_t init_done;       /* steps of init_steps[] completed */
+	uint64_t frame;           /* frames submitted */
+	uint32_t accumulated;     /* frames in the accumulation buffers */
+	double last_ms[RENDER_TIMER_COUNT]; /* GPU ms of the last completed frame */
+};
+
+int renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
+		    const struct render_options *o);
+/* Records and submits frame r->frame at time t; waits for the slot first. */
+int renderer_frame(struct renderer *r, double t, double prev_t);
+/* Waits for all frames, copies the output to host memory: rgba8 (w*h*4)
+ * and/or linear rgba32f (w*h*4 floats). Either may be NULL. */
+int renderer_read(struct renderer *r, const uint8_t **ldr, const float **hdr);
+void renderer_destroy(struct renderer *r);
+const char *renderer_timer_name(uint32_t i);
+
+#endif
