@@ -41,6 +41,7 @@ typedef struct heap {
 	uint32_t sl_bitmap[HEAP_FL_COUNT];
 	void *free_lists[HEAP_FL_COUNT][HEAP_SL_COUNT];
 	struct heap_stats stats;
+	uint32_t search_lists; /* free lists inspected by the last alloc (tests: O(1) bound) */
 } heap;
 
 /* Lays the heap over size bytes at mem (the heap does not own them).
