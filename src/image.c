@@ -272,12 +272,13 @@ image_write_pfm(const char *path, const float *rgb_or_rgba, uint32_t w, uint32_t
 /* Next whitespace-separated header token; consumes the one whitespace byte
  * after it (after the scale, that byte is the last of the header). */
 static int
-pfm_token(FILE *fp, char *tok, size_t cap, int *line)
+pfm_token(FILE *fp, char *tok, size_t cap, int *line, int *tok_line)
 {
 	int c;
 	while ((c = getc(fp)) == ' ' || c == '\t' || c == '\n' || c == '\r')
 		if (c == '\n')
 			(*line)++;
+	*tok_line = *line;
 	size_t n = 0;
 	while (c != EOF && c != ' ' && c != '\t' && c != '\n' && c != '\r') {
 		if (n + 1 >= cap)
@@ -345,40 +346,39 @@ image_read_pfm(arena *a, const char *path, float **rgb, uint32_t *w, uint32_t *h
 	if (!fp)
 		return err_fail(FAUST_EXIT_IO, "cannot read %s: %s", path, strerror(errno));
 	char tok[32];
-	int line = 1, st;
+	int line = 1, at = 1, st;
 	uint32_t ch = 0, iw = 0, ih = 0;
 	double scale = 0;
-	if (pfm_token(fp, tok, sizeof(tok), &line) != 0 ||
+	if (pfm_token(fp, tok, sizeof(tok), &line, &at) != 0 ||
 	    (strcmp(tok, "PF") != 0 && strcmp(tok, "Pf") != 0)) {
 		st = err_input(path, 1, "not a PFM file (expected \"PF\" or \"Pf\")");
 		goto out;
 	}
 	ch = tok[1] == 'F' ? 3 : 1;
-	if (pfm_token(fp, tok, sizeof(tok), &line) != 0 || pfm_dim(tok, &iw) != 0) {
-		st = err_input(path, line, "bad width \"%s\" (1..%u)", tok, IMAGE_MAX_DIM);
+	if (pfm_token(fp, tok, sizeof(tok), &line, &at) != 0 || pfm_dim(tok, &iw) != 0) {
+		st = err_input(path, at, "bad width \"%s\" (1..%u)", tok, IMAGE_MAX_DIM);
 		goto out;
 	}
-	if (pfm_token(fp, tok, sizeof(tok), &line) != 0 || pfm_dim(tok, &ih) != 0) {
-		st = err_input(path, line, "bad height \"%s\" (1..%u)", tok, IMAGE_MAX_DIM);
+	if (pfm_token(fp, tok, sizeof(tok), &line, &at) != 0 || pfm_dim(tok, &ih) != 0) {
+		st = err_input(path, at, "bad height \"%s\" (1..%u)", tok, IMAGE_MAX_DIM);
 		goto out;
 	}
-	int scale_line = line;
 	char *end = NULL;
-	if (pfm_token(fp, tok, sizeof(tok), &line) == 0)
+	if (pfm_token(fp, tok, sizeof(tok), &line, &at) == 0)
 		scale = strtod(tok, &end);
 	if (scale == 0 || !end || *end || !(scale > -1e30 && scale < 1e30)) {
-		st = err_input(path, scale_line, "bad scale \"%s\" (non-zero; negative: little-endian)",
+		st = err_input(path, at, "bad scale \"%s\" (non-zero; negative: little-endian)",
 			       tok);
 		goto out;
 	}
 	/* Compare with the file's size before asking the arena for it. */
 	uint64_t need = (uint64_t)iw * ih * ch * 4;
 	struct stat sb;
-	long at = ftell(fp);
-	if (at >= 0 && fstat(fileno(fp), &sb) == 0 && S_ISREG(sb.st_mode) &&
-	    (uint64_t)sb.st_size - (uint64_t)at < need) {
+	long off = ftell(fp);
+	if (off >= 0 && fstat(fileno(fp), &sb) == 0 && S_ISREG(sb.st_mode) &&
+	    (uint64_t)sb.st_size - (uint64_t)off < need) {
 		st = err_input(path, 0, "truncated: %ux%u needs %llu bytes of pixel data, file has %llu",
-			       iw, ih, (unsigned long long)need, (unsigned long long)((uint64_t)sb.st_size - (uint64_t)at));
+			       iw, ih, (unsigned long long)need, (unsigned long long)((uint64_t)sb.st_size - (uint64_t)off));
 		goto out;
 	}
 	arena_temp t = arena_temp_begin(a);
