@@ -9,6 +9,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* the last request the driver heap refused, for messages */
+static size_t failed_size, failed_align;
+
 /* >>results */
 const char *
 gpu_result_name(VkResult r)
@@ -40,11 +43,14 @@ gpu_fail(VkResult r, const char *call, const char *file, int line)
 	int code = FAUST_EXIT_VULKAN;
 	if (r == VK_ERROR_OUT_OF_HOST_MEMORY || r == VK_ERROR_OUT_OF_DEVICE_MEMORY)
 		code = FAUST_EXIT_MEMORY;
-	err_fail(code, "%.*s failed: %s (%d) at %s:%d%s", name_len, call, gpu_result_name(r), (int)r,
-		 file, line,
-		 r == VK_ERROR_OUT_OF_HOST_MEMORY ? "; the driver heap is full: raise --arena-mib"
-		 : r == VK_ERROR_OUT_OF_DEVICE_MEMORY ? "; see faust memreport"
-						      : "");
+	char why[160] = "";
+	if (r == VK_ERROR_OUT_OF_HOST_MEMORY && failed_size)
+		snprintf(why, sizeof(why), "; the driver heap refused %zu bytes (alignment %zu): raise --arena-mib",
+			 failed_size, failed_align);
+	else if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY)
+		snprintf(why, sizeof(why), "; see faust memreport");
+	err_fail(code, "%.*s failed: %s (%d) at %s:%d%s", name_len, call, gpu_result_name(r), (int)r, file, line,
+		 why);
 	return code;
 }
 
@@ -52,22 +58,33 @@ gpu_fail(VkResult r, const char *call, const char *file, int line)
  * The spec lets a driver call these from its own threads, so they lock. */
 static pthread_mutex_t heap_lock = PTHREAD_MUTEX_INITIALIZER;
 
-static void *VKAPI_PTR
-cb_alloc(void *user, size_t size, size_t align, VkSystemAllocationScope scope)
+static void *
+heap_call(heap *h, void *orig, size_t size, size_t align, int scope)
 {
+	/* Mesa asks for 0 bytes when it copies an empty array (a barrier with no
+	 * image barriers) and takes NULL as out of memory: give it a block. */
+	if (size == 0 && !orig)
+		size = 1;
 	pthread_mutex_lock(&heap_lock);
-	void *p = heap_alloc(user, size, align, (int)scope);
+	void *p = orig ? heap_realloc(h, orig, size, align, scope) : heap_alloc(h, size, align, scope);
+	if (!p && size) {
+		failed_size = size;
+		failed_align = align;
+	}
 	pthread_mutex_unlock(&heap_lock);
 	return p;
 }
 
 static void *VKAPI_PTR
+cb_alloc(void *user, size_t size, size_t align, VkSystemAllocationScope scope)
+{
+	return heap_call(user, NULL, size, align, (int)scope);
+}
+
+static void *VKAPI_PTR
 cb_realloc(void *user, void *orig, size_t size, size_t align, VkSystemAllocationScope scope)
 {
-	pthread_mutex_lock(&heap_lock);
-	void *p = heap_realloc(user, orig, size, align, (int)scope);
-	pthread_mutex_unlock(&heap_lock);
-	return p;
+	return heap_call(user, orig, size, align, (int)scope);
 }
 
 static void VKAPI_PTR
@@ -106,11 +123,12 @@ on_debug_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity, VkDebugUtilsMe
 		 const VkDebugUtilsMessengerCallbackDataEXT *data, void *user)
 {
 	struct gpu *g = user;
-	(void)types;
 	if (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) {
 		g->validation_errors++;
 		fprintf(stderr, "faust: validation error: %s\n", data->pMessage);
-	} else if (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
+	} else if ((severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) &&
+		   !(types & VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT)) {
+		/* performance hints (GENERAL layouts for copies) are by design */
 		fprintf(stderr, "faust: validation warning: %s\n", data->pMessage);
 	}
 	return VK_FALSE;

@@ -1,12 +1,159 @@
-/* main.c: placeholder while the foundation is written. */
+/* main.c: faust's commands. Each one: reserve the arena, load what it
+ * needs, do its job, tear down in reverse, exit with an FAUST_EXIT_* code. */
+#include "cli.h"
 #include "err.h"
+#include "gpu.h"
+#include "image.h"
+#include "mem.h"
+#include "renderer.h"
+#include "scene.h"
 
 #include <stdio.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+static double
+now_s(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+static int
+load_scene(struct mem *m, const struct cli *c, struct scene *s)
+{
+	if (!c->scene || strcmp(c->scene, "builtin:cornell") == 0) {
+		scene_builtin_cornell(&m->permanent, s);
+		return 0;
+	}
+	return scene_load(&m->permanent, c->scene, s);
+}
+
+static bool
+ends_with(const char *s, const char *suffix)
+{
+	size_t n = strlen(s), k = strlen(suffix);
+	return n >= k && strcmp(s + n - k, suffix) == 0;
+}
+
+/* Writes the renderer's current output to path (PNG or PFM by extension). */
+static int
+write_output(struct renderer *r, struct mem *m, const char *path)
+{
+	const uint8_t *ldr;
+	const float *hdr;
+	TRY(renderer_read(r, &ldr, &hdr));
+	if (ends_with(path, ".pfm"))
+		return image_write_pfm(path, hdr, r->o.width, r->o.height, 4, r->o.width * 4);
+	return image_write_png(&m->driver, path, ldr, r->o.width, r->o.height, r->o.width * 4);
+}
+
+/* pattern with its one %d replaced by the frame number */
+static void
+frame_path(char *buf, size_t cap, const char *pattern, uint32_t frame)
+{
+	const char *at = strstr(pattern, "%d");
+	snprintf(buf, cap, "%.*s%u%s", (int)(at - pattern), pattern, frame, at + 2);
+}
+
+static int
+check_out_path(const char *out)
+{
+	if (!ends_with(out, ".png") && !ends_with(out, ".pfm"))
+		return err_fail(FAUST_EXIT_USAGE, "--out %s: the file must end in .png or .pfm", out);
+	const char *pct = strchr(out, '%');
+	if (pct && (strchr(pct + 1, '%') || !strstr(out, "%d")))
+		return err_fail(FAUST_EXIT_USAGE, "--out %s: at most one %%d pattern", out);
+	return 0;
+}
+
+static int
+cmd_render(struct cli *c, struct mem *m, struct gpu *g)
+{
+	TRY(check_out_path(c->out));
+	struct scene s;
+	TRY(load_scene(m, c, &s));
+	struct renderer r;
+	TRY(renderer_create(&r, g, m, &s, &c->render));
+	bool each = strchr(c->out, '%') != NULL;
+	bool tty = isatty(STDERR_FILENO);
+	double start = now_s();
+	int st = 0;
+	for (uint32_t f = 0; f < c->frames && st == 0; f++) {
+		double t = (double)f * s.time_step;
+		double prev = f == 0 ? t : t - s.time_step;
+		st = renderer_frame(&r, t, prev);
+		if (st == 0 && each) {
+			char path[1024];
+			frame_path(path, sizeof(path), c->out, f);
+			st = write_output(&r, m, path);
+		}
+		if (tty) {
+			double el = now_s() - start;
+			double eta = el / (f + 1) * (c->frames - f - 1);
+			fprintf(stderr, "\rframe %u/%u  %.1f s elapsed  ETA %.1f s ", f + 1, c->frames, el, eta);
+		}
+	}
+	if (tty)
+		fputc('\n', stderr);
+	if (st == 0 && !each)
+		st = write_output(&r, m, c->out);
+	renderer_destroy(&r);
+	return st;
+}
+
+static int
+cmd_info(struct cli *c, struct mem *m)
+{
+	struct scene s;
+	TRY(load_scene(m, c, &s));
+	struct scene_features f;
+	scene_features_of(&s, &f);
+	printf("scene: %s\n", s.name);
+	printf("meshes: %u (%llu triangles)\ninstances: %u (%llu triangles)\nmaterials: %u\n", s.mesh_count,
+	       (unsigned long long)f.unique_triangles, s.instance_count, (unsigned long long)f.triangles,
+	       s.material_count);
+	printf("features:\n");
+	printf("  mirrors          %s\n", f.mirrors ? "yes" : "no");
+	printf("  emissive         %s\n", f.emissive ? "yes" : "no");
+	printf("  instances moving %s\n", f.instances_moving ? "yes" : "no");
+	printf("  lights moving    %s\n", f.lights_moving ? "yes" : "no");
+	printf("  camera moving    %s\n", f.camera_moving ? "yes" : "no");
+	printf("variants:\n");
+	printf("  path tracer      mirrors=%s emissive=%s\n", f.mirrors ? "on" : "off", f.emissive ? "on" : "off");
+	printf("  TLAS             %s\n", f.anything_moving ? "updated per frame" : "built once");
+	return 0;
+}
 
 int
 main(int argc, char **argv)
 {
-	(void)argc;
-	(void)argv;
-	return err_fail(FAUST_EXIT_USAGE, "not yet");
+	struct cli c;
+	int st = cli_parse(&c, argc, argv);
+	if (st != 0 || c.help)
+		return st;
+	if (c.command == CLI_CMD_HELP) {
+		cli_usage(stdout, CLI_CMD_HELP);
+		return argc > 1 ? 0 : FAUST_EXIT_USAGE;
+	}
+	struct mem m;
+	TRY(mem_init(&m, c.arena_mib));
+	if (c.command == CLI_CMD_DEVICES) {
+		st = gpu_list_devices(stdout, &m.driver);
+	} else if (c.command == CLI_CMD_INFO) {
+		st = cmd_info(&c, &m);
+	} else {
+		struct gpu g;
+		struct gpu_options go = {.device = c.device, .validate = c.validate};
+		st = gpu_create(&g, &m.driver, &go);
+		if (st == 0)
+			st = cmd_render(&c, &m, &g);
+		int st2 = gpu_destroy(&g);
+		if (st == 0)
+			st = st2;
+	}
+	mem_finish(&m);
+	return st;
 }

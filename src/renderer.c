@@ -5,6 +5,7 @@
 #include "shared.h"
 
 #include <cglm/cglm.h>
+#include <cglm/clipspace/persp_rh_zo.h>
 #include <string.h>
 
 _Static_assert(sizeof(struct FrameUniforms) == SHARED_FRAME_UNIFORMS_SIZE, "FrameUniforms layout");
@@ -383,9 +384,13 @@ write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
 static void
 compute_to_compute(VkCommandBuffer cmd, VkPipelineStageFlags src, VkPipelineStageFlags dst)
 {
+	const VkPipelineStageFlags shaders = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
+					     VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR |
+					     VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
 	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-	mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-	mb.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT;
+	mb.srcAccessMask = (src & shaders) ? VK_ACCESS_SHADER_WRITE_BIT : VK_ACCESS_TRANSFER_WRITE_BIT;
+	mb.dstAccessMask = ((dst & shaders) ? VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT : 0) |
+			   ((dst & VK_PIPELINE_STAGE_TRANSFER_BIT) ? VK_ACCESS_TRANSFER_READ_BIT : 0);
 	vkCmdPipelineBarrier(cmd, src, dst, 0, 1, &mb, 0, NULL, 0, NULL);
 }
 

@@ -1,0 +1,234 @@
+/* cli.c: option table, parser and help (see cli.h). */
+#include "cli.h"
+
+#include "err.h"
+#include "mem.h"
+#include "shared.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum arg_kind { ARG_FLAG, ARG_U32, ARG_FLOAT, ARG_STRING, ARG_SIZE, ARG_TLAS };
+
+#define CMD(id) (1u << CLI_CMD_##id)
+#define RENDERING (CMD(RENDER))
+
+struct option {
+	const char *name;
+	enum arg_kind kind;
+	size_t offset;      /* into struct cli */
+	uint32_t commands;  /* bit per command it applies to */
+	uint32_t min, max;  /* ARG_U32 range */
+	const char *arg;    /* argument name for help */
+	const char *help;
+};
+
+#define OFF(field) offsetof(struct cli, field)
+
+static const struct option options[] = {
+	{"--scene", ARG_STRING, OFF(scene), RENDERING | CMD(INFO), 0, 0, "FILE", "scene file (default: the built-in Cornell box)"},
+	{"--size", ARG_SIZE, OFF(render.width), RENDERING, 1, 16384, "WxH", "internal resolution (default 320x240)"},
+	{"--frames", ARG_U32, OFF(frames), RENDERING, 1, 100000000, "N", "frames to render (default 1)"},
+	{"--spp", ARG_U32, OFF(render.spp), RENDERING, 1, 65536, "N", "samples per pixel per frame (default 4)"},
+	{"--bounces", ARG_U32, OFF(render.bounces), RENDERING, 0, PT_MAX_BOUNCES, "N", "bounces after the primary hit (default 32)"},
+	{"--seed", ARG_U32, OFF(render.seed), RENDERING, 0, UINT32_MAX, "N", "random seed (default 0)"},
+	{"--exposure", ARG_FLOAT, OFF(render.exposure), RENDERING, 0, 0, "STOPS", "exposure before the tonemap (default 0)"},
+	{"--accumulate", ARG_FLAG, OFF(render.accumulate), RENDERING, 0, 0, NULL, "average all frames (compensated sums)"},
+	{"--russian-roulette", ARG_FLAG, OFF(render.russian_roulette), RENDERING, 0, 0, NULL, "end paths randomly after 3 bounces (unbiased)"},
+	{"--general", ARG_FLAG, OFF(render.force_general), RENDERING, 0, 0, NULL, "build the general pipeline variant, not the scene's"},
+	{"--tlas", ARG_TLAS, OFF(render.tlas_update), RENDERING, 0, 0, "auto|refit|rebuild", "TLAS update for moving scenes"},
+	{"--out", ARG_STRING, OFF(out), CMD(RENDER), 0, 0, "PATH", "output .png or .pfm; a %d writes every frame (default faust.png)"},
+	{"--device", ARG_STRING, OFF(device), RENDERING, 0, 0, "NAME|INDEX", "Vulkan device (default: a GPU with ray tracing, else lavapipe)"},
+	{"--validate", ARG_FLAG, OFF(validate), RENDERING, 0, 0, NULL, "VK_LAYER_KHRONOS_validation on; any error exits 8 (also FAUST_VALIDATE=1)"},
+	{"--arena-mib", ARG_U32, OFF(arena_mib), ~0u, MEM_MIN_MIB, 1u << 20, "N", "host memory reserved at start (default 512)"},
+	{"--budget-mib", ARG_U32, OFF(budget_mib), RENDERING, 1, 1u << 24, "N", "device memory budget: refuse plans above it"},
+	{"--help", ARG_FLAG, OFF(help), ~0u, 0, 0, NULL, "help for the command"},
+};
+
+static const char *const command_names[] = {
+#define X(id, name, text) [CLI_CMD_##id] = name,
+	CLI_COMMAND_LIST(X)
+#undef X
+};
+static const char *const command_texts[] = {
+#define X(id, name, text) [CLI_CMD_##id] = text,
+	CLI_COMMAND_LIST(X)
+#undef X
+};
+
+void
+cli_usage(FILE *out, uint32_t command)
+{
+	if (command >= CLI_CMD_COUNT || command == CLI_CMD_HELP) {
+		fprintf(out, "usage: faust COMMAND [OPTIONS]\n\ncommands:\n");
+		for (uint32_t i = 0; i < CLI_CMD_COUNT; i++)
+			fprintf(out, "  %-10s %s\n", command_names[i], command_texts[i]);
+		fprintf(out, "\n'faust COMMAND --help' lists a command's options.\n\nexit codes:\n");
+#define X(name, code, text) fprintf(out, "  %d  %s\n", code, text);
+		FAUST_EXIT_LIST(X)
+#undef X
+		return;
+	}
+	fprintf(out, "usage: faust %s [OPTIONS]\n%s\n\noptions:\n", command_names[command], command_texts[command]);
+	for (size_t i = 0; i < ARRAY_SIZE(options); i++) {
+		const struct option *o = &options[i];
+		if (!(o->commands & (1u << command)))
+			continue;
+		char lhs[64];
+		snprintf(lhs, sizeof(lhs), "%s%s%s", o->name, o->arg ? " " : "", o->arg ? o->arg : "");
+		fprintf(out, "  %-30s %s\n", lhs, o->help);
+	}
+}
+
+static int __attribute__((format(printf, 1, 2)))
+usage_error(const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	fprintf(stderr, "faust: ");
+	vfprintf(stderr, fmt, ap);
+	va_end(ap);
+	fprintf(stderr, " (see faust --help)\n");
+	return FAUST_EXIT_USAGE;
+}
+
+static int
+parse_u32(const char *s, uint32_t *out)
+{
+	char *end;
+	errno = 0;
+	if (!s[0] || s[0] == '-')
+		return -1;
+	unsigned long long v = strtoull(s, &end, 10);
+	if (errno || *end || v > UINT32_MAX)
+		return -1;
+	*out = (uint32_t)v;
+	return 0;
+}
+
+static int
+set_option(struct cli *c, const struct option *o, const char *val)
+{
+	uint8_t *base = (uint8_t *)c;
+	switch (o->kind) {
+	case ARG_FLAG:
+		*(bool *)(base + o->offset) = true;
+		return 0;
+	case ARG_STRING:
+		*(const char **)(base + o->offset) = val;
+		return 0;
+	case ARG_U32: {
+		uint32_t v;
+		if (parse_u32(val, &v) || v < o->min || v > o->max) {
+			char range[64];
+			snprintf(range, sizeof(range), "%u..%u", o->min, o->max);
+			fprintf(stderr, "faust: %s: '%s' is not a whole number in %s (see faust --help)\n", o->name,
+				val, range);
+			return FAUST_EXIT_USAGE;
+		}
+		*(uint32_t *)(base + o->offset) = v;
+		return 0;
+	}
+	case ARG_FLOAT: {
+		char *end;
+		errno = 0;
+		float v = strtof(val, &end);
+		if (errno || *end || !val[0] || !isfinite(v))
+			return usage_error("%s: '%s' is not a finite number", o->name, val);
+		*(float *)(base + o->offset) = v;
+		return 0;
+	}
+	case ARG_SIZE: {
+		uint32_t w, h;
+		char buf[64];
+		snprintf(buf, sizeof(buf), "%s", val);
+		char *x = strchr(buf, 'x');
+		if (!x)
+			return usage_error("%s: '%s' is not WxH", o->name, val);
+		*x = '\0';
+		if (parse_u32(buf, &w) || parse_u32(x + 1, &h) || w < o->min || h < o->min || w > o->max ||
+		    h > o->max)
+			return usage_error("%s: '%s' is not WxH with each side in 1..16384", o->name, val);
+		uint32_t *dst = (uint32_t *)(base + o->offset);
+		dst[0] = w; /* width, then height: adjacent in render_options */
+		dst[1] = h;
+		return 0;
+	}
+	case ARG_TLAS: {
+		static const char *const modes[] = {"auto", "refit", "rebuild"};
+		for (uint32_t i = 0; i < ARRAY_SIZE(modes); i++)
+			if (strcmp(val, modes[i]) == 0) {
+				*(uint32_t *)(base + o->offset) = i;
+				return 0;
+			}
+		return usage_error("%s: '%s' is not auto, refit or rebuild", o->name, val);
+	}
+	}
+	return FAUST_EXIT_USAGE;
+}
+
+_Static_assert(offsetof(struct render_options, height) == offsetof(struct render_options, width) + sizeof(uint32_t),
+	       "--size writes width and height together");
+
+int
+cli_parse(struct cli *c, int argc, char **argv)
+{
+	memset(c, 0, sizeof(*c));
+	c->command = CLI_CMD_HELP;
+	c->frames = 1;
+	c->arena_mib = MEM_DEFAULT_MIB;
+	c->out = "faust.png";
+	c->render.width = 320;
+	c->render.height = 240;
+	c->render.spp = PT_DEFAULT_SPP;
+	c->render.bounces = PT_DEFAULT_BOUNCES;
+	const char *v = getenv("FAUST_VALIDATE");
+	c->validate = v && strcmp(v, "1") == 0;
+
+	int i = 1;
+	if (argc > 1 && argv[1][0] != '-') {
+		uint32_t k;
+		for (k = 0; k < CLI_CMD_COUNT; k++)
+			if (strcmp(argv[1], command_names[k]) == 0)
+				break;
+		if (k == CLI_CMD_COUNT)
+			return usage_error("unknown command '%s'", argv[1]);
+		c->command = k;
+		i = 2;
+	}
+	for (; i < argc; i++) {
+		const char *arg = argv[i];
+		const char *eq = strchr(arg, '=');
+		size_t len = eq ? (size_t)(eq - arg) : strlen(arg);
+		const struct option *o = NULL;
+		for (size_t k = 0; k < ARRAY_SIZE(options); k++)
+			if (strlen(options[k].name) == len && strncmp(options[k].name, arg, len) == 0)
+				o = &options[k];
+		if (!o)
+			return usage_error("unknown option '%s'", arg);
+		if (!(o->commands & (1u << c->command)))
+			return usage_error("%s does not apply to '%s'", o->name, command_names[c->command]);
+		const char *val = NULL;
+		if (o->kind != ARG_FLAG) {
+			if (eq)
+				val = eq + 1;
+			else if (i + 1 < argc)
+				val = argv[++i];
+			else
+				return usage_error("%s needs an argument (%s)", o->name, o->arg);
+		} else if (eq) {
+			return usage_error("%s takes no argument", o->name);
+		}
+		TRY(set_option(c, o, val));
+	}
+	if (c->help) {
+		cli_usage(stdout, c->command);
+		return 0;
+	}
+	c->render.device_budget = (VkDeviceSize)c->budget_mib << 20;
+	return 0;
+}

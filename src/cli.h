@@ -1,0 +1,46 @@
+/* cli.h: faust's command line: the command, its options, and --help.
+ *
+ * One table (cli.c, options[]) lists every option with its argument kind,
+ * the commands it applies to and its help line; parsing and --help both read
+ * it. A usage error prints one line and returns FAUST_EXIT_USAGE (2).
+ * Does not: act on the options (main.c).
+ */
+#ifndef FAUST_CLI_H
+#define FAUST_CLI_H
+
+#include "renderer.h"
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#define CLI_COMMAND_LIST(X)                                                    \
+	X(RENDER, "render", "render frames headless and write the last (or each) to a file") \
+	X(DEVICES, "devices", "list Vulkan devices and whether each can run faust")   \
+	X(INFO, "info", "print a scene's feature set, chosen variants, triangle and instance counts") \
+	X(HELP, "help", "this help")
+
+enum cli_command {
+#define X(id, name, text) CLI_CMD_##id,
+	CLI_COMMAND_LIST(X)
+#undef X
+	CLI_CMD_COUNT
+};
+
+struct cli {
+	uint32_t command;
+	const char *scene;      /* NULL: built-in Cornell box */
+	const char *out;        /* render: output path, .png or .pfm; may hold one %d */
+	const char *device;
+	uint32_t frames;
+	uint32_t arena_mib;
+	uint32_t budget_mib;
+	bool validate;
+	bool help;
+	struct render_options render;
+};
+
+/* Fills c from argv. Returns 0, or FAUST_EXIT_USAGE after printing why. */
+int cli_parse(struct cli *c, int argc, char **argv);
+void cli_usage(FILE *out, uint32_t command);
+
+#endif
