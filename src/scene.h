@@ -102,6 +102,10 @@ struct scene_features {
 /* Loads a scene file into a (permanent arena). Returns 0 or an exit code
  * after printing "file:line: what is wrong". */
 int scene_load(arena *a, const char *path, struct scene *out);
+/* The same from text in memory (fuzzing, tests): name is used in messages,
+ * dir is where relative mesh paths start (NULL: the working directory). */
+int scene_parse(arena *a, const char *name, const char *dir, const uint8_t *data, size_t size,
+		struct scene *out);
 /* The built-in Cornell box (red/green walls, area light, mirror sphere,
  * diffuse box); same as scenes/cornell.scene. */
 void scene_builtin_cornell(arena *a, struct scene *out);

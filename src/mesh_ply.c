@@ -1,0 +1,404 @@
+/* mesh_ply.c: PLY, ascii and binary_little_endian (see mesh_load.h).
+ *
+ * vertex: x y z and optionally nx ny nz, float or double (any scalar type
+ * is read); face: a list named vertex_indices (or vertex_index) of an
+ * integer type, polygons fanned. Every other property and element is
+ * skipped by its type. Binary errors name the byte offset.
+ */
+#include "mesh_load.h"
+
+#include "err.h"
+
+#include <math.h>
+#include <string.h>
+
+enum ply_type { T_NONE, T_I8, T_U8, T_I16, T_U16, T_I32, T_U32, T_F32, T_F64 };
+
+static const struct {
+	const char *name;
+	enum ply_type type;
+} type_names[] = {
+	{"char", T_I8},     {"int8", T_I8},     {"uchar", T_U8},    {"uint8", T_U8},
+	{"short", T_I16},   {"int16", T_I16},   {"ushort", T_U16},  {"uint16", T_U16},
+	{"int", T_I32},     {"int32", T_I32},   {"uint", T_U32},    {"uint32", T_U32},
+	{"float", T_F32},   {"float32", T_F32}, {"double", T_F64},  {"float64", T_F64},
+};
+
+static const uint32_t type_size[] = {0, 1, 1, 2, 2, 4, 4, 4, 8};
+
+#define PLY_MAX_ELEMENTS 16
+#define PLY_MAX_PROPS 32
+
+struct ply_prop {
+	enum ply_type type;       /* scalar, or the item type of a list */
+	enum ply_type count_type; /* T_NONE: not a list */
+	char name[32];
+};
+
+struct ply_element {
+	char name[32];
+	uint64_t count;
+	uint32_t prop_count;
+	struct ply_prop props[PLY_MAX_PROPS];
+};
+
+struct ply {
+	const char *name;
+	bool binary;
+	uint32_t element_count;
+	struct ply_element elements[PLY_MAX_ELEMENTS];
+};
+
+static enum ply_type
+parse_type(const char *tok, size_t len)
+{
+	for (size_t i = 0; i < ARRAY_SIZE(type_names); i++)
+		if (mesh_tok_is(tok, len, type_names[i].name))
+			return type_names[i].type;
+	return T_NONE;
+}
+
+static void
+copy_name(char dst[32], const char *tok, size_t len)
+{
+	size_t n = len < 31 ? len : 31;
+	memcpy(dst, tok, n);
+	dst[n] = '\0';
+}
+
+static int
+parse_header(struct ply *p, struct mesh_text *t)
+{
+	const char *tok;
+	size_t len;
+	if (!mesh_text_token(t, &tok, &len) || !mesh_tok_is(tok, len, "ply"))
+		return err_input(p->name, t->line, "not a PLY file (first line must be 'ply')");
+	bool have_format = false;
+	for (;;) {
+		if (!mesh_text_next_line(t))
+			return err_input(p->name, t->line, "header has no end_header");
+		if (!mesh_text_token(t, &tok, &len))
+			continue;
+		if (mesh_tok_is(tok, len, "comment") || mesh_tok_is(tok, len, "obj_info"))
+			continue;
+		if (mesh_tok_is(tok, len, "end_header"))
+			break;
+		if (mesh_tok_is(tok, len, "format")) {
+			mesh_text_token(t, &tok, &len);
+			if (mesh_tok_is(tok, len, "ascii"))
+				p->binary = false;
+			else if (mesh_tok_is(tok, len, "binary_little_endian"))
+				p->binary = true;
+			else
+				return err_input(p->name, t->line, "unsupported PLY format '%.*s'",
+						 (int)(len < 40 ? len : 40), tok);
+			have_format = true;
+		} else if (mesh_tok_is(tok, len, "element")) {
+			if (p->element_count == PLY_MAX_ELEMENTS)
+				return err_input(p->name, t->line, "more than %d elements", PLY_MAX_ELEMENTS);
+			struct ply_element *e = &p->elements[p->element_count++];
+			if (!mesh_text_token(t, &tok, &len))
+				return err_input(p->name, t->line, "element without a name");
+			copy_name(e->name, tok, len);
+			TRY(mesh_text_uint(t, "element count", UINT32_MAX, &e->count));
+		} else if (mesh_tok_is(tok, len, "property")) {
+			if (p->element_count == 0)
+				return err_input(p->name, t->line, "property before any element");
+			struct ply_element *e = &p->elements[p->element_count - 1];
+			if (e->prop_count == PLY_MAX_PROPS)
+				return err_input(p->name, t->line, "more than %d properties", PLY_MAX_PROPS);
+			struct ply_prop *pr = &e->props[e->prop_count++];
+			mesh_text_token(t, &tok, &len);
+			if (mesh_tok_is(tok, len, "list")) {
+				mesh_text_token(t, &tok, &len);
+				pr->count_type = parse_type(tok, len);
+				if (pr->count_type == T_NONE || pr->count_type >= T_F32)
+					return err_input(p->name, t->line, "bad list count type '%.*s'",
+							 (int)(len < 40 ? len : 40), tok);
+				mesh_text_token(t, &tok, &len);
+			}
+			pr->type = parse_type(tok, len);
+			if (pr->type == T_NONE)
+				return err_input(p->name, t->line, "unknown property type '%.*s'",
+						 (int)(len < 40 ? len : 40), tok);
+			if (!mesh_text_token(t, &tok, &len))
+				return err_input(p->name, t->line, "property without a name");
+			copy_name(pr->name, tok, len);
+		} else {
+			return err_input(p->name, t->line, "unknown PLY header keyword '%.*s'",
+					 (int)(len < 40 ? len : 40), tok);
+		}
+	}
+	if (!have_format)
+		return err_input(p->name, t->line, "header has no format line");
+	return 0;
+}
+
+static double
+read_scalar(const uint8_t *b, enum ply_type ty)
+{
+	/* little-endian by bytes: correct on any host */
+	uint64_t u = 0;
+	for (uint32_t i = 0; i < type_size[ty]; i++)
+		u |= (uint64_t)b[i] << (8 * i);
+	switch (ty) {
+	case T_I8: return (double)(int8_t)(uint8_t)u;
+	case T_U8: return (double)(uint8_t)u;
+	case T_I16: return (double)(int16_t)(uint16_t)u;
+	case T_U16: return (double)(uint16_t)u;
+	case T_I32: return (double)(int32_t)(uint32_t)u;
+	case T_U32: return (double)(uint32_t)u;
+	case T_F32: {
+		uint32_t w = (uint32_t)u;
+		float f;
+		memcpy(&f, &w, sizeof(f));
+		return (double)f;
+	}
+	case T_F64: {
+		double d;
+		memcpy(&d, &u, sizeof(d));
+		return d;
+	}
+	default: return 0;
+	}
+}
+
+/* A value reader over either encoding. */
+struct ply_in {
+	struct ply *p;
+	struct mesh_text t; /* ascii */
+	const uint8_t *base, *at, *end; /* binary */
+};
+
+/* Reads one value of type ty; 0 or an exit code after a message. */
+static int
+in_value(struct ply_in *in, enum ply_type ty, const char *what, double *out)
+{
+	if (in->p->binary) {
+		if ((size_t)(in->end - in->at) < type_size[ty])
+			return err_input(in->p->name, 0, "byte offset %zu: file truncated in %s",
+					 (size_t)(in->at - in->base), what);
+		*out = read_scalar(in->at, ty);
+		in->at += type_size[ty];
+		return 0;
+	}
+	const char *tok;
+	size_t len;
+	if (!mesh_text_token(&in->t, &tok, &len))
+		return err_input(in->p->name, in->t.line, "missing %s", what);
+	int r = mesh_tok_float(tok, len, out);
+	if (r > 0)
+		return err_input(in->p->name, in->t.line, "%s is not a finite number: '%.*s'", what,
+				 (int)(len < 40 ? len : 40), tok);
+	if (r < 0)
+		return err_input(in->p->name, in->t.line, "bad number for %s: '%.*s'", what,
+				 (int)(len < 40 ? len : 40), tok);
+	if (ty < T_F32 && *out != floor(*out))
+		return err_input(in->p->name, in->t.line, "%s must be an integer: '%.*s'", what,
+				 (int)(len < 40 ? len : 40), tok);
+	return 0;
+}
+
+/* Start of the next element instance (ascii: its own line). */
+static int
+in_begin(struct ply_in *in, const char *what, uint64_t i)
+{
+	if (in->p->binary)
+		return 0;
+	for (;;) {
+		if (!mesh_text_next_line(&in->t))
+			return err_input(in->p->name, in->t.line, "file ends at %s %llu", what,
+					 (unsigned long long)i);
+		if (mesh_text_more(&in->t))
+			return 0;
+	}
+}
+
+static int
+where(struct ply_in *in)
+{
+	return in->p->binary ? 0 : in->t.line;
+}
+
+/* "file: byte offset N: " or "file:line: " before what */
+#define PLY_ERR(in, ...)                                                      \
+	((in)->p->binary ? err_input((in)->p->name, 0, "byte offset %zu: %s",  \
+				     (size_t)((in)->at - (in)->base), __VA_ARGS__) \
+			 : err_input((in)->p->name, where(in), "%s", __VA_ARGS__))
+
+static int
+find_prop(const struct ply_element *e, const char *name)
+{
+	for (uint32_t i = 0; i < e->prop_count; i++)
+		if (strcmp(e->props[i].name, name) == 0)
+			return (int)i;
+	return -1;
+}
+
+/* Fewest bytes one instance of e can take. */
+static uint64_t
+min_bytes(const struct ply *p, const struct ply_element *e)
+{
+	uint64_t n = 0;
+	for (uint32_t i = 0; i < e->prop_count; i++) {
+		const struct ply_prop *pr = &e->props[i];
+		if (!p->binary)
+			n += 2; /* a digit and a separator */
+		else
+			n += type_size[pr->count_type != T_NONE ? pr->count_type : pr->type];
+	}
+	return n ? n : 1;
+}
+
+static int
+skip_value(struct ply_in *in, const struct ply_prop *pr)
+{
+	double v;
+	if (pr->count_type == T_NONE)
+		return in_value(in, pr->type, pr->name, &v);
+	double n;
+	TRY(in_value(in, pr->count_type, "list count", &n));
+	if (n < 0)
+		return PLY_ERR(in, "negative list count");
+	if (in->p->binary) {
+		uint64_t bytes = (uint64_t)n * type_size[pr->type];
+		if (bytes > (uint64_t)(in->end - in->at))
+			return PLY_ERR(in, "file truncated in a list");
+		in->at += bytes;
+		return 0;
+	}
+	for (uint64_t k = 0; k < (uint64_t)n; k++)
+		TRY(in_value(in, pr->type, pr->name, &v));
+	return 0;
+}
+
+int
+mesh_parse_ply(arena *a, const char *name, const uint8_t *data, size_t size, struct scene_mesh *out)
+{
+	memset(out, 0, sizeof(*out));
+	struct ply_in in;
+	memset(&in, 0, sizeof(in));
+	struct ply p;
+	memset(&p, 0, sizeof(p));
+	p.name = name;
+	in.p = &p;
+	mesh_text_init(&in.t, name, data, size, 0);
+	TRY(parse_header(&p, &in.t));
+	/* the body starts after the end_header line; the ascii reader stays on
+	 * that line, as in_begin() steps to the next line first */
+	const uint8_t *body = in.t.p;
+	while (body < in.t.end && *body != '\n')
+		body++;
+	if (body < in.t.end)
+		body++;
+	in.base = data;
+	in.at = body;
+	in.end = data + size;
+
+	uint64_t left = (uint64_t)(in.end - in.at);
+	uint64_t need = 0;
+	const struct ply_element *ve = NULL, *fe = NULL;
+	for (uint32_t i = 0; i < p.element_count; i++) {
+		const struct ply_element *e = &p.elements[i];
+		uint64_t m = min_bytes(&p, e);
+		if (e->count > left / m || need + e->count * m > left + 1)
+			return err_input(name, in.t.line,
+					 "header claims %llu %s elements but only %llu bytes follow",
+					 (unsigned long long)e->count, e->name, (unsigned long long)left);
+		need += e->count * m;
+		if (strcmp(e->name, "vertex") == 0)
+			ve = e;
+		else if (strcmp(e->name, "face") == 0)
+			fe = e;
+	}
+	if (!ve || !fe || ve->count == 0 || fe->count == 0)
+		return err_input(name, in.t.line, "mesh has no triangles (need vertex and face elements)");
+	int px = find_prop(ve, "x"), py = find_prop(ve, "y"), pz = find_prop(ve, "z");
+	int pnx = find_prop(ve, "nx"), pny = find_prop(ve, "ny"), pnz = find_prop(ve, "nz");
+	if (px < 0 || py < 0 || pz < 0)
+		return err_input(name, in.t.line, "vertex element has no x, y and z");
+	bool normals = pnx >= 0 && pny >= 0 && pnz >= 0;
+	int pf = find_prop(fe, "vertex_indices");
+	if (pf < 0)
+		pf = find_prop(fe, "vertex_index");
+	if (pf < 0 || fe->props[pf].count_type == T_NONE || fe->props[pf].type >= T_F32)
+		return err_input(name, in.t.line, "face element has no integer list vertex_indices");
+
+	arena_temp tmp = arena_temp_begin(a);
+	int r = 0;
+	out->vertex_count = (uint32_t)ve->count;
+	out->positions = arena_try_push(a, sizeof(float), 3u * (size_t)ve->count, 16);
+	out->normals = normals ? arena_try_push(a, sizeof(float), 3u * (size_t)ve->count, 16) : NULL;
+	if (!out->positions || (normals && !out->normals)) {
+		err_input(name, 0, "%llu vertices do not fit: arena '%s' has %zu bytes left",
+			  (unsigned long long)ve->count, a->name, arena_left(a));
+		r = FAUST_EXIT_MEMORY;
+		goto fail;
+	}
+	struct mesh_tris tl = {a, NULL, 0};
+	for (uint32_t ei = 0; ei < p.element_count; ei++) {
+		const struct ply_element *e = &p.elements[ei];
+		for (uint64_t i = 0; i < e->count; i++) {
+			if ((r = in_begin(&in, e->name, i)) != 0)
+				goto fail;
+			for (uint32_t k = 0; k < e->prop_count; k++) {
+				const struct ply_prop *pr = &e->props[k];
+				int slot = -1;
+				if (e == ve) {
+					const int ids[6] = {px, py, pz, pnx, pny, pnz};
+					for (int s = 0; s < 6; s++)
+						if (ids[s] == (int)k && (s < 3 || normals))
+							slot = s;
+				}
+				if (slot >= 0 && pr->count_type == T_NONE) {
+					double v;
+					if ((r = in_value(&in, pr->type, pr->name, &v)) != 0)
+						goto fail;
+					if (!isfinite(v) || fabs(v) > 3.4028234663852886e38) {
+						r = PLY_ERR(&in, "vertex coordinate is not finite");
+						goto fail;
+					}
+					float *dst = slot < 3 ? out->positions : out->normals;
+					dst[i * 3 + (uint64_t)(slot % 3)] = (float)v;
+				} else if (e == fe && (int)k == pf) {
+					double n;
+					if ((r = in_value(&in, pr->count_type, "face size", &n)) != 0)
+						goto fail;
+					if (n < 3) {
+						r = PLY_ERR(&in, "face with fewer than 3 vertices");
+						goto fail;
+					}
+					uint32_t first = 0, prev = 0;
+					for (uint64_t c = 0; c < (uint64_t)n; c++) {
+						double x;
+						if ((r = in_value(&in, pr->type, "vertex index", &x)) != 0)
+							goto fail;
+						if (x < 0 || x >= (double)ve->count) {
+							r = PLY_ERR(&in, "vertex index out of range");
+							goto fail;
+						}
+						uint32_t idx = (uint32_t)x;
+						if (c == 0)
+							first = idx;
+						else if (c >= 2 &&
+							 (r = mesh_tris_add(&tl, name, first, prev, idx)) != 0)
+							goto fail;
+						prev = idx;
+					}
+				} else if ((r = skip_value(&in, pr)) != 0) {
+					goto fail;
+				}
+			}
+		}
+	}
+	out->indices = tl.base;
+	out->triangle_count = tl.count;
+	if ((r = mesh_finish(a, name, out, false)) != 0)
+		goto fail;
+	mesh_keep(tmp, out);
+	return 0;
+fail:
+	arena_temp_end(tmp);
+	memset(out, 0, sizeof(*out));
+	return r;
+}

@@ -1,0 +1,639 @@
+/* scene_parse.c: the text scene format (docs/scene-format.md) into a
+ * struct scene (scene.h).
+ *
+ * One statement a line; '#' starts a comment. Two passes over the text:
+ * the first counts statements so each array is pushed once; the second
+ * parses. Materials and meshes must be defined before an instance uses
+ * them, instances before their animation lines. Every mesh is put in Morton
+ * order (mesh_order.h) once it is final.
+ *
+ * Memory: everything in the arena given; the scene text itself is read into
+ * it too and stays (a few KiB). Mesh loading scratch is released.
+ */
+#include "err.h"
+#include "mesh_load.h"
+#include "mesh_order.h"
+#include "meshgen.h"
+#include "scene.h"
+#include "subdivide.h"
+#include "teapot.h"
+
+#include <cglm/cglm.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define SCENE_PATH_MAX 4096
+#define SUBDIVIDE_MAX 6
+#define SPHERE_MAX 7
+
+struct key {
+	uint32_t target; /* instance, or instance_count for the camera */
+	float t;
+	float p[3];
+	int line;
+};
+
+struct parser {
+	arena *a;
+	struct mesh_text t;
+	struct scene *s;
+	const char *dir; /* of the scene file, for relative mesh paths */
+	uint32_t cap_mat, cap_mesh, cap_inst, cap_key;
+	struct key *keys;
+	uint32_t key_count;
+};
+
+#define SHOW(len) ((int)((len) < 40 ? (len) : 40))
+
+static int
+word(struct parser *p, const char *what, const char **tok, size_t *len)
+{
+	if (!mesh_text_token(&p->t, tok, len))
+		return err_input(p->t.name, p->t.line, "missing %s", what);
+	return 0;
+}
+
+static int
+read_vec3(struct parser *p, const char *what, float v[3])
+{
+	for (int k = 0; k < 3; k++)
+		TRY(mesh_text_float(&p->t, what, &v[k]));
+	return 0;
+}
+
+/* Whether the next token is a number (not consumed). */
+static bool
+next_is_number(struct parser *p)
+{
+	const uint8_t *save = p->t.p;
+	const char *tok;
+	size_t len;
+	double d;
+	bool r = mesh_text_token(&p->t, &tok, &len) && mesh_tok_float(tok, len, &d) == 0;
+	p->t.p = save;
+	return r;
+}
+
+static int
+name_of(struct parser *p, const char *what, char out[SCENE_NAME_MAX])
+{
+	const char *tok;
+	size_t len;
+	TRY(word(p, what, &tok, &len));
+	if (len >= SCENE_NAME_MAX)
+		return err_input(p->t.name, p->t.line, "%s '%.*s' is too long (at most %d characters)",
+				 what, SHOW(len), tok, SCENE_NAME_MAX - 1);
+	memset(out, 0, SCENE_NAME_MAX);
+	memcpy(out, tok, len);
+	return 0;
+}
+
+static int
+unexpected(struct parser *p, const char *where)
+{
+	const char *tok;
+	size_t len;
+	mesh_text_token(&p->t, &tok, &len);
+	return err_input(p->t.name, p->t.line, "unknown option '%.*s' for %s", SHOW(len), tok, where);
+}
+
+/* Finds name among n named structs of size stride; n if absent. */
+static uint32_t
+find(const void *arr, uint32_t n, size_t stride, const char *name)
+{
+	for (uint32_t i = 0; i < n; i++)
+		if (strcmp((const char *)arr + (size_t)i * stride, name) == 0)
+			return i;
+	return n;
+}
+
+static int
+unit_axis(struct parser *p, float v[3])
+{
+	TRY(read_vec3(p, "axis", v));
+	float l = sqrtf(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+	if (!(l > 1e-20f) || !isfinite(l))
+		return err_input(p->t.name, p->t.line, "axis must not be zero");
+	for (int k = 0; k < 3; k++)
+		v[k] /= l;
+	return 0;
+}
+
+/* ---- statements ---- */
+
+static int
+parse_camera(struct parser *p)
+{
+	struct scene_camera *c = &p->s->camera;
+	const char *tok;
+	size_t len;
+	while (mesh_text_token(&p->t, &tok, &len)) {
+		if (mesh_tok_is(tok, len, "position"))
+			TRY(read_vec3(p, "camera position", c->position));
+		else if (mesh_tok_is(tok, len, "target"))
+			TRY(read_vec3(p, "camera target", c->target));
+		else if (mesh_tok_is(tok, len, "up"))
+			TRY(unit_axis(p, c->up));
+		else if (mesh_tok_is(tok, len, "fov")) {
+			TRY(mesh_text_float(&p->t, "fov", &c->fov_y_deg));
+			if (!(c->fov_y_deg > 0 && c->fov_y_deg < 180))
+				return err_input(p->t.name, p->t.line, "fov must be in (0, 180) degrees");
+		} else
+			return err_input(p->t.name, p->t.line, "unknown option '%.*s' for camera",
+					 SHOW(len), tok);
+	}
+	float d[3] = {c->target[0] - c->position[0], c->target[1] - c->position[1],
+		      c->target[2] - c->position[2]};
+	if (d[0] == 0 && d[1] == 0 && d[2] == 0)
+		return err_input(p->t.name, p->t.line, "camera target equals its position");
+	return 0;
+}
+
+static int
+parse_material(struct parser *p)
+{
+	struct scene *s = p->s;
+	struct scene_material *m = &s->materials[s->material_count];
+	memset(m, 0, sizeof(*m));
+	TRY(name_of(p, "material name", m->name));
+	if (find(s->materials, s->material_count, sizeof(*m), m->name) != s->material_count)
+		return err_input(p->t.name, p->t.line, "material '%s' defined twice", m->name);
+	const char *tok;
+	size_t len;
+	TRY(word(p, "material type (diffuse or mirror)", &tok, &len));
+	if (mesh_tok_is(tok, len, "diffuse"))
+		m->type = SCENE_MAT_DIFFUSE;
+	else if (mesh_tok_is(tok, len, "mirror"))
+		m->type = SCENE_MAT_MIRROR;
+	else
+		return err_input(p->t.name, p->t.line, "unknown material type '%.*s' (diffuse or mirror)",
+				 SHOW(len), tok);
+	TRY(read_vec3(p, "albedo", m->albedo));
+	for (int k = 0; k < 3; k++)
+		if (m->albedo[k] < 0 || m->albedo[k] > 1)
+			return err_input(p->t.name, p->t.line, "albedo must be in [0, 1]");
+	while (mesh_text_token(&p->t, &tok, &len)) {
+		if (!mesh_tok_is(tok, len, "emission"))
+			return err_input(p->t.name, p->t.line, "unknown option '%.*s' for material",
+					 SHOW(len), tok);
+		TRY(read_vec3(p, "emission", m->emission));
+		for (int k = 0; k < 3; k++)
+			if (m->emission[k] < 0)
+				return err_input(p->t.name, p->t.line, "emission must not be negative");
+	}
+	s->material_count++;
+	return 0;
+}
+
+static int
+resolve_path(struct parser *p, const char *tok, size_t len, char out[SCENE_PATH_MAX], bool *asset)
+{
+	const char *rest = tok;
+	size_t rlen = len;
+	*asset = false;
+	if (len >= 8 && memcmp(tok, "$ASSETS/", 8) == 0) {
+		rest = tok + 8;
+		rlen = len - 8;
+		*asset = true;
+	} else if (len >= 7 && memcmp(tok, "assets:", 7) == 0) {
+		rest = tok + 7;
+		rlen = len - 7;
+		*asset = true;
+	}
+	int n;
+	if (*asset) {
+		const char *env = getenv("FAUST_ASSETS");
+		if (env && *env)
+			n = snprintf(out, SCENE_PATH_MAX, "%s/%.*s", env, (int)rlen, rest);
+		else if (p->dir && *p->dir)
+			/* scenes/ sits in the repository root, and so does assets/ */
+			n = snprintf(out, SCENE_PATH_MAX, "%s/../assets/%.*s", p->dir, (int)rlen, rest);
+		else
+			n = snprintf(out, SCENE_PATH_MAX, "assets/%.*s", (int)rlen, rest);
+	} else if (len > 0 && tok[0] == '/') {
+		n = snprintf(out, SCENE_PATH_MAX, "%.*s", (int)len, tok);
+	} else if (p->dir && *p->dir) {
+		n = snprintf(out, SCENE_PATH_MAX, "%s/%.*s", p->dir, (int)len, tok);
+	} else {
+		n = snprintf(out, SCENE_PATH_MAX, "%.*s", (int)len, tok);
+	}
+	if (n < 0 || n >= SCENE_PATH_MAX || memchr(tok, '\0', len))
+		return err_input(p->t.name, p->t.line, "bad mesh path");
+	return 0;
+}
+
+static int
+load_builtin(struct parser *p, const char *kind, size_t klen, struct scene_mesh *m, uint32_t level)
+{
+	arena *a = p->a;
+	if (mesh_tok_is(kind, klen, "box")) {
+		meshgen_box(a, m);
+	} else if (mesh_tok_is(kind, klen, "quad") || mesh_tok_is(kind, klen, "plane")) {
+		meshgen_quad(a, m);
+	} else if (mesh_tok_is(kind, klen, "sphere")) {
+		uint64_t tris = 20ull << (2 * level), verts = tris / 2 + 2;
+		uint64_t need = verts * 24 + tris * 12 + (verts * 2 + 1) * 12 + tris * 12 + 1024;
+		if (need > arena_left(a)) {
+			err_input(p->t.name, p->t.line, "sphere level %u needs about %llu MiB, arena '%s' has %zu MiB left",
+				  level, (unsigned long long)(need >> 20), a->name, arena_left(a) >> 20);
+			return FAUST_EXIT_MEMORY;
+		}
+		meshgen_sphere(a, m, level);
+	} else {
+		int r = teapot_generate(a, m, level);
+		if (r)
+			return r == FAUST_EXIT_MEMORY ? r : err_input(p->t.name, p->t.line, "bad teapot");
+	}
+	return 0;
+}
+
+static void
+normalize_mesh(struct scene_mesh *m, bool normalize, float scale)
+{
+	mesh_compute_bounds(m);
+	float c[3] = {0, 0, 0}, f = scale;
+	if (normalize) {
+		float ext = 0;
+		for (int k = 0; k < 3; k++) {
+			c[k] = 0.5f * (m->bounds_min[k] + m->bounds_max[k]);
+			ext = fmaxf(ext, m->bounds_max[k] - m->bounds_min[k]);
+		}
+		/* finite positions and >= 1 triangle: ext > 0 unless all collapsed */
+		if (ext > 0 && isfinite(ext))
+			f = scale / ext;
+	}
+	for (uint32_t v = 0; v < m->vertex_count; v++)
+		for (uint32_t k = 0; k < 3; k++)
+			m->positions[v * 3 + k] = (m->positions[v * 3 + k] - c[k]) * f;
+	mesh_compute_bounds(m);
+}
+
+static int
+parse_mesh(struct parser *p)
+{
+	struct scene *s = p->s;
+	struct scene_mesh *m = &s->meshes[s->mesh_count];
+	char name[SCENE_NAME_MAX];
+	TRY(name_of(p, "mesh name", name));
+	if (find(s->meshes, s->mesh_count, sizeof(*m), name) != s->mesh_count)
+		return err_input(p->t.name, p->t.line, "mesh '%s' defined twice", name);
+	const char *kind, *tok;
+	size_t klen, len;
+	TRY(word(p, "mesh kind (box, quad, sphere, teapot or file)", &kind, &klen));
+	uint32_t level = 0;
+	char path[SCENE_PATH_MAX];
+	bool file = mesh_tok_is(kind, klen, "file"), asset = false;
+	if (mesh_tok_is(kind, klen, "sphere") || mesh_tok_is(kind, klen, "teapot")) {
+		bool sphere = klen == 6;
+		uint64_t lv;
+		TRY(mesh_text_uint(&p->t, sphere ? "sphere level" : "teapot level",
+				   sphere ? SPHERE_MAX : TEAPOT_MAX_LEVEL, &lv));
+		if (!sphere && lv == 0)
+			return err_input(p->t.name, p->t.line, "teapot level must be at least 1");
+		level = (uint32_t)lv;
+	} else if (file) {
+		TRY(word(p, "mesh file path", &tok, &len));
+		TRY(resolve_path(p, tok, len, path, &asset));
+	} else if (!mesh_tok_is(kind, klen, "box") && !mesh_tok_is(kind, klen, "quad") &&
+		   !mesh_tok_is(kind, klen, "plane")) {
+		return err_input(p->t.name, p->t.line,
+				 "unknown mesh kind '%.*s' (box, quad, plane, sphere, teapot or file)",
+				 SHOW(klen), kind);
+	}
+	uint64_t sub = 0;
+	bool normalize = false;
+	float scale = 1;
+	while (mesh_text_more(&p->t)) {
+		const uint8_t *save = p->t.p;
+		mesh_text_token(&p->t, &tok, &len);
+		if (mesh_tok_is(tok, len, "subdivide")) {
+			TRY(mesh_text_uint(&p->t, "subdivide level", SUBDIVIDE_MAX, &sub));
+		} else if (mesh_tok_is(tok, len, "normalize")) {
+			normalize = true;
+		} else if (mesh_tok_is(tok, len, "scale")) {
+			TRY(mesh_text_float(&p->t, "mesh scale", &scale));
+			if (!(scale > 0))
+				return err_input(p->t.name, p->t.line, "mesh scale must be positive");
+		} else {
+			p->t.p = save;
+			return unexpected(p, "mesh");
+		}
+	}
+
+	int line = p->t.line;
+	arena_temp tmp = arena_temp_begin(p->a);
+	int r;
+	if (file) {
+		FILE *f = fopen(path, "rb");
+		if (!f)
+			return err_input(p->t.name, line, "cannot open mesh file '%s': %s%s", path,
+					 strerror(errno),
+					 asset ? " (run tools/fetch-assets or set FAUST_ASSETS)" : "");
+		fclose(f);
+		r = mesh_load_file(p->a, path, m);
+	} else {
+		r = load_builtin(p, kind, klen, m, level);
+	}
+	if (r)
+		return r;
+	if (sub > 0) {
+		struct scene_mesh out;
+		r = subdivide_loop(p->a, name, m, (uint32_t)sub, &out);
+		if (r) {
+			arena_temp_end(tmp);
+			return r;
+		}
+		mesh_keep(tmp, &out);
+		*m = out;
+	}
+	if (normalize || scale != 1)
+		normalize_mesh(m, normalize, scale);
+	TRY(mesh_order_morton(p->a, m));
+	memset(m->name, 0, sizeof(m->name));
+	memcpy(m->name, name, sizeof(name));
+	s->mesh_count++;
+	return 0;
+}
+
+static int
+parse_instance(struct parser *p)
+{
+	struct scene *s = p->s;
+	struct scene_instance *in = &s->instances[s->instance_count];
+	memset(in, 0, sizeof(*in));
+	TRY(name_of(p, "instance name", in->name));
+	if (strcmp(in->name, "camera") == 0)
+		return err_input(p->t.name, p->t.line, "'camera' is reserved, not an instance name");
+	if (find(s->instances, s->instance_count, sizeof(*in), in->name) != s->instance_count)
+		return err_input(p->t.name, p->t.line, "instance '%s' defined twice", in->name);
+	char ref[SCENE_NAME_MAX];
+	TRY(name_of(p, "mesh name", ref));
+	in->mesh = find(s->meshes, s->mesh_count, sizeof(s->meshes[0]), ref);
+	if (in->mesh == s->mesh_count)
+		return err_input(p->t.name, p->t.line, "undefined mesh '%s'", ref);
+	TRY(name_of(p, "material name", ref));
+	in->material = find(s->materials, s->material_count, sizeof(s->materials[0]), ref);
+	if (in->material == s->material_count)
+		return err_input(p->t.name, p->t.line, "undefined material '%s'", ref);
+	mat4 m;
+	glm_mat4_identity(m);
+	const char *tok;
+	size_t len;
+	/* operations compose left to right (OpenGL's matrix stack): the last
+	 * written is applied to the object first */
+	while (mesh_text_token(&p->t, &tok, &len)) {
+		if (mesh_tok_is(tok, len, "translate")) {
+			vec3 v;
+			TRY(read_vec3(p, "translation", v));
+			glm_translate(m, v);
+		} else if (mesh_tok_is(tok, len, "rotate")) {
+			float deg;
+			vec3 axis;
+			TRY(mesh_text_float(&p->t, "rotation angle", &deg));
+			TRY(unit_axis(p, axis));
+			if (deg != 0)
+				glm_rotate(m, glm_rad(deg), axis);
+		} else if (mesh_tok_is(tok, len, "scale")) {
+			vec3 v;
+			TRY(mesh_text_float(&p->t, "scale", &v[0]));
+			v[1] = v[2] = v[0];
+			if (next_is_number(p)) {
+				TRY(mesh_text_float(&p->t, "scale", &v[1]));
+				TRY(mesh_text_float(&p->t, "scale", &v[2]));
+			}
+			if (v[0] == 0 || v[1] == 0 || v[2] == 0)
+				return err_input(p->t.name, p->t.line, "scale must not be zero");
+			glm_scale(m, v);
+		} else {
+			return err_input(p->t.name, p->t.line, "unknown option '%.*s' for instance",
+					 SHOW(len), tok);
+		}
+	}
+	memcpy(in->transform, m, sizeof(mat4));
+	s->instance_count++;
+	return 0;
+}
+
+/* The animation of an instance or the camera named by the next token. */
+static int
+anim_target(struct parser *p, struct scene_anim **an, uint32_t *index)
+{
+	char name[SCENE_NAME_MAX];
+	TRY(name_of(p, "animation target (an instance or camera)", name));
+	struct scene *s = p->s;
+	if (strcmp(name, "camera") == 0) {
+		*an = &s->camera.anim;
+		*index = s->instance_count;
+		return 0;
+	}
+	uint32_t i = find(s->instances, s->instance_count, sizeof(s->instances[0]), name);
+	if (i == s->instance_count)
+		return err_input(p->t.name, p->t.line, "undefined instance '%s'", name);
+	*an = &s->instances[i].anim;
+	*index = i;
+	return 0;
+}
+
+static int
+parse_spin_orbit(struct parser *p, bool orbit)
+{
+	struct scene_anim *an;
+	uint32_t target;
+	TRY(anim_target(p, &an, &target));
+	if (an->kind != SCENE_ANIM_NONE)
+		return err_input(p->t.name, p->t.line, "target already has an animation");
+	bool axis = false, speed = false, center = false;
+	const char *tok;
+	size_t len;
+	float v;
+	while (mesh_text_token(&p->t, &tok, &len)) {
+		if (mesh_tok_is(tok, len, "axis")) {
+			TRY(unit_axis(p, an->axis));
+			axis = true;
+		} else if (mesh_tok_is(tok, len, "center") && orbit) {
+			TRY(read_vec3(p, "center", an->center));
+			center = true;
+		} else if (mesh_tok_is(tok, len, "speed")) {
+			TRY(mesh_text_float(&p->t, "speed", &v));
+			an->speed = glm_rad(v);
+			speed = true;
+		} else if (mesh_tok_is(tok, len, "phase")) {
+			TRY(mesh_text_float(&p->t, "phase", &v));
+			an->phase = glm_rad(v);
+		} else {
+			return err_input(p->t.name, p->t.line, "unknown option '%.*s' for %s", SHOW(len),
+					 tok, orbit ? "orbit" : "spin");
+		}
+	}
+	if (!axis || !speed || (orbit && !center))
+		return err_input(p->t.name, p->t.line, "%s needs %s", orbit ? "orbit" : "spin",
+				 orbit ? "center, axis and speed" : "axis and speed");
+	an->kind = orbit ? SCENE_ANIM_ORBIT : SCENE_ANIM_SPIN;
+	return 0;
+}
+
+static int
+parse_key(struct parser *p)
+{
+	struct scene_anim *an;
+	struct key *k = &p->keys[p->key_count];
+	TRY(anim_target(p, &an, &k->target));
+	if (an->kind != SCENE_ANIM_NONE && an->kind != SCENE_ANIM_PATH)
+		return err_input(p->t.name, p->t.line, "target already has an animation");
+	TRY(mesh_text_float(&p->t, "key time", &k->t));
+	TRY(read_vec3(p, "key position", k->p));
+	if (mesh_text_more(&p->t))
+		return unexpected(p, "key");
+	/* keys of one target must come in time order */
+	for (uint32_t i = p->key_count; i-- > 0;)
+		if (p->keys[i].target == k->target) {
+			if (!(k->t > p->keys[i].t))
+				return err_input(p->t.name, p->t.line,
+						 "key time %g is not after the previous key's %g", (double)k->t,
+						 (double)p->keys[i].t);
+			break;
+		}
+	k->line = p->t.line;
+	an->kind = SCENE_ANIM_PATH;
+	an->key_count++;
+	p->key_count++;
+	return 0;
+}
+
+static int
+parse_line(struct parser *p, const char *kw, size_t len)
+{
+	struct scene *s = p->s;
+	if (mesh_tok_is(kw, len, "name")) {
+		const char *tok;
+		size_t n;
+		TRY(word(p, "scene name", &tok, &n));
+		memset(s->name, 0, sizeof(s->name));
+		memcpy(s->name, tok, n < sizeof(s->name) - 1 ? n : sizeof(s->name) - 1);
+	} else if (mesh_tok_is(kw, len, "time_step")) {
+		float ts;
+		TRY(mesh_text_float(&p->t, "time_step", &ts));
+		if (!(ts > 0))
+			return err_input(p->t.name, p->t.line, "time_step must be positive");
+		s->time_step = ts;
+	} else if (mesh_tok_is(kw, len, "camera")) {
+		return parse_camera(p);
+	} else if (mesh_tok_is(kw, len, "material")) {
+		return parse_material(p);
+	} else if (mesh_tok_is(kw, len, "mesh")) {
+		return parse_mesh(p);
+	} else if (mesh_tok_is(kw, len, "instance")) {
+		return parse_instance(p);
+	} else if (mesh_tok_is(kw, len, "spin") || mesh_tok_is(kw, len, "orbit")) {
+		return parse_spin_orbit(p, len == 5);
+	} else if (mesh_tok_is(kw, len, "key")) {
+		return parse_key(p);
+	} else {
+		return err_input(p->t.name, p->t.line, "unknown keyword '%.*s'", SHOW(len), kw);
+	}
+	if (mesh_text_more(&p->t))
+		return unexpected(p, "this line");
+	return 0;
+}
+
+/* Hands each target its keys as contiguous arrays. */
+static void
+gather_keys(struct parser *p)
+{
+	struct scene *s = p->s;
+	for (uint32_t target = 0; target <= s->instance_count; target++) {
+		struct scene_anim *an =
+			target == s->instance_count ? &s->camera.anim : &s->instances[target].anim;
+		if (an->kind != SCENE_ANIM_PATH)
+			continue;
+		an->key_times = arena_push(p->a, float, an->key_count);
+		an->key_pos = arena_push(p->a, float, 3u * an->key_count);
+		uint32_t n = 0;
+		for (uint32_t i = 0; i < p->key_count; i++)
+			if (p->keys[i].target == target) {
+				an->key_times[n] = p->keys[i].t;
+				memcpy(&an->key_pos[n * 3u], p->keys[i].p, sizeof(float) * 3);
+				n++;
+			}
+	}
+}
+
+int
+scene_parse(arena *a, const char *name, const char *dir, const uint8_t *data, size_t size,
+	    struct scene *out)
+{
+	struct parser p;
+	memset(&p, 0, sizeof(p));
+	memset(out, 0, sizeof(*out));
+	p.a = a;
+	p.s = out;
+	p.dir = dir;
+	/* pass 1: how many of each */
+	mesh_text_init(&p.t, name, data, size, '#');
+	do {
+		const char *kw;
+		size_t len;
+		if (!mesh_text_token(&p.t, &kw, &len))
+			continue;
+		if (mesh_tok_is(kw, len, "material"))
+			p.cap_mat++;
+		else if (mesh_tok_is(kw, len, "mesh"))
+			p.cap_mesh++;
+		else if (mesh_tok_is(kw, len, "instance"))
+			p.cap_inst++;
+		else if (mesh_tok_is(kw, len, "key"))
+			p.cap_key++;
+	} while (mesh_text_next_line(&p.t));
+	out->materials = arena_try_push(a, sizeof(struct scene_material), p.cap_mat, 16);
+	out->meshes = arena_try_push(a, sizeof(struct scene_mesh), p.cap_mesh, 16);
+	out->instances = arena_try_push(a, sizeof(struct scene_instance), p.cap_inst, 16);
+	p.keys = arena_try_push(a, sizeof(struct key), p.cap_key, 16);
+	if (!out->materials || !out->meshes || !out->instances || !p.keys) {
+		err_input(name, 0, "scene does not fit: arena '%s' has %zu bytes left", a->name,
+			  arena_left(a));
+		return FAUST_EXIT_MEMORY;
+	}
+	/* defaults */
+	const char *base = strrchr(name, '/');
+	snprintf(out->name, sizeof(out->name), "%s", base ? base + 1 : name);
+	out->time_step = 1.0 / 30.0;
+	out->camera.position[2] = 5;
+	out->camera.up[1] = 1;
+	out->camera.fov_y_deg = 40;
+
+	/* pass 2 */
+	mesh_text_init(&p.t, name, data, size, '#');
+	do {
+		const char *kw;
+		size_t len;
+		if (!mesh_text_token(&p.t, &kw, &len))
+			continue;
+		TRY(parse_line(&p, kw, len));
+	} while (mesh_text_next_line(&p.t));
+	if (out->instance_count == 0)
+		return err_input(name, p.t.line, "scene has no instances");
+	gather_keys(&p);
+	return 0;
+}
+
+int
+scene_load(arena *a, const char *path, struct scene *out)
+{
+	uint8_t *data;
+	size_t size;
+	TRY(mesh_read_file(a, path, &data, &size));
+	char dir[SCENE_PATH_MAX];
+	const char *slash = strrchr(path, '/');
+	if (!slash)
+		snprintf(dir, sizeof(dir), ".");
+	else if ((size_t)(slash - path) >= sizeof(dir))
+		return err_input(path, 0, "path too long");
+	else
+		snprintf(dir, sizeof(dir), "%.*s", (int)(slash - path), path);
+	if (slash == path)
+		snprintf(dir, sizeof(dir), "/");
+	return scene_parse(a, path, dir, data, size, out);
+}
