@@ -478,25 +478,43 @@ copy_image(VkCommandBuffer cmd, struct gpumem_res *img, struct gpumem_res *buf)
 	vkCmdCopyImageToBuffer(cmd, img->image, VK_IMAGE_LAYOUT_GENERAL, buf->buffer, 1, &c);
 }
 
-int
-renderer_read(struct renderer *r, const uint8_t **ldr, const float **hdr)
+/* Waits for every frame, then copies ldr_image (if not UINT32_MAX) and
+ * hdr_image to the readback buffers. */
+static int
+read_images(struct renderer *r, uint32_t ldr_image, uint32_t hdr_image)
 {
 	for (uint32_t f = 0; f < FRAME_LAG; f++)
 		TRY(wait_slot(r, f));
 	VkCommandBuffer cmd;
 	TRY(gpu_begin_once(r->g, r->cmd_pool, &cmd));
-	compute_to_compute(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
-	copy_image(cmd, gpumem_get(&r->gm, r->output), gpumem_get(&r->gm, r->readback_ldr));
-	copy_image(cmd, gpumem_get(&r->gm, r->resolved), gpumem_get(&r->gm, r->readback_hdr));
+	compute_to_compute(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR,
+			   VK_PIPELINE_STAGE_TRANSFER_BIT);
+	if (ldr_image != UINT32_MAX)
+		copy_image(cmd, gpumem_get(&r->gm, ldr_image), gpumem_get(&r->gm, r->readback_ldr));
+	copy_image(cmd, gpumem_get(&r->gm, hdr_image), gpumem_get(&r->gm, r->readback_hdr));
 	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
 	mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
 	mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
 	vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, NULL, 0,
 			     NULL);
-	TRY(gpu_end_once(r->g, r->cmd_pool, cmd));
+	return gpu_end_once(r->g, r->cmd_pool, cmd);
+}
+
+int
+renderer_read(struct renderer *r, const uint8_t **ldr, const float **hdr)
+{
+	TRY(read_images(r, r->output, r->resolved));
 	if (ldr)
 		*ldr = gpumem_get(&r->gm, r->readback_ldr)->map;
 	if (hdr)
 		*hdr = gpumem_get(&r->gm, r->readback_hdr)->map;
+	return 0;
+}
+
+int
+renderer_read_radiance(struct renderer *r, const float **hdr)
+{
+	TRY(read_images(r, UINT32_MAX, r->radiance));
+	*hdr = gpumem_get(&r->gm, r->readback_hdr)->map;
 	return 0;
 }

@@ -83,6 +83,9 @@ int renderer_frame(struct renderer *r, double t, double prev_t);
 /* Waits for all frames, copies the output to host memory: rgba8 (w*h*4)
  * and/or linear rgba32f (w*h*4 floats). Either may be NULL. */
 int renderer_read(struct renderer *r, const uint8_t **ldr, const float **hdr);
+/* The path tracer's own output of the last frame (rgba32f), before any
+ * accumulation or filtering: tests and references sum it on the host. */
+int renderer_read_radiance(struct renderer *r, const float **hdr);
 void renderer_destroy(struct renderer *r);
 const char *renderer_timer_name(uint32_t i);
 
