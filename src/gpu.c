@@ -205,7 +205,8 @@ create_instance(struct gpu *g, bool validate)
 		return err_fail(FAUST_EXIT_NO_DEVICE,
 				"no Vulkan driver found (vkCreateInstance: VK_ERROR_INCOMPATIBLE_DRIVER); "
 				"install mesa-vulkan-drivers or set VK_DRIVER_FILES");
-	VK_CHECK(r);
+	if (r != VK_SUCCESS)
+		return gpu_fail(r, "vkCreateInstance", __FILE__, __LINE__);
 	if (validate) {
 		PFN_vkCreateDebugUtilsMessengerEXT create = (PFN_vkCreateDebugUtilsMessengerEXT)
 			vkGetInstanceProcAddr(g->instance, "vkCreateDebugUtilsMessengerEXT");
@@ -248,8 +249,10 @@ device_usable(VkPhysicalDevice p, uint32_t *family, bool *has_budget, bool *has_
 	}
 	static VkExtensionProperties exts[512];
 	uint32_t n = ARRAY_SIZE(exts);
-	if (vkEnumerateDeviceExtensionProperties(p, NULL, &n, exts) < 0) {
-		snprintf(why, cap, "cannot list its extensions");
+	VkResult r = vkEnumerateDeviceExtensionProperties(p, NULL, &n, exts);
+	if (r < 0) {
+		snprintf(why, cap, "cannot list its extensions (%s%s)", gpu_result_name(r),
+			 r == VK_ERROR_OUT_OF_HOST_MEMORY ? ": raise --arena-mib" : "");
 		return false;
 	}
 	for (size_t i = 0; i < ARRAY_SIZE(required_exts); i++)
@@ -334,7 +337,7 @@ select_device(struct gpu *g, const char *want)
 	uint32_t n = GPU_MAX_DEVICES;
 	VkResult r = vkEnumeratePhysicalDevices(g->instance, &n, devs);
 	if (r != VK_SUCCESS && r != VK_INCOMPLETE)
-		VK_CHECK(r);
+		return gpu_fail(r, "vkEnumeratePhysicalDevices", __FILE__, __LINE__);
 	if (n == 0)
 		return err_fail(FAUST_EXIT_NO_DEVICE,
 				"no Vulkan device found; install mesa-vulkan-drivers (lavapipe) or a GPU driver");
@@ -386,7 +389,7 @@ gpu_list_devices(FILE *out, heap *driver_heap)
 	uint32_t n = GPU_MAX_DEVICES;
 	VkResult r = vkEnumeratePhysicalDevices(g.instance, &n, devs);
 	if (r != VK_SUCCESS && r != VK_INCOMPLETE)
-		VK_CHECK(r);
+		return gpu_fail(r, "vkEnumeratePhysicalDevices", __FILE__, __LINE__);
 	fprintf(out, "%-5s %-40s %-15s %-8s %s\n", "index", "name", "type", "vulkan", "runs faust");
 	for (uint32_t i = 0; i < n; i++) {
 		VkPhysicalDeviceProperties p;

@@ -16,7 +16,7 @@
 #include "heap.h"
 
 #define MEM_DEFAULT_MIB 512     /* lavapipe's pipelines for the showcase fit with room */
-#define MEM_MIN_MIB 8           /* below this not even the built-in scene loads */
+#define MEM_MIN_MIB 1           /* the smallest reservation split into its three parts */
 #define MEM_FRAME_SHARE 16      /* 1/16 of the total for per-frame scratch */
 #define MEM_DRIVER_SHARE 2      /* 1/2 for the driver heap */
 

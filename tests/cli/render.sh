@@ -1,0 +1,55 @@
+#!/bin/sh
+# render.sh: faust's command line: usage errors, a missing device, a too-small
+# arena, and a real render, each with its message and documented exit code.
+set -u
+F=${O:-build/release}/faust
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0; fail=0
+
+# expect NAME CODE PATTERN -- command...: exit code CODE and stderr matching PATTERN
+expect() {
+	name=$1 code=$2 pattern=$3; shift 4
+	"$@" >"$T/out" 2>"$T/err"; rc=$?
+	if [ "$rc" -eq "$code" ] && { [ -z "$pattern" ] || grep -qE -- "$pattern" "$T/err" "$T/out"; }; then
+		pass=$((pass + 1)); echo "PASS $name"
+	else
+		fail=$((fail + 1)); echo "FAIL $name: exit $rc (want $code), output:"; head -c 600 "$T/err"; head -c 300 "$T/out"
+	fi
+}
+
+expect no-command 2 'usage: faust COMMAND' -- "$F"
+expect help 0 'exit codes' -- "$F" help
+expect render-help 0 '--spp N' -- "$F" render --help
+expect unknown-command 2 "unknown command 'frobnicate'" -- "$F" frobnicate
+expect unknown-option 2 "unknown option '--nope'" -- "$F" render --nope
+expect bad-number 2 "--spp: 'many' is not a whole number" -- "$F" render --spp many
+expect zero-spp 2 "--spp: '0' is not a whole number in 1\.\.65536" -- "$F" render --spp 0
+expect bad-size 2 "--size: '12by5' is not WxH" -- "$F" render --size 12by5
+expect missing-arg 2 '--frames needs an argument' -- "$F" render --frames
+expect wrong-command 2 '--out does not apply to .info.' -- "$F" info --out x.png
+expect bad-extension 2 'must end in .png or .pfm' -- "$F" render --out x.jpg
+expect bad-exposure 2 "--exposure: 'nan' is not a finite number" -- "$F" render --exposure nan
+expect zero-arena 2 "--arena-mib: '0' is not a whole number in 1\.\." -- "$F" render --arena-mib 0
+expect no-driver 6 'no Vulkan (driver|device) found' -- env VK_DRIVER_FILES=$T/none.json VK_ICD_FILENAMES= "$F" render --out "$T/x.png"
+expect no-such-device 6 '--device 7: no such device' -- "$F" render --device 7 --out "$T/x.png"
+expect no-such-device-name 6 '--device nvidia: no such device' -- "$F" render --device nvidia --out "$T/x.png"
+expect devices 0 'llvmpipe.* yes' -- "$F" devices
+expect arena-too-small 5 'driver heap refused [0-9]+ bytes.*raise --arena-mib' -- "$F" render --arena-mib 2 --size 64x48 --out "$T/x.png"
+expect unwritable-output 9 "$T/no/such/dir/x.png" -- "$F" render --size 16x12 --spp 1 --bounces 1 --out "$T/no/such/dir/x.png"
+expect over-budget 5 'over the budget of 1.00 MiB' -- "$F" render --budget-mib 1 --size 640x480 --out "$T/x.png"
+expect render-png 0 '' -- "$F" render --validate --size 32x24 --spp 1 --bounces 2 --out "$T/a.png"
+if [ -s "$T/a.png" ] && head -c 8 "$T/a.png" | od -c | grep -q 'P   N   G'; then
+	pass=$((pass + 1)); echo "PASS png-written"
+else
+	fail=$((fail + 1)); echo "FAIL png-written"
+fi
+expect render-every-frame 0 '' -- "$F" render --size 16x12 --spp 1 --bounces 1 --frames 3 --out "$T/f%d.pfm"
+if [ -s "$T/f0.pfm" ] && [ -s "$T/f2.pfm" ] && head -c 2 "$T/f1.pfm" | grep -q PF; then
+	pass=$((pass + 1)); echo "PASS pfm-per-frame"
+else
+	fail=$((fail + 1)); echo "FAIL pfm-per-frame"
+fi
+expect info 0 'mirrors +yes' -- "$F" info
+echo "render_cli: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
