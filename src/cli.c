@@ -139,7 +139,7 @@ set_option(struct cli *c, const struct option *o, const char *val)
 		float v = strtof(val, &end);
 		if (errno || *end || !val[0] || !isfinite(v))
 			return usage_error("%s: '%s' is not a finite number", o->name, val);
-		*(float *)(base + o->offset) = v;
+		memcpy(base + o->offset, &v, sizeof(v));
 		return 0;
 	}
 	case ARG_SIZE: {

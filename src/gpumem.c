@@ -25,20 +25,24 @@ gpumem_init(struct gpumem *m, struct gpu *g, arena *a, uint32_t max_resources)
 	m->res = arena_push(a, struct gpumem_res, max_resources);
 }
 
-static int
-new_res(struct gpumem *m, const char *name, uint32_t pass, struct gpumem_res **out, uint32_t *id)
+/* A new entry in the plan, or NULL (after a message) when it cannot take one. */
+static struct gpumem_res *
+new_res(struct gpumem *m, const char *name, uint32_t pass, uint32_t *id)
 {
-	if (m->allocated)
-		return err_fail(FAUST_EXIT_MEMORY, "gpumem: '%s' declared after the plan was allocated", name);
-	if (m->count == m->cap)
-		return err_fail(FAUST_EXIT_MEMORY, "gpumem: more than %u resources planned", m->cap);
+	if (m->allocated) {
+		err_fail(FAUST_EXIT_MEMORY, "gpumem: '%s' declared after the plan was allocated", name);
+		return NULL;
+	}
+	if (m->count == m->cap) {
+		err_fail(FAUST_EXIT_MEMORY, "gpumem: more than %u resources planned", m->cap);
+		return NULL;
+	}
 	*id = m->count;
 	struct gpumem_res *r = &m->res[m->count++];
 	memset(r, 0, sizeof(*r));
 	strncpy(r->name, name, sizeof(r->name) - 1);
 	r->pass = pass;
-	*out = r;
-	return 0;
+	return r;
 }
 
 static int
@@ -56,8 +60,9 @@ gpumem_buffer(struct gpumem *m, const char *name, uint32_t pass, VkDeviceSize si
 	      VkBufferUsageFlags usage, VkMemoryPropertyFlags want, VkMemoryPropertyFlags prefer,
 	      uint32_t *id)
 {
-	struct gpumem_res *r;
-	TRY(new_res(m, name, pass, &r, id));
+	struct gpumem_res *r = new_res(m, name, pass, id);
+	if (!r)
+		return FAUST_EXIT_MEMORY;
 	VkBufferCreateInfo bi = {VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
 	bi.size = size ? size : 16; /* zero-sized buffers are invalid; keep the plan uniform */
 	bi.usage = usage;
@@ -76,8 +81,9 @@ int
 gpumem_image(struct gpumem *m, const char *name, uint32_t pass, VkFormat format, uint32_t w,
 	     uint32_t h, VkImageUsageFlags usage, uint32_t *id)
 {
-	struct gpumem_res *r;
-	TRY(new_res(m, name, pass, &r, id));
+	struct gpumem_res *r = new_res(m, name, pass, id);
+	if (!r)
+		return FAUST_EXIT_MEMORY;
 	VkImageCreateInfo ii = {VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
 	ii.imageType = VK_IMAGE_TYPE_2D;
 	ii.format = format;

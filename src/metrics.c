@@ -4,7 +4,8 @@
 #include <math.h>
 
 #define WIN METRICS_SSIM_WINDOW
-#define HALF (WIN / 2)
+#define HALF 5 /* (WIN - 1) / 2 for the 11-wide window */
+_Static_assert(2 * HALF + 1 == WIN, "SSIM window is 2*HALF+1 wide");
 
 double
 metrics_mse(const float *x, const float *y, uint32_t w, uint32_t h)
@@ -91,7 +92,7 @@ metrics_ssim(arena *scratch, const float *x, const float *y, uint32_t w, uint32_
 		return NAN;
 	double g[WIN], gsum = 0;
 	for (int k = 0; k < WIN; k++) {
-		double d = k - HALF;
+		double d = (double)k - HALF;
 		g[k] = exp(-d * d / (2 * METRICS_SSIM_SIGMA * METRICS_SSIM_SIGMA));
 		gsum += g[k];
 	}
