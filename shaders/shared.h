@@ -35,6 +35,7 @@
 #define SC_MIRRORS 0          /* scene has mirrors: keep the specular branch */
 #define SC_EMISSIVE 1         /* scene has emitters: keep the emission lookup */
 #define SC_RUSSIAN_ROULETTE 2 /* --russian-roulette */
+#define SC_COUNT_RAYS 3       /* faust bench: count traced rays (one atomic per pixel) */
 
 /* >>frame flags (FrameUniforms.size.z) */
 #define FRAME_FLAG_ACCUM_RESET 1u   /* accumulation restarts this frame */
@@ -57,7 +58,8 @@
 #define B_ACCUM_C 9     /* rgba32f: Kahan compensation of B_ACCUM */
 #define B_OUTPUT 10     /* rgba8: tonemapped, sRGB-encoded result */
 #define B_RESOLVED 11   /* rgba32f: linear result (accumulated mean or this frame) */
-#define B_COUNT 12
+#define B_STATS 12      /* uint[4]: x rays traced this frame (with SC_COUNT_RAYS) */
+#define B_COUNT 13
 
 F_STRUCT(FrameUniforms) {
 	F_MAT4(view);

@@ -15,7 +15,7 @@
 enum arg_kind { ARG_FLAG, ARG_U32, ARG_FLOAT, ARG_STRING, ARG_SIZE, ARG_TLAS };
 
 #define CMD(id) (1u << CLI_CMD_##id)
-#define RENDERING (CMD(RENDER))
+#define RENDERING (CMD(RENDER) | CMD(BENCH))
 
 struct option {
 	const char *name;
@@ -46,6 +46,7 @@ static const struct option options[] = {
 	{"--validate", ARG_FLAG, OFF(validate), RENDERING, 0, 0, NULL, "VK_LAYER_KHRONOS_validation on; any error exits 8 (also FAUST_VALIDATE=1)"},
 	{"--arena-mib", ARG_U32, OFF(arena_mib), ~0u, MEM_MIN_MIB, 1u << 20, "N", "host memory reserved at start (default 512)"},
 	{"--budget-mib", ARG_U32, OFF(budget_mib), RENDERING, 1, 1u << 24, "N", "device memory budget: refuse plans above it"},
+	{"--json", ARG_FLAG, OFF(json), CMD(BENCH), 0, 0, NULL, "print JSON instead of a table"},
 	{"--help", ARG_FLAG, OFF(help), ~0u, 0, 0, NULL, "help for the command"},
 };
 
@@ -230,5 +231,10 @@ cli_parse(struct cli *c, int argc, char **argv)
 		return 0;
 	}
 	c->render.device_budget = (VkDeviceSize)c->budget_mib << 20;
+	if (c->command == CLI_CMD_BENCH) {
+		c->render.count_rays = true;
+		if (c->frames == 1)
+			c->frames = 30; /* a median wants more than one sample */
+	}
 	return 0;
 }

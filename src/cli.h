@@ -15,6 +15,7 @@
 
 #define CLI_COMMAND_LIST(X)                                                    \
 	X(RENDER, "render", "render frames headless and write the last (or each) to a file") \
+	X(BENCH, "bench", "time every pass over frames: GPU ms (median, min, max), FPS, rays per second") \
 	X(DEVICES, "devices", "list Vulkan devices and whether each can run faust")   \
 	X(INFO, "info", "print a scene's feature set, chosen variants, triangle and instance counts") \
 	X(HELP, "help", "this help")
@@ -36,6 +37,7 @@ struct cli {
 	uint32_t budget_mib;
 	bool validate;
 	bool help;
+	bool json;
 	struct render_options render;
 };
 

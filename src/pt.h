@@ -15,6 +15,7 @@ struct pt_variant {
 	bool mirrors;
 	bool emissive;
 	bool russian_roulette;
+	bool count_rays;
 };
 
 struct pt {

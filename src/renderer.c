@@ -58,6 +58,9 @@ plan_create(struct renderer *r)
 		snprintf(name, sizeof(name), "frame uniforms [%u]", f);
 		TRY(gpumem_buffer(&r->gm, name, GPUMEM_PASS_UNIFORM, sizeof(struct FrameUniforms),
 				  VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT, hv, 0, &r->uniforms[f]));
+		snprintf(name, sizeof(name), "frame statistics [%u]", f);
+		TRY(gpumem_buffer(&r->gm, name, GPUMEM_PASS_UNIFORM, 4 * sizeof(uint32_t),
+				  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, hv, 0, &r->stats[f]));
 	}
 	return 0;
 }
@@ -171,6 +174,7 @@ descriptors_create(struct renderer *r)
 		[B_ACCUM_C] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 		[B_OUTPUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 		[B_RESOLVED] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+		[B_STATS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
 	};
 	VkDescriptorSetLayoutBinding b[B_COUNT];
 	for (uint32_t i = 0; i < B_COUNT; i++)
@@ -194,7 +198,7 @@ descriptors_create(struct renderer *r)
 	VkDescriptorPoolSize sizes[] = {
 		{VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, FRAME_LAG},
 		{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, FRAME_LAG},
-		{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 5 * FRAME_LAG},
+		{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 6 * FRAME_LAG},
 		{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 5 * FRAME_LAG},
 	};
 	VkDescriptorPoolCreateInfo pci = {VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
@@ -224,7 +228,7 @@ descriptors_create(struct renderer *r)
 			[B_MATERIALS] = r->geo.materials, [B_POSITIONS] = r->geo.positions,
 			[B_NORMALS] = r->geo.normals, [B_INDICES] = r->geo.indices,
 			[B_RADIANCE] = r->radiance, [B_ACCUM] = r->accum, [B_ACCUM_C] = r->accum_c,
-			[B_OUTPUT] = r->output, [B_RESOLVED] = r->resolved,
+			[B_OUTPUT] = r->output, [B_RESOLVED] = r->resolved, [B_STATS] = r->stats[f],
 		};
 		for (uint32_t i = 0; i < B_COUNT; i++) {
 			w[i] = (VkWriteDescriptorSet){VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -267,6 +271,7 @@ pipelines_create(struct renderer *r)
 		.mirrors = r->o.force_general || r->features.mirrors,
 		.emissive = r->o.force_general || r->features.emissive,
 		.russian_roulette = r->o.russian_roulette,
+		.count_rays = r->o.count_rays,
 	};
 	TRY(pt_create(&r->pt, g, &r->gm, r->layout, &v));
 	VkShaderModule mod;
@@ -404,6 +409,7 @@ wait_slot(struct renderer *r, uint32_t slot)
 	VK_CHECK(vkWaitForFences(g->device, 1, &r->fences[slot], VK_TRUE, UINT64_MAX));
 	VK_CHECK(vkResetFences(g->device, 1, &r->fences[slot]));
 	r->slot_pending[slot] = false;
+	r->last_rays = ((const uint32_t *)gpumem_get(&r->gm, r->stats[slot])->map)[0];
 	uint64_t ts[TIMESTAMPS_PER_SLOT];
 	VkResult res = vkGetQueryPoolResults(g->device, r->queries, slot * TIMESTAMPS_PER_SLOT, TIMESTAMPS_PER_SLOT,
 					     sizeof(ts), ts, sizeof(uint64_t), VK_QUERY_RESULT_64_BIT);
@@ -411,6 +417,7 @@ wait_slot(struct renderer *r, uint32_t slot)
 		double period_ms = (double)g->props.limits.timestampPeriod * 1e-6;
 		for (uint32_t i = 0; i < RENDER_TIMER_COUNT; i++)
 			r->last_ms[i] = (double)(ts[i + 1] - ts[i]) * period_ms;
+		r->timing_ready = true;
 	} else if (res != VK_NOT_READY) {
 		VK_CHECK(res);
 	}
@@ -425,6 +432,7 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	TRY(wait_slot(r, slot));
 	arena_reset(&r->mem->frame);
 	write_uniforms(r, slot, t, prev_t);
+	memset(gpumem_get(&r->gm, r->stats[slot])->map, 0, 4 * sizeof(uint32_t));
 	geom_write_instances(&r->geo, &r->gm, slot, t, prev_t);
 
 	VkCommandBuffer cmd = r->cmds[slot];

@@ -26,6 +26,7 @@ struct render_options {
 	bool accumulate_naive;  /* plain fp32 sums (drift test only) */
 	bool russian_roulette;
 	bool force_general;     /* build the general pipeline variant whatever the scene */
+	bool count_rays;        /* faust bench: rays traced per frame (last_rays) */
 	uint32_t tlas_update;   /* enum accel_tlas_update */
 	VkDeviceSize device_budget; /* bytes, 0 = none */
 };
@@ -58,6 +59,7 @@ struct renderer {
 	uint32_t radiance, accum, accum_c, resolved, output;
 	uint32_t readback_ldr, readback_hdr;
 	uint32_t uniforms[FRAME_LAG];
+	uint32_t stats[FRAME_LAG];   /* uint[4] per slot, host-visible */
 
 	VkDescriptorSetLayout set_layout;
 	VkPipelineLayout layout;
@@ -74,6 +76,8 @@ struct renderer {
 	uint64_t frame;           /* frames submitted */
 	uint32_t accumulated;     /* frames in the accumulation buffers */
 	double last_ms[RENDER_TIMER_COUNT]; /* GPU ms of the last completed frame */
+	uint64_t last_rays;       /* rays the last completed frame traced (count_rays) */
+	bool timing_ready;        /* last_ms/last_rays hold a completed frame */
 };
 
 int renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
