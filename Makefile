@@ -124,12 +124,16 @@ asan:
 debug:
 	$(MAKE) BUILD=debug build/debug/faust
 
-bench: deps $(O)/faust
+# run, test and bench install what is missing first, then build in a fresh
+# make so that the pkg-config flags are read after the install
+bench: deps
+	$(MAKE) $(O)/faust
 	O=$(O) tools/bench
 
-run: deps $(O)/faust
+run: deps
+	$(MAKE) $(O)/faust
 	VK_DRIVER_FILES=$${VK_DRIVER_FILES:-/usr/share/vulkan/icd.d/lvp_icd.json} \
-	  $(O)/faust render --size 320x240 --frames 1 --out faust.png
+	  $(O)/faust render --size 320x240 --frames 8 --accumulate --out faust.png
 	@echo "wrote faust.png"
 
 # >>lint: cppcheck, clang-tidy, gcc -fanalyzer; all must be clean.

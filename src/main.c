@@ -117,7 +117,8 @@ cmp_double(const void *a, const void *b)
 static int
 cmd_bench(struct cli *c, struct mem *m, struct gpu *g)
 {
-	enum { WARMUP = 3, COLS = RENDER_TIMER_COUNT + 1 };
+	enum { COLS = RENDER_TIMER_COUNT + 1 };
+	const uint32_t WARMUP = 3;
 	struct scene s;
 	TRY(load_scene(m, c, &s));
 	struct renderer r;
