@@ -610,6 +610,12 @@ kms_present(struct kms *k, uint32_t i)
 	return 0;
 }
 
+int
+kms_wait(struct kms *k)
+{
+	return wait_flip(k);
+}
+
 uint32_t
 kms_next_buffer(struct kms *k)
 {

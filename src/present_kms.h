@@ -70,6 +70,9 @@ uint32_t kms_next_buffer(struct kms *k);
 /* Shows buffer i. Returns 0, KMS_DISPLAY_LOST (logged once per loss) or
  * FAUST_EXIT_DISPLAY (a flip event did not come within 1 s). */
 int kms_present(struct kms *k, uint32_t i);
+/* Waits for a queued flip to land (before a screenshot, or exit).
+ * Returns 0 or FAUST_EXIT_DISPLAY (no event within 1 s). */
+int kms_wait(struct kms *k);
 /* Probes the connector again: 0 if connected (the next kms_present sets
  * the mode again if it had been lost), else KMS_DISPLAY_LOST. */
 int kms_check_display(struct kms *k);

@@ -2,6 +2,8 @@
  *
  * Guest (on the virtual board):
  *   kms_pattern [--card C] [--connector N] [--mode M] [--buffers 2|3] [--frames N]
+ *               [--tag T]   (screendumps are named T<name>: Tbefore, Tpattern, ...)
+ *               [--no-snap] (no screendump requests: error-path runs)
  *     holds a plain fd on the card (so the kernel's lastclose does not put
  *     fbcon back for us: only kms_close may), asks the host for a screendump
  *     "before", opens KMS, presents N frames (frame f draws the pattern with
@@ -12,6 +14,7 @@
  *   kms_pattern --expect W H FRAME out.ppm   the picture frame FRAME should give
  *   kms_pattern --compare A.ppm B.ppm [TOL]  0 if every channel differs by <= TOL
  *   kms_pattern --differ A.ppm B.ppm         0 if the pictures differ
+ *   kms_pattern --nonblack A.ppm             0 if some pixel is not black
  *
  * Screendumps: "BOARD_SNAP name" on stdout, then one line from the host on
  * /dev/ttyS1 (tests/board/run-board); without ttyS1 it waits 3 s.
@@ -153,10 +156,15 @@ compare(const char *a, const char *b, int tol, int quiet)
 
 /* >>guest */
 
+static const char *tag = "";
+static int no_snap;
+
 static void
 snap(const char *name)
 {
-	printf("BOARD_SNAP %s\n", name);
+	if (no_snap)
+		return;
+	printf("BOARD_SNAP %s%s\n", tag, name);
 	fflush(stdout);
 	int fd = open("/dev/ttyS1", O_RDONLY | O_NOCTTY);
 	if (fd < 0) {
@@ -188,6 +196,16 @@ main(int argc, char **argv)
 		long bad = compare(argv[2], argv[3], argc > 4 ? atoi(argv[4]) : 0, 0);
 		return bad == 0 ? 0 : 1;
 	}
+	if (argc >= 3 && strcmp(argv[1], "--nonblack") == 0) {
+		struct ppm p;
+		if (ppm_read(argv[2], &p))
+			return 1;
+		size_t lit = 0;
+		for (size_t i = 0; i < (size_t)p.w * p.h * 3; i++)
+			lit += p.rgb[i] != 0;
+		printf("%s: %zu non-zero channels\n", argv[2], lit);
+		return lit > 0 ? 0 : 1;
+	}
 	if (argc >= 4 && strcmp(argv[1], "--differ") == 0) {
 		long bad = compare(argv[2], argv[3], 0, 1);
 		printf("%s vs %s: %ld pixels differ\n", argv[2], argv[3], bad);
@@ -196,7 +214,16 @@ main(int argc, char **argv)
 
 	struct kms_options o = {NULL, NULL, NULL, 2};
 	uint32_t frames = 8;
-	for (int i = 1; i + 1 < argc; i += 2) {
+	for (int i = 1; i < argc; i += 2) {
+		if (strcmp(argv[i], "--no-snap") == 0) {
+			no_snap = 1;
+			i--;
+			continue;
+		}
+		if (i + 1 >= argc) {
+			fprintf(stderr, "kms_pattern: %s needs a value\n", argv[i]);
+			return 2;
+		}
 		if (strcmp(argv[i], "--card") == 0)
 			o.card = argv[i + 1];
 		else if (strcmp(argv[i], "--connector") == 0)
@@ -205,6 +232,8 @@ main(int argc, char **argv)
 			o.mode = argv[i + 1];
 		else if (strcmp(argv[i], "--buffers") == 0)
 			o.buffers = (uint32_t)atoi(argv[i + 1]);
+		else if (strcmp(argv[i], "--tag") == 0)
+			tag = argv[i + 1];
 		else if (strcmp(argv[i], "--frames") == 0)
 			frames = (uint32_t)atoi(argv[i + 1]);
 		else {
@@ -236,12 +265,12 @@ main(int argc, char **argv)
 		st = kms_present(k, b);
 	}
 	/* let the last flip land before the picture is taken */
-	uint32_t spare = kms_next_buffer(k);
-	(void)spare;
+	if (st == 0)
+		st = kms_wait(k);
 	double dt = now_s() - t0;
 	const struct kms_buffer *b0 = kms_get_buffer(k, 0);
-	printf("kms_pattern: %s frames %u shown %llu in %.3f s (%.1f fps) stride %u fd %d\n", desc,
-	       frames, (unsigned long long)kms_frames_shown(k), dt,
+	printf("kms_pattern %s: %s frames %u shown %llu in %.3f s (%.1f fps) stride %u fd %d\n",
+	       tag[0] ? tag : "-", desc, frames, (unsigned long long)kms_frames_shown(k), dt,
 	       dt > 0 ? (double)kms_frames_shown(k) / dt : 0.0, b0->stride, b0->dmabuf_fd);
 	fflush(stdout);
 	if (st != 0) {
@@ -251,7 +280,7 @@ main(int argc, char **argv)
 	}
 	snap("pattern");
 	int cd = kms_check_display(k);
-	printf("kms_pattern: kms_check_display %d\n", cd);
+	printf("kms_pattern %s: kms_check_display %d\n", tag[0] ? tag : "-", cd);
 	kms_close(k);
 	snap("restored");
 	if (keeper >= 0)
