@@ -441,7 +441,7 @@ open_and_select(arena *a, const struct kms_options *o, struct kms *k)
 				   sizeof(k->conn_name));
 		k->mode = conn->modes[c.mode];
 		k->crtc_id = p.t.crtcs[c.crtc];
-		k->plane_id = c.plane != KMS_NONE ? p.t.planes[c.plane].id : 0;
+		k->plane_id = c.plane != KMS_NONE && p.t.planes ? p.t.planes[c.plane].id : 0;
 	}
 	probe_free(&p);
 	arena_temp_end(t);
