@@ -30,6 +30,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <sys/mman.h>
 #include <unistd.h>
 #include <xf86drm.h>
 
@@ -277,6 +278,18 @@ main(int argc, char **argv)
 		fprintf(stderr, "kms_pattern: kms_present failed (%d)\n", st);
 		kms_close(k);
 		return 1;
+	}
+	/* what a Vulkan import (lavapipe maps dma-bufs) relies on: the PRIME
+	 * fd maps, and shows what was written through the dumb/GBM map */
+	const struct kms_buffer *fb = kms_get_buffer(k, 0);
+	if (fb->dmabuf_fd >= 0) {
+		size_t len = (size_t)fb->stride * fb->height;
+		void *m = mmap(NULL, len, PROT_READ, MAP_SHARED, fb->dmabuf_fd, 0);
+		int same = m != MAP_FAILED && memcmp(m, fb->map, len) == 0;
+		printf("kms_pattern %s: prime mmap %s\n", tag[0] ? tag : "-",
+		       m == MAP_FAILED ? "fails" : same ? "ok" : "differs");
+		if (m != MAP_FAILED)
+			munmap(m, len);
 	}
 	snap("pattern");
 	int cd = kms_check_display(k);

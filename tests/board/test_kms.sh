@@ -104,25 +104,35 @@ run_checks() {
 			same_size "$d/${t}restored.ppm" "$d/${t}before.ppm"
 	fi
 	check "$t: after kms_close the pattern is gone" "$KP" --differ "$d/${t}restored.ppm" "$d/${t}pattern.ppm"
+	case "$desc" in
+	*prime*)
+		grep -q "^kms_pattern $t: prime mmap ok" "$d/serial.log" &&
+			ok "$t: the PRIME fd maps and shows the frame" || bad "$t: the PRIME fd maps and shows the frame" ;;
+	esac
 	grep -q "^kms_pattern $t: kms_check_display 0" "$d/serial.log" > "$B/last.out" 2>&1 &&
 		ok "$t: kms_check_display says connected" || bad "$t: kms_check_display says connected"
 }
 
 fbcon='echo "faust board test: this is fbcon on tty1" > /dev/tty1'
 
-# >>virtio-gpu: GBM (Mesa kms_swrast) + atomic + 2 buffers, then dumb + legacy + 3
+# >>virtio-gpu, two heads (the second disconnected: auto must skip it):
+# GBM (Mesa kms_swrast) + atomic + 2 buffers, then dumb + legacy + 3
 d=$B/test-virtio
-tests/board/run-board --gpu virtio --dir "$d" --timeout 90 "$fbcon
+tests/board/run-board --gpu virtio2 --dir "$d" --timeout 90 "$fbcon
 kms_pattern --no-snap --connector HDMI-A-9; echo \"NEG connector \$?\"
+kms_pattern --no-snap --connector Virtual-2; echo \"NEG disconnected \$?\"
 kms_pattern --no-snap --mode 123x45; echo \"NEG mode \$?\"
 kms_pattern --tag a- --frames 8
 FAUST_KMS_ALLOC=dumb FAUST_KMS_LEGACY=1 kms_pattern --tag b- --buffers 3 --frames 9" > "$B/last.out" 2>&1
 st=$?
 if [ "$st" -eq 0 ]; then ok "virtio-gpu: board booted, guest exit 0 ($(sed -n 's/.*, \([0-9]*\) s,.*/\1/p' "$B/last.out") s)"
 else cat "$d/serial.log" >> "$B/last.out"; bad "virtio-gpu: board booted, guest exit 0 (status $st)"; fi
-grep -q 'faust: connector HDMI-A-9 not found on /dev/dri/card0 (it has: Virtual-1)' "$d/serial.log" &&
+grep -q 'faust: connector HDMI-A-9 not found on /dev/dri/card0 (it has: Virtual-1, Virtual-2)' "$d/serial.log" &&
 	grep -q 'NEG connector 7' "$d/serial.log" && ok "virtio-gpu: absent connector: exit 7 and message" ||
 	{ grep -A1 'HDMI-A-9' "$d/serial.log" > "$B/last.out"; bad "virtio-gpu: absent connector: exit 7 and message"; }
+grep -q 'faust: connector Virtual-2 on /dev/dri/card0 is disconnected; use --present headless' "$d/serial.log" &&
+	grep -q 'NEG disconnected 7' "$d/serial.log" && ok "virtio-gpu: disconnected connector: exit 7 and message" ||
+	{ grep -A1 'Virtual-2' "$d/serial.log" > "$B/last.out"; bad "virtio-gpu: disconnected connector: exit 7 and message"; }
 grep -q 'faust: mode 123x45 not offered by Virtual-1 on /dev/dri/card0; it offers 1280x800@75 (preferred), ' "$d/serial.log" &&
 	grep -q 'NEG mode 7' "$d/serial.log" && ok "virtio-gpu: unoffered mode: exit 7 and the list" ||
 	{ grep -A1 '123x45' "$d/serial.log" > "$B/last.out"; bad "virtio-gpu: unoffered mode: exit 7 and the list"; }
