@@ -136,7 +136,10 @@ grep -q 'faust: connector Virtual-2 on /dev/dri/card0 is disconnected; use --pre
 grep -q 'faust: mode 123x45 not offered by Virtual-1 on /dev/dri/card0; it offers 1280x800@75 (preferred), ' "$d/serial.log" &&
 	grep -q 'NEG mode 7' "$d/serial.log" && ok "virtio-gpu: unoffered mode: exit 7 and the list" ||
 	{ grep -A1 '123x45' "$d/serial.log" > "$B/last.out"; bad "virtio-gpu: unoffered mode: exit 7 and the list"; }
-run_checks "$d" a- 8 "gbm x2 prime atomic"
+# GBM in the guest needs Mesa's DRI loader (libgl1-mesa-dri); without it dumb buffers
+if [ -f /usr/lib/x86_64-linux-gnu/dri/libdril_dri.so ]; then alloc=gbm
+else alloc=dumb; echo "     no libgl1-mesa-dri: GBM falls back to dumb buffers"; fi
+run_checks "$d" a- 8 "$alloc x2 prime atomic"
 run_checks "$d" b- 9 "dumb x3 prime legacy"
 
 # >>bochs-drm (-vga std): defaults, then dumb at another mode (restore must
