@@ -17,6 +17,7 @@
 	X(RENDER, "render", "render frames headless and write the last (or each) to a file") \
 	X(DEVICES, "devices", "list Vulkan devices and whether each can run faust")   \
 	X(INFO, "info", "print a scene's feature set, chosen variants, triangle and instance counts") \
+	X(MEMREPORT, "memreport", "print the device and host memory plan without rendering") \
 	X(HELP, "help", "this help")
 
 enum cli_command {
@@ -36,6 +37,11 @@ struct cli {
 	uint32_t budget_mib;
 	bool validate;
 	bool help;
+	/* memreport, and render --memory-report */
+	bool memory_report;
+	bool json;
+	const char *sizes;
+	const char *svg;
 	struct render_options render;
 };
 

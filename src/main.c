@@ -5,6 +5,7 @@
 #include "gpu.h"
 #include "image.h"
 #include "mem.h"
+#include "memreport.h"
 #include "renderer.h"
 #include "scene.h"
 
@@ -100,8 +101,19 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 		fputc('\n', stderr);
 	if (st == 0 && !each)
 		st = write_output(&r, m, c->out);
+	if (st == 0 && c->memory_report)
+		st = memreport_renderer(stdout, &r, c->json);
 	renderer_destroy(&r);
 	return st;
+}
+
+static int
+cmd_memreport(struct cli *c, struct mem *m, struct gpu *g)
+{
+	struct scene s;
+	TRY(load_scene(m, c, &s));
+	struct memreport_options mo = {.json = c->json, .sizes = c->sizes, .svg = c->svg};
+	return memreport_command(g, m, &s, &c->render, &mo);
 }
 
 static int
@@ -149,7 +161,7 @@ main(int argc, char **argv)
 		struct gpu_options go = {.device = c.device, .validate = c.validate};
 		st = gpu_create(&g, &m.driver, &go);
 		if (st == 0)
-			st = cmd_render(&c, &m, &g);
+			st = c.command == CLI_CMD_MEMREPORT ? cmd_memreport(&c, &m, &g) : cmd_render(&c, &m, &g);
 		int st2 = gpu_destroy(&g);
 		if (st == 0)
 			st = st2;

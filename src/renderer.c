@@ -340,6 +340,27 @@ renderer_destroy(struct renderer *r)
 	r->init_done = 0;
 }
 
+/* >>plan only (memreport): init_steps[0] alone, then the layout */
+int
+renderer_plan_only(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
+		   const struct render_options *o)
+{
+	memset(r, 0, sizeof(*r));
+	r->g = g;
+	r->mem = mem;
+	r->scene = s;
+	r->o = *o;
+	scene_features_of(s, &r->features);
+	int st = plan_create(r);
+	if (st != 0) {
+		plan_destroy(r); /* gpumem_finish takes a partial plan */
+		return st;
+	}
+	r->init_done = 1; /* renderer_destroy runs init_steps[0].destroy: plan_destroy */
+	gpumem_layout(&r->gm);
+	return 0;
+}
+
 /* >>frame */
 static void
 write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)

@@ -84,6 +84,12 @@ int renderer_frame(struct renderer *r, double t, double prev_t);
  * and/or linear rgba32f (w*h*4 floats). Either may be NULL. */
 int renderer_read(struct renderer *r, const uint8_t **ldr, const float **hdr);
 void renderer_destroy(struct renderer *r);
+/* memreport: the plan step alone. Declares every resource (buffers and
+ * images are created, their requirements queried) and lays them out with
+ * gpumem_layout(); no device memory is allocated. r->gm holds the plan until
+ * renderer_destroy(). */
+int renderer_plan_only(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
+		       const struct render_options *o);
 const char *renderer_timer_name(uint32_t i);
 
 #endif

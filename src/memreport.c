@@ -1,0 +1,673 @@
+/* memreport.c: the memory plan in numbers (see memreport.h). */
+#include "memreport.h"
+
+#include "err.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MIB (1024.0 * 1024.0)
+
+/* >>names */
+#define MEMREPORT_FORMAT_LIST(X)              \
+	X(R8_UNORM)                           \
+	X(R8G8_UNORM)                         \
+	X(R8G8B8A8_UNORM)                     \
+	X(R8G8B8A8_SRGB)                      \
+	X(B8G8R8A8_UNORM)                     \
+	X(B8G8R8A8_SRGB)                      \
+	X(A2B10G10R10_UNORM_PACK32)           \
+	X(B10G11R11_UFLOAT_PACK32)            \
+	X(R16_SFLOAT)                         \
+	X(R16G16_SFLOAT)                      \
+	X(R16G16B16A16_SFLOAT)                \
+	X(R16G16B16A16_UNORM)                 \
+	X(R32_SFLOAT)                         \
+	X(R32_UINT)                           \
+	X(R32G32_SFLOAT)                      \
+	X(R32G32_UINT)                        \
+	X(R32G32B32_SFLOAT)                   \
+	X(R32G32B32A32_SFLOAT)                \
+	X(R32G32B32A32_UINT)                  \
+	X(D16_UNORM)                          \
+	X(D32_SFLOAT)
+
+const char *
+memreport_format_name(VkFormat f)
+{
+	switch (f) {
+	case VK_FORMAT_UNDEFINED:
+		return "-";
+#define X(n)                  \
+	case VK_FORMAT_##n:   \
+		return #n;
+		MEMREPORT_FORMAT_LIST(X)
+#undef X
+	default:
+		return "UNKNOWN_FORMAT";
+	}
+}
+
+const char *
+memreport_scope_name(uint32_t scope)
+{
+	static const char *const names[HEAP_SCOPES] = {
+		[VK_SYSTEM_ALLOCATION_SCOPE_COMMAND] = "command",
+		[VK_SYSTEM_ALLOCATION_SCOPE_OBJECT] = "object",
+		[VK_SYSTEM_ALLOCATION_SCOPE_CACHE] = "cache",
+		[VK_SYSTEM_ALLOCATION_SCOPE_DEVICE] = "device",
+		[VK_SYSTEM_ALLOCATION_SCOPE_INSTANCE] = "instance",
+		[HEAP_SCOPE_OTHER] = "other (libpng)",
+	};
+	return scope < HEAP_SCOPES ? names[scope] : "?";
+}
+
+static void
+flags_text(char *buf, size_t cap, VkMemoryPropertyFlags f)
+{
+	static const struct {
+		VkMemoryPropertyFlags bit;
+		const char *name;
+	} bits[] = {
+		{VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, "DEVICE_LOCAL"},
+		{VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT, "HOST_VISIBLE"},
+		{VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, "HOST_COHERENT"},
+		{VK_MEMORY_PROPERTY_HOST_CACHED_BIT, "HOST_CACHED"},
+		{VK_MEMORY_PROPERTY_LAZILY_ALLOCATED_BIT, "LAZILY_ALLOCATED"},
+	};
+	size_t at = 0;
+	buf[0] = '\0';
+	for (size_t i = 0; i < ARRAY_SIZE(bits); i++) {
+		if (!(f & bits[i].bit))
+			continue;
+		int k = snprintf(buf + at, cap - at, "%s%s", at ? "|" : "", bits[i].name);
+		if (k < 0 || (size_t)k >= cap - at)
+			return;
+		at += (size_t)k;
+	}
+	if (at == 0)
+		snprintf(buf, cap, "none");
+}
+
+/* >>collect */
+void
+memreport_totals(const struct gpumem *m, uint32_t width, uint32_t height, struct memreport_total *t)
+{
+	memset(t, 0, sizeof(*t));
+	t->width = width;
+	t->height = height;
+	for (uint32_t i = 0; i < m->block_count; i++)
+		t->blocks += m->blocks[i].size;
+	for (uint32_t i = 0; i < m->count; i++) {
+		const struct gpumem_res *r = &m->res[i];
+		uint32_t p = r->pass < GPUMEM_PASS_COUNT ? r->pass : GPUMEM_PASS_UNIFORM;
+		t->pass_bytes[p] += r->req.size;
+		t->pass_count[p]++;
+		t->used += r->req.size;
+		t->resources++;
+	}
+}
+
+static void
+collect_heaps(struct memreport *rep, const struct gpu *g)
+{
+	VkPhysicalDeviceMemoryBudgetPropertiesEXT bp = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MEMORY_BUDGET_PROPERTIES_EXT};
+	VkPhysicalDeviceMemoryProperties2 mp = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_MEMORY_PROPERTIES_2};
+	if (g->has_memory_budget)
+		mp.pNext = &bp;
+	vkGetPhysicalDeviceMemoryProperties2(g->phys, &mp);
+	rep->heap_count = mp.memoryProperties.memoryHeapCount;
+	for (uint32_t h = 0; h < rep->heap_count; h++) {
+		struct memreport_heap *hp = &rep->heaps[h];
+		hp->heap = h;
+		hp->flags = mp.memoryProperties.memoryHeaps[h].flags;
+		hp->size = mp.memoryProperties.memoryHeaps[h].size;
+		hp->has_budget = g->has_memory_budget;
+		if (hp->has_budget) {
+			hp->budget = bp.heapBudget[h];
+			hp->usage = bp.heapUsage[h];
+		}
+	}
+}
+
+void
+memreport_collect(struct memreport *rep, arena *a, const struct gpumem *m, const struct mem *mem,
+		  const char *source, const char *scene, uint32_t width, uint32_t height, VkDeviceSize budget)
+{
+	const struct gpu *g = m->g;
+	memset(rep, 0, sizeof(*rep));
+	rep->source = source;
+	rep->scene = scene;
+	snprintf(rep->device, sizeof(rep->device), "%s", g->props.deviceName);
+	rep->width = width;
+	rep->height = height;
+	rep->budget = budget;
+	collect_heaps(rep, g);
+	for (uint32_t i = 0; i < m->block_count; i++) {
+		const struct gpumem_block *b = &m->blocks[i];
+		struct memreport_type *t = &rep->types[rep->type_count++];
+		t->type = b->type;
+		t->heap = g->mem_props.memoryTypes[b->type].heapIndex;
+		t->flags = g->mem_props.memoryTypes[b->type].propertyFlags;
+		t->blocks = 1;
+		t->resources = b->resources;
+		t->size = b->size;
+		t->used = b->used;
+		t->lost = b->size - b->used;
+		t->smallest = b->smallest;
+		t->largest = b->largest;
+		if (t->heap < rep->heap_count)
+			rep->heaps[t->heap].planned += b->size;
+	}
+	rep->res_count = m->count;
+	rep->res = arena_push(a, struct memreport_res, m->count ? m->count : 1);
+	for (uint32_t i = 0; i < m->count; i++) {
+		const struct gpumem_res *r = &m->res[i];
+		struct memreport_res *o = &rep->res[i];
+		memcpy(o->name, r->name, sizeof(o->name));
+		o->pass = r->pass;
+		o->is_image = r->is_image;
+		o->format = r->format;
+		o->width = r->width;
+		o->height = r->height;
+		o->bytes = r->req.size;
+		o->alignment = r->req.alignment;
+		o->offset = r->offset;
+		o->type = r->type;
+	}
+	memreport_totals(m, width, height, &rep->total);
+	rep->reservation = mem->size;
+	rep->permanent_cap = mem->permanent.cap;
+	rep->permanent_used = mem->permanent.pos;
+	rep->permanent_peak = mem->permanent.peak;
+	rep->frame_cap = mem->frame.cap;
+	rep->frame_peak = mem->frame.peak;
+	rep->driver = mem->driver.stats;
+}
+
+bool
+memreport_over(const struct memreport *rep)
+{
+	return rep->budget && rep->total.blocks > rep->budget;
+}
+
+/* >>text */
+static void
+print_bytes(FILE *out, const char *label, VkDeviceSize b)
+{
+	fprintf(out, "  %-22s %14llu B  %10.2f MiB\n", label, (unsigned long long)b, (double)b / MIB);
+}
+
+static void
+print_budget(FILE *out, VkDeviceSize total, VkDeviceSize budget)
+{
+	if (!budget) {
+		fprintf(out, "budget: none (--budget-mib N sets one)\n");
+		return;
+	}
+	if (total > budget)
+		fprintf(out, "budget: %.2f MiB: OVER by %llu B (%.2f MiB)\n", (double)budget / MIB,
+			(unsigned long long)(total - budget), (double)(total - budget) / MIB);
+	else
+		fprintf(out, "budget: %.2f MiB: OK, %llu B (%.2f MiB) left\n", (double)budget / MIB,
+			(unsigned long long)(budget - total), (double)(budget - total) / MIB);
+}
+
+void
+memreport_print(FILE *out, const struct memreport *rep)
+{
+	fprintf(out, "memory report: scene %s, %ux%u, %s, device %s\n", rep->scene, rep->width, rep->height,
+		strcmp(rep->source, "plan") == 0 ? "plan (no device memory allocated)"
+						 : "allocated (measured after rendering)",
+		rep->device);
+
+	fprintf(out, "\ndevice memory by type (one block per type)\n");
+	fprintf(out, "  %-4s %-4s %-52s %6s %9s %12s %12s %10s %10s %12s\n", "type", "heap", "flags", "blocks",
+		"resources", "block B", "used B", "align B", "smallest", "largest");
+	for (uint32_t i = 0; i < rep->type_count; i++) {
+		const struct memreport_type *t = &rep->types[i];
+		char fl[128];
+		flags_text(fl, sizeof(fl), t->flags);
+		fprintf(out, "  %-4u %-4u %-52s %6u %9u %12llu %12llu %10llu %10llu %12llu\n", t->type, t->heap, fl,
+			t->blocks, t->resources, (unsigned long long)t->size, (unsigned long long)t->used,
+			(unsigned long long)t->lost, (unsigned long long)t->smallest,
+			(unsigned long long)t->largest);
+	}
+
+	fprintf(out, "\nheaps\n");
+	for (uint32_t h = 0; h < rep->heap_count; h++) {
+		const struct memreport_heap *hp = &rep->heaps[h];
+		fprintf(out, "  heap %u%s: size %.2f MiB, this plan %.2f MiB", h,
+			(hp->flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) ? " (device local)" : "",
+			(double)hp->size / MIB, (double)hp->planned / MIB);
+		if (hp->has_budget)
+			fprintf(out, ", driver budget %.2f MiB, in use %.2f MiB (VK_EXT_memory_budget)\n",
+				(double)hp->budget / MIB, (double)hp->usage / MIB);
+		else
+			fprintf(out, ", no budget reported (no VK_EXT_memory_budget)\n");
+	}
+
+	fprintf(out, "\nresources\n");
+	fprintf(out, "  %-32s %-24s %-22s %11s %12s %12s %4s\n", "name", "pass", "format", "extent", "bytes",
+		"offset", "type");
+	for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++) {
+		for (uint32_t i = 0; i < rep->res_count; i++) {
+			const struct memreport_res *r = &rep->res[i];
+			if (r->pass != p)
+				continue;
+			char ext[32];
+			if (r->is_image)
+				snprintf(ext, sizeof(ext), "%ux%u", r->width, r->height);
+			else
+				snprintf(ext, sizeof(ext), "buffer");
+			fprintf(out, "  %-32s %-24s %-22s %11s %12llu %12llu %4u\n", r->name, gpumem_pass_name(r->pass),
+				r->is_image ? memreport_format_name(r->format) : "-", ext,
+				(unsigned long long)r->bytes, (unsigned long long)r->offset, r->type);
+		}
+	}
+
+	fprintf(out, "\nby pass\n");
+	const struct memreport_total *t = &rep->total;
+	for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++) {
+		if (!t->pass_count[p])
+			continue;
+		fprintf(out, "  %-24s %3u resources %12llu B %10.2f MiB %5.1f%%\n", gpumem_pass_name(p),
+			t->pass_count[p], (unsigned long long)t->pass_bytes[p], (double)t->pass_bytes[p] / MIB,
+			t->used ? 100.0 * (double)t->pass_bytes[p] / (double)t->used : 0.0);
+	}
+
+	fprintf(out, "\ntotals\n");
+	fprintf(out, "  %-22s %14u\n", "resources", t->resources);
+	fprintf(out, "  %-22s %14u\n", "blocks", rep->type_count);
+	print_bytes(out, "bytes in blocks", t->blocks);
+	print_bytes(out, "bytes used", t->used);
+	print_bytes(out, "lost to alignment", t->blocks - t->used);
+
+	fprintf(out, "\nhost memory (one reservation of %.2f MiB, --arena-mib)\n", (double)rep->reservation / MIB);
+	fprintf(out, "  permanent arena        capacity %12zu B, used %12zu B (%.2f MiB)\n", rep->permanent_cap,
+		rep->permanent_used, (double)rep->permanent_used / MIB);
+	fprintf(out, "  frame arena            capacity %12zu B, peak %12zu B\n", rep->frame_cap, rep->frame_peak);
+	const struct heap_stats *d = &rep->driver;
+	fprintf(out, "  driver heap            capacity %12zu B, current %zu B, peak %zu B, live %zu, failures %llu\n",
+		d->capacity, d->current, d->peak, d->live, (unsigned long long)d->failures);
+	fprintf(out, "    %-18s %12s %12s %10s\n", "scope", "current B", "peak B", "allocs");
+	for (uint32_t s = 0; s < HEAP_SCOPES; s++)
+		fprintf(out, "    %-18s %12zu %12zu %10llu\n", memreport_scope_name(s), d->scope_current[s],
+			d->scope_peak[s], (unsigned long long)d->scope_allocs[s]);
+	fprintf(out, "\n");
+	print_budget(out, t->blocks, rep->budget);
+}
+
+/* Index of the largest (by pixels) total that fits; -1 if none does. */
+static int
+largest_fitting(const struct memreport_total *s, uint32_t n, VkDeviceSize budget)
+{
+	int best = -1;
+	for (uint32_t i = 0; i < n; i++) {
+		if (budget && s[i].blocks > budget)
+			continue;
+		if (best < 0 || (uint64_t)s[i].width * s[i].height >
+					(uint64_t)s[best].width * s[best].height)
+			best = (int)i;
+	}
+	return best;
+}
+
+void
+memreport_print_sizes(FILE *out, const struct memreport_total *s, uint32_t n, VkDeviceSize budget)
+{
+	fprintf(out, "\ntotals by resolution\n");
+	fprintf(out, "  %-11s", "size");
+	for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++)
+		if (s[0].pass_count[p])
+			fprintf(out, " %12.12s", gpumem_pass_name(p));
+	fprintf(out, " %14s %10s %s\n", "total B", "MiB", "budget");
+	for (uint32_t i = 0; i < n; i++) {
+		char sz[32];
+		snprintf(sz, sizeof(sz), "%ux%u", s[i].width, s[i].height);
+		fprintf(out, "  %-11s", sz);
+		for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++)
+			if (s[0].pass_count[p])
+				fprintf(out, " %12llu", (unsigned long long)s[i].pass_bytes[p]);
+		const char *verdict = !budget ? "-" : s[i].blocks > budget ? "OVER" : "OK";
+		fprintf(out, " %14llu %10.2f %s\n", (unsigned long long)s[i].blocks, (double)s[i].blocks / MIB,
+			verdict);
+	}
+	int best = largest_fitting(s, n, budget);
+	if (best < 0)
+		fprintf(out, "largest size that fits: none of the listed sizes fits %.2f MiB\n", (double)budget / MIB);
+	else
+		fprintf(out, "largest size that fits%s: %ux%u (%.2f MiB)\n", budget ? " the budget" : " (no budget)",
+			s[best].width, s[best].height, (double)s[best].blocks / MIB);
+}
+
+/* >>json */
+static void
+json_string(FILE *out, const char *s)
+{
+	fputc('"', out);
+	for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+		if (*p == '"' || *p == '\\')
+			fprintf(out, "\\%c", *p);
+		else if (*p < 0x20)
+			fprintf(out, "\\u%04x", *p);
+		else
+			fputc(*p, out);
+	}
+	fputc('"', out);
+}
+
+static void
+json_total(FILE *out, const struct memreport_total *t, VkDeviceSize budget)
+{
+	fprintf(out, "{\"width\": %u, \"height\": %u, \"blocks_bytes\": %llu, \"used_bytes\": %llu, "
+		     "\"resources\": %u, \"fits\": %s, \"passes\": {",
+		t->width, t->height, (unsigned long long)t->blocks, (unsigned long long)t->used, t->resources,
+		(!budget || t->blocks <= budget) ? "true" : "false");
+	bool first = true;
+	for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++) {
+		if (!t->pass_count[p])
+			continue;
+		fprintf(out, "%s", first ? "" : ", ");
+		json_string(out, gpumem_pass_name(p));
+		fprintf(out, ": %llu", (unsigned long long)t->pass_bytes[p]);
+		first = false;
+	}
+	fprintf(out, "}}");
+}
+
+void
+memreport_print_json(FILE *out, const struct memreport *rep, const struct memreport_total *sizes, uint32_t n)
+{
+	fprintf(out, "{\n  \"source\": ");
+	json_string(out, rep->source);
+	fprintf(out, ",\n  \"scene\": ");
+	json_string(out, rep->scene);
+	fprintf(out, ",\n  \"device\": ");
+	json_string(out, rep->device);
+	fprintf(out, ",\n  \"width\": %u,\n  \"height\": %u,\n", rep->width, rep->height);
+
+	fprintf(out, "  \"memory_types\": [");
+	for (uint32_t i = 0; i < rep->type_count; i++) {
+		const struct memreport_type *t = &rep->types[i];
+		char fl[128];
+		flags_text(fl, sizeof(fl), t->flags);
+		fprintf(out, "%s\n    {\"type\": %u, \"heap\": %u, \"flags\": ", i ? "," : "", t->type, t->heap);
+		json_string(out, fl);
+		fprintf(out,
+			", \"blocks\": %u, \"allocations\": %u, \"block_bytes\": %llu, \"used_bytes\": %llu, "
+			"\"alignment_bytes\": %llu, \"smallest\": %llu, \"largest\": %llu}",
+			t->blocks, t->resources, (unsigned long long)t->size, (unsigned long long)t->used,
+			(unsigned long long)t->lost, (unsigned long long)t->smallest, (unsigned long long)t->largest);
+	}
+	fprintf(out, "\n  ],\n  \"heaps\": [");
+	for (uint32_t h = 0; h < rep->heap_count; h++) {
+		const struct memreport_heap *hp = &rep->heaps[h];
+		fprintf(out, "%s\n    {\"heap\": %u, \"device_local\": %s, \"size\": %llu, \"planned\": %llu, ",
+			h ? "," : "", h, (hp->flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) ? "true" : "false",
+			(unsigned long long)hp->size, (unsigned long long)hp->planned);
+		if (hp->has_budget)
+			fprintf(out, "\"budget\": %llu, \"usage\": %llu}", (unsigned long long)hp->budget,
+				(unsigned long long)hp->usage);
+		else
+			fprintf(out, "\"budget\": null, \"usage\": null}");
+	}
+	fprintf(out, "\n  ],\n  \"resources\": [");
+	for (uint32_t i = 0; i < rep->res_count; i++) {
+		const struct memreport_res *r = &rep->res[i];
+		fprintf(out, "%s\n    {\"name\": ", i ? "," : "");
+		json_string(out, r->name);
+		fprintf(out, ", \"pass\": ");
+		json_string(out, gpumem_pass_name(r->pass));
+		fprintf(out, ", \"kind\": \"%s\", \"format\": ", r->is_image ? "image" : "buffer");
+		if (r->is_image)
+			json_string(out, memreport_format_name(r->format));
+		else
+			fprintf(out, "null");
+		fprintf(out, ", \"width\": %u, \"height\": %u, \"bytes\": %llu, \"alignment\": %llu, "
+			     "\"offset\": %llu, \"type\": %u}",
+			r->width, r->height, (unsigned long long)r->bytes, (unsigned long long)r->alignment,
+			(unsigned long long)r->offset, r->type);
+	}
+	fprintf(out, "\n  ],\n  \"passes\": [");
+	bool first = true;
+	for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++) {
+		if (!rep->total.pass_count[p])
+			continue;
+		fprintf(out, "%s\n    {\"pass\": ", first ? "" : ",");
+		json_string(out, gpumem_pass_name(p));
+		fprintf(out, ", \"resources\": %u, \"bytes\": %llu}", rep->total.pass_count[p],
+			(unsigned long long)rep->total.pass_bytes[p]);
+		first = false;
+	}
+	const struct memreport_total *t = &rep->total;
+	fprintf(out, "\n  ],\n  \"totals\": {\"resources\": %u, \"blocks\": %u, \"block_bytes\": %llu, "
+		     "\"used_bytes\": %llu, \"alignment_bytes\": %llu},\n",
+		t->resources, rep->type_count, (unsigned long long)t->blocks, (unsigned long long)t->used,
+		(unsigned long long)(t->blocks - t->used));
+	const struct heap_stats *d = &rep->driver;
+	fprintf(out,
+		"  \"host\": {\"reservation\": %zu, \"permanent\": {\"capacity\": %zu, \"used\": %zu, \"peak\": %zu}, "
+		"\"frame\": {\"capacity\": %zu, \"peak\": %zu},\n    \"driver_heap\": {\"capacity\": %zu, "
+		"\"current\": %zu, \"peak\": %zu, \"live\": %zu, \"allocs\": %llu, \"frees\": %llu, "
+		"\"failures\": %llu, \"scopes\": [",
+		rep->reservation, rep->permanent_cap, rep->permanent_used, rep->permanent_peak, rep->frame_cap,
+		rep->frame_peak, d->capacity, d->current, d->peak, d->live, (unsigned long long)d->allocs,
+		(unsigned long long)d->frees, (unsigned long long)d->failures);
+	for (uint32_t s = 0; s < HEAP_SCOPES; s++) {
+		fprintf(out, "%s\n      {\"scope\": ", s ? "," : "");
+		json_string(out, memreport_scope_name(s));
+		fprintf(out, ", \"current\": %zu, \"peak\": %zu, \"allocs\": %llu}", d->scope_current[s],
+			d->scope_peak[s], (unsigned long long)d->scope_allocs[s]);
+	}
+	fprintf(out, "]}},\n  \"budget\": {\"bytes\": ");
+	if (rep->budget) {
+		bool over = memreport_over(rep);
+		VkDeviceSize diff = over ? t->blocks - rep->budget : rep->budget - t->blocks;
+		fprintf(out, "%llu, \"status\": \"%s\", \"%s\": %llu}", (unsigned long long)rep->budget,
+			over ? "OVER" : "OK", over ? "over_by" : "left", (unsigned long long)diff);
+	} else {
+		fprintf(out, "null, \"status\": \"none\"}");
+	}
+	if (n) {
+		fprintf(out, ",\n  \"sizes\": [");
+		for (uint32_t i = 0; i < n; i++) {
+			fprintf(out, "%s\n    ", i ? "," : "");
+			json_total(out, &sizes[i], rep->budget);
+		}
+		int best = largest_fitting(sizes, n, rep->budget);
+		fprintf(out, "\n  ],\n  \"largest_fitting\": ");
+		if (best < 0)
+			fprintf(out, "null");
+		else
+			fprintf(out, "\"%ux%u\"", sizes[best].width, sizes[best].height);
+	}
+	fprintf(out, "\n}\n");
+}
+
+/* >>svg */
+static const char *const pass_colors[GPUMEM_PASS_COUNT + 1] = {
+	"#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f", "#edc948",
+	"#b07aa1", "#ff9da7", "#9c755f", "#bab0ac", "#d3d3d3", /* last: alignment */
+};
+_Static_assert(GPUMEM_PASS_COUNT + 1 <= 11, "one colour per pass, plus alignment");
+
+static void
+xml_text(FILE *out, const char *s)
+{
+	for (; *s; s++) {
+		if (*s == '&')
+			fputs("&amp;", out);
+		else if (*s == '<')
+			fputs("&lt;", out);
+		else if (*s == '>')
+			fputs("&gt;", out);
+		else if (*s == '"')
+			fputs("&quot;", out);
+		else
+			fputc(*s, out);
+	}
+}
+
+int
+memreport_write_svg(const char *path, const struct memreport_total *t, uint32_t n, VkDeviceSize budget)
+{
+	FILE *f = fopen(path, "w");
+	if (!f)
+		return err_fail(FAUST_EXIT_IO, "--svg %s: %s", path, strerror(errno));
+	const double left = 110, bar_w = 560, bar_h = 26, gap = 12, top = 40;
+	VkDeviceSize maxb = budget;
+	for (uint32_t i = 0; i < n; i++)
+		if (t[i].blocks > maxb)
+			maxb = t[i].blocks;
+	if (maxb == 0)
+		maxb = 1;
+	const double scale = bar_w / (double)maxb;
+	double legend_y = top + n * (bar_h + gap) + 20;
+	uint32_t legend_rows = (GPUMEM_PASS_COUNT + 1 + 2) / 3;
+	double height = legend_y + legend_rows * 20 + 20;
+	double width = left + bar_w + 130;
+	fprintf(f, "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+	fprintf(f, "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" "
+		   "viewBox=\"0 0 %.0f %.0f\" font-family=\"sans-serif\" font-size=\"12\">\n",
+		width, height, width, height);
+	fprintf(f, "<rect width=\"100%%\" height=\"100%%\" fill=\"white\"/>\n");
+	fprintf(f, "<text x=\"%.0f\" y=\"22\" font-size=\"15\" font-weight=\"bold\">faust device memory plan: "
+		   "bytes per pass</text>\n", left);
+	for (uint32_t i = 0; i < n; i++) {
+		double y = top + i * (bar_h + gap);
+		fprintf(f, "<g>\n<text x=\"%.0f\" y=\"%.1f\" text-anchor=\"end\">%ux%u</text>\n", left - 8,
+			y + bar_h * 0.65, t[i].width, t[i].height);
+		double x = left;
+		for (uint32_t p = 0; p <= GPUMEM_PASS_COUNT; p++) {
+			VkDeviceSize b = p < GPUMEM_PASS_COUNT ? t[i].pass_bytes[p] : t[i].blocks - t[i].used;
+			if (!b)
+				continue;
+			double w = (double)b * scale;
+			fprintf(f, "<rect x=\"%.2f\" y=\"%.1f\" width=\"%.2f\" height=\"%.0f\" fill=\"%s\"><title>",
+				x, y, w, bar_h, pass_colors[p]);
+			xml_text(f, p < GPUMEM_PASS_COUNT ? gpumem_pass_name(p) : "alignment");
+			fprintf(f, ": %llu B</title></rect>\n", (unsigned long long)b);
+			x += w;
+		}
+		fprintf(f, "<text x=\"%.2f\" y=\"%.1f\">%.2f MiB</text>\n</g>\n", x + 6, y + bar_h * 0.65,
+			(double)t[i].blocks / MIB);
+	}
+	if (budget) {
+		double bx = left + (double)budget * scale;
+		fprintf(f, "<line x1=\"%.2f\" y1=\"%.0f\" x2=\"%.2f\" y2=\"%.1f\" stroke=\"black\" "
+			   "stroke-dasharray=\"4 3\"/>\n", bx, top - 6, bx, legend_y - 14);
+		fprintf(f, "<text x=\"%.2f\" y=\"%.0f\" text-anchor=\"middle\">budget %.2f MiB</text>\n", bx, top - 8,
+			(double)budget / MIB);
+	}
+	for (uint32_t p = 0; p <= GPUMEM_PASS_COUNT; p++) {
+		double lx = left + (p % 3) * 200.0, ly = legend_y + (p / 3) * 20.0;
+		fprintf(f, "<rect x=\"%.0f\" y=\"%.0f\" width=\"12\" height=\"12\" fill=\"%s\"/>", lx, ly,
+			pass_colors[p]);
+		fprintf(f, "<text x=\"%.0f\" y=\"%.0f\">", lx + 18, ly + 10);
+		xml_text(f, p < GPUMEM_PASS_COUNT ? gpumem_pass_name(p) : "alignment");
+		fprintf(f, "</text>\n");
+	}
+	fprintf(f, "</svg>\n");
+	if (fclose(f) != 0)
+		return err_fail(FAUST_EXIT_IO, "--svg %s: %s", path, strerror(errno));
+	return 0;
+}
+
+/* >>command */
+int
+memreport_parse_sizes(const char *list, struct memreport_total *out, uint32_t cap, uint32_t *n)
+{
+	*n = 0;
+	const char *p = list;
+	while (*p) {
+		char *end;
+		errno = 0;
+		unsigned long w = strtoul(p, &end, 10);
+		if (end == p || *end != 'x')
+			return err_fail(FAUST_EXIT_USAGE, "--sizes %s: expected WxH,WxH,... (see faust --help)", list);
+		p = end + 1;
+		unsigned long h = strtoul(p, &end, 10);
+		if (end == p || (*end != ',' && *end != '\0') || errno || w < 1 || h < 1 || w > 16384 || h > 16384)
+			return err_fail(FAUST_EXIT_USAGE, "--sizes %s: expected WxH,WxH,... with sides in 1..16384",
+					list);
+		if (*n == cap)
+			return err_fail(FAUST_EXIT_USAGE, "--sizes: at most %u sizes", cap);
+		memset(&out[*n], 0, sizeof(out[*n]));
+		out[*n].width = (uint32_t)w;
+		out[*n].height = (uint32_t)h;
+		(*n)++;
+		p = *end == ',' ? end + 1 : end;
+	}
+	if (*n == 0)
+		return err_fail(FAUST_EXIT_USAGE, "--sizes: no sizes given");
+	return 0;
+}
+
+static int
+over_message(const struct memreport *rep)
+{
+	return err_fail(FAUST_EXIT_MEMORY, "memory plan at %ux%u needs %.2f MiB, OVER the budget of %.2f MiB by %.2f MiB",
+			rep->width, rep->height, (double)rep->total.blocks / MIB, (double)rep->budget / MIB,
+			(double)(rep->total.blocks - rep->budget) / MIB);
+}
+
+int
+memreport_command(struct gpu *g, struct mem *m, const struct scene *s, const struct render_options *o,
+		  const struct memreport_options *mo)
+{
+	struct memreport_total sizes[MEMREPORT_MAX_SIZES];
+	uint32_t n = 0;
+	if (mo->sizes)
+		TRY(memreport_parse_sizes(mo->sizes, sizes, MEMREPORT_MAX_SIZES, &n));
+	struct renderer r;
+	TRY(renderer_plan_only(&r, g, m, s, o));
+	struct memreport rep;
+	memreport_collect(&rep, &m->permanent, &r.gm, m, "plan", s->name, o->width, o->height, o->device_budget);
+	renderer_destroy(&r);
+	for (uint32_t i = 0; i < n; i++) {
+		/* each plan's host tables are scratch: give them back */
+		arena_temp tmp = arena_temp_begin(&m->permanent);
+		struct render_options oi = *o;
+		oi.width = sizes[i].width;
+		oi.height = sizes[i].height;
+		int st = renderer_plan_only(&r, g, m, s, &oi);
+		if (st == 0)
+			memreport_totals(&r.gm, oi.width, oi.height, &sizes[i]);
+		renderer_destroy(&r);
+		arena_temp_end(tmp);
+		TRY(st);
+	}
+	if (mo->json) {
+		memreport_print_json(stdout, &rep, sizes, n);
+	} else {
+		memreport_print(stdout, &rep);
+		if (n)
+			memreport_print_sizes(stdout, sizes, n, o->device_budget);
+	}
+	fflush(stdout);
+	if (mo->svg) {
+		if (n)
+			TRY(memreport_write_svg(mo->svg, sizes, n, o->device_budget));
+		else
+			TRY(memreport_write_svg(mo->svg, &rep.total, 1, o->device_budget));
+	}
+	if (memreport_over(&rep))
+		return over_message(&rep);
+	return 0;
+}
+
+int
+memreport_renderer(FILE *out, struct renderer *r, bool json)
+{
+	struct memreport rep;
+	memreport_collect(&rep, &r->mem->permanent, &r->gm, r->mem, r->gm.allocated ? "allocated" : "plan",
+			  r->scene->name, r->o.width, r->o.height, r->o.device_budget);
+	if (json)
+		memreport_print_json(out, &rep, NULL, 0);
+	else
+		memreport_print(out, &rep);
+	fflush(out);
+	return 0;
+}

@@ -1,0 +1,120 @@
+/* memreport.h: what faust's memory plan needs, device and host, in numbers.
+ *
+ * `faust memreport` runs the renderer's plan step alone (renderer_plan_only:
+ * buffers and images are created and their requirements queried, nothing is
+ * allocated) and reports, per memory type and heap, per resource and per
+ * pass, what the blocks would hold, next to the host arena and driver heap
+ * use and the device budget. `--sizes` repeats the plan for several
+ * resolutions and prints a table of totals; `--svg` draws bytes per pass.
+ * `faust render --memory-report` prints the same report from the allocated
+ * blocks after rendering.
+ * Does not: allocate device memory, or decide anything: the budget check that
+ * refuses a plan lives in gpumem_allocate().
+ * Lifetime: a struct memreport points into the arena it was collected with
+ * and copies what it needs from the gpumem, so it outlives the plan.
+ */
+#ifndef FAUST_MEMREPORT_H
+#define FAUST_MEMREPORT_H
+
+#include "gpumem.h"
+#include "mem.h"
+#include "renderer.h"
+#include "scene.h"
+
+#include <stdio.h>
+
+#define MEMREPORT_MAX_SIZES 32
+
+/* One resolution's totals: what --sizes and the SVG bars show. */
+struct memreport_total {
+	uint32_t width, height;
+	VkDeviceSize blocks;                     /* sum of block sizes: what is allocated */
+	VkDeviceSize used;                       /* sum of resource sizes */
+	VkDeviceSize pass_bytes[GPUMEM_PASS_COUNT];
+	uint32_t pass_count[GPUMEM_PASS_COUNT];
+	uint32_t resources;
+};
+
+struct memreport_type {
+	uint32_t type, heap;
+	VkMemoryPropertyFlags flags;
+	uint32_t blocks;                         /* 0 or 1: one block per used type */
+	uint32_t resources;
+	VkDeviceSize size, used, lost, smallest, largest;
+};
+
+struct memreport_heap {
+	uint32_t heap;
+	VkMemoryHeapFlags flags;
+	VkDeviceSize size;
+	VkDeviceSize planned;                    /* bytes of blocks in this heap */
+	bool has_budget;                         /* VK_EXT_memory_budget */
+	VkDeviceSize budget, usage;
+};
+
+struct memreport_res {
+	char name[GPUMEM_NAME_MAX];
+	uint32_t pass;
+	bool is_image;
+	VkFormat format;
+	uint32_t width, height;
+	VkDeviceSize bytes;                      /* requirements' size */
+	VkDeviceSize alignment;
+	VkDeviceSize offset;                     /* in its type's block */
+	uint32_t type;
+};
+
+struct memreport {
+	const char *source;                      /* "plan" or "allocated" */
+	const char *scene;
+	char device[VK_MAX_PHYSICAL_DEVICE_NAME_SIZE];
+	uint32_t width, height;
+	struct memreport_type types[VK_MAX_MEMORY_TYPES];
+	uint32_t type_count;                     /* types with a block */
+	struct memreport_heap heaps[VK_MAX_MEMORY_HEAPS];
+	uint32_t heap_count;
+	struct memreport_res *res;
+	uint32_t res_count;
+	struct memreport_total total;
+	VkDeviceSize budget;                     /* 0: none */
+	/* host */
+	size_t reservation;
+	size_t permanent_cap, permanent_used, permanent_peak;
+	size_t frame_cap, frame_peak;
+	struct heap_stats driver;
+};
+
+struct memreport_options {
+	bool json;
+	const char *sizes;                       /* "WxH,WxH,...", or NULL */
+	const char *svg;                         /* path, or NULL */
+};
+
+/* Fills rep from a laid-out (or allocated) plan; res is copied into a. */
+void memreport_collect(struct memreport *rep, arena *a, const struct gpumem *m, const struct mem *mem,
+		       const char *source, const char *scene, uint32_t width, uint32_t height,
+		       VkDeviceSize budget);
+/* Totals of a laid-out plan. */
+void memreport_totals(const struct gpumem *m, uint32_t width, uint32_t height, struct memreport_total *t);
+bool memreport_over(const struct memreport *rep);
+void memreport_print(FILE *out, const struct memreport *rep);
+/* sizes may be NULL (n = 0). */
+void memreport_print_json(FILE *out, const struct memreport *rep, const struct memreport_total *sizes,
+			  uint32_t n);
+void memreport_print_sizes(FILE *out, const struct memreport_total *sizes, uint32_t n, VkDeviceSize budget);
+/* Horizontal stacked bars of bytes per pass, one per total. */
+int memreport_write_svg(const char *path, const struct memreport_total *t, uint32_t n, VkDeviceSize budget);
+/* Parses "WxH,WxH"; returns 0 or FAUST_EXIT_USAGE after printing why. */
+int memreport_parse_sizes(const char *list, struct memreport_total *out, uint32_t cap, uint32_t *n);
+
+/* `faust memreport`: plan, report, exit FAUST_EXIT_MEMORY when over. */
+int memreport_command(struct gpu *g, struct mem *m, const struct scene *s, const struct render_options *o,
+		      const struct memreport_options *mo);
+/* `faust render --memory-report`: the report of the allocated plan. */
+int memreport_renderer(FILE *out, struct renderer *r, bool json);
+
+const char *memreport_format_name(VkFormat f);
+/* VkSystemAllocationScope names, and "other" for HEAP_SCOPE_OTHER. */
+const char *memreport_scope_name(uint32_t scope);
+
+#endif
