@@ -1,0 +1,267 @@
+/* test_memreport: the memory plan without allocating, on lavapipe with
+ * validation on. The plan must scale exactly with the pixel count where it
+ * depends on the size, and must equal, byte for byte, what gpumem_allocate()
+ * then allocates. */
+#include "err.h"
+#include "gpu.h"
+#include "memreport.h"
+#include "renderer.h"
+#include "scene.h"
+#include "shared.h"
+#include "support.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static struct mem m;
+static struct gpu g;
+static bool have_gpu;
+static struct scene cornell;
+
+static struct render_options
+opts(uint32_t w, uint32_t h)
+{
+	struct render_options o = {0};
+	o.width = w;
+	o.height = h;
+	o.spp = PT_DEFAULT_SPP;
+	o.bounces = PT_DEFAULT_BOUNCES;
+	return o;
+}
+
+/* A plan's report, copied out (the plan is destroyed before return). */
+static int
+plan(uint32_t w, uint32_t h, bool accumulate, struct memreport *rep)
+{
+	struct render_options o = opts(w, h);
+	o.accumulate = accumulate;
+	struct renderer r;
+	int st = renderer_plan_only(&r, &g, &m, &cornell, &o);
+	if (st != 0)
+		return st;
+	CHECK(!r.gm.allocated, "plan-only allocated memory");
+	for (uint32_t i = 0; i < r.gm.block_count; i++)
+		CHECK(r.gm.blocks[i].memory == VK_NULL_HANDLE, "block %u has device memory", i);
+	memreport_collect(rep, &m.permanent, &r.gm, &m, "plan", cornell.name, w, h, 0);
+	renderer_destroy(&r);
+	return 0;
+}
+
+static const struct memreport_res *
+find(const struct memreport *rep, const char *name)
+{
+	for (uint32_t i = 0; i < rep->res_count; i++)
+		if (strcmp(rep->res[i].name, name) == 0)
+			return &rep->res[i];
+	return NULL;
+}
+
+static bool
+is_size_dependent(const char *name, bool accumulate)
+{
+	static const char *const always[] = {"radiance", "resolved", "output", "readback rgba8",
+					     "readback rgba32f"};
+	for (size_t i = 0; i < ARRAY_SIZE(always); i++)
+		if (strcmp(name, always[i]) == 0)
+			return true;
+	return accumulate && (strcmp(name, "accumulation sum") == 0 ||
+			      strcmp(name, "accumulation compensation") == 0);
+}
+
+/* a at wa*ha, b at wb*hb: every resource either keeps its size or scales
+ * exactly with the pixel count; the ones that must scale do. */
+static void
+check_scaling(bool accumulate)
+{
+	const uint32_t wa = 160, ha = 120, wb = 640, hb = 360; /* 12x the pixels */
+	struct memreport a, b;
+	CHECK(plan(wa, ha, accumulate, &a) == 0, "plan %ux%u failed", wa, ha);
+	CHECK(plan(wb, hb, accumulate, &b) == 0, "plan %ux%u failed", wb, hb);
+	CHECK(a.res_count == b.res_count && a.res_count > 10, "resource counts %u, %u", a.res_count, b.res_count);
+	const uint64_t pa = (uint64_t)wa * ha, pb = (uint64_t)wb * hb;
+	uint32_t scaled = 0;
+	for (uint32_t i = 0; i < a.res_count; i++) {
+		const struct memreport_res *ra = &a.res[i];
+		const struct memreport_res *rb = find(&b, ra->name);
+		CHECK(rb != NULL, "'%s' missing at %ux%u", ra->name, wb, hb);
+		if (!rb)
+			continue;
+		if (is_size_dependent(ra->name, accumulate)) {
+			scaled++;
+			/* exact: bytes / pixels is the same at both sizes */
+			CHECK(ra->bytes * pb == rb->bytes * pa, "'%s': %llu B at %ux%u, %llu B at %ux%u", ra->name,
+			      (unsigned long long)ra->bytes, wa, ha, (unsigned long long)rb->bytes, wb, hb);
+			if (ra->is_image)
+				CHECK(ra->width == wa && ra->height == ha && rb->width == wb && rb->height == hb,
+				      "'%s' extent %ux%u / %ux%u", ra->name, ra->width, ra->height, rb->width, rb->height);
+		} else {
+			CHECK(ra->bytes == rb->bytes, "'%s' changed with the size: %llu -> %llu B", ra->name,
+			      (unsigned long long)ra->bytes, (unsigned long long)rb->bytes);
+		}
+	}
+	CHECK(scaled == (accumulate ? 7u : 5u), "%u size-dependent resources", scaled);
+	/* the fp32 readback is w*h*16 bytes, the rgba8 one w*h*4: by definition */
+	const struct memreport_res *hdr = find(&a, "readback rgba32f"), *ldr = find(&a, "readback rgba8");
+	CHECK(hdr && hdr->bytes == pa * 16, "readback rgba32f");
+	CHECK(ldr && ldr->bytes == pa * 4, "readback rgba8");
+	/* per-pass sums: the fixed passes keep their bytes */
+	CHECK(a.total.pass_bytes[GPUMEM_PASS_GEOMETRY] == b.total.pass_bytes[GPUMEM_PASS_GEOMETRY], "geometry");
+	CHECK(a.total.pass_bytes[GPUMEM_PASS_ACCEL] == b.total.pass_bytes[GPUMEM_PASS_ACCEL], "accel");
+	CHECK(b.total.pass_bytes[GPUMEM_PASS_OUTPUT] > a.total.pass_bytes[GPUMEM_PASS_OUTPUT], "output grows");
+}
+
+TEST(plan_scales_with_pixels)
+{
+	if (!have_gpu)
+		SKIP("no lavapipe device");
+	check_scaling(false);
+}
+
+TEST(plan_scales_with_pixels_accumulating)
+{
+	if (!have_gpu)
+		SKIP("no lavapipe device");
+	check_scaling(true);
+}
+
+/* Used bytes are affine in the pixel count: three sizes on one line. */
+TEST(plan_total_is_affine_in_pixels)
+{
+	if (!have_gpu)
+		SKIP("no lavapipe device");
+	struct memreport r1, r2, r3;
+	CHECK(plan(64, 64, false, &r1) == 0, "plan");
+	CHECK(plan(320, 240, false, &r2) == 0, "plan");
+	CHECK(plan(1280, 720, false, &r3) == 0, "plan");
+	uint64_t p1 = 64 * 64, p2 = 320 * 240, p3 = 1280 * 720;
+	uint64_t d2 = r2.total.used - r1.total.used, d3 = r3.total.used - r1.total.used;
+	CHECK(d2 * (p3 - p1) == d3 * (p2 - p1), "used bytes not affine: +%llu, +%llu", (unsigned long long)d2,
+	      (unsigned long long)d3);
+	/* per pixel: radiance 16, resolved 16, output 4 (images), readbacks
+	 * 4 + 16: 56 bytes */
+	CHECK(d2 == (p2 - p1) * 56, "%llu bytes for %llu more pixels", (unsigned long long)d2,
+	      (unsigned long long)(p2 - p1));
+	for (uint32_t i = 0; i < r3.type_count; i++)
+		CHECK(r3.types[i].size >= r3.types[i].used && r3.types[i].lost == r3.types[i].size - r3.types[i].used,
+		      "type %u: size %llu used %llu", r3.types[i].type, (unsigned long long)r3.types[i].size,
+		      (unsigned long long)r3.types[i].used);
+}
+
+/* The plan is what gets allocated: block sizes, types and every offset. */
+TEST(plan_equals_actual)
+{
+	if (!have_gpu)
+		SKIP("no lavapipe device");
+	const uint32_t w = 96, h = 64;
+	struct render_options o = opts(w, h);
+	struct renderer r;
+	CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan");
+	struct gpumem_block blocks[VK_MAX_MEMORY_TYPES];
+	uint32_t nb = r.gm.block_count;
+	memcpy(blocks, r.gm.blocks, sizeof(blocks));
+	struct memreport planned;
+	memreport_collect(&planned, &m.permanent, &r.gm, &m, "plan", cornell.name, w, h, 0);
+	renderer_destroy(&r);
+
+	int st = renderer_create(&r, &g, &m, &cornell, &o);
+	CHECK(st == 0, "renderer_create: %d", st);
+	if (st != 0)
+		return;
+	CHECK(r.gm.allocated, "not allocated");
+	CHECK(r.gm.block_count == nb, "%u blocks allocated, %u planned", r.gm.block_count, nb);
+	for (uint32_t i = 0; i < nb && i < r.gm.block_count; i++) {
+		const struct gpumem_block *pb = &blocks[i], *ab = &r.gm.blocks[i];
+		CHECK(ab->memory != VK_NULL_HANDLE, "block %u not allocated", i);
+		CHECK(pb->type == ab->type && pb->size == ab->size && pb->used == ab->used &&
+			      pb->resources == ab->resources,
+		      "block %u: planned type %u %llu B, allocated type %u %llu B", i, pb->type,
+		      (unsigned long long)pb->size, ab->type, (unsigned long long)ab->size);
+	}
+	struct memreport actual;
+	memreport_collect(&actual, &m.permanent, &r.gm, &m, "allocated", cornell.name, w, h, 0);
+	CHECK(actual.res_count == planned.res_count, "%u resources, %u planned", actual.res_count,
+	      planned.res_count);
+	for (uint32_t i = 0; i < actual.res_count && i < planned.res_count; i++) {
+		const struct memreport_res *p = &planned.res[i], *a = &actual.res[i];
+		CHECK(strcmp(p->name, a->name) == 0 && p->offset == a->offset && p->bytes == a->bytes &&
+			      p->type == a->type,
+		      "'%s' planned at %llu (%llu B), allocated '%s' at %llu (%llu B)", p->name,
+		      (unsigned long long)p->offset, (unsigned long long)p->bytes, a->name,
+		      (unsigned long long)a->offset, (unsigned long long)a->bytes);
+	}
+	CHECK(actual.total.blocks == planned.total.blocks && actual.total.used == planned.total.used,
+	      "totals %llu/%llu vs %llu/%llu", (unsigned long long)actual.total.blocks,
+	      (unsigned long long)actual.total.used, (unsigned long long)planned.total.blocks,
+	      (unsigned long long)planned.total.used);
+	renderer_destroy(&r);
+}
+
+/* Over budget: the plan says OVER and gpumem_allocate refuses, exit 5. */
+TEST(over_budget_is_refused)
+{
+	if (!have_gpu)
+		SKIP("no lavapipe device");
+	struct render_options o = opts(160, 120);
+	o.device_budget = 1u << 20; /* 160x120 needs 56 B/px = 1.03 MiB for the images and readbacks alone */
+	struct renderer r;
+	CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan");
+	struct memreport rep;
+	memreport_collect(&rep, &m.permanent, &r.gm, &m, "plan", cornell.name, 160, 120, o.device_budget);
+	renderer_destroy(&r);
+	CHECK(memreport_over(&rep), "plan of %llu B not over 1 MiB", (unsigned long long)rep.total.blocks);
+	int st = renderer_create(&r, &g, &m, &cornell, &o);
+	CHECK(st == FAUST_EXIT_MEMORY, "renderer_create over budget returned %d", st);
+	o.device_budget = rep.total.blocks; /* exactly the plan: fits */
+	CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan");
+	memreport_collect(&rep, &m.permanent, &r.gm, &m, "plan", cornell.name, 160, 120, o.device_budget);
+	renderer_destroy(&r);
+	CHECK(!memreport_over(&rep), "a plan equal to its budget is over");
+}
+
+TEST(names_and_sizes_list)
+{
+	CHECK(strcmp(memreport_format_name(VK_FORMAT_R32G32B32A32_SFLOAT), "R32G32B32A32_SFLOAT") == 0, "format");
+	CHECK(strcmp(memreport_format_name(VK_FORMAT_R8G8B8A8_UNORM), "R8G8B8A8_UNORM") == 0, "format");
+	CHECK(strcmp(memreport_scope_name(VK_SYSTEM_ALLOCATION_SCOPE_INSTANCE), "instance") == 0, "scope");
+	CHECK(strcmp(memreport_scope_name(VK_SYSTEM_ALLOCATION_SCOPE_COMMAND), "command") == 0, "scope");
+	struct memreport_total t[4];
+	uint32_t n = 0;
+	CHECK(memreport_parse_sizes("640x360,1280x720,1920x1080", t, 4, &n) == 0 && n == 3, "n = %u", n);
+	CHECK(t[2].width == 1920 && t[2].height == 1080, "third size %ux%u", t[2].width, t[2].height);
+	CHECK(memreport_parse_sizes("640x360,", t, 4, &n) == 0 && n == 1, "trailing comma");
+	CHECK(memreport_parse_sizes("640", t, 4, &n) == FAUST_EXIT_USAGE, "no x");
+	CHECK(memreport_parse_sizes("0x10", t, 4, &n) == FAUST_EXIT_USAGE, "zero side");
+	CHECK(memreport_parse_sizes("1x1,2x2,3x3,4x4,5x5", t, 4, &n) == FAUST_EXIT_USAGE, "too many");
+	CHECK(memreport_parse_sizes("", t, 4, &n) == FAUST_EXIT_USAGE, "empty");
+}
+
+/* last: destroying the device reports any validation error */
+TEST(no_validation_errors)
+{
+	if (!have_gpu)
+		SKIP("no lavapipe device");
+	have_gpu = false;
+	int st = gpu_destroy(&g);
+	CHECK(st == 0, "gpu_destroy returned %d: %u validation errors", st, g.validation_errors);
+}
+
+int
+main(void)
+{
+	setenv("VK_DRIVER_FILES", "/usr/share/vulkan/icd.d/lvp_icd.json", 0);
+	if (mem_init(&m, 256) != 0)
+		return 1;
+	scene_builtin_cornell(&m.permanent, &cornell);
+	struct gpu_options go = {.device = NULL, .validate = true};
+	have_gpu = gpu_create(&g, &m.driver, &go) == 0;
+	RUN(names_and_sizes_list);
+	RUN(plan_scales_with_pixels);
+	RUN(plan_scales_with_pixels_accumulating);
+	RUN(plan_total_is_affine_in_pixels);
+	RUN(plan_equals_actual);
+	RUN(over_budget_is_refused);
+	RUN(no_validation_errors);
+	int rc = test_summary("test_memreport");
+	mem_finish(&m);
+	return rc;
+}
