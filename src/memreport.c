@@ -617,7 +617,7 @@ int
 memreport_command(struct gpu *g, struct mem *m, const struct scene *s, const struct render_options *o,
 		  const struct memreport_options *mo)
 {
-	struct memreport_total sizes[MEMREPORT_MAX_SIZES];
+	struct memreport_total sizes[MEMREPORT_MAX_SIZES] = {0};
 	uint32_t n = 0;
 	if (mo->sizes)
 		TRY(memreport_parse_sizes(mo->sizes, sizes, MEMREPORT_MAX_SIZES, &n));
