@@ -33,6 +33,7 @@ opts(uint32_t w, uint32_t h)
 static int
 plan(uint32_t w, uint32_t h, bool accumulate, struct memreport *rep)
 {
+	memset(rep, 0, sizeof(*rep));
 	struct render_options o = opts(w, h);
 	o.accumulate = accumulate;
 	struct renderer r;
