@@ -15,7 +15,8 @@
 enum arg_kind { ARG_FLAG, ARG_U32, ARG_FLOAT, ARG_STRING, ARG_SIZE, ARG_TLAS };
 
 #define CMD(id) (1u << CLI_CMD_##id)
-#define RENDERING (CMD(RENDER) | CMD(MEMREPORT))
+#define RENDERING (CMD(RENDER))
+#define PLANNING (RENDERING | CMD(MEMREPORT)) /* options that change the memory plan */
 
 struct option {
 	const char *name;
@@ -30,22 +31,22 @@ struct option {
 #define OFF(field) offsetof(struct cli, field)
 
 static const struct option options[] = {
-	{"--scene", ARG_STRING, OFF(scene), RENDERING | CMD(INFO), 0, 0, "FILE", "scene file (default: the built-in Cornell box)"},
-	{"--size", ARG_SIZE, OFF(render.width), RENDERING, 1, 16384, "WxH", "internal resolution (default 320x240)"},
+	{"--scene", ARG_STRING, OFF(scene), PLANNING | CMD(INFO), 0, 0, "FILE", "scene file (default: the built-in Cornell box)"},
+	{"--size", ARG_SIZE, OFF(render.width), PLANNING, 1, 16384, "WxH", "internal resolution (default 320x240)"},
 	{"--frames", ARG_U32, OFF(frames), RENDERING, 1, 100000000, "N", "frames to render (default 1)"},
 	{"--spp", ARG_U32, OFF(render.spp), RENDERING, 1, 65536, "N", "samples per pixel per frame (default 4)"},
 	{"--bounces", ARG_U32, OFF(render.bounces), RENDERING, 0, PT_MAX_BOUNCES, "N", "bounces after the primary hit (default 32)"},
 	{"--seed", ARG_U32, OFF(render.seed), RENDERING, 0, UINT32_MAX, "N", "random seed (default 0)"},
 	{"--exposure", ARG_FLOAT, OFF(render.exposure), RENDERING, 0, 0, "STOPS", "exposure before the tonemap (default 0)"},
-	{"--accumulate", ARG_FLAG, OFF(render.accumulate), RENDERING, 0, 0, NULL, "average all frames (compensated sums)"},
+	{"--accumulate", ARG_FLAG, OFF(render.accumulate), PLANNING, 0, 0, NULL, "average all frames (compensated sums)"},
 	{"--russian-roulette", ARG_FLAG, OFF(render.russian_roulette), RENDERING, 0, 0, NULL, "end paths randomly after 3 bounces (unbiased)"},
 	{"--general", ARG_FLAG, OFF(render.force_general), RENDERING, 0, 0, NULL, "build the general pipeline variant, not the scene's"},
-	{"--tlas", ARG_TLAS, OFF(render.tlas_update), RENDERING, 0, 0, "auto|refit|rebuild", "TLAS update for moving scenes"},
+	{"--tlas", ARG_TLAS, OFF(render.tlas_update), PLANNING, 0, 0, "auto|refit|rebuild", "TLAS update for moving scenes"},
 	{"--out", ARG_STRING, OFF(out), CMD(RENDER), 0, 0, "PATH", "output .png or .pfm; a %d writes every frame (default faust.png)"},
-	{"--device", ARG_STRING, OFF(device), RENDERING, 0, 0, "NAME|INDEX", "Vulkan device (default: a GPU with ray tracing, else lavapipe)"},
-	{"--validate", ARG_FLAG, OFF(validate), RENDERING, 0, 0, NULL, "VK_LAYER_KHRONOS_validation on; any error exits 8 (also FAUST_VALIDATE=1)"},
+	{"--device", ARG_STRING, OFF(device), PLANNING, 0, 0, "NAME|INDEX", "Vulkan device (default: a GPU with ray tracing, else lavapipe)"},
+	{"--validate", ARG_FLAG, OFF(validate), PLANNING, 0, 0, NULL, "VK_LAYER_KHRONOS_validation on; any error exits 8 (also FAUST_VALIDATE=1)"},
 	{"--arena-mib", ARG_U32, OFF(arena_mib), ~0u, MEM_MIN_MIB, 1u << 20, "N", "host memory reserved at start (default 512)"},
-	{"--budget-mib", ARG_U32, OFF(budget_mib), RENDERING, 1, 1u << 24, "N", "device memory budget: refuse plans above it"},
+	{"--budget-mib", ARG_U32, OFF(budget_mib), PLANNING, 1, 1u << 24, "N", "device memory budget: refuse plans above it"},
 	{"--memory-report", ARG_FLAG, OFF(memory_report), CMD(RENDER), 0, 0, NULL, "print the memory report of the allocated plan after rendering"},
 	{"--json", ARG_FLAG, OFF(json), CMD(MEMREPORT) | CMD(RENDER), 0, 0, NULL, "memory report as JSON"},
 	{"--sizes", ARG_STRING, OFF(sizes), CMD(MEMREPORT), 0, 0, "WxH,WxH,...", "also plan these sizes: table of totals, largest that fits"},
