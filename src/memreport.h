@@ -107,7 +107,8 @@ int memreport_write_svg(const char *path, const struct memreport_total *t, uint3
 /* Parses "WxH,WxH"; returns 0 or FAUST_EXIT_USAGE after printing why. */
 int memreport_parse_sizes(const char *list, struct memreport_total *out, uint32_t cap, uint32_t *n);
 
-/* `faust memreport`: plan, report, exit FAUST_EXIT_MEMORY when over. */
+/* `faust memreport`: plan, report, exit FAUST_EXIT_MEMORY when the --size
+ * plan is over the budget (the --sizes rows only say OK/OVER). */
 int memreport_command(struct gpu *g, struct mem *m, const struct scene *s, const struct render_options *o,
 		      const struct memreport_options *mo);
 /* `faust render --memory-report`: the report of the allocated plan. */
