@@ -18,6 +18,7 @@
 	X(BENCH, "bench", "time every pass over frames: GPU ms (median, min, max), FPS, rays per second") \
 	X(DEVICES, "devices", "list Vulkan devices and whether each can run faust")   \
 	X(INFO, "info", "print a scene's feature set, chosen variants, triangle and instance counts") \
+	X(MEMREPORT, "memreport", "print the device and host memory plan without rendering") \
 	X(HELP, "help", "this help")
 
 enum cli_command {
@@ -37,7 +38,11 @@ struct cli {
 	uint32_t budget_mib;
 	bool validate;
 	bool help;
+	/* memreport, and render --memory-report */
+	bool memory_report;
 	bool json;
+	const char *sizes;
+	const char *svg;
 	struct render_options render;
 };
 
