@@ -46,8 +46,11 @@ static const struct option options[] = {
 	{"--device", ARG_STRING, OFF(device), PLANNING, 0, 0, "NAME|INDEX", "Vulkan device (default: a GPU with ray tracing, else lavapipe)"},
 	{"--validate", ARG_FLAG, OFF(validate), PLANNING, 0, 0, NULL, "VK_LAYER_KHRONOS_validation on; any error exits 8 (also FAUST_VALIDATE=1)"},
 	{"--arena-mib", ARG_U32, OFF(arena_mib), ~0u, MEM_MIN_MIB, 1u << 20, "N", "host memory reserved at start (default 512)"},
-#define RENDERING (CMD(RENDER) | CMD(BENCH))
-#define PLANNING (RENDERING | CMD(MEMREPORT)) /* options that change the memory plan */
+	{"--budget-mib", ARG_U32, OFF(budget_mib), PLANNING, 1, 1u << 24, "N", "device memory budget: refuse plans above it"},
+	{"--memory-report", ARG_FLAG, OFF(memory_report), CMD(RENDER), 0, 0, NULL, "print the memory report of the allocated plan after rendering"},
+	{"--json", ARG_FLAG, OFF(json), CMD(MEMREPORT) | CMD(RENDER) | CMD(BENCH), 0, 0, NULL, "JSON output (memory report, bench table)"},
+	{"--sizes", ARG_STRING, OFF(sizes), CMD(MEMREPORT), 0, 0, "WxH,WxH,...", "also plan these sizes: table of totals, largest that fits"},
+	{"--svg", ARG_STRING, OFF(svg), CMD(MEMREPORT), 0, 0, "FILE", "write a bar chart of bytes per pass (one bar per --sizes entry)"},
 	{"--help", ARG_FLAG, OFF(help), ~0u, 0, 0, NULL, "help for the command"},
 };
 
