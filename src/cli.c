@@ -1,6 +1,7 @@
 /* cli.c: option table, parser and help (see cli.h). */
 #include "cli.h"
 
+#include "board.h"
 #include "err.h"
 #include "mem.h"
 #include "shared.h"
@@ -12,10 +13,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum arg_kind { ARG_FLAG, ARG_U32, ARG_FLOAT, ARG_STRING, ARG_SIZE, ARG_TLAS };
+enum arg_kind { ARG_FLAG, ARG_U32, ARG_FLOAT, ARG_STRING, ARG_SIZE, ARG_TLAS, ARG_PRESENT, ARG_ROUTE };
 
 #define CMD(id) (1u << CLI_CMD_##id)
-#define RENDERING (CMD(RENDER) | CMD(BENCH))
+#define RENDERING (CMD(RENDER) | CMD(BENCH) | CMD(RUN))
 #define PLANNING (RENDERING | CMD(MEMREPORT)) /* options that change the memory plan */
 
 struct option {
@@ -33,7 +34,7 @@ struct option {
 static const struct option options[] = {
 	{"--scene", ARG_STRING, OFF(scene), PLANNING | CMD(INFO), 0, 0, "FILE", "scene file (default: the built-in Cornell box)"},
 	{"--size", ARG_SIZE, OFF(render.width), PLANNING, 1, 16384, "WxH", "internal resolution (default 320x240)"},
-	{"--frames", ARG_U32, OFF(frames), RENDERING, 1, 100000000, "N", "frames to render (default 1)"},
+	{"--frames", ARG_U32, OFF(frames), RENDERING, 1, 100000000, "N", "frames to render (render: 1, bench: 30, run: until signalled)"},
 	{"--spp", ARG_U32, OFF(render.spp), RENDERING, 1, 65536, "N", "samples per pixel per frame (default 4)"},
 	{"--bounces", ARG_U32, OFF(render.bounces), RENDERING, 0, PT_MAX_BOUNCES, "N", "bounces after the primary hit (default 32)"},
 	{"--seed", ARG_U32, OFF(render.seed), RENDERING, 0, UINT32_MAX, "N", "random seed (default 0)"},
@@ -51,6 +52,17 @@ static const struct option options[] = {
 	{"--json", ARG_FLAG, OFF(json), CMD(MEMREPORT) | CMD(RENDER) | CMD(BENCH), 0, 0, NULL, "JSON output (memory report, bench table)"},
 	{"--sizes", ARG_STRING, OFF(sizes), CMD(MEMREPORT), 0, 0, "WxH,WxH,...", "also plan these sizes: table of totals, largest that fits"},
 	{"--svg", ARG_STRING, OFF(svg), CMD(MEMREPORT), 0, 0, "FILE", "write a bar chart of bytes per pass (one bar per --sizes entry)"},
+	{"--board", ARG_STRING, OFF(board), RENDERING, 0, 0, "NAME|PATH", "board profile (board/NAME/board.conf); options given here override it"},
+	{"--present", ARG_PRESENT, OFF(present), CMD(RUN), 0, 0, "auto|kms|vk-display|headless", "where frames go (default auto)"},
+	{"--present-route", ARG_ROUTE, OFF(present_route), CMD(RUN), 0, 0, "auto|copy|import", "kms: copy through the CPU, or import the scanout dma-buf"},
+	{"--card", ARG_STRING, OFF(card), CMD(RUN), 0, 0, "PATH", "DRM card (default: the first with a connected display)"},
+	{"--connector", ARG_STRING, OFF(connector), CMD(RUN), 0, 0, "NAME", "display connector, e.g. HDMI-A-1 (default: first connected)"},
+	{"--display-mode", ARG_STRING, OFF(display_mode), CMD(RUN), 0, 0, "WxH[@Hz]", "display mode (default: the preferred one)"},
+	{"--duration", ARG_U32, OFF(duration_s), CMD(RUN), 1, 1u << 30, "S", "stop after S seconds"},
+	{"--fps-cap", ARG_U32, OFF(fps_cap), CMD(RUN), 1, 1000, "N", "at most N frames a second (default: the display's pace)"},
+	{"--stats-every", ARG_U32, OFF(stats_every_s), CMD(RUN), 1, 3600, "S", "seconds between stats lines on stderr (default 5)"},
+	{"--fixed-time", ARG_FLAG, OFF(fixed_time), CMD(RUN), 0, 0, NULL, "time = frame x time step, not the clock (tests)"},
+	{"--hold", ARG_FLAG, OFF(hold), CMD(RUN), 0, 0, NULL, "after the last frame keep it on screen until signalled"},
 	{"--help", ARG_FLAG, OFF(help), ~0u, 0, 0, NULL, "help for the command"},
 };
 
@@ -163,6 +175,20 @@ set_option(struct cli *c, const struct option *o, const char *val)
 		dst[1] = h;
 		return 0;
 	}
+	case ARG_PRESENT:
+	case ARG_ROUTE: {
+		static const char *const presents[] = {"auto", "kms", "vk-display", "headless"};
+		static const char *const routes[] = {"auto", "copy", "import"};
+		const char *const *names = o->kind == ARG_PRESENT ? presents : routes;
+		uint32_t count = o->kind == ARG_PRESENT ? 4 : 3;
+		for (uint32_t i = 0; i < count; i++)
+			if (strcmp(val, names[i]) == 0) {
+				*(uint32_t *)(base + o->offset) = i;
+				return 0;
+			}
+		return usage_error("%s: '%s' is not one of %s", o->name, val,
+				   o->kind == ARG_PRESENT ? "auto, kms, vk-display, headless" : "auto, copy, import");
+	}
 	case ARG_TLAS: {
 		static const char *const modes[] = {"auto", "refit", "rebuild"};
 		for (uint32_t i = 0; i < ARRAY_SIZE(modes); i++)
@@ -176,6 +202,57 @@ set_option(struct cli *c, const struct option *o, const char *val)
 	return FAUST_EXIT_USAGE;
 }
 
+_Static_assert(ARRAY_SIZE(options) <= 64, "cli.given has a bit per option");
+
+static bool
+given(const struct cli *c, const char *name)
+{
+	for (size_t i = 0; i < ARRAY_SIZE(options); i++)
+		if (strcmp(options[i].name, name) == 0)
+			return (c->given >> i) & 1;
+	return false;
+}
+
+void
+cli_apply_board(struct cli *c, const struct board_profile *b)
+{
+#define FROM_BOARD(key, opt) ((b->set & BOARD_BIT(key)) && !given(c, opt))
+	if (FROM_BOARD(SIZE, "--size")) {
+		c->render.width = b->width;
+		c->render.height = b->height;
+	}
+	if (FROM_BOARD(SPP, "--spp"))
+		c->render.spp = b->spp;
+	if (FROM_BOARD(BOUNCES, "--bounces"))
+		c->render.bounces = b->bounces;
+	if (FROM_BOARD(SCENE, "--scene"))
+		c->scene = b->scene;
+	if (FROM_BOARD(ARENA_MIB, "--arena-mib"))
+		c->arena_mib = b->arena_mib;
+	if (FROM_BOARD(DEVICE_BUDGET_MIB, "--budget-mib")) {
+		c->budget_mib = b->device_budget_mib;
+		c->render.device_budget = (VkDeviceSize)c->budget_mib << 20;
+	}
+	if (FROM_BOARD(DEVICE, "--device"))
+		c->device = b->device;
+	if (FROM_BOARD(CONNECTOR, "--connector"))
+		c->connector = b->connector;
+	if (FROM_BOARD(DISPLAY_MODE, "--display-mode") && b->display_width) {
+		if (b->display_refresh)
+			snprintf(c->display_mode_buf, sizeof(c->display_mode_buf), "%ux%u@%u", b->display_width,
+				 b->display_height, b->display_refresh);
+		else
+			snprintf(c->display_mode_buf, sizeof(c->display_mode_buf), "%ux%u", b->display_width,
+				 b->display_height);
+		c->display_mode = c->display_mode_buf;
+	}
+	if (FROM_BOARD(PRESENT, "--present"))
+		c->present = b->present;
+	if (FROM_BOARD(FPS_CAP, "--fps-cap"))
+		c->fps_cap = b->fps_cap;
+#undef FROM_BOARD
+}
+
 _Static_assert(offsetof(struct render_options, height) == offsetof(struct render_options, width) + sizeof(uint32_t),
 	       "--size writes width and height together");
 
@@ -184,7 +261,7 @@ cli_parse(struct cli *c, int argc, char **argv)
 {
 	memset(c, 0, sizeof(*c));
 	c->command = CLI_CMD_HELP;
-	c->frames = 1;
+	c->frames = 0; /* the command's default: render 1, bench 30, run forever */
 	c->arena_mib = MEM_DEFAULT_MIB;
 	c->out = "faust.png";
 	c->render.width = 320;
@@ -194,7 +271,11 @@ cli_parse(struct cli *c, int argc, char **argv)
 	const char *v = getenv("FAUST_VALIDATE");
 	c->validate = v && strcmp(v, "1") == 0;
 
+	c->stats_every_s = 5;
 	int i = 1;
+	/* faust with no command, or only options, is the kiosk */
+	if (argc == 1 || argv[1][0] == '-')
+		c->command = CLI_CMD_RUN;
 	if (argc > 1 && argv[1][0] != '-') {
 		uint32_t k;
 		for (k = 0; k < CLI_CMD_COUNT; k++)
@@ -229,15 +310,18 @@ cli_parse(struct cli *c, int argc, char **argv)
 			return usage_error("%s takes no argument", o->name);
 		}
 		TRY(set_option(c, o, val));
+		c->given |= 1ull << (o - options);
 	}
 	if (c->help) {
 		cli_usage(stdout, c->command);
 		return 0;
 	}
 	c->render.device_budget = (VkDeviceSize)c->budget_mib << 20;
+	if (c->command == CLI_CMD_RENDER && c->frames == 0)
+		c->frames = 1;
 	if (c->command == CLI_CMD_BENCH) {
 		c->render.count_rays = true;
-		if (c->frames == 1)
+		if (c->frames == 0)
 			c->frames = 30; /* a median wants more than one sample */
 	}
 	return 0;

@@ -15,6 +15,7 @@
 
 #define CLI_COMMAND_LIST(X)                                                    \
 	X(RENDER, "render", "render frames headless and write the last (or each) to a file") \
+	X(RUN, "run", "the kiosk: render and present until SIGINT/SIGTERM (what faust with no command does)") \
 	X(BENCH, "bench", "time every pass over frames: GPU ms (median, min, max), FPS, rays per second") \
 	X(DEVICES, "devices", "list Vulkan devices and whether each can run faust")   \
 	X(INFO, "info", "print a scene's feature set, chosen variants, triangle and instance counts") \
@@ -43,8 +44,26 @@ struct cli {
 	bool json;
 	const char *sizes;
 	const char *svg;
+	/* run: the kiosk */
+	const char *board;
+	uint32_t present;       /* enum present_backend */
+	uint32_t present_route; /* enum present_route; 0 automatic */
+	const char *card;
+	const char *connector;
+	const char *display_mode;
+	char display_mode_buf[32];
+	uint32_t duration_s;
+	uint32_t fps_cap;
+	uint32_t stats_every_s;
+	bool fixed_time;
+	bool hold;
+	uint64_t given;         /* bit i: options[i] was on the command line */
 	struct render_options render;
 };
+
+struct board_profile;
+/* Fills what the command line did not give from a board profile. */
+void cli_apply_board(struct cli *c, const struct board_profile *b);
 
 /* Fills c from argv. Returns 0, or FAUST_EXIT_USAGE after printing why. */
 int cli_parse(struct cli *c, int argc, char **argv);

@@ -236,9 +236,12 @@ has_ext(const VkExtensionProperties *e, uint32_t n, const char *name)
 
 /* Can this device run faust? If not, why (in why). Optional extensions are
  * reported through has_budget/has_calib. */
+struct optional_exts {
+	bool budget, calib, dmabuf;
+};
+
 static bool
-device_usable(VkPhysicalDevice p, uint32_t *family, bool *has_budget, bool *has_calib, char *why,
-	      size_t cap)
+device_usable(VkPhysicalDevice p, uint32_t *family, struct optional_exts *opt, char *why, size_t cap)
 {
 	VkPhysicalDeviceProperties props;
 	vkGetPhysicalDeviceProperties(p, &props);
@@ -262,8 +265,10 @@ device_usable(VkPhysicalDevice p, uint32_t *family, bool *has_budget, bool *has_
 					 ? " (lavapipe has it from Mesa 24.1)" : "");
 			return false;
 		}
-	*has_budget = has_ext(exts, n, VK_EXT_MEMORY_BUDGET_EXTENSION_NAME);
-	*has_calib = has_ext(exts, n, VK_EXT_CALIBRATED_TIMESTAMPS_EXTENSION_NAME);
+	opt->budget = has_ext(exts, n, VK_EXT_MEMORY_BUDGET_EXTENSION_NAME);
+	opt->calib = has_ext(exts, n, VK_EXT_CALIBRATED_TIMESTAMPS_EXTENSION_NAME);
+	opt->dmabuf = has_ext(exts, n, VK_KHR_EXTERNAL_MEMORY_FD_EXTENSION_NAME) &&
+		      has_ext(exts, n, VK_EXT_EXTERNAL_MEMORY_DMA_BUF_EXTENSION_NAME);
 	VkPhysicalDeviceRayTracingPipelineFeaturesKHR rt = {
 		VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_FEATURES_KHR};
 	VkPhysicalDeviceAccelerationStructureFeaturesKHR as = {
@@ -354,8 +359,8 @@ select_device(struct gpu *g, const char *want)
 			continue;
 		char why[160];
 		uint32_t fam = 0;
-		bool budget = false, calib = false;
-		if (!device_usable(devs[i], &fam, &budget, &calib, why, sizeof(why))) {
+		struct optional_exts opt;
+		if (!device_usable(devs[i], &fam, &opt, why, sizeof(why))) {
 			size_t len = strlen(reasons);
 			snprintf(reasons + len, sizeof(reasons) - len, "%s device %u (%s): %s",
 				 len ? ";" : "", i, p.deviceName, why);
@@ -365,8 +370,9 @@ select_device(struct gpu *g, const char *want)
 			best = (int)i;
 			best_rank = type_rank(p.deviceType);
 			g->queue_family = fam;
-			g->has_memory_budget = budget;
-			g->has_calibrated_timestamps = calib;
+			g->has_memory_budget = opt.budget;
+			g->has_calibrated_timestamps = opt.calib;
+			g->has_dmabuf_import = opt.dmabuf;
 		}
 	}
 	if (best < 0) {
@@ -396,8 +402,8 @@ gpu_list_devices(FILE *out, heap *driver_heap)
 		vkGetPhysicalDeviceProperties(devs[i], &p);
 		char why[160];
 		uint32_t fam;
-		bool b, c;
-		bool ok = device_usable(devs[i], &fam, &b, &c, why, sizeof(why));
+		struct optional_exts opt;
+		bool ok = device_usable(devs[i], &fam, &opt, why, sizeof(why));
 		fprintf(out, "%-5u %-40s %-15s %u.%u.%-4u %s%s\n", i, p.deviceName, type_name(p.deviceType),
 			VK_API_VERSION_MAJOR(p.apiVersion), VK_API_VERSION_MINOR(p.apiVersion),
 			VK_API_VERSION_PATCH(p.apiVersion), ok ? "yes" : "no: ", ok ? "" : why);
@@ -444,12 +450,16 @@ gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
 	v12.bufferDeviceAddress = VK_TRUE;
 	VkPhysicalDeviceFeatures2 f2 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
 
-	const char *exts[ARRAY_SIZE(required_exts) + 2];
+	const char *exts[ARRAY_SIZE(required_exts) + 4];
 	uint32_t ne = 0;
 	for (size_t i = 0; i < ARRAY_SIZE(required_exts); i++)
 		exts[ne++] = required_exts[i];
 	if (g->has_memory_budget)
 		exts[ne++] = VK_EXT_MEMORY_BUDGET_EXTENSION_NAME;
+	if (g->has_dmabuf_import) {
+		exts[ne++] = VK_KHR_EXTERNAL_MEMORY_FD_EXTENSION_NAME;
+		exts[ne++] = VK_EXT_EXTERNAL_MEMORY_DMA_BUF_EXTENSION_NAME;
+	}
 
 	VkDeviceCreateInfo dci = {VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &f2};
 	dci.queueCreateInfoCount = 1;
@@ -465,6 +475,10 @@ gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
 		return err_fail(FAUST_EXIT_VULKAN, "vkGetDeviceProcAddr(%s) returned NULL", #fn);
 	GPU_DEVICE_FUNCS(X)
 #undef X
+	if (g->has_dmabuf_import)
+		g->vkGetMemoryFdPropertiesKHR =
+			(PFN_vkGetMemoryFdPropertiesKHR)vkGetDeviceProcAddr(g->device, "vkGetMemoryFdPropertiesKHR");
+	g->has_dmabuf_import = g->vkGetMemoryFdPropertiesKHR != NULL;
 	return 0;
 }
 

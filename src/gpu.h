@@ -55,6 +55,8 @@ struct gpu {
 	VkPhysicalDeviceAccelerationStructurePropertiesKHR as_props;
 	bool has_memory_budget;
 	bool has_calibrated_timestamps;
+	bool has_dmabuf_import; /* VK_KHR_external_memory_fd + VK_EXT_external_memory_dma_buf */
+	PFN_vkGetMemoryFdPropertiesKHR vkGetMemoryFdPropertiesKHR; /* NULL without dma-buf import */
 
 #define X(fn) PFN_##fn fn;
 	GPU_DEVICE_FUNCS(X)

@@ -1,10 +1,12 @@
 /* main.c: faust's commands. Each one: reserve the arena, load what it
  * needs, do its job, tear down in reverse, exit with an FAUST_EXIT_* code. */
+#include "board.h"
 #include "cli.h"
 #include "err.h"
 #include "gpu.h"
 #include "image.h"
 #include "mem.h"
+#include "present.h"
 #include "memreport.h"
 #include "renderer.h"
 #include "scene.h"
@@ -12,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -194,6 +197,97 @@ cmd_memreport(struct cli *c, struct mem *m, struct gpu *g)
 	return memreport_command(g, m, &s, &c->render, &mo);
 }
 
+/* >>run: the kiosk */
+static volatile sig_atomic_t stop_requested;
+
+static void
+on_stop_signal(int sig)
+{
+	(void)sig;
+	stop_requested = 1;
+}
+
+static void
+sleep_until(double t)
+{
+	double d = t - now_s();
+	if (d <= 0)
+		return;
+	struct timespec ts = {(time_t)d, (long)((d - (double)(time_t)d) * 1e9)};
+	nanosleep(&ts, NULL);
+}
+
+static int
+cmd_run(struct cli *c, struct mem *m, struct gpu *g)
+{
+	struct scene s;
+	TRY(load_scene(m, c, &s));
+	struct present p;
+	struct present_options po = {.backend = c->present, .card = c->card, .connector = c->connector,
+				     .mode = c->display_mode, .route = c->present_route};
+	TRY(present_open(&p, &m->permanent, g, &po));
+	struct render_options ro = c->render;
+	if (p.backend == PRESENT_KMS) {
+		ro.display_width = p.width;
+		ro.display_height = p.height;
+	}
+	struct renderer r;
+	int st = renderer_create(&r, g, m, &s, &ro);
+	if (st == 0)
+		st = present_create(&p, &r);
+	if (st != 0) {
+		if (r.init_done)
+			renderer_destroy(&r);
+		present_close(&p);
+		return st;
+	}
+	struct sigaction sa;
+	memset(&sa, 0, sizeof(sa));
+	sa.sa_handler = on_stop_signal;
+	sigaction(SIGINT, &sa, NULL);
+	sigaction(SIGTERM, &sa, NULL);
+	char desc[256];
+	present_describe(&p, desc, sizeof(desc));
+	fprintf(stderr, "faust: run: %s, %s, %ux%u, %u spp, %u bounces; present: %s\n", g->props.deviceName, s.name,
+		ro.width, ro.height, ro.spp, ro.bounces, desc);
+	double start = now_s(), last_stats = start, prev_t = 0;
+	uint64_t f = 0, stats_frames = 0;
+	while (!stop_requested && st == 0) {
+		double t = c->fixed_time ? (double)f * s.time_step : now_s() - start;
+		st = renderer_frame(&r, t, f ? prev_t : t);
+		if (st == 0)
+			st = present_frame(&p, &r);
+		prev_t = t;
+		f++;
+		stats_frames++;
+		if (c->fps_cap)
+			sleep_until(start + (double)f / c->fps_cap);
+		double now = now_s();
+		if (now - last_stats >= c->stats_every_s) {
+			double el = now - last_stats;
+			fprintf(stderr, "faust: %llu frames, %.1f fps, %.1f ms/frame (GPU trace %.1f ms)%s\n",
+				(unsigned long long)f, stats_frames / el, 1000.0 * el / stats_frames,
+				r.last_ms[RENDER_TIMER_TRACE], p.display_lost ? ", display lost" : "");
+			last_stats = now;
+			stats_frames = 0;
+		}
+		if ((c->frames && f >= c->frames) || (c->duration_s && now - start >= c->duration_s))
+			break;
+	}
+	if (st == 0 && c->hold) {
+		/* the board test takes its screendump now */
+		if (p.kms)
+			st = kms_wait(p.kms);
+		fprintf(stderr, "faust: holding frame %llu on screen\n", (unsigned long long)f);
+		while (!stop_requested)
+			pause();
+	}
+	fprintf(stderr, "faust: stopped after %llu frames (%.1f s)\n", (unsigned long long)f, now_s() - start);
+	renderer_destroy(&r);
+	present_close(&p); /* restores the CRTC it found */
+	return st;
+}
+
 static int
 cmd_info(struct cli *c, struct mem *m)
 {
@@ -226,7 +320,17 @@ main(int argc, char **argv)
 		return st;
 	if (c.command == CLI_CMD_HELP) {
 		cli_usage(stdout, CLI_CMD_HELP);
-		return argc > 1 ? 0 : FAUST_EXIT_USAGE;
+		return 0;
+	}
+	/* the board profile is read before the arena exists (it may size it):
+	 * into static scratch, kept for the whole run (its strings are used) */
+	static uint8_t board_scratch[64 << 10];
+	static arena board_arena;
+	static struct board_profile board;
+	if (c.board) {
+		arena_init(&board_arena, "board", board_scratch, sizeof(board_scratch));
+		TRY(board_load(&board_arena, c.board, &board));
+		cli_apply_board(&c, &board);
 	}
 	struct mem m;
 	TRY(mem_init(&m, c.arena_mib));
@@ -241,6 +345,7 @@ main(int argc, char **argv)
 		if (st == 0)
 			st = c.command == CLI_CMD_MEMREPORT ? cmd_memreport(&c, &m, &g)
 			     : c.command == CLI_CMD_BENCH   ? cmd_bench(&c, &m, &g)
+			     : c.command == CLI_CMD_RUN     ? cmd_run(&c, &m, &g)
 							    : cmd_render(&c, &m, &g);
 		int st2 = gpu_destroy(&g);
 		if (st == 0)

@@ -53,6 +53,12 @@ plan_create(struct renderer *r)
 			  VK_BUFFER_USAGE_TRANSFER_DST_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT, &r->readback_ldr));
 	TRY(gpumem_buffer(&r->gm, "readback rgba32f", GPUMEM_PASS_OUTPUT, (VkDeviceSize)w * h * 16,
 			  VK_BUFFER_USAGE_TRANSFER_DST_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT, &r->readback_hdr));
+	r->present_copy = UINT32_MAX;
+	if (r->o.display_width && r->o.display_height)
+		TRY(gpumem_buffer(&r->gm, "present copy", GPUMEM_PASS_PRESENT,
+				  (VkDeviceSize)r->o.display_width * r->o.display_height * 4,
+				  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT,
+				  &r->present_copy));
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
 		char name[GPUMEM_NAME_MAX];
 		snprintf(name, sizeof(name), "frame uniforms [%u]", f);

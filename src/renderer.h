@@ -29,6 +29,7 @@ struct render_options {
 	bool count_rays;        /* faust bench: rays traced per frame (last_rays) */
 	uint32_t tlas_update;   /* enum accel_tlas_update */
 	VkDeviceSize device_budget; /* bytes, 0 = none */
+	uint32_t display_width, display_height; /* presenting: plan the display-sized copy buffer */
 };
 
 /* GPU timestamps per pass, in frame order */
@@ -58,6 +59,7 @@ struct renderer {
 	/* images and buffers (gpumem ids) */
 	uint32_t radiance, accum, accum_c, resolved, output;
 	uint32_t readback_ldr, readback_hdr;
+	uint32_t present_copy;    /* display-sized XRGB8888 words; UINT32_MAX when not presenting */
 	uint32_t uniforms[FRAME_LAG];
 	uint32_t stats[FRAME_LAG];   /* uint[4] per slot, host-visible */
 

@@ -1,0 +1,325 @@
+/* present.c: the presentation backends behind one interface (see present.h). */
+#include "present.h"
+
+#include "err.h"
+#include "pt.h"
+#include "shared.h"
+
+#include <string.h>
+#include <unistd.h>
+
+const char *
+present_backend_name(uint32_t backend)
+{
+	static const char *const names[] = {
+		[PRESENT_AUTO] = "auto", [PRESENT_KMS] = "kms", [PRESENT_VK_DISPLAY] = "vk-display",
+		[PRESENT_HEADLESS] = "headless"};
+	return backend < ARRAY_SIZE(names) ? names[backend] : "?";
+}
+
+void
+present_fit(uint32_t src_w, uint32_t src_h, uint32_t dst_w, uint32_t dst_h, uint32_t rect[4])
+{
+	/* the largest src-aspect rectangle inside dst, centred */
+	uint64_t w = dst_w, h = (uint64_t)dst_w * src_h / src_w;
+	if (h > dst_h) {
+		h = dst_h;
+		w = (uint64_t)dst_h * src_w / src_h;
+	}
+	rect[0] = (uint32_t)((dst_w - w) / 2);
+	rect[1] = (uint32_t)((dst_h - h) / 2);
+	rect[2] = (uint32_t)w;
+	rect[3] = (uint32_t)h;
+}
+
+/* VK_KHR_display needs instance and device extensions that faust's
+ * instance enables only where the driver has them; none of the drivers we
+ * test on (lavapipe; the NVIDIA driver on a display-less server) offers a
+ * display, so this backend reports why it cannot run. */
+static int
+vk_display_check(struct gpu *g)
+{
+	uint32_t n = 0;
+	VkResult r = vkEnumerateInstanceExtensionProperties(NULL, &n, NULL);
+	VkExtensionProperties props[128];
+	if (n > ARRAY_SIZE(props))
+		n = ARRAY_SIZE(props);
+	if (r == VK_SUCCESS || r == VK_INCOMPLETE)
+		r = vkEnumerateInstanceExtensionProperties(NULL, &n, props);
+	bool has = false;
+	for (uint32_t i = 0; i < n; i++)
+		has |= strcmp(props[i].extensionName, VK_KHR_DISPLAY_EXTENSION_NAME) == 0;
+	if (!has)
+		return err_fail(FAUST_EXIT_DISPLAY,
+				"--present vk-display: the Vulkan driver offers no VK_KHR_display "
+				"(%s has none; lavapipe never does): use --present kms",
+				g->props.deviceName);
+	return err_fail(FAUST_EXIT_DISPLAY,
+			"--present vk-display: VK_KHR_display is offered but faust %s has no display plane "
+			"path for it yet: use --present kms",
+			"0.1");
+}
+
+int
+present_open(struct present *p, arena *a, struct gpu *g, const struct present_options *o)
+{
+	memset(p, 0, sizeof(*p));
+	p->g = g;
+	p->backend = o->backend;
+	if (p->backend == PRESENT_HEADLESS)
+		return 0;
+	if (p->backend == PRESENT_VK_DISPLAY)
+		return vk_display_check(g);
+	/* auto: lavapipe has no VK_KHR_display; GPUs that do still reach KMS
+	 * through libdrm, which works for all of them */
+	p->backend = PRESENT_KMS;
+	struct kms_options ko = {.card = o->card, .connector = o->connector, .mode = o->mode, .buffers = 2};
+	TRY(kms_open(a, &ko, &p->kms));
+	const struct kms_buffer *b0 = kms_get_buffer(p->kms, 0);
+	p->width = b0->width;
+	p->height = b0->height;
+	bool prime = true;
+	for (uint32_t i = 0; i < kms_buffer_count(p->kms); i++)
+		prime &= kms_get_buffer(p->kms, i)->dmabuf_fd >= 0;
+	p->route = o->route ? o->route
+			    : (prime && g->has_dmabuf_import ? PRESENT_ROUTE_IMPORT : PRESENT_ROUTE_COPY);
+	if (p->route == PRESENT_ROUTE_IMPORT && (!prime || !g->has_dmabuf_import))
+		return err_fail(FAUST_EXIT_DISPLAY, "--present-route import: %s",
+				!prime ? "the display driver cannot export its buffers (no PRIME)"
+				       : "the Vulkan driver cannot import dma-bufs");
+	return 0;
+}
+
+/* Binds a scanout buffer's dma-buf as a Vulkan storage buffer. The memory is
+ * the display's, not the plan's: importing allocates nothing on the device. */
+static int
+import_buffer(struct present *p, uint32_t i)
+{
+	struct gpu *g = p->g;
+	const struct kms_buffer *b = kms_get_buffer(p->kms, i);
+	VkExternalMemoryBufferCreateInfo ext = {VK_STRUCTURE_TYPE_EXTERNAL_MEMORY_BUFFER_CREATE_INFO};
+	ext.handleTypes = VK_EXTERNAL_MEMORY_HANDLE_TYPE_DMA_BUF_BIT_EXT;
+	VkBufferCreateInfo bi = {VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO, &ext};
+	bi.size = (VkDeviceSize)b->stride * b->height;
+	bi.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+	VK_CHECK(vkCreateBuffer(g->device, &bi, &g->alloc, &p->imported[i]));
+	VkMemoryRequirements req;
+	vkGetBufferMemoryRequirements(g->device, p->imported[i], &req);
+	VkMemoryFdPropertiesKHR fdp = {VK_STRUCTURE_TYPE_MEMORY_FD_PROPERTIES_KHR};
+	VK_CHECK(g->vkGetMemoryFdPropertiesKHR(g->device, VK_EXTERNAL_MEMORY_HANDLE_TYPE_DMA_BUF_BIT_EXT,
+					       b->dmabuf_fd, &fdp));
+	uint32_t type = gpu_memory_type(g, req.memoryTypeBits & fdp.memoryTypeBits, 0, 0);
+	if (type == UINT32_MAX)
+		return err_fail(FAUST_EXIT_DISPLAY, "scanout buffer %u: no memory type can import its dma-buf", i);
+	/* Vulkan takes ownership of the fd it imports: give it a duplicate */
+	int fd = dup(b->dmabuf_fd);
+	if (fd < 0)
+		return err_fail(FAUST_EXIT_DISPLAY, "dup of scanout dma-buf failed");
+	VkImportMemoryFdInfoKHR imp = {VK_STRUCTURE_TYPE_IMPORT_MEMORY_FD_INFO_KHR};
+	imp.handleType = VK_EXTERNAL_MEMORY_HANDLE_TYPE_DMA_BUF_BIT_EXT;
+	imp.fd = fd;
+	VkMemoryAllocateInfo ai = {VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, &imp};
+	ai.allocationSize = req.size > bi.size ? req.size : bi.size;
+	ai.memoryTypeIndex = type;
+	VkResult r = vkAllocateMemory(g->device, &ai, &g->alloc, &p->imported_memory[i]);
+	if (r != VK_SUCCESS) {
+		close(fd);
+		return gpu_fail(r, "vkAllocateMemory(import dma-buf)", __FILE__, __LINE__);
+	}
+	VK_CHECK(vkBindBufferMemory(g->device, p->imported[i], p->imported_memory[i], 0));
+	return 0;
+}
+
+int
+present_create(struct present *p, struct renderer *r)
+{
+	struct gpu *g = p->g;
+	if (p->backend != PRESENT_KMS)
+		return 0;
+	present_fit(r->o.width, r->o.height, p->width, p->height, p->rect);
+	uint32_t n = kms_buffer_count(p->kms);
+	if (p->route == PRESENT_ROUTE_IMPORT)
+		for (uint32_t i = 0; i < n; i++)
+			TRY(import_buffer(p, i));
+
+	VkDescriptorSetLayoutBinding b[2] = {
+		{0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL},
+		{1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL},
+	};
+	VkDescriptorSetLayoutCreateInfo lci = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+	lci.bindingCount = 2;
+	lci.pBindings = b;
+	VK_CHECK(vkCreateDescriptorSetLayout(g->device, &lci, &g->alloc, &p->set_layout));
+	VkPushConstantRange pc = {VK_SHADER_STAGE_COMPUTE_BIT, 0, 48};
+	VkPipelineLayoutCreateInfo plci = {VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+	plci.setLayoutCount = 1;
+	plci.pSetLayouts = &p->set_layout;
+	plci.pushConstantRangeCount = 1;
+	plci.pPushConstantRanges = &pc;
+	VK_CHECK(vkCreatePipelineLayout(g->device, &plci, &g->alloc, &p->layout));
+	VkShaderModule mod;
+	TRY(pt_shader_module(g, "present_comp", &mod));
+	VkComputePipelineCreateInfo ci = {VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+	ci.stage = (VkPipelineShaderStageCreateInfo){VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+	ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+	ci.stage.module = mod;
+	ci.stage.pName = "main";
+	ci.layout = p->layout;
+	VkResult res = vkCreateComputePipelines(g->device, VK_NULL_HANDLE, 1, &ci, &g->alloc, &p->pipeline);
+	vkDestroyShaderModule(g->device, mod, &g->alloc);
+	VK_CHECK(res);
+
+	VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, KMS_BUFFERS_MAX},
+					 {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, KMS_BUFFERS_MAX}};
+	VkDescriptorPoolCreateInfo pci = {VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+	pci.maxSets = KMS_BUFFERS_MAX;
+	pci.poolSizeCount = 2;
+	pci.pPoolSizes = sizes;
+	VK_CHECK(vkCreateDescriptorPool(g->device, &pci, &g->alloc, &p->pool));
+	VkDescriptorSetLayout layouts[KMS_BUFFERS_MAX] = {p->set_layout, p->set_layout, p->set_layout};
+	VkDescriptorSetAllocateInfo sai = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+	sai.descriptorPool = p->pool;
+	sai.descriptorSetCount = n;
+	sai.pSetLayouts = layouts;
+	VK_CHECK(vkAllocateDescriptorSets(g->device, &sai, p->sets));
+	for (uint32_t i = 0; i < n; i++) {
+		VkDescriptorImageInfo ii = {VK_NULL_HANDLE, gpumem_get(&r->gm, r->output)->view, VK_IMAGE_LAYOUT_GENERAL};
+		VkDescriptorBufferInfo bi = {p->route == PRESENT_ROUTE_IMPORT ? p->imported[i]
+									      : gpumem_get(&r->gm, r->present_copy)->buffer,
+					     0, VK_WHOLE_SIZE};
+		VkWriteDescriptorSet w[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
+		w[0].dstSet = w[1].dstSet = p->sets[i];
+		w[0].dstBinding = 0;
+		w[0].descriptorCount = 1;
+		w[0].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+		w[0].pImageInfo = &ii;
+		w[1].dstBinding = 1;
+		w[1].descriptorCount = 1;
+		w[1].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+		w[1].pBufferInfo = &bi;
+		vkUpdateDescriptorSets(g->device, 2, w, 0, NULL);
+	}
+	VkCommandBufferAllocateInfo ai = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+	ai.commandPool = r->cmd_pool;
+	ai.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+	ai.commandBufferCount = 1;
+	VK_CHECK(vkAllocateCommandBuffers(g->device, &ai, &p->cmd));
+	VkFenceCreateInfo fci = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+	VK_CHECK(vkCreateFence(g->device, &fci, &g->alloc, &p->fence));
+	return 0;
+}
+
+/* Scale shader into buffer slot i's target; waits for it. */
+static int
+scale_to(struct present *p, struct renderer *r, uint32_t i)
+{
+	struct gpu *g = p->g;
+	const struct kms_buffer *kb = kms_get_buffer(p->kms, i);
+	VK_CHECK(vkResetCommandBuffer(p->cmd, 0));
+	VkCommandBufferBeginInfo bi = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+	bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+	VK_CHECK(vkBeginCommandBuffer(p->cmd, &bi));
+	/* the renderer's resolve wrote the output image in an earlier submission */
+	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+	mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+	mb.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+	vkCmdPipelineBarrier(p->cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1,
+			     &mb, 0, NULL, 0, NULL);
+	vkCmdBindPipeline(p->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
+	vkCmdBindDescriptorSets(p->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->layout, 0, 1, &p->sets[i], 0, NULL);
+	uint32_t stride_words = p->route == PRESENT_ROUTE_IMPORT ? kb->stride / 4 : p->width;
+	uint32_t push[12] = {r->o.width, r->o.height, p->width, p->height, p->rect[0], p->rect[1], p->rect[2],
+			     p->rect[3], stride_words, 0, 0, 0};
+	vkCmdPushConstants(p->cmd, p->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), push);
+	vkCmdDispatch(p->cmd, (p->width + PT_WORKGROUP_X - 1) / PT_WORKGROUP_X,
+		      (p->height + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y, 1);
+	mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
+	mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+	vkCmdPipelineBarrier(p->cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0,
+			     NULL, 0, NULL);
+	VK_CHECK(vkEndCommandBuffer(p->cmd));
+	VkSubmitInfo si = {VK_STRUCTURE_TYPE_SUBMIT_INFO};
+	si.commandBufferCount = 1;
+	si.pCommandBuffers = &p->cmd;
+	VK_CHECK(vkQueueSubmit(g->queue, 1, &si, p->fence));
+	VK_CHECK(vkWaitForFences(g->device, 1, &p->fence, VK_TRUE, UINT64_MAX));
+	VK_CHECK(vkResetFences(g->device, 1, &p->fence));
+	if (p->route == PRESENT_ROUTE_COPY) {
+		const uint8_t *src = gpumem_get(&r->gm, r->present_copy)->map;
+		uint8_t *dst = kb->map;
+		for (uint32_t y = 0; y < p->height; y++)
+			memcpy(dst + (size_t)y * kb->stride, src + (size_t)y * p->width * 4, (size_t)p->width * 4);
+	}
+	return 0;
+}
+
+int
+present_frame(struct present *p, struct renderer *r)
+{
+	if (p->backend != PRESENT_KMS)
+		return 0;
+	if (p->display_lost) {
+		p->lost_frames++;
+		/* probe about once a second at kiosk rates, not every frame */
+		if (p->lost_frames % 30 != 0 || kms_check_display(p->kms) != 0)
+			return 0;
+		err_fail(0, "display is back after %llu frames", (unsigned long long)p->lost_frames);
+		p->display_lost = false;
+	}
+	uint32_t i = kms_next_buffer(p->kms);
+	TRY(scale_to(p, r, i));
+	int st = kms_present(p->kms, i);
+	if (st == KMS_DISPLAY_LOST) {
+		/* keep rendering: the kiosk must come back by itself */
+		p->display_lost = true;
+		p->lost_frames = 0;
+		return 0;
+	}
+	TRY(st);
+	p->frames++;
+	return 0;
+}
+
+void
+present_describe(const struct present *p, char *buf, size_t cap)
+{
+	if (p->backend != PRESENT_KMS) {
+		snprintf(buf, cap, "%s", present_backend_name(p->backend));
+		return;
+	}
+	char k[160];
+	kms_describe(p->kms, k, sizeof(k));
+	snprintf(buf, cap, "kms %s, %s route, image %ux%u at %u,%u", k,
+		 p->route == PRESENT_ROUTE_IMPORT ? "import (zero-copy)" : "copy", p->rect[2], p->rect[3], p->rect[0],
+		 p->rect[1]);
+}
+
+void
+present_close(struct present *p)
+{
+	struct gpu *g = p->g;
+	if (g && g->device) {
+		vkDeviceWaitIdle(g->device);
+		if (p->fence)
+			vkDestroyFence(g->device, p->fence, &g->alloc);
+		if (p->pool)
+			vkDestroyDescriptorPool(g->device, p->pool, &g->alloc);
+		if (p->pipeline)
+			vkDestroyPipeline(g->device, p->pipeline, &g->alloc);
+		if (p->layout)
+			vkDestroyPipelineLayout(g->device, p->layout, &g->alloc);
+		if (p->set_layout)
+			vkDestroyDescriptorSetLayout(g->device, p->set_layout, &g->alloc);
+		for (uint32_t i = KMS_BUFFERS_MAX; i-- > 0;) {
+			if (p->imported[i])
+				vkDestroyBuffer(g->device, p->imported[i], &g->alloc);
+			if (p->imported_memory[i])
+				vkFreeMemory(g->device, p->imported_memory[i], &g->alloc);
+		}
+	}
+	if (p->kms) {
+		kms_wait(p->kms);
+		kms_close(p->kms);
+	}
+	memset(p, 0, sizeof(*p));
+}

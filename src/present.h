@@ -1,0 +1,79 @@
+/* present.h: where frames go: a KMS display, VK_KHR_display, or nowhere.
+ *
+ * One small interface, the backend chosen at open:
+ *   kms         libdrm/GBM (present_kms.c); frames reach the scanout buffer
+ *               either by import (its PRIME dma-buf bound as a Vulkan buffer
+ *               that the scale shader writes: zero copy) or by copy (the
+ *               shader writes a host-visible buffer of the plan, the CPU
+ *               copies it into the mapped scanout buffer)
+ *   vk-display  VK_KHR_display, for drivers that offer displays
+ *   headless    offscreen: frames are rendered and dropped (soak, self-test)
+ * The rendered image is scaled to the display with its aspect kept, on the
+ * GPU (shaders/present.comp). Everything is set up before the first frame:
+ * the copy buffer is part of the memory plan, imports happen at create.
+ * Lifetime: present_open (before the renderer: the plan needs the display
+ * size), present_create (after it), present_frame per frame, present_close.
+ */
+#ifndef FAUST_PRESENT_H
+#define FAUST_PRESENT_H
+
+#include "present_kms.h"
+#include "renderer.h"
+
+enum present_backend {
+	PRESENT_AUTO = 0,
+	PRESENT_KMS,
+	PRESENT_VK_DISPLAY,
+	PRESENT_HEADLESS,
+};
+
+enum present_route {
+	PRESENT_ROUTE_NONE = 0,
+	PRESENT_ROUTE_COPY,   /* shader -> host-visible buffer -> memcpy -> scanout */
+	PRESENT_ROUTE_IMPORT, /* shader -> imported scanout dma-buf */
+};
+
+struct present_options {
+	uint32_t backend;      /* enum present_backend */
+	const char *card;
+	const char *connector; /* NULL/"auto" */
+	const char *mode;      /* NULL/"preferred", "WxH", "WxH@Hz" */
+	uint32_t route;        /* PRESENT_ROUTE_NONE: automatic (import where PRIME works) */
+};
+
+struct present {
+	uint32_t backend;
+	uint32_t route;
+	struct kms *kms;
+	uint32_t width, height;  /* the display's */
+	uint32_t rect[4];        /* where the image lands: x0, y0, w, h */
+	struct gpu *g;
+	VkDescriptorSetLayout set_layout;
+	VkPipelineLayout layout;
+	VkPipeline pipeline;
+	VkDescriptorPool pool;
+	VkDescriptorSet sets[KMS_BUFFERS_MAX];
+	VkBuffer imported[KMS_BUFFERS_MAX];
+	VkDeviceMemory imported_memory[KMS_BUFFERS_MAX];
+	VkCommandBuffer cmd;
+	VkFence fence;
+	uint64_t frames;
+	uint64_t lost_frames;    /* rendered while the display was gone */
+	bool display_lost;
+};
+
+const char *present_backend_name(uint32_t backend);
+/* Opens the display (KMS) or checks the driver can (vk-display); fills
+ * width/height. auto: vk-display where the driver offers displays, else kms. */
+int present_open(struct present *p, arena *a, struct gpu *g, const struct present_options *o);
+/* Letterbox rectangle for a src_w x src_h image on a dst_w x dst_h display. */
+void present_fit(uint32_t src_w, uint32_t src_h, uint32_t dst_w, uint32_t dst_h, uint32_t rect[4]);
+/* After renderer_create: pipeline, descriptor sets, imports. */
+int present_create(struct present *p, struct renderer *r);
+/* Scales the renderer's last output onto the display and flips. */
+int present_frame(struct present *p, struct renderer *r);
+/* "kms card0 Virtual-1 1280x800@75 gbm x2 prime atomic, import route" */
+void present_describe(const struct present *p, char *buf, size_t cap);
+void present_close(struct present *p);
+
+#endif
