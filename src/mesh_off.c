@@ -79,8 +79,10 @@ mesh_text_next_line(struct mesh_text *t)
 	if (t->p >= t->end)
 		return false;
 	t->p++;
+	if (t->p >= t->end)
+		return false; /* no line after the last newline: messages name the last one */
 	t->line++;
-	return t->p < t->end;
+	return true;
 }
 
 bool
