@@ -287,7 +287,7 @@ parse_mesh(struct parser *p)
 	char path[SCENE_PATH_MAX];
 	bool file = mesh_tok_is(kind, klen, "file"), asset = false;
 	if (mesh_tok_is(kind, klen, "sphere") || mesh_tok_is(kind, klen, "teapot")) {
-		bool sphere = klen == 6;
+		bool sphere = mesh_tok_is(kind, klen, "sphere");
 		uint64_t lv;
 		TRY(mesh_text_uint(&p->t, sphere ? "sphere level" : "teapot level",
 				   sphere ? SPHERE_MAX : TEAPOT_MAX_LEVEL, &lv));
@@ -514,8 +514,13 @@ parse_line(struct parser *p, const char *kw, size_t len)
 		memset(s->name, 0, sizeof(s->name));
 		memcpy(s->name, tok, n < sizeof(s->name) - 1 ? n : sizeof(s->name) - 1);
 	} else if (mesh_tok_is(kw, len, "time_step")) {
-		float ts;
-		TRY(mesh_text_float(&p->t, "time_step", &ts));
+		/* double: 1/30 written out should stay 1/30 */
+		const char *tok;
+		size_t n;
+		double ts;
+		TRY(word(p, "time_step", &tok, &n));
+		if (mesh_tok_float(tok, n, &ts) != 0)
+			return err_input(p->t.name, p->t.line, "bad number for time_step: '%.*s'", SHOW(n), tok);
 		if (!(ts > 0))
 			return err_input(p->t.name, p->t.line, "time_step must be positive");
 		s->time_step = ts;
