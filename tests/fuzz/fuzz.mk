@@ -1,0 +1,24 @@
+# fuzz.mk: libFuzzer targets (make fuzz runs $(MAKE) -f tests/fuzz/fuzz.mk).
+# clang with -fsanitize=fuzzer,address,undefined; the parsers' src/ files
+# are compiled again with the sanitizers into build/fuzz/obj.
+#   build/fuzz/fuzz_scene build/fuzz/fuzz_off build/fuzz/fuzz_obj build/fuzz/fuzz_ply
+# Run one: build/fuzz/fuzz_off -max_total_time=60 tests/fuzz/corpus/off
+FUZZ_CC  ?= clang
+FO       := build/fuzz
+SAN      := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+FCFLAGS  := -std=c11 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L -g -O1 $(SAN) -Isrc -Ishaders
+FUZZ_SRCS := arena err mesh_off mesh_obj mesh_ply mesh_order meshgen subdivide teapot \
+             scene_parse scene_anim
+FUZZ_OBJS := $(FUZZ_SRCS:%=$(FO)/obj/%.o)
+TARGETS  := scene off obj ply
+
+.PHONY: all
+all: $(TARGETS:%=$(FO)/fuzz_%)
+
+$(FO)/obj/%.o: src/%.c
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(FCFLAGS) -fsanitize=fuzzer-no-link -c -o $@ $<
+
+$(FO)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJS)
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(FCFLAGS) -fsanitize=fuzzer -o $@ $< $(FUZZ_OBJS) -lm
