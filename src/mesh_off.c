@@ -244,8 +244,8 @@ mesh_load_file(arena *a, const char *path, struct scene_mesh *out)
 	else
 		return err_input(path, 0, "unknown mesh format (want .off, .obj or .ply)");
 	arena_temp t = arena_temp_begin(a);
-	uint8_t *data;
-	size_t size;
+	uint8_t *data = NULL;
+	size_t size = 0;
 	int r = mesh_read_file(a, path, &data, &size);
 	if (r == 0)
 		r = parse(a, path, data, size, out);
@@ -461,7 +461,7 @@ mesh_parse_off(arena *a, const char *name, const uint8_t *data, size_t size, str
 		return err_input(name, t.line, "not an OFF file (first word must be OFF)");
 	if (!mesh_text_more(&t) && (!mesh_text_next_line(&t) || !next_content_line(&t)))
 		return err_input(name, t.line, "missing vertex and face counts");
-	uint64_t nv, nf, ne;
+	uint64_t nv = 0, nf = 0, ne = 0;
 	TRY(mesh_text_uint(&t, "vertex count", MESH_MAX_COUNT, &nv));
 	TRY(mesh_text_uint(&t, "face count", MESH_MAX_COUNT, &nf));
 	if (mesh_text_more(&t))
@@ -503,7 +503,7 @@ mesh_parse_off(arena *a, const char *name, const uint8_t *data, size_t size, str
 				      (unsigned long long)nf);
 			goto fail;
 		}
-		uint64_t n, i0 = 0, prev = 0;
+		uint64_t n = 0, i0 = 0, prev = 0;
 		if ((r = mesh_text_uint(&t, "face size", MESH_MAX_COUNT, &n)) != 0)
 			goto fail;
 		if (n < 3) {
@@ -511,7 +511,7 @@ mesh_parse_off(arena *a, const char *name, const uint8_t *data, size_t size, str
 			goto fail;
 		}
 		for (uint64_t k = 0; k < n; k++) {
-			uint64_t idx;
+			uint64_t idx = 0;
 			if (!mesh_text_more(&t)) {
 				r = err_input(name, t.line, "face has %llu of its %llu indices",
 					      (unsigned long long)k, (unsigned long long)n);

@@ -149,15 +149,12 @@ read_scalar(const uint8_t *b, enum ply_type ty)
 	case T_I32: return (double)(int32_t)(uint32_t)u;
 	case T_U32: return (double)(uint32_t)u;
 	case T_F32: {
-		uint32_t w = (uint32_t)u;
-		float f;
-		memcpy(&f, &w, sizeof(f));
-		return (double)f;
+		union { uint32_t w; float f; } x = {.w = (uint32_t)u}; /* C11 punning */
+		return (double)x.f;
 	}
 	case T_F64: {
-		double d;
-		memcpy(&d, &u, sizeof(d));
-		return d;
+		union { uint64_t w; double d; } x = {.w = u};
+		return x.d;
 	}
 	default: return 0;
 	}
@@ -253,10 +250,10 @@ min_bytes(const struct ply *p, const struct ply_element *e)
 static int
 skip_value(struct ply_in *in, const struct ply_prop *pr)
 {
-	double v;
+	double v = 0;
 	if (pr->count_type == T_NONE)
 		return in_value(in, pr->type, pr->name, &v);
-	double n;
+	double n = 0;
 	TRY(in_value(in, pr->count_type, "list count", &n));
 	if (n < 0)
 		return PLY_ERR(in, "negative list count");
@@ -346,12 +343,12 @@ mesh_parse_ply(arena *a, const char *name, const uint8_t *data, size_t size, str
 				int slot = -1;
 				if (e == ve) {
 					const int ids[6] = {px, py, pz, pnx, pny, pnz};
-					for (int s = 0; s < 6; s++)
-						if (ids[s] == (int)k && (s < 3 || normals))
+					for (int s = 0; s < (normals ? 6 : 3); s++)
+						if (ids[s] == (int)k)
 							slot = s;
 				}
 				if (slot >= 0 && pr->count_type == T_NONE) {
-					double v;
+					double v = 0;
 					if ((r = in_value(&in, pr->type, pr->name, &v)) != 0)
 						goto fail;
 					if (!isfinite(v) || fabs(v) > 3.4028234663852886e38) {
@@ -361,7 +358,7 @@ mesh_parse_ply(arena *a, const char *name, const uint8_t *data, size_t size, str
 					float *dst = slot < 3 ? out->positions : out->normals;
 					dst[i * 3 + (uint64_t)(slot % 3)] = (float)v;
 				} else if (e == fe && (int)k == pf) {
-					double n;
+					double n = 0;
 					if ((r = in_value(&in, pr->count_type, "face size", &n)) != 0)
 						goto fail;
 					if (n < 3) {
@@ -370,7 +367,7 @@ mesh_parse_ply(arena *a, const char *name, const uint8_t *data, size_t size, str
 					}
 					uint32_t first = 0, prev = 0;
 					for (uint64_t c = 0; c < (uint64_t)n; c++) {
-						double x;
+						double x = 0;
 						if ((r = in_value(&in, pr->type, "vertex index", &x)) != 0)
 							goto fail;
 						if (x < 0 || x >= (double)ve->count) {

@@ -386,18 +386,18 @@ parse_instance(struct parser *p)
 	 * written is applied to the object first */
 	while (mesh_text_token(&p->t, &tok, &len)) {
 		if (mesh_tok_is(tok, len, "translate")) {
-			vec3 v;
+			vec3 v = {0, 0, 0};
 			TRY(read_vec3(p, "translation", v));
 			glm_translate(m, v);
 		} else if (mesh_tok_is(tok, len, "rotate")) {
 			float deg;
-			vec3 axis;
+			vec3 axis = {0, 1, 0};
 			TRY(mesh_text_float(&p->t, "rotation angle", &deg));
 			TRY(unit_axis(p, axis));
 			if (deg != 0)
 				glm_rotate(m, glm_rad(deg), axis);
 		} else if (mesh_tok_is(tok, len, "scale")) {
-			vec3 v;
+			vec3 v = {0, 0, 0};
 			TRY(mesh_text_float(&p->t, "scale", &v[0]));
 			v[1] = v[2] = v[0];
 			if (next_is_number(p)) {
@@ -417,32 +417,35 @@ parse_instance(struct parser *p)
 	return 0;
 }
 
-/* The animation of an instance or the camera named by the next token. */
-static int
-anim_target(struct parser *p, struct scene_anim **an, uint32_t *index)
+/* The animation of an instance or the camera named by the next token;
+ * NULL after a message. */
+static struct scene_anim *
+anim_target(struct parser *p, uint32_t *index)
 {
 	char name[SCENE_NAME_MAX];
-	TRY(name_of(p, "animation target (an instance or camera)", name));
+	if (name_of(p, "animation target (an instance or camera)", name) != 0)
+		return NULL;
 	struct scene *s = p->s;
 	if (strcmp(name, "camera") == 0) {
-		*an = &s->camera.anim;
 		*index = s->instance_count;
-		return 0;
+		return &s->camera.anim;
 	}
 	uint32_t i = find(s->instances, s->instance_count, sizeof(s->instances[0]), name);
-	if (i == s->instance_count)
-		return err_input(p->t.name, p->t.line, "undefined instance '%s'", name);
-	*an = &s->instances[i].anim;
+	if (i == s->instance_count) {
+		err_input(p->t.name, p->t.line, "undefined instance '%s'", name);
+		return NULL;
+	}
 	*index = i;
-	return 0;
+	return &s->instances[i].anim;
 }
 
 static int
 parse_spin_orbit(struct parser *p, bool orbit)
 {
-	struct scene_anim *an;
-	uint32_t target;
-	TRY(anim_target(p, &an, &target));
+	uint32_t target = 0;
+	struct scene_anim *an = anim_target(p, &target);
+	if (!an)
+		return FAUST_EXIT_INPUT;
 	if (an->kind != SCENE_ANIM_NONE)
 		return err_input(p->t.name, p->t.line, "target already has an animation");
 	bool axis = false, speed = false, center = false;
@@ -478,9 +481,10 @@ parse_spin_orbit(struct parser *p, bool orbit)
 static int
 parse_key(struct parser *p)
 {
-	struct scene_anim *an;
 	struct key *k = &p->keys[p->key_count];
-	TRY(anim_target(p, &an, &k->target));
+	struct scene_anim *an = anim_target(p, &k->target);
+	if (!an)
+		return FAUST_EXIT_INPUT;
 	if (an->kind != SCENE_ANIM_NONE && an->kind != SCENE_ANIM_PATH)
 		return err_input(p->t.name, p->t.line, "target already has an animation");
 	TRY(mesh_text_float(&p->t, "key time", &k->t));
@@ -627,8 +631,8 @@ scene_parse(arena *a, const char *name, const char *dir, const uint8_t *data, si
 int
 scene_load(arena *a, const char *path, struct scene *out)
 {
-	uint8_t *data;
-	size_t size;
+	uint8_t *data = NULL;
+	size_t size = 0;
 	TRY(mesh_read_file(a, path, &data, &size));
 	char dir[SCENE_PATH_MAX];
 	const char *slash = strrchr(path, '/');

@@ -189,7 +189,7 @@ teapot_generate(arena *a, struct scene_mesh *m, uint32_t level)
 				double tv = (double)j / n, sv = (double)(n - j) / n;
 				float xyz[3];
 				for (int k = 0; k < 3; k++) {
-					double row[4];
+					double row[4] = {0, 0, 0, 0};
 					for (int r = 0; r < 4; r++)
 						row[r] = bez(teapot_points[cp[r * 4]][k], teapot_points[cp[r * 4 + 1]][k],
 							     teapot_points[cp[r * 4 + 2]][k],
