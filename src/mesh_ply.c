@@ -193,6 +193,13 @@ in_value(struct ply_in *in, enum ply_type ty, const char *what, double *out)
 	if (ty < T_F32 && *out != floor(*out))
 		return err_input(in->p->name, in->t.line, "%s must be an integer: '%.*s'", what,
 				 (int)(len < 40 ? len : 40), tok);
+	/* what the binary form could hold: keeps list counts and indices in range */
+	static const double lo[] = {0, -128, 0, -32768, 0, -2147483648.0, 0, -INFINITY, -INFINITY};
+	static const double hi[] = {0, 127, 255, 32767, 65535, 2147483647.0, 4294967295.0, INFINITY,
+				    INFINITY};
+	if (*out < lo[ty] || *out > hi[ty])
+		return err_input(in->p->name, in->t.line, "%s out of range for its type: '%.*s'", what,
+				 (int)(len < 40 ? len : 40), tok);
 	return 0;
 }
 

@@ -250,8 +250,8 @@ load_builtin(struct parser *p, const char *kind, size_t klen, struct scene_mesh 
 	return 0;
 }
 
-static void
-normalize_mesh(struct scene_mesh *m, bool normalize, float scale)
+static int
+normalize_mesh(struct parser *p, struct scene_mesh *m, bool normalize, float scale)
 {
 	mesh_compute_bounds(m);
 	float c[3] = {0, 0, 0}, f = scale;
@@ -269,6 +269,10 @@ normalize_mesh(struct scene_mesh *m, bool normalize, float scale)
 		for (uint32_t k = 0; k < 3; k++)
 			m->positions[v * 3 + k] = (m->positions[v * 3 + k] - c[k]) * f;
 	mesh_compute_bounds(m);
+	for (int k = 0; k < 3; k++)
+		if (!isfinite(m->bounds_min[k]) || !isfinite(m->bounds_max[k]))
+			return err_input(p->t.name, p->t.line, "mesh scale overflows (not finite)");
+	return 0;
 }
 
 static int
@@ -350,7 +354,7 @@ parse_mesh(struct parser *p)
 		*m = out;
 	}
 	if (normalize || scale != 1)
-		normalize_mesh(m, normalize, scale);
+		TRY(normalize_mesh(p, m, normalize, scale));
 	TRY(mesh_order_morton(p->a, m));
 	memset(m->name, 0, sizeof(m->name));
 	memcpy(m->name, name, sizeof(name));
@@ -413,6 +417,9 @@ parse_instance(struct parser *p)
 		}
 	}
 	memcpy(in->transform, m, sizeof(mat4));
+	for (int k = 0; k < 16; k++)
+		if (!isfinite(in->transform[k]))
+			return err_input(p->t.name, p->t.line, "transform overflows (not finite)");
 	s->instance_count++;
 	return 0;
 }

@@ -335,6 +335,11 @@ TEST(ply_bad_inputs)
 		   "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
 		   "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n",
 		   I, "t.ply:11: y is not a finite number: 'nan'");
+	/* found by fuzzing: a list count too large for its uchar type */
+	EXPECT_ERR(mesh_parse_ply, "t.ply",
+		   "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+		   "element face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3444444444444444444444444 0 1 2\n",
+		   I, "t.ply:13: face size out of range for its type: '3444444444444444444444444'");
 
 	/* binary: build 3 vertices + 1 face, then cut and corrupt it */
 	uint8_t buf[512];

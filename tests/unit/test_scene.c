@@ -140,6 +140,8 @@ TEST(bad_inputs)
 	EXPECT_ERR("instance i q m rotate 90 0 0 0\n", "t.scene:3: axis must not be zero");
 	EXPECT_ERR("instance i q m scale 0\n", "t.scene:3: scale must not be zero");
 	EXPECT_ERR("instance i q m translate 1 2 inf\n", "t.scene:3: translation is not a finite number: 'inf'");
+	EXPECT_ERR("instance i q m scale 1e30 translate 1e30 0 0\n", "t.scene:3: transform overflows (not finite)");
+	EXPECT_ERR("mesh s teapot 1 scale 3e38\n", "t.scene:3: mesh scale overflows (not finite)");
 	EXPECT_ERR("instance i q m shear 1\n", "t.scene:3: unknown option 'shear' for instance");
 	EXPECT_ERR("instance i q m\ninstance i q m\n", "t.scene:4: instance 'i' defined twice");
 	EXPECT_ERR("instance camera q m\n", "t.scene:3: 'camera' is reserved, not an instance name");
