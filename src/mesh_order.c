@@ -18,6 +18,36 @@ mesh_order_spread10(uint32_t x)
 	return x;
 }
 
+/* Triangles in the order ord; vertices renumbered by first use, unused
+ * ones dropped. idx (3 per triangle), remap (per vertex) and attr (3 floats
+ * per vertex) are scratch. */
+static void
+apply_order(struct scene_mesh *m, const uint32_t *ord, uint32_t *idx, uint32_t *remap, float *attr)
+{
+	uint32_t nt = m->triangle_count, nv = m->vertex_count;
+	/* vertices in the order the sorted triangles first use them */
+	memset(remap, 0xFF, sizeof(uint32_t) * nv);
+	uint32_t used = 0;
+	for (uint32_t t = 0; t < nt; t++)
+		for (uint32_t j = 0; j < 3; j++) {
+			uint32_t v = m->indices[ord[t] * 3u + j];
+			if (remap[v] == UINT32_MAX)
+				remap[v] = used++;
+			idx[t * 3u + j] = remap[v];
+		}
+	memcpy(m->indices, idx, sizeof(uint32_t) * 3u * nt);
+	float *arrays[2] = {m->positions, m->normals};
+	for (int i = 0; i < 2; i++) {
+		if (!arrays[i])
+			continue;
+		for (uint32_t v = 0; v < nv; v++)
+			if (remap[v] != UINT32_MAX)
+				memcpy(&attr[remap[v] * 3u], &arrays[i][v * 3u], sizeof(float) * 3);
+		memcpy(arrays[i], attr, sizeof(float) * 3u * used);
+	}
+	m->vertex_count = used;
+}
+
 int
 mesh_order_morton(arena *a, struct scene_mesh *m)
 {
@@ -88,27 +118,166 @@ mesh_order_morton(arena *a, struct scene_mesh *m)
 		ord = ord2;
 		ord2 = x;
 	}
-	/* vertices in the order the sorted triangles first use them */
-	memset(remap, 0xFF, sizeof(uint32_t) * nv);
-	uint32_t used = 0;
-	for (uint32_t t = 0; t < nt; t++)
-		for (uint32_t j = 0; j < 3; j++) {
-			uint32_t v = m->indices[ord[t] * 3u + j];
-			if (remap[v] == UINT32_MAX)
-				remap[v] = used++;
-			idx[t * 3u + j] = remap[v];
-		}
-	memcpy(m->indices, idx, sizeof(uint32_t) * 3u * nt);
-	float *arrays[2] = {m->positions, m->normals};
-	for (int i = 0; i < 2; i++) {
-		if (!arrays[i])
-			continue;
-		for (uint32_t v = 0; v < nv; v++)
-			if (remap[v] != UINT32_MAX)
-				memcpy(&attr[remap[v] * 3u], &arrays[i][v * 3u], sizeof(float) * 3);
-		memcpy(arrays[i], attr, sizeof(float) * 3u * used);
+	apply_order(m, ord, idx, remap, attr);
+	arena_temp_end(tmp);
+	return 0;
+}
+
+/* ---- leaf order of a binned SAH BVH ---- */
+
+#define SAH_BINS 16
+#define SAH_LEAF 4
+
+struct aabb {
+	float lo[3], hi[3];
+};
+
+static void
+aabb_empty(struct aabb *b)
+{
+	for (int k = 0; k < 3; k++) {
+		b->lo[k] = INFINITY;
+		b->hi[k] = -INFINITY;
 	}
-	m->vertex_count = used;
+}
+
+static void
+aabb_grow(struct aabb *b, const struct aabb *x)
+{
+	for (int k = 0; k < 3; k++) {
+		b->lo[k] = fminf(b->lo[k], x->lo[k]);
+		b->hi[k] = fmaxf(b->hi[k], x->hi[k]);
+	}
+}
+
+static float
+aabb_area(const struct aabb *b)
+{
+	float d[3];
+	for (int k = 0; k < 3; k++)
+		d[k] = fmaxf(b->hi[k] - b->lo[k], 0.0f);
+	return d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
+}
+
+struct range {
+	uint32_t begin, end;
+};
+
+int
+mesh_order_sah(arena *a, struct scene_mesh *m)
+{
+	uint32_t nt = m->triangle_count, nv = m->vertex_count;
+	if (nt == 0)
+		return 0;
+	arena_temp tmp = arena_temp_begin(a);
+	struct aabb *box = arena_try_push(a, sizeof(struct aabb), nt, 16);
+	float *cen = arena_try_push(a, sizeof(float), 3u * (size_t)nt, 16);
+	uint32_t *ord = arena_try_push(a, sizeof(uint32_t), nt, 16);
+	struct range *stack = arena_try_push(a, sizeof(struct range), nt, 16);
+	uint32_t *idx = arena_try_push(a, sizeof(uint32_t), 3u * (size_t)nt, 16);
+	uint32_t *remap = arena_try_push(a, sizeof(uint32_t), nv, 16);
+	float *attr = arena_try_push(a, sizeof(float), 3u * (size_t)nv, 16);
+	if (!box || !cen || !ord || !stack || !idx || !remap || !attr) {
+		arena_temp_end(tmp);
+		return err_fail(FAUST_EXIT_MEMORY,
+				"mesh '%s': no arena room to reorder %u triangles; raise --arena-mib",
+				m->name, nt);
+	}
+	for (uint32_t t = 0; t < nt; t++) {
+		aabb_empty(&box[t]);
+		for (uint32_t j = 0; j < 3; j++) {
+			const float *p = &m->positions[m->indices[t * 3u + j] * 3u];
+			struct aabb pt = {{p[0], p[1], p[2]}, {p[0], p[1], p[2]}};
+			aabb_grow(&box[t], &pt);
+		}
+		for (uint32_t k = 0; k < 3; k++)
+			cen[t * 3u + k] = 0.5f * (box[t].lo[k] + box[t].hi[k]);
+		ord[t] = t;
+	}
+	/* depth first, left child first: leaves come out in tree order */
+	uint32_t sp = 0;
+	stack[sp++] = (struct range){0, nt};
+	while (sp > 0) {
+		struct range r = stack[--sp];
+		uint32_t n = r.end - r.begin;
+		if (n <= SAH_LEAF)
+			continue;
+		float clo[3] = {INFINITY, INFINITY, INFINITY}, chi[3] = {-INFINITY, -INFINITY, -INFINITY};
+		for (uint32_t i = r.begin; i < r.end; i++)
+			for (uint32_t k = 0; k < 3; k++) {
+				clo[k] = fminf(clo[k], cen[ord[i] * 3u + k]);
+				chi[k] = fmaxf(chi[k], cen[ord[i] * 3u + k]);
+			}
+		float best = INFINITY;
+		int best_axis = -1;
+		uint32_t best_bin = 0;
+		for (int k = 0; k < 3; k++) {
+			float ext = chi[k] - clo[k];
+			if (!(ext > 0))
+				continue;
+			struct aabb bb[SAH_BINS];
+			uint32_t cnt[SAH_BINS] = {0};
+			for (int b = 0; b < SAH_BINS; b++)
+				aabb_empty(&bb[b]);
+			for (uint32_t i = r.begin; i < r.end; i++) {
+				float f = (cen[ord[i] * 3u + (uint32_t)k] - clo[k]) / ext * SAH_BINS;
+				uint32_t b = f >= SAH_BINS - 1 ? SAH_BINS - 1 : (uint32_t)f;
+				cnt[b]++;
+				aabb_grow(&bb[b], &box[ord[i]]);
+			}
+			/* sweep from the right, then evaluate each plane from the left */
+			float right_area[SAH_BINS];
+			uint32_t right_cnt[SAH_BINS];
+			struct aabb acc;
+			aabb_empty(&acc);
+			uint32_t c = 0;
+			for (int b = SAH_BINS - 1; b > 0; b--) {
+				aabb_grow(&acc, &bb[b]);
+				c += cnt[b];
+				right_area[b] = aabb_area(&acc);
+				right_cnt[b] = c;
+			}
+			aabb_empty(&acc);
+			c = 0;
+			for (int b = 0; b < SAH_BINS - 1; b++) {
+				aabb_grow(&acc, &bb[b]);
+				c += cnt[b];
+				if (c == 0 || right_cnt[b + 1] == 0)
+					continue;
+				float cost = aabb_area(&acc) * (float)c + right_area[b + 1] * (float)right_cnt[b + 1];
+				if (cost < best) {
+					best = cost;
+					best_axis = k;
+					best_bin = (uint32_t)b;
+				}
+			}
+		}
+		uint32_t mid;
+		if (best_axis < 0) {
+			mid = r.begin + n / 2; /* all centroids in one bin: split the list */
+		} else {
+			uint32_t k = (uint32_t)best_axis;
+			float ext = chi[k] - clo[k];
+			uint32_t i = r.begin, j = r.end;
+			while (i < j) {
+				float f = (cen[ord[i] * 3u + k] - clo[k]) / ext * SAH_BINS;
+				uint32_t b = f >= SAH_BINS - 1 ? SAH_BINS - 1 : (uint32_t)f;
+				if (b <= best_bin) {
+					i++;
+				} else {
+					uint32_t x = ord[i];
+					ord[i] = ord[--j];
+					ord[j] = x;
+				}
+			}
+			mid = i;
+			if (mid == r.begin || mid == r.end)
+				mid = r.begin + n / 2;
+		}
+		stack[sp++] = (struct range){mid, r.end};
+		stack[sp++] = (struct range){r.begin, mid};
+	}
+	apply_order(m, ord, idx, remap, attr);
 	arena_temp_end(tmp);
 	return 0;
 }

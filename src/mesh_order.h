@@ -18,6 +18,10 @@
 
 /* 0, or FAUST_EXIT_MEMORY after a message if scratch does not fit. */
 int mesh_order_morton(arena *a, struct scene_mesh *m);
+/* The leaf order of a binned SAH BVH (16 bins, leaves of at most 4
+ * triangles, depth first), vertices by first use. Slower to compute than
+ * Morton order (O(n log n) with larger constants); same guarantees. */
+int mesh_order_sah(arena *a, struct scene_mesh *m);
 /* Spreads the low 10 bits of x to every third bit (exposed for tests). */
 uint32_t mesh_order_spread10(uint32_t x);
 

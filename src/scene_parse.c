@@ -308,6 +308,7 @@ parse_mesh(struct parser *p)
 				 SHOW(klen), kind);
 	}
 	uint64_t sub = 0;
+	int order = 0; /* 0 morton, 1 sah, 2 as in the file */
 	bool normalize = false;
 	float scale = 1;
 	while (mesh_text_more(&p->t)) {
@@ -315,6 +316,17 @@ parse_mesh(struct parser *p)
 		mesh_text_token(&p->t, &tok, &len);
 		if (mesh_tok_is(tok, len, "subdivide")) {
 			TRY(mesh_text_uint(&p->t, "subdivide level", SUBDIVIDE_MAX, &sub));
+		} else if (mesh_tok_is(tok, len, "order")) {
+			TRY(word(p, "triangle order (morton, sah or file)", &tok, &len));
+			if (mesh_tok_is(tok, len, "morton"))
+				order = 0;
+			else if (mesh_tok_is(tok, len, "sah"))
+				order = 1;
+			else if (mesh_tok_is(tok, len, "file"))
+				order = 2;
+			else
+				return err_input(p->t.name, p->t.line,
+						 "unknown triangle order '%.*s' (morton, sah or file)", SHOW(len), tok);
 		} else if (mesh_tok_is(tok, len, "normalize")) {
 			normalize = true;
 		} else if (mesh_tok_is(tok, len, "scale")) {
@@ -355,7 +367,10 @@ parse_mesh(struct parser *p)
 	}
 	if (normalize || scale != 1)
 		TRY(normalize_mesh(p, m, normalize, scale));
-	TRY(mesh_order_morton(p->a, m));
+	if (order == 0)
+		TRY(mesh_order_morton(p->a, m));
+	else if (order == 1)
+		TRY(mesh_order_sah(p->a, m));
 	memset(m->name, 0, sizeof(m->name));
 	memcpy(m->name, name, sizeof(name));
 	s->mesh_count++;

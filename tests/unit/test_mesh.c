@@ -604,6 +604,107 @@ TEST(loop_boundary)
 
 /* ---- Morton order ---- */
 
+/* vertices numbered by first use, all used */
+static bool
+first_use_order(const struct scene_mesh *m)
+{
+	uint32_t next = 0;
+	for (uint32_t i = 0; i < m->triangle_count * 3; i++) {
+		if (m->indices[i] > next)
+			return false;
+		if (m->indices[i] == next)
+			next++;
+	}
+	return next == m->vertex_count;
+}
+
+/* What the order buys a BVH builder that keeps input order: group 4
+ * consecutive triangles per node, level by level, and sum node surface
+ * areas relative to the root (the SAH cost of that tree, traversal only). */
+static double
+order_cost(const struct scene_mesh *m)
+{
+	uint32_t n = m->triangle_count;
+	float(*b)[6] = malloc(sizeof(*b) * n);
+	for (uint32_t t = 0; t < n; t++) {
+		for (int k = 0; k < 3; k++) {
+			b[t][k] = INFINITY;
+			b[t][k + 3] = -INFINITY;
+		}
+		for (int j = 0; j < 3; j++)
+			for (int k = 0; k < 3; k++) {
+				float x = m->positions[m->indices[t * 3 + (uint32_t)j] * 3 + (uint32_t)k];
+				b[t][k] = fminf(b[t][k], x);
+				b[t][k + 3] = fmaxf(b[t][k + 3], x);
+			}
+	}
+	double sum = 0, root = 0;
+	while (n > 1) {
+		uint32_t out = 0;
+		for (uint32_t i = 0; i < n; i += 4) {
+			float u[6];
+			memcpy(u, b[i], sizeof(u));
+			for (uint32_t j = i + 1; j < i + 4 && j < n; j++)
+				for (int k = 0; k < 3; k++) {
+					u[k] = fminf(u[k], b[j][k]);
+					u[k + 3] = fmaxf(u[k + 3], b[j][k + 3]);
+				}
+			double dx = u[3] - u[0], dy = u[4] - u[1], dz = u[5] - u[2];
+			root = dx * dy + dy * dz + dz * dx;
+			sum += root;
+			memcpy(b[out++], u, sizeof(u));
+		}
+		n = out;
+	}
+	free(b);
+	return sum / root;
+}
+
+TEST(order_lowers_tree_cost)
+{
+	/* a teapot shuffled into a bad order, then each ordering */
+	arena *a = test_arena(64 << 20);
+	struct scene_mesh m;
+	CHECK(teapot_generate(a, &m, 16) == 0, "teapot");
+	srand(7);
+	for (uint32_t i = m.triangle_count - 1; i > 0; i--) {
+		uint32_t j = (uint32_t)rand() % (i + 1), t[3];
+		memcpy(t, &m.indices[i * 3], sizeof(t));
+		memcpy(&m.indices[i * 3], &m.indices[j * 3], sizeof(t));
+		memcpy(&m.indices[j * 3], t, sizeof(t));
+	}
+	double shuffled = order_cost(&m);
+	CHECK(mesh_order_morton(a, &m) == 0, "morton");
+	double morton = order_cost(&m);
+	CHECK(mesh_order_sah(a, &m) == 0, "sah");
+	double sah = order_cost(&m);
+	/* measured: shuffled ~2100, Morton ~33, SAH leaves ~26 (16k triangles);
+	 * a broken key or sort stays near the shuffled cost */
+	CHECK(morton * 10 < shuffled, "Morton cost %.1f vs shuffled %.1f", morton, shuffled);
+	CHECK(sah * 10 < shuffled, "SAH cost %.1f vs shuffled %.1f", sah, shuffled);
+	printf("order cost (teapot 16): shuffled %.1f, Morton %.1f, SAH leaves %.1f\n", shuffled, morton, sah);
+}
+
+TEST(sah_order_same_triangles)
+{
+	arena *a = test_arena(64 << 20);
+	struct scene_mesh m, copy;
+	CHECK(teapot_generate(a, &m, 6) == 0, "teapot");
+	copy = m;
+	copy.positions = malloc(sizeof(float) * 3 * m.vertex_count);
+	copy.indices = malloc(sizeof(uint32_t) * 3 * m.triangle_count);
+	memcpy(copy.positions, m.positions, sizeof(float) * 3 * m.vertex_count);
+	memcpy(copy.indices, m.indices, sizeof(uint32_t) * 3 * m.triangle_count);
+	size_t before = a->pos;
+	CHECK(mesh_order_sah(a, &m) == 0, "order");
+	CHECK(a->pos == before, "scratch released");
+	CHECK(same_triangles(&m, &copy), "same set of triangles (winding kept)");
+	CHECK(first_use_order(&m), "vertices not in first-use order");
+	CHECK_NORMALS(&m);
+	free(copy.positions);
+	free(copy.indices);
+}
+
 TEST(morton_same_triangles)
 {
 	CHECK(mesh_order_spread10(0x3FF) == 0x09249249u, "spread");
@@ -679,5 +780,7 @@ main(void)
 	RUN(loop_counts_and_sphere);
 	RUN(loop_boundary);
 	RUN(morton_same_triangles);
+	RUN(sah_order_same_triangles);
+	RUN(order_lowers_tree_cost);
 	return test_summary("test_mesh");
 }

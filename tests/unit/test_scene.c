@@ -129,6 +129,7 @@ TEST(bad_inputs)
 	EXPECT_ERR("mesh s teapot 2.5\n", "t.scene:3: bad integer for teapot level: '2.5'");
 	EXPECT_ERR("mesh s box subdivide 9\n", "t.scene:3: subdivide level out of range: 9 (0..6)");
 	EXPECT_ERR("mesh s box wobble\n", "t.scene:3: unknown option 'wobble' for mesh");
+	EXPECT_ERR("mesh s box order hilbert\n", "t.scene:3: unknown triangle order 'hilbert' (morton, sah or file)");
 	EXPECT_ERR("mesh s box scale -1\n", "t.scene:3: mesh scale must be positive");
 	EXPECT_ERR("mesh s file\n", "t.scene:3: missing mesh file path");
 	EXPECT_ERR("mesh s file nope.off\n",
@@ -223,7 +224,8 @@ TEST(options_and_defaults)
 			   "material l diffuse 0 0 0 emission 1 2 3\n"
 			   "mesh t teapot 3 scale 2\n"
 			   "mesh s sphere 1 subdivide 1\n"
-			   "mesh p plane\n"
+			   "mesh p plane order file\n"
+			   "mesh u teapot 2 order sah\n"
 			   "instance a t w translate 1 0 0 rotate 90 0 1 0 scale 2\n"
 			   "instance b s l scale 1 2 3\n"
 			   "instance c p w\n"
