@@ -29,8 +29,10 @@
 #define SUBDIVIDE_MAX 6
 #define SPHERE_MAX 7
 
+#define KEY_CAMERA UINT32_MAX
+
 struct key {
-	uint32_t target; /* instance, or instance_count for the camera */
+	uint32_t target; /* instance, or KEY_CAMERA */
 	float t;
 	float p[3];
 	int line;
@@ -449,7 +451,7 @@ anim_target(struct parser *p, uint32_t *index)
 		return NULL;
 	struct scene *s = p->s;
 	if (strcmp(name, "camera") == 0) {
-		*index = s->instance_count;
+		*index = KEY_CAMERA;
 		return &s->camera.anim;
 	}
 	uint32_t i = find(s->instances, s->instance_count, sizeof(s->instances[0]), name);
@@ -576,15 +578,16 @@ gather_keys(struct parser *p)
 {
 	struct scene *s = p->s;
 	for (uint32_t target = 0; target <= s->instance_count; target++) {
+		uint32_t id = target == s->instance_count ? KEY_CAMERA : target;
 		struct scene_anim *an =
-			target == s->instance_count ? &s->camera.anim : &s->instances[target].anim;
+			id == KEY_CAMERA ? &s->camera.anim : &s->instances[target].anim;
 		if (an->kind != SCENE_ANIM_PATH)
 			continue;
 		an->key_times = arena_push(p->a, float, an->key_count);
 		an->key_pos = arena_push(p->a, float, 3u * an->key_count);
 		uint32_t n = 0;
 		for (uint32_t i = 0; i < p->key_count; i++)
-			if (p->keys[i].target == target) {
+			if (p->keys[i].target == id) {
 				an->key_times[n] = p->keys[i].t;
 				memcpy(&an->key_pos[n * 3u], p->keys[i].p, sizeof(float) * 3);
 				n++;

@@ -222,6 +222,7 @@ TEST(options_and_defaults)
 			   "camera position 1 2 3 target 0 0 0 up 0 2 0 fov 50\n"
 			   "material w diffuse 1 1 1   # trailing comment\n"
 			   "material l diffuse 0 0 0 emission 1 2 3\n"
+			   "key camera 0 0 0 0\n" /* before any instance: must stay the camera's */
 			   "mesh t teapot 3 scale 2\n"
 			   "mesh s sphere 1 subdivide 1\n"
 			   "mesh p plane order file\n"
@@ -231,7 +232,7 @@ TEST(options_and_defaults)
 			   "instance c p w\n"
 			   "orbit a center 0 0 0 axis 0 2 0 speed 90 phase 180\n"
 			   "spin b axis 1 0 0 speed 45\n"
-			   "key camera 0 0 0 0\nkey camera 2 1 0 0\n";
+			   "key camera 2 1 0 0\nkey c 1 0 0 0\n";
 	arena *a = test_arena(8 << 20);
 	struct scene s;
 	int r = scene_parse(a, "o.scene", NULL, (const uint8_t *)text, strlen(text), &s);
@@ -259,6 +260,9 @@ TEST(options_and_defaults)
 	CHECK_NEAR(ia->anim.axis[1], 1, 0);
 	CHECK(s.instances[1].anim.kind == SCENE_ANIM_SPIN, "spin");
 	CHECK(s.camera.anim.kind == SCENE_ANIM_PATH && s.camera.anim.key_count == 2, "camera keys");
+	CHECK(s.instances[2].anim.kind == SCENE_ANIM_PATH && s.instances[2].anim.key_count == 1 &&
+		      s.instances[2].anim.key_times[0] == 1,
+	      "instance c keys");
 	CHECK_NEAR(s.camera.anim.key_times[1], 2, 0);
 	CHECK_NEAR(s.camera.anim.key_pos[3], 1, 0);
 	struct scene_features f;
