@@ -6,12 +6,14 @@
 #include "meshgen.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 /* ---- text reader ---- */
 
@@ -181,13 +183,19 @@ mesh_text_uint(struct mesh_text *t, const char *what, uint64_t max, uint64_t *ou
 int
 mesh_read_file(arena *a, const char *path, uint8_t **data, size_t *size)
 {
-	FILE *f = fopen(path, "rb");
-	if (!f)
+	/* O_NONBLOCK: a FIFO or device named as a mesh must not hang the open */
+	int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+	if (fd < 0)
 		return err_input(path, 0, "cannot open: %s", strerror(errno));
 	struct stat st;
-	if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
-		fclose(f);
+	if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+		close(fd);
 		return err_input(path, 0, "not a regular file");
+	}
+	FILE *f = fdopen(fd, "rb");
+	if (!f) {
+		close(fd);
+		return err_input(path, 0, "cannot open: %s", strerror(errno));
 	}
 	size_t n = (size_t)st.st_size;
 	/* the file must leave room for what is parsed out of it */

@@ -24,6 +24,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #define SCENE_PATH_MAX 4096
 #define SUBDIVIDE_MAX 6
@@ -345,12 +346,11 @@ parse_mesh(struct parser *p)
 	arena_temp tmp = arena_temp_begin(p->a);
 	int r;
 	if (file) {
-		FILE *f = fopen(path, "rb");
-		if (!f)
+		/* named against the scene line; errors inside the file name the file */
+		if (access(path, R_OK) != 0)
 			return err_input(p->t.name, line, "cannot open mesh file '%s': %s%s", path,
 					 strerror(errno),
 					 asset ? " (run tools/fetch-assets or set FAUST_ASSETS)" : "");
-		fclose(f);
 		r = mesh_load_file(p->a, path, m);
 	} else {
 		r = load_builtin(p, kind, klen, m, level);

@@ -10,6 +10,7 @@
 
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 /* ---- stderr capture: fd 2 redirected to a temp file around a call ---- */
@@ -409,6 +410,20 @@ TEST(files_bad)
 	CHECK(r == FAUST_EXIT_INPUT &&
 		      strcmp(msg, "tests/data/rel.scene: unknown mesh format (want .off, .obj or .ply)") == 0,
 	      "rc %d '%s'", r, msg);
+	/* a FIFO must not block the open; a folder is not a mesh */
+	char fifo[64];
+	snprintf(fifo, sizeof(fifo), "/tmp/faust-test-%d.off", (int)getpid());
+	if (mkfifo(fifo, 0600) == 0) {
+		cap_begin();
+		r = mesh_load_file(a, fifo, &m);
+		msg = cap_end();
+		unlink(fifo);
+		CHECK(r == FAUST_EXIT_INPUT && strstr(msg, ": not a regular file") != NULL, "rc %d '%s'", r, msg);
+	}
+	cap_begin();
+	r = mesh_read_file(a, "tests/data", &(uint8_t *){0}, &(size_t){0});
+	msg = cap_end();
+	CHECK(r == FAUST_EXIT_INPUT && strcmp(msg, "tests/data: not a regular file") == 0, "rc %d '%s'", r, msg);
 	CHECK(a->pos == 0, "arena not released: %zu", a->pos);
 	/* a file larger than what the arena has left */
 	arena *small = test_arena(256);
