@@ -5,7 +5,8 @@
  * along a space-filling curve. mesh_order_morton() sorts triangles by the
  * 30-bit Morton code of their centroid (LSD radix sort, 3 x 10 bits) and
  * renumbers vertices by first use (unused vertices are dropped). The scene
- * loader applies it to every mesh it loads or generates.
+ * loader applies it to every mesh it loads or generates (mesh option
+ * `order sah` picks mesh_order_sah() instead, `order file` neither).
  *
  * In place: the mesh's arrays keep their addresses; scratch is pushed and
  * released inside the call. Does not: change the set of triangles, their

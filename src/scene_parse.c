@@ -5,7 +5,8 @@
  * the first counts statements so each array is pushed once; the second
  * parses. Materials and meshes must be defined before an instance uses
  * them, instances before their animation lines. Every mesh is put in Morton
- * order (mesh_order.h) once it is final.
+ * order (mesh_order.h) once it is final, unless its `order` option says
+ * sah or file.
  *
  * Memory: everything in the arena given; the scene text itself is read into
  * it too and stays (a few KiB). Mesh loading scratch is released.
