@@ -6,12 +6,14 @@
 #include "meshgen.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 /* ---- text reader ---- */
 
@@ -79,8 +81,10 @@ mesh_text_next_line(struct mesh_text *t)
 	if (t->p >= t->end)
 		return false;
 	t->p++;
+	if (t->p >= t->end)
+		return false; /* no line after the last newline: messages name the last one */
 	t->line++;
-	return t->p < t->end;
+	return true;
 }
 
 bool
@@ -179,13 +183,19 @@ mesh_text_uint(struct mesh_text *t, const char *what, uint64_t max, uint64_t *ou
 int
 mesh_read_file(arena *a, const char *path, uint8_t **data, size_t *size)
 {
-	FILE *f = fopen(path, "rb");
-	if (!f)
+	/* O_NONBLOCK: a FIFO or device named as a mesh must not hang the open */
+	int fd = open(path, O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+	if (fd < 0)
 		return err_input(path, 0, "cannot open: %s", strerror(errno));
 	struct stat st;
-	if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
-		fclose(f);
+	if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+		close(fd);
 		return err_input(path, 0, "not a regular file");
+	}
+	FILE *f = fdopen(fd, "rb");
+	if (!f) {
+		close(fd);
+		return err_input(path, 0, "cannot open: %s", strerror(errno));
 	}
 	size_t n = (size_t)st.st_size;
 	/* the file must leave room for what is parsed out of it */
@@ -242,8 +252,8 @@ mesh_load_file(arena *a, const char *path, struct scene_mesh *out)
 	else
 		return err_input(path, 0, "unknown mesh format (want .off, .obj or .ply)");
 	arena_temp t = arena_temp_begin(a);
-	uint8_t *data;
-	size_t size;
+	uint8_t *data = NULL;
+	size_t size = 0;
 	int r = mesh_read_file(a, path, &data, &size);
 	if (r == 0)
 		r = parse(a, path, data, size, out);
@@ -459,7 +469,7 @@ mesh_parse_off(arena *a, const char *name, const uint8_t *data, size_t size, str
 		return err_input(name, t.line, "not an OFF file (first word must be OFF)");
 	if (!mesh_text_more(&t) && (!mesh_text_next_line(&t) || !next_content_line(&t)))
 		return err_input(name, t.line, "missing vertex and face counts");
-	uint64_t nv, nf, ne;
+	uint64_t nv = 0, nf = 0, ne = 0;
 	TRY(mesh_text_uint(&t, "vertex count", MESH_MAX_COUNT, &nv));
 	TRY(mesh_text_uint(&t, "face count", MESH_MAX_COUNT, &nf));
 	if (mesh_text_more(&t))
@@ -501,7 +511,7 @@ mesh_parse_off(arena *a, const char *name, const uint8_t *data, size_t size, str
 				      (unsigned long long)nf);
 			goto fail;
 		}
-		uint64_t n, i0 = 0, prev = 0;
+		uint64_t n = 0, i0 = 0, prev = 0;
 		if ((r = mesh_text_uint(&t, "face size", MESH_MAX_COUNT, &n)) != 0)
 			goto fail;
 		if (n < 3) {
@@ -509,7 +519,7 @@ mesh_parse_off(arena *a, const char *name, const uint8_t *data, size_t size, str
 			goto fail;
 		}
 		for (uint64_t k = 0; k < n; k++) {
-			uint64_t idx;
+			uint64_t idx = 0;
 			if (!mesh_text_more(&t)) {
 				r = err_input(name, t.line, "face has %llu of its %llu indices",
 					      (unsigned long long)k, (unsigned long long)n);

@@ -5,7 +5,8 @@
  * the first counts statements so each array is pushed once; the second
  * parses. Materials and meshes must be defined before an instance uses
  * them, instances before their animation lines. Every mesh is put in Morton
- * order (mesh_order.h) once it is final.
+ * order (mesh_order.h) once it is final, unless its `order` option says
+ * sah or file.
  *
  * Memory: everything in the arena given; the scene text itself is read into
  * it too and stays (a few KiB). Mesh loading scratch is released.
@@ -24,13 +25,16 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #define SCENE_PATH_MAX 4096
 #define SUBDIVIDE_MAX 6
 #define SPHERE_MAX 7
 
+#define KEY_CAMERA UINT32_MAX
+
 struct key {
-	uint32_t target; /* instance, or instance_count for the camera */
+	uint32_t target; /* instance, or KEY_CAMERA */
 	float t;
 	float p[3];
 	int line;
@@ -250,8 +254,8 @@ load_builtin(struct parser *p, const char *kind, size_t klen, struct scene_mesh 
 	return 0;
 }
 
-static void
-normalize_mesh(struct scene_mesh *m, bool normalize, float scale)
+static int
+normalize_mesh(struct parser *p, struct scene_mesh *m, bool normalize, float scale)
 {
 	mesh_compute_bounds(m);
 	float c[3] = {0, 0, 0}, f = scale;
@@ -269,6 +273,10 @@ normalize_mesh(struct scene_mesh *m, bool normalize, float scale)
 		for (uint32_t k = 0; k < 3; k++)
 			m->positions[v * 3 + k] = (m->positions[v * 3 + k] - c[k]) * f;
 	mesh_compute_bounds(m);
+	for (int k = 0; k < 3; k++)
+		if (!isfinite(m->bounds_min[k]) || !isfinite(m->bounds_max[k]))
+			return err_input(p->t.name, p->t.line, "mesh scale overflows (not finite)");
+	return 0;
 }
 
 static int
@@ -287,7 +295,7 @@ parse_mesh(struct parser *p)
 	char path[SCENE_PATH_MAX];
 	bool file = mesh_tok_is(kind, klen, "file"), asset = false;
 	if (mesh_tok_is(kind, klen, "sphere") || mesh_tok_is(kind, klen, "teapot")) {
-		bool sphere = klen == 6;
+		bool sphere = mesh_tok_is(kind, klen, "sphere");
 		uint64_t lv;
 		TRY(mesh_text_uint(&p->t, sphere ? "sphere level" : "teapot level",
 				   sphere ? SPHERE_MAX : TEAPOT_MAX_LEVEL, &lv));
@@ -304,6 +312,7 @@ parse_mesh(struct parser *p)
 				 SHOW(klen), kind);
 	}
 	uint64_t sub = 0;
+	int order = 0; /* 0 morton, 1 sah, 2 as in the file */
 	bool normalize = false;
 	float scale = 1;
 	while (mesh_text_more(&p->t)) {
@@ -311,6 +320,17 @@ parse_mesh(struct parser *p)
 		mesh_text_token(&p->t, &tok, &len);
 		if (mesh_tok_is(tok, len, "subdivide")) {
 			TRY(mesh_text_uint(&p->t, "subdivide level", SUBDIVIDE_MAX, &sub));
+		} else if (mesh_tok_is(tok, len, "order")) {
+			TRY(word(p, "triangle order (morton, sah or file)", &tok, &len));
+			if (mesh_tok_is(tok, len, "morton"))
+				order = 0;
+			else if (mesh_tok_is(tok, len, "sah"))
+				order = 1;
+			else if (mesh_tok_is(tok, len, "file"))
+				order = 2;
+			else
+				return err_input(p->t.name, p->t.line,
+						 "unknown triangle order '%.*s' (morton, sah or file)", SHOW(len), tok);
 		} else if (mesh_tok_is(tok, len, "normalize")) {
 			normalize = true;
 		} else if (mesh_tok_is(tok, len, "scale")) {
@@ -327,12 +347,11 @@ parse_mesh(struct parser *p)
 	arena_temp tmp = arena_temp_begin(p->a);
 	int r;
 	if (file) {
-		FILE *f = fopen(path, "rb");
-		if (!f)
+		/* named against the scene line; errors inside the file name the file */
+		if (access(path, R_OK) != 0)
 			return err_input(p->t.name, line, "cannot open mesh file '%s': %s%s", path,
 					 strerror(errno),
 					 asset ? " (run tools/fetch-assets or set FAUST_ASSETS)" : "");
-		fclose(f);
 		r = mesh_load_file(p->a, path, m);
 	} else {
 		r = load_builtin(p, kind, klen, m, level);
@@ -350,8 +369,11 @@ parse_mesh(struct parser *p)
 		*m = out;
 	}
 	if (normalize || scale != 1)
-		normalize_mesh(m, normalize, scale);
-	TRY(mesh_order_morton(p->a, m));
+		TRY(normalize_mesh(p, m, normalize, scale));
+	if (order == 0)
+		TRY(mesh_order_morton(p->a, m));
+	else if (order == 1)
+		TRY(mesh_order_sah(p->a, m));
 	memset(m->name, 0, sizeof(m->name));
 	memcpy(m->name, name, sizeof(name));
 	s->mesh_count++;
@@ -386,18 +408,18 @@ parse_instance(struct parser *p)
 	 * written is applied to the object first */
 	while (mesh_text_token(&p->t, &tok, &len)) {
 		if (mesh_tok_is(tok, len, "translate")) {
-			vec3 v;
+			vec3 v = {0, 0, 0};
 			TRY(read_vec3(p, "translation", v));
 			glm_translate(m, v);
 		} else if (mesh_tok_is(tok, len, "rotate")) {
 			float deg;
-			vec3 axis;
+			vec3 axis = {0, 1, 0};
 			TRY(mesh_text_float(&p->t, "rotation angle", &deg));
 			TRY(unit_axis(p, axis));
 			if (deg != 0)
 				glm_rotate(m, glm_rad(deg), axis);
 		} else if (mesh_tok_is(tok, len, "scale")) {
-			vec3 v;
+			vec3 v = {0, 0, 0};
 			TRY(mesh_text_float(&p->t, "scale", &v[0]));
 			v[1] = v[2] = v[0];
 			if (next_is_number(p)) {
@@ -413,36 +435,42 @@ parse_instance(struct parser *p)
 		}
 	}
 	memcpy(in->transform, m, sizeof(mat4));
+	for (int k = 0; k < 16; k++)
+		if (!isfinite(in->transform[k]))
+			return err_input(p->t.name, p->t.line, "transform overflows (not finite)");
 	s->instance_count++;
 	return 0;
 }
 
-/* The animation of an instance or the camera named by the next token. */
-static int
-anim_target(struct parser *p, struct scene_anim **an, uint32_t *index)
+/* The animation of an instance or the camera named by the next token;
+ * NULL after a message. */
+static struct scene_anim *
+anim_target(struct parser *p, uint32_t *index)
 {
 	char name[SCENE_NAME_MAX];
-	TRY(name_of(p, "animation target (an instance or camera)", name));
+	if (name_of(p, "animation target (an instance or camera)", name) != 0)
+		return NULL;
 	struct scene *s = p->s;
 	if (strcmp(name, "camera") == 0) {
-		*an = &s->camera.anim;
-		*index = s->instance_count;
-		return 0;
+		*index = KEY_CAMERA;
+		return &s->camera.anim;
 	}
 	uint32_t i = find(s->instances, s->instance_count, sizeof(s->instances[0]), name);
-	if (i == s->instance_count)
-		return err_input(p->t.name, p->t.line, "undefined instance '%s'", name);
-	*an = &s->instances[i].anim;
+	if (i == s->instance_count) {
+		err_input(p->t.name, p->t.line, "undefined instance '%s'", name);
+		return NULL;
+	}
 	*index = i;
-	return 0;
+	return &s->instances[i].anim;
 }
 
 static int
 parse_spin_orbit(struct parser *p, bool orbit)
 {
-	struct scene_anim *an;
-	uint32_t target;
-	TRY(anim_target(p, &an, &target));
+	uint32_t target = 0;
+	struct scene_anim *an = anim_target(p, &target);
+	if (!an)
+		return FAUST_EXIT_INPUT;
 	if (an->kind != SCENE_ANIM_NONE)
 		return err_input(p->t.name, p->t.line, "target already has an animation");
 	bool axis = false, speed = false, center = false;
@@ -478,9 +506,10 @@ parse_spin_orbit(struct parser *p, bool orbit)
 static int
 parse_key(struct parser *p)
 {
-	struct scene_anim *an;
 	struct key *k = &p->keys[p->key_count];
-	TRY(anim_target(p, &an, &k->target));
+	struct scene_anim *an = anim_target(p, &k->target);
+	if (!an)
+		return FAUST_EXIT_INPUT;
 	if (an->kind != SCENE_ANIM_NONE && an->kind != SCENE_ANIM_PATH)
 		return err_input(p->t.name, p->t.line, "target already has an animation");
 	TRY(mesh_text_float(&p->t, "key time", &k->t));
@@ -514,8 +543,13 @@ parse_line(struct parser *p, const char *kw, size_t len)
 		memset(s->name, 0, sizeof(s->name));
 		memcpy(s->name, tok, n < sizeof(s->name) - 1 ? n : sizeof(s->name) - 1);
 	} else if (mesh_tok_is(kw, len, "time_step")) {
-		float ts;
-		TRY(mesh_text_float(&p->t, "time_step", &ts));
+		/* double: 1/30 written out should stay 1/30 */
+		const char *tok;
+		size_t n;
+		double ts;
+		TRY(word(p, "time_step", &tok, &n));
+		if (mesh_tok_float(tok, n, &ts) != 0)
+			return err_input(p->t.name, p->t.line, "bad number for time_step: '%.*s'", SHOW(n), tok);
 		if (!(ts > 0))
 			return err_input(p->t.name, p->t.line, "time_step must be positive");
 		s->time_step = ts;
@@ -545,15 +579,16 @@ gather_keys(struct parser *p)
 {
 	struct scene *s = p->s;
 	for (uint32_t target = 0; target <= s->instance_count; target++) {
+		uint32_t id = target == s->instance_count ? KEY_CAMERA : target;
 		struct scene_anim *an =
-			target == s->instance_count ? &s->camera.anim : &s->instances[target].anim;
+			id == KEY_CAMERA ? &s->camera.anim : &s->instances[target].anim;
 		if (an->kind != SCENE_ANIM_PATH)
 			continue;
 		an->key_times = arena_push(p->a, float, an->key_count);
 		an->key_pos = arena_push(p->a, float, 3u * an->key_count);
 		uint32_t n = 0;
 		for (uint32_t i = 0; i < p->key_count; i++)
-			if (p->keys[i].target == target) {
+			if (p->keys[i].target == id) {
 				an->key_times[n] = p->keys[i].t;
 				memcpy(&an->key_pos[n * 3u], p->keys[i].p, sizeof(float) * 3);
 				n++;
@@ -622,8 +657,8 @@ scene_parse(arena *a, const char *name, const char *dir, const uint8_t *data, si
 int
 scene_load(arena *a, const char *path, struct scene *out)
 {
-	uint8_t *data;
-	size_t size;
+	uint8_t *data = NULL;
+	size_t size = 0;
 	TRY(mesh_read_file(a, path, &data, &size));
 	char dir[SCENE_PATH_MAX];
 	const char *slash = strrchr(path, '/');
