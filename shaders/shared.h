@@ -39,6 +39,7 @@
 /* >>frame flags (FrameUniforms.size.z) */
 #define FRAME_FLAG_ACCUM_RESET 1u   /* accumulation restarts this frame */
 #define FRAME_FLAG_ACCUM_NAIVE 2u   /* plain fp32 sums, for the drift test only */
+#define FRAME_FLAG_DEMODULATE 4u    /* SVGF: pt writes (radiance - emission) / albedo */
 
 /* >>material types (scene.h's enum, repeated for GLSL) */
 #define MAT_DIFFUSE 0u
@@ -57,7 +58,9 @@
 #define B_ACCUM_C 9     /* rgba32f: Kahan compensation of B_ACCUM */
 #define B_OUTPUT 10     /* rgba8: tonemapped, sRGB-encoded result */
 #define B_RESOLVED 11   /* rgba32f: linear result (accumulated mean or this frame) */
-#define B_COUNT 12
+#define B_GB_ALBEDO 12  /* rgba16f: G-buffer albedo of the visible surface (demodulation) */
+#define B_GB_EMISSION 13 /* rgba16f: G-buffer emission of the visible surface */
+#define B_COUNT 14
 
 F_STRUCT(FrameUniforms) {
 	F_MAT4(view);
@@ -84,6 +87,42 @@ F_STRUCT(MaterialData) {
 	F_VEC4(emission);    /* rgb radiance */
 	F_UVEC4(info);       /* x MAT_* type */
 };
+
+/* >>SVGF (gbuffer.c, svgf.c): G-buffer raster set and the filter's own set 0 */
+#define GB_B_FRAME 0      /* FrameUniforms */
+#define GB_B_INSTANCES 1  /* InstanceData[] */
+#define GB_B_MATERIALS 2  /* MaterialData[] */
+#define GB_B_POSITIONS 3
+#define GB_B_NORMALS 4
+#define GB_B_INDICES 5
+#define GB_B_COUNT 6
+#define GB_ALBEDO_MIN 0.001   /* demodulation divides by max(albedo, this) */
+
+#define SV_B_FRAME 0        /* FrameUniforms */
+#define SV_B_RADIANCE 1     /* rgba32f: this frame's (demodulated) radiance; remodulate writes it */
+#define SV_B_GB_DM 2        /* rgba32f G-buffer, this frame: x linear depth, y fwidth(depth), zw motion (px) */
+#define SV_B_GB_NI 3        /* rgba32f G-buffer, this frame: xyz world normal, w mesh id + 1 (0 = sky) */
+#define SV_B_GB_DM_PREV 4   /* the same, previous frame */
+#define SV_B_GB_NI_PREV 5
+#define SV_B_HIST_PREV 6    /* rgba32f colour history, previous frame */
+#define SV_B_HIST_CUR 7     /* rgba32f colour history, this frame */
+#define SV_B_MOM_PREV 8     /* rgba32f moments: x mean luminance, y EMA variance, z history length */
+#define SV_B_MOM_CUR 9
+#define SV_B_IN 10          /* rgba32f rgb colour, a variance: the pass's input */
+#define SV_B_OUT 11         /* rgba32f: the pass's output */
+#define SV_B_ALBEDO 12      /* rgba16f G-buffer albedo */
+#define SV_B_EMISSION 13    /* rgba16f G-buffer emission */
+#define SV_B_COUNT 14
+#define SV_MAX_HISTORY 32.0   /* history length cap: alpha never falls below 1/32 */
+#define SV_SPATIAL_HISTORY 4.0 /* below this many frames, variance is estimated spatially (7x7) */
+#define SV_SIGMA_N 128.0      /* normal edge-stopping exponent (Schied et al. 2017) */
+#define SV_SIGMA_L 4.0        /* luminance edge-stopping scale */
+#define SV_SIGMA_Z 1.0        /* depth edge-stopping scale */
+#define SV_MAX_ITERATIONS 8   /* a-trous iterations: steps 1..128 */
+/* push constants of the SVGF passes */
+#define SV_FLAG_HISTORY 1u    /* previous frame's history is valid */
+#define SV_FLAG_WRITE_HIST 2u /* this pass also writes the colour history */
+#define SV_FLAG_REMODULATE 4u /* remodulate pass: albedo * c + emission (off: copy, test hook) */
 
 #ifndef FAUST_GLSL
 #define SHARED_FRAME_UNIFORMS_SIZE 448

@@ -12,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum arg_kind { ARG_FLAG, ARG_U32, ARG_FLOAT, ARG_STRING, ARG_SIZE, ARG_TLAS };
+enum arg_kind { ARG_FLAG, ARG_U32, ARG_FLOAT, ARG_STRING, ARG_SIZE, ARG_TLAS, ARG_MODE };
 
 #define CMD(id) (1u << CLI_CMD_##id)
 #define RENDERING (CMD(RENDER))
@@ -41,6 +41,12 @@ static const struct option options[] = {
 	{"--russian-roulette", ARG_FLAG, OFF(render.russian_roulette), RENDERING, 0, 0, NULL, "end paths randomly after 3 bounces (unbiased)"},
 	{"--general", ARG_FLAG, OFF(render.force_general), RENDERING, 0, 0, NULL, "build the general pipeline variant, not the scene's"},
 	{"--tlas", ARG_TLAS, OFF(render.tlas_update), RENDERING, 0, 0, "auto|refit|rebuild", "TLAS update for moving scenes"},
+	/* >>SVGF */
+	{"--mode", ARG_MODE, OFF(render.mode), RENDERING, 0, 0, "raw|temporal|svgf", "denoising: none, temporal accumulation, or SVGF (default raw)"},
+	{"--iterations", ARG_U32, OFF(render.iterations), RENDERING, 0, SV_MAX_ITERATIONS, "N", "SVGF a-trous iterations (default 5)"},
+	{"--history-tap", ARG_U32, OFF(render.history_tap), RENDERING, 0, SV_MAX_ITERATIONS, "K", "SVGF colour history after iteration K, 0 = unfiltered (default 1)"},
+	{"--color-alpha", ARG_FLOAT, OFF(render.color_alpha), RENDERING, 0, 0, "A", "temporal colour EMA weight in 0..1 (default 0.2)"},
+	{"--moments-alpha", ARG_FLOAT, OFF(render.moments_alpha), RENDERING, 0, 0, "A", "temporal moments EMA weight in 0..1 (default 0.2)"},
 	{"--out", ARG_STRING, OFF(out), CMD(RENDER), 0, 0, "PATH", "output .png or .pfm; a %d writes every frame (default faust.png)"},
 	{"--device", ARG_STRING, OFF(device), RENDERING, 0, 0, "NAME|INDEX", "Vulkan device (default: a GPU with ray tracing, else lavapipe)"},
 	{"--validate", ARG_FLAG, OFF(validate), RENDERING, 0, 0, NULL, "VK_LAYER_KHRONOS_validation on; any error exits 8 (also FAUST_VALIDATE=1)"},
@@ -167,6 +173,15 @@ set_option(struct cli *c, const struct option *o, const char *val)
 			}
 		return usage_error("%s: '%s' is not auto, refit or rebuild", o->name, val);
 	}
+	case ARG_MODE: {
+		static const char *const modes[] = {"raw", "temporal", "svgf"};
+		for (uint32_t i = 0; i < ARRAY_SIZE(modes); i++)
+			if (strcmp(val, modes[i]) == 0) {
+				*(uint32_t *)(base + o->offset) = i;
+				return 0;
+			}
+		return usage_error("%s: '%s' is not raw, temporal or svgf", o->name, val);
+	}
 	}
 	return FAUST_EXIT_USAGE;
 }
@@ -186,6 +201,10 @@ cli_parse(struct cli *c, int argc, char **argv)
 	c->render.height = 240;
 	c->render.spp = PT_DEFAULT_SPP;
 	c->render.bounces = PT_DEFAULT_BOUNCES;
+	c->render.iterations = 5;
+	c->render.history_tap = 1;
+	c->render.color_alpha = 0.2f;
+	c->render.moments_alpha = 0.2f;
 	const char *v = getenv("FAUST_VALIDATE");
 	c->validate = v && strcmp(v, "1") == 0;
 
@@ -230,5 +249,8 @@ cli_parse(struct cli *c, int argc, char **argv)
 		return 0;
 	}
 	c->render.device_budget = (VkDeviceSize)c->budget_mib << 20;
+	if (!(c->render.color_alpha >= 0.0f && c->render.color_alpha <= 1.0f) ||
+	    !(c->render.moments_alpha >= 0.0f && c->render.moments_alpha <= 1.0f))
+		return usage_error("--color-alpha and --moments-alpha must lie in 0..1");
 	return 0;
 }

@@ -36,6 +36,11 @@ plan_create(struct renderer *r)
 	TRY(geom_plan(&r->geo, &r->gm, a, r->scene));
 	TRY(accel_plan(&r->ac, g, &r->gm, a, &r->geo, r->features.anything_moving, r->o.tlas_update));
 	TRY(pt_plan(&r->pt, g, &r->gm));
+	/* >>SVGF: nothing but two 1x1 images in raw mode */
+	struct svgf_options so = {r->o.mode, r->o.iterations, r->o.history_tap, r->o.color_alpha,
+				  r->o.moments_alpha, r->o.svgf_test_input};
+	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, r->o.width, r->o.height));
+	TRY(svgf_plan(&r->sv, &r->gm, &so, r->o.width, r->o.height));
 	uint32_t w = r->o.width, h = r->o.height;
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 	TRY(gpumem_image(&r->gm, "radiance", GPUMEM_PASS_PT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, st, &r->radiance));
@@ -147,7 +152,7 @@ upload_create(struct renderer *r)
 	accel_build_blas(&r->ac, r->g, &r->gm, &r->geo, cmd);
 	for (uint32_t i = 0; i < r->gm.count; i++) {
 		struct gpumem_res *res = gpumem_get(&r->gm, i);
-		if (res->is_image)
+		if (res->is_image && res->format != VK_FORMAT_D32_SFLOAT) /* depth: the render pass's */
 			image_barrier(cmd, res->image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL);
 	}
 	return gpu_end_once(r->g, r->cmd_pool, cmd);
@@ -171,6 +176,8 @@ descriptors_create(struct renderer *r)
 		[B_ACCUM_C] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 		[B_OUTPUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 		[B_RESOLVED] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+		[B_GB_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+		[B_GB_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	};
 	VkDescriptorSetLayoutBinding b[B_COUNT];
 	for (uint32_t i = 0; i < B_COUNT; i++)
@@ -195,7 +202,7 @@ descriptors_create(struct renderer *r)
 		{VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, FRAME_LAG},
 		{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, FRAME_LAG},
 		{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 5 * FRAME_LAG},
-		{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 5 * FRAME_LAG},
+		{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 7 * FRAME_LAG},
 	};
 	VkDescriptorPoolCreateInfo pci = {VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
 	pci.maxSets = FRAME_LAG;
@@ -225,6 +232,7 @@ descriptors_create(struct renderer *r)
 			[B_NORMALS] = r->geo.normals, [B_INDICES] = r->geo.indices,
 			[B_RADIANCE] = r->radiance, [B_ACCUM] = r->accum, [B_ACCUM_C] = r->accum_c,
 			[B_OUTPUT] = r->output, [B_RESOLVED] = r->resolved,
+			[B_GB_ALBEDO] = r->gb.albedo, [B_GB_EMISSION] = r->gb.emission,
 		};
 		for (uint32_t i = 0; i < B_COUNT; i++) {
 			w[i] = (VkWriteDescriptorSet){VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -290,6 +298,21 @@ pipelines_destroy(struct renderer *r)
 	pt_destroy(&r->pt, r->g);
 }
 
+/* >>SVGF: G-buffer raster and filter pipelines */
+static int
+svgf_step_create(struct renderer *r)
+{
+	TRY(gbuffer_create(&r->gb, r->g, &r->gm, &r->geo, r->uniforms, r->features.anything_moving));
+	return svgf_create(&r->sv, r->g, &r->gm, &r->gb, r->radiance, r->uniforms);
+}
+
+static void
+svgf_step_destroy(struct renderer *r)
+{
+	svgf_destroy(&r->sv, r->g);
+	gbuffer_destroy(&r->gb, r->g);
+}
+
 /* Init walks this forwards, teardown backwards. Each step needs the ones
  * above it: accel objects need memory, descriptors need the TLAS handles. */
 static const struct init_step {
@@ -304,6 +327,7 @@ static const struct init_step {
 	{"upload", upload_create, NULL},
 	{"descriptors", descriptors_create, descriptors_destroy},
 	{"pipelines", pipelines_create, pipelines_destroy},
+	{"svgf", svgf_step_create, svgf_step_destroy},
 };
 
 int
@@ -376,7 +400,8 @@ write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
 	u->size[0] = r->o.width;
 	u->size[1] = r->o.height;
 	u->size[2] = (r->accumulated == 0 ? FRAME_FLAG_ACCUM_RESET : 0) |
-		     (r->o.accumulate_naive ? FRAME_FLAG_ACCUM_NAIVE : 0);
+		     (r->o.accumulate_naive ? FRAME_FLAG_ACCUM_NAIVE : 0) |
+		     (r->o.mode != SVGF_MODE_RAW ? FRAME_FLAG_DEMODULATE : 0);
 	u->size[3] = r->accumulated;
 	u->params[0] = r->o.exposure;
 }
@@ -440,13 +465,24 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR, r->queries,
 			    q0 + 1 + RENDER_TIMER_TLAS);
 
+	gbuffer_record(&r->gb, cmd, slot, r->scene); /* >>SVGF */
+	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_ALL_GRAPHICS_BIT, r->queries, q0 + 1 + RENDER_TIMER_GBUFFER);
+
 	/* the previous frame's resolve may still read the radiance image */
 	compute_to_compute(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR);
-	pt_record(&r->pt, g, cmd, r->layout, r->sets[slot], r->o.width, r->o.height);
+	if (r->sv.test_map)
+		svgf_record_test_upload(&r->sv, &r->gm, cmd, r->radiance);
+	else
+		pt_record(&r->pt, g, cmd, r->layout, r->sets[slot], r->o.width, r->o.height);
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR, r->queries,
 			    q0 + 1 + RENDER_TIMER_TRACE);
 
 	compute_to_compute(cmd, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+	/* >>SVGF: temporal, variance, a-trous, remodulate (timestamps only in raw mode) */
+	const uint32_t sv_ts[SVGF_TIMER_COUNT] = {q0 + 1 + RENDER_TIMER_TEMPORAL, q0 + 1 + RENDER_TIMER_VARIANCE,
+						  q0 + 1 + RENDER_TIMER_ATROUS, q0 + 1 + RENDER_TIMER_REMODULATE};
+	svgf_record(&r->sv, cmd, slot, r->queries, sv_ts);
+	compute_to_compute(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->resolve_pipeline);
 	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->layout, 0, 1, &r->sets[slot], 0, NULL);
 	uint32_t push[4] = {r->o.accumulate ? 1u : 0u, 0, 0, 0};

@@ -16,6 +16,7 @@
 #include "mem.h"
 #include "pt.h"
 #include "scene.h"
+#include "svgf.h"
 
 struct render_options {
 	uint32_t width, height;
@@ -28,12 +29,23 @@ struct render_options {
 	bool force_general;     /* build the general pipeline variant whatever the scene */
 	uint32_t tlas_update;   /* enum accel_tlas_update */
 	VkDeviceSize device_budget; /* bytes, 0 = none */
+	/* >>SVGF (svgf.h) */
+	uint32_t mode;          /* enum svgf_mode: raw, temporal, svgf */
+	uint32_t iterations;    /* a-trous iterations (svgf mode) */
+	uint32_t history_tap;   /* colour history after this iteration (0: unfiltered) */
+	float color_alpha, moments_alpha; /* temporal EMA weights */
+	bool svgf_test_input;   /* test hook: upload r->sv.test_map instead of tracing */
 };
 
 /* GPU timestamps per pass, in frame order */
 #define RENDER_TIMER_LIST(X) \
 	X(TLAS, "tlas")      \
+	X(GBUFFER, "gbuffer") \
 	X(TRACE, "trace")    \
+	X(TEMPORAL, "temporal") \
+	X(VARIANCE, "variance") \
+	X(ATROUS, "atrous")  \
+	X(REMODULATE, "remodulate") \
 	X(RESOLVE, "resolve")
 
 enum render_timer {
@@ -53,6 +65,8 @@ struct renderer {
 	struct geom geo;
 	struct accel ac;
 	struct pt pt;
+	struct gbuffer gb;
+	struct svgf sv;
 
 	/* images and buffers (gpumem ids) */
 	uint32_t radiance, accum, accum_c, resolved, output;

@@ -1,0 +1,48 @@
+#version 460
+// gbuffer.frag: per pixel linear depth and its screen gradient, the shading
+// normal as the path tracer uses it (two-sided), instance id, motion to the
+// previous frame (pixels), albedo and front-side emission of the surface.
+#extension GL_GOOGLE_include_directive : require
+#include "shared.h"
+
+layout(constant_id = 0) const bool sc_moving = true;
+
+layout(set = 0, binding = GB_B_FRAME, std140) uniform Frame { FrameUniforms u; };
+layout(set = 0, binding = GB_B_INSTANCES, std430) readonly buffer Instances { InstanceData instances[]; };
+layout(set = 0, binding = GB_B_MATERIALS, std430) readonly buffer Materials { MaterialData materials[]; };
+
+layout(location = 0) in vec3 v_world;
+layout(location = 1) in vec3 v_normal;
+layout(location = 2) in float v_depth;
+layout(location = 3) in vec4 v_clip;
+layout(location = 4) in vec4 v_prev_clip;
+layout(location = 5) flat in vec3 v_ng;
+layout(location = 6) flat in uint v_inst;
+
+layout(location = 0) out vec4 o_dm;
+layout(location = 1) out vec4 o_ni;
+layout(location = 2) out vec4 o_albedo;
+layout(location = 3) out vec4 o_emission;
+
+void main()
+{
+	vec3 dir = v_world - u.camera_pos.xyz;
+	bool front = dot(dir, v_ng) < 0.0;
+	vec3 nf = front ? v_ng : -v_ng;
+	vec3 ns = normalize(v_normal);
+	if (any(isnan(ns)))
+		ns = nf;
+	ns = dot(ns, nf) < 0.0 ? reflect(ns, nf) : ns;
+	vec2 mv = vec2(0.0);
+	if (sc_moving) {
+		// both ends from interpolated clip positions: their rounding cancels
+		vec2 cur = v_clip.xy / v_clip.w;
+		vec2 prev = v_prev_clip.xy / v_prev_clip.w;
+		mv = (prev - cur) * 0.5 * vec2(u.size.xy);
+	}
+	o_dm = vec4(v_depth, fwidth(v_depth), mv);
+	o_ni = vec4(ns, float(v_inst + 1u));
+	MaterialData m = materials[instances[v_inst].info.x];
+	o_albedo = vec4(m.albedo.rgb, 1.0);
+	o_emission = vec4(front ? min(m.emission.rgb, vec3(65504.0)) : vec3(0.0), 1.0);
+}

@@ -1,0 +1,37 @@
+// svgf_common.glsl: what the SVGF compute passes share.
+#ifndef SVGF_COMMON_GLSL
+#define SVGF_COMMON_GLSL
+
+layout(local_size_x = PT_WORKGROUP_X, local_size_y = PT_WORKGROUP_Y) in;
+layout(set = 0, binding = SV_B_FRAME, std140) uniform Frame { FrameUniforms u; };
+// x: colour alpha, y: moments alpha; q.x SV_FLAG_*, q.y a-trous step
+layout(push_constant) uniform Push { vec4 p; uvec4 q; } pc;
+
+float luminance(vec3 c)
+{
+	return dot(c, vec3(0.2126, 0.7152, 0.0722)); // Rec. 709
+}
+
+bool finite3(vec3 v)
+{
+	return !any(isnan(v)) && !any(isinf(v));
+}
+
+bool finite4(vec4 v)
+{
+	return !any(isnan(v)) && !any(isinf(v));
+}
+
+bool inside(ivec2 q)
+{
+	return all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, ivec2(u.size.xy)));
+}
+
+// depth edge-stopping scale: screen gradient times tap distance, plus a
+// relative floor so a surface facing the camera (gradient 0) still filters
+float depth_sigma(float z, float grad, float dist)
+{
+	return SV_SIGMA_Z * grad * dist + 1e-3 * abs(z) + 1e-20;
+}
+
+#endif

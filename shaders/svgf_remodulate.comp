@@ -1,0 +1,25 @@
+#version 460
+// svgf_remodulate.comp: the filtered illumination times the G-buffer albedo
+// plus the emission of the visible surface, back into the radiance image
+// that resolve tonemaps. The exact inverse of pt.rgen's demodulation.
+#extension GL_GOOGLE_include_directive : require
+#include "shared.h"
+#include "svgf_common.glsl"
+
+layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
+layout(set = 0, binding = SV_B_ALBEDO, rgba16f) uniform readonly image2D albedo;
+layout(set = 0, binding = SV_B_EMISSION, rgba16f) uniform readonly image2D emission;
+layout(set = 0, binding = SV_B_RADIANCE, rgba32f) uniform writeonly image2D radiance;
+
+void main()
+{
+	ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
+	if (!inside(pix))
+		return;
+	vec3 c = imageLoad(in_img, pix).rgb;
+	if ((pc.q.x & SV_FLAG_REMODULATE) != 0u)
+		c = max(imageLoad(albedo, pix).rgb, vec3(GB_ALBEDO_MIN)) * c + imageLoad(emission, pix).rgb;
+	if (!finite3(c))
+		c = vec3(0.0);
+	imageStore(radiance, pix, vec4(c, 1.0));
+}

@@ -1,0 +1,108 @@
+#version 460
+// svgf_temporal.comp: reprojection and temporal accumulation (Schied et al.
+// 2017, section 4.1). Colour: EMA with alpha = max(alpha, 1/n). Luminance
+// moments: the EMA form of Welford's algorithm (mean and variance about the
+// running mean), so a bright, quiet signal keeps its variance in fp32.
+#extension GL_GOOGLE_include_directive : require
+#include "shared.h"
+#include "svgf_common.glsl"
+
+layout(set = 0, binding = SV_B_RADIANCE, rgba32f) uniform readonly image2D radiance;
+layout(set = 0, binding = SV_B_GB_DM, rgba32f) uniform readonly image2D gb_dm;
+layout(set = 0, binding = SV_B_GB_NI, rgba32f) uniform readonly image2D gb_ni;
+layout(set = 0, binding = SV_B_GB_DM_PREV, rgba32f) uniform readonly image2D gb_dm_prev;
+layout(set = 0, binding = SV_B_GB_NI_PREV, rgba32f) uniform readonly image2D gb_ni_prev;
+layout(set = 0, binding = SV_B_HIST_PREV, rgba32f) uniform readonly image2D hist_prev;
+layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform writeonly image2D hist_cur;
+layout(set = 0, binding = SV_B_MOM_PREV, rgba32f) uniform readonly image2D mom_prev;
+layout(set = 0, binding = SV_B_MOM_CUR, rgba32f) uniform writeonly image2D mom_cur;
+layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
+
+// Is the previous frame's pixel t the same surface as this pixel?
+bool consistent(ivec2 t, vec4 dm, vec4 ni)
+{
+	if (!inside(t))
+		return false;
+	vec4 pni = imageLoad(gb_ni_prev, t);
+	if (pni.w != ni.w)
+		return false; // another instance, or the background
+	if (dot(pni.xyz, ni.xyz) < 0.9)
+		return false; // ~25 degrees
+	float pz = imageLoad(gb_dm_prev, t).x;
+	return abs(pz - dm.x) <= 3.0 * dm.y + 0.01 * dm.x;
+}
+
+void main()
+{
+	ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
+	if (!inside(pix))
+		return;
+	vec3 x = imageLoad(radiance, pix).rgb;
+	if (!finite3(x))
+		x = vec3(0.0); // a NaN or Inf sample would stay in the history forever
+	vec4 dm = imageLoad(gb_dm, pix);
+	vec4 ni = imageLoad(gb_ni, pix);
+	float lum = luminance(x);
+
+	vec3 pc_ = vec3(0.0);
+	vec3 pm = vec3(0.0); // mean, variance, history length
+	float wsum = 0.0;
+	if ((pc.q.x & SV_FLAG_HISTORY) != 0u && ni.w > 0.0 && finite4(dm)) {
+		vec2 prev = vec2(pix) + 0.5 + dm.zw - 0.5; // previous position, in texel-centre units
+		ivec2 b = ivec2(floor(prev));
+		vec2 f = prev - vec2(b);
+		for (int i = 0; i < 4; i++) {
+			ivec2 o = ivec2(i & 1, i >> 1);
+			float w = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
+			if (w <= 0.0 || !consistent(b + o, dm, ni))
+				continue;
+			vec3 hc = imageLoad(hist_prev, b + o).rgb;
+			vec3 hm = imageLoad(mom_prev, b + o).xyz;
+			if (!finite3(hc) || !finite3(hm))
+				continue;
+			pc_ += w * hc;
+			pm += w * hm;
+			wsum += w;
+		}
+		if (wsum < 0.01) {
+			// bilinear footprint failed: any consistent pixel of the 3x3 around it
+			pc_ = vec3(0.0);
+			pm = vec3(0.0);
+			wsum = 0.0;
+			ivec2 c = ivec2(floor(prev + 0.5));
+			for (int dy = -1; dy <= 1; dy++)
+				for (int dx = -1; dx <= 1; dx++) {
+					ivec2 t = c + ivec2(dx, dy);
+					if (!consistent(t, dm, ni))
+						continue;
+					vec3 hc = imageLoad(hist_prev, t).rgb;
+					vec3 hm = imageLoad(mom_prev, t).xyz;
+					if (!finite3(hc) || !finite3(hm))
+						continue;
+					pc_ += hc;
+					pm += hm;
+					wsum += 1.0;
+				}
+		}
+	}
+	vec3 c;
+	vec3 m;
+	if (wsum > 0.0) {
+		pc_ /= wsum;
+		pm /= wsum;
+		float n = min(pm.z + 1.0, SV_MAX_HISTORY);
+		float ac = max(pc.p.x, 1.0 / n);
+		float am = max(pc.p.y, 1.0 / n);
+		c = pc_ + ac * (x - pc_);
+		float d = lum - pm.x;
+		// EMA Welford: var' = (1 - a) (var + a d^2); a = 1/n gives the population variance
+		m = vec3(pm.x + am * d, (1.0 - am) * (max(pm.y, 0.0) + am * d * d), n);
+	} else {
+		c = x; // disocclusion, first frame or background: history restarts
+		m = vec3(lum, 0.0, 1.0);
+	}
+	imageStore(out_img, pix, vec4(c, m.y));
+	imageStore(mom_cur, pix, vec4(m, 0.0));
+	if ((pc.q.x & SV_FLAG_WRITE_HIST) != 0u)
+		imageStore(hist_cur, pix, vec4(c, 0.0));
+}

@@ -1,0 +1,59 @@
+#version 460
+// svgf_variance.comp: where a pixel has under SV_SPATIAL_HISTORY frames of
+// history, its colour and luminance variance come from a 7x7 bilateral
+// filter (depth, normal) of its neighbours' moments instead (Schied et al.
+// 2017, section 4.2). Moments are combined about the centre's mean (shifted
+// data), so no m2 - m1^2 of large numbers.
+#extension GL_GOOGLE_include_directive : require
+#include "shared.h"
+#include "svgf_common.glsl"
+
+layout(set = 0, binding = SV_B_GB_DM, rgba32f) uniform readonly image2D gb_dm;
+layout(set = 0, binding = SV_B_GB_NI, rgba32f) uniform readonly image2D gb_ni;
+layout(set = 0, binding = SV_B_MOM_CUR, rgba32f) uniform readonly image2D mom;
+layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
+layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
+
+void main()
+{
+	ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
+	if (!inside(pix))
+		return;
+	vec4 c = imageLoad(in_img, pix);
+	vec4 m = imageLoad(mom, pix);
+	vec4 ni = imageLoad(gb_ni, pix);
+	if (m.z >= SV_SPATIAL_HISTORY || ni.w == 0.0) {
+		imageStore(out_img, pix, finite4(c) ? c : vec4(0.0));
+		return;
+	}
+	vec4 dm = imageLoad(gb_dm, pix);
+	vec3 sc = vec3(0.0);
+	float sw = 0.0, s1 = 0.0, s2 = 0.0;
+	for (int dy = -3; dy <= 3; dy++)
+		for (int dx = -3; dx <= 3; dx++) {
+			ivec2 q = pix + ivec2(dx, dy);
+			if (!inside(q))
+				continue;
+			vec4 nq = imageLoad(gb_ni, q);
+			float zq = imageLoad(gb_dm, q).x;
+			vec4 cq = imageLoad(in_img, q);
+			vec4 mq = imageLoad(mom, q);
+			if (!finite4(cq) || !finite4(mq))
+				continue;
+			float dist = length(vec2(dx, dy));
+			float wz = exp(-abs(dm.x - zq) / depth_sigma(dm.x, dm.y, dist));
+			float wn = pow(max(dot(ni.xyz, nq.xyz), 0.0), SV_SIGMA_N);
+			float w = (dx == 0 && dy == 0) ? 1.0 : wz * wn;
+			float d = mq.x - m.x;
+			sc += w * cq.rgb;
+			s1 += w * d;
+			s2 += w * (max(mq.y, 0.0) + d * d);
+			sw += w;
+		}
+	float mean = s1 / sw;
+	float var = max(0.0, s2 / sw - mean * mean);
+	// short histories: trust the estimate less (the reference implementation's boost)
+	var *= SV_SPATIAL_HISTORY / max(m.z, 1.0);
+	vec4 o = vec4(sc / sw, var);
+	imageStore(out_img, pix, finite4(o) ? o : vec4(0.0));
+}

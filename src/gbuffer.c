@@ -1,0 +1,299 @@
+/* gbuffer.c: the G-buffer raster pass (see gbuffer.h). */
+#include "gbuffer.h"
+
+#include "err.h"
+#include "pt.h"
+#include "shared.h"
+
+#include <string.h>
+
+#define GB_COLOR_COUNT 4
+
+int
+gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, uint32_t w, uint32_t h)
+{
+	memset(gb, 0, sizeof(*gb));
+	gb->enabled = enabled;
+	gb->width = w;
+	gb->height = h;
+	const VkImageUsageFlags att = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_STORAGE_BIT |
+				      VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+	uint32_t aw = enabled ? w : 1, ah = enabled ? h : 1;
+	TRY(gpumem_image(m, "G-buffer albedo", GPUMEM_PASS_GBUFFER, VK_FORMAT_R16G16B16A16_SFLOAT, aw, ah, att,
+			 &gb->albedo));
+	TRY(gpumem_image(m, "G-buffer emission", GPUMEM_PASS_GBUFFER, VK_FORMAT_R16G16B16A16_SFLOAT, aw, ah, att,
+			 &gb->emission));
+	if (!enabled)
+		return 0;
+	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+		char name[GPUMEM_NAME_MAX];
+		snprintf(name, sizeof(name), "G-buffer depth/motion [%u]", f);
+		TRY(gpumem_image(m, name, GPUMEM_PASS_GBUFFER, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, att, &gb->dm[f]));
+		snprintf(name, sizeof(name), "G-buffer normal/id [%u]", f);
+		TRY(gpumem_image(m, name, GPUMEM_PASS_GBUFFER, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, att, &gb->ni[f]));
+	}
+	return gpumem_image(m, "G-buffer depth D32", GPUMEM_PASS_GBUFFER, VK_FORMAT_D32_SFLOAT, w, h,
+			    VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, &gb->depth);
+}
+
+static int
+render_pass_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m)
+{
+	const VkFormat formats[GB_COLOR_COUNT] = {VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT,
+						  VK_FORMAT_R16G16B16A16_SFLOAT, VK_FORMAT_R16G16B16A16_SFLOAT};
+	VkAttachmentDescription ad[GB_COLOR_COUNT + 1];
+	VkAttachmentReference cref[GB_COLOR_COUNT];
+	for (uint32_t i = 0; i < GB_COLOR_COUNT; i++) {
+		/* GENERAL throughout: the images are storage images everywhere else */
+		ad[i] = (VkAttachmentDescription){0,
+						  formats[i],
+						  VK_SAMPLE_COUNT_1_BIT,
+						  VK_ATTACHMENT_LOAD_OP_CLEAR,
+						  VK_ATTACHMENT_STORE_OP_STORE,
+						  VK_ATTACHMENT_LOAD_OP_DONT_CARE,
+						  VK_ATTACHMENT_STORE_OP_DONT_CARE,
+						  VK_IMAGE_LAYOUT_GENERAL,
+						  VK_IMAGE_LAYOUT_GENERAL};
+		cref[i] = (VkAttachmentReference){i, VK_IMAGE_LAYOUT_GENERAL};
+	}
+	ad[GB_COLOR_COUNT] = (VkAttachmentDescription){0,
+						       VK_FORMAT_D32_SFLOAT,
+						       VK_SAMPLE_COUNT_1_BIT,
+						       VK_ATTACHMENT_LOAD_OP_CLEAR,
+						       VK_ATTACHMENT_STORE_OP_DONT_CARE,
+						       VK_ATTACHMENT_LOAD_OP_DONT_CARE,
+						       VK_ATTACHMENT_STORE_OP_DONT_CARE,
+						       VK_IMAGE_LAYOUT_UNDEFINED,
+						       VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
+	VkAttachmentReference dref = {GB_COLOR_COUNT, VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL};
+	VkSubpassDescription sp = {0};
+	sp.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+	sp.colorAttachmentCount = GB_COLOR_COUNT;
+	sp.pColorAttachments = cref;
+	sp.pDepthStencilAttachment = &dref;
+	const VkPipelineStageFlags shaders =
+		VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR;
+	const VkPipelineStageFlags att = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
+					 VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT |
+					 VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;
+	VkSubpassDependency dep[2] = {
+		/* the previous frame's passes read (and the readback copies) these images */
+		{VK_SUBPASS_EXTERNAL, 0, shaders | VK_PIPELINE_STAGE_TRANSFER_BIT, att,
+		 VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT,
+		 VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT | VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT |
+			 VK_ACCESS_DEPTH_STENCIL_ATTACHMENT_READ_BIT,
+		 0},
+		{0, VK_SUBPASS_EXTERNAL, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+		 shaders | VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+		 VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT, 0},
+	};
+	VkRenderPassCreateInfo ci = {VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+	ci.attachmentCount = GB_COLOR_COUNT + 1;
+	ci.pAttachments = ad;
+	ci.subpassCount = 1;
+	ci.pSubpasses = &sp;
+	ci.dependencyCount = 2;
+	ci.pDependencies = dep;
+	VK_CHECK(vkCreateRenderPass(g->device, &ci, &g->alloc, &gb->pass));
+	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+		VkImageView views[GB_COLOR_COUNT + 1] = {
+			gpumem_get(m, gb->dm[f])->view,     gpumem_get(m, gb->ni[f])->view,
+			gpumem_get(m, gb->albedo)->view,    gpumem_get(m, gb->emission)->view,
+			gpumem_get(m, gb->depth)->view,
+		};
+		VkFramebufferCreateInfo fci = {VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+		fci.renderPass = gb->pass;
+		fci.attachmentCount = GB_COLOR_COUNT + 1;
+		fci.pAttachments = views;
+		fci.width = gb->width;
+		fci.height = gb->height;
+		fci.layers = 1;
+		VK_CHECK(vkCreateFramebuffer(g->device, &fci, &g->alloc, &gb->fb[f]));
+	}
+	return 0;
+}
+
+static int
+descriptors_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m, const struct geom *geo,
+		   const uint32_t uniforms[FRAME_LAG])
+{
+	VkDescriptorSetLayoutBinding b[GB_B_COUNT];
+	for (uint32_t i = 0; i < GB_B_COUNT; i++)
+		b[i] = (VkDescriptorSetLayoutBinding){
+			i, i == GB_B_FRAME ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
+			VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, NULL};
+	VkDescriptorSetLayoutCreateInfo lci = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+	lci.bindingCount = GB_B_COUNT;
+	lci.pBindings = b;
+	VK_CHECK(vkCreateDescriptorSetLayout(g->device, &lci, &g->alloc, &gb->set_layout));
+	VkPipelineLayoutCreateInfo plci = {VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+	plci.setLayoutCount = 1;
+	plci.pSetLayouts = &gb->set_layout;
+	VK_CHECK(vkCreatePipelineLayout(g->device, &plci, &g->alloc, &gb->layout));
+	VkDescriptorPoolSize sizes[] = {
+		{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, FRAME_LAG},
+		{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, (GB_B_COUNT - 1) * FRAME_LAG},
+	};
+	VkDescriptorPoolCreateInfo pci = {VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+	pci.maxSets = FRAME_LAG;
+	pci.poolSizeCount = ARRAY_SIZE(sizes);
+	pci.pPoolSizes = sizes;
+	VK_CHECK(vkCreateDescriptorPool(g->device, &pci, &g->alloc, &gb->pool));
+	VkDescriptorSetLayout layouts[FRAME_LAG];
+	for (uint32_t f = 0; f < FRAME_LAG; f++)
+		layouts[f] = gb->set_layout;
+	VkDescriptorSetAllocateInfo sai = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+	sai.descriptorPool = gb->pool;
+	sai.descriptorSetCount = FRAME_LAG;
+	sai.pSetLayouts = layouts;
+	VK_CHECK(vkAllocateDescriptorSets(g->device, &sai, gb->sets));
+	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+		const uint32_t buf_of[GB_B_COUNT] = {
+			[GB_B_FRAME] = uniforms[f],       [GB_B_INSTANCES] = geo->instances[f],
+			[GB_B_MATERIALS] = geo->materials, [GB_B_POSITIONS] = geo->positions,
+			[GB_B_NORMALS] = geo->normals,     [GB_B_INDICES] = geo->indices,
+		};
+		VkWriteDescriptorSet w[GB_B_COUNT];
+		VkDescriptorBufferInfo bi[GB_B_COUNT];
+		for (uint32_t i = 0; i < GB_B_COUNT; i++) {
+			bi[i] = (VkDescriptorBufferInfo){gpumem_get(m, buf_of[i])->buffer, 0, VK_WHOLE_SIZE};
+			w[i] = (VkWriteDescriptorSet){VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+			w[i].dstSet = gb->sets[f];
+			w[i].dstBinding = i;
+			w[i].descriptorCount = 1;
+			w[i].descriptorType = b[i].descriptorType;
+			w[i].pBufferInfo = &bi[i];
+		}
+		vkUpdateDescriptorSets(g->device, GB_B_COUNT, w, 0, NULL);
+	}
+	return 0;
+}
+
+static int
+pipeline_create(struct gbuffer *gb, struct gpu *g)
+{
+	VkShaderModule vs = VK_NULL_HANDLE, fs = VK_NULL_HANDLE;
+	int st = pt_shader_module(g, "gbuffer_vert", &vs);
+	if (st == 0)
+		st = pt_shader_module(g, "gbuffer_frag", &fs);
+	VkBool32 moving = gb->moving;
+	VkSpecializationMapEntry entry = {0, 0, sizeof(VkBool32)};
+	VkSpecializationInfo spec = {1, &entry, sizeof(moving), &moving};
+	VkPipelineShaderStageCreateInfo stages[2] = {
+		{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, NULL, 0, VK_SHADER_STAGE_VERTEX_BIT, vs, "main",
+		 &spec},
+		{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, NULL, 0, VK_SHADER_STAGE_FRAGMENT_BIT, fs, "main",
+		 &spec},
+	};
+	VkPipelineVertexInputStateCreateInfo vi = {VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+	VkPipelineInputAssemblyStateCreateInfo ia = {VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+	ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+	VkViewport vp = {0.0f, 0.0f, (float)gb->width, (float)gb->height, 0.0f, 1.0f};
+	VkRect2D sc = {{0, 0}, {gb->width, gb->height}};
+	VkPipelineViewportStateCreateInfo vps = {VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+	vps.viewportCount = 1;
+	vps.pViewports = &vp;
+	vps.scissorCount = 1;
+	vps.pScissors = &sc;
+	VkPipelineRasterizationStateCreateInfo rs = {VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+	rs.polygonMode = VK_POLYGON_MODE_FILL;
+	rs.cullMode = VK_CULL_MODE_NONE; /* surfaces are two-sided, as in the path tracer */
+	rs.frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+	rs.lineWidth = 1.0f;
+	VkPipelineMultisampleStateCreateInfo ms = {VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+	ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+	VkPipelineDepthStencilStateCreateInfo ds = {VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+	ds.depthTestEnable = VK_TRUE;
+	ds.depthWriteEnable = VK_TRUE;
+	ds.depthCompareOp = VK_COMPARE_OP_LESS;
+	VkPipelineColorBlendAttachmentState cba[GB_COLOR_COUNT];
+	for (uint32_t i = 0; i < GB_COLOR_COUNT; i++)
+		cba[i] = (VkPipelineColorBlendAttachmentState){
+			.colorWriteMask = VK_COLOR_COMPONENT_R_BIT | VK_COLOR_COMPONENT_G_BIT |
+					  VK_COLOR_COMPONENT_B_BIT | VK_COLOR_COMPONENT_A_BIT};
+	VkPipelineColorBlendStateCreateInfo cb = {VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+	cb.attachmentCount = GB_COLOR_COUNT;
+	cb.pAttachments = cba;
+	VkGraphicsPipelineCreateInfo ci = {VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+	ci.stageCount = 2;
+	ci.pStages = stages;
+	ci.pVertexInputState = &vi;
+	ci.pInputAssemblyState = &ia;
+	ci.pViewportState = &vps;
+	ci.pRasterizationState = &rs;
+	ci.pMultisampleState = &ms;
+	ci.pDepthStencilState = &ds;
+	ci.pColorBlendState = &cb;
+	ci.layout = gb->layout;
+	ci.renderPass = gb->pass;
+	if (st == 0) {
+		VkResult r = vkCreateGraphicsPipelines(g->device, VK_NULL_HANDLE, 1, &ci, &g->alloc, &gb->pipeline);
+		if (r != VK_SUCCESS)
+			st = gpu_fail(r, "vkCreateGraphicsPipelines", __FILE__, __LINE__);
+	}
+	if (vs)
+		vkDestroyShaderModule(g->device, vs, &g->alloc);
+	if (fs)
+		vkDestroyShaderModule(g->device, fs, &g->alloc);
+	return st;
+}
+
+int
+gbuffer_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m, const struct geom *geo,
+	       const uint32_t uniforms[FRAME_LAG], bool moving)
+{
+	gb->moving = moving;
+	if (!gb->enabled)
+		return 0;
+	TRY(render_pass_create(gb, g, m));
+	TRY(descriptors_create(gb, g, m, geo, uniforms));
+	return pipeline_create(gb, g);
+}
+
+void
+gbuffer_record(struct gbuffer *gb, VkCommandBuffer cmd, uint32_t slot, const struct scene *s)
+{
+	if (!gb->enabled)
+		return;
+	VkClearValue clear[GB_COLOR_COUNT + 1];
+	memset(clear, 0, sizeof(clear)); /* depth 0, id 0: background */
+	clear[GB_COLOR_COUNT].depthStencil.depth = 1.0f;
+	VkRenderPassBeginInfo bi = {VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
+	bi.renderPass = gb->pass;
+	bi.framebuffer = gb->fb[slot];
+	bi.renderArea = (VkRect2D){{0, 0}, {gb->width, gb->height}};
+	bi.clearValueCount = GB_COLOR_COUNT + 1;
+	bi.pClearValues = clear;
+	vkCmdBeginRenderPass(cmd, &bi, VK_SUBPASS_CONTENTS_INLINE);
+	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, gb->pipeline);
+	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, gb->layout, 0, 1, &gb->sets[slot], 0, NULL);
+	for (uint32_t i = 0; i < s->instance_count; i++) {
+		uint32_t tris = s->meshes[s->instances[i].mesh].triangle_count;
+		vkCmdDraw(cmd, 3 * tris, 1, 0, i);
+	}
+	vkCmdEndRenderPass(cmd);
+}
+
+void
+gbuffer_destroy(struct gbuffer *gb, struct gpu *g)
+{
+	if (gb->pipeline)
+		vkDestroyPipeline(g->device, gb->pipeline, &g->alloc);
+	if (gb->pool)
+		vkDestroyDescriptorPool(g->device, gb->pool, &g->alloc);
+	if (gb->layout)
+		vkDestroyPipelineLayout(g->device, gb->layout, &g->alloc);
+	if (gb->set_layout)
+		vkDestroyDescriptorSetLayout(g->device, gb->set_layout, &g->alloc);
+	for (uint32_t f = 0; f < FRAME_LAG; f++)
+		if (gb->fb[f])
+			vkDestroyFramebuffer(g->device, gb->fb[f], &g->alloc);
+	if (gb->pass)
+		vkDestroyRenderPass(g->device, gb->pass, &g->alloc);
+	gb->pipeline = VK_NULL_HANDLE;
+	gb->pool = VK_NULL_HANDLE;
+	gb->layout = VK_NULL_HANDLE;
+	gb->set_layout = VK_NULL_HANDLE;
+	gb->pass = VK_NULL_HANDLE;
+	memset(gb->fb, 0, sizeof(gb->fb));
+}

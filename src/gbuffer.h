@@ -1,0 +1,47 @@
+/* gbuffer.h: the SVGF G-buffer: one raster pass over the path tracer's instances.
+ *
+ * A VkRenderPass (Vulkan 1.2 core) draws every instance by vertex pulling
+ * from geom's buffers with the frame's camera matrices (FrameUniforms), so
+ * pixel centres meet pt.rgen's primary rays. Per pixel: linear depth and its
+ * fwidth plus motion to the previous frame in pixels (dm), world shading
+ * normal and instance id + 1 (ni), albedo and front-side emission. dm and ni
+ * are ping-ponged by frame parity (the temporal pass reads the previous
+ * frame's); albedo and emission are read this frame only (pt.rgen's
+ * demodulation, svgf's remodulation).
+ * Does not: own descriptor bindings in the renderer's set (renderer.c binds
+ * albedo/emission as B_GB_*). Disabled (raw mode): only 1x1 albedo and
+ * emission are planned, so the path tracer's bindings stay valid.
+ * Lifetime: gbuffer_plan (before gpumem_allocate), gbuffer_create,
+ * gbuffer_record per frame, gbuffer_destroy.
+ */
+#ifndef FAUST_GBUFFER_H
+#define FAUST_GBUFFER_H
+
+#include "geom.h"
+#include "gpumem.h"
+#include "scene.h"
+
+struct gbuffer {
+	bool enabled;
+	bool moving; /* motion vectors computed; else written as zero */
+	uint32_t width, height;
+	uint32_t dm[FRAME_LAG], ni[FRAME_LAG], albedo, emission, depth; /* gpumem ids */
+	VkRenderPass pass;
+	VkFramebuffer fb[FRAME_LAG];
+	VkDescriptorSetLayout set_layout;
+	VkPipelineLayout layout;
+	VkDescriptorPool pool;
+	VkDescriptorSet sets[FRAME_LAG];
+	VkPipeline pipeline;
+};
+
+int gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, uint32_t w, uint32_t h);
+/* uniforms: the renderer's FrameUniforms buffers (gpumem ids) per slot. */
+int gbuffer_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m, const struct geom *geo,
+		   const uint32_t uniforms[FRAME_LAG], bool moving);
+/* Draws slot's G-buffer; a no-op when disabled. Its render pass's
+ * dependencies make the result visible to ray tracing and compute shaders. */
+void gbuffer_record(struct gbuffer *gb, VkCommandBuffer cmd, uint32_t slot, const struct scene *s);
+void gbuffer_destroy(struct gbuffer *gb, struct gpu *g);
+
+#endif

@@ -1,0 +1,321 @@
+/* svgf.c: the SVGF compute passes (see svgf.h). */
+#include "svgf.h"
+
+#include "err.h"
+#include "pt.h"
+#include "shared.h"
+
+#include <string.h>
+
+_Static_assert(SVGF_STEP_COUNT == SVGF_STEP_ATROUS0 + SV_MAX_ITERATIONS, "one set per a-trous iteration");
+
+struct svgf_push {
+	float p[4];    /* x colour alpha, y moments alpha */
+	uint32_t q[4]; /* x SV_FLAG_*, y a-trous step */
+};
+
+int
+svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h)
+{
+	memset(s, 0, sizeof(*s));
+	s->o = *o;
+	if (s->o.iterations > SV_MAX_ITERATIONS)
+		s->o.iterations = SV_MAX_ITERATIONS;
+	if (s->o.history_tap > s->o.iterations)
+		s->o.history_tap = s->o.iterations;
+	s->width = w;
+	s->height = h;
+	if (o->mode == SVGF_MODE_RAW)
+		return 0;
+	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+	const VkFormat f32 = VK_FORMAT_R32G32B32A32_SFLOAT; /* 1e5 and 1e6 fireflies exceed fp16 */
+	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+		char name[GPUMEM_NAME_MAX];
+		snprintf(name, sizeof(name), "colour history [%u]", f);
+		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st, &s->hist[f]));
+		snprintf(name, sizeof(name), "moments history [%u]", f);
+		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st, &s->mom[f]));
+	}
+	TRY(gpumem_image(m, "SVGF ping", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->ping[0]));
+	TRY(gpumem_image(m, "SVGF pong", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->ping[1]));
+	if (!o->test_input)
+		return 0;
+	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+	TRY(gpumem_buffer(m, "SVGF test input", GPUMEM_PASS_UNIFORM, (VkDeviceSize)w * h * 16,
+			  VK_BUFFER_USAGE_TRANSFER_SRC_BIT, hv, 0, &s->test_staging));
+	return gpumem_buffer(m, "SVGF test readback", GPUMEM_PASS_UNIFORM, (VkDeviceSize)w * h * 16,
+			     VK_BUFFER_USAGE_TRANSFER_DST_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT,
+			     &s->test_readback);
+}
+
+static const VkDescriptorType binding_types[SV_B_COUNT] = {
+	[SV_B_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,     [SV_B_RADIANCE] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_GB_DM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,      [SV_B_GB_NI] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_GB_DM_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, [SV_B_GB_NI_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_HIST_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,  [SV_B_HIST_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_MOM_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,   [SV_B_MOM_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,     [SV_B_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+};
+
+/* What each step reads as SV_B_IN and writes as SV_B_OUT. */
+static void
+step_io(const struct svgf *s, uint32_t step, uint32_t *in, uint32_t *out)
+{
+	if (step == SVGF_STEP_TEMPORAL) {
+		*in = s->ping[0];
+		*out = s->ping[1];
+	} else if (step == SVGF_STEP_VARIANCE) {
+		*in = s->ping[1];
+		*out = s->ping[0];
+	} else if (step == SVGF_STEP_REMODULATE) {
+		*in = s->final_ping;
+		*out = s->ping[0];
+	} else {
+		uint32_t k = step - SVGF_STEP_ATROUS0;
+		*in = s->ping[k % 2];
+		*out = s->ping[(k + 1) % 2];
+	}
+}
+
+static int
+descriptors_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t radiance,
+		   const uint32_t uniforms[FRAME_LAG])
+{
+	VkDescriptorSetLayoutBinding b[SV_B_COUNT];
+	for (uint32_t i = 0; i < SV_B_COUNT; i++)
+		b[i] = (VkDescriptorSetLayoutBinding){i, binding_types[i], 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL};
+	VkDescriptorSetLayoutCreateInfo lci = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+	lci.bindingCount = SV_B_COUNT;
+	lci.pBindings = b;
+	VK_CHECK(vkCreateDescriptorSetLayout(g->device, &lci, &g->alloc, &s->set_layout));
+	VkPushConstantRange pc = {VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(struct svgf_push)};
+	VkPipelineLayoutCreateInfo plci = {VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+	plci.setLayoutCount = 1;
+	plci.pSetLayouts = &s->set_layout;
+	plci.pushConstantRangeCount = 1;
+	plci.pPushConstantRanges = &pc;
+	VK_CHECK(vkCreatePipelineLayout(g->device, &plci, &g->alloc, &s->layout));
+	const uint32_t sets = FRAME_LAG * SVGF_STEP_COUNT;
+	VkDescriptorPoolSize sizes[] = {
+		{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, sets},
+		{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, (SV_B_COUNT - 1) * sets},
+	};
+	VkDescriptorPoolCreateInfo pci = {VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+	pci.maxSets = sets;
+	pci.poolSizeCount = ARRAY_SIZE(sizes);
+	pci.pPoolSizes = sizes;
+	VK_CHECK(vkCreateDescriptorPool(g->device, &pci, &g->alloc, &s->pool));
+	VkDescriptorSetLayout layouts[FRAME_LAG * SVGF_STEP_COUNT];
+	for (uint32_t i = 0; i < sets; i++)
+		layouts[i] = s->set_layout;
+	VkDescriptorSetAllocateInfo sai = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+	sai.descriptorPool = s->pool;
+	sai.descriptorSetCount = sets;
+	sai.pSetLayouts = layouts;
+	VK_CHECK(vkAllocateDescriptorSets(g->device, &sai, &s->sets[0][0]));
+	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+		uint32_t p = (f + 1) % FRAME_LAG; /* the previous frame's slot */
+		for (uint32_t step = 0; step < SVGF_STEP_COUNT; step++) {
+			uint32_t in, out;
+			step_io(s, step, &in, &out);
+			const uint32_t res_of[SV_B_COUNT] = {
+				[SV_B_FRAME] = uniforms[f],     [SV_B_RADIANCE] = radiance,
+				[SV_B_GB_DM] = gb->dm[f],       [SV_B_GB_NI] = gb->ni[f],
+				[SV_B_GB_DM_PREV] = gb->dm[p],  [SV_B_GB_NI_PREV] = gb->ni[p],
+				[SV_B_HIST_PREV] = s->hist[p],  [SV_B_HIST_CUR] = s->hist[f],
+				[SV_B_MOM_PREV] = s->mom[p],    [SV_B_MOM_CUR] = s->mom[f],
+				[SV_B_IN] = in,                 [SV_B_OUT] = out,
+				[SV_B_ALBEDO] = gb->albedo,     [SV_B_EMISSION] = gb->emission,
+			};
+			VkWriteDescriptorSet w[SV_B_COUNT];
+			VkDescriptorBufferInfo bi;
+			VkDescriptorImageInfo ii[SV_B_COUNT];
+			for (uint32_t i = 0; i < SV_B_COUNT; i++) {
+				struct gpumem_res *r = gpumem_get(m, res_of[i]);
+				w[i] = (VkWriteDescriptorSet){VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+				w[i].dstSet = s->sets[f][step];
+				w[i].dstBinding = i;
+				w[i].descriptorCount = 1;
+				w[i].descriptorType = binding_types[i];
+				if (i == SV_B_FRAME) {
+					bi = (VkDescriptorBufferInfo){r->buffer, 0, VK_WHOLE_SIZE};
+					w[i].pBufferInfo = &bi;
+				} else {
+					ii[i] = (VkDescriptorImageInfo){VK_NULL_HANDLE, r->view, VK_IMAGE_LAYOUT_GENERAL};
+					w[i].pImageInfo = &ii[i];
+				}
+			}
+			vkUpdateDescriptorSets(g->device, SV_B_COUNT, w, 0, NULL);
+		}
+	}
+	return 0;
+}
+
+static int
+compute_pipeline(struct svgf *s, struct gpu *g, const char *name, VkPipeline *out)
+{
+	VkShaderModule mod;
+	TRY(pt_shader_module(g, name, &mod));
+	VkComputePipelineCreateInfo ci = {VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+	ci.stage = (VkPipelineShaderStageCreateInfo){VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+	ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+	ci.stage.module = mod;
+	ci.stage.pName = "main";
+	ci.layout = s->layout;
+	VkResult r = vkCreateComputePipelines(g->device, VK_NULL_HANDLE, 1, &ci, &g->alloc, out);
+	vkDestroyShaderModule(g->device, mod, &g->alloc);
+	VK_CHECK(r);
+	return 0;
+}
+
+int
+svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t radiance,
+	    const uint32_t uniforms[FRAME_LAG])
+{
+	if (s->o.mode == SVGF_MODE_RAW)
+		return 0;
+	/* temporal writes ping[1]; the variance pass ping[0]; a-trous k ping[(k+1)%2] */
+	if (s->o.mode == SVGF_MODE_TEMPORAL)
+		s->final_ping = s->ping[1];
+	else
+		s->final_ping = s->ping[s->o.iterations % 2];
+	if (s->o.test_input)
+		s->test_map = gpumem_get(m, s->test_staging)->map;
+	TRY(descriptors_create(s, g, m, gb, radiance, uniforms));
+	TRY(compute_pipeline(s, g, "svgf_temporal_comp", &s->temporal));
+	TRY(compute_pipeline(s, g, "svgf_remodulate_comp", &s->remodulate));
+	if (s->o.mode == SVGF_MODE_SVGF) {
+		TRY(compute_pipeline(s, g, "svgf_variance_comp", &s->variance));
+		TRY(compute_pipeline(s, g, "svgf_atrous_comp", &s->atrous));
+	}
+	return 0;
+}
+
+static void
+barrier(VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags src_access, VkPipelineStageFlags dst,
+	VkAccessFlags dst_access)
+{
+	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+	mb.srcAccessMask = src_access;
+	mb.dstAccessMask = dst_access;
+	vkCmdPipelineBarrier(cmd, src, dst, 0, 1, &mb, 0, NULL, 0, NULL);
+}
+
+static void
+compute_barrier(VkCommandBuffer cmd)
+{
+	barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+		VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+}
+
+void
+svgf_record_test_upload(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t radiance)
+{
+	const VkPipelineStageFlags sh = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
+					VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR;
+	barrier(cmd, sh, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+		VK_ACCESS_TRANSFER_WRITE_BIT);
+	struct gpumem_res *img = gpumem_get(m, radiance);
+	VkBufferImageCopy c = {0};
+	c.imageSubresource = (VkImageSubresourceLayers){VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+	c.imageExtent = (VkExtent3D){s->width, s->height, 1};
+	vkCmdCopyBufferToImage(cmd, gpumem_get(m, s->test_staging)->buffer, img->image, VK_IMAGE_LAYOUT_GENERAL, 1,
+			       &c);
+	barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, sh,
+		VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+}
+
+static void
+dispatch(struct svgf *s, VkCommandBuffer cmd, VkPipeline pipe, VkDescriptorSet set, const struct svgf_push *p)
+{
+	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipe);
+	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, s->layout, 0, 1, &set, 0, NULL);
+	vkCmdPushConstants(cmd, s->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(*p), p);
+	vkCmdDispatch(cmd, (s->width + PT_WORKGROUP_X - 1) / PT_WORKGROUP_X,
+		      (s->height + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y, 1);
+}
+
+void
+svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, const uint32_t ts[SVGF_TIMER_COUNT])
+{
+	const VkPipelineStageFlags stage = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+	if (s->o.mode == SVGF_MODE_RAW) {
+		for (uint32_t i = 0; i < SVGF_TIMER_COUNT; i++)
+			vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, q, ts[i]);
+		return;
+	}
+	bool svgf = s->o.mode == SVGF_MODE_SVGF;
+	struct svgf_push p = {{s->o.color_alpha, s->o.moments_alpha, 0, 0}, {0, 0, 0, 0}};
+	p.q[0] = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) |
+		 (!svgf || s->o.history_tap == 0 ? SV_FLAG_WRITE_HIST : 0);
+	dispatch(s, cmd, s->temporal, s->sets[slot][SVGF_STEP_TEMPORAL], &p);
+	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_TEMPORAL]);
+	if (svgf) {
+		compute_barrier(cmd);
+		p.q[0] = 0;
+		dispatch(s, cmd, s->variance, s->sets[slot][SVGF_STEP_VARIANCE], &p);
+	}
+	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_VARIANCE]);
+	for (uint32_t k = 0; svgf && k < s->o.iterations; k++) {
+		compute_barrier(cmd);
+		p.q[0] = k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0;
+		p.q[1] = 1u << k;
+		dispatch(s, cmd, s->atrous, s->sets[slot][SVGF_STEP_ATROUS0 + k], &p);
+	}
+	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_ATROUS]);
+	compute_barrier(cmd);
+	p.q[0] = s->o.test_input ? 0 : SV_FLAG_REMODULATE;
+	p.q[1] = 0;
+	dispatch(s, cmd, s->remodulate, s->sets[slot][SVGF_STEP_REMODULATE], &p);
+	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_REMODULATE]);
+	s->filtered++;
+}
+
+void
+svgf_reset(struct svgf *s)
+{
+	s->filtered = 0;
+}
+
+int
+svgf_read(struct svgf *s, struct gpu *g, struct gpumem *m, VkCommandPool pool, uint32_t image, const float **out)
+{
+	if (!s->o.test_input)
+		return err_fail(FAUST_EXIT_USAGE, "svgf_read needs the test hook");
+	VkCommandBuffer cmd;
+	TRY(gpu_begin_once(g, pool, &cmd));
+	barrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+		VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+	struct gpumem_res *img = gpumem_get(m, image);
+	VkBufferImageCopy c = {0};
+	c.imageSubresource = (VkImageSubresourceLayers){VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+	c.imageExtent = (VkExtent3D){img->width, img->height, 1};
+	vkCmdCopyImageToBuffer(cmd, img->image, VK_IMAGE_LAYOUT_GENERAL, gpumem_get(m, s->test_readback)->buffer, 1,
+			       &c);
+	barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
+		VK_ACCESS_HOST_READ_BIT);
+	TRY(gpu_end_once(g, pool, cmd));
+	*out = gpumem_get(m, s->test_readback)->map;
+	return 0;
+}
+
+void
+svgf_destroy(struct svgf *s, struct gpu *g)
+{
+	VkPipeline *pipes[] = {&s->temporal, &s->variance, &s->atrous, &s->remodulate};
+	for (uint32_t i = 0; i < ARRAY_SIZE(pipes); i++) {
+		if (*pipes[i])
+			vkDestroyPipeline(g->device, *pipes[i], &g->alloc);
+		*pipes[i] = VK_NULL_HANDLE;
+	}
+	if (s->pool)
+		vkDestroyDescriptorPool(g->device, s->pool, &g->alloc);
+	if (s->layout)
+		vkDestroyPipelineLayout(g->device, s->layout, &g->alloc);
+	if (s->set_layout)
+		vkDestroyDescriptorSetLayout(g->device, s->set_layout, &g->alloc);
+	s->pool = VK_NULL_HANDLE;
+	s->layout = VK_NULL_HANDLE;
+	s->set_layout = VK_NULL_HANDLE;
+}

@@ -1,0 +1,83 @@
+/* svgf.h: spatiotemporal variance-guided filtering (Schied et al. 2017).
+ *
+ * Compute passes after the path tracer, on demodulated illumination
+ * (pt.rgen divides by the G-buffer albedo when FRAME_FLAG_DEMODULATE is on):
+ *   temporal    reprojection with the G-buffer's motion, 2x2 bilinear then
+ *               3x3 consistency-tested history, EMA of colour and of the
+ *               luminance mean/variance (EMA Welford, fp32-safe)
+ *   variance    7x7 bilateral estimate where history < 4 frames (svgf mode)
+ *   a-trous     `iterations` edge-avoiding wavelet steps 1, 2, 4, ...
+ *               (svgf mode); iteration `history_tap` feeds the next frame
+ *   remodulate  albedo * filtered + emission back into the radiance image,
+ *               which resolve tonemaps
+ * Raw mode plans nothing and records only its timestamps.
+ * Test hook (test_input): the path tracer is replaced by a copy of a host
+ * image (svgf.test_map, w*h rgba32f) into the radiance image, and remodulate
+ * only copies, so tests feed the filter chosen inputs and read it back.
+ * Does not: own the G-buffer (gbuffer.c) or the radiance image (renderer.c).
+ * Lifetime: svgf_plan (before gpumem_allocate), svgf_create, svgf_record per
+ * frame, svgf_destroy.
+ */
+#ifndef FAUST_SVGF_H
+#define FAUST_SVGF_H
+
+#include "gbuffer.h"
+
+enum svgf_mode {
+	SVGF_MODE_RAW = 0,      /* tonemapped path tracer output, as without SVGF */
+	SVGF_MODE_TEMPORAL = 1, /* temporal accumulation only */
+	SVGF_MODE_SVGF = 2,     /* temporal, variance estimate, a-trous */
+};
+
+struct svgf_options {
+	uint32_t mode;        /* enum svgf_mode */
+	uint32_t iterations;  /* a-trous iterations, <= SV_MAX_ITERATIONS */
+	uint32_t history_tap; /* 0: unfiltered colour history; k: after iteration k */
+	float color_alpha, moments_alpha;
+	bool test_input;
+};
+
+enum { SVGF_TIMER_TEMPORAL, SVGF_TIMER_VARIANCE, SVGF_TIMER_ATROUS, SVGF_TIMER_REMODULATE, SVGF_TIMER_COUNT };
+
+enum {
+	SVGF_STEP_TEMPORAL,
+	SVGF_STEP_VARIANCE,
+	SVGF_STEP_REMODULATE,
+	SVGF_STEP_ATROUS0,
+	SVGF_STEP_COUNT = SVGF_STEP_ATROUS0 + 8 /* SV_MAX_ITERATIONS */
+};
+
+struct svgf {
+	struct svgf_options o;
+	uint32_t width, height;
+	uint32_t hist[FRAME_LAG], mom[FRAME_LAG], ping[2]; /* gpumem ids */
+	uint32_t test_staging, test_readback;              /* gpumem ids, test hook only */
+	float *test_map;         /* test hook: host image uploaded each frame, rgba32f */
+	uint32_t final_ping;     /* ping image remodulate reads */
+	uint64_t filtered;       /* frames filtered: history valid from the second */
+	VkDescriptorSetLayout set_layout;
+	VkPipelineLayout layout;
+	VkDescriptorPool pool;
+	VkDescriptorSet sets[FRAME_LAG][SVGF_STEP_COUNT];
+	VkPipeline temporal, variance, atrous, remodulate;
+};
+
+int svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h);
+int svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t radiance,
+		const uint32_t uniforms[FRAME_LAG]);
+/* Test hook: records the upload of test_map into the radiance image, in
+ * place of the path tracer. */
+void svgf_record_test_upload(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t radiance);
+/* Records slot's passes, each followed by its timestamp query ts[i] in q. */
+void svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q,
+		 const uint32_t ts[SVGF_TIMER_COUNT]);
+/* Restarts the history (the next frame has no previous one). */
+void svgf_reset(struct svgf *s);
+/* Test hook: copies image (a gpumem id, rgba32f) to host memory; the GPU
+ * must be idle (after renderer_read). *out: w*h*4 floats, valid until the
+ * next call. */
+int svgf_read(struct svgf *s, struct gpu *g, struct gpumem *m, VkCommandPool pool, uint32_t image,
+	      const float **out);
+void svgf_destroy(struct svgf *s, struct gpu *g);
+
+#endif
