@@ -43,7 +43,8 @@ plan_create(struct renderer *r)
 	TRY(svgf_plan(&r->sv, &r->gm, &so, r->o.width, r->o.height));
 	uint32_t w = r->o.width, h = r->o.height;
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-	TRY(gpumem_image(&r->gm, "radiance", GPUMEM_PASS_PT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, st, &r->radiance));
+	TRY(gpumem_image(&r->gm, "radiance", GPUMEM_PASS_PT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h,
+			 st | (r->o.svgf_test_input ? VK_IMAGE_USAGE_TRANSFER_DST_BIT : 0), &r->radiance));
 	TRY(gpumem_image(&r->gm, "resolved", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, st,
 			 &r->resolved));
 	TRY(gpumem_image(&r->gm, "output", GPUMEM_PASS_OUTPUT, VK_FORMAT_R8G8B8A8_UNORM, w, h, st, &r->output));

@@ -1,0 +1,376 @@
+/* test_svgf.c: the SVGF passes on lavapipe, validation on.
+ *
+ * Inputs are fed through the renderer's test hook (render_options
+ * .svgf_test_input: a host image replaces the path tracer's radiance and
+ * remodulation is a copy), so each check knows the exact signal.
+ */
+#include "err.h"
+#include "gpu.h"
+#include "mem.h"
+#include "renderer.h"
+#include "scene.h"
+#include "shared.h"
+#include "support.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static struct mem M;
+static struct gpu G;
+static bool have_gpu;
+
+#define W 32
+#define H 24
+
+static struct render_options
+opts(uint32_t mode, float alpha, uint32_t iterations)
+{
+	struct render_options o = {0};
+	o.width = W;
+	o.height = H;
+	o.spp = 1;
+	o.bounces = 4;
+	o.mode = mode;
+	o.iterations = iterations;
+	o.history_tap = iterations ? 1 : 0;
+	o.color_alpha = alpha;
+	o.moments_alpha = alpha;
+	o.svgf_test_input = true;
+	return o;
+}
+
+static double
+lum(const float *c)
+{
+	return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+}
+
+/* uniform in [0, 1) from a small LCG: reproducible across runs */
+static uint32_t rng_state = 12345u;
+static double
+rnd(void)
+{
+	rng_state = rng_state * 1664525u + 1013904223u;
+	return (double)(rng_state >> 8) / 16777216.0;
+}
+
+static const float *
+moments(struct renderer *r)
+{
+	const float *out = NULL;
+	uint32_t slot = (uint32_t)((r->frame - 1) % FRAME_LAG);
+	if (svgf_read(&r->sv, r->g, &r->gm, r->cmd_pool, r->sv.mom[slot], &out) != 0)
+		return NULL;
+	return out;
+}
+
+/* A constant image comes out unchanged, through temporal only and through
+ * the whole SVGF chain (zero variance must not divide by zero). */
+TEST(constant_unchanged)
+{
+	if (!have_gpu)
+		SKIP("no Vulkan device");
+	static const uint32_t modes[2] = {SVGF_MODE_TEMPORAL, SVGF_MODE_SVGF};
+	for (int mi = 0; mi < 2; mi++) {
+		struct scene s;
+		scene_builtin_cornell(&M.permanent, &s);
+		struct renderer r;
+		struct render_options o = opts(modes[mi], 0.2f, 5);
+		CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+		const float c[3] = {0.3f, 0.5f, 0.7f};
+		double worst = 0;
+		for (int f = 0; f < 6; f++) {
+			for (uint32_t i = 0; i < W * H; i++)
+				for (int k = 0; k < 4; k++)
+					r.sv.test_map[i * 4 + (uint32_t)k] = k < 3 ? c[k] : 1.0f;
+			CHECK(renderer_frame(&r, 0, 0) == 0, "frame");
+			const float *hdr;
+			CHECK(renderer_read(&r, NULL, &hdr) == 0, "read");
+			for (uint32_t i = 0; i < W * H; i++)
+				for (int k = 0; k < 3; k++)
+					worst = fmax(worst, fabs(hdr[i * 4 + (uint32_t)k] - c[k]) / c[k]);
+		}
+		/* weights renormalize: only rounding of sums of <= 25 taps, a few ulps */
+		CHECK(worst < 1e-5, "mode %u: constant image changed by %.3g relative", modes[mi], worst);
+		renderer_destroy(&r);
+	}
+}
+
+/* Static camera, alpha = 1/N: after N frames the colour is the N-frame
+ * mean and the moment variance the (population) sample variance. */
+static void
+check_mean_variance(double base, double spread, uint32_t n, double mean_tol, double var_tol)
+{
+	struct scene s;
+	scene_builtin_cornell(&M.permanent, &s);
+	struct renderer r;
+	struct render_options o = opts(SVGF_MODE_TEMPORAL, 1.0f / (float)n, 0);
+	CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+	double *sum = calloc(W * H * 3, sizeof(double));
+	double *lsum = calloc(W * H, sizeof(double));
+	double *lsq = calloc(W * H, sizeof(double));
+	float *l_all = calloc((size_t)W * H * n, sizeof(float));
+	for (uint32_t f = 0; f < n; f++) {
+		for (uint32_t i = 0; i < W * H; i++) {
+			float *px = &r.sv.test_map[i * 4];
+			double g = spread * (rnd() * 2.0 - 1.0);
+			for (int k = 0; k < 3; k++) {
+				px[k] = (float)(base * (1.0 + 0.1 * k) + g * (1.0 + 0.5 * k));
+				sum[i * 3 + (uint32_t)k] += px[k];
+			}
+			px[3] = 1.0f;
+			double l = lum(px);
+			l_all[(size_t)i * n + f] = (float)l;
+			lsum[i] += l;
+		}
+		CHECK(renderer_frame(&r, 0, 0) == 0, "frame");
+		const float *hdr;
+		CHECK(renderer_read(&r, NULL, &hdr) == 0, "read");
+	}
+	/* background pixels (instance id 0) keep no history: the path tracer's sky is black */
+	const float *ni_ = NULL;
+	uint32_t slot = (uint32_t)((r.frame - 1) % FRAME_LAG);
+	CHECK(svgf_read(&r.sv, &G, &r.gm, r.cmd_pool, r.gb.ni[slot], &ni_) == 0, "ni");
+	bool *sky = calloc(W * H, sizeof(bool));
+	uint32_t surface = 0;
+	for (uint32_t i = 0; ni_ && i < W * H; i++) {
+		sky[i] = ni_[i * 4 + 3] == 0.0f;
+		surface += !sky[i];
+	}
+	CHECK(surface > W * H / 2, "only %u pixels see a surface", surface);
+	const float *hdr;
+	CHECK(renderer_read(&r, NULL, &hdr) == 0, "read");
+	double worst_mean = 0;
+	for (uint32_t i = 0; i < W * H; i++)
+		for (int k = 0; k < 3 && !sky[i]; k++) {
+			double m = sum[i * 3 + (uint32_t)k] / n;
+			worst_mean = fmax(worst_mean, fabs(hdr[i * 4 + (uint32_t)k] - m) / fabs(m));
+		}
+	CHECK(worst_mean < mean_tol, "colour differs from the %u-frame mean by %.3g relative", n, worst_mean);
+	const float *mom = moments(&r);
+	CHECK(mom != NULL, "moments readback");
+	double worst_var = 0, mean_var = 0;
+	for (uint32_t i = 0; mom && i < W * H; i++) {
+		if (sky[i])
+			continue;
+		double mu = lsum[i] / n, v = 0;
+		for (uint32_t f = 0; f < n; f++)
+			v += ((double)l_all[(size_t)i * n + f] - mu) * ((double)l_all[(size_t)i * n + f] - mu);
+		v /= n;
+		lsq[i] = v;
+		mean_var += v / surface;
+		worst_var = fmax(worst_var, fabs(mom[i * 4 + 1] - v) / v);
+		CHECK(mom[i * 4 + 2] == (float)n, "history length %g, expected %u", mom[i * 4 + 2], n);
+		if (mom[i * 4 + 2] != (float)n)
+			break;
+	}
+	CHECK(worst_var < var_tol, "moment variance differs from the sample variance by %.3g relative", worst_var);
+	printf("    base %g spread %g, %u frames: worst colour error %.2g, worst variance error %.2g (mean var %.4g)\n",
+	       base, spread, n, worst_mean, worst_var, mean_var);
+	free(sum);
+	free(lsum);
+	free(lsq);
+	free(l_all);
+	free(sky);
+	renderer_destroy(&r);
+}
+
+TEST(exact_mean_and_variance)
+{
+	if (!have_gpu)
+		SKIP("no Vulkan device");
+	/* fp32 EMA over 8 terms: relative error a few 1e-7 */
+	check_mean_variance(0.5, 0.4, 8, 1e-5, 1e-4);
+}
+
+TEST(bright_and_quiet)
+{
+	if (!have_gpu)
+		SKIP("no Vulkan device");
+	/* 1e4 +- 1: m2 - m1^2 in fp32 would lose everything (ulp of 1e8 is 8);
+	 * the EMA Welford form keeps d = x - mean to ~1e-3 of 1, so 10% is loose */
+	check_mean_variance(1e4, 1.0, 16, 1e-6, 0.10);
+}
+
+/* Non-finite input never reaches the output. */
+TEST(nan_inf_sanitised)
+{
+	if (!have_gpu)
+		SKIP("no Vulkan device");
+	struct scene s;
+	scene_builtin_cornell(&M.permanent, &s);
+	struct renderer r;
+	struct render_options o = opts(SVGF_MODE_SVGF, 0.2f, 5);
+	CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+	uint32_t bad = 0;
+	for (int f = 0; f < 4; f++) {
+		for (uint32_t i = 0; i < W * H; i++)
+			for (int k = 0; k < 4; k++) {
+				float v = (float)rnd();
+				if (i % 7 == 0)
+					v = NAN;
+				else if (i % 11 == 0)
+					v = INFINITY;
+				else if (i % 13 == 0)
+					v = 1e6f; /* firefly above the fp16 range */
+				r.sv.test_map[i * 4 + (uint32_t)k] = v;
+			}
+		CHECK(renderer_frame(&r, 0, 0) == 0, "frame");
+		const float *hdr;
+		CHECK(renderer_read(&r, NULL, &hdr) == 0, "read");
+		for (uint32_t i = 0; i < W * H * 4; i++)
+			if (!isfinite(hdr[i]))
+				bad++;
+	}
+	CHECK(bad == 0, "%u non-finite output values", bad);
+	renderer_destroy(&r);
+}
+
+/* Camera translated sideways by d: a point at view depth z moves by
+ * d * P00 * W / (2 z) pixels (previous minus current), none vertically. */
+TEST(motion_vectors)
+{
+	if (!have_gpu)
+		SKIP("no Vulkan device");
+	struct scene s;
+	scene_builtin_cornell(&M.permanent, &s);
+	struct scene_camera *c = &s.camera;
+	double fw[3], up[3] = {c->up[0], c->up[1], c->up[2]}, rt[3];
+	for (int k = 0; k < 3; k++)
+		fw[k] = c->target[k] - c->position[k];
+	rt[0] = fw[1] * up[2] - fw[2] * up[1];
+	rt[1] = fw[2] * up[0] - fw[0] * up[2];
+	rt[2] = fw[0] * up[1] - fw[1] * up[0];
+	double rl = sqrt(rt[0] * rt[0] + rt[1] * rt[1] + rt[2] * rt[2]);
+	static float key_times[2] = {0.0f, 1.0f};
+	static float key_pos[6];
+	for (int k = 0; k < 3; k++)
+		key_pos[3 + k] = (float)(rt[k] / rl); /* 1 unit to the right per second */
+	c->anim.kind = SCENE_ANIM_PATH;
+	c->anim.key_count = 2;
+	c->anim.key_times = key_times;
+	c->anim.key_pos = key_pos;
+	const double t1 = 0.0625; /* d = 1/16 unit */
+	struct renderer r;
+	struct render_options o = opts(SVGF_MODE_TEMPORAL, 0.2f, 0);
+	CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+	memset(r.sv.test_map, 0, (size_t)W * H * 16);
+	CHECK(renderer_frame(&r, 0.0, 0.0) == 0, "frame 0");
+	CHECK(renderer_frame(&r, t1, 0.0) == 0, "frame 1");
+	CHECK(renderer_read(&r, NULL, NULL) == 0, "read");
+	const float *dm_ = NULL, *ni_ = NULL;
+	CHECK(svgf_read(&r.sv, &G, &r.gm, r.cmd_pool, r.gb.dm[1], &dm_) == 0, "dm");
+	float *dm = malloc(W * H * 16);
+	memcpy(dm, dm_, W * H * 16);
+	CHECK(svgf_read(&r.sv, &G, &r.gm, r.cmd_pool, r.gb.ni[1], &ni_) == 0, "ni");
+	double p00 = 1.0 / tan(c->fov_y_deg * M_PI / 360.0) / ((double)W / H);
+	double d = key_pos[3] * 0 + t1; /* distance moved */
+	uint32_t checked = 0;
+	double worst = 0;
+	for (int y = 1; y < H - 1; y++)
+		for (int x = 1; x < W - 1; x++) {
+			uint32_t i = (uint32_t)(y * W + x);
+			bool interior = ni_[i * 4 + 3] > 0;
+			for (int dy = -1; dy <= 1 && interior; dy++)
+				for (int dx = -1; dx <= 1; dx++) {
+					uint32_t j = (uint32_t)((y + dy) * W + x + dx);
+					interior = interior && ni_[j * 4 + 3] == ni_[i * 4 + 3];
+				}
+			if (!interior)
+				continue;
+			double z = dm[i * 4];
+			double ex = d * p00 * W / (2.0 * z);
+			double e = fmax(fabs(dm[i * 4 + 2] - ex), fabs(dm[i * 4 + 3]));
+			worst = fmax(worst, e);
+			checked++;
+		}
+	printf("    %u interior pixels, worst motion error %.3g px\n", checked, worst);
+	CHECK(checked > W * H / 4, "only %u interior pixels", checked);
+	CHECK(worst < 0.01, "motion differs from the analytic one by %.3g px", worst);
+	free(dm);
+	renderer_destroy(&r);
+}
+
+/* RMSE (tonemapped 8-bit) of a render against a reference */
+static double
+rmse(const uint8_t *a, const uint8_t *b, uint32_t n)
+{
+	double s = 0;
+	for (uint32_t i = 0; i < n; i++)
+		for (int k = 0; k < 3; k++) {
+			double d = (double)a[i * 4 + (uint32_t)k] - b[i * 4 + (uint32_t)k];
+			s += d * d;
+		}
+	return sqrt(s / (3.0 * n));
+}
+
+static int
+render_ldr(struct render_options *o, uint32_t frames, uint8_t *out)
+{
+	struct scene s;
+	scene_builtin_cornell(&M.permanent, &s);
+	struct renderer r;
+	TRY(renderer_create(&r, &G, &M, &s, o));
+	int st = 0;
+	for (uint32_t f = 0; f < frames && st == 0; f++)
+		st = renderer_frame(&r, 0, 0);
+	const uint8_t *ldr;
+	if (st == 0)
+		st = renderer_read(&r, &ldr, NULL);
+	if (st == 0)
+		memcpy(out, ldr, (size_t)o->width * o->height * 4);
+	renderer_destroy(&r);
+	return st;
+}
+
+/* Cornell box at 1 spp: SVGF after 8 frames against 1 raw frame, both
+ * against a 512-spp reference (64 spp x 8 accumulated frames). */
+TEST(svgf_lowers_rmse)
+{
+	if (!have_gpu)
+		SKIP("no Vulkan device");
+	enum { RW = 48, RH = 36 };
+	static uint8_t ref[RW * RH * 4], raw[RW * RH * 4], den[RW * RH * 4];
+	struct render_options o = {.width = RW, .height = RH, .spp = 64, .bounces = 8, .accumulate = true, .seed = 7};
+	CHECK(render_ldr(&o, 8, ref) == 0, "reference");
+	o = (struct render_options){.width = RW, .height = RH, .spp = 1, .bounces = 8};
+	CHECK(render_ldr(&o, 8, raw) == 0, "raw");
+	o.mode = SVGF_MODE_SVGF;
+	o.iterations = 5;
+	o.history_tap = 1;
+	o.color_alpha = 0.2f;
+	o.moments_alpha = 0.2f;
+	CHECK(render_ldr(&o, 8, den) == 0, "svgf");
+	double e_raw = rmse(raw, ref, RW * RH), e_svgf = rmse(den, ref, RW * RH);
+	printf("    RMSE vs 512 spp (8-bit units): raw 1 spp %.2f, SVGF 8 frames x 1 spp %.2f: factor %.2f\n", e_raw,
+	       e_svgf, e_raw / e_svgf);
+	/* measured 2.49 (the reference's own noise is ~16 of the 31: a 4096-spp
+	 * reference takes 40 s on lavapipe and gives 2.78); 2x leaves margin */
+	CHECK(e_svgf * 2.0 < e_raw, "SVGF RMSE %.2f is not 2x below raw %.2f", e_svgf, e_raw);
+}
+
+int
+main(void)
+{
+	if (mem_init(&M, 384) != 0)
+		return 1;
+	struct gpu_options go = {.validate = true};
+	have_gpu = gpu_create(&G, &M.driver, &go) == 0;
+	RUN(constant_unchanged);
+	RUN(exact_mean_and_variance);
+	RUN(bright_and_quiet);
+	RUN(nan_inf_sanitised);
+	RUN(motion_vectors);
+	RUN(svgf_lowers_rmse);
+	if (have_gpu) {
+		uint32_t errors = G.validation_errors;
+		if (gpu_destroy(&G) != 0 || errors != 0) {
+			printf("FAIL validation: %u validation errors\n", errors);
+			mem_finish(&M);
+			return 1;
+		}
+	}
+	mem_finish(&M);
+	return test_summary("test_svgf");
+}
