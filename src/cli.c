@@ -32,10 +32,10 @@ struct option {
 
 static const struct option options[] = {
 	{"--scene", ARG_STRING, OFF(scene), PLANNING | CMD(INFO), 0, 0, "FILE", "scene file (default: the built-in Cornell box)"},
-	{"--size", ARG_SIZE, OFF(render.width), PLANNING, 1, 16384, "WxH", "internal resolution (default 320x240)"},
+	{"--size", ARG_SIZE, OFF(render.width), PLANNING | CMD(SELFTEST), 1, 16384, "WxH", "internal resolution (default 320x240)"},
 	{"--frames", ARG_U32, OFF(frames), RENDERING, 1, 100000000, "N", "frames to render (default 1)"},
-	{"--spp", ARG_U32, OFF(render.spp), RENDERING, 1, 65536, "N", "samples per pixel per frame (default 4)"},
-	{"--bounces", ARG_U32, OFF(render.bounces), RENDERING, 0, PT_MAX_BOUNCES, "N", "bounces after the primary hit (default 32)"},
+	{"--spp", ARG_U32, OFF(render.spp), RENDERING | CMD(SELFTEST), 1, 65536, "N", "samples per pixel per frame (default 4)"},
+	{"--bounces", ARG_U32, OFF(render.bounces), RENDERING | CMD(SELFTEST), 0, PT_MAX_BOUNCES, "N", "bounces after the primary hit (default 32)"},
 	{"--seed", ARG_U32, OFF(render.seed), RENDERING, 0, UINT32_MAX, "N", "random seed (default 0)"},
 	{"--exposure", ARG_FLOAT, OFF(render.exposure), RENDERING, 0, 0, "STOPS", "exposure before the tonemap (default 0)"},
 	{"--accumulate", ARG_FLAG, OFF(render.accumulate), PLANNING, 0, 0, NULL, "average all frames (compensated sums)"},
@@ -43,12 +43,12 @@ static const struct option options[] = {
 	{"--general", ARG_FLAG, OFF(render.force_general), RENDERING, 0, 0, NULL, "build the general pipeline variant, not the scene's"},
 	{"--tlas", ARG_TLAS, OFF(render.tlas_update), PLANNING, 0, 0, "auto|refit|rebuild", "TLAS update for moving scenes"},
 	{"--out", ARG_STRING, OFF(out), CMD(RENDER), 0, 0, "PATH", "output .png or .pfm; a %d writes every frame (default faust.png)"},
-	{"--device", ARG_STRING, OFF(device), PLANNING, 0, 0, "NAME|INDEX", "Vulkan device (default: a GPU with ray tracing, else lavapipe)"},
-	{"--validate", ARG_FLAG, OFF(validate), PLANNING, 0, 0, NULL, "VK_LAYER_KHRONOS_validation on; any error exits 8 (also FAUST_VALIDATE=1)"},
+	{"--device", ARG_STRING, OFF(device), PLANNING | CMD(SELFTEST), 0, 0, "NAME|INDEX", "Vulkan device (default: a GPU with ray tracing, else lavapipe)"},
+	{"--validate", ARG_FLAG, OFF(validate), PLANNING | CMD(SELFTEST), 0, 0, NULL, "VK_LAYER_KHRONOS_validation on; any error exits 8 (also FAUST_VALIDATE=1)"},
 	{"--arena-mib", ARG_U32, OFF(arena_mib), ~0u, MEM_MIN_MIB, 1u << 20, "N", "host memory reserved at start (default 512)"},
-	{"--budget-mib", ARG_U32, OFF(budget_mib), PLANNING, 1, 1u << 24, "N", "device memory budget: refuse plans above it"},
+	{"--budget-mib", ARG_U32, OFF(budget_mib), PLANNING | CMD(SELFTEST), 1, 1u << 24, "N", "device memory budget: refuse plans above it"},
 	{"--memory-report", ARG_FLAG, OFF(memory_report), CMD(RENDER), 0, 0, NULL, "print the memory report of the allocated plan after rendering"},
-	{"--json", ARG_FLAG, OFF(json), CMD(MEMREPORT) | CMD(RENDER) | CMD(BENCH), 0, 0, NULL, "JSON output (memory report, bench table)"},
+	{"--json", ARG_FLAG, OFF(json), CMD(MEMREPORT) | CMD(RENDER) | CMD(BENCH) | CMD(SELFTEST), 0, 0, NULL, "JSON output (memory report, bench table)"},
 	{"--sizes", ARG_STRING, OFF(sizes), CMD(MEMREPORT), 0, 0, "WxH,WxH,...", "also plan these sizes: table of totals, largest that fits"},
 	{"--svg", ARG_STRING, OFF(svg), CMD(MEMREPORT), 0, 0, "FILE", "write a bar chart of bytes per pass (one bar per --sizes entry)"},
 	{"--help", ARG_FLAG, OFF(help), ~0u, 0, 0, NULL, "help for the command"},
@@ -204,6 +204,11 @@ cli_parse(struct cli *c, int argc, char **argv)
 			return usage_error("unknown command '%s'", argv[1]);
 		c->command = k;
 		i = 2;
+	}
+	if (c->command == CLI_CMD_SELFTEST) { /* fast enough to run at boot */
+		c->render.width = 64;
+		c->render.height = 48;
+		c->render.bounces = 8;
 	}
 	for (; i < argc; i++) {
 		const char *arg = argv[i];

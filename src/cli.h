@@ -19,6 +19,7 @@
 	X(DEVICES, "devices", "list Vulkan devices and whether each can run faust")   \
 	X(INFO, "info", "print a scene's feature set, chosen variants, triangle and instance counts") \
 	X(MEMREPORT, "memreport", "print the device and host memory plan without rendering") \
+	X(SELFTEST, "selftest", "power-on self-test, offscreen (default 64x48, 8 bounces); exit 1 on a failure") \
 	X(HELP, "help", "this help")
 
 enum cli_command {

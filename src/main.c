@@ -8,6 +8,7 @@
 #include "memreport.h"
 #include "renderer.h"
 #include "scene.h"
+#include "selftest.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -241,6 +242,7 @@ main(int argc, char **argv)
 		if (st == 0)
 			st = c.command == CLI_CMD_MEMREPORT ? cmd_memreport(&c, &m, &g)
 			     : c.command == CLI_CMD_BENCH   ? cmd_bench(&c, &m, &g)
+			     : c.command == CLI_CMD_SELFTEST ? selftest_run(&c, &m, &g)
 							    : cmd_render(&c, &m, &g);
 		int st2 = gpu_destroy(&g);
 		if (st == 0)
