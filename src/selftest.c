@@ -27,10 +27,10 @@
  * each slot's command buffer keeps its pool's memory after its first use, and
  * frame 1's recording holds 16 more allocations until slot 1 is re-recorded
  * at frame 3; from frame 3 on the heap is constant. */
-#define WARMUP_FRAMES (2 * FRAME_LAG)
+#define WARMUP_FRAMES (2u * FRAME_LAG)
 #define SETTLE_TRIES 50   /* 1 ms each */
-#define STEADY_FRAMES 20  /* frames that must add nothing */
-#define CORNELL_FRAMES 8  /* accumulated: enough for the wall colours to stand out of the noise */
+#define STEADY_FRAMES 20u /* frames that must add nothing */
+#define CORNELL_FRAMES 8u /* accumulated: enough for the wall colours to stand out of the noise */
 #define SPHERE_LE 2.0f
 #define SPHERE_TOL 1e-5   /* no variance inside a closed sphere: only fp32 rounding */
 #define BREAK_SCALE 1e3   /* FAUST_SELFTEST_BREAK: what a perturbed expectation is scaled by */
@@ -66,7 +66,7 @@ static const struct {
 #undef X
 };
 
-enum { CASE_COUNT = ARRAY_SIZE(cases) };
+#define CASE_COUNT ((uint32_t)ARRAY_SIZE(cases))
 
 static double
 now_ms(void)
@@ -93,9 +93,9 @@ render(struct st_ctx *x, const struct scene *s, const struct render_options *o, 
 	if (st == 0)
 		st = renderer_read(&rd, &l, &h);
 	size_t n = (size_t)o->width * o->height * 4;
-	if (st == 0 && hdr)
+	if (st == 0 && hdr && h)
 		memcpy(hdr, h, sizeof(float) * n);
-	if (st == 0 && ldr)
+	if (st == 0 && ldr && l)
 		memcpy(ldr, l, n);
 	if (st == 0 || rd.init_done)
 		renderer_destroy(&rd);
