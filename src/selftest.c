@@ -28,7 +28,8 @@
  * frame 1's recording holds 16 more allocations until slot 1 is re-recorded
  * at frame 3; from frame 3 on the heap is constant. */
 #define WARMUP_FRAMES (2u * FRAME_LAG)
-#define SETTLE_TRIES 50   /* 1 ms each */
+#define SETTLE_SAME 3     /* baseline: samples 1 ms apart that must agree */
+#define SETTLE_MAX_MS 100 /* a transient comes back well within this, a leak never */
 #define STEADY_FRAMES 20u /* frames that must add nothing */
 #define CORNELL_FRAMES 8u /* accumulated: enough for the wall colours to stand out of the noise */
 #define SPHERE_LE 2.0f
@@ -154,7 +155,8 @@ static int
 case_closed_sphere(struct st_ctx *x, struct st_result *r)
 {
 	const float rhos[2] = {0.5f, 0.8f};
-	uint32_t bmax = x->c->render.bounces;
+	/* three different bounce counts, so that growth is always checked */
+	uint32_t bmax = x->c->render.bounces > 2 ? x->c->render.bounces : 2;
 	const uint32_t bounces[3] = {0, (bmax + 1) / 2, bmax};
 	struct render_options o = x->c->render;
 	o.accumulate = false;
@@ -189,7 +191,7 @@ case_closed_sphere(struct st_ctx *x, struct st_result *r)
 				}
 			}
 			double mean = sum[0] / n;
-			if (b > 0 && bounces[b] > bounces[b - 1] && !(mean > prev))
+			if (b > 0 && !(mean > prev))
 				grows = false;
 			prev = mean;
 		}
@@ -224,6 +226,8 @@ case_cornell(struct st_ctx *x, struct st_result *r)
 	struct render_options o = x->c->render;
 	o.accumulate = true;
 	o.seed = 0;
+	if (o.bounces == 0)
+		o.bounces = 1; /* the walls are lit by one bounce; with none they are black */
 	uint32_t w = o.width, h = o.height;
 	size_t n = (size_t)w * h * 4;
 	arena *a = &x->m->permanent;
@@ -250,12 +254,14 @@ case_cornell(struct st_ctx *x, struct st_result *r)
 	double lr = region(hdr, w, x0, y0, x1, y1, 0), lg = region(hdr, w, x0, y0, x1, y1, 1);
 	double rr = region(hdr, w, w - x1, y0, w - x0, y1, 0), rg = region(hdr, w, w - x1, y0, w - x0, y1, 1);
 	double left = lr / fmax(lg, 1e-9), right = rg / fmax(rr, 1e-9);
-	/* the brightest 4x2 block is at the light, in the top sixth */
+	/* the brightest block (2x1 at 64x48, smaller than the light at any
+	 * size) is at the light, in the top sixth */
+	uint32_t bw = w / 32 ? w / 32 : 1, bh = h / 48 ? h / 48 : 1;
 	double best = -1;
 	uint32_t by = 0;
-	for (uint32_t y = 0; y + 2 <= h; y += 2)
-		for (uint32_t xx = 0; xx + 4 <= w; xx += 4) {
-			double v = region(hdr, w, xx, y, xx + 4, y + 2, 1);
+	for (uint32_t y = 0; y + bh <= h; y += bh)
+		for (uint32_t xx = 0; xx + bw <= w; xx += bw) {
+			double v = region(hdr, w, xx, y, xx + bw, y + bh, 1);
 			if (v > best) {
 				best = v;
 				by = y;
@@ -273,8 +279,8 @@ case_cornell(struct st_ctx *x, struct st_result *r)
 	snprintf(r->expected, sizeof(r->expected),
 		 "0 differ, >0 differ, R/G > %g, G/R > %g, row < %u (G > %g)", want_left, want_right, want_row,
 		 want_light);
-	snprintf(r->tolerance, sizeof(r->tolerance), "bytes exact; %u frames x %u spp accumulated",
-		 CORNELL_FRAMES, o.spp);
+	snprintf(r->tolerance, sizeof(r->tolerance), "bytes exact; %u frames x %u spp, %u bounces, %ux%u blocks",
+		 CORNELL_FRAMES, o.spp, o.bounces, bw, bh);
 	return 0;
 }
 
@@ -289,23 +295,30 @@ struct alloc_snapshot {
 /* Waits until no frame is in flight and the driver heap has settled:
  * lavapipe's queue thread frees a submit's last allocation (one, 192 B)
  * just after vkDeviceWaitIdle returns, so one sample can catch it live.
- * *settles counts the samples that had to wait. */
+ * Without want: until SETTLE_SAME samples 1 ms apart agree. With want (the
+ * baseline): until the heap equals it, for at most SETTLE_MAX_MS; a leak
+ * never comes back, a transient does. *settles counts the waits for want. */
 static int
-snapshot(struct st_ctx *x, struct alloc_snapshot *s, uint32_t *settles)
+snapshot(struct st_ctx *x, struct alloc_snapshot *s, const struct alloc_snapshot *want, uint32_t *settles)
 {
 	VK_CHECK(vkDeviceWaitIdle(x->g->device));
 	const struct heap_stats *h = &x->m->driver.stats;
-	for (int tries = 0; tries < SETTLE_TRIES; tries++) {
-		size_t live = h->live, current = h->current;
+	size_t live = h->live, current = h->current;
+	uint32_t same = 0;
+	for (uint32_t ms = 0; ms < SETTLE_MAX_MS; ms++) {
+		if (want ? live == want->live && current == want->current : same + 1 >= SETTLE_SAME)
+			break;
 		struct timespec ts = {0, 1000000};
 		nanosleep(&ts, NULL);
-		if (h->live == live && h->current == current)
-			break;
-		(*settles)++;
+		same = h->live == live && h->current == current ? same + 1 : 0;
+		live = h->live;
+		current = h->current;
+		if (ms == 0 && want)
+			(*settles)++;
 	}
 	s->permanent_pos = x->m->permanent.pos;
-	s->live = h->live;
-	s->current = h->current;
+	s->live = live;
+	s->current = current;
 	s->allocs = h->allocs;
 	s->frees = h->frees;
 	return 0;
@@ -326,7 +339,7 @@ case_no_alloc(struct st_ctx *x, struct st_result *r)
 		st = renderer_frame(&rd, f * s.time_step, f ? (f - 1) * s.time_step : 0);
 		if (st != 0 || f + 2 < WARMUP_FRAMES)
 			continue;
-		st = snapshot(x, &q, &settles);
+		st = snapshot(x, &q, f + 1 > WARMUP_FRAMES ? &a : NULL, &settles);
 		if (f + 2 == WARMUP_FRAMES) {
 			w = q; /* after WARMUP_FRAMES - 1 frames: shown, not judged */
 		} else if (f + 1 == WARMUP_FRAMES) {
@@ -349,7 +362,7 @@ case_no_alloc(struct st_ctx *x, struct st_result *r)
 	r->pass = dpos == 0 && changed == want;
 	snprintf(r->measured, sizeof(r->measured),
 		 "%u of %u frames changed it: permanent arena %+lld B, driver heap live %zu..%zu (from %zu), "
-		 "current %zu..%zu B (from %zu); %.1f alloc+free pairs per frame; %u settled samples; "
+		 "current %zu..%zu B (from %zu); %.1f alloc+free pairs per frame; %u samples waited for a transient; "
 		 "after %u frames live was %zu",
 		 changed, STEADY_FRAMES, dpos, live_lo, live_hi, a.live, cur_lo, cur_hi, a.current,
 		 (double)dalloc / STEADY_FRAMES, settles, WARMUP_FRAMES - 1, w.live);
