@@ -10,6 +10,7 @@
 #include "memreport.h"
 #include "renderer.h"
 #include "scene.h"
+#include "selftest.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -346,6 +347,7 @@ main(int argc, char **argv)
 			st = c.command == CLI_CMD_MEMREPORT ? cmd_memreport(&c, &m, &g)
 			     : c.command == CLI_CMD_BENCH   ? cmd_bench(&c, &m, &g)
 			     : c.command == CLI_CMD_RUN     ? cmd_run(&c, &m, &g)
+			     : c.command == CLI_CMD_SELFTEST ? selftest_run(&c, &m, &g)
 							    : cmd_render(&c, &m, &g);
 		int st2 = gpu_destroy(&g);
 		if (st == 0)
