@@ -3,7 +3,8 @@
 #   make            release build: build/release/faust
 #   make debug      debug build (poisoned arenas, -O0 -g): build/debug/faust
 #   make asan       tests built with ASan+UBSan, and run
-#   make test       lint, unit tests, lavapipe GPU tests (validation on), CLI tests
+#   make test       lint, unit, lavapipe GPU (validation on), CLI and virtual-board tests
+#   make board-test the virtual-board (QEMU) tests alone
 #   make bench      performance figures (never part of test)
 #   make run        render the built-in Cornell box to faust.png
 #   make lint       cppcheck, clang-tidy, gcc -fanalyzer
@@ -39,7 +40,7 @@ else ifeq ($(BUILD),asan)
 endif
 
 CFLAGS  ?=
-CPPFLAGS += -Isrc -Ishaders -I$(SHO) $(PKG_CFLAGS)
+CPPFLAGS += -Isrc -Ishaders -I$(SHO) $(PKG_CFLAGS) -DFAUST_BOARD_DIR_DEFAULT='"$(PREFIX)/share/faust/board"'
 ALL_CFLAGS = $(CSTD) $(WARN) $(OPT) $(CFLAGS)
 
 SRCS     := $(sort $(wildcard src/*.c))
@@ -55,15 +56,21 @@ GPU_SRCS  := $(sort $(wildcard tests/gpu/test_*.c))
 TEST_BINS := $(UNIT_SRCS:tests/unit/%.c=$(O)/tests/%) $(GPU_SRCS:tests/gpu/%.c=$(O)/tests/%)
 TEST_SUPPORT := $(O)/obj/tests_support.o
 
-.PHONY: all debug asan test unit-test gpu-test cli-test bench run lint fuzz install clean help deps shaders
+.PHONY: all deps-test debug asan test unit-test board-test bench run lint fuzz install clean help deps shaders
 all: $(O)/faust
 
 help:
-	@sed -n '2,13p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '2,14p' Makefile | sed 's/^# \{0,1\}//'
 
 # Missing tools or libraries: install them (Debian) or say what is needed.
 deps:
 	@tools/install-deps --check >/dev/null 2>&1 || tools/install-deps
+
+# make test also boots the virtual board (QEMU, busybox, cpio, kmod) and
+# renders the showcase (its meshes come from Debian: tools/fetch-assets)
+deps-test:
+	@tools/install-deps --board --check >/dev/null 2>&1 || tools/install-deps --board
+	@tools/fetch-assets
 
 $(O)/faust: $(OBJS)
 	$(CC) $(LDFLAGS) -o $@ $^ $(LIBS)
@@ -109,13 +116,18 @@ $(O)/tests/%: tests/gpu/%.c $(LIB_OBJS) $(TEST_SUPPORT)
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) -Itests $(ALL_CFLAGS) -Wno-missing-prototypes $(LDFLAGS) -o $@ $< $(LIB_OBJS) $(TEST_SUPPORT) $(LIBS)
 
-test: deps
+test: deps-test
 	$(MAKE) lint
 	$(MAKE) $(O)/faust $(TEST_BINS)
 	O=$(O) tests/run-all
 
 unit-test: $(O)/faust $(TEST_BINS)
 	O=$(O) ONLY=unit tests/run-all
+
+# the virtual board alone (QEMU): the KMS backend, then faust itself
+board-test: deps-test
+	$(MAKE) $(O)/faust
+	O=$(O) ONLY=board tests/run-all
 
 asan:
 	$(MAKE) BUILD=asan build/asan/faust $(patsubst build/$(BUILD)/%,build/asan/%,$(TEST_BINS))
@@ -146,7 +158,7 @@ lint: $(SHO)/shaders_all.h
 	clang-tidy --quiet $(SRCS) -- $(CSTD) $(CPPFLAGS) 2>&1 | { grep -E 'warning:|error:' && exit 1 || true; }
 	@mkdir -p build/analyzer
 	for f in $(SRCS); do \
-	  gcc $(CSTD) $(CPPFLAGS) -fanalyzer -Werror -Wno-analyzer-fd-leak -c -o build/analyzer/$$(basename $$f).o $$f || exit 1; \
+	  gcc $(CSTD) $(CPPFLAGS) -fanalyzer -Werror -c -o build/analyzer/$$(basename $$f).o $$f || exit 1; \
 	done
 
 fuzz: $(SHO)/shaders_all.h

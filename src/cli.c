@@ -3,6 +3,8 @@
 
 #include "board.h"
 #include "err.h"
+#include "present.h"
+#include "svgf.h"
 #include "mem.h"
 #include "shared.h"
 
@@ -58,7 +60,7 @@ static const struct option options[] = {
 	{"--json", ARG_FLAG, OFF(json), CMD(MEMREPORT) | CMD(RENDER) | CMD(BENCH) | CMD(SELFTEST), 0, 0, NULL, "JSON output (memory report, bench table)"},
 	{"--sizes", ARG_STRING, OFF(sizes), CMD(MEMREPORT), 0, 0, "WxH,WxH,...", "also plan these sizes: table of totals, largest that fits"},
 	{"--svg", ARG_STRING, OFF(svg), CMD(MEMREPORT), 0, 0, "FILE", "write a bar chart of bytes per pass (one bar per --sizes entry)"},
-	{"--board", ARG_STRING, OFF(board), RENDERING, 0, 0, "NAME|PATH", "board profile (board/NAME/board.conf); options given here override it"},
+	{"--board", ARG_STRING, OFF(board), RENDERING | CMD(SELFTEST), 0, 0, "NAME|PATH", "board profile (board/NAME/board.conf); options given here override it"},
 	{"--present", ARG_PRESENT, OFF(present), CMD(RUN), 0, 0, "auto|kms|vk-display|headless", "where frames go (default auto)"},
 	{"--present-route", ARG_ROUTE, OFF(present_route), CMD(RUN), 0, 0, "auto|copy|import", "kms: copy through the CPU, or import the scanout dma-buf"},
 	{"--card", ARG_STRING, OFF(card), CMD(RUN), 0, 0, "PATH", "DRM card (default: the first with a connected display)"},
@@ -159,10 +161,10 @@ set_option(struct cli *c, const struct option *o, const char *val)
 	case ARG_FLOAT: {
 		char *end;
 		errno = 0;
-		float v = strtof(val, &end);
-		if (errno || *end || !val[0] || !isfinite(v))
+		double d = strtod(val, &end);
+		if (errno || *end || !val[0] || !isfinite(d) || fabs(d) > 1e30)
 			return usage_error("%s: '%s' is not a finite number", o->name, val);
-		memcpy(base + o->offset, &v, sizeof(v));
+		*(float *)(void *)(base + o->offset) = (float)d;
 		return 0;
 	}
 	case ARG_SIZE: {
@@ -218,6 +220,11 @@ set_option(struct cli *c, const struct option *o, const char *val)
 }
 
 _Static_assert(ARRAY_SIZE(options) <= 64, "cli.given has a bit per option");
+_Static_assert((int)BOARD_MODE_RAW == (int)SVGF_MODE_RAW && (int)BOARD_MODE_TEMPORAL == (int)SVGF_MODE_TEMPORAL &&
+		       (int)BOARD_MODE_SVGF == (int)SVGF_MODE_SVGF,
+	       "board modes are the renderer's");
+_Static_assert((int)BOARD_PRESENT_KMS == (int)PRESENT_KMS && (int)BOARD_PRESENT_HEADLESS == (int)PRESENT_HEADLESS,
+	       "board present values are present.h's");
 
 static bool
 given(const struct cli *c, const char *name)
@@ -265,6 +272,16 @@ cli_apply_board(struct cli *c, const struct board_profile *b)
 		c->present = b->present;
 	if (FROM_BOARD(FPS_CAP, "--fps-cap"))
 		c->fps_cap = b->fps_cap;
+	if (FROM_BOARD(MODE, "--mode"))
+		c->render.mode = b->mode; /* board_mode and svgf_mode share their order */
+	if (FROM_BOARD(COLOR_ALPHA, "--color-alpha"))
+		c->render.color_alpha = b->color_alpha;
+	if (FROM_BOARD(MOMENTS_ALPHA, "--moments-alpha"))
+		c->render.moments_alpha = b->moments_alpha;
+	if (FROM_BOARD(ITERATIONS, "--iterations"))
+		c->render.iterations = b->iterations;
+	if (FROM_BOARD(HISTORY_TAP, "--history-tap"))
+		c->render.history_tap = b->history_tap;
 #undef FROM_BOARD
 }
 

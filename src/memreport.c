@@ -5,6 +5,7 @@
 
 #include <errno.h>
 #include <stdlib.h>
+#include <math.h>
 #include <string.h>
 
 #define MIB (1024.0 * 1024.0)
@@ -562,7 +563,7 @@ memreport_write_svg(const char *path, const struct memreport_total *t, uint32_t 
 			(double)budget / MIB);
 	}
 	for (uint32_t p = 0; p <= GPUMEM_PASS_COUNT; p++) {
-		double lx = left + (p % 3) * 200.0, ly = legend_y + (p / 3) * 20.0;
+		double lx = left + (double)(p % 3) * 200.0, ly = legend_y + floor(p / 3.0) * 20.0; /* 3 per row */
 		fprintf(f, "<rect x=\"%.0f\" y=\"%.0f\" width=\"12\" height=\"12\" fill=\"%s\"/>", lx, ly,
 			pass_colors[p]);
 		fprintf(f, "<text x=\"%.0f\" y=\"%.0f\">", lx + 18, ly + 10);

@@ -39,25 +39,22 @@ present_fit(uint32_t src_w, uint32_t src_h, uint32_t dst_w, uint32_t dst_h, uint
 static int
 vk_display_check(struct gpu *g)
 {
-	uint32_t n = 0;
-	VkResult r = vkEnumerateInstanceExtensionProperties(NULL, &n, NULL);
 	VkExtensionProperties props[128];
-	if (n > ARRAY_SIZE(props))
-		n = ARRAY_SIZE(props);
-	if (r == VK_SUCCESS || r == VK_INCOMPLETE)
-		r = vkEnumerateInstanceExtensionProperties(NULL, &n, props);
+	uint32_t n = ARRAY_SIZE(props);
+	VkResult r = vkEnumerateInstanceExtensionProperties(NULL, &n, props);
+	if (r != VK_SUCCESS && r != VK_INCOMPLETE)
+		return gpu_fail(r, "vkEnumerateInstanceExtensionProperties", __FILE__, __LINE__);
 	bool has = false;
 	for (uint32_t i = 0; i < n; i++)
 		has |= strcmp(props[i].extensionName, VK_KHR_DISPLAY_EXTENSION_NAME) == 0;
 	if (!has)
 		return err_fail(FAUST_EXIT_DISPLAY,
-				"--present vk-display: the Vulkan driver offers no VK_KHR_display "
+				"--present vk-display: no Vulkan driver here offers VK_KHR_display "
 				"(%s has none; lavapipe never does): use --present kms",
 				g->props.deviceName);
 	return err_fail(FAUST_EXIT_DISPLAY,
-			"--present vk-display: VK_KHR_display is offered but faust %s has no display plane "
-			"path for it yet: use --present kms",
-			"0.1");
+			"--present vk-display: the loader offers VK_KHR_display, but faust's display-plane "
+			"swapchain path is not built yet: use --present kms");
 }
 
 int

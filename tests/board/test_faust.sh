@@ -39,7 +39,7 @@ VK_DRIVER_FILES=/usr/share/vulkan/icd.d/lvp_icd.json \
 guest_run() { # extra faust options
 	echo "faust run --board qemu-x86_64 --present kms --fixed-time --frames $FRAMES --hold $1 >/tmp/log 2>&1 &
 pid=\$!
-n=0; until grep -q 'holding frame' /tmp/log || [ \$n -gt 600 ]; do sleep 0.2; n=\$((n + 1)); done
+n=0; until grep -q 'holding frame' /tmp/log || ! kill -0 \$pid 2>/dev/null || [ \$n -gt 900 ]; do sleep 0.2; n=\$((n + 1)); done
 board-snap final
 kill -TERM \$pid; wait \$pid; st=\$?
 cat /tmp/log

@@ -18,7 +18,7 @@ expect() {
 	fi
 }
 
-expect no-command 2 'usage: faust COMMAND' -- "$F"
+expect no-command-is-the-kiosk 7 'no DRM device .*use --present headless' -- "$F"
 expect help 0 'exit codes' -- "$F" help
 expect render-help 0 '--spp N' -- "$F" render --help
 expect unknown-command 2 "unknown command 'frobnicate'" -- "$F" frobnicate
