@@ -226,8 +226,8 @@ _Static_assert((int)BOARD_MODE_RAW == (int)SVGF_MODE_RAW && (int)BOARD_MODE_TEMP
 _Static_assert((int)BOARD_PRESENT_KMS == (int)PRESENT_KMS && (int)BOARD_PRESENT_HEADLESS == (int)PRESENT_HEADLESS,
 	       "board present values are present.h's");
 
-static bool
-given(const struct cli *c, const char *name)
+bool
+cli_given(const struct cli *c, const char *name)
 {
 	for (size_t i = 0; i < ARRAY_SIZE(options); i++)
 		if (strcmp(options[i].name, name) == 0)
@@ -238,7 +238,7 @@ given(const struct cli *c, const char *name)
 void
 cli_apply_board(struct cli *c, const struct board_profile *b)
 {
-#define FROM_BOARD(key, opt) ((b->set & BOARD_BIT(key)) && !given(c, opt))
+#define FROM_BOARD(key, opt) ((b->set & BOARD_BIT(key)) && !cli_given(c, opt))
 	if (FROM_BOARD(SIZE, "--size")) {
 		c->render.width = b->width;
 		c->render.height = b->height;

@@ -1,5 +1,6 @@
 /* main.c: faust's commands. Each one: reserve the arena, load what it
  * needs, do its job, tear down in reverse, exit with an FAUST_EXIT_* code. */
+#include "bench.h"
 #include "board.h"
 #include "cli.h"
 #include "err.h"
@@ -27,8 +28,8 @@ now_s(void)
 	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
-static int
-load_scene(struct mem *m, const struct cli *c, struct scene *s)
+int
+main_load_scene(struct mem *m, const struct cli *c, struct scene *s)
 {
 	if (!c->scene || strcmp(c->scene, "builtin:cornell") == 0) {
 		scene_builtin_cornell(&m->permanent, s);
@@ -80,7 +81,7 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 {
 	TRY(check_out_path(c->out));
 	struct scene s;
-	TRY(load_scene(m, c, &s));
+	TRY(main_load_scene(m, c, &s));
 	struct renderer r;
 	TRY(renderer_create(&r, g, m, &s, &c->render));
 	bool each = strchr(c->out, '%') != NULL;
@@ -113,87 +114,10 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 }
 
 static int
-cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-	return (x > y) - (x < y);
-}
-
-/* faust bench: every pass timed with GPU timestamps over the frames after
- * a short warm-up (the first frames pay lavapipe's shader compilation). */
-static int
-cmd_bench(struct cli *c, struct mem *m, struct gpu *g)
-{
-	enum { COLS = RENDER_TIMER_COUNT + 1 };
-	const uint32_t WARMUP = 3;
-	struct scene s;
-	TRY(load_scene(m, c, &s));
-	struct renderer r;
-	TRY(renderer_create(&r, g, m, &s, &c->render));
-	uint32_t n = c->frames;
-	double *ms = arena_push(&m->permanent, double, (size_t)n * COLS);
-	double *rays = arena_push(&m->permanent, double, n);
-	uint32_t got = 0;
-	int st = 0;
-	for (uint32_t f = 0; f < n + WARMUP + FRAME_LAG && st == 0; f++) {
-		st = renderer_frame(&r, f * s.time_step, f ? (f - 1) * s.time_step : 0);
-		/* renderer_frame waited for the frame FRAME_LAG back: its timings */
-		if (st == 0 && f >= WARMUP + FRAME_LAG && r.timing_ready && got < n) {
-			double total = 0;
-			for (uint32_t k = 0; k < RENDER_TIMER_COUNT; k++) {
-				ms[(size_t)k * n + got] = r.last_ms[k];
-				total += r.last_ms[k];
-			}
-			ms[(size_t)RENDER_TIMER_COUNT * n + got] = total;
-			rays[got] = (double)r.last_rays;
-			got++;
-		}
-	}
-	if (st != 0 || got == 0) {
-		renderer_destroy(&r);
-		return st ? st : err_fail(FAUST_EXIT_FAIL, "bench: no frame timings");
-	}
-	double med[COLS], lo[COLS], hi[COLS];
-	for (uint32_t k = 0; k < COLS; k++) {
-		double *v = ms + (size_t)k * n;
-		qsort(v, got, sizeof(double), cmp_double);
-		med[k] = v[got / 2];
-		lo[k] = v[0];
-		hi[k] = v[got - 1];
-	}
-	double ray_sum = 0;
-	for (uint32_t i = 0; i < got; i++)
-		ray_sum += rays[i];
-	double mrays = ray_sum / got / (med[RENDER_TIMER_TRACE] * 1e-3) / 1e6;
-	double fps = 1000.0 / med[RENDER_TIMER_COUNT];
-	const char *dev = g->props.deviceName;
-	if (c->json) {
-		printf("{\"device\": \"%s\", \"scene\": \"%s\", \"width\": %u, \"height\": %u, \"spp\": %u, "
-		       "\"bounces\": %u, \"frames\": %u, \"passes\": {",
-		       dev, s.name, c->render.width, c->render.height, c->render.spp, c->render.bounces, got);
-		for (uint32_t k = 0; k < RENDER_TIMER_COUNT; k++)
-			printf("%s\"%s\": {\"median_ms\": %.4f, \"min_ms\": %.4f, \"max_ms\": %.4f}", k ? ", " : "",
-			       renderer_timer_name(k), med[k], lo[k], hi[k]);
-		printf("}, \"frame_ms\": %.4f, \"fps\": %.2f, \"rays_per_frame\": %.0f, \"mrays_per_s\": %.3f}\n",
-		       med[RENDER_TIMER_COUNT], fps, ray_sum / got, mrays);
-	} else {
-		printf("faust bench: %s, %s, %ux%u, %u spp, %u bounces, %u frames (after %u warm-up)\n", dev, s.name,
-		       c->render.width, c->render.height, c->render.spp, c->render.bounces, got, WARMUP);
-		printf("%-10s %10s %10s %10s\n", "pass", "median ms", "min ms", "max ms");
-		for (uint32_t k = 0; k < COLS; k++)
-			printf("%-10s %10.3f %10.3f %10.3f\n", k < RENDER_TIMER_COUNT ? renderer_timer_name(k) : "frame",
-			       med[k], lo[k], hi[k]);
-		printf("fps %.2f   rays/frame %.0f   %.3f Mrays/s (trace pass)\n", fps, ray_sum / got, mrays);
-	}
-	renderer_destroy(&r);
-	return 0;
-}
-
-static int
 cmd_memreport(struct cli *c, struct mem *m, struct gpu *g)
 {
 	struct scene s;
-	TRY(load_scene(m, c, &s));
+	TRY(main_load_scene(m, c, &s));
 	struct memreport_options mo = {.json = c->json, .sizes = c->sizes, .svg = c->svg};
 	return memreport_command(g, m, &s, &c->render, &mo);
 }
@@ -222,7 +146,7 @@ static int
 cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 {
 	struct scene s;
-	TRY(load_scene(m, c, &s));
+	TRY(main_load_scene(m, c, &s));
 	struct present p;
 	struct present_options po = {.backend = c->present, .card = c->card, .connector = c->connector,
 				     .mode = c->display_mode, .route = c->present_route};
@@ -293,7 +217,7 @@ static int
 cmd_info(struct cli *c, struct mem *m)
 {
 	struct scene s;
-	TRY(load_scene(m, c, &s));
+	TRY(main_load_scene(m, c, &s));
 	struct scene_features f;
 	scene_features_of(&s, &f);
 	printf("scene: %s\n", s.name);
@@ -345,7 +269,7 @@ main(int argc, char **argv)
 		st = gpu_create(&g, &m.driver, &go);
 		if (st == 0)
 			st = c.command == CLI_CMD_MEMREPORT ? cmd_memreport(&c, &m, &g)
-			     : c.command == CLI_CMD_BENCH   ? cmd_bench(&c, &m, &g)
+			     : c.command == CLI_CMD_BENCH   ? bench_run(&c, &m, &g)
 			     : c.command == CLI_CMD_RUN     ? cmd_run(&c, &m, &g)
 			     : c.command == CLI_CMD_SELFTEST ? selftest_run(&c, &m, &g)
 							    : cmd_render(&c, &m, &g);

@@ -35,51 +35,64 @@ VK_DRIVER_FILES=/usr/share/vulkan/icd.d/lvp_icd.json \
 	"$F" render --board qemu-x86_64 --frames "$FRAMES" --out "$B/expected.png" ||
 	{ echo "board_faust: 0 passed, 1 failed"; exit 1; }
 
-# the guest: faust holds its last frame until SIGTERM; board-snap takes the picture
-guest_run() { # extra faust options
-	echo "faust run --board qemu-x86_64 --present kms --fixed-time --frames $FRAMES --hold $1 >/tmp/log 2>&1 &
+# the guest: faust holds its last frame until SIGTERM; board-snap NAME takes
+# the picture. One boot runs several cases (TCG boots and lavapipe's shader
+# compilation are the slow part; the shader cache lives on in /tmp).
+guest_case() { # snap-name extra-faust-options
+	echo "faust run --board qemu-x86_64 --present kms --fixed-time --frames $FRAMES --hold $2 >/tmp/$1.log 2>&1 &
 pid=\$!
-n=0; until grep -q 'holding frame' /tmp/log || ! kill -0 \$pid 2>/dev/null || [ \$n -gt 900 ]; do sleep 0.2; n=\$((n + 1)); done
-board-snap final
+n=0; until grep -q 'holding frame' /tmp/$1.log || ! kill -0 \$pid 2>/dev/null || [ \$n -gt 900 ]; do sleep 0.2; n=\$((n + 1)); done
+board-snap $1
 kill -TERM \$pid; wait \$pid; st=\$?
-cat /tmp/log
-echo FAUST_STATUS \$st
-[ \$st -eq 0 ]"
+sed 's/^/[$1] /' /tmp/$1.log
+echo \"FAUST_STATUS $1 \$st\"
+"
 }
 
-run_case() { # name gpu options expected-route
-	name=$1 gpu=$2 opts=$3 route=$4
-	dir=$B/faust-$name
-	if tests/board/run-board --gpu "$gpu" --image "$IMG" --dir "$dir" --timeout 240 "$(guest_run "$opts")" \
-		>"$dir.out" 2>&1; then
+check_case() { # dir snap-name expected-route
+	dir=$1 name=$2 route=$3
+	if grep -q "FAUST_STATUS $name 0" "$dir/serial.log"; then
 		ok "$name: faust ran, held its frame and exited 0 on SIGTERM"
 	else
-		bad "$name: guest run failed"; tail -15 "$dir/serial.log" 2>/dev/null | sed 's/^/    /'
+		bad "$name: faust failed in the guest"; grep "^\[$name\]\|FAUST_STATUS $name" "$dir/serial.log" | tail -8 | sed 's/^/    /'
 		return
 	fi
-	if grep -q "$route route" "$dir/serial.log"; then ok "$name: $route route"; else
-		bad "$name: expected the $route route"; grep 'present:' "$dir/serial.log" | sed 's/^/    /'; fi
-	if "$B/screen_compare" "$dir/final.ppm" "$B/expected.png" "$TOL" >"$dir.cmp"; then
-		ok "$name: screen shows the offscreen frame ($(cat "$dir.cmp" | sed 's/screen_compare: //'))"
+	if grep "^\[$name\]" "$dir/serial.log" | grep -q "$route route"; then ok "$name: $route route"; else
+		bad "$name: expected the $route route"; grep "^\[$name\].*present:" "$dir/serial.log" | sed 's/^/    /'; fi
+	if "$B/screen_compare" "$dir/$name.ppm" "$B/expected.png" "$TOL" >"$dir/$name.cmp"; then
+		ok "$name: screen shows the offscreen frame ($(sed 's/screen_compare: //' "$dir/$name.cmp"))"
 	else
-		bad "$name: screen differs"; sed 's/^/    /' "$dir.cmp"
+		bad "$name: screen differs"; sed 's/^/    /' "$dir/$name.cmp"
 	fi
 }
 
-run_case virtio-import virtio "" "import (zero-copy)"
-run_case virtio-copy virtio "--present-route copy" "copy"
-run_case bochs-copy std "" "copy"
-
+# boot 1, virtio-gpu: zero-copy import, the copy route, and the self-test
+selftest=""
 if "$F" help | grep -q selftest; then
-	dir=$B/faust-selftest
-	if tests/board/run-board --gpu virtio --image "$IMG" --dir "$dir" --timeout 240 \
-		"faust selftest" >"$dir.out" 2>&1; then
-		ok "selftest passes in the guest"
+	selftest="faust selftest --board qemu-x86_64 >/tmp/selftest.log 2>&1; echo SELFTEST_STATUS \$?; cat /tmp/selftest.log"
+fi
+dir=$B/faust-virtio
+tests/board/run-board --gpu virtio --image "$IMG" --dir "$dir" --timeout 400 \
+	"export MESA_SHADER_CACHE_DIR=/tmp/cache
+$(guest_case virtio-import "")
+$(guest_case virtio-copy "--present-route copy")
+$selftest" >"$dir.out" 2>&1
+check_case "$dir" virtio-import "import (zero-copy)"
+check_case "$dir" virtio-copy copy
+if [ -n "$selftest" ]; then
+	if grep -q "SELFTEST_STATUS 0" "$dir/serial.log"; then
+		ok "selftest passes in the guest ($(grep -o 'selftest: [0-9]* passed, [0-9]* failed' "$dir/serial.log"))"
 	else
-		bad "selftest in the guest"; tail -20 "$dir/serial.log" | sed 's/^/    /'
+		bad "selftest in the guest"; grep -A30 SELFTEST_STATUS "$dir/serial.log" | head -20 | sed 's/^/    /'
 	fi
 else
-	echo "SKIP: faust selftest: this faust has no selftest command yet"
+	echo "SKIP: faust selftest: this faust has no selftest command"
 fi
+
+# boot 2, bochs-drm (-vga std): no PRIME, so the copy route by itself
+dir=$B/faust-bochs
+tests/board/run-board --gpu std --image "$IMG" --dir "$dir" --timeout 300 "$(guest_case bochs "")" >"$dir.out" 2>&1
+check_case "$dir" bochs copy
+
 echo "board_faust: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

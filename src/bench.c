@@ -1,0 +1,161 @@
+/* bench.c: faust bench (see bench.h). */
+#include "bench.h"
+
+#include "err.h"
+#include "svgf.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+enum { COLS = RENDER_TIMER_COUNT + 1, WARMUP = 3 };
+
+struct bench_result {
+	uint32_t mode;
+	uint32_t frames;
+	double med[COLS], lo[COLS], hi[COLS]; /* per pass, then the whole frame */
+	double rays_per_frame;
+	double mrays_per_s; /* trace pass only */
+	double fps;         /* from the median whole-frame GPU time */
+};
+
+static const char *const mode_names[] = {"raw", "temporal", "svgf"};
+
+static int
+cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return (x > y) - (x < y);
+}
+
+static int
+bench_mode(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s, uint32_t mode,
+	   struct bench_result *out)
+{
+	arena_temp t = arena_temp_begin(&m->permanent);
+	struct render_options o = c->render;
+	o.mode = mode;
+	struct renderer r;
+	TRY(renderer_create(&r, g, m, s, &o));
+	uint32_t n = c->frames;
+	double *ms = arena_push(&m->permanent, double, (size_t)n * COLS);
+	double ray_sum = 0;
+	uint32_t got = 0;
+	int st = 0;
+	for (uint32_t f = 0; got < n && st == 0; f++) {
+		st = renderer_frame(&r, f * s->time_step, f ? (f - 1) * s->time_step : 0);
+		/* renderer_frame waited for the frame FRAME_LAG back: its timings */
+		if (st != 0 || f < WARMUP + FRAME_LAG || !r.timing_ready)
+			continue;
+		double total = 0;
+		for (uint32_t k = 0; k < RENDER_TIMER_COUNT; k++) {
+			ms[(size_t)k * n + got] = r.last_ms[k];
+			total += r.last_ms[k];
+		}
+		ms[(size_t)RENDER_TIMER_COUNT * n + got] = total;
+		ray_sum += (double)r.last_rays;
+		got++;
+	}
+	renderer_destroy(&r);
+	if (st == 0) {
+		memset(out, 0, sizeof(*out));
+		out->mode = mode;
+		out->frames = got;
+		for (uint32_t k = 0; k < COLS; k++) {
+			double *v = ms + (size_t)k * n;
+			qsort(v, got, sizeof(double), cmp_double);
+			out->med[k] = v[got / 2];
+			out->lo[k] = v[0];
+			out->hi[k] = v[got - 1];
+		}
+		out->rays_per_frame = ray_sum / got;
+		out->mrays_per_s = out->rays_per_frame / (out->med[RENDER_TIMER_TRACE] * 1e-3) / 1e6;
+		out->fps = 1000.0 / out->med[RENDER_TIMER_COUNT];
+	}
+	arena_temp_end(t);
+	return st;
+}
+
+/* Does mode run pass k? (the other timestamps bracket no work) */
+static bool
+pass_runs(uint32_t mode, uint32_t k)
+{
+	switch (k) {
+	case RENDER_TIMER_GBUFFER:
+	case RENDER_TIMER_TEMPORAL:
+	case RENDER_TIMER_REMODULATE:
+		return mode != SVGF_MODE_RAW;
+	case RENDER_TIMER_VARIANCE:
+	case RENDER_TIMER_ATROUS:
+		return mode == SVGF_MODE_SVGF;
+	default:
+		return true;
+	}
+}
+
+static void
+print_table(const struct bench_result *b)
+{
+	printf("\nmode %s: %u frames after %u warm-up\n", mode_names[b->mode], b->frames, WARMUP);
+	printf("  %-11s %10s %10s %10s\n", "pass", "median ms", "min ms", "max ms");
+	for (uint32_t k = 0; k < COLS; k++) {
+		if (k < RENDER_TIMER_COUNT && !pass_runs(b->mode, k))
+			continue;
+		printf("  %-11s %10.3f %10.3f %10.3f\n", k < RENDER_TIMER_COUNT ? renderer_timer_name(k) : "frame",
+		       b->med[k], b->lo[k], b->hi[k]);
+	}
+	printf("  %.2f fps, %.0f rays/frame, %.3f Mrays/s in the trace pass\n", b->fps, b->rays_per_frame,
+	       b->mrays_per_s);
+}
+
+static void
+print_json(const struct cli *c, const struct gpu *g, const struct scene *s, const struct bench_result *b,
+	   uint32_t n)
+{
+	printf("{\"device\": \"%s\", \"scene\": \"%s\", \"width\": %u, \"height\": %u, \"spp\": %u, \"bounces\": %u, "
+	       "\"modes\": [",
+	       g->props.deviceName, s->name, c->render.width, c->render.height, c->render.spp, c->render.bounces);
+	for (uint32_t i = 0; i < n; i++) {
+		printf("%s{\"mode\": \"%s\", \"frames\": %u, \"passes\": {", i ? ", " : "", mode_names[b[i].mode],
+		       b[i].frames);
+		bool first = true;
+		for (uint32_t k = 0; k < RENDER_TIMER_COUNT; k++) {
+			if (!pass_runs(b[i].mode, k))
+				continue;
+			printf("%s\"%s\": {\"median_ms\": %.4f, \"min_ms\": %.4f, \"max_ms\": %.4f}", first ? "" : ", ",
+			       renderer_timer_name(k), b[i].med[k], b[i].lo[k], b[i].hi[k]);
+			first = false;
+		}
+		printf("}, \"frame_ms\": %.4f, \"fps\": %.3f, \"rays_per_frame\": %.0f, \"mrays_per_s\": %.4f}",
+		       b[i].med[RENDER_TIMER_COUNT], b[i].fps, b[i].rays_per_frame, b[i].mrays_per_s);
+	}
+	printf("]}\n");
+}
+
+int
+bench_run(struct cli *c, struct mem *m, struct gpu *g)
+{
+	struct scene s;
+	TRY(main_load_scene(m, c, &s));
+	struct bench_result res[3];
+	uint32_t n = 0;
+	if (cli_given(c, "--mode")) {
+		TRY(bench_mode(c, m, g, &s, c->render.mode, &res[n++]));
+	} else {
+		for (uint32_t mode = SVGF_MODE_RAW; mode <= SVGF_MODE_SVGF; mode++)
+			TRY(bench_mode(c, m, g, &s, mode, &res[n++]));
+	}
+	if (c->json) {
+		print_json(c, g, &s, res, n);
+		return 0;
+	}
+	printf("faust bench: %s, %s, %ux%u, %u spp, %u bounces\n", g->props.deviceName, s.name, c->render.width,
+	       c->render.height, c->render.spp, c->render.bounces);
+	for (uint32_t i = 0; i < n; i++)
+		print_table(&res[i]);
+	/* the reference renderer's table */
+	printf("\n  %-10s %10s %10s %12s\n", "mode", "fps", "frame ms", "vs raw");
+	for (uint32_t i = n; i-- > 0;)
+		printf("  %-10s %10.2f %10.3f %11.2fx\n", mode_names[res[i].mode], res[i].fps,
+		       res[i].med[RENDER_TIMER_COUNT], res[i].fps / res[0].fps);
+	return 0;
+}
