@@ -135,7 +135,7 @@ int
 bench_run(struct cli *c, struct mem *m, struct gpu *g)
 {
 	struct scene s;
-	TRY(main_load_scene(m, c, &s));
+	TRY(scene_open(&m->permanent, c->scene, &s));
 	struct bench_result res[3];
 	uint32_t n = 0;
 	if (cli_given(c, "--mode")) {

@@ -65,12 +65,6 @@ struct cli {
 /* Was the option (by name, "--mode") on the command line? */
 bool cli_given(const struct cli *c, const char *name);
 
-struct mem;
-struct scene;
-/* The scene the options name (--scene FILE, or the built-in Cornell box),
- * loaded into m's permanent arena (main.c). */
-int main_load_scene(struct mem *m, const struct cli *c, struct scene *s);
-
 struct board_profile;
 /* Fills what the command line did not give from a board profile. */
 void cli_apply_board(struct cli *c, const struct board_profile *b);

@@ -28,16 +28,6 @@ now_s(void)
 	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
-int
-main_load_scene(struct mem *m, const struct cli *c, struct scene *s)
-{
-	if (!c->scene || strcmp(c->scene, "builtin:cornell") == 0) {
-		scene_builtin_cornell(&m->permanent, s);
-		return 0;
-	}
-	return scene_load(&m->permanent, c->scene, s);
-}
-
 static bool
 ends_with(const char *s, const char *suffix)
 {
@@ -81,7 +71,7 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 {
 	TRY(check_out_path(c->out));
 	struct scene s;
-	TRY(main_load_scene(m, c, &s));
+	TRY(scene_open(&m->permanent, c->scene, &s));
 	struct renderer r;
 	TRY(renderer_create(&r, g, m, &s, &c->render));
 	bool each = strchr(c->out, '%') != NULL;
@@ -117,7 +107,7 @@ static int
 cmd_memreport(struct cli *c, struct mem *m, struct gpu *g)
 {
 	struct scene s;
-	TRY(main_load_scene(m, c, &s));
+	TRY(scene_open(&m->permanent, c->scene, &s));
 	struct memreport_options mo = {.json = c->json, .sizes = c->sizes, .svg = c->svg};
 	return memreport_command(g, m, &s, &c->render, &mo);
 }
@@ -146,7 +136,7 @@ static int
 cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 {
 	struct scene s;
-	TRY(main_load_scene(m, c, &s));
+	TRY(scene_open(&m->permanent, c->scene, &s));
 	struct present p;
 	struct present_options po = {.backend = c->present, .card = c->card, .connector = c->connector,
 				     .mode = c->display_mode, .route = c->present_route};
@@ -217,7 +207,7 @@ static int
 cmd_info(struct cli *c, struct mem *m)
 {
 	struct scene s;
-	TRY(main_load_scene(m, c, &s));
+	TRY(scene_open(&m->permanent, c->scene, &s));
 	struct scene_features f;
 	scene_features_of(&s, &f);
 	printf("scene: %s\n", s.name);

@@ -109,6 +109,8 @@ int scene_parse(arena *a, const char *name, const char *dir, const uint8_t *data
 /* The built-in Cornell box (red/green walls, area light, mirror sphere,
  * diffuse box); same as scenes/cornell.scene. */
 void scene_builtin_cornell(arena *a, struct scene *out);
+/* spec: NULL or "builtin:cornell" for the built-in box, else a scene file. */
+int scene_open(arena *a, const char *spec, struct scene *out);
 void scene_features_of(const struct scene *s, struct scene_features *f);
 
 /* Object-to-world of instance i at time t (base transform then animation). */

@@ -99,3 +99,13 @@ scene_builtin_cornell(arena *a, struct scene *s)
 	c->up[1] = 1.0f;
 	c->fov_y_deg = 37.0f;
 }
+
+int
+scene_open(arena *a, const char *spec, struct scene *out)
+{
+	if (!spec || strcmp(spec, "builtin:cornell") == 0) {
+		scene_builtin_cornell(a, out);
+		return 0;
+	}
+	return scene_load(a, spec, out);
+}
