@@ -255,6 +255,11 @@ main(void)
 	scene_builtin_cornell(&m.permanent, &cornell);
 	struct gpu_options go = {.device = NULL, .validate = true};
 	have_gpu = gpu_create(&g, &m.driver, &go) == 0;
+	/* lavapipe is a dependency: a missing device fails the tests, it does not skip them */
+	if (!have_gpu) {
+		printf("FAIL no Vulkan device with ray tracing pipelines (is mesa-vulkan-drivers >= 24.1 installed?)\n");
+		return 1;
+	}
 	RUN(names_and_sizes_list);
 	RUN(plan_scales_with_pixels);
 	RUN(plan_scales_with_pixels_accumulating);

@@ -372,7 +372,11 @@ main(void)
 		return 1;
 	struct gpu_options go = {.validate = true};
 	gpu_ok = gpu_create(&gpu, &mem.driver, &go) == 0;
-	CHECK(gpu_ok, "no lavapipe device with ray tracing");
+	/* lavapipe is a dependency: a missing device fails the tests, it does not skip them */
+	if (!gpu_ok) {
+		printf("FAIL no Vulkan device with ray tracing pipelines (is mesa-vulkan-drivers >= 24.1 installed?)\n");
+		return 1;
+	}
 	RUN(closed_sphere_matches_the_geometric_series);
 	RUN(closed_sphere_with_russian_roulette_is_unbiased);
 	RUN(cornell_is_deterministic_and_not_degenerate);

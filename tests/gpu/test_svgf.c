@@ -357,6 +357,11 @@ main(void)
 		return 1;
 	struct gpu_options go = {.validate = true};
 	have_gpu = gpu_create(&G, &M.driver, &go) == 0;
+	/* lavapipe is a dependency: a missing device fails the tests, it does not skip them */
+	if (!have_gpu) {
+		printf("FAIL no Vulkan device with ray tracing pipelines (is mesa-vulkan-drivers >= 24.1 installed?)\n");
+		return 1;
+	}
 	RUN(constant_unchanged);
 	RUN(exact_mean_and_variance);
 	RUN(bright_and_quiet);
