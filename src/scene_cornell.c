@@ -4,6 +4,7 @@
  * Light: a 0.5 x 0.4 quad just under the ceiling, emission (17, 12, 4) as in
  * the classic scene. A mirror sphere (radius 0.33) and a diffuse box.
  */
+#include "mesh_order.h"
 #include "meshgen.h"
 #include "scene.h"
 
@@ -60,6 +61,9 @@ scene_builtin_cornell(arena *a, struct scene *s)
 	meshgen_quad(a, &s->meshes[MESH_QUAD]);
 	meshgen_box(a, &s->meshes[MESH_BOX]);
 	meshgen_sphere(a, &s->meshes[MESH_SPHERE], 3);
+	/* lavapipe's BVH builder keeps triangles in the order given */
+	for (uint32_t i = 0; i < MESH_COUNT; i++)
+		(void)mesh_order_morton(a, &s->meshes[i]);
 
 	s->materials = arena_push(a, struct scene_material, MAT_COUNT);
 	s->material_count = MAT_COUNT;
