@@ -70,6 +70,7 @@ static const struct option options[] = {
 	{"--fps-cap", ARG_U32, OFF(fps_cap), CMD(RUN), 1, 1000, "N", "at most N frames a second (default: the display's pace)"},
 	{"--stats-every", ARG_U32, OFF(stats_every_s), CMD(RUN), 1, 3600, "S", "seconds between stats lines on stderr (default 5)"},
 	{"--fixed-time", ARG_FLAG, OFF(fixed_time), CMD(RUN), 0, 0, NULL, "time = frame x time step, not the clock (tests)"},
+	{"--soak", ARG_U32, OFF(soak), CMD(RUN), 11, 100000000, "N", "run N frames, print the memory counters at frame 10 and at the end; exit 1 if any grew"},
 	{"--hold", ARG_FLAG, OFF(hold), CMD(RUN), 0, 0, NULL, "after the last frame keep it on screen until signalled"},
 	{"--help", ARG_FLAG, OFF(help), ~0u, 0, 0, NULL, "help for the command"},
 };

@@ -57,6 +57,7 @@ struct cli {
 	uint32_t fps_cap;
 	uint32_t stats_every_s;
 	bool fixed_time;
+	uint32_t soak;          /* run: N frames, then the memory counters; fails if they grew */
 	bool hold;
 	uint64_t given;         /* bit i: options[i] was on the command line */
 	struct render_options render;

@@ -47,6 +47,7 @@ struct gpu {
 	heap *heap;
 	bool validate;
 	uint32_t validation_errors;
+	uint32_t device_allocations; /* vkAllocateMemory calls (plan blocks, imports): flat after start */
 	uint64_t driver_internal_bytes; /* reported by internal allocation notifications */
 
 	VkPhysicalDeviceProperties props;

@@ -176,6 +176,7 @@ gpumem_allocate(struct gpumem *m)
 		ai.allocationSize = b->size;
 		ai.memoryTypeIndex = b->type;
 		VkResult r = vkAllocateMemory(g->device, &ai, &g->alloc, &b->memory);
+		g->device_allocations += r == VK_SUCCESS;
 		if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY || r == VK_ERROR_OUT_OF_HOST_MEMORY)
 			return err_fail(FAUST_EXIT_MEMORY,
 					"the device ran out of memory allocating block %u (type %u, %.2f MiB) "

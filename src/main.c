@@ -132,6 +132,72 @@ sleep_until(double t)
 	nanosleep(&ts, NULL);
 }
 
+/* >>soak: the counters that must stay flat in a kiosk */
+struct soak_counters {
+	size_t arena_pos, frame_peak;
+	size_t heap_live, heap_current;
+	uint64_t heap_allocs;
+	uint32_t device_allocations;
+	long rss_kb;
+};
+
+static long
+rss_kb(void)
+{
+	long pages = 0, resident = 0;
+	FILE *f = fopen("/proc/self/statm", "r");
+	if (f) {
+		if (fscanf(f, "%ld %ld", &pages, &resident) != 2)
+			resident = 0;
+		fclose(f);
+	}
+	return resident * (sysconf(_SC_PAGESIZE) / 1024);
+}
+
+static int
+soak_sample(struct mem *m, struct gpu *g, struct soak_counters *c)
+{
+	VK_CHECK(vkDeviceWaitIdle(g->device));
+	/* lavapipe's queue thread may free its last submit's allocation just
+	 * after the device goes idle: let it settle (at most 100 ms) */
+	size_t live = SIZE_MAX;
+	for (int i = 0; i < 100 && live != m->driver.stats.live; i++) {
+		live = m->driver.stats.live;
+		struct timespec ts = {0, 1000000};
+		nanosleep(&ts, NULL);
+	}
+	c->arena_pos = m->permanent.pos;
+	c->frame_peak = m->frame.peak;
+	c->heap_live = m->driver.stats.live;
+	c->heap_current = m->driver.stats.current;
+	c->heap_allocs = m->driver.stats.allocs;
+	c->device_allocations = g->device_allocations;
+	c->rss_kb = rss_kb();
+	return 0;
+}
+
+static bool
+soak_report(const struct soak_counters *a, const struct soak_counters *b, uint64_t frames)
+{
+	fprintf(stderr, "soak: %-24s %14s %14s\n", "counter", "frame 10", "end");
+	fprintf(stderr, "soak: %-24s %14zu %14zu\n", "permanent arena bytes", a->arena_pos, b->arena_pos);
+	fprintf(stderr, "soak: %-24s %14zu %14zu\n", "frame arena peak", a->frame_peak, b->frame_peak);
+	fprintf(stderr, "soak: %-24s %14zu %14zu\n", "driver heap live", a->heap_live, b->heap_live);
+	fprintf(stderr, "soak: %-24s %14zu %14zu\n", "driver heap bytes", a->heap_current, b->heap_current);
+	fprintf(stderr, "soak: %-24s %14u %14u\n", "device allocations", a->device_allocations, b->device_allocations);
+	fprintf(stderr, "soak: %-24s %14ld %14ld\n", "resident KiB", a->rss_kb, b->rss_kb);
+	double per = frames > 10 ? (double)(b->heap_allocs - a->heap_allocs) / (double)(frames - 10) : 0;
+	fprintf(stderr, "soak: driver heap churn %.1f alloc+free pairs per frame (freed within the frame)\n", per);
+	fprintf(stderr, "soak: resident memory %+.3f KiB per frame over %llu frames\n",
+		frames > 10 ? (double)(b->rss_kb - a->rss_kb) / (double)(frames - 10) : 0.0,
+		(unsigned long long)(frames - 10));
+	bool flat = a->arena_pos == b->arena_pos && a->frame_peak == b->frame_peak && a->heap_live == b->heap_live &&
+		    a->heap_current == b->heap_current && a->device_allocations == b->device_allocations;
+	fprintf(stderr, "soak: %s\n", flat ? "flat: no arena, driver-heap or device allocation after frame 10"
+					   : "GREW after frame 10");
+	return flat;
+}
+
 static int
 cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 {
@@ -167,7 +233,12 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 		ro.width, ro.height, ro.spp, ro.bounces, desc);
 	double start = now_s(), last_stats = start, prev_t = 0;
 	uint64_t f = 0, stats_frames = 0;
+	struct soak_counters soak_start = {0}, soak_end = {0};
+	if (c->soak)
+		c->frames = c->soak;
 	while (!stop_requested && st == 0) {
+		if (c->soak && f == 10)
+			st = soak_sample(m, g, &soak_start);
 		double t = c->fixed_time ? (double)f * s.time_step : now_s() - start;
 		st = renderer_frame(&r, t, f ? prev_t : t);
 		if (st == 0)
@@ -188,6 +259,11 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 		}
 		if ((c->frames && f >= c->frames) || (c->duration_s && now - start >= c->duration_s))
 			break;
+	}
+	if (st == 0 && c->soak && f > 10) {
+		st = soak_sample(m, g, &soak_end);
+		if (st == 0 && !soak_report(&soak_start, &soak_end, f))
+			st = FAUST_EXIT_FAIL;
 	}
 	if (st == 0 && c->hold) {
 		/* the board test takes its screendump now */

@@ -119,6 +119,7 @@ import_buffer(struct present *p, uint32_t i)
 	ai.allocationSize = req.size > bi.size ? req.size : bi.size;
 	ai.memoryTypeIndex = type;
 	VkResult r = vkAllocateMemory(g->device, &ai, &g->alloc, &p->imported_memory[i]);
+	g->device_allocations += r == VK_SUCCESS;
 	if (r != VK_SUCCESS) {
 		close(fd);
 		return gpu_fail(r, "vkAllocateMemory(import dma-buf)", __FILE__, __LINE__);

@@ -63,7 +63,7 @@ scene_builtin_cornell(arena *a, struct scene *s)
 	meshgen_sphere(a, &s->meshes[MESH_SPHERE], 3);
 	/* lavapipe's BVH builder keeps triangles in the order given */
 	for (uint32_t i = 0; i < MESH_COUNT; i++)
-		(void)mesh_order_morton(a, &s->meshes[i]);
+		(void)mesh_order_sah(a, &s->meshes[i]);
 
 	s->materials = arena_push(a, struct scene_material, MAT_COUNT);
 	s->material_count = MAT_COUNT;

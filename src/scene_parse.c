@@ -312,7 +312,7 @@ parse_mesh(struct parser *p)
 				 SHOW(klen), kind);
 	}
 	uint64_t sub = 0;
-	int order = 0; /* 0 morton, 1 sah, 2 as in the file */
+	int order = 1; /* 0 morton, 1 sah (the default: it traces fastest, README), 2 as in the file */
 	bool normalize = false;
 	float scale = 1;
 	while (mesh_text_more(&p->t)) {
