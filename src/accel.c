@@ -67,6 +67,8 @@ accel_plan(struct accel *ac, struct gpu *g, struct gpumem *m, arena *a, const st
 	memset(ac, 0, sizeof(*ac));
 	ac->dynamic = dynamic;
 	ac->update_mode = update_mode;
+	if (update_mode == ACCEL_TLAS_AUTO)
+		ac->update_mode = s->instance_count <= ACCEL_REBUILD_MAX ? ACCEL_TLAS_REBUILD : ACCEL_TLAS_REFIT;
 	ac->blas_count = s->mesh_count;
 	ac->blas = arena_push(a, VkAccelerationStructureKHR, s->mesh_count);
 	ac->blas_buf = arena_push(a, uint32_t, s->mesh_count);

@@ -1,5 +1,6 @@
 /* main.c: faust's commands. Each one: reserve the arena, load what it
  * needs, do its job, tear down in reverse, exit with an FAUST_EXIT_* code. */
+#include "accel.h"
 #include "bench.h"
 #include "board.h"
 #include "cli.h"
@@ -298,7 +299,9 @@ cmd_info(struct cli *c, struct mem *m)
 	printf("  camera moving    %s\n", f.camera_moving ? "yes" : "no");
 	printf("variants:\n");
 	printf("  path tracer      mirrors=%s emissive=%s\n", f.mirrors ? "on" : "off", f.emissive ? "on" : "off");
-	printf("  TLAS             %s\n", f.anything_moving ? "updated per frame" : "built once");
+	printf("  TLAS             %s\n", !f.anything_moving                    ? "built once"
+					 : s.instance_count <= ACCEL_REBUILD_MAX ? "rebuilt every frame (--tlas auto)"
+										   : "refitted every frame (--tlas auto)");
 	return 0;
 }
 

@@ -1,0 +1,28 @@
+#!/bin/sh
+# showcase.sh: the reference renderer's final scene loads (341,052 triangles),
+# shows its features, and renders headless in every mode with validation on.
+# Needs the armadillo (tools/fetch-assets; make test fetches it).
+set -u
+F=${O:-build/release}/faust
+S=scenes/showcase.scene
+T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
+pass=0; fail=0
+ok() { pass=$((pass + 1)); echo "PASS $1"; }
+bad() { fail=$((fail + 1)); echo "FAIL $1"; }
+if [ ! -s assets/armadillo.off ] && [ -z "${FAUST_ASSETS:-}" ]; then
+	echo "FAIL assets/armadillo.off missing: run tools/fetch-assets"; echo "showcase: 0 passed, 1 failed"; exit 1
+fi
+info=$("$F" info --scene $S 2>&1)
+echo "$info" | grep -q 'instances: 9 (341052 triangles)' && ok "info: 341052 triangles" || { bad "info"; echo "$info"; }
+echo "$info" | grep -q 'lights moving    yes' && ok "info: the light moves" || bad "info: lights moving"
+echo "$info" | grep -q 'TLAS             rebuilt every frame' && ok "info: TLAS rebuilt per frame" || bad "info: TLAS"
+for mode in raw temporal svgf; do
+	if "$F" render --validate --scene $S --size 48x36 --spp 1 --bounces 2 --frames 3 --mode $mode \
+		--out "$T/$mode.png" >"$T/log" 2>&1 && [ -s "$T/$mode.png" ]; then
+		ok "render --mode $mode"
+	else
+		bad "render --mode $mode"; head -5 "$T/log"
+	fi
+done
+echo "showcase: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
