@@ -95,7 +95,7 @@ pass_runs(uint32_t mode, uint32_t k)
 static void
 print_table(const struct bench_result *b)
 {
-	printf("\nmode %s: %u frames after %u warm-up\n", mode_names[b->mode], b->frames, WARMUP);
+	printf("\nmode %s: %u frames after %u warm-up\n", mode_names[b->mode], b->frames, (unsigned)WARMUP);
 	printf("  %-11s %10s %10s %10s\n", "pass", "median ms", "min ms", "max ms");
 	for (uint32_t k = 0; k < COLS; k++) {
 		if (k < RENDER_TIMER_COUNT && !pass_runs(b->mode, k))
