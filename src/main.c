@@ -238,8 +238,8 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 	if (c->soak)
 		c->frames = c->soak;
 	while (!stop_requested && st == 0) {
-		if (c->soak && f == 10)
-			st = soak_sample(m, g, &soak_start);
+		if (c->soak && f == 10 && (st = soak_sample(m, g, &soak_start)) != 0)
+			break;
 		double t = c->fixed_time ? (double)f * s.time_step : now_s() - start;
 		st = renderer_frame(&r, t, f ? prev_t : t);
 		if (st == 0)
