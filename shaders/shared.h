@@ -36,6 +36,7 @@
 #define SC_EMISSIVE 1         /* scene has emitters: keep the emission lookup */
 #define SC_RUSSIAN_ROULETTE 2 /* --russian-roulette */
 #define SC_COUNT_RAYS 3       /* faust bench: count traced rays (one atomic per pixel) */
+#define SC_NEE 4              /* --nee: next event estimation with MIS (scene has emitters) */
 
 /* >>frame flags (FrameUniforms.size.z) */
 #define FRAME_FLAG_ACCUM_RESET 1u   /* accumulation restarts this frame */
@@ -62,7 +63,8 @@
 #define B_STATS 12      /* uint[4]: x rays traced this frame (with SC_COUNT_RAYS) */
 #define B_GB_ALBEDO 13  /* rgba16f: G-buffer albedo of the visible surface (demodulation) */
 #define B_GB_EMISSION 14 /* rgba16f: G-buffer emission of the visible surface */
-#define B_COUNT 15
+#define B_LIGHTS 15     /* >>NEE: LightHeader then LightTri[] (a one-entry placeholder without --nee) */
+#define B_COUNT 16
 
 F_STRUCT(FrameUniforms) {
 	F_MAT4(view);
@@ -88,6 +90,21 @@ F_STRUCT(MaterialData) {
 	F_VEC4(albedo);      /* rgb; w unused */
 	F_VEC4(emission);    /* rgb radiance */
 	F_UVEC4(info);       /* x MAT_* type */
+};
+
+/* >>NEE: the emissive triangles, one CDF over area x emitted luminance.
+ * The pmf of triangle i is lum_i * area_i / total; animations are rigid, so
+ * the area does not change with time and the density of a light sample in
+ * solid angle is lum(Le) / total * d^2 / cos: the same formula at a BSDF hit
+ * of an emitter (MIS) needs no per-triangle lookup. */
+F_STRUCT(LightHeader) {
+	F_UVEC4(count);      /* x emissive triangles */
+	F_VEC4(total);       /* x sum of lum * area over them */
+};
+
+F_STRUCT(LightTri) {
+	F_UVEC4(info);       /* x instance, y first index in B_INDICES (of this triangle), z first vertex, w material */
+	F_VEC4(cdf);         /* x CDF up to and including this triangle (0..1], y lum * area / total */
 };
 
 /* >>SVGF (gbuffer.c, svgf.c): G-buffer raster set and the filter's own set 0 */
@@ -130,6 +147,8 @@ F_STRUCT(MaterialData) {
 #define SHARED_FRAME_UNIFORMS_SIZE 448
 #define SHARED_INSTANCE_DATA_SIZE 208
 #define SHARED_MATERIAL_DATA_SIZE 48
+#define SHARED_LIGHT_HEADER_SIZE 32
+#define SHARED_LIGHT_TRI_SIZE 32
 #endif
 
 #endif

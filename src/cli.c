@@ -20,6 +20,7 @@ enum arg_kind { ARG_FLAG, ARG_U32, ARG_FLOAT, ARG_STRING, ARG_SIZE, ARG_TLAS, AR
 #define CMD(id) (1u << CLI_CMD_##id)
 #define RENDERING (CMD(RENDER) | CMD(BENCH) | CMD(RUN))
 #define PLANNING (RENDERING | CMD(MEMREPORT)) /* options that change the memory plan */
+#define REFACC (CMD(REFERENCE) | CMD(ACCURACY))
 
 struct option {
 	const char *name;
@@ -34,15 +35,15 @@ struct option {
 #define OFF(field) offsetof(struct cli, field)
 
 static const struct option options[] = {
-	{"--scene", ARG_STRING, OFF(scene), PLANNING | CMD(INFO), 0, 0, "FILE", "scene file (default: the built-in Cornell box)"},
-	{"--size", ARG_SIZE, OFF(render.width), PLANNING | CMD(SELFTEST), 1, 16384, "WxH", "internal resolution (default 320x240)"},
-	{"--frames", ARG_U32, OFF(frames), RENDERING, 1, 100000000, "N", "frames to render (render: 1, bench: 30, run: until signalled)"},
-	{"--spp", ARG_U32, OFF(render.spp), RENDERING | CMD(SELFTEST), 1, 65536, "N", "samples per pixel per frame (default 4)"},
-	{"--bounces", ARG_U32, OFF(render.bounces), RENDERING | CMD(SELFTEST), 0, PT_MAX_BOUNCES, "N", "bounces after the primary hit (default 32)"},
-	{"--seed", ARG_U32, OFF(render.seed), RENDERING, 0, UINT32_MAX, "N", "random seed (default 0)"},
+	{"--scene", ARG_STRING, OFF(scene), PLANNING | CMD(INFO) | REFACC, 0, 0, "FILE", "scene file (default: the built-in Cornell box)"},
+	{"--size", ARG_SIZE, OFF(render.width), PLANNING | CMD(SELFTEST) | REFACC, 1, 16384, "WxH", "internal resolution (default 320x240)"},
+	{"--frames", ARG_U32, OFF(frames), RENDERING | CMD(ACCURACY), 1, 100000000, "N", "frames to render (render: 1, bench: 30, run: until signalled)"},
+	{"--spp", ARG_U32, OFF(render.spp), RENDERING | CMD(SELFTEST) | CMD(REFERENCE), 1, 65536, "N", "samples per pixel per frame (default 4)"},
+	{"--bounces", ARG_U32, OFF(render.bounces), RENDERING | CMD(SELFTEST) | CMD(REFERENCE), 0, PT_MAX_BOUNCES, "N", "bounces after the primary hit (default 32)"},
+	{"--seed", ARG_U32, OFF(render.seed), RENDERING | REFACC, 0, UINT32_MAX, "N", "random seed (default 0)"},
 	{"--exposure", ARG_FLOAT, OFF(render.exposure), RENDERING, 0, 0, "STOPS", "exposure before the tonemap (default 0)"},
 	{"--accumulate", ARG_FLAG, OFF(render.accumulate), PLANNING, 0, 0, NULL, "average all frames (compensated sums)"},
-	{"--russian-roulette", ARG_FLAG, OFF(render.russian_roulette), RENDERING, 0, 0, NULL, "end paths randomly after 3 bounces (unbiased)"},
+	{"--russian-roulette", ARG_FLAG, OFF(render.russian_roulette), RENDERING | REFACC, 0, 0, NULL, "end paths randomly after 3 bounces (unbiased)"},
 	{"--general", ARG_FLAG, OFF(render.force_general), RENDERING, 0, 0, NULL, "build the general pipeline variant, not the scene's"},
 	{"--tlas", ARG_TLAS, OFF(render.tlas_update), PLANNING, 0, 0, "auto|refit|rebuild", "TLAS update for moving scenes"},
 	/* >>SVGF */
@@ -51,9 +52,9 @@ static const struct option options[] = {
 	{"--history-tap", ARG_U32, OFF(render.history_tap), RENDERING, 0, SV_MAX_ITERATIONS, "K", "SVGF colour history after iteration K, 0 = unfiltered (default 1)"},
 	{"--color-alpha", ARG_FLOAT, OFF(render.color_alpha), RENDERING, 0, 0, "A", "temporal colour EMA weight in 0..1 (default 0.2)"},
 	{"--moments-alpha", ARG_FLOAT, OFF(render.moments_alpha), RENDERING, 0, 0, "A", "temporal moments EMA weight in 0..1 (default 0.2)"},
-	{"--out", ARG_STRING, OFF(out), CMD(RENDER), 0, 0, "PATH", "output .png or .pfm; a %d writes every frame (default faust.png)"},
-	{"--device", ARG_STRING, OFF(device), PLANNING | CMD(SELFTEST), 0, 0, "NAME|INDEX", "Vulkan device (default: a GPU with ray tracing, else lavapipe)"},
-	{"--validate", ARG_FLAG, OFF(validate), PLANNING | CMD(SELFTEST), 0, 0, NULL, "VK_LAYER_KHRONOS_validation on; any error exits 8 (also FAUST_VALIDATE=1)"},
+	{"--out", ARG_STRING, OFF(out), CMD(RENDER) | REFACC, 0, 0, "PATH", "output .png or .pfm; a %d writes every frame (default faust.png)"},
+	{"--device", ARG_STRING, OFF(device), PLANNING | CMD(SELFTEST) | REFACC, 0, 0, "NAME|INDEX", "Vulkan device (default: a GPU with ray tracing, else lavapipe)"},
+	{"--validate", ARG_FLAG, OFF(validate), PLANNING | CMD(SELFTEST) | REFACC, 0, 0, NULL, "VK_LAYER_KHRONOS_validation on; any error exits 8 (also FAUST_VALIDATE=1)"},
 	{"--arena-mib", ARG_U32, OFF(arena_mib), ~0u, MEM_MIN_MIB, 1u << 20, "N", "host memory reserved at start (default 512)"},
 	{"--budget-mib", ARG_U32, OFF(budget_mib), PLANNING | CMD(SELFTEST), 1, 1u << 24, "N", "device memory budget: refuse plans above it"},
 	{"--memory-report", ARG_FLAG, OFF(memory_report), CMD(RENDER), 0, 0, NULL, "print the memory report of the allocated plan after rendering"},
@@ -71,6 +72,17 @@ static const struct option options[] = {
 	{"--stats-every", ARG_U32, OFF(stats_every_s), CMD(RUN), 1, 3600, "S", "seconds between stats lines on stderr (default 5)"},
 	{"--fixed-time", ARG_FLAG, OFF(fixed_time), CMD(RUN), 0, 0, NULL, "time = frame x time step, not the clock (tests)"},
 	{"--hold", ARG_FLAG, OFF(hold), CMD(RUN), 0, 0, NULL, "after the last frame keep it on screen until signalled"},
+	/* >>accuracy: the same names as lists for the sweep (the parser picks the entry for the command) */
+	{"--nee", ARG_FLAG, OFF(render.nee), PLANNING | CMD(SELFTEST) | CMD(REFERENCE), 0, 0, NULL, "next event estimation with MIS (light sampling)"},
+	{"--frame", ARG_U32, OFF(ref_frame), CMD(REFERENCE), 0, 100000000, "K", "the frame whose time the reference shows (default 0)"},
+	{"--ref", ARG_STRING, OFF(ref), CMD(ACCURACY), 0, 0, "F.pfm", "reference image (default: render one, 1024 spp, cached in --out)"},
+	{"--spp", ARG_STRING, OFF(acc_spp), CMD(ACCURACY), 0, 0, "LIST", "samples per pixel per frame, comma list (default 1,4)"},
+	{"--bounces", ARG_STRING, OFF(acc_bounces), CMD(ACCURACY), 0, 0, "LIST", "bounces (default 4)"},
+	{"--nee", ARG_STRING, OFF(acc_nee), CMD(ACCURACY), 0, 0, "LIST", "0 and/or 1 (default 0,1)"},
+	{"--mode", ARG_STRING, OFF(acc_mode), CMD(ACCURACY), 0, 0, "LIST", "raw, temporal, svgf (default raw,svgf)"},
+	{"--iterations", ARG_STRING, OFF(acc_iterations), CMD(ACCURACY), 0, 0, "LIST", "a-trous iterations, svgf only (default 5)"},
+	{"--history-tap", ARG_STRING, OFF(acc_history_tap), CMD(ACCURACY), 0, 0, "LIST", "svgf history tap (default 1)"},
+	{"--color-alpha", ARG_STRING, OFF(acc_color_alpha), CMD(ACCURACY), 0, 0, "LIST", "temporal colour EMA weight (default 0.2)"},
 	{"--help", ARG_FLAG, OFF(help), ~0u, 0, 0, NULL, "help for the command"},
 };
 
@@ -333,7 +345,8 @@ cli_parse(struct cli *c, int argc, char **argv)
 		size_t len = eq ? (size_t)(eq - arg) : strlen(arg);
 		const struct option *o = NULL;
 		for (size_t k = 0; k < ARRAY_SIZE(options); k++)
-			if (strlen(options[k].name) == len && strncmp(options[k].name, arg, len) == 0)
+			if (strlen(options[k].name) == len && strncmp(options[k].name, arg, len) == 0 &&
+			    (!o || (options[k].commands & (1u << c->command))))
 				o = &options[k];
 		if (!o)
 			return usage_error("unknown option '%s'", arg);

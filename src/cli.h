@@ -21,6 +21,8 @@
 	X(INFO, "info", "print a scene's feature set, chosen variants, triangle and instance counts") \
 	X(MEMREPORT, "memreport", "print the device and host memory plan without rendering") \
 	X(SELFTEST, "selftest", "power-on self-test, offscreen (default 64x48, 8 bounces); exit 1 on a failure") \
+	X(REFERENCE, "reference", "accumulate frame K to N samples per pixel; write F.pfm and F.pfm.json") \
+	X(ACCURACY, "accuracy", "sweep settings: GPU ms per frame and error vs a reference; CSV, JSON, table, plots") \
 	X(HELP, "help", "this help")
 
 enum cli_command {
@@ -58,6 +60,11 @@ struct cli {
 	uint32_t stats_every_s;
 	bool fixed_time;
 	bool hold;
+	/* >>accuracy: reference and sweep (accuracy.h, reference.h) */
+	uint32_t ref_frame;     /* reference --frame K */
+	const char *ref;        /* accuracy --ref F.pfm */
+	const char *acc_spp, *acc_bounces, *acc_nee, *acc_mode; /* comma lists */
+	const char *acc_iterations, *acc_history_tap, *acc_color_alpha;
 	uint64_t given;         /* bit i: options[i] was on the command line */
 	struct render_options render;
 };

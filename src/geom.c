@@ -6,8 +6,66 @@
 #include <cglm/cglm.h>
 #include <string.h>
 
+/* >>NEE: the CDF over emissive triangles, weight = world area x luminance.
+ * Areas at t = 0: animations are rigid, so they hold at every time. */
+static int
+lights_build(struct geom *g, arena *a, const struct scene *s)
+{
+	uint64_t n = 0;
+	for (uint32_t i = 0; i < s->instance_count; i++) {
+		const float *e = s->materials[s->instances[i].material].emission;
+		if (e[0] > 0 || e[1] > 0 || e[2] > 0)
+			n += s->meshes[s->instances[i].mesh].triangle_count;
+	}
+	if (n > (1u << 24))
+		return err_fail(FAUST_EXIT_INPUT, "--nee: %llu emissive triangles (at most 2^24)", (unsigned long long)n);
+	g->light_count = (uint32_t)n;
+	g->light_tris = arena_push(a, struct LightTri, n ? n : 1);
+	double total = 0;
+	uint32_t k = 0;
+	for (uint32_t i = 0; i < s->instance_count; i++) {
+		const struct scene_instance *in = &s->instances[i];
+		const float *e = s->materials[in->material].emission;
+		if (!(e[0] > 0 || e[1] > 0 || e[2] > 0))
+			continue;
+		double lum = 0.2126 * e[0] + 0.7152 * e[1] + 0.0722 * e[2];
+		mat4 mm;
+		scene_instance_matrix(in, 0.0, (float *)mm);
+		const struct scene_mesh *me = &s->meshes[in->mesh];
+		for (uint32_t t = 0; t < me->triangle_count; t++) {
+			vec3 p[3];
+			for (int c = 0; c < 3; c++) {
+				const float *v = me->positions + 3 * me->indices[3 * t + (uint32_t)c];
+				glm_mat4_mulv3(mm, (vec3){v[0], v[1], v[2]}, 1.0f, p[c]);
+			}
+			vec3 e1, e2, cr;
+			glm_vec3_sub(p[1], p[0], e1);
+			glm_vec3_sub(p[2], p[0], e2);
+			glm_vec3_cross(e1, e2, cr);
+			double w = 0.5 * (double)glm_vec3_norm(cr) * lum;
+			struct LightTri *L = &g->light_tris[k++];
+			memset(L, 0, sizeof(*L));
+			L->info[0] = i;
+			L->info[1] = g->first_index[in->mesh] + 3 * t;
+			L->info[2] = g->first_vertex[in->mesh];
+			L->info[3] = in->material;
+			L->cdf[1] = (float)w;
+			total += w;
+			L->cdf[0] = (float)total; /* normalised below */
+		}
+	}
+	for (uint32_t i = 0; i < k; i++) {
+		g->light_tris[i].cdf[0] = (float)(g->light_tris[i].cdf[0] / total);
+		g->light_tris[i].cdf[1] = (float)(g->light_tris[i].cdf[1] / total);
+	}
+	if (k)
+		g->light_tris[k - 1].cdf[0] = 1.0f; /* r in [0, 1) always lands */
+	g->light_total = total;
+	return 0;
+}
+
 int
-geom_plan(struct geom *g, struct gpumem *m, arena *a, const struct scene *s)
+geom_plan(struct geom *g, struct gpumem *m, arena *a, const struct scene *s, bool nee)
 {
 	memset(g, 0, sizeof(*g));
 	g->scene = s;
@@ -39,6 +97,12 @@ geom_plan(struct geom *g, struct gpumem *m, arena *a, const struct scene *s)
 			  &g->materials));
 	TRY(gpumem_buffer(m, "geometry staging", GPUMEM_PASS_UNIFORM, 2 * vbytes + ibytes + mbytes,
 			  VK_BUFFER_USAGE_TRANSFER_SRC_BIT, hv, 0, &g->staging));
+	/* >>NEE */
+	if (nee)
+		TRY(lights_build(g, a, s));
+	VkDeviceSize lbytes = sizeof(struct LightHeader) + sizeof(struct LightTri) * (g->light_count ? g->light_count : 1);
+	TRY(gpumem_buffer(m, "emissive triangles", GPUMEM_PASS_GEOMETRY, lbytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, hv,
+			  0, &g->lights));
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
 		char name[GPUMEM_NAME_MAX];
 		snprintf(name, sizeof(name), "instance data [%u]", f);
@@ -71,6 +135,17 @@ geom_upload(struct geom *g, struct gpumem *m, VkCommandBuffer cmd)
 		memcpy(md[i].emission, s->materials[i].emission, sizeof(float) * 3);
 		md[i].info[0] = s->materials[i].type;
 	}
+	/* >>NEE: the light list (host-visible, written once) */
+	uint8_t *lm = gpumem_get(m, g->lights)->map;
+	struct LightHeader lh;
+	memset(&lh, 0, sizeof(lh));
+	lh.count[0] = g->light_count;
+	lh.total[0] = (float)g->light_total;
+	memcpy(lm, &lh, sizeof(lh));
+	if (g->light_count)
+		memcpy(lm + sizeof(lh), g->light_tris, sizeof(struct LightTri) * g->light_count);
+	else
+		memset(lm + sizeof(lh), 0, sizeof(struct LightTri));
 	VkBuffer src = gpumem_get(m, g->staging)->buffer;
 	VkBufferCopy c = {0, 0, vbytes};
 	vkCmdCopyBuffer(cmd, src, gpumem_get(m, g->positions)->buffer, 1, &c);

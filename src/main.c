@@ -8,6 +8,8 @@
 #include "image.h"
 #include "mem.h"
 #include "present.h"
+#include "accuracy.h"
+#include "reference.h"
 #include "memreport.h"
 #include "renderer.h"
 #include "scene.h"
@@ -262,6 +264,8 @@ main(int argc, char **argv)
 			     : c.command == CLI_CMD_BENCH   ? bench_run(&c, &m, &g)
 			     : c.command == CLI_CMD_RUN     ? cmd_run(&c, &m, &g)
 			     : c.command == CLI_CMD_SELFTEST ? selftest_run(&c, &m, &g)
+			     : c.command == CLI_CMD_REFERENCE ? reference_run(&c, &m, &g)
+			     : c.command == CLI_CMD_ACCURACY ? accuracy_run(&c, &m, &g)
 							    : cmd_render(&c, &m, &g);
 		int st2 = gpu_destroy(&g);
 		if (st == 0)

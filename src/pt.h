@@ -16,6 +16,7 @@ struct pt_variant {
 	bool emissive;
 	bool russian_roulette;
 	bool count_rays;
+	bool nee; /* next event estimation (needs emitters and the light buffer) */
 };
 
 struct pt {

@@ -11,6 +11,8 @@
 _Static_assert(sizeof(struct FrameUniforms) == SHARED_FRAME_UNIFORMS_SIZE, "FrameUniforms layout");
 _Static_assert(sizeof(struct InstanceData) == SHARED_INSTANCE_DATA_SIZE, "InstanceData layout");
 _Static_assert(sizeof(struct MaterialData) == SHARED_MATERIAL_DATA_SIZE, "MaterialData layout");
+_Static_assert(sizeof(struct LightHeader) == SHARED_LIGHT_HEADER_SIZE, "LightHeader layout");
+_Static_assert(sizeof(struct LightTri) == SHARED_LIGHT_TRI_SIZE, "LightTri layout");
 
 #define TIMESTAMPS_PER_SLOT (RENDER_TIMER_COUNT + 1)
 
@@ -33,7 +35,7 @@ plan_create(struct renderer *r)
 	arena *a = &r->mem->permanent;
 	gpumem_init(&r->gm, g, a, 256);
 	r->gm.budget = r->o.device_budget;
-	TRY(geom_plan(&r->geo, &r->gm, a, r->scene));
+	TRY(geom_plan(&r->geo, &r->gm, a, r->scene, r->o.nee && r->features.emissive));
 	TRY(accel_plan(&r->ac, g, &r->gm, a, &r->geo, r->features.anything_moving, r->o.tlas_update));
 	TRY(pt_plan(&r->pt, g, &r->gm));
 	/* >>SVGF: nothing but two 1x1 images in raw mode */
@@ -189,6 +191,7 @@ descriptors_create(struct renderer *r)
 		[B_STATS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
 		[B_GB_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 		[B_GB_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+		[B_LIGHTS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
 	};
 	VkDescriptorSetLayoutBinding b[B_COUNT];
 	for (uint32_t i = 0; i < B_COUNT; i++)
@@ -212,7 +215,7 @@ descriptors_create(struct renderer *r)
 	VkDescriptorPoolSize sizes[] = {
 		{VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, FRAME_LAG},
 		{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, FRAME_LAG},
-		{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 6 * FRAME_LAG},
+		{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7 * FRAME_LAG},
 		{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 7 * FRAME_LAG},
 	};
 	VkDescriptorPoolCreateInfo pci = {VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
@@ -244,6 +247,7 @@ descriptors_create(struct renderer *r)
 			[B_RADIANCE] = r->radiance, [B_ACCUM] = r->accum, [B_ACCUM_C] = r->accum_c,
 			[B_OUTPUT] = r->output, [B_RESOLVED] = r->resolved, [B_STATS] = r->stats[f],
 			[B_GB_ALBEDO] = r->gb.albedo, [B_GB_EMISSION] = r->gb.emission,
+			[B_LIGHTS] = r->geo.lights,
 		};
 		for (uint32_t i = 0; i < B_COUNT; i++) {
 			w[i] = (VkWriteDescriptorSet){VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -287,6 +291,7 @@ pipelines_create(struct renderer *r)
 		.emissive = r->o.force_general || r->features.emissive,
 		.russian_roulette = r->o.russian_roulette,
 		.count_rays = r->o.count_rays,
+		.nee = r->o.nee && r->geo.light_count > 0,
 	};
 	TRY(pt_create(&r->pt, g, &r->gm, r->layout, &v));
 	VkShaderModule mod;

@@ -28,6 +28,7 @@ struct render_options {
 	bool russian_roulette;
 	bool force_general;     /* build the general pipeline variant whatever the scene */
 	bool count_rays;        /* faust bench: rays traced per frame (last_rays) */
+	bool nee;               /* next event estimation with MIS (scenes with emitters) */
 	uint32_t tlas_update;   /* enum accel_tlas_update */
 	VkDeviceSize device_budget; /* bytes, 0 = none */
 	uint32_t display_width, display_height; /* presenting: plan the display-sized copy buffer */

@@ -1,0 +1,122 @@
+/* reference.c: faust reference (see reference.h). */
+#include "reference.h"
+
+#include "err.h"
+#include "image.h"
+#include "svgf.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+static double
+now_s(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
+}
+
+/* The largest chunk that divides spp exactly, so the total is what was asked. */
+static uint32_t
+chunk_of(uint32_t spp)
+{
+	uint32_t c = REFERENCE_CHUNK_SPP;
+	while (c > 1 && spp % c != 0)
+		c /= 2;
+	return c;
+}
+
+static int
+write_sidecar(const char *pfm, const struct gpu *g, const struct render_options *o,
+	      const struct reference_options *ro, double seconds)
+{
+	char path[1024];
+	if ((size_t)snprintf(path, sizeof(path), "%s.json", pfm) >= sizeof(path))
+		return err_fail(FAUST_EXIT_USAGE, "--out %s: path too long", pfm);
+	FILE *f = fopen(path, "w");
+	if (!f)
+		return err_fail(FAUST_EXIT_IO, "%s: %s", path, strerror(errno));
+	char date[32];
+	time_t now = time(NULL);
+	struct tm tm;
+	gmtime_r(&now, &tm);
+	strftime(date, sizeof(date), "%Y-%m-%dT%H:%M:%SZ", &tm);
+	fprintf(f,
+		"{\"scene\": \"%s\", \"frame\": %u, \"width\": %u, \"height\": %u, \"spp\": %u, \"bounces\": %u, "
+		"\"nee\": %s, \"russian_roulette\": %s, \"seed\": %u, \"device\": \"%s\", \"date\": \"%s\", "
+		"\"seconds\": %.2f}\n",
+		ro->scene_name, ro->frame, o->width, o->height, ro->spp, o->bounces, o->nee ? "true" : "false",
+		o->russian_roulette ? "true" : "false", o->seed, g->props.deviceName, date, seconds);
+	if (fclose(f) != 0)
+		return err_fail(FAUST_EXIT_IO, "%s: %s", path, strerror(errno));
+	return 0;
+}
+
+int
+reference_render(struct gpu *g, struct mem *m, const struct scene *s, const struct render_options *o,
+		 const struct reference_options *ro)
+{
+	struct render_options ropt = *o;
+	ropt.mode = SVGF_MODE_RAW;
+	ropt.accumulate = true;
+	ropt.spp = chunk_of(ro->spp);
+	uint32_t frames = ro->spp / ropt.spp;
+	arena_temp t = arena_temp_begin(&m->permanent);
+	struct renderer r;
+	int st = renderer_create(&r, g, m, s, &ropt);
+	if (st != 0) {
+		arena_temp_end(t);
+		return st;
+	}
+	double time = (double)ro->frame * s->time_step;
+	double start = now_s();
+	for (uint32_t f = 0; f < frames && st == 0; f++) {
+		st = renderer_frame(&r, time, time);
+		if (ro->progress && (f % 4 == 3 || f + 1 == frames)) {
+			double el = now_s() - start;
+			double eta = el / (f + 1) * (frames - f - 1);
+			uint32_t bar = 30 * (f + 1) / frames;
+			fprintf(stderr, "\rreference [%.*s%*s] %u/%u spp  %.1f s  ETA %.1f s ", (int)bar,
+				"##############################", (int)(30 - bar), "", (f + 1) * ropt.spp, ro->spp, el,
+				eta);
+		}
+	}
+	const float *hdr = NULL;
+	if (st == 0)
+		st = renderer_read(&r, NULL, &hdr);
+	if (ro->progress)
+		fputc('\n', stderr);
+	if (st == 0)
+		st = image_write_pfm(ro->out, hdr, ropt.width, ropt.height, 4, ropt.width * 4);
+	if (st == 0) {
+		struct render_options side = ropt;
+		st = write_sidecar(ro->out, g, &side, ro, now_s() - start);
+	}
+	renderer_destroy(&r);
+	arena_temp_end(t);
+	return st;
+}
+
+int
+reference_run(struct cli *c, struct mem *m, struct gpu *g)
+{
+	struct scene s;
+	TRY(scene_open(&m->permanent, c->scene, &s));
+	struct reference_options ro = {
+		.scene_name = c->scene ? c->scene : "builtin:cornell",
+		.frame = c->ref_frame,
+		.spp = cli_given(c, "--spp") ? c->render.spp : REFERENCE_DEFAULT_SPP,
+		.out = cli_given(c, "--out") ? c->out : "reference.pfm",
+		.progress = isatty(STDERR_FILENO) != 0,
+	};
+	size_t n = strlen(ro.out);
+	if (n < 4 || strcmp(ro.out + n - 4, ".pfm") != 0)
+		return err_fail(FAUST_EXIT_USAGE, "--out %s: a reference is a .pfm file", ro.out);
+	TRY(reference_render(g, m, &s, &c->render, &ro));
+	fprintf(stderr, "faust: reference: %s (%ux%u, %u spp, %u bounces%s)\n", ro.out, c->render.width,
+		c->render.height, ro.spp, c->render.bounces, c->render.nee ? ", nee" : "");
+	return 0;
+}
