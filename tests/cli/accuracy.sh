@@ -1,0 +1,48 @@
+#!/bin/sh
+# accuracy.sh: faust reference and faust accuracy end to end at 16x12: the
+# reference's PFM and sidecar, the sweep's CSV (expected rows, finite
+# values), JSON (json.tool), SVGs (minidom), the cached reference reused, a
+# bad list refused with exit 2.
+set -u
+F=${O:-build/release}/faust
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+pass=0; fail=0
+ok() { pass=$((pass + 1)); echo "PASS $1"; }
+no() { fail=$((fail + 1)); echo "FAIL $1"; [ -f "$T/err" ] && head -c 600 "$T/err"; }
+
+if "$F" reference --size 16x12 --spp 64 --bounces 4 --nee --out "$T/ref.pfm" 2>"$T/err" &&
+	[ -s "$T/ref.pfm" ] && python3 -c "
+import json,sys; d=json.load(open('$T/ref.pfm.json'))
+assert d['spp']==64 and d['width']==16 and d['height']==12 and d['nee'] is True and d['bounces']==4, d" 2>>"$T/err"
+then ok reference-pfm-and-sidecar; else no reference-pfm-and-sidecar; fi
+
+if "$F" accuracy --size 16x12 --spp 1 --bounces 4 --nee 0,1 --mode raw --frames 4 --out "$T/sw" 2>"$T/err"; then
+	ok sweep-runs
+else
+	no sweep-runs
+fi
+if python3 - "$T/sw/accuracy.csv" <<'PY' 2>"$T/err"
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 2, rows
+assert sorted(r['nee'] for r in rows) == ['0', '1']
+for r in rows:
+    for k in ('gpu_ms', 'rmse', 'relmse', 'ssim'):
+        assert math.isfinite(float(r[k])) and float(r[k]) >= 0, (k, r)
+# NEE at equal spp must be more accurate
+by = {r['nee']: float(r['rmse']) for r in rows}
+assert by['1'] < by['0'], by
+PY
+then ok csv-rows-finite; else no csv-rows-finite; fi
+if python3 -m json.tool "$T/sw/accuracy.json" >/dev/null 2>"$T/err"; then ok json-parses; else no json-parses; fi
+if python3 -c "import xml.dom.minidom as m; m.parse('$T/sw/accuracy.svg'); m.parse('$T/sw/recovery.svg')" 2>"$T/err"
+then ok svg-parses; else no svg-parses; fi
+if [ -s "$T/sw/accuracy.md" ] && grep -q '| raw 1spp b4 nee |' "$T/sw/accuracy.md"; then ok md-table; else no md-table; fi
+if "$F" accuracy --size 16x12 --spp 1 --bounces 4 --nee 1 --mode svgf --frames 3 --out "$T/sw" 2>"$T/err" &&
+	grep -q 'reusing' "$T/err"; then ok reference-cached; else no reference-cached; fi
+"$F" accuracy --size 16x12 --mode nope --out "$T/x" 2>"$T/err"; rc=$?
+if [ "$rc" -eq 2 ] && grep -q "not raw, temporal or svgf" "$T/err"; then ok bad-list-refused; else no bad-list-refused; fi
+
+echo "accuracy_cli: $pass passed, $fail failed"
+[ "$fail" -eq 0 ]
