@@ -29,7 +29,7 @@ lights_build(struct geom *g, arena *a, const struct scene *s)
 		if (!(e[0] > 0 || e[1] > 0 || e[2] > 0))
 			continue;
 		double lum = 0.2126 * e[0] + 0.7152 * e[1] + 0.0722 * e[2];
-		mat4 mm;
+		mat4 mm = GLM_MAT4_IDENTITY_INIT;
 		scene_instance_matrix(in, 0.0, (float *)mm);
 		const struct scene_mesh *me = &s->meshes[in->mesh];
 		for (uint32_t t = 0; t < me->triangle_count; t++) {
