@@ -69,7 +69,7 @@ check_case() { # dir snap-name expected-route
 # boot 1, virtio-gpu: zero-copy import, the copy route, and the self-test
 selftest=""
 if "$F" help | grep -q selftest; then
-	selftest="faust selftest --board qemu-x86_64 >/tmp/selftest.log 2>&1; echo SELFTEST_STATUS \$?; cat /tmp/selftest.log"
+	selftest="faust selftest --board qemu-x86_64 --size 32x24 >/tmp/selftest.log 2>&1; echo SELFTEST_STATUS \$?; cat /tmp/selftest.log"
 fi
 dir=$B/faust-virtio
 tests/board/run-board --gpu virtio --image "$IMG" --dir "$dir" --timeout 400 \
