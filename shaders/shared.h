@@ -120,6 +120,7 @@ F_STRUCT(MaterialData) {
 #define SV_SIGMA_N 128.0      /* normal edge-stopping exponent (Schied et al. 2017) */
 #define SV_SIGMA_L 4.0        /* luminance edge-stopping scale */
 #define SV_SIGMA_Z 1.0        /* depth edge-stopping scale */
+#define SV_FIREFLY_K 32.0     /* temporal: a sample is clamped to this times its brightest neighbour */
 #define SV_MAX_ITERATIONS 8   /* a-trous iterations: steps 1..128 */
 /* push constants of the SVGF passes */
 #define SV_FLAG_HISTORY 1u    /* previous frame's history is valid */

@@ -18,6 +18,12 @@ layout(set = 0, binding = SV_B_MOM_PREV, rgba32f) uniform readonly image2D mom_p
 layout(set = 0, binding = SV_B_MOM_CUR, rgba32f) uniform writeonly image2D mom_cur;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
 
+vec3 load_radiance(ivec2 q)
+{
+	vec3 x = imageLoad(radiance, q).rgb;
+	return finite3(x) ? x : vec3(0.0); // a NaN or Inf sample would stay in the history forever
+}
+
 // Is the previous frame's pixel t the same surface as this pixel?
 bool consistent(ivec2 t, vec4 dm, vec4 ni)
 {
@@ -37,9 +43,22 @@ void main()
 	ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
 	if (!inside(pix))
 		return;
-	vec3 x = imageLoad(radiance, pix).rgb;
-	if (!finite3(x))
-		x = vec3(0.0); // a NaN or Inf sample would stay in the history forever
+	vec3 x = load_radiance(pix);
+	// Firefly clamp: a sample over SV_FIREFLY_K times the brightest of its 8
+	// neighbours is scaled down to that. Unclamped, one 1e6 sample inflates
+	// the 7x7 variance estimate of every neighbour and the a-trous steps then
+	// spread it over the whole image. No clamp when all neighbours are black
+	// (sparse 1-spp samples in dark regions: no scale to compare with).
+	float nmax = 0.0;
+	for (int dy = -1; dy <= 1; dy++)
+		for (int dx = -1; dx <= 1; dx++) {
+			ivec2 q = pix + ivec2(dx, dy);
+			if ((dx != 0 || dy != 0) && inside(q))
+				nmax = max(nmax, luminance(load_radiance(q)));
+		}
+	float lx = luminance(x);
+	if (nmax > 0.0 && lx > SV_FIREFLY_K * nmax)
+		x *= SV_FIREFLY_K * nmax / lx;
 	vec4 dm = imageLoad(gb_dm, pix);
 	vec4 ni = imageLoad(gb_ni, pix);
 	float lum = luminance(x);
@@ -93,10 +112,11 @@ void main()
 		float n = min(pm.z + 1.0, SV_MAX_HISTORY);
 		float ac = max(pc.p.x, 1.0 / n);
 		float am = max(pc.p.y, 1.0 / n);
-		c = pc_ + ac * (x - pc_);
+		// (1 - a) h + a x, not h + a (x - h): alpha = 1 gives exactly x
+		c = (1.0 - ac) * pc_ + ac * x;
 		float d = lum - pm.x;
 		// EMA Welford: var' = (1 - a) (var + a d^2); a = 1/n gives the population variance
-		m = vec3(pm.x + am * d, (1.0 - am) * (max(pm.y, 0.0) + am * d * d), n);
+		m = vec3((1.0 - am) * pm.x + am * lum, (1.0 - am) * (max(pm.y, 0.0) + am * d * d), n);
 	} else {
 		c = x; // disocclusion, first frame or background: history restarts
 		m = vec3(lum, 0.0, 1.0);

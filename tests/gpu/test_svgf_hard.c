@@ -1,0 +1,447 @@
+/* test_svgf_hard.c: SVGF's hard cases on lavapipe, validation on; a missing
+ * device fails the binary.
+ *
+ * Scenes are built here: a 100x100 quad facing the camera at depth 10 (the
+ * background, instance 0) and optionally a thin box (2 x 2 x 0.05 units,
+ * instance 1) at depth 5 that a keyframed path moves sideways. The camera
+ * sits at the origin looking down -z, 60 degrees vertical field of view, so
+ * at depth 5 one unit is 12 / (5 tan 30deg) = 4.16 px at 32x24.
+ * Inputs come through the renderer's test hook (render_options
+ * .svgf_test_input); history lengths are read from the moments image (z).
+ */
+#include "err.h"
+#include "gpu.h"
+#include "mem.h"
+#include "meshgen.h"
+#include "renderer.h"
+#include "scene.h"
+#include "shared.h"
+#include "support.h"
+
+#include <cglm/cglm.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static struct mem M;
+static struct gpu G;
+
+#define W 32
+#define H 24
+#define N (W * H)
+
+static float key_times[2] = {0.0f, 1.0f};
+static float box_keys[6], cam_keys[6];
+
+/* bg quad, and a box moving dx units between t = 0 and t = 1 when with_box */
+static void
+build_scene_at(struct scene *s, bool with_box, float box_dx, float box_z, float box_size)
+{
+	arena *a = &M.permanent;
+	memset(s, 0, sizeof(*s));
+	s->time_step = 1.0;
+	s->meshes = arena_push(a, struct scene_mesh, 2);
+	s->mesh_count = 2;
+	meshgen_quad(a, &s->meshes[0]);
+	meshgen_box(a, &s->meshes[1]);
+	s->materials = arena_push(a, struct scene_material, 1);
+	s->material_count = 1;
+	for (int c = 0; c < 3; c++)
+		s->materials[0].albedo[c] = 0.5f;
+	s->instance_count = with_box ? 2 : 1;
+	s->instances = arena_push(a, struct scene_instance, 2);
+	memset(s->instances, 0, 2 * sizeof(*s->instances));
+	mat4 m;
+	glm_mat4_identity(m);
+	glm_translate(m, (vec3){0, 0, -10});
+	glm_rotate(m, GLM_PI_2f, (vec3){1, 0, 0}); /* +y normal to +z: faces the camera */
+	glm_scale_uni(m, 100.0f);
+	memcpy(s->instances[0].transform, m, sizeof(m));
+	glm_mat4_identity(m);
+	glm_translate(m, (vec3){-0.5f * box_size * 10.0f / box_z, 0.05f * box_size, -box_z});
+	glm_scale(m, (vec3){box_size, box_size, 0.05f});
+	memcpy(s->instances[1].transform, m, sizeof(m));
+	s->instances[1].mesh = 1;
+	memset(box_keys, 0, sizeof(box_keys));
+	box_keys[3] = box_dx;
+	s->instances[1].anim.kind = SCENE_ANIM_PATH;
+	s->instances[1].anim.key_count = 2;
+	s->instances[1].anim.key_times = key_times;
+	s->instances[1].anim.key_pos = box_keys;
+	s->camera.target[2] = -1;
+	s->camera.up[1] = 1;
+	s->camera.fov_y_deg = 60;
+}
+
+static void
+build_scene(struct scene *s, bool with_box, float box_dx)
+{
+	build_scene_at(s, with_box, box_dx, 5.0f, 2.0f);
+}
+
+static struct render_options
+opts(uint32_t mode, float alpha, uint32_t iterations)
+{
+	struct render_options o = {0};
+	o.width = W;
+	o.height = H;
+	o.spp = 1;
+	o.bounces = 2;
+	o.mode = mode;
+	o.iterations = iterations;
+	o.history_tap = iterations ? 1 : 0;
+	o.color_alpha = alpha;
+	o.moments_alpha = alpha;
+	o.svgf_test_input = true;
+	return o;
+}
+
+static uint32_t rng_state = 777u;
+static double
+rnd(void)
+{
+	rng_state = rng_state * 1664525u + 1013904223u;
+	return (double)(rng_state >> 8) / 16777216.0;
+}
+
+static double
+lum(const float *c)
+{
+	return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+}
+
+static void
+fill(struct renderer *r, float v)
+{
+	for (uint32_t i = 0; i < N; i++)
+		for (int k = 0; k < 4; k++)
+			r->sv.test_map[i * 4 + (uint32_t)k] = k < 3 ? v : 1.0f;
+}
+
+/* copies image (gpumem id) of the last frame into out (N * 4 floats) */
+static int
+grab(struct renderer *r, uint32_t image, float *out)
+{
+	const float *p;
+	TRY(renderer_read(r, NULL, NULL));
+	TRY(svgf_read(&r->sv, r->g, &r->gm, r->cmd_pool, image, &p));
+	memcpy(out, p, sizeof(float) * 4 * N);
+	return 0;
+}
+
+static uint32_t
+last_slot(const struct renderer *r)
+{
+	return (uint32_t)((r->frame - 1) % FRAME_LAG);
+}
+
+static int
+frame_out(struct renderer *r, double t, double pt, float *out, float *mom)
+{
+	TRY(renderer_frame(r, t, pt));
+	const float *h;
+	TRY(renderer_read(r, NULL, &h));
+	if (out)
+		memcpy(out, h, sizeof(float) * 4 * N);
+	if (mom)
+		TRY(grab(r, r->sv.mom[last_slot(r)], mom));
+	return 0;
+}
+
+/* One firefly of value v over a flat 0.5 background, SVGF with 5 a-trous
+ * iterations, fed in the first frame and again after 4 quiet frames. */
+static void
+firefly(float v)
+{
+	struct scene s;
+	build_scene(&s, false, 0);
+	struct renderer r;
+	struct render_options o = opts(SVGF_MODE_SVGF, 0.2f, 5);
+	CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+	static float out[N * 4];
+	const float bg = 0.5f;
+	for (int f = 0; f < 6; f++) {
+		fill(&r, bg);
+		bool lit = f == 0 || f == 5;
+		if (lit)
+			for (int k = 0; k < 3; k++)
+				r.sv.test_map[(12 * W + 16) * 4 + k] = v;
+		CHECK(frame_out(&r, 0, 0, out, NULL) == 0, "frame");
+		if (!lit)
+			continue;
+		uint32_t bright = 0, bad = 0;
+		double hi = 0;
+		for (uint32_t i = 0; i < N; i++) {
+			for (int k = 0; k < 3; k++)
+				bad += isfinite(out[i * 4 + (uint32_t)k]) ? 0u : 1u;
+			bright += lum(&out[i * 4]) > 10.0 * bg;
+			hi = fmax(hi, lum(&out[i * 4]));
+		}
+		printf("    firefly %g, frame %d: %u pixels over 10x background, brightest %.3g\n", (double)v, f,
+		       bright, hi);
+		CHECK(bad == 0, "%u non-finite values", bad);
+		/* the clamp bounds the firefly at SV_FIREFLY_K x 0.5 = 16: at most its
+		 * own pixel can stay over 5; the a-trous taps around it see a
+		 * luminance step of 15.5 against phi_l = 4 sigma of a 7x7 window */
+		CHECK(bright <= 1, "firefly %g smeared over %u pixels above 10x background", (double)v, bright);
+	}
+	renderer_destroy(&r);
+}
+
+TEST(firefly_1e6)
+{
+	firefly(1e6f);
+}
+
+TEST(firefly_1e5)
+{
+	firefly(1e5f);
+}
+
+/* Static camera: the colour is the EMA with a_n = max(alpha, 1/min(n, cap))
+ * and history length min(n, cap), checked against the same recurrence in
+ * double for frames 1 .. cap + 8. alpha = 1: exactly the current frame. */
+static void
+alpha_case(float alpha, uint32_t frames)
+{
+	struct scene s;
+	build_scene(&s, false, 0);
+	struct renderer r;
+	struct render_options o = opts(SVGF_MODE_TEMPORAL, alpha, 0);
+	CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+	static float out[N * 4], mom[N * 4];
+	static double ema[N * 3], lmean[N];
+	double worst = 0, worst_m = 0;
+	uint32_t wrong_n = 0, not_exact = 0;
+	const double cap = SV_MAX_HISTORY;
+	for (uint32_t f = 0; f < frames; f++) {
+		double n = fmin(f + 1.0, cap);
+		double a = fmax(alpha, 1.0 / n);
+		for (uint32_t i = 0; i < N; i++) {
+			float *px = &r.sv.test_map[i * 4];
+			for (int k = 0; k < 3; k++) {
+				px[k] = (float)(0.2 + rnd());
+				double *e = &ema[i * 3 + (uint32_t)k];
+				*e = f == 0 ? px[k] : (1 - a) * *e + a * px[k];
+			}
+			px[3] = 1.0f;
+			lmean[i] = f == 0 ? lum(px) : (1 - a) * lmean[i] + a * lum(px);
+		}
+		CHECK(frame_out(&r, 0, 0, out, mom) == 0, "frame");
+		for (uint32_t i = 0; i < N; i++) {
+			wrong_n += mom[i * 4 + 2] != (float)n;
+			for (int k = 0; k < 3; k++) {
+				double e = ema[i * 3 + (uint32_t)k];
+				worst = fmax(worst, fabs(out[i * 4 + (uint32_t)k] - e) / e);
+				not_exact += out[i * 4 + (uint32_t)k] != r.sv.test_map[i * 4 + (uint32_t)k];
+			}
+			worst_m = fmax(worst_m, fabs(mom[i * 4] - lmean[i]) / lmean[i]);
+		}
+	}
+	printf("    alpha %g, %u frames: worst colour error %.2g, moment mean %.2g relative\n", (double)alpha, frames,
+	       worst, worst_m);
+	CHECK(wrong_n == 0, "%u pixel-frames with the wrong history length", wrong_n);
+	/* fp32 EMA of <= 40 terms in [0.2, 1.2]: a few 1e-7 relative */
+	CHECK(worst < 1e-5, "colour differs from the EMA by %.3g relative", worst);
+	CHECK(worst_m < 1e-5, "moment mean differs from the EMA by %.3g relative", worst_m);
+	if (alpha == 1.0f)
+		CHECK(not_exact == 0, "alpha 1: %u values differ from the current frame", not_exact);
+	renderer_destroy(&r);
+}
+
+TEST(alpha_one)
+{
+	alpha_case(1.0f, 4);
+}
+
+TEST(alpha_small)
+{
+	alpha_case(0.01f, (uint32_t)SV_MAX_HISTORY + 8); /* 1/n until the cap, then 1/32 > 0.01 */
+	alpha_case(0.1f, 16);                            /* 1/n until n = 10, then 0.1 */
+}
+
+/* The camera jumps 50 units sideways (83 px at the background's depth)
+ * between two frames: every pixel's history restarts, the output is the
+ * current frame. */
+TEST(camera_cut)
+{
+	struct scene s;
+	build_scene(&s, false, 0);
+	memset(cam_keys, 0, sizeof(cam_keys));
+	cam_keys[3] = 50.0f;
+	s.camera.anim.kind = SCENE_ANIM_PATH;
+	s.camera.anim.key_count = 2;
+	s.camera.anim.key_times = key_times;
+	s.camera.anim.key_pos = cam_keys;
+	struct renderer r;
+	struct render_options o = opts(SVGF_MODE_TEMPORAL, 0.2f, 0);
+	CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+	static float out[N * 4], mom[N * 4];
+	fill(&r, 1.0f);
+	CHECK(frame_out(&r, 0, 0, NULL, NULL) == 0, "frame 0");
+	CHECK(frame_out(&r, 0, 0, NULL, mom) == 0, "frame 1");
+	uint32_t two = 0;
+	for (uint32_t i = 0; i < N; i++)
+		two += mom[i * 4 + 2] == 2.0f;
+	CHECK(two == N, "static frames: %u of %u pixels have 2 frames of history", two, N);
+	fill(&r, 3.0f);
+	CHECK(frame_out(&r, 1, 0, out, mom) == 0, "frame 2");
+	uint32_t restarted = 0, exact = 0;
+	for (uint32_t i = 0; i < N; i++) {
+		restarted += mom[i * 4 + 2] == 1.0f;
+		exact += out[i * 4] == 3.0f && out[i * 4 + 1] == 3.0f && out[i * 4 + 2] == 3.0f;
+	}
+	printf("    camera cut: %u of %u pixels restarted, %u output the current frame\n", restarted, N, exact);
+	CHECK(restarted == N, "only %u of %u pixels restarted", restarted, N);
+	CHECK(exact == N, "only %u of %u pixels output the current frame", exact, N);
+	renderer_destroy(&r);
+}
+
+/* Box moving dx units at t 0 -> 1. Pass 1 records the instance ids of the
+ * frames; pass 2 (after svgf_reset, same times) feeds each pixel its
+ * surface's colour (background 0.25, box 4) and reads history lengths.
+ * Expected restarts, from the ids: a pixel now on the background restarts
+ * iff no pixel of the 3x3 around it was background before (the temporal
+ * pass's 3x3 fallback takes history from any consistent neighbour). */
+static void
+moving_box(float dx, float z, float size)
+{
+	struct scene s;
+	build_scene_at(&s, true, dx, z, size);
+	struct renderer r;
+	struct render_options o = opts(SVGF_MODE_TEMPORAL, 0.2f, 0);
+	CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+	static float ni[3][N * 4], out[N * 4], mom[N * 4];
+	const double t[3] = {0, 0, 1}, pt[3] = {0, 0, 0};
+	fill(&r, 0);
+	for (int f = 0; f < 3; f++) {
+		CHECK(frame_out(&r, t[f], pt[f], NULL, NULL) == 0, "frame");
+		CHECK(grab(&r, r.gb.ni[last_slot(&r)], ni[f]) == 0, "ni");
+	}
+	svgf_reset(&r.sv);
+	for (int f = 0; f < 3; f++) {
+		for (uint32_t i = 0; i < N; i++)
+			for (int k = 0; k < 3; k++)
+				r.sv.test_map[i * 4 + (uint32_t)k] = ni[f][i * 4 + 3] == 2.0f ? 4.0f : 0.25f;
+		CHECK(frame_out(&r, t[f], pt[f], out, mom) == 0, "frame");
+	}
+	const float *prev = ni[1], *cur = ni[2];
+	uint32_t revealed = 0, restarted = 0, expected = 0, mismatch = 0, old_box = 0, new_box = 0,
+		 wrong_colour = 0, sky = 0, new_restarted = 0;
+	for (int y = 0; y < H; y++)
+		for (int x = 0; x < W; x++) {
+			uint32_t i = (uint32_t)(y * W + x);
+			sky += cur[i * 4 + 3] == 0.0f;
+			bool was_box = prev[i * 4 + 3] == 2.0f, is_box = cur[i * 4 + 3] == 2.0f;
+			bool rev = was_box && !is_box;
+			bool bg_near = false;
+			for (int yy = y - 1; yy <= y + 1; yy++)
+				for (int xx = x - 1; xx <= x + 1; xx++)
+					if (xx >= 0 && yy >= 0 && xx < W && yy < H)
+						bg_near = bg_near || prev[(yy * W + xx) * 4 + 3] == 1.0f;
+			bool exp_restart = !is_box && !bg_near;
+			bool restart = mom[i * 4 + 2] == 1.0f;
+			revealed += rev;
+			restarted += restart;
+			expected += exp_restart;
+			mismatch += restart != exp_restart;
+			old_box += was_box;
+			new_restarted += is_box && restart;
+			new_box += is_box;
+			if (restart && !rev)
+				mismatch++; /* restarted outside the revealed set */
+			float want = is_box ? 4.0f : 0.25f;
+			wrong_colour += fabsf(out[i * 4] - want) > 1e-6f * want;
+		}
+	printf("    box at depth %g, dx %g (%.1f px): old footprint %u px, new %u, revealed %u, restarted %u, "
+	       "expected %u, new footprint restarted %u\n",
+	       (double)z, (double)dx, dx * 12.0 / (z * tan(M_PI / 6)), old_box, new_box, revealed, restarted, expected,
+	       new_restarted);
+	CHECK(sky == 0, "%u sky pixels", sky);
+	CHECK(old_box > 40 && new_box > 40, "box footprints %u, %u px", old_box, new_box);
+	CHECK(expected > 0, "nothing expected to restart: the test sees nothing");
+	CHECK(mismatch == 0, "%u pixels restart where the ids say otherwise", mismatch);
+	/* constant colours per surface: any history from the other surface shows */
+	CHECK(wrong_colour == 0, "%u pixels carry another surface's colour", wrong_colour);
+	/* the box's new footprint reprojects onto its old one: same instance,
+	 * so it keeps its history (the colour check shows it is the box's) */
+	CHECK(new_restarted == 0, "%u pixels of the box's new footprint restarted", new_restarted);
+	renderer_destroy(&r);
+}
+
+/* At depth 5 depth and id both separate box from background; at depth
+ * 9.95 (front face 9.925 against 10: inside the temporal pass's 1% depth
+ * tolerance, same normal) only the instance id test does. */
+TEST(moving_object)
+{
+	moving_box(1.0f, 5.0f, 2.0f);  /* 4.2 px per frame, box 8.3 px wide */
+	moving_box(2.0f, 9.95f, 4.0f); /* 4.2 px per frame, box 8.3 px wide, near the background */
+}
+
+TEST(fast_object)
+{
+	moving_box(3.0f, 5.0f, 2.0f);  /* 12.5 px per frame: more than its width, footprints disjoint */
+	moving_box(6.0f, 9.95f, 4.0f); /* the same near the background */
+}
+
+/* Flat noiseless input on a plane facing the camera (depth gradient 0,
+ * variance 0): the whole SVGF chain returns the input. */
+TEST(flat_plane)
+{
+	struct scene s;
+	build_scene(&s, false, 0);
+	struct renderer r;
+	struct render_options o = opts(SVGF_MODE_SVGF, 0.2f, 5);
+	CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+	static float out[N * 4], dm[N * 4];
+	double worst = 0;
+	uint32_t bad = 0;
+	for (int f = 0; f < 5; f++) {
+		fill(&r, 0.7f);
+		CHECK(frame_out(&r, 0, 0, out, NULL) == 0, "frame");
+		for (uint32_t i = 0; i < N; i++)
+			for (int k = 0; k < 3; k++) {
+				bad += isfinite(out[i * 4 + (uint32_t)k]) ? 0u : 1u;
+				worst = fmax(worst, fabs(out[i * 4 + (uint32_t)k] - 0.7) / 0.7);
+			}
+	}
+	CHECK(grab(&r, r.gb.dm[last_slot(&r)], dm) == 0, "dm");
+	double grad = 0;
+	for (uint32_t i = 0; i < N; i++)
+		grad = fmax(grad, fabs(dm[i * 4 + 1]));
+	printf("    flat plane: max depth gradient %.3g, worst relative change %.3g\n", grad, worst);
+	/* fwidth of a constant depth of 10: rounding only, 1 ulp = 9.5e-7 */
+	CHECK(grad < 2e-6, "depth gradient %g: not a plane facing the camera", grad);
+	CHECK(bad == 0, "%u non-finite values", bad);
+	/* renormalised sums of <= 49 taps: a few ulps (ulp(0.7) = 6e-8) */
+	CHECK(worst < 1e-5, "output differs from input by %.3g relative", worst);
+	renderer_destroy(&r);
+}
+
+int
+main(void)
+{
+	if (mem_init(&M, 384) != 0)
+		return 1;
+	struct gpu_options go = {.validate = true};
+	if (gpu_create(&G, &M.driver, &go) != 0) {
+		printf("FAIL no Vulkan device with ray tracing pipelines (is mesa-vulkan-drivers >= 24.1 installed?)\n");
+		return 1;
+	}
+	RUN(firefly_1e6);
+	RUN(firefly_1e5);
+	RUN(alpha_one);
+	RUN(alpha_small);
+	RUN(camera_cut);
+	RUN(moving_object);
+	RUN(fast_object);
+	RUN(flat_plane);
+	uint32_t errors = G.validation_errors;
+	if (gpu_destroy(&G) != 0 || errors != 0) {
+		printf("FAIL validation: %u validation errors\n", errors);
+		mem_finish(&M);
+		return 1;
+	}
+	mem_finish(&M);
+	return test_summary("test_svgf_hard");
+}
