@@ -306,7 +306,7 @@ rmse(const uint8_t *a, const uint8_t *b, uint32_t n)
 }
 
 static int
-render_ldr(struct render_options *o, uint32_t frames, uint8_t *out)
+render_ldr(struct render_options *o, uint32_t frames, uint8_t *out, float *hdr_out)
 {
 	struct scene s;
 	scene_builtin_cornell(&M.permanent, &s);
@@ -316,12 +316,44 @@ render_ldr(struct render_options *o, uint32_t frames, uint8_t *out)
 	for (uint32_t f = 0; f < frames && st == 0; f++)
 		st = renderer_frame(&r, 0, 0);
 	const uint8_t *ldr;
+	const float *hdr;
 	if (st == 0)
-		st = renderer_read(&r, &ldr, NULL);
+		st = renderer_read(&r, &ldr, &hdr);
 	if (st == 0)
 		memcpy(out, ldr, (size_t)o->width * o->height * 4);
+	if (st == 0 && hdr_out)
+		memcpy(hdr_out, hdr, (size_t)o->width * o->height * 16);
 	renderer_destroy(&r);
 	return st;
+}
+
+/* Colour bleeding across the red wall / white back wall edge (x = -1,
+ * z = -1, a vertical line in the image). Its column, from the camera
+ * (0, 1, 3.9) looking down -z with P00 = 1 / (tan(fov/2) aspect): depth
+ * 4.9, x_ndc = -P00 / 4.9. On the upper back wall's rows (world y 1.2 to
+ * 1.9: above both boxes), the red/green ratio (linear) of a 3-pixel band
+ * whose centres lie at least k pixels right of the edge, summed over rows. */
+static double
+red_green(const float *img, uint32_t w, uint32_t h, int k, double *edge_out)
+{
+	struct scene s;
+	scene_builtin_cornell(&M.permanent, &s);
+	double p11 = 1.0 / tan(s.camera.fov_y_deg * M_PI / 360.0), p00 = p11 * h / w;
+	double dz = s.camera.position[2] + 1.0;
+	double edge = (1.0 - p00 / dz) * 0.5 * w; /* pixel x of the edge line */
+	int y0 = (int)ceil((1.0 - (1.9 - 1.0) * p11 / dz) * 0.5 * h);
+	int y1 = (int)floor((1.0 - (1.2 - 1.0) * p11 / dz) * 0.5 * h);
+	int x0 = (int)ceil(edge + k - 0.5); /* pixel centres x + 0.5 >= edge + k */
+	double r = 0, g = 0;
+	for (int y = y0; y <= y1; y++)
+		for (int x = x0; x < x0 + 3; x++) {
+			uint32_t i = (uint32_t)(y * (int)w + x) * 4;
+			r += img[i];
+			g += img[i + 1];
+		}
+	if (edge_out)
+		*edge_out = edge;
+	return r / g;
 }
 
 /* Cornell box at 1 spp: SVGF after 8 frames against 1 raw frame, both
@@ -332,22 +364,60 @@ TEST(svgf_lowers_rmse)
 		SKIP("no Vulkan device");
 	enum { RW = 48, RH = 36 };
 	static uint8_t ref[RW * RH * 4], raw[RW * RH * 4], den[RW * RH * 4];
+	static float ref_h[RW * RH * 4], den_h[RW * RH * 4];
 	struct render_options o = {.width = RW, .height = RH, .spp = 64, .bounces = 8, .accumulate = true, .seed = 7};
-	CHECK(render_ldr(&o, 8, ref) == 0, "reference");
+	CHECK(render_ldr(&o, 8, ref, ref_h) == 0, "reference");
 	o = (struct render_options){.width = RW, .height = RH, .spp = 1, .bounces = 8};
-	CHECK(render_ldr(&o, 8, raw) == 0, "raw");
+	CHECK(render_ldr(&o, 8, raw, NULL) == 0, "raw");
 	o.mode = SVGF_MODE_SVGF;
 	o.iterations = 5;
 	o.history_tap = 1;
 	o.color_alpha = 0.2f;
 	o.moments_alpha = 0.2f;
-	CHECK(render_ldr(&o, 8, den) == 0, "svgf");
+	CHECK(render_ldr(&o, 8, den, den_h) == 0, "svgf");
 	double e_raw = rmse(raw, ref, RW * RH), e_svgf = rmse(den, ref, RW * RH);
 	printf("    RMSE vs 512 spp (8-bit units): raw 1 spp %.2f, SVGF 8 frames x 1 spp %.2f: factor %.2f\n", e_raw,
 	       e_svgf, e_raw / e_svgf);
 	/* measured 2.49 (the reference's own noise is ~16 of the 31: a 4096-spp
 	 * reference takes 40 s on lavapipe and gives 2.78); 2x leaves margin */
 	CHECK(e_svgf * 2.0 < e_raw, "SVGF RMSE %.2f is not 2x below raw %.2f", e_svgf, e_raw);
+}
+
+
+/* Walls keep their colours: on the white back wall k = 2 px right of the
+ * red wall (96x72: 48x36 is too coarse to tell bleeding from noise), the
+ * red/green ratio of SVGF (mean over seeds 0..3, 8 frames x 1 spp each)
+ * against a 256-spp reference's. Measured: SVGF -13% (it smooths the real
+ * indirect red along the wall and darkens sparse samples: mean luminance
+ * 0.88 of the reference's); with demodulation off and only luminance
+ * edge-stopping (red radiance filtered into the white wall) +12%. Bounds:
+ * no more red than the reference's + 5%, no less than -25%. */
+TEST(walls_keep_colours)
+{
+	enum { RW = 96, RH = 72 };
+	static uint8_t ldr[RW * RH * 4];
+	static float ref_h[RW * RH * 4], den_h[RW * RH * 4];
+	struct render_options o = {.width = RW, .height = RH, .spp = 64, .bounces = 8, .accumulate = true, .seed = 7};
+	CHECK(render_ldr(&o, 4, ldr, ref_h) == 0, "reference");
+	o = (struct render_options){.width = RW, .height = RH, .spp = 1, .bounces = 8, .mode = SVGF_MODE_SVGF,
+				    .iterations = 5, .history_tap = 1, .color_alpha = 0.2f, .moments_alpha = 0.2f};
+	const int k = 2;
+	double edge, q_ref = red_green(ref_h, RW, RH, k, &edge), q = 0, lum_ref = 0, lum_den = 0;
+	for (uint32_t i = 0; i < RW * RH; i++)
+		lum_ref += lum(&ref_h[i * 4]);
+	for (uint32_t seed = 0; seed < 4; seed++) {
+		o.seed = seed;
+		CHECK(render_ldr(&o, 8, ldr, den_h) == 0, "svgf seed %u", seed);
+		q += red_green(den_h, RW, RH, k, NULL) / 4;
+		for (uint32_t i = 0; i < RW * RH; i++)
+			lum_den += lum(&den_h[i * 4]) / 4;
+	}
+	double rel = q / q_ref - 1.0;
+	printf("    red wall edge at x = %.2f px; %d px right of it, red/green: reference %.3f, SVGF %.3f (%+.1f%%); "
+	       "mean luminance SVGF / reference %.3f\n",
+	       edge, k, q_ref, q, 100.0 * rel, lum_den / lum_ref);
+	CHECK(rel < 0.05, "red bleeds onto the white wall: red/green %.3f vs reference %.3f", q, q_ref);
+	CHECK(rel > -0.25, "the white wall lost the reference's red bounce light: %.3f vs %.3f", q, q_ref);
 }
 
 int
@@ -368,6 +438,7 @@ main(void)
 	RUN(nan_inf_sanitised);
 	RUN(motion_vectors);
 	RUN(svgf_lowers_rmse);
+	RUN(walls_keep_colours);
 	if (have_gpu) {
 		uint32_t errors = G.validation_errors;
 		if (gpu_destroy(&G) != 0 || errors != 0) {
