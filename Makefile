@@ -54,7 +54,7 @@ SHADER_HDRS := $(foreach s,$(SHADER_SRCS),$(SHO)/$(call shader_id,$(s)).h)
 UNIT_SRCS := $(sort $(wildcard tests/unit/test_*.c))
 GPU_SRCS  := $(sort $(wildcard tests/gpu/test_*.c))
 TEST_BINS := $(UNIT_SRCS:tests/unit/%.c=$(O)/tests/%) $(GPU_SRCS:tests/gpu/%.c=$(O)/tests/%)
-TEST_SUPPORT := $(O)/obj/tests_support.o
+TEST_SUPPORT := $(O)/obj/tests_support.o $(O)/obj/tests_svgf_ref.o
 
 .PHONY: all deps-test debug asan test unit-test board-test bench run lint fuzz install clean help deps shaders
 all: $(O)/faust
@@ -104,7 +104,7 @@ $(SHO)/shaders_all.h: $(SHADER_HDRS) Makefile
 shaders: $(SHO)/shaders_all.h
 
 # >>tests
-$(O)/obj/tests_support.o: tests/support.c tests/support.h
+$(O)/obj/tests_%.o: tests/%.c tests/%.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) -Itests $(ALL_CFLAGS) -Wno-missing-prototypes -c -o $@ $<
 

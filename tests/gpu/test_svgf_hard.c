@@ -17,6 +17,7 @@
 #include "scene.h"
 #include "shared.h"
 #include "support.h"
+#include "svgf_ref.h"
 
 #include <cglm/cglm.h>
 #include <math.h>
@@ -418,6 +419,120 @@ TEST(flat_plane)
 	renderer_destroy(&r);
 }
 
+/* random rgb in [0, 2) with 1 pixel in 50 a 1e3 firefly (exercises the clamp) */
+static void
+fill_random(struct renderer *r, float *copy)
+{
+	for (uint32_t i = 0; i < N; i++) {
+		bool ff = rnd() < 0.02;
+		for (int k = 0; k < 4; k++)
+			r->sv.test_map[i * 4 + (uint32_t)k] = k == 3 ? 1.0f : (float)(ff ? 1e3 * rnd() : 2.0 * rnd());
+	}
+	memcpy(copy, r->sv.test_map, sizeof(float) * 4 * N);
+}
+
+/* |gpu - cpu| over max(|cpu|, floor), worst over all pixels and channels */
+static double
+worst_rel(const float *gpu, const float *cpu, int channels, double floor_)
+{
+	double worst = 0;
+	for (uint32_t i = 0; i < N; i++)
+		for (int k = 0; k < channels; k++) {
+			double a = gpu[i * 4 + (uint32_t)k], b = cpu[i * 4 + (uint32_t)k];
+			double e = fabs(a - b) / fmax(fabs(b), floor_);
+			worst = isfinite(a) ? fmax(worst, e) : INFINITY;
+		}
+	return worst;
+}
+
+/* The temporal pass on random input against svgf_ref_temporal, with the
+ * box moving 2 units (4.2 px) a frame and the camera 0.15 px (bilinear taps, the
+ * 3x3 fallback and disocclusions all occur). */
+TEST(cpu_temporal)
+{
+	struct scene s;
+	build_scene_at(&s, true, 8.0f, 9.95f, 4.0f);
+	memset(cam_keys, 0, sizeof(cam_keys));
+	cam_keys[3] = 0.3f;
+	s.camera.anim.kind = SCENE_ANIM_PATH;
+	s.camera.anim.key_count = 2;
+	s.camera.anim.key_times = key_times;
+	s.camera.anim.key_pos = cam_keys;
+	struct renderer r;
+	struct render_options o = opts(SVGF_MODE_TEMPORAL, 0.2f, 0);
+	CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+	static float in[N * 4], hist[N * 4], momp[N * 4], dmp[N * 4], nip[N * 4], dmc[N * 4], nic[N * 4];
+	static float out[N * 4], mom[N * 4], ref_out[N * 4], ref_mom[N * 4];
+	double wc = 0, wm = 0;
+	uint32_t partial = 0, restarts = 0;
+	for (int f = 0; f < 4; f++) {
+		double t = f * 0.25, pt = f ? (f - 1) * 0.25 : 0;
+		if (f > 0) {
+			uint32_t p = last_slot(&r);
+			CHECK(grab(&r, r.sv.hist[p], hist) == 0 && grab(&r, r.sv.mom[p], momp) == 0 &&
+				      grab(&r, r.gb.dm[p], dmp) == 0 && grab(&r, r.gb.ni[p], nip) == 0,
+			      "read previous");
+		}
+		fill_random(&r, in);
+		CHECK(renderer_frame(&r, t, pt) == 0, "frame");
+		uint32_t c = last_slot(&r);
+		CHECK(grab(&r, r.sv.ping[1], out) == 0 && grab(&r, r.sv.mom[c], mom) == 0 &&
+			      grab(&r, r.gb.dm[c], dmc) == 0 && grab(&r, r.gb.ni[c], nic) == 0,
+		      "read");
+		struct svgf_ref_gbuf cur = {dmc, nic}, prev = {dmp, nip};
+		svgf_ref_temporal(W, H, in, cur, prev, hist, momp, f > 0, 0.2f, 0.2f, ref_out, ref_mom);
+		wc = fmax(wc, worst_rel(out, ref_out, 4, 1e-3));
+		wm = fmax(wm, worst_rel(mom, ref_mom, 3, 1e-3));
+		for (uint32_t i = 0; i < N; i++) {
+			partial += fabsf(dmc[i * 4 + 2] - roundf(dmc[i * 4 + 2])) > 0.05f;
+			restarts += f > 0 && ref_mom[i * 4 + 2] == 1.0f;
+		}
+	}
+	printf("    temporal vs CPU, 4 frames: worst colour/variance %.2g, moments %.2g relative; %u pixel-frames "
+	       "with fractional motion, %u disoccluded\n",
+	       wc, wm, partial, restarts);
+	CHECK(restarts > 0, "no disocclusion in the sequence");
+	CHECK(partial > N, "only %u pixel-frames reproject between pixels", partial);
+	/* the same fp32 operations in the same order; the GPU may fuse
+	 * multiply-adds: a few ulps, amplified by d^2 in the variance */
+	CHECK(wc < 1e-5, "temporal colour/variance differs from the CPU reference by %.3g relative", wc);
+	CHECK(wm < 1e-5, "temporal moments differ from the CPU reference by %.3g relative", wm);
+	renderer_destroy(&r);
+}
+
+/* The last a-trous step (iterations k: step 2^(k-1), ping[(k-1)%2] to
+ * ping[k%2]) on random input against svgf_ref_atrous. The Cornell box's
+ * G-buffer: walls at 90 degrees, a sphere, box edges. */
+TEST(cpu_atrous)
+{
+	for (uint32_t k = 1; k <= 3; k++) {
+		struct scene s;
+		scene_builtin_cornell(&M.permanent, &s);
+		struct renderer r;
+		struct render_options o = opts(SVGF_MODE_SVGF, 0.2f, k);
+		CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+		static float in[N * 4], a[N * 4], b[N * 4], dm[N * 4], ni[N * 4], ref[N * 4];
+		double worst = 0;
+		for (int f = 0; f < 3; f++) {
+			fill_random(&r, in);
+			CHECK(renderer_frame(&r, 0, 0) == 0, "frame");
+			uint32_t c = last_slot(&r);
+			CHECK(grab(&r, r.sv.ping[(k - 1) % 2], a) == 0 && grab(&r, r.sv.ping[k % 2], b) == 0 &&
+				      grab(&r, r.gb.dm[c], dm) == 0 && grab(&r, r.gb.ni[c], ni) == 0,
+			      "read");
+			struct svgf_ref_gbuf cur = {dm, ni};
+			svgf_ref_atrous(W, H, a, cur, 1 << (k - 1), ref);
+			worst = fmax(worst, worst_rel(b, ref, 4, 1e-2));
+		}
+		printf("    a-trous step %u vs CPU: worst %.2g relative\n", 1u << (k - 1), worst);
+		/* weights through exp and pow(x, 128): GPU exp/pow are within a
+		 * few ulps relative, pow's error is 128x log2's; 1e-4 */
+		CHECK(worst < 1e-4, "a-trous step %u differs from the CPU reference by %.3g relative", 1u << (k - 1),
+		      worst);
+		renderer_destroy(&r);
+	}
+}
+
 int
 main(void)
 {
@@ -436,6 +551,8 @@ main(void)
 	RUN(moving_object);
 	RUN(fast_object);
 	RUN(flat_plane);
+	RUN(cpu_temporal);
+	RUN(cpu_atrous);
 	uint32_t errors = G.validation_errors;
 	if (gpu_destroy(&G) != 0 || errors != 0) {
 		printf("FAIL validation: %u validation errors\n", errors);
