@@ -1,6 +1,8 @@
 /* cli.c: option table, parser and help (see cli.h). */
 #include "cli.h"
 
+#include "dump.h"
+
 #include "board.h"
 #include "err.h"
 #include "present.h"
@@ -52,6 +54,8 @@ static const struct option options[] = {
 	{"--color-alpha", ARG_FLOAT, OFF(render.color_alpha), RENDERING, 0, 0, "A", "temporal colour EMA weight in 0..1 (default 0.2)"},
 	{"--moments-alpha", ARG_FLOAT, OFF(render.moments_alpha), RENDERING, 0, 0, "A", "temporal moments EMA weight in 0..1 (default 0.2)"},
 	{"--out", ARG_STRING, OFF(out), CMD(RENDER), 0, 0, "PATH", "output .png or .pfm; a %d writes every frame (default faust.png)"},
+	{"--view", ARG_STRING, OFF(view), CMD(RENDER), 0, 0, "NAME", "write an SVGF buffer instead: motion|depth|normal|id|albedo|variance|history|iteration:K"},
+	{"--dump", ARG_STRING, OFF(dump_dir), CMD(RENDER), 0, 0, "DIR", "write every SVGF input and output of each frame as PFM, listed in DIR/index.json"},
 	{"--device", ARG_STRING, OFF(device), PLANNING | CMD(SELFTEST), 0, 0, "NAME|INDEX", "Vulkan device (default: a GPU with ray tracing, else lavapipe)"},
 	{"--validate", ARG_FLAG, OFF(validate), PLANNING | CMD(SELFTEST), 0, 0, NULL, "VK_LAYER_KHRONOS_validation on; any error exits 8 (also FAUST_VALIDATE=1)"},
 	{"--arena-mib", ARG_U32, OFF(arena_mib), ~0u, MEM_MIN_MIB, 1u << 20, "N", "host memory reserved at start (default 512)"},
@@ -107,6 +111,8 @@ cli_usage(FILE *out, uint32_t command)
 		snprintf(lhs, sizeof(lhs), "%s%s%s", o->name, o->arg ? " " : "", o->arg ? o->arg : "");
 		fprintf(out, "  %-30s %s\n", lhs, o->help);
 	}
+	if (command == CLI_CMD_RENDER)
+		fprintf(out, "\n%s", dump_view_help);
 }
 
 static int __attribute__((format(printf, 1, 2)))

@@ -9,6 +9,7 @@
 #include "mem.h"
 #include "present.h"
 #include "memreport.h"
+#include "dump.h"
 #include "renderer.h"
 #include "scene.h"
 #include "selftest.h"
@@ -70,6 +71,8 @@ static int
 cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 {
 	TRY(check_out_path(c->out));
+	struct dump dp; /* --view, --dump */
+	TRY(dump_prepare(&dp, c->view, c->dump_dir, &c->render));
 	struct scene s;
 	TRY(scene_open(&m->permanent, c->scene, &s));
 	struct renderer r;
@@ -82,6 +85,8 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 		double t = (double)f * s.time_step;
 		double prev = f == 0 ? t : t - s.time_step;
 		st = renderer_frame(&r, t, prev);
+		if (st == 0)
+			st = dump_frame(&dp, &r, m, f);
 		if (st == 0 && each) {
 			char path[1024];
 			frame_path(path, sizeof(path), c->out, f);
@@ -96,7 +101,9 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 	if (tty)
 		fputc('\n', stderr);
 	if (st == 0 && !each)
-		st = write_output(&r, m, c->out);
+		st = dp.view ? dump_write_view(&dp, &r, m, c->out) : write_output(&r, m, c->out);
+	if (dump_finish(&dp) != 0 && st == 0)
+		st = FAUST_EXIT_IO;
 	if (st == 0 && c->memory_report)
 		st = memreport_renderer(stdout, &r, c->json);
 	renderer_destroy(&r);

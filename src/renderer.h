@@ -37,6 +37,8 @@ struct render_options {
 	uint32_t history_tap;   /* colour history after this iteration (0: unfiltered) */
 	float color_alpha, moments_alpha; /* temporal EMA weights */
 	bool svgf_test_input;   /* test hook: upload r->sv.test_map instead of tracing */
+	bool svgf_readback;     /* --view/--dump: host readback of the SVGF buffers (svgf.h) */
+	uint32_t svgf_snap_iteration; /* --view iteration:K: the a-trous iteration kept */
 };
 
 /* GPU timestamps per pass, in frame order */

@@ -38,11 +38,17 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 	}
 	TRY(gpumem_image(m, "SVGF ping", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->ping[0]));
 	TRY(gpumem_image(m, "SVGF pong", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->ping[1]));
-	if (!o->test_input)
+	if (!o->test_input && !o->readback)
 		return 0;
 	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-	TRY(gpumem_buffer(m, "SVGF test input", GPUMEM_PASS_UNIFORM, (VkDeviceSize)w * h * 16,
-			  VK_BUFFER_USAGE_TRANSFER_SRC_BIT, hv, 0, &s->test_staging));
+	if (o->test_input)
+		TRY(gpumem_buffer(m, "SVGF test input", GPUMEM_PASS_UNIFORM, (VkDeviceSize)w * h * 16,
+				  VK_BUFFER_USAGE_TRANSFER_SRC_BIT, hv, 0, &s->test_staging));
+	if (o->readback) {
+		const VkImageUsageFlags cp = st | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+		TRY(gpumem_image(m, "SVGF input copy", GPUMEM_PASS_ATROUS, f32, w, h, cp, &s->snap_in));
+		TRY(gpumem_image(m, "SVGF iteration copy", GPUMEM_PASS_ATROUS, f32, w, h, cp, &s->snap_iter));
+	}
 	return gpumem_buffer(m, "SVGF test readback", GPUMEM_PASS_UNIFORM, (VkDeviceSize)w * h * 16,
 			     VK_BUFFER_USAGE_TRANSFER_DST_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT,
 			     &s->test_readback);
@@ -182,6 +188,8 @@ svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffe
 		s->final_ping = s->ping[s->o.iterations % 2];
 	if (s->o.test_input)
 		s->test_map = gpumem_get(m, s->test_staging)->map;
+	s->radiance = radiance;
+	s->gm = m;
 	TRY(descriptors_create(s, g, m, gb, radiance, uniforms));
 	TRY(compute_pipeline(s, g, "svgf_temporal_comp", &s->temporal));
 	TRY(compute_pipeline(s, g, "svgf_remodulate_comp", &s->remodulate));
@@ -236,6 +244,24 @@ dispatch(struct svgf *s, VkCommandBuffer cmd, VkPipeline pipe, VkDescriptorSet s
 		      (s->height + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y, 1);
 }
 
+/* readback: copies image src to dst between compute passes */
+static void
+snapshot(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t src, uint32_t dst)
+{
+	const VkPipelineStageFlags sh = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
+					VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR | VK_PIPELINE_STAGE_TRANSFER_BIT;
+	barrier(cmd, sh, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+		VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT);
+	VkImageCopy c = {0};
+	c.srcSubresource = (VkImageSubresourceLayers){VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+	c.dstSubresource = c.srcSubresource;
+	c.extent = (VkExtent3D){s->width, s->height, 1};
+	vkCmdCopyImage(cmd, gpumem_get(m, src)->image, VK_IMAGE_LAYOUT_GENERAL, gpumem_get(m, dst)->image,
+		       VK_IMAGE_LAYOUT_GENERAL, 1, &c);
+	barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
+		VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+}
+
 void
 svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, const uint32_t ts[SVGF_TIMER_COUNT])
 {
@@ -246,6 +272,8 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 		return;
 	}
 	bool svgf = s->o.mode == SVGF_MODE_SVGF;
+	if (s->o.readback)
+		snapshot(s, s->gm, cmd, s->radiance, s->snap_in);
 	struct svgf_push p = {{s->o.color_alpha, s->o.moments_alpha, 0, 0}, {0, 0, 0, 0}};
 	p.q[0] = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) |
 		 (!svgf || s->o.history_tap == 0 ? SV_FLAG_WRITE_HIST : 0);
@@ -262,6 +290,8 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 		p.q[0] = k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0;
 		p.q[1] = 1u << k;
 		dispatch(s, cmd, s->atrous, s->sets[slot][SVGF_STEP_ATROUS0 + k], &p);
+		if (s->o.readback && k + 1 == s->o.snap_iteration)
+			snapshot(s, s->gm, cmd, s->ping[(k + 1) % 2], s->snap_iter);
 	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_ATROUS]);
 	compute_barrier(cmd);
@@ -281,8 +311,8 @@ svgf_reset(struct svgf *s)
 int
 svgf_read(struct svgf *s, struct gpu *g, struct gpumem *m, VkCommandPool pool, uint32_t image, const float **out)
 {
-	if (!s->o.test_input)
-		return err_fail(FAUST_EXIT_USAGE, "svgf_read needs the test hook");
+	if (!s->o.test_input && !s->o.readback)
+		return err_fail(FAUST_EXIT_USAGE, "svgf_read needs the test hook or readback");
 	VkCommandBuffer cmd;
 	TRY(gpu_begin_once(g, pool, &cmd));
 	barrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,

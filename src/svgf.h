@@ -11,9 +11,14 @@
  *   remodulate  albedo * filtered + emission back into the radiance image,
  *               which resolve tonemaps
  * Raw mode plans nothing and records only its timestamps.
+ * Readback (o.readback, faust render --view/--dump): the filter's input is
+ * copied to snap_in before the temporal pass and a-trous iteration
+ * o.snap_iteration's output to snap_iter; svgf_read reads any image.
  * Test hook (test_input): the path tracer is replaced by a copy of a host
  * image (svgf.test_map, w*h rgba32f) into the radiance image, and remodulate
  * only copies, so tests feed the filter chosen inputs and read it back.
+ * test_map is one buffer for all frames in flight: wait for the frame
+ * (renderer_read) before refilling it.
  * Does not: own the G-buffer (gbuffer.c) or the radiance image (renderer.c).
  * Lifetime: svgf_plan (before gpumem_allocate), svgf_create, svgf_record per
  * frame, svgf_destroy.
@@ -35,6 +40,8 @@ struct svgf_options {
 	uint32_t history_tap; /* 0: unfiltered colour history; k: after iteration k */
 	float color_alpha, moments_alpha;
 	bool test_input;
+	bool readback;          /* --view/--dump: host readback and the two snapshot images */
+	uint32_t snap_iteration; /* with readback: a-trous iteration (1-based) copied to snap_iter; 0 none */
 };
 
 enum { SVGF_TIMER_TEMPORAL, SVGF_TIMER_VARIANCE, SVGF_TIMER_ATROUS, SVGF_TIMER_REMODULATE, SVGF_TIMER_COUNT };
@@ -51,7 +58,10 @@ struct svgf {
 	struct svgf_options o;
 	uint32_t width, height;
 	uint32_t hist[FRAME_LAG], mom[FRAME_LAG], ping[2]; /* gpumem ids */
-	uint32_t test_staging, test_readback;              /* gpumem ids, test hook only */
+	uint32_t test_staging, test_readback;              /* gpumem ids, test hook; readback also with o.readback */
+	uint32_t snap_in, snap_iter; /* gpumem ids (o.readback): this frame's filter input, iteration snap_iteration */
+	uint32_t radiance;           /* gpumem id of the renderer's radiance image */
+	struct gpumem *gm;           /* the renderer's, from svgf_create (snapshots) */
 	float *test_map;         /* test hook: host image uploaded each frame, rgba32f */
 	uint32_t final_ping;     /* ping image remodulate reads */
 	uint64_t filtered;       /* frames filtered: history valid from the second */
@@ -73,9 +83,9 @@ void svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool
 		 const uint32_t ts[SVGF_TIMER_COUNT]);
 /* Restarts the history (the next frame has no previous one). */
 void svgf_reset(struct svgf *s);
-/* Test hook: copies image (a gpumem id, rgba32f) to host memory; the GPU
- * must be idle (after renderer_read). *out: w*h*4 floats, valid until the
- * next call. */
+/* Copies image (a gpumem id, rgba32f, or rgba16f: then w*h*4 halves) to
+ * host memory; needs the test hook or o.readback; the GPU must be idle
+ * (after renderer_read). *out: valid until the next call. */
 int svgf_read(struct svgf *s, struct gpu *g, struct gpumem *m, VkCommandPool pool, uint32_t image,
 	      const float **out);
 void svgf_destroy(struct svgf *s, struct gpu *g);

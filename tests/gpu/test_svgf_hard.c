@@ -9,8 +9,10 @@
  * Inputs come through the renderer's test hook (render_options
  * .svgf_test_input); history lengths are read from the moments image (z).
  */
+#include "dump.h"
 #include "err.h"
 #include "gpu.h"
+#include "image.h"
 #include "mem.h"
 #include "meshgen.h"
 #include "renderer.h"
@@ -533,6 +535,88 @@ TEST(cpu_atrous)
 	}
 }
 
+/* faust render --view iteration:1 --dump DIR through dump.h: the dumped
+ * input is exactly what was fed, index.json lists 11 buffers a frame, and
+ * the iteration-1 snapshot of a 3-iteration run equals the final output of
+ * a 1-iteration run on the same inputs (history from the temporal pass,
+ * history_tap 0, so later iterations do not feed back). */
+TEST(dump_and_view)
+{
+	char dir[] = "/tmp/faust_dump_XXXXXX";
+	CHECK(mkdtemp(dir) != NULL, "mkdtemp");
+	static float in[2][N * 4], snap[N * 4];
+	uint32_t saved = rng_state;
+	for (int pass = 0; pass < 2; pass++) {
+		struct scene s;
+		scene_builtin_cornell(&M.permanent, &s);
+		struct render_options o = opts(SVGF_MODE_SVGF, 0.2f, pass == 0 ? 3 : 1);
+		o.history_tap = 0;
+		struct dump d;
+		memset(&d, 0, sizeof(d));
+		if (pass == 0)
+			CHECK(dump_prepare(&d, "iteration:1", dir, &o) == 0, "dump_prepare");
+		struct renderer r;
+		CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+		rng_state = saved;
+		for (uint32_t f = 0; f < 2; f++) {
+			fill_random(&r, in[f]);
+			/* test_map is one staging buffer: wait before refilling it */
+			CHECK(renderer_frame(&r, 0, 0) == 0 && renderer_read(&r, NULL, NULL) == 0, "frame");
+			if (pass == 0)
+				CHECK(dump_frame(&d, &r, &M, f) == 0, "dump_frame");
+		}
+		char path[256];
+		snprintf(path, sizeof(path), "%s/view.pfm", dir);
+		if (pass == 0) {
+			CHECK(dump_write_view(&d, &r, &M, path) == 0, "dump_write_view");
+			CHECK(dump_finish(&d) == 0, "dump_finish");
+			arena_temp t = arena_temp_begin(&M.permanent);
+			float *rgb;
+			uint32_t w, h;
+			CHECK(image_read_pfm(&M.permanent, path, &rgb, &w, &h) == 0 && w == W && h == H, "view.pfm");
+			for (uint32_t i = 0; i < N; i++)
+				for (int k = 0; k < 3; k++)
+					snap[i * 4 + (uint32_t)k] = rgb[i * 3 + (uint32_t)k];
+			snprintf(path, sizeof(path), "%s/f0001_input.pfm", dir);
+			CHECK(image_read_pfm(&M.permanent, path, &rgb, &w, &h) == 0 && w == W && h == H, "input.pfm");
+			uint32_t diff = 0;
+			for (uint32_t i = 0; i < N; i++)
+				for (int k = 0; k < 3; k++)
+					diff += rgb[i * 3 + (uint32_t)k] != in[1][i * 4 + (uint32_t)k];
+			CHECK(diff == 0, "%u dumped input values differ from the fed ones", diff);
+
+			arena_temp_end(t);
+		} else {
+			const float *fin;
+			CHECK(renderer_read(&r, NULL, NULL) == 0 &&
+				      svgf_read(&r.sv, &G, &r.gm, r.cmd_pool, r.sv.final_ping, &fin) == 0,
+			      "read");
+			uint32_t diff = 0;
+			for (uint32_t i = 0; i < N; i++)
+				for (int k = 0; k < 3; k++)
+					diff += fin[i * 4 + (uint32_t)k] != snap[i * 4 + (uint32_t)k];
+			printf("    iteration 1 of 3 vs a 1-iteration run: %u of %u values differ\n", diff, N * 3);
+			CHECK(diff == 0, "the iteration-1 view differs from a 1-iteration run in %u values", diff);
+		}
+		renderer_destroy(&r);
+	}
+	char path[256], buf[16384];
+	snprintf(path, sizeof(path), "%s/index.json", dir);
+	FILE *f = fopen(path, "r");
+	size_t len = f ? fread(buf, 1, sizeof(buf) - 1, f) : 0;
+	if (f)
+		fclose(f);
+	buf[len] = 0;
+	uint32_t entries = 0;
+	for (const char *p = buf; (p = strstr(p, "\"frame\"")) != NULL; p++)
+		entries++;
+	CHECK(entries == 22, "index.json lists %u entries, expected 2 frames x 11", entries);
+	CHECK(buf[0] == '[' && strstr(buf, "\"units\"") != NULL, "index.json is not a list with units");
+	char cmd[300];
+	snprintf(cmd, sizeof(cmd), "rm -rf '%s'", dir);
+	CHECK(system(cmd) == 0, "rm");
+}
+
 int
 main(void)
 {
@@ -553,6 +637,7 @@ main(void)
 	RUN(flat_plane);
 	RUN(cpu_temporal);
 	RUN(cpu_atrous);
+	RUN(dump_and_view);
 	uint32_t errors = G.validation_errors;
 	if (gpu_destroy(&G) != 0 || errors != 0) {
 		printf("FAIL validation: %u validation errors\n", errors);

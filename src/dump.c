@@ -1,0 +1,260 @@
+/* dump.c: --view and --dump (see dump.h). */
+#include "dump.h"
+
+#include "err.h"
+#include "image.h"
+#include "shared.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char dump_view_help[] =
+	"--view PNG mapping: motion 0.5 + (dx, dy) / 16 (+-8 px full scale); depth 1 - z / max z (sky black);\n"
+	"  normal 0.5 + n / 2; id a colour per instance (sky black); albedo as is; variance sqrt(var) / its max;\n"
+	"  history n / 32; iteration:K x / (1 + x). PFM: the floats as they are.\n";
+
+static const char *const view_names[] = {
+	[DUMP_VIEW_MOTION] = "motion", [DUMP_VIEW_DEPTH] = "depth",       [DUMP_VIEW_NORMAL] = "normal",
+	[DUMP_VIEW_ID] = "id",         [DUMP_VIEW_ALBEDO] = "albedo",     [DUMP_VIEW_VARIANCE] = "variance",
+	[DUMP_VIEW_HISTORY] = "history", [DUMP_VIEW_ITERATION] = "iteration",
+};
+
+int
+dump_prepare(struct dump *d, const char *view, const char *dir, struct render_options *o)
+{
+	memset(d, 0, sizeof(*d));
+	d->dir = dir;
+	if (view) {
+		for (uint32_t i = 1; i < ARRAY_SIZE(view_names); i++) {
+			size_t n = strlen(view_names[i]);
+			if (strncmp(view, view_names[i], n) != 0)
+				continue;
+			if (i == DUMP_VIEW_ITERATION && view[n] == ':') {
+				char *end;
+				unsigned long k = strtoul(view + n + 1, &end, 10);
+				if (*end == '\0' && k >= 1 && k <= SV_MAX_ITERATIONS) {
+					d->view = i;
+					d->iteration = (uint32_t)k;
+				}
+			} else if (view[n] == '\0' && i != DUMP_VIEW_ITERATION) {
+				d->view = i;
+			}
+		}
+		if (d->view == DUMP_VIEW_NONE)
+			return err_fail(FAUST_EXIT_USAGE,
+					"--view %s: one of motion, depth, normal, id, albedo, variance, history, "
+					"iteration:K (K 1..%d)",
+					view, SV_MAX_ITERATIONS);
+	}
+	if ((d->view || dir) && o->mode == SVGF_MODE_RAW)
+		return err_fail(FAUST_EXIT_USAGE, "--view and --dump need --mode temporal or svgf");
+	if (d->view == DUMP_VIEW_ITERATION && (o->mode != SVGF_MODE_SVGF || d->iteration > o->iterations))
+		return err_fail(FAUST_EXIT_USAGE, "--view iteration:%u needs --mode svgf and --iterations >= %u",
+				d->iteration, d->iteration);
+	o->svgf_readback = d->view || dir;
+	o->svgf_snap_iteration = d->view == DUMP_VIEW_ITERATION ? d->iteration : 0;
+	if (dir) {
+		char path[1024];
+		snprintf(path, sizeof(path), "%s/index.json", dir);
+		d->index = fopen(path, "w");
+		if (!d->index)
+			return err_fail(FAUST_EXIT_IO, "%s: %s", path, strerror(errno));
+		fputs("[\n", d->index);
+	}
+	return 0;
+}
+
+static float
+half_to_float(uint16_t h)
+{
+	uint32_t e = (h >> 10) & 31u, m = h & 1023u;
+	float v = e == 0 ? ldexpf((float)m, -24) : e == 31 ? (m ? NAN : INFINITY) : ldexpf((float)(m | 1024u), (int)e - 25);
+	return (h & 0x8000u) ? -v : v;
+}
+
+/* image (gpumem id) of the last frame into out (w*h*4 floats) */
+static int
+read_image(struct renderer *r, uint32_t image, float *out)
+{
+	const float *p;
+	TRY(renderer_read(r, NULL, NULL));
+	TRY(svgf_read(&r->sv, r->g, &r->gm, r->cmd_pool, image, &p));
+	size_t n = (size_t)r->o.width * r->o.height * 4;
+	if (gpumem_get(&r->gm, image)->format == VK_FORMAT_R16G16B16A16_SFLOAT) {
+		const uint16_t *hp = (const uint16_t *)(const void *)p;
+		for (size_t i = 0; i < n; i++)
+			out[i] = half_to_float(hp[i]);
+	} else {
+		memcpy(out, p, n * sizeof(float));
+	}
+	return 0;
+}
+
+static uint32_t
+last_slot(const struct renderer *r)
+{
+	return (uint32_t)((r->frame - 1) % FRAME_LAG);
+}
+
+/* out = channels (c0, c1, c2) of in; -1 gives 0 */
+static void
+pick(const float *in, float *out, size_t n, int c0, int c1, int c2)
+{
+	const int c[3] = {c0, c1, c2};
+	for (size_t i = 0; i < n; i++)
+		for (int k = 0; k < 3; k++)
+			out[i * 3 + (size_t)k] = c[k] < 0 ? 0.0f : in[i * 4 + (size_t)c[k]];
+}
+
+struct dump_buffer {
+	const char *name, *meaning, *units;
+	int c[3];
+};
+
+enum { DB_INPUT, DB_DEPTH, DB_MOTION, DB_NORMAL, DB_ID, DB_ALBEDO, DB_EMISSION, DB_MOMENTS, DB_HISTORY, DB_FILTERED, DB_OUTPUT, DB_N };
+
+static const struct dump_buffer buffers[DB_N] = {
+	[DB_INPUT] = {"input", "path tracer output, demodulated: (radiance - emission) / albedo", "radiance / albedo", {0, 1, 2}},
+	[DB_DEPTH] = {"depth", "linear view depth, its screen gradient fwidth, 0", "scene units, scene units per pixel", {0, 1, -1}},
+	[DB_MOTION] = {"motion", "offset to the surface point's previous-frame position (x right, y down), 0", "pixels", {2, 3, -1}},
+	[DB_NORMAL] = {"normal", "world shading normal", "unit vector", {0, 1, 2}},
+	[DB_ID] = {"id", "instance id + 1 (0 = sky), in all three channels", "integer", {3, 3, 3}},
+	[DB_ALBEDO] = {"albedo", "albedo of the visible surface (demodulation)", "reflectance", {0, 1, 2}},
+	[DB_EMISSION] = {"emission", "front-side emission of the visible surface", "radiance", {0, 1, 2}},
+	[DB_MOMENTS] = {"moments", "temporal mean luminance, luminance variance, history length", "luminance, luminance^2, frames", {0, 1, 2}},
+	[DB_HISTORY] = {"colour_history", "colour history this frame leaves for the next", "radiance / albedo", {0, 1, 2}},
+	[DB_FILTERED] = {"filtered", "filter output before remodulation (rgb); variance dropped", "radiance / albedo", {0, 1, 2}},
+	[DB_OUTPUT] = {"output", "remodulated result: albedo * filtered + emission", "radiance", {0, 1, 2}},
+};
+
+static uint32_t
+source(struct renderer *r, uint32_t b)
+{
+	uint32_t s = last_slot(r);
+	switch (b) {
+	case DB_INPUT: return r->sv.snap_in;
+	case DB_DEPTH: case DB_MOTION: return r->gb.dm[s];
+	case DB_NORMAL: case DB_ID: return r->gb.ni[s];
+	case DB_ALBEDO: return r->gb.albedo;
+	case DB_EMISSION: return r->gb.emission;
+	case DB_MOMENTS: return r->sv.mom[s];
+	case DB_HISTORY: return r->sv.hist[s];
+	case DB_FILTERED: return r->sv.final_ping;
+	default: return r->radiance;
+	}
+}
+
+int
+dump_frame(struct dump *d, struct renderer *r, struct mem *m, uint32_t frame)
+{
+	if (!d->dir)
+		return 0;
+	size_t n = (size_t)r->o.width * r->o.height;
+	arena_temp t = arena_temp_begin(&m->permanent);
+	float *img = arena_push(&m->permanent, float, n * 4);
+	float *rgb = arena_push(&m->permanent, float, n * 3);
+	int st = 0;
+	for (uint32_t b = 0; b < DB_N && st == 0; b++) {
+		if (b == DB_OUTPUT) {
+			const float *hdr;
+			st = renderer_read(r, NULL, &hdr);
+			if (st == 0)
+				memcpy(img, hdr, n * 4 * sizeof(float));
+		} else {
+			st = read_image(r, source(r, b), img);
+		}
+		if (st != 0)
+			break;
+		const struct dump_buffer *db = &buffers[b];
+		pick(img, rgb, n, db->c[0], db->c[1], db->c[2]);
+		char file[64], path[1024];
+		snprintf(file, sizeof(file), "f%04u_%s.pfm", frame, db->name);
+		snprintf(path, sizeof(path), "%s/%s", d->dir, file);
+		st = image_write_pfm(path, rgb, r->o.width, r->o.height, 3, r->o.width * 3);
+		if (st == 0)
+			fprintf(d->index,
+				"%s  {\"frame\": %u, \"buffer\": \"%s\", \"file\": \"%s\", \"meaning\": \"%s\", "
+				"\"units\": \"%s\"}",
+				d->entries++ ? ",\n" : "", frame, db->name, file, db->meaning, db->units);
+	}
+	arena_temp_end(t);
+	return st;
+}
+
+static uint8_t
+u8(float v)
+{
+	v = v != v ? 0.0f : fminf(fmaxf(v, 0.0f), 1.0f);
+	return (uint8_t)lrintf(v * 255.0f);
+}
+
+int
+dump_write_view(struct dump *d, struct renderer *r, struct mem *m, const char *path)
+{
+	size_t n = (size_t)r->o.width * r->o.height;
+	uint32_t s = last_slot(r), image;
+	int c[3] = {0, 1, 2};
+	switch (d->view) {
+	case DUMP_VIEW_MOTION: image = r->gb.dm[s]; c[0] = 2; c[1] = 3; c[2] = -1; break;
+	case DUMP_VIEW_DEPTH: image = r->gb.dm[s]; c[1] = c[2] = 0; break;
+	case DUMP_VIEW_NORMAL: image = r->gb.ni[s]; break;
+	case DUMP_VIEW_ID: image = r->gb.ni[s]; c[0] = c[1] = c[2] = 3; break;
+	case DUMP_VIEW_ALBEDO: image = r->gb.albedo; break;
+	case DUMP_VIEW_VARIANCE: image = r->sv.mom[s]; c[0] = c[1] = c[2] = 1; break;
+	case DUMP_VIEW_HISTORY: image = r->sv.mom[s]; c[0] = c[1] = c[2] = 2; break;
+	default: image = r->sv.snap_iter; break;
+	}
+	arena_temp t = arena_temp_begin(&m->permanent);
+	float *img = arena_push(&m->permanent, float, n * 4);
+	float *rgb = arena_push(&m->permanent, float, n * 3);
+	int st = read_image(r, image, img);
+	if (st == 0)
+		pick(img, rgb, n, c[0], c[1], c[2]);
+	size_t len = strlen(path);
+	if (st == 0 && len >= 4 && strcmp(path + len - 4, ".pfm") == 0) {
+		st = image_write_pfm(path, rgb, r->o.width, r->o.height, 3, r->o.width * 3);
+	} else if (st == 0) {
+		float hi = 0.0f;
+		for (size_t i = 0; i < n * 3; i++)
+			hi = fmaxf(hi, rgb[i]);
+		uint8_t *px = arena_push(&m->permanent, uint8_t, n * 4);
+		for (size_t i = 0; i < n; i++) {
+			const float *v = &rgb[i * 3];
+			float o[3];
+			for (int k = 0; k < 3; k++) {
+				switch (d->view) {
+				case DUMP_VIEW_MOTION: o[k] = k < 2 ? 0.5f + v[k] / 16.0f : 0.5f; break;
+				case DUMP_VIEW_DEPTH: o[k] = v[k] > 0.0f && hi > 0.0f ? 1.0f - v[k] / hi : 0.0f; break;
+				case DUMP_VIEW_NORMAL: o[k] = 0.5f + 0.5f * v[k]; break;
+				case DUMP_VIEW_ID: {
+					uint32_t id = (uint32_t)v[0] * 2654435761u; /* Knuth's multiplicative hash */
+					o[k] = v[0] == 0.0f ? 0.0f : 0.25f + 0.75f * (float)((id >> (8 * k + 8)) & 255u) / 255.0f;
+					break;
+				}
+				case DUMP_VIEW_VARIANCE: o[k] = hi > 0.0f ? sqrtf(fmaxf(v[k], 0.0f) / hi) : 0.0f; break;
+				case DUMP_VIEW_HISTORY: o[k] = v[k] / (float)SV_MAX_HISTORY; break;
+				case DUMP_VIEW_ITERATION: o[k] = v[k] / (1.0f + v[k]); break;
+				default: o[k] = v[k]; break;
+				}
+				px[i * 4 + (size_t)k] = u8(o[k]);
+			}
+			px[i * 4 + 3] = 255;
+		}
+		st = image_write_png(&m->driver, path, px, r->o.width, r->o.height, r->o.width * 4);
+	}
+	arena_temp_end(t);
+	return st;
+}
+
+int
+dump_finish(struct dump *d)
+{
+	if (!d->index)
+		return 0;
+	fputs("\n]\n", d->index);
+	int bad = fclose(d->index) != 0;
+	d->index = NULL;
+	return bad ? err_fail(FAUST_EXIT_IO, "%s/index.json: %s", d->dir, strerror(errno)) : 0;
+}

@@ -1,0 +1,56 @@
+/* dump.h: faust render --view and --dump: the SVGF filter's intermediate
+ * buffers on disk.
+ *
+ * --view NAME writes one buffer of the last frame instead of the final
+ * image: PFM floats as they are, or PNG mapped to be visible (see
+ * dump_view_help). --dump DIR writes every input and output of the filter
+ * for each frame as PFM, DIR/f<frame>_<buffer>.pfm, listed in
+ * DIR/index.json (frame, buffer, file, meaning, units).
+ * Both need --mode temporal or svgf (raw mode has no G-buffer) and turn on
+ * the renderer's SVGF readback (render_options.svgf_readback).
+ * Does not: create DIR (it must exist) or read anything back.
+ * Lifetime: dump_prepare before renderer_create, dump_frame after each
+ * renderer_frame, dump_write_view at the end, dump_finish always.
+ */
+#ifndef FAUST_DUMP_H
+#define FAUST_DUMP_H
+
+#include "mem.h"
+#include "renderer.h"
+
+#include <stdio.h>
+
+enum dump_view {
+	DUMP_VIEW_NONE,
+	DUMP_VIEW_MOTION,
+	DUMP_VIEW_DEPTH,
+	DUMP_VIEW_NORMAL,
+	DUMP_VIEW_ID,
+	DUMP_VIEW_ALBEDO,
+	DUMP_VIEW_VARIANCE,
+	DUMP_VIEW_HISTORY,
+	DUMP_VIEW_ITERATION,
+};
+
+struct dump {
+	uint32_t view;      /* enum dump_view */
+	uint32_t iteration; /* DUMP_VIEW_ITERATION: K, 1-based */
+	const char *dir;    /* NULL: no --dump */
+	FILE *index;
+	uint32_t entries;
+};
+
+/* What --help says about --view's PNG mapping. */
+extern const char dump_view_help[];
+
+/* Parses view (NULL: none) and checks dir against o; turns on o's readback.
+ * Returns 0 or FAUST_EXIT_USAGE after one line. */
+int dump_prepare(struct dump *d, const char *view, const char *dir, struct render_options *o);
+/* --dump: writes frame's buffers (the renderer's last frame). No-op without dir. */
+int dump_frame(struct dump *d, struct renderer *r, struct mem *m, uint32_t frame);
+/* --view: writes the chosen buffer of the last frame to path (.pfm or .png). */
+int dump_write_view(struct dump *d, struct renderer *r, struct mem *m, const char *path);
+/* Closes index.json. Returns 0 or FAUST_EXIT_IO. */
+int dump_finish(struct dump *d);
+
+#endif
