@@ -62,7 +62,7 @@ void main()
 					float dist = float(step) * length(vec2(xx, yy));
 					float wz = abs(dm.x - zq) / depth_sigma(dm.x, dm.y, dist);
 					float wl = abs(lc - luminance(cq.rgb)) / phi_l;
-					float wn = pow(max(dot(ni.xyz, nq.xyz), 0.0), SV_SIGMA_N);
+					float wn = normal_weight(ni.xyz, nq.xyz);
 					w = wh * wn * exp(-wz - wl);
 				}
 				sc += w * cq.rgb;

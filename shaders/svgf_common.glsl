@@ -27,6 +27,16 @@ bool inside(ivec2 q)
 	return all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, ivec2(u.size.xy)));
 }
 
+// normal edge-stopping weight max(dot, 0)^SV_SIGMA_N: 128 = 2^7, so seven
+// squarings instead of pow's exp2(128 log2 x) (a third of lavapipe's a-trous time)
+float normal_weight(vec3 a, vec3 b)
+{
+	float w = max(dot(a, b), 0.0);
+	for (int i = 0; i < 7; i++)
+		w *= w;
+	return w;
+}
+
 // depth edge-stopping scale: screen gradient times tap distance, plus a
 // relative floor so a surface facing the camera (gradient 0) still filters
 float depth_sigma(float z, float grad, float dist)

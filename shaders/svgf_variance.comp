@@ -42,7 +42,7 @@ void main()
 				continue;
 			float dist = length(vec2(dx, dy));
 			float wz = exp(-abs(dm.x - zq) / depth_sigma(dm.x, dm.y, dist));
-			float wn = pow(max(dot(ni.xyz, nq.xyz), 0.0), SV_SIGMA_N);
+			float wn = normal_weight(ni.xyz, nq.xyz);
 			float w = (dx == 0 && dy == 0) ? 1.0 : wz * wn;
 			float d = mq.x - m.x;
 			sc += w * cq.rgb;

@@ -217,7 +217,9 @@ svgf_ref_atrous(uint32_t w, uint32_t h, const float *in, struct svgf_ref_gbuf cu
 							float wz = fabsf(dm[0] - zq) / depth_sigma(dm[0], dm[1], dist);
 							float wl = fabsf(lc - lumf(cq)) / phi_l;
 							float dn = fmaxf(ni[0] * nq[0] + ni[1] * nq[1] + ni[2] * nq[2], 0.0f);
-							float wn = powf(dn, (float)SV_SIGMA_N);
+							float wn = dn; /* dn^128: seven squarings, as the shader */
+							for (int i = 0; i < 7; i++)
+								wn *= wn;
 							wt = wt * wn * expf(-wz - wl);
 						}
 						for (int k = 0; k < 3; k++)

@@ -527,9 +527,9 @@ TEST(cpu_atrous)
 			worst = fmax(worst, worst_rel(b, ref, 4, 1e-2));
 		}
 		printf("    a-trous step %u vs CPU: worst %.2g relative\n", 1u << (k - 1), worst);
-		/* weights through exp and pow(x, 128): GPU exp/pow are within a
-		 * few ulps relative, pow's error is 128x log2's; 1e-4 */
-		CHECK(worst < 1e-4, "a-trous step %u differs from the CPU reference by %.3g relative", 1u << (k - 1),
+		/* weights through exp (a few ulps on the GPU) and seven squarings
+		 * (exact order on both sides); normalised sums of 25 taps: 1e-5 */
+		CHECK(worst < 1e-5, "a-trous step %u differs from the CPU reference by %.3g relative", 1u << (k - 1),
 		      worst);
 		renderer_destroy(&r);
 	}
