@@ -55,14 +55,6 @@ dump_prepare(struct dump *d, const char *view, const char *dir, struct render_op
 				d->iteration, d->iteration);
 	o->svgf_readback = d->view || dir;
 	o->svgf_snap_iteration = d->view == DUMP_VIEW_ITERATION ? d->iteration : 0;
-	if (dir) {
-		char path[1024];
-		snprintf(path, sizeof(path), "%s/index.json", dir);
-		d->index = fopen(path, "w");
-		if (!d->index)
-			return err_fail(FAUST_EXIT_IO, "%s: %s", path, strerror(errno));
-		fputs("[\n", d->index);
-	}
 	return 0;
 }
 
@@ -151,6 +143,14 @@ dump_frame(struct dump *d, struct renderer *r, struct mem *m, uint32_t frame)
 {
 	if (!d->dir)
 		return 0;
+	if (!d->index) { /* opened here, not in dump_prepare: nothing to close if setup fails */
+		char path[1024];
+		snprintf(path, sizeof(path), "%s/index.json", d->dir);
+		d->index = fopen(path, "w");
+		if (!d->index)
+			return err_fail(FAUST_EXIT_IO, "%s: %s", path, strerror(errno));
+		fputs("[\n", d->index);
+	}
 	size_t n = (size_t)r->o.width * r->o.height;
 	arena_temp t = arena_temp_begin(&m->permanent);
 	float *img = arena_push(&m->permanent, float, n * 4);
