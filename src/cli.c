@@ -1,6 +1,8 @@
 /* cli.c: option table, parser and help (see cli.h). */
 #include "cli.h"
 
+#include "dump.h"
+
 #include "board.h"
 #include "err.h"
 #include "present.h"
@@ -53,6 +55,8 @@ static const struct option options[] = {
 	{"--color-alpha", ARG_FLOAT, OFF(render.color_alpha), RENDERING, 0, 0, "A", "temporal colour EMA weight in 0..1 (default 0.2)"},
 	{"--moments-alpha", ARG_FLOAT, OFF(render.moments_alpha), RENDERING, 0, 0, "A", "temporal moments EMA weight in 0..1 (default 0.2)"},
 	{"--out", ARG_STRING, OFF(out), CMD(RENDER) | REFACC, 0, 0, "PATH", "output .png or .pfm; a %d writes every frame (default faust.png)"},
+	{"--view", ARG_STRING, OFF(view), CMD(RENDER), 0, 0, "NAME", "write an SVGF buffer instead: motion|depth|normal|id|albedo|variance|history|iteration:K"},
+	{"--dump", ARG_STRING, OFF(dump_dir), CMD(RENDER), 0, 0, "DIR", "write every SVGF input and output of each frame as PFM, listed in DIR/index.json"},
 	{"--device", ARG_STRING, OFF(device), PLANNING | CMD(SELFTEST) | REFACC, 0, 0, "NAME|INDEX", "Vulkan device (default: a GPU with ray tracing, else lavapipe)"},
 	{"--validate", ARG_FLAG, OFF(validate), PLANNING | CMD(SELFTEST) | REFACC, 0, 0, NULL, "VK_LAYER_KHRONOS_validation on; any error exits 8 (also FAUST_VALIDATE=1)"},
 	{"--arena-mib", ARG_U32, OFF(arena_mib), ~0u, MEM_MIN_MIB, 1u << 20, "N", "host memory reserved at start (default 512)"},
@@ -120,6 +124,8 @@ cli_usage(FILE *out, uint32_t command)
 		snprintf(lhs, sizeof(lhs), "%s%s%s", o->name, o->arg ? " " : "", o->arg ? o->arg : "");
 		fprintf(out, "  %-30s %s\n", lhs, o->help);
 	}
+	if (command == CLI_CMD_RENDER)
+		fprintf(out, "\n%s", dump_view_help);
 }
 
 static int __attribute__((format(printf, 1, 2)))
@@ -242,10 +248,12 @@ _Static_assert((int)BOARD_PRESENT_KMS == (int)PRESENT_KMS && (int)BOARD_PRESENT_
 bool
 cli_given(const struct cli *c, const char *name)
 {
+	/* a name can have one entry per command family (accuracy's lists) */
+	bool any = false;
 	for (size_t i = 0; i < ARRAY_SIZE(options); i++)
 		if (strcmp(options[i].name, name) == 0)
-			return (c->given >> i) & 1;
-	return false;
+			any |= (c->given >> i) & 1;
+	return any;
 }
 
 void
