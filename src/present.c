@@ -155,17 +155,7 @@ present_create(struct present *p, struct renderer *r)
 	plci.pushConstantRangeCount = 1;
 	plci.pPushConstantRanges = &pc;
 	VK_CHECK(vkCreatePipelineLayout(g->device, &plci, &g->alloc, &p->layout));
-	VkShaderModule mod;
-	TRY(pt_shader_module(g, "present_comp", &mod));
-	VkComputePipelineCreateInfo ci = {VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-	ci.stage = (VkPipelineShaderStageCreateInfo){VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-	ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-	ci.stage.module = mod;
-	ci.stage.pName = "main";
-	ci.layout = p->layout;
-	VkResult res = vkCreateComputePipelines(g->device, VK_NULL_HANDLE, 1, &ci, &g->alloc, &p->pipeline);
-	vkDestroyShaderModule(g->device, mod, &g->alloc);
-	VK_CHECK(res);
+	TRY(pt_compute_pipeline(g, "present_comp", p->layout, &p->pipeline));
 
 	VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, KMS_BUFFERS_MAX},
 					 {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, KMS_BUFFERS_MAX}};

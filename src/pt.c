@@ -30,6 +30,23 @@ pt_shader_module(struct gpu *g, const char *name, VkShaderModule *out)
 }
 
 int
+pt_compute_pipeline(struct gpu *g, const char *name, VkPipelineLayout layout, VkPipeline *out)
+{
+	VkShaderModule mod;
+	TRY(pt_shader_module(g, name, &mod));
+	VkComputePipelineCreateInfo ci = {VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+	ci.stage = (VkPipelineShaderStageCreateInfo){VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+	ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+	ci.stage.module = mod;
+	ci.stage.pName = "main";
+	ci.layout = layout;
+	VkResult r = vkCreateComputePipelines(g->device, VK_NULL_HANDLE, 1, &ci, &g->alloc, out);
+	vkDestroyShaderModule(g->device, mod, &g->alloc); /* the pipeline keeps what it needs */
+	VK_CHECK(r);
+	return 0;
+}
+
+int
 pt_plan(struct pt *p, struct gpu *g, struct gpumem *m)
 {
 	memset(p, 0, sizeof(*p));

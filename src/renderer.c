@@ -294,17 +294,7 @@ pipelines_create(struct renderer *r)
 		.nee = r->o.nee && r->geo.light_count > 0,
 	};
 	TRY(pt_create(&r->pt, g, &r->gm, r->layout, &v));
-	VkShaderModule mod;
-	TRY(pt_shader_module(g, "resolve_comp", &mod));
-	VkComputePipelineCreateInfo ci = {VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-	ci.stage = (VkPipelineShaderStageCreateInfo){VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-	ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-	ci.stage.module = mod;
-	ci.stage.pName = "main";
-	ci.layout = r->layout;
-	VkResult res = vkCreateComputePipelines(g->device, VK_NULL_HANDLE, 1, &ci, &g->alloc, &r->resolve_pipeline);
-	vkDestroyShaderModule(g->device, mod, &g->alloc);
-	VK_CHECK(res);
+	TRY(pt_compute_pipeline(g, "resolve_comp", r->layout, &r->resolve_pipeline));
 	return 0;
 }
 

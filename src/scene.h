@@ -109,6 +109,10 @@ int scene_parse(arena *a, const char *name, const char *dir, const uint8_t *data
 /* The built-in Cornell box (red/green walls, area light, mirror sphere,
  * diffuse box); same as scenes/cornell.scene. */
 void scene_builtin_cornell(arena *a, struct scene *out);
+/* A camera at the centre of a closed diffuse sphere (radius 5, albedo rho,
+ * emission le, seen from inside): the furnace test of the path tracer, whose
+ * answer is le * sum_{k=0..B} rho^k (selftest.c, tests/gpu/test_render.c). */
+void scene_builtin_closed_sphere(arena *a, struct scene *out, float rho, float le);
 /* spec: NULL or "builtin:cornell" for the built-in box, else a scene file. */
 int scene_open(arena *a, const char *spec, struct scene *out);
 void scene_features_of(const struct scene *s, struct scene_features *f);

@@ -104,6 +104,35 @@ scene_builtin_cornell(arena *a, struct scene *s)
 	c->fov_y_deg = 37.0f;
 }
 
+void
+scene_builtin_closed_sphere(arena *a, struct scene *s, float rho, float le)
+{
+	memset(s, 0, sizeof(*s));
+	strncpy(s->name, "closed sphere (built-in)", sizeof(s->name) - 1);
+	s->time_step = 1.0 / 30.0;
+	s->meshes = arena_push(a, struct scene_mesh, 1);
+	s->mesh_count = 1;
+	meshgen_sphere(a, &s->meshes[0], 2);
+	/* reversed winding: the inside is the front (emission is one-sided) */
+	struct scene_mesh *me = &s->meshes[0];
+	for (uint32_t t = 0; t < me->triangle_count; t++) {
+		uint32_t k = me->indices[t * 3 + 1];
+		me->indices[t * 3 + 1] = me->indices[t * 3 + 2];
+		me->indices[t * 3 + 2] = k;
+	}
+	s->materials = arena_push(a, struct scene_material, 1);
+	s->material_count = 1;
+	material(&s->materials[0], "furnace", SCENE_MAT_DIFFUSE, rho, rho, rho);
+	for (int c = 0; c < 3; c++)
+		s->materials[0].emission[c] = le;
+	s->instances = arena_push(a, struct scene_instance, 1);
+	s->instance_count = 1;
+	instance(&s->instances[0], "sphere", 0, 0, (vec3){0, 0, 0}, 0, (vec3){0, 1, 0}, (vec3){5, 5, 5});
+	s->camera.target[2] = -1;
+	s->camera.up[1] = 1;
+	s->camera.fov_y_deg = 60;
+}
+
 int
 scene_open(arena *a, const char *spec, struct scene *out)
 {

@@ -106,40 +106,6 @@ render(struct st_ctx *x, const struct scene *s, const struct render_options *o, 
 
 /* >>closed sphere */
 
-/* A sphere seen from inside: the icosphere with its winding reversed so
- * its inside is the front (emission is one-sided, front faces only). */
-static void
-inside_sphere(arena *a, struct scene *s, float rho, float le)
-{
-	memset(s, 0, sizeof(*s));
-	snprintf(s->name, sizeof(s->name), "closed sphere");
-	s->time_step = 1.0 / 30.0;
-	s->meshes = arena_push(a, struct scene_mesh, 1);
-	s->mesh_count = 1;
-	meshgen_sphere(a, &s->meshes[0], 2);
-	struct scene_mesh *me = &s->meshes[0];
-	for (uint32_t t = 0; t < me->triangle_count; t++) {
-		uint32_t k = me->indices[t * 3 + 1];
-		me->indices[t * 3 + 1] = me->indices[t * 3 + 2];
-		me->indices[t * 3 + 2] = k;
-	}
-	s->materials = arena_push(a, struct scene_material, 1);
-	s->material_count = 1;
-	for (int c = 0; c < 3; c++) {
-		s->materials[0].albedo[c] = rho;
-		s->materials[0].emission[c] = le;
-	}
-	s->instances = arena_push(a, struct scene_instance, 1);
-	s->instance_count = 1;
-	mat4 id;
-	glm_mat4_identity(id);
-	glm_scale_uni(id, 5.0f);
-	memcpy(s->instances[0].transform, id, sizeof(id));
-	s->camera.target[2] = -1;
-	s->camera.up[1] = 1;
-	s->camera.fov_y_deg = 60;
-}
-
 static double
 geometric(double rho, uint32_t bounces)
 {
@@ -168,7 +134,7 @@ case_closed_sphere(struct st_ctx *x, struct st_result *r)
 	bool grows = true;
 	for (int i = 0; i < 2; i++) {
 		struct scene s;
-		inside_sphere(&x->m->permanent, &s, rhos[i], SPHERE_LE);
+		scene_builtin_closed_sphere(&x->m->permanent, &s, rhos[i], SPHERE_LE);
 		double prev = -1;
 		for (int b = 0; b < 3; b++) {
 			o.bounces = bounces[b];

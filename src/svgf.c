@@ -158,22 +158,6 @@ descriptors_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 	return 0;
 }
 
-static int
-compute_pipeline(struct svgf *s, struct gpu *g, const char *name, VkPipeline *out)
-{
-	VkShaderModule mod;
-	TRY(pt_shader_module(g, name, &mod));
-	VkComputePipelineCreateInfo ci = {VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-	ci.stage = (VkPipelineShaderStageCreateInfo){VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-	ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-	ci.stage.module = mod;
-	ci.stage.pName = "main";
-	ci.layout = s->layout;
-	VkResult r = vkCreateComputePipelines(g->device, VK_NULL_HANDLE, 1, &ci, &g->alloc, out);
-	vkDestroyShaderModule(g->device, mod, &g->alloc);
-	VK_CHECK(r);
-	return 0;
-}
 
 int
 svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t radiance,
@@ -191,11 +175,11 @@ svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffe
 	s->radiance = radiance;
 	s->gm = m;
 	TRY(descriptors_create(s, g, m, gb, radiance, uniforms));
-	TRY(compute_pipeline(s, g, "svgf_temporal_comp", &s->temporal));
-	TRY(compute_pipeline(s, g, "svgf_remodulate_comp", &s->remodulate));
+	TRY(pt_compute_pipeline(g, "svgf_temporal_comp", s->layout, &s->temporal));
+	TRY(pt_compute_pipeline(g, "svgf_remodulate_comp", s->layout, &s->remodulate));
 	if (s->o.mode == SVGF_MODE_SVGF) {
-		TRY(compute_pipeline(s, g, "svgf_variance_comp", &s->variance));
-		TRY(compute_pipeline(s, g, "svgf_atrous_comp", &s->atrous));
+		TRY(pt_compute_pipeline(g, "svgf_variance_comp", s->layout, &s->variance));
+		TRY(pt_compute_pipeline(g, "svgf_atrous_comp", s->layout, &s->atrous));
 	}
 	return 0;
 }

@@ -65,40 +65,6 @@ render(const struct scene *s, const struct render_options *o, uint32_t frames, f
 	return st;
 }
 
-/* A sphere seen from inside: the icosphere with its winding reversed so
- * its inside is the front (emission is one-sided, front faces only). */
-static void
-inside_sphere(struct scene *s, float rho, float le)
-{
-	arena *a = &mem.permanent;
-	memset(s, 0, sizeof(*s));
-	s->time_step = 1.0 / 30.0;
-	s->meshes = arena_push(a, struct scene_mesh, 1);
-	s->mesh_count = 1;
-	meshgen_sphere(a, &s->meshes[0], 2);
-	struct scene_mesh *m = &s->meshes[0];
-	for (uint32_t t = 0; t < m->triangle_count; t++) {
-		uint32_t k = m->indices[t * 3 + 1];
-		m->indices[t * 3 + 1] = m->indices[t * 3 + 2];
-		m->indices[t * 3 + 2] = k;
-	}
-	s->materials = arena_push(a, struct scene_material, 1);
-	s->material_count = 1;
-	for (int c = 0; c < 3; c++) {
-		s->materials[0].albedo[c] = rho;
-		s->materials[0].emission[c] = le;
-	}
-	s->instances = arena_push(a, struct scene_instance, 1);
-	s->instance_count = 1;
-	mat4 id;
-	glm_mat4_identity(id);
-	glm_scale_uni(id, 5.0f);
-	memcpy(s->instances[0].transform, id, sizeof(id));
-	s->camera.target[2] = -1;
-	s->camera.up[1] = 1;
-	s->camera.fov_y_deg = 60;
-}
-
 static double
 mean_channel(const float *hdr, uint32_t n, int c, double *se)
 {
@@ -135,7 +101,7 @@ TEST(closed_sphere_matches_the_geometric_series)
 		const uint32_t bounces[3] = {0, 2, 6};
 		for (int b = 0; b < 3; b++) {
 			struct scene s;
-			inside_sphere(&s, rhos[i], 2.0f);
+			scene_builtin_closed_sphere(&mem.permanent, &s, rhos[i], 2.0f);
 			struct render_options o = opts(W, H, 2, bounces[b]);
 			CHECK(render(&s, &o, 1, hdr, NULL) == 0, "render failed");
 			double expect = 2.0 * geometric(rhos[i], bounces[b]);
@@ -158,7 +124,7 @@ TEST(closed_sphere_with_russian_roulette_is_unbiased)
 	enum { W = 48, H = 32 };
 	static float hdr[W * H * 4];
 	struct scene s;
-	inside_sphere(&s, 0.7f, 1.0f);
+	scene_builtin_closed_sphere(&mem.permanent, &s, 0.7f, 1.0f);
 	struct render_options o = opts(W, H, 8, 12);
 	o.russian_roulette = true;
 	CHECK(render(&s, &o, 1, hdr, NULL) == 0, "render failed");
