@@ -60,7 +60,7 @@ scene_builtin_cornell(arena *a, struct scene *s)
 	s->mesh_count = MESH_COUNT;
 	meshgen_quad(a, &s->meshes[MESH_QUAD]);
 	meshgen_box(a, &s->meshes[MESH_BOX]);
-	meshgen_sphere(a, &s->meshes[MESH_SPHERE], 3);
+	meshgen_sphere(a, &s->meshes[MESH_SPHERE], 2);
 	/* lavapipe's BVH builder keeps triangles in the order given */
 	for (uint32_t i = 0; i < MESH_COUNT; i++)
 		(void)mesh_order_sah(a, &s->meshes[i]);

@@ -102,7 +102,7 @@ TEST(cornell_file_equals_builtin)
 	struct scene_features ff, fb;
 	scene_features_of(&f, &ff);
 	scene_features_of(&b, &fb);
-	CHECK(ff.triangles == fb.triangles && ff.triangles == 1304, "%llu triangles",
+	CHECK(ff.triangles == fb.triangles && ff.triangles == 344, "%llu triangles",
 	      (unsigned long long)ff.triangles);
 	CHECK(ff.mirrors && ff.emissive && !ff.anything_moving, "features");
 }
