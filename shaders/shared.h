@@ -135,8 +135,8 @@ F_STRUCT(LightTri) {
 #define SV_MAX_HISTORY 32.0   /* history length cap: alpha never falls below 1/32 */
 #define SV_SPATIAL_HISTORY 4.0 /* below this many frames, variance is estimated spatially (7x7) */
 #define SV_SIGMA_N 128.0      /* normal edge-stopping exponent (Schied et al. 2017); normal_weight() squares 7 times */
-#define SV_SIGMA_L 4.0        /* luminance edge-stopping scale */
-#define SV_SIGMA_Z 1.0        /* depth edge-stopping scale */
+#define SV_SIGMA_L 4.0        /* luminance edge-stopping scale (default of --sigma-l) */
+#define SV_SIGMA_Z 1.0        /* depth edge-stopping scale (default of --sigma-z) */
 #define SV_FIREFLY_K 32.0     /* temporal: a sample is clamped to this times its brightest neighbour */
 #define SV_MAX_ITERATIONS 8   /* a-trous iterations: steps 1..128 */
 /* push constants of the SVGF passes */

@@ -42,7 +42,7 @@ void main()
 				vw += k;
 			}
 		vf /= vw;
-		float phi_l = SV_SIGMA_L * sqrt(max(vf, 0.0)) + 1e-10;
+		float phi_l = pc.p.w * sqrt(max(vf, 0.0)) + 1e-10;
 		float lc = luminance(c.rgb);
 		const float h[3] = float[3](0.375, 0.25, 0.0625);
 		int step = int(pc.q.y);

@@ -4,7 +4,7 @@
 
 layout(local_size_x = PT_WORKGROUP_X, local_size_y = PT_WORKGROUP_Y) in;
 layout(set = 0, binding = SV_B_FRAME, std140) uniform Frame { FrameUniforms u; };
-// x: colour alpha, y: moments alpha; q.x SV_FLAG_*, q.y a-trous step
+// p: colour alpha, moments alpha, sigma_z, sigma_l; q: SV_FLAG_*, a-trous step, sigma_n bits
 layout(push_constant) uniform Push { vec4 p; uvec4 q; } pc;
 
 float luminance(vec3 c)
@@ -32,6 +32,9 @@ bool inside(ivec2 q)
 float normal_weight(vec3 a, vec3 b)
 {
 	float w = max(dot(a, b), 0.0);
+	float sigma_n = uintBitsToFloat(pc.q.z);
+	if (sigma_n != SV_SIGMA_N)
+		return pow(w, sigma_n);
 	for (int i = 0; i < 7; i++)
 		w *= w;
 	return w;
@@ -41,7 +44,7 @@ float normal_weight(vec3 a, vec3 b)
 // relative floor so a surface facing the camera (gradient 0) still filters
 float depth_sigma(float z, float grad, float dist)
 {
-	return SV_SIGMA_Z * grad * dist + 1e-3 * abs(z) + 1e-20;
+	return pc.p.z * grad * dist + 1e-3 * abs(z) + 1e-20;
 }
 
 #endif

@@ -53,6 +53,9 @@ static const struct option options[] = {
 	{"--iterations", ARG_U32, OFF(render.iterations), PLANNING, 0, SV_MAX_ITERATIONS, "N", "SVGF a-trous iterations (default 5)"},
 	{"--history-tap", ARG_U32, OFF(render.history_tap), RENDERING, 0, SV_MAX_ITERATIONS, "K", "SVGF colour history after iteration K, 0 = unfiltered (default 1)"},
 	{"--color-alpha", ARG_FLOAT, OFF(render.color_alpha), RENDERING, 0, 0, "A", "temporal colour EMA weight in 0..1 (default 0.2)"},
+	{"--sigma-z", ARG_FLOAT, OFF(render.sigma_z), RENDERING, 0, 0, "S", "SVGF depth edge-stopping scale (default 1)"},
+	{"--sigma-n", ARG_FLOAT, OFF(render.sigma_n), RENDERING, 0, 0, "S", "SVGF normal edge-stopping exponent (default 128)"},
+	{"--sigma-l", ARG_FLOAT, OFF(render.sigma_l), RENDERING, 0, 0, "S", "SVGF luminance edge-stopping scale (default 4)"},
 	{"--moments-alpha", ARG_FLOAT, OFF(render.moments_alpha), RENDERING, 0, 0, "A", "temporal moments EMA weight in 0..1 (default 0.2)"},
 	{"--out", ARG_STRING, OFF(out), CMD(RENDER) | REFACC, 0, 0, "PATH", "output .png or .pfm; a %d writes every frame (default faust.png)"},
 	{"--view", ARG_STRING, OFF(view), CMD(RENDER), 0, 0, "NAME", "write an SVGF buffer instead: motion|depth|normal|id|albedo|variance|history|iteration:K"},
@@ -325,6 +328,9 @@ cli_parse(struct cli *c, int argc, char **argv)
 	c->render.history_tap = 1;
 	c->render.color_alpha = 0.2f;
 	c->render.moments_alpha = 0.2f;
+	c->render.sigma_z = SV_SIGMA_Z;
+	c->render.sigma_n = SV_SIGMA_N;
+	c->render.sigma_l = SV_SIGMA_L;
 	const char *v = getenv("FAUST_VALIDATE");
 	c->validate = v && strcmp(v, "1") == 0;
 
@@ -390,5 +396,7 @@ cli_parse(struct cli *c, int argc, char **argv)
 	if (!(c->render.color_alpha >= 0.0f && c->render.color_alpha <= 1.0f) ||
 	    !(c->render.moments_alpha >= 0.0f && c->render.moments_alpha <= 1.0f))
 		return usage_error("--color-alpha and --moments-alpha must lie in 0..1");
+	if (!(c->render.sigma_z > 0.0f) || !(c->render.sigma_n >= 1.0f) || !(c->render.sigma_l > 0.0f))
+		return usage_error("--sigma-z and --sigma-l must be > 0, --sigma-n >= 1");
 	return 0;
 }

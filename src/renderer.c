@@ -39,8 +39,10 @@ plan_create(struct renderer *r)
 	TRY(accel_plan(&r->ac, g, &r->gm, a, &r->geo, r->features.anything_moving, r->o.tlas_update));
 	TRY(pt_plan(&r->pt, g, &r->gm));
 	/* >>SVGF: nothing but two 1x1 images in raw mode */
-	struct svgf_options so = {r->o.mode, r->o.iterations, r->o.history_tap, r->o.color_alpha,
-				  r->o.moments_alpha, r->o.svgf_test_input, r->o.svgf_readback, r->o.svgf_snap_iteration};
+	struct svgf_options so = {r->o.mode,          r->o.iterations,       r->o.history_tap,
+				  r->o.color_alpha,   r->o.moments_alpha,    r->o.sigma_z,
+				  r->o.sigma_n,       r->o.sigma_l,          r->o.svgf_test_input,
+				  r->o.svgf_readback, r->o.svgf_snap_iteration};
 	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, r->o.width, r->o.height));
 	TRY(svgf_plan(&r->sv, &r->gm, &so, r->o.width, r->o.height));
 	uint32_t w = r->o.width, h = r->o.height;

@@ -19,6 +19,13 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 {
 	memset(s, 0, sizeof(*s));
 	s->o = *o;
+	/* 0 means the paper's value (code that fills render_options by hand) */
+	if (s->o.sigma_z == 0)
+		s->o.sigma_z = SV_SIGMA_Z;
+	if (s->o.sigma_n == 0)
+		s->o.sigma_n = SV_SIGMA_N;
+	if (s->o.sigma_l == 0)
+		s->o.sigma_l = SV_SIGMA_L;
 	if (s->o.iterations > SV_MAX_ITERATIONS)
 		s->o.iterations = SV_MAX_ITERATIONS;
 	if (s->o.history_tap > s->o.iterations)
@@ -258,7 +265,10 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	bool svgf = s->o.mode == SVGF_MODE_SVGF;
 	if (s->o.readback)
 		snapshot(s, s->gm, cmd, s->radiance, s->snap_in);
-	struct svgf_push p = {{s->o.color_alpha, s->o.moments_alpha, 0, 0}, {0, 0, 0, 0}};
+	/* p.z, p.w: sigma_z, sigma_l; q.z: sigma_n's bits (the shader squares
+	 * 7 times for the paper's 128, else calls pow) */
+	struct svgf_push p = {{s->o.color_alpha, s->o.moments_alpha, s->o.sigma_z, s->o.sigma_l}, {0, 0, 0, 0}};
+	memcpy(&p.q[2], &s->o.sigma_n, sizeof(float));
 	p.q[0] = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) |
 		 (!svgf || s->o.history_tap == 0 ? SV_FLAG_WRITE_HIST : 0);
 	dispatch(s, cmd, s->temporal, s->sets[slot][SVGF_STEP_TEMPORAL], &p);

@@ -39,6 +39,7 @@ struct svgf_options {
 	uint32_t iterations;  /* a-trous iterations, <= SV_MAX_ITERATIONS */
 	uint32_t history_tap; /* 0: unfiltered colour history; k: after iteration k */
 	float color_alpha, moments_alpha;
+	float sigma_z, sigma_n, sigma_l; /* edge-stopping: depth scale, normal exponent, luminance scale */
 	bool test_input;
 	bool readback;          /* --view/--dump: host readback and the two snapshot images */
 	uint32_t snap_iteration; /* with readback: a-trous iteration (1-based) copied to snap_iter; 0 none */

@@ -50,6 +50,12 @@ if [ -s "$T/f0.pfm" ] && [ -s "$T/f2.pfm" ] && head -c 2 "$T/f1.pfm" | grep -q P
 else
 	fail=$((fail + 1)); echo "FAIL pfm-per-frame"
 fi
+expect bad-sigma 2 '--sigma-z and --sigma-l must be > 0' -- "$F" render --sigma-l 0
+# the edge-stopping options reach the filter: another sigma, another image
+expect sigma-default 0 '' -- "$F" render --mode svgf --size 24x18 --spp 1 --bounces 2 --frames 3 --out "$T/s1.pfm"
+expect sigma-wide 0 '' -- "$F" render --mode svgf --size 24x18 --spp 1 --bounces 2 --frames 3 --sigma-l 1000 --sigma-n 1 --out "$T/s2.pfm"
+if ! cmp -s "$T/s1.pfm" "$T/s2.pfm"; then pass=$((pass + 1)); echo "PASS sigma-changes-the-filter"; else
+	fail=$((fail + 1)); echo "FAIL sigma-changes-the-filter: same image with --sigma-l 1000 --sigma-n 1"; fi
 expect info 0 'mirrors +yes' -- "$F" info
 echo "render_cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
