@@ -253,7 +253,7 @@ image_write_pfm(const char *path, const float *rgb_or_rgba, uint32_t w, uint32_t
 		return err_fail(FAUST_EXIT_IO, "cannot write %s: %s", path, strerror(errno));
 	fprintf(fp, "PF\n%u %u\n-1.0\n", w, h);
 	enum { CHUNK = 1024 }; /* pixels per fwrite */
-	uint8_t buf[CHUNK * 12];
+	uint8_t buf[CHUNK * 12] = {0};
 	for (uint32_t r = 0; r < h; r++) {
 		/* the file's first row is the image's bottom row */
 		const float *row = rgb_or_rgba + (size_t)(h - 1 - r) * stride_floats;
