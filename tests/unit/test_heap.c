@@ -197,6 +197,29 @@ TEST(exhaustion_and_coalescing)
 	CHECK(heap_check(&h) == 0, "heap_check %d", heap_check(&h));
 }
 
+TEST(check_detects_corruption)
+{
+	heap h;
+	fresh(&h, POOL);
+	uint8_t *a = heap_alloc(&h, 100, 16, 0);
+	uint8_t *b = heap_alloc(&h, 100, 16, 0);
+	CHECK(heap_check(&h) == 0, "clean heap fails: %d", heap_check(&h));
+	/* an overrun of a into b's header: flip bits in each of its words */
+	int caught = 0;
+	for (size_t off = 8; off <= 32; off += 8) {
+		uint64_t saved;
+		memcpy(&saved, b - off, 8);
+		uint64_t junk = saved ^ 0x1230;
+		memcpy(b - off, &junk, 8);
+		caught += heap_check(&h) != 0;
+		memcpy(b - off, &saved, 8);
+	}
+	CHECK(caught == 4, "heap_check caught %d of 4 corrupted header words", caught);
+	CHECK(heap_check(&h) == 0, "restored heap fails");
+	heap_free(&h, a);
+	heap_free(&h, b);
+}
+
 struct slot {
 	uint8_t *p;
 	size_t size;
@@ -294,6 +317,7 @@ main(void)
 	RUN(scope_counters);
 	RUN(free_and_realloc_semantics);
 	RUN(exhaustion_and_coalescing);
+	RUN(check_detects_corruption);
 	RUN(fragmentation_random);
 	free(pool_mem);
 	return test_summary("test_heap");
