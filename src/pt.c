@@ -32,7 +32,7 @@ pt_shader_module(struct gpu *g, const char *name, VkShaderModule *out)
 int
 pt_compute_pipeline(struct gpu *g, const char *name, VkPipelineLayout layout, VkPipeline *out)
 {
-	VkShaderModule mod;
+	VkShaderModule mod = VK_NULL_HANDLE;
 	TRY(pt_shader_module(g, name, &mod));
 	VkComputePipelineCreateInfo ci = {VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
 	ci.stage = (VkPipelineShaderStageCreateInfo){VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
