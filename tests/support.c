@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 int test_failed_now;
 int test_skipped_now;
@@ -95,4 +96,32 @@ test_faust(void)
 	const char *o = getenv("O");
 	snprintf(path, sizeof(path), "%s/faust", o ? o : "build/release");
 	return path;
+}
+
+static char cap_buf[8192];
+static FILE *cap_file;
+static int cap_saved = -1;
+
+void
+test_capture_begin(void)
+{
+	fflush(stderr);
+	cap_file = tmpfile();
+	cap_saved = dup(2);
+	dup2(fileno(cap_file), 2);
+}
+
+const char *
+test_capture_end(void)
+{
+	fflush(stderr);
+	dup2(cap_saved, 2);
+	close(cap_saved);
+	rewind(cap_file);
+	size_t n = fread(cap_buf, 1, sizeof(cap_buf) - 1, cap_file);
+	fclose(cap_file);
+	cap_buf[n] = '\0';
+	while (n > 0 && cap_buf[n - 1] == '\n')
+		cap_buf[--n] = '\0';
+	return cap_buf;
 }

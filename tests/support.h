@@ -50,6 +50,10 @@ arena *test_arena(size_t bytes);
 /* Runs a shell command, captures stdout+stderr (truncated to cap) and
  * returns its exit status (or -1). */
 int test_sh(char *out, size_t cap, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+/* Captures what is written to fd 2 between begin and end (a temp file);
+ * end returns it without trailing newlines (valid until the next end). */
+void test_capture_begin(void);
+const char *test_capture_end(void);
 /* The faust binary under test: $O/faust (O set by tests/run-all). */
 const char *test_faust(void);
 

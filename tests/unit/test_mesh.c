@@ -13,34 +13,6 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-/* ---- stderr capture: fd 2 redirected to a temp file around a call ---- */
-static char cap_buf[8192];
-static FILE *cap_file;
-static int cap_saved = -1;
-
-static void
-cap_begin(void)
-{
-	fflush(stderr);
-	cap_file = tmpfile();
-	cap_saved = dup(2);
-	dup2(fileno(cap_file), 2);
-}
-
-static const char *
-cap_end(void)
-{
-	fflush(stderr);
-	dup2(cap_saved, 2);
-	close(cap_saved);
-	rewind(cap_file);
-	size_t n = fread(cap_buf, 1, sizeof(cap_buf) - 1, cap_file);
-	fclose(cap_file);
-	cap_buf[n] = '\0';
-	while (n > 0 && cap_buf[n - 1] == '\n')
-		cap_buf[--n] = '\0';
-	return cap_buf;
-}
 
 typedef int (*parse_fn)(arena *, const char *, const uint8_t *, size_t, struct scene_mesh *);
 
@@ -51,9 +23,9 @@ expect_err(parse_fn fn, const char *name, const char *text, size_t len, int rc, 
 {
 	arena *a = test_arena(1 << 20);
 	struct scene_mesh m;
-	cap_begin();
+	test_capture_begin();
 	int r = fn(a, name, (const uint8_t *)text, len, &m);
-	const char *got = cap_end();
+	const char *got = test_capture_end();
 	if (r != rc)
 		test_fail_at(file, line, "rc %d, expected %d (message '%s')", r, rc, got);
 	else if (strcmp(got, msg) != 0)
@@ -222,9 +194,9 @@ TEST(degenerate_dropped_with_warning)
 	const char *off = "OFF\n4 3 0\n0 0 0\n1 0 0\n0 1 0\n2 0 0\n3 0 1 2\n3 0 0 1\n3 0 1 3\n";
 	arena *a = test_arena(1 << 20);
 	struct scene_mesh m;
-	cap_begin();
+	test_capture_begin();
 	int r = mesh_parse_off(a, "d.off", (const uint8_t *)off, strlen(off), &m);
-	const char *msg = cap_end();
+	const char *msg = test_capture_end();
 	CHECK(r == 0, "rc %d", r);
 	CHECK(strcmp(msg, "d.off: warning: dropped 2 degenerate triangles") == 0, "'%s'", msg);
 	CHECK(m.triangle_count == 1, "%u", m.triangle_count);
@@ -377,36 +349,36 @@ TEST(files_bad)
 {
 	arena *a = test_arena(1 << 20);
 	struct scene_mesh m;
-	cap_begin();
+	test_capture_begin();
 	int r = mesh_load_file(a, "tests/data/nope.off", &m);
-	const char *msg = cap_end();
+	const char *msg = test_capture_end();
 	CHECK(r == FAUST_EXIT_INPUT, "rc %d", r);
 	CHECK(strcmp(msg, "tests/data/nope.off: cannot open: No such file or directory") == 0, "'%s'", msg);
-	cap_begin();
+	test_capture_begin();
 	r = mesh_load_file(a, "tests/data/bad_index.off", &m);
-	msg = cap_end();
+	msg = test_capture_end();
 	CHECK(r == FAUST_EXIT_INPUT && strcmp(msg, "tests/data/bad_index.off:6: vertex index out of range: 3 (0..2)") == 0,
 	      "rc %d '%s'", r, msg);
-	cap_begin();
+	test_capture_begin();
 	r = mesh_load_file(a, "tests/data/truncated.ply", &m);
-	msg = cap_end();
+	msg = test_capture_end();
 	CHECK(r == FAUST_EXIT_INPUT && strncmp(msg, "tests/data/truncated.ply: byte offset ", 38) == 0,
 	      "rc %d '%s'", r, msg);
-	cap_begin();
+	test_capture_begin();
 	r = mesh_load_file(a, "tests/data/huge.ply", &m);
-	msg = cap_end();
+	msg = test_capture_end();
 	CHECK(r == FAUST_EXIT_INPUT &&
 		      strcmp(msg, "tests/data/huge.ply:9: header claims 2147483648 vertex elements but only 4 bytes follow") == 0,
 	      "rc %d '%s'", r, msg);
-	cap_begin();
+	test_capture_begin();
 	r = mesh_load_file(a, "tests/data/nan.obj", &m);
-	msg = cap_end();
+	msg = test_capture_end();
 	CHECK(r == FAUST_EXIT_INPUT &&
 		      strcmp(msg, "tests/data/nan.obj:3: vertex coordinate is not a finite number: 'NaN'") == 0,
 	      "rc %d '%s'", r, msg);
-	cap_begin();
+	test_capture_begin();
 	r = mesh_load_file(a, "tests/data/rel.scene", &m);
-	msg = cap_end();
+	msg = test_capture_end();
 	CHECK(r == FAUST_EXIT_INPUT &&
 		      strcmp(msg, "tests/data/rel.scene: unknown mesh format (want .off, .obj or .ply)") == 0,
 	      "rc %d '%s'", r, msg);
@@ -414,22 +386,22 @@ TEST(files_bad)
 	char fifo[64];
 	snprintf(fifo, sizeof(fifo), "/tmp/faust-test-%d.off", (int)getpid());
 	if (mkfifo(fifo, 0600) == 0) {
-		cap_begin();
+		test_capture_begin();
 		r = mesh_load_file(a, fifo, &m);
-		msg = cap_end();
+		msg = test_capture_end();
 		unlink(fifo);
 		CHECK(r == FAUST_EXIT_INPUT && strstr(msg, ": not a regular file") != NULL, "rc %d '%s'", r, msg);
 	}
-	cap_begin();
+	test_capture_begin();
 	r = mesh_read_file(a, "tests/data", &(uint8_t *){0}, &(size_t){0});
-	msg = cap_end();
+	msg = test_capture_end();
 	CHECK(r == FAUST_EXIT_INPUT && strcmp(msg, "tests/data: not a regular file") == 0, "rc %d '%s'", r, msg);
 	CHECK(a->pos == 0, "arena not released: %zu", a->pos);
 	/* a file larger than what the arena has left */
 	arena *small = test_arena(256);
-	cap_begin();
+	test_capture_begin();
 	r = mesh_load_file(small, "tests/data/pyramid_bin.ply", &m);
-	msg = cap_end();
+	msg = test_capture_end();
 	CHECK(r == FAUST_EXIT_MEMORY &&
 		      strcmp(msg, "tests/data/pyramid_bin.ply: file is 649 bytes, arena 'test' has 256 left; "
 				  "raise it with --arena-mib") == 0,
@@ -477,9 +449,9 @@ TEST(teapot_counts)
 		CHECK_NEAR(m.bounds_max[1], 3.15, 1e-6);
 		arena_temp_end(t);
 	}
-	cap_begin();
+	test_capture_begin();
 	int r = teapot_generate(a, &(struct scene_mesh){0}, 0);
-	const char *msg = cap_end();
+	const char *msg = test_capture_end();
 	CHECK(r == FAUST_EXIT_INPUT && strcmp(msg, "faust: teapot level 0 out of range (1..128)") == 0,
 	      "rc %d '%s'", r, msg);
 }

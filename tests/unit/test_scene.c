@@ -9,33 +9,6 @@
 #include <string.h>
 #include <unistd.h>
 
-static char cap_buf[8192];
-static FILE *cap_file;
-static int cap_saved = -1;
-
-static void
-cap_begin(void)
-{
-	fflush(stderr);
-	cap_file = tmpfile();
-	cap_saved = dup(2);
-	dup2(fileno(cap_file), 2);
-}
-
-static const char *
-cap_end(void)
-{
-	fflush(stderr);
-	dup2(cap_saved, 2);
-	close(cap_saved);
-	rewind(cap_file);
-	size_t n = fread(cap_buf, 1, sizeof(cap_buf) - 1, cap_file);
-	fclose(cap_file);
-	cap_buf[n] = '\0';
-	while (n > 0 && cap_buf[n - 1] == '\n')
-		cap_buf[--n] = '\0';
-	return cap_buf;
-}
 
 static const char head[] = "material m diffuse 0.5 0.5 0.5\nmesh q quad\n"; /* lines 1, 2 */
 
@@ -47,9 +20,9 @@ expect_err(const char *text, int rc, const char *msg, const char *file, int line
 	snprintf(buf, sizeof(buf), "%s%s", head, text);
 	arena *a = test_arena(8 << 20);
 	struct scene s;
-	cap_begin();
+	test_capture_begin();
 	int r = scene_parse(a, "t.scene", "tests/data", (const uint8_t *)buf, strlen(buf), &s);
-	const char *got = cap_end();
+	const char *got = test_capture_end();
 	if (r != rc)
 		test_fail_at(file, line, "rc %d, expected %d ('%s')", r, rc, got);
 	else if (strcmp(got, msg) != 0)
@@ -169,9 +142,9 @@ TEST(bad_inputs)
 	/* a degenerate-only mesh file is an input error, not an empty mesh */
 	arena *a = test_arena(1 << 20);
 	struct scene s;
-	cap_begin();
+	test_capture_begin();
 	int r = scene_load(a, "tests/data/missing.scene", &s);
-	const char *msg = cap_end();
+	const char *msg = test_capture_end();
 	CHECK(r == FAUST_EXIT_INPUT && strcmp(msg, "tests/data/missing.scene: cannot open: No such file or directory") == 0,
 	      "rc %d '%s'", r, msg);
 }
@@ -194,22 +167,22 @@ TEST(paths_and_assets)
 		CHECK(strcmp(s.name, "rel.scene") == 0, "default name %s", s.name);
 	}
 	setenv("FAUST_ASSETS", "tests/nowhere", 1);
-	cap_begin();
+	test_capture_begin();
 	r = scene_load(a, "tests/data/rel.scene", &s);
-	const char *msg = cap_end();
+	const char *msg = test_capture_end();
 	CHECK(r == FAUST_EXIT_INPUT &&
 		      strcmp(msg, "tests/data/rel.scene:4: cannot open mesh file 'tests/nowhere/pyramid.obj': "
 				  "No such file or directory (run tools/fetch-assets or set FAUST_ASSETS)") == 0,
 	      "rc %d '%s'", r, msg);
 	unsetenv("FAUST_ASSETS");
 	/* without FAUST_ASSETS, assets/ next to the scene folder's parent */
-	cap_begin();
+	test_capture_begin();
 	r = scene_load(a, "tests/data/rel.scene", &s);
-	msg = cap_end();
+	msg = test_capture_end();
 	CHECK(r == FAUST_EXIT_INPUT && strstr(msg, "'tests/data/../assets/pyramid.obj'") != NULL, "'%s'", msg);
-	cap_begin();
+	test_capture_begin();
 	r = scene_load(a, "tests/data/bad_mesh_ref.scene", &s);
-	msg = cap_end();
+	msg = test_capture_end();
 	CHECK(r == FAUST_EXIT_INPUT && strcmp(msg, "tests/data/bad_index.off:6: vertex index out of range: 3 (0..2)") == 0,
 	      "rc %d '%s'", r, msg);
 }
