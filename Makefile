@@ -131,7 +131,7 @@ board-test: deps-test
 
 asan:
 	$(MAKE) BUILD=asan build/asan/faust $(patsubst build/$(BUILD)/%,build/asan/%,$(TEST_BINS))
-	O=build/asan ASAN=1 tests/run-all
+	O=build/asan ASAN=1 FAUST_BOARD_TEST=0 tests/run-all
 
 debug:
 	$(MAKE) BUILD=debug build/debug/faust
