@@ -148,7 +148,7 @@ run: deps
 	  $(O)/faust render --size 320x240 --frames 8 --accumulate --out faust.png
 	@echo "wrote faust.png"
 
-# >>lint: cppcheck, clang-tidy, gcc -fanalyzer; all must be clean.
+# >>lint: cppcheck, clang-tidy, clang's warnings (gcc's are the build's), gcc -fanalyzer; all clean.
 # cppcheck 2.10 reads arrays passed as outputs (memcpy(dst, ...), vec3 out
 # parameters) as uninitialised reads: uninitvar is left to -fanalyzer and
 # clang-analyzer, which track them correctly.
@@ -156,6 +156,7 @@ lint: $(SHO)/shaders_all.h
 	cppcheck --quiet --error-exitcode=1 --std=c11 --enable=warning,performance,portability \
 	  --inline-suppr --suppress=missingIncludeSystem --suppress=uninitvar --suppress=arrayIndexThenCheck -Isrc -Ishaders -I$(SHO) src
 	clang-tidy --quiet $(SRCS) -- $(CSTD) $(CPPFLAGS) 2>&1 | { grep -E 'warning:|error:' && exit 1 || true; }
+	clang $(CSTD) $(WARN) $(CPPFLAGS) -fsyntax-only $(SRCS)
 	@mkdir -p build/analyzer
 	for f in $(SRCS); do \
 	  gcc $(CSTD) $(CPPFLAGS) -fanalyzer -Werror -c -o build/analyzer/$$(basename $$f).o $$f || exit 1; \
