@@ -19,6 +19,6 @@ $(FO)/obj/%.o: src/%.c
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FCFLAGS) -fsanitize=fuzzer-no-link -c -o $@ $<
 
-$(FO)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_OBJS)
+$(FO)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_mesh.h $(FUZZ_OBJS)
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FCFLAGS) -fsanitize=fuzzer -o $@ $< $(FUZZ_OBJS) -lm

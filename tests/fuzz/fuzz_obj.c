@@ -1,28 +1,4 @@
-/* fuzz_obj.c: libFuzzer target for the obj parser, from memory (no files).
- * Any input must give 0 or an exit code with a message: never a crash,
- * an out-of-bounds read, a hang or exit(). */
-#include "mesh_load.h"
-#include "scene.h"
+/* fuzz_obj.c: libFuzzer target for the obj parser (fuzz_mesh.h). */
+#include "fuzz_mesh.h"
 
-#include <stdint.h>
-#include <stdlib.h>
-
-int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
-
-/* small enough that huge requests (teapot 128, subdivide 6) fail the
- * up-front memory checks fast instead of timing out; libFuzzer's data is
- * its own exact-size heap block, so ASan sees any read past the end */
-#define FUZZ_ARENA (32u << 20)
-
-int
-LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
-{
-	static void *mem;
-	static arena a;
-	if (!mem)
-		mem = malloc(FUZZ_ARENA);
-	arena_init(&a, "fuzz", mem, FUZZ_ARENA);
-	struct scene_mesh m;
-	mesh_parse_obj(&a, "fuzz.obj", data, size, &m);
-	return 0;
-}
+FUZZ_MESH_TARGET(mesh_parse_obj, "fuzz.obj")

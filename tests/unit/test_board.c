@@ -17,20 +17,9 @@ static char msg[512];
 static int
 parse(const char *text, struct board_profile *p)
 {
-	fflush(stderr);
-	FILE *tmp = tmpfile();
-	int saved = dup(2);
-	dup2(fileno(tmp), 2);
+	test_capture_begin();
 	int st = board_parse(A, "t.conf", text, strlen(text), p);
-	fflush(stderr);
-	dup2(saved, 2);
-	close(saved);
-	rewind(tmp);
-	size_t n = fread(msg, 1, sizeof(msg) - 1, tmp);
-	msg[n] = '\0';
-	if (n > 0 && msg[n - 1] == '\n')
-		msg[n - 1] = '\0';
-	fclose(tmp);
+	snprintf(msg, sizeof(msg), "%s", test_capture_end());
 	return st;
 }
 
@@ -205,20 +194,11 @@ TEST(override_rule)
 	CHECK(file.set == (BOARD_BIT(SPP) | BOARD_BIT(SIZE) | BOARD_BIT(MODE) | BOARD_BIT(PRESENT)),
 	      "merged set 0x%x", file.set);
 	/* the command line's own messages name it, no line number */
-	fflush(stderr);
-	FILE *tmp = tmpfile();
-	int saved = dup(2);
-	dup2(fileno(tmp), 2);
+	test_capture_begin();
 	int st = board_set(A, &cli, "spp", "zero", "--spp", 0);
-	fflush(stderr);
-	dup2(saved, 2);
-	close(saved);
-	rewind(tmp);
-	size_t n = fread(msg, 1, sizeof(msg) - 1, tmp);
-	msg[n] = '\0';
-	fclose(tmp);
+	snprintf(msg, sizeof(msg), "%s", test_capture_end());
 	CHECK(st == FAUST_EXIT_INPUT, "status %d", st);
-	CHECK(strcmp(msg, "--spp: spp: expected an integer in 1..1024, got 'zero'\n") == 0, "msg '%s'",
+	CHECK(strcmp(msg, "--spp: spp: expected an integer in 1..1024, got 'zero'") == 0, "msg '%s'",
 	      msg);
 	CHECK(cli.spp == 8, "a failed set keeps the old value, spp %u", cli.spp);
 }

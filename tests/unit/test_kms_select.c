@@ -16,21 +16,10 @@ static char msg[512];
 static int
 sel(const struct kms_tables *t, const char *conn, const char *mode, struct kms_choice *c)
 {
-	fflush(stderr);
-	FILE *tmp = tmpfile();
-	int saved = dup(2);
-	dup2(fileno(tmp), 2);
+	test_capture_begin();
 	c->connector = c->mode = c->encoder = c->crtc = c->plane = KMS_NONE;
 	int st = kms_select(t, "card0", conn, mode, c);
-	fflush(stderr);
-	dup2(saved, 2);
-	close(saved);
-	rewind(tmp);
-	size_t n = fread(msg, 1, sizeof(msg) - 1, tmp);
-	msg[n] = '\0';
-	if (n > 0 && msg[n - 1] == '\n')
-		msg[n - 1] = '\0';
-	fclose(tmp);
+	snprintf(msg, sizeof(msg), "%s", test_capture_end());
 	return st;
 }
 
