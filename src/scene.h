@@ -121,7 +121,5 @@ void scene_features_of(const struct scene *s, struct scene_features *f);
 void scene_instance_matrix(const struct scene_instance *inst, double t, float out[16]);
 /* Camera position and target at time t. */
 void scene_camera_at(const struct scene_camera *c, double t, float pos[3], float target[3]);
-/* Applies an animation to a point (used for the camera and tests). */
-void scene_anim_point(const struct scene_anim *an, double t, const float in[3], float out[3]);
 
 #endif

@@ -64,16 +64,6 @@ scene_instance_matrix(const struct scene_instance *inst, double t, float out[16]
 }
 
 void
-scene_anim_point(const struct scene_anim *an, double t, const float in[3], float out[3])
-{
-	mat4 m;
-	anim_matrix(an, t, in, m);
-	vec4 p = {in[0], in[1], in[2], 1}, r;
-	glm_mat4_mulv(m, p, r);
-	memcpy(out, r, sizeof(float) * 3);
-}
-
-void
 scene_camera_at(const struct scene_camera *c, double t, float pos[3], float target[3])
 {
 	/* The camera's animation moves position and target rigidly; a spin

@@ -11,22 +11,10 @@ static const struct shader_code table[] = {
 #undef X
 };
 
-size_t
-shader_count(void)
-{
-	return sizeof(table) / sizeof(table[0]);
-}
-
-const struct shader_code *
-shader_at(size_t i)
-{
-	return i < shader_count() ? &table[i] : NULL;
-}
-
 const struct shader_code *
 shader_find(const char *name)
 {
-	for (size_t i = 0; i < shader_count(); i++)
+	for (size_t i = 0; i < sizeof(table) / sizeof(table[0]); i++)
 		if (strcmp(table[i].name, name) == 0)
 			return &table[i];
 	return NULL;

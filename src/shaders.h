@@ -18,7 +18,5 @@ struct shader_code {
 
 /* NULL if no shader has that name. */
 const struct shader_code *shader_find(const char *name);
-size_t shader_count(void);
-const struct shader_code *shader_at(size_t i);
 
 #endif
