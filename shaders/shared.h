@@ -22,8 +22,8 @@
 #endif
 
 /* >>tunables */
-#define PT_WORKGROUP_X 8      /* compute passes: 8x8 threads, a common warp-friendly tile */
-#define PT_WORKGROUP_Y 8
+#define PT_WORKGROUP_X 16     /* compute passes: 16x16 threads (lavapipe: half the per-group cost of 8x8) */
+#define PT_WORKGROUP_Y 16
 #define PT_DEFAULT_SPP 4      /* the reference renderer's */
 #define PT_DEFAULT_BOUNCES 32 /* the reference renderer's */
 #define PT_MAX_BOUNCES 256    /* bounds the loop in raygen whatever the user asks */
@@ -131,7 +131,8 @@ F_STRUCT(LightTri) {
 #define SV_B_OUT 11         /* rgba32f: the pass's output */
 #define SV_B_ALBEDO 12      /* rgba16f G-buffer albedo */
 #define SV_B_EMISSION 13    /* rgba16f G-buffer emission */
-#define SV_B_COUNT 14
+#define SV_B_GEO 14         /* rgba32f, this frame: xyz world normal, w linear depth; 0 = sky (temporal writes it for a-trous: one load a tap) */
+#define SV_B_COUNT 15
 #define SV_MAX_HISTORY 32.0   /* history length cap: alpha never falls below 1/32 */
 #define SV_SPATIAL_HISTORY 4.0 /* below this many frames, variance is estimated spatially (7x7) */
 #define SV_SIGMA_N 128.0      /* normal edge-stopping exponent (Schied et al. 2017); normal_weight() squares 7 times */
@@ -139,6 +140,7 @@ F_STRUCT(LightTri) {
 #define SV_SIGMA_Z 1.0        /* depth edge-stopping scale (default of --sigma-z) */
 #define SV_FIREFLY_K 32.0     /* temporal: a sample is clamped to this times its brightest neighbour */
 #define SV_MAX_ITERATIONS 8   /* a-trous iterations: steps 1..128 */
+#define SV_SC_SIGMA_N_PAPER 0 /* specialization constant: sigma_n is SV_SIGMA_N (seven squarings, no pow) */
 /* push constants of the SVGF passes */
 #define SV_FLAG_HISTORY 1u    /* previous frame's history is valid */
 #define SV_FLAG_WRITE_HIST 2u /* this pass also writes the colour history */

@@ -4,12 +4,17 @@
 // spacing, weighted by depth, normal and luminance (scaled by the 3x3
 // Gaussian-prefiltered standard deviation). Variance is carried with the
 // squared weights.
+//
+// Written for lavapipe's SIMD code generator as much as for GPUs: the taps
+// are unrolled (constant kernel weights and distances), and every per-tap
+// division is a per-pixel reciprocal.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 #include "shared.h"
 #include "svgf_common.glsl"
 
 layout(set = 0, binding = SV_B_GB_DM, rgba32f) uniform readonly image2D gb_dm;
-layout(set = 0, binding = SV_B_GB_NI, rgba32f) uniform readonly image2D gb_ni;
+layout(set = 0, binding = SV_B_GEO, rgba32f) uniform readonly image2D geo;
 layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
 layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform writeonly image2D hist_cur;
@@ -26,50 +31,53 @@ void main()
 	if (!inside(pix))
 		return;
 	vec4 c = load_in(pix);
-	vec4 ni = imageLoad(gb_ni, pix);
+	vec4 ni = imageLoad(geo, pix); // xyz normal, w depth; 0: sky
 	vec4 o = c;
-	if (ni.w != 0.0) {
+	if (ni != vec4(0.0)) {
 		vec4 dm = imageLoad(gb_dm, pix);
 		// 3x3 Gaussian (1/4, 1/8, 1/16) of the variance
 		float vf = 0.0, vw = 0.0;
-		for (int dy = -1; dy <= 1; dy++)
-			for (int dx = -1; dx <= 1; dx++) {
+		[[unroll]] for (int dy = -1; dy <= 1; dy++)
+			[[unroll]] for (int dx = -1; dx <= 1; dx++) {
 				ivec2 q = pix + ivec2(dx, dy);
-				if (!inside(q))
-					continue;
-				float k = (dx == 0 ? 0.5 : 0.25) * (dy == 0 ? 0.5 : 0.25);
-				vf += k * load_in(q).a;
-				vw += k;
-			}
-		vf /= vw;
-		float phi_l = pc.p.w * sqrt(max(vf, 0.0)) + 1e-10;
-		float lc = luminance(c.rgb);
-		const float h[3] = float[3](0.375, 0.25, 0.0625);
-		int step = int(pc.q.y);
-		vec3 sc = vec3(0.0);
-		float sv = 0.0, sw = 0.0;
-		for (int yy = -2; yy <= 2; yy++)
-			for (int xx = -2; xx <= 2; xx++) {
-				ivec2 q = pix + ivec2(xx, yy) * step;
-				if (!inside(q))
-					continue;
-				vec4 cq = load_in(q);
-				float wh = h[abs(xx)] * h[abs(yy)];
-				float w = wh;
-				if (xx != 0 || yy != 0) {
-					vec4 nq = imageLoad(gb_ni, q);
-					float zq = imageLoad(gb_dm, q).x;
-					float dist = float(step) * length(vec2(xx, yy));
-					float wz = abs(dm.x - zq) / depth_sigma(dm.x, dm.y, dist);
-					float wl = abs(lc - luminance(cq.rgb)) / phi_l;
-					float wn = normal_weight(ni.xyz, nq.xyz);
-					w = wh * wn * exp(-wz - wl);
+				if (inside(q)) {
+					float k = (dx == 0 ? 0.5 : 0.25) * (dy == 0 ? 0.5 : 0.25);
+					vf += k * load_in(q).a;
+					vw += k;
 				}
-				sc += w * cq.rgb;
-				sv += w * w * cq.a;
-				sw += w;
 			}
-		// sw >= the centre's 0.375^2: no division by zero
+		// exp(-x) as exp2(-x log2(e)): fold log2(e) into the reciprocals
+		const float LOG2E = 1.4426950408889634;
+		float inv_l = LOG2E / (pc.p.w * sqrt(max(vf / vw, 0.0)) + 1e-10);
+		float lc = luminance(c.rgb);
+		int step = int(pc.q.y);
+		// depth_sigma(z, grad, step * r) = a r + b for the taps' radii r
+		float za = pc.p.z * dm.y * float(step), zb = 1e-3 * abs(dm.x) + 1e-20;
+		const float radius[6] = float[6](0.0, 1.0, 1.4142135623730951, 2.0, 2.23606797749979, 2.8284271247461903);
+		float inv_z[6];
+		[[unroll]] for (int r = 1; r < 6; r++)
+			inv_z[r] = LOG2E / (za * radius[r] + zb);
+		const float h[3] = float[3](0.375, 0.25, 0.0625);
+		// the centre: weight h0^2 = 0.140625 >= the sum's floor
+		vec3 sc = 0.140625 * c.rgb;
+		float sv = 0.140625 * 0.140625 * c.a, sw = 0.140625;
+		[[unroll]] for (int yy = -2; yy <= 2; yy++)
+			[[unroll]] for (int xx = -2; xx <= 2; xx++) {
+				if (xx == 0 && yy == 0)
+					continue;
+				ivec2 q = pix + ivec2(xx, yy) * step;
+				if (inside(q)) {
+					vec4 cq = load_in(q);
+					vec4 nq = imageLoad(geo, q);
+					int ri = xx * xx + yy * yy; // 1 2 4 5 8 -> radius index 1..5
+					int r = ri == 1 ? 1 : ri == 2 ? 2 : ri == 4 ? 3 : ri == 5 ? 4 : 5;
+					float e = abs(ni.w - nq.w) * inv_z[r] + abs(lc - luminance(cq.rgb)) * inv_l;
+					float w = h[abs(xx)] * h[abs(yy)] * normal_weight(ni.xyz, nq.xyz) * exp2(-e);
+					sc += w * cq.rgb;
+					sv += w * w * cq.a;
+					sw += w;
+				}
+			}
 		o = vec4(sc / sw, sv / (sw * sw));
 		if (!finite4(o))
 			o = c;

@@ -27,17 +27,22 @@ bool inside(ivec2 q)
 	return all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, ivec2(u.size.xy)));
 }
 
-// normal edge-stopping weight max(dot, 0)^SV_SIGMA_N: 128 = 2^7, so seven
-// squarings instead of pow's exp2(128 log2 x) (a third of lavapipe's a-trous time)
+layout(constant_id = SV_SC_SIGMA_N_PAPER) const bool sc_sigma_n_paper = true;
+
+// normal edge-stopping weight max(dot, 0)^sigma_n: the paper's 128 = 2^7 is
+// seven squarings instead of pow's exp2(128 log2 x)
 float normal_weight(vec3 a, vec3 b)
 {
 	float w = max(dot(a, b), 0.0);
-	float sigma_n = uintBitsToFloat(pc.q.z);
-	if (sigma_n != SV_SIGMA_N)
-		return pow(w, sigma_n);
-	for (int i = 0; i < 7; i++)
-		w *= w;
-	return w;
+	if (!sc_sigma_n_paper)
+		return pow(w, uintBitsToFloat(pc.q.z));
+	w *= w;
+	w *= w;
+	w *= w;
+	w *= w;
+	w *= w;
+	w *= w;
+	return w * w;
 }
 
 // depth edge-stopping scale: screen gradient times tap distance, plus a

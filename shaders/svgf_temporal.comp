@@ -17,6 +17,7 @@ layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform writeonly image2D hist
 layout(set = 0, binding = SV_B_MOM_PREV, rgba32f) uniform readonly image2D mom_prev;
 layout(set = 0, binding = SV_B_MOM_CUR, rgba32f) uniform writeonly image2D mom_cur;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
+layout(set = 0, binding = SV_B_GEO, rgba32f) uniform writeonly image2D geo;
 
 vec3 load_radiance(ivec2 q)
 {
@@ -122,6 +123,7 @@ void main()
 		m = vec3(lum, 0.0, 1.0);
 	}
 	imageStore(out_img, pix, vec4(c, m.y));
+	imageStore(geo, pix, ni.w != 0.0 ? vec4(ni.xyz, dm.x) : vec4(0.0));
 	imageStore(mom_cur, pix, vec4(m, 0.0));
 	if ((pc.q.x & SV_FLAG_WRITE_HIST) != 0u)
 		imageStore(hist_cur, pix, vec4(c, 0.0));

@@ -155,7 +155,7 @@ present_create(struct present *p, struct renderer *r)
 	plci.pushConstantRangeCount = 1;
 	plci.pPushConstantRanges = &pc;
 	VK_CHECK(vkCreatePipelineLayout(g->device, &plci, &g->alloc, &p->layout));
-	TRY(pt_compute_pipeline(g, "present_comp", p->layout, &p->pipeline));
+	TRY(pt_compute_pipeline(g, "present_comp", p->layout, NULL, &p->pipeline));
 
 	VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, KMS_BUFFERS_MAX},
 					 {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, KMS_BUFFERS_MAX}};

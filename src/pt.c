@@ -30,7 +30,8 @@ pt_shader_module(struct gpu *g, const char *name, VkShaderModule *out)
 }
 
 int
-pt_compute_pipeline(struct gpu *g, const char *name, VkPipelineLayout layout, VkPipeline *out)
+pt_compute_pipeline(struct gpu *g, const char *name, VkPipelineLayout layout, const VkSpecializationInfo *spec,
+		    VkPipeline *out)
 {
 	VkShaderModule mod = VK_NULL_HANDLE;
 	TRY(pt_shader_module(g, name, &mod));
@@ -39,6 +40,7 @@ pt_compute_pipeline(struct gpu *g, const char *name, VkPipelineLayout layout, Vk
 	ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
 	ci.stage.module = mod;
 	ci.stage.pName = "main";
+	ci.stage.pSpecializationInfo = spec;
 	ci.layout = layout;
 	VkResult r = vkCreateComputePipelines(g->device, VK_NULL_HANDLE, 1, &ci, &g->alloc, out);
 	vkDestroyShaderModule(g->device, mod, &g->alloc); /* the pipeline keeps what it needs */

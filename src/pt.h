@@ -36,6 +36,8 @@ void pt_destroy(struct pt *p, struct gpu *g);
 /* Shader module from the baked-in table; fails if name is unknown. */
 int pt_shader_module(struct gpu *g, const char *name, VkShaderModule *out);
 /* A compute pipeline of a baked-in shader ("resolve_comp") with layout. */
-int pt_compute_pipeline(struct gpu *g, const char *name, VkPipelineLayout layout, VkPipeline *out);
+/* spec: specialization constants, or NULL */
+int pt_compute_pipeline(struct gpu *g, const char *name, VkPipelineLayout layout, const VkSpecializationInfo *spec,
+			VkPipeline *out);
 
 #endif

@@ -296,7 +296,7 @@ pipelines_create(struct renderer *r)
 		.nee = r->o.nee && r->geo.light_count > 0,
 	};
 	TRY(pt_create(&r->pt, g, &r->gm, r->layout, &v));
-	TRY(pt_compute_pipeline(g, "resolve_comp", r->layout, &r->resolve_pipeline));
+	TRY(pt_compute_pipeline(g, "resolve_comp", r->layout, NULL, &r->resolve_pipeline));
 	return 0;
 }
 

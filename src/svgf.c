@@ -43,6 +43,7 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 		snprintf(name, sizeof(name), "moments history [%u]", f);
 		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st, &s->mom[f]));
 	}
+	TRY(gpumem_image(m, "SVGF geometry", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->geo));
 	TRY(gpumem_image(m, "SVGF ping", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->ping[0]));
 	TRY(gpumem_image(m, "SVGF pong", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->ping[1]));
 	if (!o->test_input && !o->readback)
@@ -69,6 +70,7 @@ static const VkDescriptorType binding_types[SV_B_COUNT] = {
 	[SV_B_MOM_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,   [SV_B_MOM_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,     [SV_B_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_GEO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
 /* What each step reads as SV_B_IN and writes as SV_B_OUT. */
@@ -140,6 +142,7 @@ descriptors_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 				[SV_B_MOM_PREV] = s->mom[p],    [SV_B_MOM_CUR] = s->mom[f],
 				[SV_B_IN] = in,                 [SV_B_OUT] = out,
 				[SV_B_ALBEDO] = gb->albedo,     [SV_B_EMISSION] = gb->emission,
+				[SV_B_GEO] = s->geo,
 			};
 			VkWriteDescriptorSet w[SV_B_COUNT];
 			VkDescriptorBufferInfo bi;
@@ -182,11 +185,17 @@ svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffe
 	s->radiance = radiance;
 	s->gm = m;
 	TRY(descriptors_create(s, g, m, gb, radiance, uniforms));
-	TRY(pt_compute_pipeline(g, "svgf_temporal_comp", s->layout, &s->temporal));
-	TRY(pt_compute_pipeline(g, "svgf_remodulate_comp", s->layout, &s->remodulate));
+	/* the paper's sigma_n takes seven squarings instead of pow: known at
+	 * pipeline creation, the other branch is compiled out (on lavapipe a
+	 * run-time branch costs a fifth of the a-trous time) */
+	const VkBool32 sigma_n_paper = s->o.sigma_n == SV_SIGMA_N;
+	const VkSpecializationMapEntry entry = {SV_SC_SIGMA_N_PAPER, 0, sizeof(VkBool32)};
+	const VkSpecializationInfo spec = {1, &entry, sizeof(sigma_n_paper), &sigma_n_paper};
+	TRY(pt_compute_pipeline(g, "svgf_temporal_comp", s->layout, &spec, &s->temporal));
+	TRY(pt_compute_pipeline(g, "svgf_remodulate_comp", s->layout, &spec, &s->remodulate));
 	if (s->o.mode == SVGF_MODE_SVGF) {
-		TRY(pt_compute_pipeline(g, "svgf_variance_comp", s->layout, &s->variance));
-		TRY(pt_compute_pipeline(g, "svgf_atrous_comp", s->layout, &s->atrous));
+		TRY(pt_compute_pipeline(g, "svgf_variance_comp", s->layout, &spec, &s->variance));
+		TRY(pt_compute_pipeline(g, "svgf_atrous_comp", s->layout, &spec, &s->atrous));
 	}
 	return 0;
 }
@@ -225,14 +234,23 @@ svgf_record_test_upload(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, u
 		VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
 }
 
+static uint32_t
+div_up(uint32_t a, uint32_t b)
+{
+	return (a + b - 1) / b;
+}
+
+/* step: 1 for a pass over the image in tiles; an a-trous step s > 1 covers
+ * each of the s x s interleaved subimages in tiles (svgf_atrous.comp) */
 static void
-dispatch(struct svgf *s, VkCommandBuffer cmd, VkPipeline pipe, VkDescriptorSet set, const struct svgf_push *p)
+dispatch(struct svgf *s, VkCommandBuffer cmd, VkPipeline pipe, VkDescriptorSet set, const struct svgf_push *p,
+	 uint32_t step)
 {
 	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipe);
 	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, s->layout, 0, 1, &set, 0, NULL);
 	vkCmdPushConstants(cmd, s->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(*p), p);
-	vkCmdDispatch(cmd, (s->width + PT_WORKGROUP_X - 1) / PT_WORKGROUP_X,
-		      (s->height + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y, 1);
+	vkCmdDispatch(cmd, step * div_up(div_up(s->width, step), PT_WORKGROUP_X),
+		      step * div_up(div_up(s->height, step), PT_WORKGROUP_Y), 1);
 }
 
 /* readback: copies image src to dst between compute passes */
@@ -271,19 +289,19 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	memcpy(&p.q[2], &s->o.sigma_n, sizeof(float));
 	p.q[0] = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) |
 		 (!svgf || s->o.history_tap == 0 ? SV_FLAG_WRITE_HIST : 0);
-	dispatch(s, cmd, s->temporal, s->sets[slot][SVGF_STEP_TEMPORAL], &p);
+	dispatch(s, cmd, s->temporal, s->sets[slot][SVGF_STEP_TEMPORAL], &p, 1);
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_TEMPORAL]);
 	if (svgf) {
 		compute_barrier(cmd);
 		p.q[0] = 0;
-		dispatch(s, cmd, s->variance, s->sets[slot][SVGF_STEP_VARIANCE], &p);
+		dispatch(s, cmd, s->variance, s->sets[slot][SVGF_STEP_VARIANCE], &p, 1);
 	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_VARIANCE]);
 	for (uint32_t k = 0; svgf && k < s->o.iterations; k++) {
 		compute_barrier(cmd);
 		p.q[0] = k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0;
 		p.q[1] = 1u << k;
-		dispatch(s, cmd, s->atrous, s->sets[slot][SVGF_STEP_ATROUS0 + k], &p);
+		dispatch(s, cmd, s->atrous, s->sets[slot][SVGF_STEP_ATROUS0 + k], &p, p.q[1]);
 		if (s->o.readback && k + 1 == s->o.snap_iteration)
 			snapshot(s, s->gm, cmd, s->ping[(k + 1) % 2], s->snap_iter);
 	}
@@ -291,7 +309,7 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	compute_barrier(cmd);
 	p.q[0] = s->o.test_input ? 0 : SV_FLAG_REMODULATE;
 	p.q[1] = 0;
-	dispatch(s, cmd, s->remodulate, s->sets[slot][SVGF_STEP_REMODULATE], &p);
+	dispatch(s, cmd, s->remodulate, s->sets[slot][SVGF_STEP_REMODULATE], &p, 1);
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_REMODULATE]);
 	s->filtered++;
 }

@@ -59,6 +59,7 @@ struct svgf {
 	struct svgf_options o;
 	uint32_t width, height;
 	uint32_t hist[FRAME_LAG], mom[FRAME_LAG], ping[2]; /* gpumem ids */
+	uint32_t geo;                                      /* gpumem id: packed normal and depth (SV_B_GEO) */
 	uint32_t test_staging, test_readback;              /* gpumem ids, test hook; readback also with o.readback */
 	uint32_t snap_in, snap_iter; /* gpumem ids (o.readback): this frame's filter input, iteration snap_iteration */
 	uint32_t radiance;           /* gpumem id of the renderer's radiance image */
