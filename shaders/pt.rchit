@@ -41,5 +41,5 @@ void main()
 		ns = ng;
 	hit.pos_t = vec4(pos, gl_HitTEXT);
 	hit.ng_mat = vec4(ng, uintBitsToFloat(inst.info.x));
-	hit.ns = vec4(ns, 0.0);
+	hit.ns = vec4(ns, uintBitsToFloat(uint(gl_InstanceCustomIndexEXT)));
 }

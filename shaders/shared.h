@@ -37,6 +37,7 @@
 #define SC_RUSSIAN_ROULETTE 2 /* --russian-roulette */
 #define SC_COUNT_RAYS 3       /* faust bench: count traced rays (one atomic per pixel) */
 #define SC_NEE 4              /* --nee: next event estimation with MIS (scene has emitters) */
+#define SC_GBUFFER 5          /* --gbuffer trace: raygen writes the SVGF G-buffer from its primary hits */
 
 /* >>frame flags (FrameUniforms.size.z) */
 #define FRAME_FLAG_ACCUM_RESET 1u   /* accumulation restarts this frame */
@@ -64,7 +65,9 @@
 #define B_GB_ALBEDO 13  /* rgba16f: G-buffer albedo of the visible surface (demodulation) */
 #define B_GB_EMISSION 14 /* rgba16f: G-buffer emission of the visible surface */
 #define B_LIGHTS 15     /* >>NEE: LightHeader then LightTri[] (a one-entry placeholder without --nee) */
-#define B_COUNT 16
+#define B_GB_DM 16      /* rgba32f: with SC_GBUFFER, raygen writes the G-buffer's depth/motion (SV_B_GB_DM) */
+#define B_GB_NI 17      /* rgba32f: with SC_GBUFFER, the normal/instance image (SV_B_GB_NI) */
+#define B_COUNT 18
 
 F_STRUCT(FrameUniforms) {
 	F_MAT4(view);

@@ -26,6 +26,8 @@ static const char *const present_names[] = {
 	[BOARD_PRESENT_HEADLESS] = "headless",
 };
 
+static const char *const gbuffer_names[] = {"raster", "trace"}; /* enum gbuffer_source's order */
+
 static const char *const mode_names[] = {
 	[BOARD_MODE_RAW] = "raw",
 	[BOARD_MODE_TEMPORAL] = "temporal",
@@ -245,6 +247,9 @@ board_set(arena *a, struct board_profile *p, const char *key, const char *value,
 		TRY(parse_enum(file, line, key, value, mode_names, ARRAY_SIZE(mode_names),
 			       &p->mode));
 		break;
+	case BOARD_KEY_GBUFFER:
+		TRY(parse_enum(file, line, key, value, gbuffer_names, ARRAY_SIZE(gbuffer_names), &p->gbuffer));
+		break;
 	case BOARD_KEY_COLOR_ALPHA:
 		TRY(parse_alpha(file, line, key, value, &p->color_alpha));
 		break;
@@ -312,6 +317,7 @@ board_merge(struct board_profile *dst, const struct board_profile *src)
 		case BOARD_KEY_SPP: dst->spp = src->spp; break;
 		case BOARD_KEY_BOUNCES: dst->bounces = src->bounces; break;
 		case BOARD_KEY_MODE: dst->mode = src->mode; break;
+		case BOARD_KEY_GBUFFER: dst->gbuffer = src->gbuffer; break;
 		case BOARD_KEY_COLOR_ALPHA: dst->color_alpha = src->color_alpha; break;
 		case BOARD_KEY_MOMENTS_ALPHA: dst->moments_alpha = src->moments_alpha; break;
 		case BOARD_KEY_ITERATIONS: dst->iterations = src->iterations; break;

@@ -40,6 +40,7 @@
 	X(SPP, "spp")                                                        \
 	X(BOUNCES, "bounces")                                                \
 	X(MODE, "mode")                                                      \
+	X(GBUFFER, "gbuffer")                                                \
 	X(COLOR_ALPHA, "color_alpha")                                        \
 	X(MOMENTS_ALPHA, "moments_alpha")                                    \
 	X(ITERATIONS, "iterations")                                          \
@@ -97,6 +98,7 @@ struct board_profile {
 	uint32_t spp;                    /* samples per pixel per frame, >= 1 */
 	uint32_t bounces;                /* path length after the camera ray */
 	uint32_t mode;                   /* enum board_mode */
+	uint32_t gbuffer;                /* 0 raster, 1 trace (enum gbuffer_source) */
 	float color_alpha;               /* temporal blend weight of the new frame, (0, 1] */
 	float moments_alpha;             /* same, for the luminance moments */
 	uint32_t iterations;             /* a-trous iterations */

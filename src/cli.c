@@ -17,7 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum arg_kind { ARG_FLAG, ARG_U32, ARG_FLOAT, ARG_STRING, ARG_SIZE, ARG_TLAS, ARG_PRESENT, ARG_ROUTE, ARG_MODE };
+enum arg_kind { ARG_FLAG, ARG_U32, ARG_FLOAT, ARG_STRING, ARG_SIZE, ARG_TLAS, ARG_PRESENT, ARG_ROUTE, ARG_MODE, ARG_GBUFFER };
 
 #define CMD(id) (1u << CLI_CMD_##id)
 #define RENDERING (CMD(RENDER) | CMD(BENCH) | CMD(RUN))
@@ -50,6 +50,7 @@ static const struct option options[] = {
 	{"--tlas", ARG_TLAS, OFF(render.tlas_update), PLANNING, 0, 0, "auto|refit|rebuild", "TLAS update for moving scenes"},
 	/* >>SVGF */
 	{"--mode", ARG_MODE, OFF(render.mode), PLANNING, 0, 0, "raw|temporal|svgf", "denoising: none, temporal accumulation, or SVGF (default raw)"},
+	{"--gbuffer", ARG_GBUFFER, OFF(render.gbuffer), PLANNING, 0, 0, "raster|trace", "SVGF G-buffer: raster pass, or the path tracer's primary hits (default raster)"},
 	{"--iterations", ARG_U32, OFF(render.iterations), PLANNING, 0, SV_MAX_ITERATIONS, "N", "SVGF a-trous iterations (default 5)"},
 	{"--history-tap", ARG_U32, OFF(render.history_tap), RENDERING, 0, SV_MAX_ITERATIONS, "K", "SVGF colour history after iteration K, 0 = unfiltered (default 1)"},
 	{"--color-alpha", ARG_FLOAT, OFF(render.color_alpha), RENDERING, 0, 0, "A", "temporal colour EMA weight in 0..1 (default 0.2)"},
@@ -237,6 +238,12 @@ set_option(struct cli *c, const struct option *o, const char *val)
 			}
 		return usage_error("%s: '%s' is not raw, temporal or svgf", o->name, val);
 	}
+	case ARG_GBUFFER:
+		if (strcmp(val, "raster") == 0 || strcmp(val, "trace") == 0) {
+			*(uint32_t *)(base + o->offset) = strcmp(val, "raster") == 0 ? GBUFFER_RASTER : GBUFFER_TRACE;
+			return 0;
+		}
+		return usage_error("%s: '%s' is not raster or trace", o->name, val);
 	}
 	return FAUST_EXIT_USAGE;
 }
@@ -298,6 +305,8 @@ cli_apply_board(struct cli *c, const struct board_profile *b)
 		c->fps_cap = b->fps_cap;
 	if (FROM_BOARD(MODE, "--mode"))
 		c->render.mode = b->mode; /* board_mode and svgf_mode share their order */
+	if (FROM_BOARD(GBUFFER, "--gbuffer"))
+		c->render.gbuffer = b->gbuffer; /* board_gbuffer and gbuffer_source share their order */
 	if (FROM_BOARD(COLOR_ALPHA, "--color-alpha"))
 		c->render.color_alpha = b->color_alpha;
 	if (FROM_BOARD(MOMENTS_ALPHA, "--moments-alpha"))

@@ -66,9 +66,8 @@ half_to_float(uint16_t h)
 	return (h & 0x8000u) ? -v : v;
 }
 
-/* image (gpumem id) of the last frame into out (w*h*4 floats) */
-static int
-read_image(struct renderer *r, uint32_t image, float *out)
+int
+dump_read_image(struct renderer *r, uint32_t image, float *out)
 {
 	const float *p;
 	TRY(renderer_read(r, NULL, NULL));
@@ -163,7 +162,7 @@ dump_frame(struct dump *d, struct renderer *r, struct mem *m, uint32_t frame)
 			if (st == 0)
 				memcpy(img, hdr, n * 4 * sizeof(float));
 		} else {
-			st = read_image(r, source(r, b), img);
+			st = dump_read_image(r, source(r, b), img);
 		}
 		if (st != 0)
 			break;
@@ -209,7 +208,7 @@ dump_write_view(struct dump *d, struct renderer *r, struct mem *m, const char *p
 	arena_temp t = arena_temp_begin(&m->permanent);
 	float *img = arena_push(&m->permanent, float, n * 4);
 	float *rgb = arena_push(&m->permanent, float, n * 3);
-	int st = read_image(r, image, img);
+	int st = dump_read_image(r, image, img);
 	if (st == 0)
 		pick(img, rgb, n, c[0], c[1], c[2]);
 	size_t len = strlen(path);

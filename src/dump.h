@@ -53,4 +53,8 @@ int dump_write_view(struct dump *d, struct renderer *r, struct mem *m, const cha
 /* Closes index.json. Returns 0 or FAUST_EXIT_IO. */
 int dump_finish(struct dump *d);
 
+/* Image (a gpumem id, rgba32f or rgba16f, r->o.width x height) of the last
+ * frame into out (w*h*4 floats); needs svgf readback or the test hook. */
+int dump_read_image(struct renderer *r, uint32_t image, float *out);
+
 #endif

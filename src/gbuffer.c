@@ -10,10 +10,11 @@
 #define GB_COLOR_COUNT 4
 
 int
-gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, uint32_t w, uint32_t h)
+gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, uint32_t w, uint32_t h)
 {
 	memset(gb, 0, sizeof(*gb));
 	gb->enabled = enabled;
+	gb->traced = enabled && traced;
 	gb->width = w;
 	gb->height = h;
 	const VkImageUsageFlags att = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_STORAGE_BIT |
@@ -23,8 +24,18 @@ gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, uint32_t w, uin
 			 &gb->albedo));
 	TRY(gpumem_image(m, "G-buffer emission", GPUMEM_PASS_GBUFFER, VK_FORMAT_R16G16B16A16_SFLOAT, aw, ah, att,
 			 &gb->emission));
-	if (!enabled)
+	if (!enabled) {
+		/* 1x1 stand-ins keep pt.rgen's B_GB_DM/B_GB_NI bindings valid */
+		TRY(gpumem_image(m, "G-buffer depth/motion", GPUMEM_PASS_GBUFFER, VK_FORMAT_R32G32B32A32_SFLOAT, 1, 1,
+				 att, &gb->dm[0]));
+		TRY(gpumem_image(m, "G-buffer normal/id", GPUMEM_PASS_GBUFFER, VK_FORMAT_R32G32B32A32_SFLOAT, 1, 1,
+				 att, &gb->ni[0]));
+		for (uint32_t f = 1; f < FRAME_LAG; f++) {
+			gb->dm[f] = gb->dm[0];
+			gb->ni[f] = gb->ni[0];
+		}
 		return 0;
+	}
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
 		char name[GPUMEM_NAME_MAX];
 		snprintf(name, sizeof(name), "G-buffer depth/motion [%u]", f);
@@ -32,6 +43,8 @@ gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, uint32_t w, uin
 		snprintf(name, sizeof(name), "G-buffer normal/id [%u]", f);
 		TRY(gpumem_image(m, name, GPUMEM_PASS_GBUFFER, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, att, &gb->ni[f]));
 	}
+	if (gb->traced)
+		return 0; /* pt.rgen writes the images: no raster, no depth buffer */
 	return gpumem_image(m, "G-buffer depth D32", GPUMEM_PASS_GBUFFER, VK_FORMAT_D32_SFLOAT, w, h,
 			    VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, &gb->depth);
 }
@@ -243,7 +256,7 @@ gbuffer_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m, const struct
 	       const uint32_t uniforms[FRAME_LAG], bool moving)
 {
 	gb->moving = moving;
-	if (!gb->enabled)
+	if (!gb->enabled || gb->traced)
 		return 0;
 	TRY(render_pass_create(gb, g, m));
 	TRY(descriptors_create(gb, g, m, geo, uniforms));
@@ -253,7 +266,7 @@ gbuffer_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m, const struct
 void
 gbuffer_record(struct gbuffer *gb, VkCommandBuffer cmd, uint32_t slot, const struct scene *s)
 {
-	if (!gb->enabled)
+	if (!gb->enabled || gb->traced)
 		return;
 	VkClearValue clear[GB_COLOR_COUNT + 1];
 	memset(clear, 0, sizeof(clear)); /* depth 0, id 0: background */

@@ -8,6 +8,10 @@
  * are ping-ponged by frame parity (the temporal pass reads the previous
  * frame's); albedo and emission are read this frame only (pt.rgen's
  * demodulation, svgf's remodulation).
+ * Traced (--gbuffer trace): no raster pass; pt.rgen writes the same images
+ * from the primary hits of its rays through the pixel centres (SC_GBUFFER),
+ * for GPUs whose raster units are few (an H100's) and for lavapipe, where
+ * vertex processing of a big mesh costs more than tracing it.
  * Does not: own descriptor bindings in the renderer's set (renderer.c binds
  * albedo/emission as B_GB_*). Disabled (raw mode): only 1x1 albedo and
  * emission are planned, so the path tracer's bindings stay valid.
@@ -23,6 +27,7 @@
 
 struct gbuffer {
 	bool enabled;
+	bool traced; /* the path tracer writes it (no raster pass) */
 	bool moving; /* motion vectors computed; else written as zero */
 	uint32_t width, height;
 	uint32_t dm[FRAME_LAG], ni[FRAME_LAG], albedo, emission, depth; /* gpumem ids */
@@ -35,7 +40,10 @@ struct gbuffer {
 	VkPipeline pipeline;
 };
 
-int gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, uint32_t w, uint32_t h);
+enum gbuffer_source { GBUFFER_RASTER, GBUFFER_TRACE };
+
+/* enabled: SVGF modes; traced: enum gbuffer_source is GBUFFER_TRACE */
+int gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, uint32_t w, uint32_t h);
 /* uniforms: the renderer's FrameUniforms buffers (gpumem ids) per slot. */
 int gbuffer_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m, const struct geom *geo,
 		   const uint32_t uniforms[FRAME_LAG], bool moving);

@@ -70,15 +70,16 @@ pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout
 		VK_SHADER_STAGE_RAYGEN_BIT_KHR, VK_SHADER_STAGE_MISS_BIT_KHR, VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR};
 	VkShaderModule mods[STAGE_COUNT] = {0};
 	VkPipelineShaderStageCreateInfo st[STAGE_COUNT];
-	VkBool32 spec_data[5] = {v->mirrors, v->emissive, v->russian_roulette, v->count_rays, v->nee};
-	VkSpecializationMapEntry entries[5] = {
+	VkBool32 spec_data[6] = {v->mirrors, v->emissive, v->russian_roulette, v->count_rays, v->nee, v->gbuffer};
+	VkSpecializationMapEntry entries[] = {
 		{SC_MIRRORS, 0, sizeof(VkBool32)},
 		{SC_EMISSIVE, sizeof(VkBool32), sizeof(VkBool32)},
 		{SC_RUSSIAN_ROULETTE, 2 * sizeof(VkBool32), sizeof(VkBool32)},
 		{SC_COUNT_RAYS, 3 * sizeof(VkBool32), sizeof(VkBool32)},
 		{SC_NEE, 4 * sizeof(VkBool32), sizeof(VkBool32)}, /* >>NEE */
+		{SC_GBUFFER, 5 * sizeof(VkBool32), sizeof(VkBool32)}, /* >>SVGF */
 	};
-	VkSpecializationInfo spec = {5, entries, sizeof(spec_data), spec_data};
+	VkSpecializationInfo spec = {ARRAY_SIZE(entries), entries, sizeof(spec_data), spec_data};
 	int status = 0;
 	for (uint32_t i = 0; i < STAGE_COUNT && status == 0; i++) {
 		status = pt_shader_module(g, names[i], &mods[i]);

@@ -17,6 +17,7 @@ struct pt_variant {
 	bool russian_roulette;
 	bool count_rays;
 	bool nee; /* next event estimation (needs emitters and the light buffer) */
+	bool gbuffer; /* >>SVGF: raygen writes the G-buffer (gbuffer.h, traced) */
 };
 
 struct pt {

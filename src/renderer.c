@@ -43,7 +43,9 @@ plan_create(struct renderer *r)
 				  r->o.color_alpha,   r->o.moments_alpha,    r->o.sigma_z,
 				  r->o.sigma_n,       r->o.sigma_l,          r->o.svgf_test_input,
 				  r->o.svgf_readback, r->o.svgf_snap_iteration};
-	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, r->o.width, r->o.height));
+	/* the test hook uploads radiance instead of tracing: its G-buffer is the raster's */
+	bool traced = r->o.gbuffer == GBUFFER_TRACE && !r->o.svgf_test_input;
+	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, r->o.width, r->o.height));
 	TRY(svgf_plan(&r->sv, &r->gm, &so, r->o.width, r->o.height));
 	uint32_t w = r->o.width, h = r->o.height;
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
@@ -194,6 +196,8 @@ descriptors_create(struct renderer *r)
 		[B_GB_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 		[B_GB_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 		[B_LIGHTS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+		[B_GB_DM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+		[B_GB_NI] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	};
 	VkDescriptorSetLayoutBinding b[B_COUNT];
 	for (uint32_t i = 0; i < B_COUNT; i++)
@@ -215,11 +219,14 @@ descriptors_create(struct renderer *r)
 	VK_CHECK(vkCreatePipelineLayout(g->device, &plci, &g->alloc, &r->layout));
 
 	VkDescriptorPoolSize sizes[] = {
-		{VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, FRAME_LAG},
-		{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, FRAME_LAG},
-		{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7 * FRAME_LAG},
-		{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 7 * FRAME_LAG},
+		{VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 0},
+		{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 0},
+		{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 0},
+		{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 0},
 	};
+	for (uint32_t i = 0; i < B_COUNT; i++)
+		for (uint32_t k = 0; k < ARRAY_SIZE(sizes); k++)
+			sizes[k].descriptorCount += sizes[k].type == types[i] ? FRAME_LAG : 0;
 	VkDescriptorPoolCreateInfo pci = {VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
 	pci.maxSets = FRAME_LAG;
 	pci.poolSizeCount = ARRAY_SIZE(sizes);
@@ -250,6 +257,7 @@ descriptors_create(struct renderer *r)
 			[B_OUTPUT] = r->output, [B_RESOLVED] = r->resolved, [B_STATS] = r->stats[f],
 			[B_GB_ALBEDO] = r->gb.albedo, [B_GB_EMISSION] = r->gb.emission,
 			[B_LIGHTS] = r->geo.lights,
+			[B_GB_DM] = r->gb.dm[f], [B_GB_NI] = r->gb.ni[f],
 		};
 		for (uint32_t i = 0; i < B_COUNT; i++) {
 			w[i] = (VkWriteDescriptorSet){VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -294,6 +302,7 @@ pipelines_create(struct renderer *r)
 		.russian_roulette = r->o.russian_roulette,
 		.count_rays = r->o.count_rays,
 		.nee = r->o.nee && r->geo.light_count > 0,
+		.gbuffer = r->gb.traced,
 	};
 	TRY(pt_create(&r->pt, g, &r->gm, r->layout, &v));
 	TRY(pt_compute_pipeline(g, "resolve_comp", r->layout, NULL, &r->resolve_pipeline));

@@ -34,6 +34,7 @@ struct render_options {
 	uint32_t display_width, display_height; /* presenting: plan the display-sized copy buffer */
 	/* >>SVGF (svgf.h) */
 	uint32_t mode;          /* enum svgf_mode: raw, temporal, svgf */
+	uint32_t gbuffer;       /* enum gbuffer_source: raster pass, or the path tracer's primary hits */
 	uint32_t iterations;    /* a-trous iterations (svgf mode) */
 	uint32_t history_tap;   /* colour history after this iteration (0: unfiltered) */
 	float color_alpha, moments_alpha; /* temporal EMA weights */

@@ -24,5 +24,12 @@ for mode in raw temporal svgf; do
 		bad "render --mode $mode"; head -5 "$T/log"
 	fi
 done
+# the traced G-buffer: no raster of 341k triangles (lavapipe's cost here)
+if "$F" render --validate --scene $S --size 48x36 --spp 1 --bounces 2 --frames 3 --mode svgf --gbuffer trace \
+	--out "$T/traced.png" >"$T/log" 2>&1 && [ -s "$T/traced.png" ]; then
+	ok "render --mode svgf --gbuffer trace"
+else
+	bad "render --mode svgf --gbuffer trace"; head -5 "$T/log"
+fi
 echo "showcase: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

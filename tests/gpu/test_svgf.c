@@ -4,6 +4,7 @@
  * .svgf_test_input: a host image replaces the path tracer's radiance and
  * remodulation is a copy), so each check knows the exact signal.
  */
+#include "dump.h"
 #include "err.h"
 #include "gpu.h"
 #include "mem.h"
@@ -292,6 +293,94 @@ TEST(motion_vectors)
 	renderer_destroy(&r);
 }
 
+/* The traced G-buffer (--gbuffer trace: pt.rgen's primary hits) against
+ * the raster pass, with the camera moving sideways, the box spinning and
+ * the sphere orbiting: the same instance at each pixel centre (but for
+ * pixels on an edge, where raster and ray tracing round differently), the
+ * same depth to fp32 precision, normals, albedo, emission and motion alike,
+ * and the depth gradient alike to the difference of one-sided and
+ * quad-shared (coarse) differences: 2 grad^2 / z to second order, where
+ * depth changes fastest (the floor far off) half as much again from the
+ * higher orders of z = 1 / (a + b x). */
+TEST(traced_gbuffer_matches_raster)
+{
+	if (!have_gpu)
+		SKIP("no Vulkan device");
+	enum { GW = 64, GH = 48, N = GW * GH };
+	static float img[2][4][N * 4]; /* source, image (dm, ni, albedo, emission) */
+	for (uint32_t src = 0; src < 2; src++) {
+		struct scene s;
+		scene_builtin_cornell(&M.permanent, &s);
+		static float key_times[2] = {0.0f, 1.0f};
+		static float key_pos[6] = {0, 0, 0, 1, 0, 0}; /* camera: 1 unit right per second */
+		s.camera.anim = (struct scene_anim){.kind = SCENE_ANIM_PATH, .key_count = 2};
+		s.camera.anim.key_times = key_times;
+		s.camera.anim.key_pos = key_pos;
+		struct scene_instance *box = &s.instances[7], *sphere = &s.instances[6];
+		box->anim = (struct scene_anim){.kind = SCENE_ANIM_SPIN, .axis = {0, 1, 0}, .speed = 3.0f};
+		sphere->anim = (struct scene_anim){.kind = SCENE_ANIM_ORBIT, .axis = {0, 1, 0},
+						   .center = {0, 0.33f, 0}, .speed = 2.0f};
+		struct render_options o = {.width = GW, .height = GH, .spp = 1, .bounces = 1,
+					   .mode = SVGF_MODE_TEMPORAL, .color_alpha = 0.2f, .moments_alpha = 0.2f,
+					   .gbuffer = src ? GBUFFER_TRACE : GBUFFER_RASTER, .svgf_readback = true};
+		struct renderer r;
+		CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+		CHECK(r.gb.traced == (src == 1), "traced flag");
+		CHECK(renderer_frame(&r, 0.0, 0.0) == 0, "frame 0");
+		CHECK(renderer_frame(&r, 0.05, 0.0) == 0, "frame 1");
+		CHECK(renderer_read(&r, NULL, NULL) == 0, "read");
+		const uint32_t ids[4] = {r.gb.dm[1], r.gb.ni[1], r.gb.albedo, r.gb.emission};
+		for (uint32_t k = 0; k < 4; k++)
+			CHECK(dump_read_image(&r, ids[k], img[src][k]) == 0, "read image %u", k);
+		renderer_destroy(&r);
+	}
+	uint32_t id_mismatch = 0, interior = 0, surface = 0;
+	double worst_z = 0, worst_n = 0, worst_mv = 0, worst_grad = 0, worst_mat = 0, max_mv = 0;
+	for (int y = 1; y < GH - 1; y++)
+		for (int x = 1; x < GW - 1; x++) {
+			uint32_t i = (uint32_t)(y * GW + x);
+			float id = img[0][1][i * 4 + 3];
+			if (id != img[1][1][i * 4 + 3]) {
+				id_mismatch++;
+				continue;
+			}
+			if (id == 0)
+				continue; /* background in both */
+			surface++;
+			for (uint32_t c = 0; c < 3; c++)
+				worst_mat = fmax(worst_mat, fmax(fabs(img[0][2][i * 4 + c] - img[1][2][i * 4 + c]),
+								 fabs(img[0][3][i * 4 + c] - img[1][3][i * 4 + c])));
+			bool inner = true; /* 3x3 of one instance: no edge in the raster's quad */
+			for (int dy = -1; dy <= 1; dy++)
+				for (int dx = -1; dx <= 1; dx++) {
+					uint32_t j = (uint32_t)((y + dy) * GW + x + dx);
+					inner = inner && img[0][1][j * 4 + 3] == id && img[1][1][j * 4 + 3] == id;
+				}
+			const float *a = &img[0][0][i * 4], *b = &img[1][0][i * 4];
+			const float *na = &img[0][1][i * 4], *nb = &img[1][1][i * 4];
+			worst_z = fmax(worst_z, fabs(a[0] - b[0]) / a[0]);
+			worst_n = fmax(worst_n, 1.0 - (na[0] * nb[0] + na[1] * nb[1] + na[2] * nb[2]));
+			if (!inner)
+				continue;
+			interior++;
+			worst_mv = fmax(worst_mv, fmax(fabs(a[2] - b[2]), fabs(a[3] - b[3])));
+			max_mv = fmax(max_mv, fabs(a[2]) + fabs(a[3]));
+			double second_order = 2.0 * a[1] / a[0];
+			worst_grad = fmax(worst_grad, fabs(a[1] - b[1]) / (a[1] * (second_order + 1e-3) + 1e-6));
+		}
+	printf("    %u surface pixels, %u interior; instance differs at %u; worst: depth %.2g rel, "
+	       "1 - n.n %.2g, motion %.3g px (largest %.2f px), gradient %.2f of its bound, material %.2g\n",
+	       surface, interior, id_mismatch, worst_z, worst_n, worst_mv, max_mv, worst_grad, worst_mat);
+	CHECK(surface > N / 2 && interior > N / 3, "too few pixels compared: %u, %u", surface, interior);
+	CHECK(id_mismatch <= N / 100, "instance differs at %u pixels (edges only: at most 1%%)", id_mismatch);
+	CHECK(max_mv > 1.0, "the scene did not move (%.2f px)", max_mv);
+	CHECK(worst_z < 1e-4, "depth differs by %.2g relative", worst_z);
+	CHECK(worst_n < 1e-3, "normals differ: 1 - n.n = %.2g", worst_n);
+	CHECK(worst_mv < 0.01, "motion differs by %.3g px", worst_mv);
+	CHECK(worst_grad < 1.5, "depth gradient differs by %.2f of its second-order bound", worst_grad);
+	CHECK(worst_mat == 0, "albedo/emission differ by %.2g", worst_mat);
+}
+
 /* RMSE (tonemapped 8-bit) of a render against a reference */
 static double
 rmse(const uint8_t *a, const uint8_t *b, uint32_t n)
@@ -437,6 +526,7 @@ main(void)
 	RUN(bright_and_quiet);
 	RUN(nan_inf_sanitised);
 	RUN(motion_vectors);
+	RUN(traced_gbuffer_matches_raster);
 	RUN(svgf_lowers_rmse);
 	RUN(walls_keep_colours);
 	if (have_gpu) {

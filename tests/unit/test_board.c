@@ -50,6 +50,7 @@ TEST(parses_every_key)
 		       "  spp=4\n"
 		       "bounces = 0\n"
 		       "mode = temporal\n"
+		       "gbuffer = trace\n"
 		       "color_alpha = 0.25\n"
 		       "moments_alpha = 1\n"
 		       "iterations = 4\n"
@@ -68,7 +69,7 @@ TEST(parses_every_key)
 	      "display %ux%u@%u", p.display_width, p.display_height, p.display_refresh);
 	CHECK(p.present == BOARD_PRESENT_KMS, "present %u", p.present);
 	CHECK(p.spp == 4 && p.bounces == 0, "spp %u bounces %u", p.spp, p.bounces);
-	CHECK(p.mode == BOARD_MODE_TEMPORAL, "mode %u", p.mode);
+	CHECK(p.mode == BOARD_MODE_TEMPORAL && p.gbuffer == 1, "mode %u gbuffer %u", p.mode, p.gbuffer);
 	CHECK(p.color_alpha == 0.25f && p.moments_alpha == 1.0f, "alphas %g %g",
 	      (double)p.color_alpha, (double)p.moments_alpha);
 	CHECK(p.iterations == 4 && p.history_tap == 3, "iterations %u tap %u", p.iterations,
@@ -95,6 +96,8 @@ TEST(defaults_when_empty)
 	      "preferred: %s", msg);
 	CHECK(parse("display_mode = 800x600\n", &p) == 0 && p.display_refresh == 0,
 	      "no refresh: %s", msg);
+	CHECK(parse("gbuffer = trace\n", &p) == 0 && p.gbuffer == 1 && (p.set & BOARD_BIT(GBUFFER)),
+	      "gbuffer = trace: %s", msg);
 }
 
 TEST(syntax_errors)
@@ -157,6 +160,7 @@ TEST(size_and_mode_errors)
 	EXPECT_ERROR("present = drm\n",
 		     "t.conf:1: present: 'drm' is not one of auto, kms, vk-display, headless");
 	EXPECT_ERROR("mode = fancy\n", "t.conf:1: mode: 'fancy' is not one of raw, temporal, svgf");
+	EXPECT_ERROR("gbuffer = compute\n", "t.conf:1: gbuffer: 'compute' is not one of raster, trace");
 }
 
 TEST(string_errors)
