@@ -112,8 +112,9 @@ print_json(const struct cli *c, const struct gpu *g, const struct scene *s, cons
 	   uint32_t n)
 {
 	printf("{\"device\": \"%s\", \"scene\": \"%s\", \"width\": %u, \"height\": %u, \"spp\": %u, \"bounces\": %u, "
-	       "\"modes\": [",
-	       g->props.deviceName, s->name, c->render.width, c->render.height, c->render.spp, c->render.bounces);
+	       "\"gbuffer\": \"%s\", \"modes\": [",
+	       g->props.deviceName, s->name, c->render.width, c->render.height, c->render.spp, c->render.bounces,
+	       c->render.gbuffer == GBUFFER_TRACE ? "trace" : "raster");
 	for (uint32_t i = 0; i < n; i++) {
 		printf("%s{\"mode\": \"%s\", \"frames\": %u, \"passes\": {", i ? ", " : "", mode_names[b[i].mode],
 		       b[i].frames);
@@ -148,8 +149,9 @@ bench_run(struct cli *c, struct mem *m, struct gpu *g)
 		print_json(c, g, &s, res, n);
 		return 0;
 	}
-	printf("faust bench: %s, %s, %ux%u, %u spp, %u bounces\n", g->props.deviceName, s.name, c->render.width,
-	       c->render.height, c->render.spp, c->render.bounces);
+	printf("faust bench: %s, %s, %ux%u, %u spp, %u bounces, %s G-buffer\n", g->props.deviceName, s.name,
+	       c->render.width, c->render.height, c->render.spp, c->render.bounces,
+	       c->render.gbuffer == GBUFFER_TRACE ? "traced" : "raster");
 	for (uint32_t i = 0; i < n; i++)
 		print_table(&res[i]);
 	/* the reference renderer's table */
