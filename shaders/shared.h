@@ -42,6 +42,7 @@
 #define FRAME_FLAG_ACCUM_RESET 1u   /* accumulation restarts this frame */
 #define FRAME_FLAG_ACCUM_NAIVE 2u   /* plain fp32 sums, for the drift test only */
 #define FRAME_FLAG_DEMODULATE 4u    /* SVGF: pt writes (radiance - emission) / albedo */
+#define FRAME_FLAG_SPLIT 8u         /* --split-lighting (with DEMODULATE): direct to B_RADIANCE, indirect to B_RADIANCE_IND */
 
 /* >>material types (scene.h's enum, repeated for GLSL) */
 #define MAT_DIFFUSE 0u
@@ -64,7 +65,9 @@
 #define B_GB_ALBEDO 13  /* rgba16f: G-buffer albedo of the visible surface (demodulation) */
 #define B_GB_EMISSION 14 /* rgba16f: G-buffer emission of the visible surface */
 #define B_LIGHTS 15     /* >>NEE: LightHeader then LightTri[] (a one-entry placeholder without --nee) */
-#define B_COUNT 16
+#define B_RADIANCE_IND 16 /* rgba32f: --split-lighting's indirect channel (unsplit: B_RADIANCE's image again, unwritten) */
+/* new bindings go here, then B_COUNT = the last + 1 */
+#define B_COUNT 17
 
 F_STRUCT(FrameUniforms) {
 	F_MAT4(view);
@@ -132,7 +135,8 @@ F_STRUCT(LightTri) {
 #define SV_B_ALBEDO 12      /* rgba16f G-buffer albedo */
 #define SV_B_EMISSION 13    /* rgba16f G-buffer emission */
 #define SV_B_GEO 14         /* rgba32f, this frame: xyz world normal, w linear depth; 0 = sky (temporal writes it for a-trous: one load a tap) */
-#define SV_B_COUNT 15
+#define SV_B_IN2 15         /* rgba32f: remodulate with SV_FLAG_SPLIT: the indirect channel's filtered result */
+#define SV_B_COUNT 16
 #define SV_MAX_HISTORY 32.0   /* history length cap: alpha never falls below 1/32 */
 #define SV_SPATIAL_HISTORY 4.0 /* below this many frames, variance is estimated spatially (7x7) */
 #define SV_SIGMA_N 128.0      /* normal edge-stopping exponent (Schied et al. 2017); normal_weight() squares 7 times */
@@ -145,6 +149,8 @@ F_STRUCT(LightTri) {
 #define SV_FLAG_HISTORY 1u    /* previous frame's history is valid */
 #define SV_FLAG_WRITE_HIST 2u /* this pass also writes the colour history */
 #define SV_FLAG_REMODULATE 4u /* remodulate pass: albedo * c + emission (off: copy, test hook) */
+#define SV_FLAG_SPLIT 8u      /* remodulate pass: c is SV_B_IN + SV_B_IN2 (direct + indirect, --split-lighting) */
+#define SV_FLAG_NO_GEO 16u    /* temporal pass: leave SV_B_GEO alone (the indirect channel: the direct one wrote it) */
 
 #ifndef FAUST_GLSL
 #define SHARED_FRAME_UNIFORMS_SIZE 448

@@ -123,7 +123,8 @@ void main()
 		m = vec3(lum, 0.0, 1.0);
 	}
 	imageStore(out_img, pix, vec4(c, m.y));
-	imageStore(geo, pix, ni.w != 0.0 ? vec4(ni.xyz, dm.x) : vec4(0.0));
+	if ((pc.q.x & SV_FLAG_NO_GEO) == 0u)
+		imageStore(geo, pix, ni.w != 0.0 ? vec4(ni.xyz, dm.x) : vec4(0.0));
 	imageStore(mom_cur, pix, vec4(m, 0.0));
 	if ((pc.q.x & SV_FLAG_WRITE_HIST) != 0u)
 		imageStore(hist_cur, pix, vec4(c, 0.0));

@@ -13,7 +13,9 @@
 const char dump_view_help[] =
 	"--view PNG mapping: motion 0.5 + (dx, dy) / 16 (+-8 px full scale); depth 1 - z / max z (sky black);\n"
 	"  normal 0.5 + n / 2; id a colour per instance (sky black); albedo as is; variance sqrt(var) / its max;\n"
-	"  history n / 32; iteration:K x / (1 + x). PFM: the floats as they are.\n";
+	"  history n / 32; iteration:K x / (1 + x). PFM: the floats as they are.\n"
+	"With --split-lighting, variance, history and iteration:K show the direct channel; --dump writes both\n"
+	"  (the indirect channel's files end in _indirect).\n";
 
 static const char *const view_names[] = {
 	[DUMP_VIEW_MOTION] = "motion", [DUMP_VIEW_DEPTH] = "depth",       [DUMP_VIEW_NORMAL] = "normal",
@@ -103,37 +105,45 @@ pick(const float *in, float *out, size_t n, int c0, int c1, int c2)
 struct dump_buffer {
 	const char *name, *meaning, *units;
 	int c[3];
+	bool per_channel; /* --split-lighting: one per channel (svgf.h) */
 };
 
 enum { DB_INPUT, DB_DEPTH, DB_MOTION, DB_NORMAL, DB_ID, DB_ALBEDO, DB_EMISSION, DB_MOMENTS, DB_HISTORY, DB_FILTERED, DB_OUTPUT, DB_N };
 
 static const struct dump_buffer buffers[DB_N] = {
-	[DB_INPUT] = {"input", "path tracer output, demodulated: (radiance - emission) / albedo", "radiance / albedo", {0, 1, 2}},
+	[DB_INPUT] = {"input", "path tracer output, demodulated: (radiance - emission) / albedo", "radiance / albedo", {0, 1, 2}, true},
 	[DB_DEPTH] = {"depth", "linear view depth, its screen gradient fwidth, 0", "scene units, scene units per pixel", {0, 1, -1}},
 	[DB_MOTION] = {"motion", "offset to the surface point's previous-frame position (x right, y down), 0", "pixels", {2, 3, -1}},
 	[DB_NORMAL] = {"normal", "world shading normal", "unit vector", {0, 1, 2}},
 	[DB_ID] = {"id", "instance id + 1 (0 = sky), in all three channels", "integer", {3, 3, 3}},
 	[DB_ALBEDO] = {"albedo", "albedo of the visible surface (demodulation)", "reflectance", {0, 1, 2}},
 	[DB_EMISSION] = {"emission", "front-side emission of the visible surface", "radiance", {0, 1, 2}},
-	[DB_MOMENTS] = {"moments", "temporal mean luminance, luminance variance, history length", "luminance, luminance^2, frames", {0, 1, 2}},
-	[DB_HISTORY] = {"colour_history", "colour history this frame leaves for the next", "radiance / albedo", {0, 1, 2}},
-	[DB_FILTERED] = {"filtered", "filter output before remodulation (rgb); variance dropped", "radiance / albedo", {0, 1, 2}},
-	[DB_OUTPUT] = {"output", "remodulated result: albedo * filtered + emission", "radiance", {0, 1, 2}},
+	[DB_MOMENTS] = {"moments", "temporal mean luminance, luminance variance, history length", "luminance, luminance^2, frames", {0, 1, 2}, true},
+	[DB_HISTORY] = {"colour_history", "colour history this frame leaves for the next", "radiance / albedo", {0, 1, 2}, true},
+	[DB_FILTERED] = {"filtered", "filter output before remodulation (rgb); variance dropped", "radiance / albedo", {0, 1, 2}, true},
+	[DB_OUTPUT] = {"output", "remodulated result: albedo * filtered + emission (split: albedo * (direct + indirect) + emission)", "radiance", {0, 1, 2}},
+};
+
+/* --split-lighting: what a per-channel buffer's meaning is prefixed with */
+static const char *const channel_meaning[SVGF_MAX_CHANNELS] = {
+	"direct channel (NEE at the primary hit + the emission its scattered ray finds): ",
+	"indirect channel (everything after one scattering event at the primary hit): ",
 };
 
 static uint32_t
-source(struct renderer *r, uint32_t b)
+source(struct renderer *r, uint32_t b, uint32_t c)
 {
 	uint32_t s = last_slot(r);
+	const struct svgf_channel *ch = &r->sv.ch[c];
 	switch (b) {
-	case DB_INPUT: return r->sv.snap_in;
+	case DB_INPUT: return ch->snap_in;
 	case DB_DEPTH: case DB_MOTION: return r->gb.dm[s];
 	case DB_NORMAL: case DB_ID: return r->gb.ni[s];
 	case DB_ALBEDO: return r->gb.albedo;
 	case DB_EMISSION: return r->gb.emission;
-	case DB_MOMENTS: return r->sv.mom[s];
-	case DB_HISTORY: return r->sv.hist[s];
-	case DB_FILTERED: return r->sv.final_ping;
+	case DB_MOMENTS: return ch->mom[s];
+	case DB_HISTORY: return ch->hist[s];
+	case DB_FILTERED: return ch->final_ping;
 	default: return r->radiance;
 	}
 }
@@ -156,28 +166,34 @@ dump_frame(struct dump *d, struct renderer *r, struct mem *m, uint32_t frame)
 	float *img = arena_push(&m->permanent, float, n * 4);
 	float *rgb = arena_push(&m->permanent, float, n * 3);
 	int st = 0;
-	for (uint32_t b = 0; b < DB_N && st == 0; b++) {
+	bool split = r->sv.channels > 1;
+	for (uint32_t e = 0; e < DB_N * r->sv.channels && st == 0; e++) {
+		uint32_t b = e % DB_N, c = e / DB_N;
+		const struct dump_buffer *db = &buffers[b];
+		if (c > 0 && !db->per_channel)
+			continue;
 		if (b == DB_OUTPUT) {
 			const float *hdr;
 			st = renderer_read(r, NULL, &hdr);
 			if (st == 0)
 				memcpy(img, hdr, n * 4 * sizeof(float));
 		} else {
-			st = read_image(r, source(r, b), img);
+			st = read_image(r, source(r, b, c), img);
 		}
 		if (st != 0)
 			break;
-		const struct dump_buffer *db = &buffers[b];
 		pick(img, rgb, n, db->c[0], db->c[1], db->c[2]);
-		char file[64], path[1024];
-		snprintf(file, sizeof(file), "f%04u_%s.pfm", frame, db->name);
+		char name[48], file[64], path[1024];
+		snprintf(name, sizeof(name), "%s%s", db->name, c == SVGF_CHANNEL_INDIRECT ? "_indirect" : "");
+		snprintf(file, sizeof(file), "f%04u_%s.pfm", frame, name);
 		snprintf(path, sizeof(path), "%s/%s", d->dir, file);
 		st = image_write_pfm(path, rgb, r->o.width, r->o.height, 3, r->o.width * 3);
 		if (st == 0)
 			fprintf(d->index,
-				"%s  {\"frame\": %u, \"buffer\": \"%s\", \"file\": \"%s\", \"meaning\": \"%s\", "
+				"%s  {\"frame\": %u, \"buffer\": \"%s\", \"file\": \"%s\", \"meaning\": \"%s%s\", "
 				"\"units\": \"%s\"}",
-				d->entries++ ? ",\n" : "", frame, db->name, file, db->meaning, db->units);
+				d->entries++ ? ",\n" : "", frame, name, file,
+				split && db->per_channel ? channel_meaning[c] : "", db->meaning, db->units);
 	}
 	arena_temp_end(t);
 	return st;
@@ -202,8 +218,9 @@ dump_write_view(struct dump *d, struct renderer *r, struct mem *m, const char *p
 	case DUMP_VIEW_NORMAL: image = r->gb.ni[s]; break;
 	case DUMP_VIEW_ID: image = r->gb.ni[s]; c[0] = c[1] = c[2] = 3; break;
 	case DUMP_VIEW_ALBEDO: image = r->gb.albedo; break;
-	case DUMP_VIEW_VARIANCE: image = r->sv.mom[s]; c[0] = c[1] = c[2] = 1; break;
-	case DUMP_VIEW_HISTORY: image = r->sv.mom[s]; c[0] = c[1] = c[2] = 2; break;
+	/* --split-lighting: the direct channel's (dump_view_help) */
+	case DUMP_VIEW_VARIANCE: image = r->sv.ch[0].mom[s]; c[0] = c[1] = c[2] = 1; break;
+	case DUMP_VIEW_HISTORY: image = r->sv.ch[0].mom[s]; c[0] = c[1] = c[2] = 2; break;
 	default: image = r->sv.snap_iter; break;
 	}
 	arena_temp t = arena_temp_begin(&m->permanent);

@@ -27,6 +27,13 @@ renderer_timer_name(uint32_t i)
 	return i < ARRAY_SIZE(names) ? names[i] : "?";
 }
 
+/* >>split lighting: only where there is a filter to split (raw ignores it) */
+static bool
+split_lighting(const struct renderer *r)
+{
+	return r->o.split_lighting && r->o.mode != SVGF_MODE_RAW;
+}
+
 /* >>plan: every buffer and image, before any memory exists */
 static int
 plan_create(struct renderer *r)
@@ -42,13 +49,17 @@ plan_create(struct renderer *r)
 	struct svgf_options so = {r->o.mode,          r->o.iterations,       r->o.history_tap,
 				  r->o.color_alpha,   r->o.moments_alpha,    r->o.sigma_z,
 				  r->o.sigma_n,       r->o.sigma_l,          r->o.svgf_test_input,
-				  r->o.svgf_readback, r->o.svgf_snap_iteration};
+				  r->o.svgf_readback, r->o.svgf_snap_iteration, split_lighting(r)};
 	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, r->o.width, r->o.height));
 	TRY(svgf_plan(&r->sv, &r->gm, &so, r->o.width, r->o.height));
 	uint32_t w = r->o.width, h = r->o.height;
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 	TRY(gpumem_image(&r->gm, "radiance", GPUMEM_PASS_PT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h,
 			 st | (r->o.svgf_test_input ? VK_IMAGE_USAGE_TRANSFER_DST_BIT : 0), &r->radiance));
+	r->radiance_ind = r->radiance;
+	if (split_lighting(r))
+		TRY(gpumem_image(&r->gm, "radiance indirect", GPUMEM_PASS_PT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, st,
+				 &r->radiance_ind));
 	TRY(gpumem_image(&r->gm, "resolved", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, st,
 			 &r->resolved));
 	TRY(gpumem_image(&r->gm, "output", GPUMEM_PASS_OUTPUT, VK_FORMAT_R8G8B8A8_UNORM, w, h, st, &r->output));
@@ -194,6 +205,7 @@ descriptors_create(struct renderer *r)
 		[B_GB_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 		[B_GB_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 		[B_LIGHTS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+		[B_RADIANCE_IND] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	};
 	VkDescriptorSetLayoutBinding b[B_COUNT];
 	for (uint32_t i = 0; i < B_COUNT; i++)
@@ -218,7 +230,7 @@ descriptors_create(struct renderer *r)
 		{VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, FRAME_LAG},
 		{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, FRAME_LAG},
 		{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 7 * FRAME_LAG},
-		{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 7 * FRAME_LAG},
+		{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 8 * FRAME_LAG},
 	};
 	VkDescriptorPoolCreateInfo pci = {VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
 	pci.maxSets = FRAME_LAG;
@@ -249,7 +261,7 @@ descriptors_create(struct renderer *r)
 			[B_RADIANCE] = r->radiance, [B_ACCUM] = r->accum, [B_ACCUM_C] = r->accum_c,
 			[B_OUTPUT] = r->output, [B_RESOLVED] = r->resolved, [B_STATS] = r->stats[f],
 			[B_GB_ALBEDO] = r->gb.albedo, [B_GB_EMISSION] = r->gb.emission,
-			[B_LIGHTS] = r->geo.lights,
+			[B_LIGHTS] = r->geo.lights, [B_RADIANCE_IND] = r->radiance_ind,
 		};
 		for (uint32_t i = 0; i < B_COUNT; i++) {
 			w[i] = (VkWriteDescriptorSet){VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -312,7 +324,8 @@ static int
 svgf_step_create(struct renderer *r)
 {
 	TRY(gbuffer_create(&r->gb, r->g, &r->gm, &r->geo, r->uniforms, r->features.anything_moving));
-	return svgf_create(&r->sv, r->g, &r->gm, &r->gb, r->radiance, r->uniforms);
+	const uint32_t radiance[SVGF_MAX_CHANNELS] = {r->radiance, r->radiance_ind};
+	return svgf_create(&r->sv, r->g, &r->gm, &r->gb, radiance, r->uniforms);
 }
 
 static void
@@ -431,7 +444,8 @@ write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
 	u->size[1] = r->o.height;
 	u->size[2] = (r->accumulated == 0 ? FRAME_FLAG_ACCUM_RESET : 0) |
 		     (r->o.accumulate_naive ? FRAME_FLAG_ACCUM_NAIVE : 0) |
-		     (r->o.mode != SVGF_MODE_RAW ? FRAME_FLAG_DEMODULATE : 0);
+		     (r->o.mode != SVGF_MODE_RAW ? FRAME_FLAG_DEMODULATE : 0) |
+		     (split_lighting(r) ? FRAME_FLAG_SPLIT : 0);
 	u->size[3] = r->accumulated;
 	u->params[0] = r->o.exposure;
 }

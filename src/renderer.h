@@ -41,6 +41,7 @@ struct render_options {
 	bool svgf_test_input;   /* test hook: upload r->sv.test_map instead of tracing */
 	bool svgf_readback;     /* --view/--dump: host readback of the SVGF buffers (svgf.h) */
 	uint32_t svgf_snap_iteration; /* --view iteration:K: the a-trous iteration kept */
+	bool split_lighting;    /* --split-lighting: filter direct and indirect apart (temporal, svgf; raw ignores it) */
 };
 
 /* GPU timestamps per pass, in frame order */
@@ -76,6 +77,7 @@ struct renderer {
 
 	/* images and buffers (gpumem ids) */
 	uint32_t radiance, accum, accum_c, resolved, output;
+	uint32_t radiance_ind;    /* --split-lighting's indirect channel; unsplit: radiance (bound, never written) */
 	uint32_t readback_ldr, readback_hdr;
 	uint32_t present_copy;    /* display-sized XRGB8888 words; UINT32_MAX when not presenting */
 	uint32_t uniforms[FRAME_LAG];

@@ -14,6 +14,35 @@ struct svgf_push {
 	uint32_t q[4]; /* x SV_FLAG_*, y a-trous step */
 };
 
+/* Channel c's images; names carry " indirect" for channel 1, so the
+ * unsplit plan's names are unchanged. */
+static int
+channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
+{
+	struct svgf_channel *ch = &s->ch[c];
+	const char *suffix = c == SVGF_CHANNEL_INDIRECT ? " indirect" : "";
+	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+	const VkFormat f32 = VK_FORMAT_R32G32B32A32_SFLOAT; /* 1e5 and 1e6 fireflies exceed fp16 */
+	uint32_t w = s->width, h = s->height;
+	char name[GPUMEM_NAME_MAX];
+	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+		snprintf(name, sizeof(name), "colour history [%u]%s", f, suffix);
+		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st, &ch->hist[f]));
+		snprintf(name, sizeof(name), "moments history [%u]%s", f, suffix);
+		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st, &ch->mom[f]));
+	}
+	snprintf(name, sizeof(name), "SVGF ping%s", suffix);
+	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[0]));
+	snprintf(name, sizeof(name), "SVGF pong%s", suffix);
+	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[1]));
+	if (s->o.readback) {
+		snprintf(name, sizeof(name), "SVGF input copy%s", suffix);
+		TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+				 &ch->snap_in));
+	}
+	return 0;
+}
+
 int
 svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h)
 {
@@ -32,20 +61,16 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 		s->o.history_tap = s->o.iterations;
 	s->width = w;
 	s->height = h;
+	s->channels = o->split ? 2 : 1;
 	if (o->mode == SVGF_MODE_RAW)
 		return 0;
+	if (o->split && o->test_input)
+		return err_fail(FAUST_EXIT_USAGE, "the SVGF test hook feeds one channel: not with split lighting");
+	for (uint32_t c = 0; c < s->channels; c++)
+		TRY(channel_plan(s, m, c));
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-	const VkFormat f32 = VK_FORMAT_R32G32B32A32_SFLOAT; /* 1e5 and 1e6 fireflies exceed fp16 */
-	for (uint32_t f = 0; f < FRAME_LAG; f++) {
-		char name[GPUMEM_NAME_MAX];
-		snprintf(name, sizeof(name), "colour history [%u]", f);
-		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st, &s->hist[f]));
-		snprintf(name, sizeof(name), "moments history [%u]", f);
-		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st, &s->mom[f]));
-	}
+	const VkFormat f32 = VK_FORMAT_R32G32B32A32_SFLOAT;
 	TRY(gpumem_image(m, "SVGF geometry", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->geo));
-	TRY(gpumem_image(m, "SVGF ping", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->ping[0]));
-	TRY(gpumem_image(m, "SVGF pong", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->ping[1]));
 	if (!o->test_input && !o->readback)
 		return 0;
 	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
@@ -54,7 +79,6 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 				  VK_BUFFER_USAGE_TRANSFER_SRC_BIT, hv, 0, &s->test_staging));
 	if (o->readback) {
 		const VkImageUsageFlags cp = st | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
-		TRY(gpumem_image(m, "SVGF input copy", GPUMEM_PASS_ATROUS, f32, w, h, cp, &s->snap_in));
 		TRY(gpumem_image(m, "SVGF iteration copy", GPUMEM_PASS_ATROUS, f32, w, h, cp, &s->snap_iter));
 	}
 	return gpumem_buffer(m, "SVGF test readback", GPUMEM_PASS_UNIFORM, (VkDeviceSize)w * h * 16,
@@ -70,31 +94,77 @@ static const VkDescriptorType binding_types[SV_B_COUNT] = {
 	[SV_B_MOM_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,   [SV_B_MOM_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,     [SV_B_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[SV_B_GEO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_GEO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,        [SV_B_IN2] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
-/* What each step reads as SV_B_IN and writes as SV_B_OUT. */
+/* What each step of a channel reads as SV_B_IN and writes as SV_B_OUT. */
 static void
-step_io(const struct svgf *s, uint32_t step, uint32_t *in, uint32_t *out)
+step_io(const struct svgf_channel *ch, uint32_t step, uint32_t *in, uint32_t *out)
 {
 	if (step == SVGF_STEP_TEMPORAL) {
-		*in = s->ping[0];
-		*out = s->ping[1];
+		*in = ch->ping[0];
+		*out = ch->ping[1];
 	} else if (step == SVGF_STEP_VARIANCE) {
-		*in = s->ping[1];
-		*out = s->ping[0];
+		*in = ch->ping[1];
+		*out = ch->ping[0];
 	} else if (step == SVGF_STEP_REMODULATE) {
-		*in = s->final_ping;
-		*out = s->ping[0];
+		*in = ch->final_ping;
+		*out = ch->ping[0];
 	} else {
 		uint32_t k = step - SVGF_STEP_ATROUS0;
-		*in = s->ping[k % 2];
-		*out = s->ping[(k + 1) % 2];
+		*in = ch->ping[k % 2];
+		*out = ch->ping[(k + 1) % 2];
+	}
+}
+
+/* Channel c's sets, one per slot and step. SV_B_IN2 (remodulate's second
+ * input) is the last channel's final image: channel 0's own when unsplit. */
+static void
+channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t c,
+		   const uint32_t uniforms[FRAME_LAG])
+{
+	const struct svgf_channel *ch = &s->ch[c];
+	uint32_t in2 = s->ch[s->channels - 1].final_ping;
+	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+		uint32_t p = (f + 1) % FRAME_LAG; /* the previous frame's slot */
+		for (uint32_t step = 0; step < SVGF_STEP_COUNT; step++) {
+			uint32_t in, out;
+			step_io(ch, step, &in, &out);
+			const uint32_t res_of[SV_B_COUNT] = {
+				[SV_B_FRAME] = uniforms[f],     [SV_B_RADIANCE] = ch->radiance,
+				[SV_B_GB_DM] = gb->dm[f],       [SV_B_GB_NI] = gb->ni[f],
+				[SV_B_GB_DM_PREV] = gb->dm[p],  [SV_B_GB_NI_PREV] = gb->ni[p],
+				[SV_B_HIST_PREV] = ch->hist[p], [SV_B_HIST_CUR] = ch->hist[f],
+				[SV_B_MOM_PREV] = ch->mom[p],   [SV_B_MOM_CUR] = ch->mom[f],
+				[SV_B_IN] = in,                 [SV_B_OUT] = out,
+				[SV_B_ALBEDO] = gb->albedo,     [SV_B_EMISSION] = gb->emission,
+				[SV_B_GEO] = s->geo,            [SV_B_IN2] = in2,
+			};
+			VkWriteDescriptorSet w[SV_B_COUNT];
+			VkDescriptorBufferInfo bi;
+			VkDescriptorImageInfo ii[SV_B_COUNT];
+			for (uint32_t i = 0; i < SV_B_COUNT; i++) {
+				struct gpumem_res *r = gpumem_get(m, res_of[i]);
+				w[i] = (VkWriteDescriptorSet){VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+				w[i].dstSet = ch->sets[f][step];
+				w[i].dstBinding = i;
+				w[i].descriptorCount = 1;
+				w[i].descriptorType = binding_types[i];
+				if (i == SV_B_FRAME) {
+					bi = (VkDescriptorBufferInfo){r->buffer, 0, VK_WHOLE_SIZE};
+					w[i].pBufferInfo = &bi;
+				} else {
+					ii[i] = (VkDescriptorImageInfo){VK_NULL_HANDLE, r->view, VK_IMAGE_LAYOUT_GENERAL};
+					w[i].pImageInfo = &ii[i];
+				}
+			}
+			vkUpdateDescriptorSets(g->device, SV_B_COUNT, w, 0, NULL);
+		}
 	}
 }
 
 static int
-descriptors_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t radiance,
+descriptors_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
 		   const uint32_t uniforms[FRAME_LAG])
 {
 	VkDescriptorSetLayoutBinding b[SV_B_COUNT];
@@ -111,7 +181,7 @@ descriptors_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 	plci.pushConstantRangeCount = 1;
 	plci.pPushConstantRanges = &pc;
 	VK_CHECK(vkCreatePipelineLayout(g->device, &plci, &g->alloc, &s->layout));
-	const uint32_t sets = FRAME_LAG * SVGF_STEP_COUNT;
+	const uint32_t per_channel = FRAME_LAG * SVGF_STEP_COUNT, sets = s->channels * per_channel;
 	VkDescriptorPoolSize sizes[] = {
 		{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, sets},
 		{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, (SV_B_COUNT - 1) * sets},
@@ -122,69 +192,39 @@ descriptors_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 	pci.pPoolSizes = sizes;
 	VK_CHECK(vkCreateDescriptorPool(g->device, &pci, &g->alloc, &s->pool));
 	VkDescriptorSetLayout layouts[FRAME_LAG * SVGF_STEP_COUNT];
-	for (uint32_t i = 0; i < sets; i++)
+	for (uint32_t i = 0; i < per_channel; i++)
 		layouts[i] = s->set_layout;
-	VkDescriptorSetAllocateInfo sai = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-	sai.descriptorPool = s->pool;
-	sai.descriptorSetCount = sets;
-	sai.pSetLayouts = layouts;
-	VK_CHECK(vkAllocateDescriptorSets(g->device, &sai, &s->sets[0][0]));
-	for (uint32_t f = 0; f < FRAME_LAG; f++) {
-		uint32_t p = (f + 1) % FRAME_LAG; /* the previous frame's slot */
-		for (uint32_t step = 0; step < SVGF_STEP_COUNT; step++) {
-			uint32_t in, out;
-			step_io(s, step, &in, &out);
-			const uint32_t res_of[SV_B_COUNT] = {
-				[SV_B_FRAME] = uniforms[f],     [SV_B_RADIANCE] = radiance,
-				[SV_B_GB_DM] = gb->dm[f],       [SV_B_GB_NI] = gb->ni[f],
-				[SV_B_GB_DM_PREV] = gb->dm[p],  [SV_B_GB_NI_PREV] = gb->ni[p],
-				[SV_B_HIST_PREV] = s->hist[p],  [SV_B_HIST_CUR] = s->hist[f],
-				[SV_B_MOM_PREV] = s->mom[p],    [SV_B_MOM_CUR] = s->mom[f],
-				[SV_B_IN] = in,                 [SV_B_OUT] = out,
-				[SV_B_ALBEDO] = gb->albedo,     [SV_B_EMISSION] = gb->emission,
-				[SV_B_GEO] = s->geo,
-			};
-			VkWriteDescriptorSet w[SV_B_COUNT];
-			VkDescriptorBufferInfo bi;
-			VkDescriptorImageInfo ii[SV_B_COUNT];
-			for (uint32_t i = 0; i < SV_B_COUNT; i++) {
-				struct gpumem_res *r = gpumem_get(m, res_of[i]);
-				w[i] = (VkWriteDescriptorSet){VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-				w[i].dstSet = s->sets[f][step];
-				w[i].dstBinding = i;
-				w[i].descriptorCount = 1;
-				w[i].descriptorType = binding_types[i];
-				if (i == SV_B_FRAME) {
-					bi = (VkDescriptorBufferInfo){r->buffer, 0, VK_WHOLE_SIZE};
-					w[i].pBufferInfo = &bi;
-				} else {
-					ii[i] = (VkDescriptorImageInfo){VK_NULL_HANDLE, r->view, VK_IMAGE_LAYOUT_GENERAL};
-					w[i].pImageInfo = &ii[i];
-				}
-			}
-			vkUpdateDescriptorSets(g->device, SV_B_COUNT, w, 0, NULL);
-		}
+	for (uint32_t c = 0; c < s->channels; c++) {
+		VkDescriptorSetAllocateInfo sai = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+		sai.descriptorPool = s->pool;
+		sai.descriptorSetCount = per_channel;
+		sai.pSetLayouts = layouts;
+		VK_CHECK(vkAllocateDescriptorSets(g->device, &sai, &s->ch[c].sets[0][0]));
+		channel_sets_write(s, g, m, gb, c, uniforms);
 	}
 	return 0;
 }
 
-
 int
-svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t radiance,
-	    const uint32_t uniforms[FRAME_LAG])
+svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
+	    const uint32_t radiance[SVGF_MAX_CHANNELS], const uint32_t uniforms[FRAME_LAG])
 {
 	if (s->o.mode == SVGF_MODE_RAW)
 		return 0;
-	/* temporal writes ping[1]; the variance pass ping[0]; a-trous k ping[(k+1)%2] */
-	if (s->o.mode == SVGF_MODE_TEMPORAL)
-		s->final_ping = s->ping[1];
-	else
-		s->final_ping = s->ping[s->o.iterations % 2];
+	/* every channel's final image first: channel 0's sets bind channel 1's (SV_B_IN2) */
+	for (uint32_t c = 0; c < s->channels; c++) {
+		struct svgf_channel *ch = &s->ch[c];
+		/* temporal writes ping[1]; the variance pass ping[0]; a-trous k ping[(k+1)%2] */
+		if (s->o.mode == SVGF_MODE_TEMPORAL)
+			ch->final_ping = ch->ping[1];
+		else
+			ch->final_ping = ch->ping[s->o.iterations % 2];
+		ch->radiance = radiance[c];
+	}
 	if (s->o.test_input)
 		s->test_map = gpumem_get(m, s->test_staging)->map;
-	s->radiance = radiance;
 	s->gm = m;
-	TRY(descriptors_create(s, g, m, gb, radiance, uniforms));
+	TRY(descriptors_create(s, g, m, gb, uniforms));
 	/* the paper's sigma_n takes seven squarings instead of pow: known at
 	 * pipeline creation, the other branch is compiled out (on lavapipe a
 	 * run-time branch costs a fifth of the a-trous time) */
@@ -281,35 +321,44 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 		return;
 	}
 	bool svgf = s->o.mode == SVGF_MODE_SVGF;
-	if (s->o.readback)
-		snapshot(s, s->gm, cmd, s->radiance, s->snap_in);
-	/* p.z, p.w: sigma_z, sigma_l; q.z: sigma_n's bits (the shader squares
+	struct svgf_channel *ch = s->ch;
+	uint32_t n = s->channels;
+	for (uint32_t c = 0; s->o.readback && c < n; c++)
+		snapshot(s, s->gm, cmd, ch[c].radiance, ch[c].snap_in);
+	/* each pass once per channel, channels between one pair of barriers
+	 * (they share only the read-only G-buffer; channel 0 writes SV_B_GEO).
+	 * p.z, p.w: sigma_z, sigma_l; q.z: sigma_n's bits (the shader squares
 	 * 7 times for the paper's 128, else calls pow) */
 	struct svgf_push p = {{s->o.color_alpha, s->o.moments_alpha, s->o.sigma_z, s->o.sigma_l}, {0, 0, 0, 0}};
 	memcpy(&p.q[2], &s->o.sigma_n, sizeof(float));
-	p.q[0] = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) |
-		 (!svgf || s->o.history_tap == 0 ? SV_FLAG_WRITE_HIST : 0);
-	dispatch(s, cmd, s->temporal, s->sets[slot][SVGF_STEP_TEMPORAL], &p, 1);
+	uint32_t temporal_flags = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) |
+				  (!svgf || s->o.history_tap == 0 ? SV_FLAG_WRITE_HIST : 0);
+	for (uint32_t c = 0; c < n; c++) {
+		p.q[0] = temporal_flags | (c > 0 ? SV_FLAG_NO_GEO : 0);
+		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p, 1);
+	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_TEMPORAL]);
 	if (svgf) {
 		compute_barrier(cmd);
 		p.q[0] = 0;
-		dispatch(s, cmd, s->variance, s->sets[slot][SVGF_STEP_VARIANCE], &p, 1);
+		for (uint32_t c = 0; c < n; c++)
+			dispatch(s, cmd, s->variance, ch[c].sets[slot][SVGF_STEP_VARIANCE], &p, 1);
 	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_VARIANCE]);
 	for (uint32_t k = 0; svgf && k < s->o.iterations; k++) {
 		compute_barrier(cmd);
 		p.q[0] = k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0;
 		p.q[1] = 1u << k;
-		dispatch(s, cmd, s->atrous, s->sets[slot][SVGF_STEP_ATROUS0 + k], &p, p.q[1]);
+		for (uint32_t c = 0; c < n; c++)
+			dispatch(s, cmd, s->atrous, ch[c].sets[slot][SVGF_STEP_ATROUS0 + k], &p, p.q[1]);
 		if (s->o.readback && k + 1 == s->o.snap_iteration)
-			snapshot(s, s->gm, cmd, s->ping[(k + 1) % 2], s->snap_iter);
+			snapshot(s, s->gm, cmd, ch[0].ping[(k + 1) % 2], s->snap_iter);
 	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_ATROUS]);
 	compute_barrier(cmd);
-	p.q[0] = s->o.test_input ? 0 : SV_FLAG_REMODULATE;
+	p.q[0] = (s->o.test_input ? 0 : SV_FLAG_REMODULATE) | (n > 1 ? SV_FLAG_SPLIT : 0);
 	p.q[1] = 0;
-	dispatch(s, cmd, s->remodulate, s->sets[slot][SVGF_STEP_REMODULATE], &p, 1);
+	dispatch(s, cmd, s->remodulate, ch[0].sets[slot][SVGF_STEP_REMODULATE], &p, 1);
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_REMODULATE]);
 	s->filtered++;
 }

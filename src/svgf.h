@@ -11,14 +11,21 @@
  *   remodulate  albedo * filtered + emission back into the radiance image,
  *               which resolve tonemaps
  * Raw mode plans nothing and records only its timestamps.
+ * Split lighting (o.split, --split-lighting; Schied et al. 2017 filter
+ * direct and indirect apart): two channels, each with its own histories,
+ * moments, ping/pong images and descriptor sets; temporal, variance and
+ * every a-trous iteration run once per channel (interleaved, one barrier
+ * for both), channel 1 reading the renderer's indirect radiance image;
+ * remodulate runs once on the sum. The timers cover both channels.
  * Readback (o.readback, faust render --view/--dump): the filter's input is
- * copied to snap_in before the temporal pass and a-trous iteration
- * o.snap_iteration's output to snap_iter; svgf_read reads any image.
+ * copied to each channel's snap_in before the temporal pass and a-trous
+ * iteration o.snap_iteration's output (channel 0) to snap_iter; svgf_read
+ * reads any image.
  * Test hook (test_input): the path tracer is replaced by a copy of a host
  * image (svgf.test_map, w*h rgba32f) into the radiance image, and remodulate
  * only copies, so tests feed the filter chosen inputs and read it back.
  * test_map is one buffer for all frames in flight: wait for the frame
- * (renderer_read) before refilling it.
+ * (renderer_read) before refilling it. Not with o.split (refused).
  * Does not: own the G-buffer (gbuffer.c) or the radiance image (renderer.c).
  * Lifetime: svgf_plan (before gpumem_allocate), svgf_create, svgf_record per
  * frame, svgf_destroy.
@@ -43,6 +50,7 @@ struct svgf_options {
 	bool test_input;
 	bool readback;          /* --view/--dump: host readback and the two snapshot images */
 	uint32_t snap_iteration; /* with readback: a-trous iteration (1-based) copied to snap_iter; 0 none */
+	bool split;             /* --split-lighting: filter direct and indirect apart (two channels) */
 };
 
 enum { SVGF_TIMER_TEMPORAL, SVGF_TIMER_VARIANCE, SVGF_TIMER_ATROUS, SVGF_TIMER_REMODULATE, SVGF_TIMER_COUNT };
@@ -55,28 +63,40 @@ enum {
 	SVGF_STEP_COUNT = SVGF_STEP_ATROUS0 + 8 /* SV_MAX_ITERATIONS */
 };
 
+enum { SVGF_CHANNEL_DIRECT, SVGF_CHANNEL_INDIRECT, SVGF_MAX_CHANNELS };
+
+/* One filtered signal: all of the illumination, or with o.split the direct
+ * (channel 0) or the indirect (channel 1) part. */
+struct svgf_channel {
+	uint32_t hist[FRAME_LAG], mom[FRAME_LAG], ping[2]; /* gpumem ids */
+	uint32_t snap_in;        /* gpumem id (o.readback): this frame's filter input */
+	uint32_t radiance;       /* gpumem id of the renderer's image the channel reads (SV_B_RADIANCE) */
+	uint32_t final_ping;     /* ping image remodulate reads */
+	VkDescriptorSet sets[FRAME_LAG][SVGF_STEP_COUNT];
+};
+
 struct svgf {
 	struct svgf_options o;
 	uint32_t width, height;
-	uint32_t hist[FRAME_LAG], mom[FRAME_LAG], ping[2]; /* gpumem ids */
+	uint32_t channels;                                 /* 1, or 2 with o.split */
+	struct svgf_channel ch[SVGF_MAX_CHANNELS];
 	uint32_t geo;                                      /* gpumem id: packed normal and depth (SV_B_GEO) */
 	uint32_t test_staging, test_readback;              /* gpumem ids, test hook; readback also with o.readback */
-	uint32_t snap_in, snap_iter; /* gpumem ids (o.readback): this frame's filter input, iteration snap_iteration */
-	uint32_t radiance;           /* gpumem id of the renderer's radiance image */
+	uint32_t snap_iter;          /* gpumem id (o.readback): channel 0 after iteration snap_iteration */
 	struct gpumem *gm;           /* the renderer's, from svgf_create (snapshots) */
 	float *test_map;         /* test hook: host image uploaded each frame, rgba32f */
-	uint32_t final_ping;     /* ping image remodulate reads */
 	uint64_t filtered;       /* frames filtered: history valid from the second */
 	VkDescriptorSetLayout set_layout;
 	VkPipelineLayout layout;
 	VkDescriptorPool pool;
-	VkDescriptorSet sets[FRAME_LAG][SVGF_STEP_COUNT];
 	VkPipeline temporal, variance, atrous, remodulate;
 };
 
 int svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h);
-int svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t radiance,
-		const uint32_t uniforms[FRAME_LAG]);
+/* radiance[c]: the renderer's image channel c reads (gpumem ids);
+ * remodulate writes the result into radiance[0]. */
+int svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
+		const uint32_t radiance[SVGF_MAX_CHANNELS], const uint32_t uniforms[FRAME_LAG]);
 /* Test hook: records the upload of test_map into the radiance image, in
  * place of the path tracer. */
 void svgf_record_test_upload(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t radiance);

@@ -60,7 +60,7 @@ moments(struct renderer *r)
 {
 	const float *out = NULL;
 	uint32_t slot = (uint32_t)((r->frame - 1) % FRAME_LAG);
-	if (svgf_read(&r->sv, r->g, &r->gm, r->cmd_pool, r->sv.mom[slot], &out) != 0)
+	if (svgf_read(&r->sv, r->g, &r->gm, r->cmd_pool, r->sv.ch[0].mom[slot], &out) != 0)
 		return NULL;
 	return out;
 }

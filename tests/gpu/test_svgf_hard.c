@@ -147,7 +147,7 @@ frame_out(struct renderer *r, double t, double pt, float *out, float *mom)
 	if (out)
 		memcpy(out, h, sizeof(float) * 4 * N);
 	if (mom)
-		TRY(grab(r, r->sv.mom[last_slot(r)], mom));
+		TRY(grab(r, r->sv.ch[0].mom[last_slot(r)], mom));
 	return 0;
 }
 
@@ -471,14 +471,14 @@ TEST(cpu_temporal)
 		double t = f * 0.25, pt = f ? (f - 1) * 0.25 : 0;
 		if (f > 0) {
 			uint32_t p = last_slot(&r);
-			CHECK(grab(&r, r.sv.hist[p], hist) == 0 && grab(&r, r.sv.mom[p], momp) == 0 &&
+			CHECK(grab(&r, r.sv.ch[0].hist[p], hist) == 0 && grab(&r, r.sv.ch[0].mom[p], momp) == 0 &&
 				      grab(&r, r.gb.dm[p], dmp) == 0 && grab(&r, r.gb.ni[p], nip) == 0,
 			      "read previous");
 		}
 		fill_random(&r, in);
 		CHECK(renderer_frame(&r, t, pt) == 0, "frame");
 		uint32_t c = last_slot(&r);
-		CHECK(grab(&r, r.sv.ping[1], out) == 0 && grab(&r, r.sv.mom[c], mom) == 0 &&
+		CHECK(grab(&r, r.sv.ch[0].ping[1], out) == 0 && grab(&r, r.sv.ch[0].mom[c], mom) == 0 &&
 			      grab(&r, r.gb.dm[c], dmc) == 0 && grab(&r, r.gb.ni[c], nic) == 0,
 		      "read");
 		struct svgf_ref_gbuf cur = {dmc, nic}, prev = {dmp, nip};
@@ -519,7 +519,7 @@ TEST(cpu_atrous)
 			fill_random(&r, in);
 			CHECK(renderer_frame(&r, 0, 0) == 0, "frame");
 			uint32_t c = last_slot(&r);
-			CHECK(grab(&r, r.sv.ping[(k - 1) % 2], a) == 0 && grab(&r, r.sv.ping[k % 2], b) == 0 &&
+			CHECK(grab(&r, r.sv.ch[0].ping[(k - 1) % 2], a) == 0 && grab(&r, r.sv.ch[0].ping[k % 2], b) == 0 &&
 				      grab(&r, r.gb.dm[c], dm) == 0 && grab(&r, r.gb.ni[c], ni) == 0,
 			      "read");
 			struct svgf_ref_gbuf cur = {dm, ni};
@@ -589,7 +589,7 @@ TEST(dump_and_view)
 		} else {
 			const float *fin;
 			CHECK(renderer_read(&r, NULL, NULL) == 0 &&
-				      svgf_read(&r.sv, &G, &r.gm, r.cmd_pool, r.sv.final_ping, &fin) == 0,
+				      svgf_read(&r.sv, &G, &r.gm, r.cmd_pool, r.sv.ch[0].final_ping, &fin) == 0,
 			      "read");
 			uint32_t diff = 0;
 			for (uint32_t i = 0; i < N; i++)
