@@ -32,6 +32,8 @@ static const char *const mode_names[] = {
 	[BOARD_MODE_SVGF] = "svgf",
 };
 
+static const char *const yes_no_names[] = {"no", "yes"}; /* index: the bool */
+
 const char *
 board_key_name(uint32_t key)
 {
@@ -68,6 +70,7 @@ board_defaults(struct board_profile *p)
 	p->moments_alpha = 0.2f;
 	p->iterations = 5;
 	p->history_tap = 0;
+	p->split_lighting = false; /* one filter for all light, as the paper's default */
 	p->scene = "builtin:cornell";
 	p->arena_mib = 64;
 	p->device_budget_mib = 0;
@@ -258,6 +261,12 @@ board_set(arena *a, struct board_profile *p, const char *key, const char *value,
 		TRY(parse_u32(file, line, key, value, 0, BOARD_ITERATIONS_MAX - 1,
 			      &p->history_tap));
 		break;
+	case BOARD_KEY_SPLIT_LIGHTING: {
+		uint32_t yes = 0;
+		TRY(parse_enum(file, line, key, value, yes_no_names, ARRAY_SIZE(yes_no_names), &yes));
+		p->split_lighting = yes != 0;
+		break;
+	}
 	case BOARD_KEY_SCENE:
 		if (strncmp(value, "builtin:", 8) == 0 && strcmp(value, "builtin:cornell") != 0)
 			return err_input(file, line,
@@ -316,6 +325,7 @@ board_merge(struct board_profile *dst, const struct board_profile *src)
 		case BOARD_KEY_MOMENTS_ALPHA: dst->moments_alpha = src->moments_alpha; break;
 		case BOARD_KEY_ITERATIONS: dst->iterations = src->iterations; break;
 		case BOARD_KEY_HISTORY_TAP: dst->history_tap = src->history_tap; break;
+		case BOARD_KEY_SPLIT_LIGHTING: dst->split_lighting = src->split_lighting; break;
 		case BOARD_KEY_SCENE: dst->scene = src->scene; break;
 		case BOARD_KEY_ARENA_MIB: dst->arena_mib = src->arena_mib; break;
 		case BOARD_KEY_DEVICE_BUDGET_MIB: dst->device_budget_mib = src->device_budget_mib; break;

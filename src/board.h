@@ -23,6 +23,7 @@
 
 #include "arena.h"
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 
@@ -44,6 +45,7 @@
 	X(MOMENTS_ALPHA, "moments_alpha")                                    \
 	X(ITERATIONS, "iterations")                                          \
 	X(HISTORY_TAP, "history_tap")                                        \
+	X(SPLIT_LIGHTING, "split_lighting")                                  \
 	X(SCENE, "scene")                                                    \
 	X(ARENA_MIB, "arena_mib")                                            \
 	X(DEVICE_BUDGET_MIB, "device_budget_mib")                            \
@@ -101,6 +103,7 @@ struct board_profile {
 	float moments_alpha;             /* same, for the luminance moments */
 	uint32_t iterations;             /* a-trous iterations */
 	uint32_t history_tap;            /* iteration whose output feeds the history, < iterations */
+	bool split_lighting;             /* filter direct and indirect light apart (temporal, svgf) */
 	const char *scene;               /* a file path or "builtin:cornell" */
 	uint32_t arena_mib;              /* permanent arena */
 	uint32_t device_budget_mib;      /* 0: no budget */

@@ -57,6 +57,7 @@ static const struct option options[] = {
 	{"--sigma-n", ARG_FLOAT, OFF(render.sigma_n), RENDERING, 0, 0, "S", "SVGF normal edge-stopping exponent (default 128)"},
 	{"--sigma-l", ARG_FLOAT, OFF(render.sigma_l), RENDERING, 0, 0, "S", "SVGF luminance edge-stopping scale (default 4)"},
 	{"--moments-alpha", ARG_FLOAT, OFF(render.moments_alpha), RENDERING, 0, 0, "A", "temporal moments EMA weight in 0..1 (default 0.2)"},
+	{"--split-lighting", ARG_FLAG, OFF(render.split_lighting), PLANNING, 0, 0, NULL, "temporal/svgf: filter direct and indirect light apart (raw: no effect)"},
 	{"--out", ARG_STRING, OFF(out), CMD(RENDER) | REFACC, 0, 0, "PATH", "output .png or .pfm; a %d writes every frame (default faust.png)"},
 	{"--view", ARG_STRING, OFF(view), CMD(RENDER), 0, 0, "NAME", "write an SVGF buffer instead: motion|depth|normal|id|albedo|variance|history|iteration:K"},
 	{"--dump", ARG_STRING, OFF(dump_dir), CMD(RENDER), 0, 0, "DIR", "write every SVGF input and output of each frame as PFM, listed in DIR/index.json"},
@@ -91,6 +92,7 @@ static const struct option options[] = {
 	{"--iterations", ARG_STRING, OFF(acc_iterations), CMD(ACCURACY), 0, 0, "LIST", "a-trous iterations, svgf only (default 5)"},
 	{"--history-tap", ARG_STRING, OFF(acc_history_tap), CMD(ACCURACY), 0, 0, "LIST", "svgf history tap (default 1)"},
 	{"--color-alpha", ARG_STRING, OFF(acc_color_alpha), CMD(ACCURACY), 0, 0, "LIST", "temporal colour EMA weight (default 0.2)"},
+	{"--split-lighting", ARG_STRING, OFF(acc_split), CMD(ACCURACY), 0, 0, "LIST", "0 and/or 1, temporal and svgf only (default 0,1)"},
 	{"--help", ARG_FLAG, OFF(help), ~0u, 0, 0, NULL, "help for the command"},
 };
 
@@ -306,6 +308,8 @@ cli_apply_board(struct cli *c, const struct board_profile *b)
 		c->render.iterations = b->iterations;
 	if (FROM_BOARD(HISTORY_TAP, "--history-tap"))
 		c->render.history_tap = b->history_tap;
+	if (FROM_BOARD(SPLIT_LIGHTING, "--split-lighting"))
+		c->render.split_lighting = b->split_lighting;
 #undef FROM_BOARD
 }
 

@@ -66,7 +66,7 @@ struct cli {
 	uint32_t ref_frame;     /* reference --frame K */
 	const char *ref;        /* accuracy --ref F.pfm */
 	const char *acc_spp, *acc_bounces, *acc_nee, *acc_mode; /* comma lists */
-	const char *acc_iterations, *acc_history_tap, *acc_color_alpha;
+	const char *acc_iterations, *acc_history_tap, *acc_color_alpha, *acc_split;
 	uint64_t given;         /* bit i: options[i] was on the command line */
 	struct render_options render;
 };

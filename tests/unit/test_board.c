@@ -54,6 +54,7 @@ TEST(parses_every_key)
 		       "moments_alpha = 1\n"
 		       "iterations = 4\n"
 		       "history_tap = 3\n"
+		       "split_lighting = yes\n"
 		       "scene = scenes/a#b.scene\n"
 		       "arena_mib = 16\n"
 		       "device_budget_mib = 256\n"
@@ -73,6 +74,7 @@ TEST(parses_every_key)
 	      (double)p.color_alpha, (double)p.moments_alpha);
 	CHECK(p.iterations == 4 && p.history_tap == 3, "iterations %u tap %u", p.iterations,
 	      p.history_tap);
+	CHECK(p.split_lighting, "split_lighting = yes not taken");
 	/* '#' not after a blank is part of the value */
 	CHECK(strcmp(p.scene, "scenes/a#b.scene") == 0, "scene %s", p.scene);
 	CHECK(p.arena_mib == 16 && p.device_budget_mib == 256 && p.fps_cap == 30, "mib %u %u %u",
@@ -86,6 +88,7 @@ TEST(defaults_when_empty)
 	struct board_profile p;
 	CHECK(parse("", &p) == 0, "empty file: %s", msg);
 	CHECK(p.set == 0, "set 0x%x", p.set);
+	CHECK(!p.split_lighting, "split lighting is off by default");
 	CHECK(p.spp == 1 && p.width == 320 && p.height == 240, "defaults %u %ux%u", p.spp, p.width,
 	      p.height);
 	CHECK(strcmp(p.scene, "builtin:cornell") == 0 && strcmp(p.connector, "auto") == 0,
@@ -157,6 +160,11 @@ TEST(size_and_mode_errors)
 	EXPECT_ERROR("present = drm\n",
 		     "t.conf:1: present: 'drm' is not one of auto, kms, vk-display, headless");
 	EXPECT_ERROR("mode = fancy\n", "t.conf:1: mode: 'fancy' is not one of raw, temporal, svgf");
+	EXPECT_ERROR("spp = 1\nsplit_lighting = 1\n", "t.conf:2: split_lighting: '1' is not one of no, yes");
+	EXPECT_ERROR("split_lighting = YES\n", "t.conf:1: split_lighting: 'YES' is not one of no, yes");
+	struct board_profile p;
+	CHECK(parse("split_lighting = no\n", &p) == 0 && !p.split_lighting && (p.set & BOARD_BIT(SPLIT_LIGHTING)),
+	      "split_lighting = no: %s", msg);
 }
 
 TEST(string_errors)
