@@ -24,7 +24,7 @@ struct list {
 };
 
 struct config {
-	uint32_t mode, spp, bounces, nee, iterations, history_tap;
+	uint32_t mode, spp, bounces, nee, iterations, history_tap, split;
 	float color_alpha;
 	char label[64];
 	double ms, rmse, relmse, ssim;
@@ -97,6 +97,7 @@ run_config(struct mem *m, struct gpu *g, const struct scene *s, const struct ren
 	o.iterations = k->iterations;
 	o.history_tap = k->history_tap;
 	o.color_alpha = k->color_alpha;
+	o.split_lighting = k->split != 0;
 	o.accumulate = false;
 	size_t px = (size_t)o.width * o.height;
 	k->rmse_frame = arena_push(&m->permanent, double, frames);
@@ -231,11 +232,12 @@ write_csv(const char *dir, const struct config *k, uint32_t n, uint32_t frames)
 	FILE *f = open_out(dir, "accuracy.csv", path, sizeof(path));
 	if (!f)
 		return FAUST_EXIT_IO;
-	fprintf(f, "label,mode,spp,bounces,nee,iterations,history_tap,color_alpha,frames,gpu_ms,rmse,relmse,ssim,pareto\n");
+	fprintf(f, "label,mode,spp,bounces,nee,iterations,history_tap,color_alpha,split_lighting,frames,gpu_ms,rmse,relmse,"
+		   "ssim,pareto\n");
 	for (uint32_t i = 0; i < n; i++)
-		fprintf(f, "%s,%s,%u,%u,%u,%u,%u,%.3g,%u,%.4f,%.6g,%.6g,%.6g,%d\n", k[i].label, mode_names[k[i].mode],
-			k[i].spp, k[i].bounces, k[i].nee, k[i].iterations, k[i].history_tap, k[i].color_alpha, frames,
-			k[i].ms, k[i].rmse, k[i].relmse, k[i].ssim, k[i].pareto);
+		fprintf(f, "%s,%s,%u,%u,%u,%u,%u,%.3g,%u,%u,%.4f,%.6g,%.6g,%.6g,%d\n", k[i].label, mode_names[k[i].mode],
+			k[i].spp, k[i].bounces, k[i].nee, k[i].iterations, k[i].history_tap, k[i].color_alpha,
+			k[i].split, frames, k[i].ms, k[i].rmse, k[i].relmse, k[i].ssim, k[i].pareto);
 	return close_out(f, path);
 }
 
@@ -263,9 +265,11 @@ write_json(const char *dir, const struct cli *c, const struct gpu *g, const stru
 		date);
 	for (uint32_t i = 0; i < n; i++) {
 		fprintf(f, "%s\n  {\"label\": \"%s\", \"mode\": \"%s\", \"spp\": %u, \"bounces\": %u, \"nee\": %s, "
-			   "\"iterations\": %u, \"history_tap\": %u, \"color_alpha\": %.3g, \"gpu_ms\": ",
+			   "\"iterations\": %u, \"history_tap\": %u, \"color_alpha\": %.3g, \"split_lighting\": %s, "
+			   "\"gpu_ms\": ",
 			i ? "," : "", k[i].label, mode_names[k[i].mode], k[i].spp, k[i].bounces,
-			k[i].nee ? "true" : "false", k[i].iterations, k[i].history_tap, k[i].color_alpha);
+			k[i].nee ? "true" : "false", k[i].iterations, k[i].history_tap, k[i].color_alpha,
+			k[i].split ? "true" : "false");
 		json_num(f, k[i].ms);
 		fprintf(f, ", \"rmse\": ");
 		json_num(f, k[i].rmse);
@@ -459,13 +463,32 @@ write_recovery(const char *dir, const struct config *k, uint32_t n, uint32_t fra
 	return close_out(f, path);
 }
 
+/* "svgf 1spp b4 nee i5 t1 a0.2 split": what differs between configurations */
+static void
+config_label(struct config *q)
+{
+	size_t cap = sizeof(q->label);
+	int len = snprintf(q->label, cap, "%s %uspp b%u%s", mode_names[q->mode], q->spp, q->bounces,
+			   q->nee ? " nee" : "");
+	size_t L = (size_t)(len > 0 ? len : 0);
+	if (q->mode == SVGF_MODE_SVGF && L < cap)
+		len = snprintf(q->label + L, cap - L, " i%u t%u a%.2g", q->iterations, q->history_tap, q->color_alpha);
+	else if (q->mode == SVGF_MODE_TEMPORAL && L < cap)
+		len = snprintf(q->label + L, cap - L, " a%.2g", q->color_alpha);
+	else
+		len = 0;
+	L += (size_t)(len > 0 ? len : 0);
+	if (q->split && L < cap)
+		snprintf(q->label + L, cap - L, " split");
+}
+
 int
 accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 {
 	if (!cli_given(c, "--out"))
 		c->out = "accuracy";
 	uint32_t frames = c->frames ? c->frames : ACCURACY_DEFAULT_FRAMES;
-	struct list spp, bounces, nee, mode, iters, tap, alpha;
+	struct list spp, bounces, nee, mode, iters, tap, alpha, split;
 	TRY(parse_list("--spp", c->acc_spp, "1,4", false, 1, 65536, &spp));
 	TRY(parse_list("--bounces", c->acc_bounces, "4", false, 0, PT_MAX_BOUNCES, &bounces));
 	TRY(parse_list("--nee", c->acc_nee, "0,1", false, 0, 1, &nee));
@@ -473,47 +496,41 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 	TRY(parse_list("--iterations", c->acc_iterations, "5", false, 0, SV_MAX_ITERATIONS, &iters));
 	TRY(parse_list("--history-tap", c->acc_history_tap, "1", false, 0, SV_MAX_ITERATIONS, &tap));
 	TRY(parse_list("--color-alpha", c->acc_color_alpha, "0.2", false, 0, 1, &alpha));
-	/* the grid: options a mode does not use take their first value only */
+	TRY(parse_list("--split-lighting", c->acc_split, "0,1", false, 0, 1, &split));
+	/* the grid: options a mode does not use take their first value only;
+	 * raw has nothing to split (split 0 whatever the list) */
 	struct config *k = arena_push(&m->permanent, struct config, ACCURACY_MAX_CONFIGS);
 	uint32_t n = 0;
 	uint32_t max_b = 0;
 	for (uint32_t a = 0; a < mode.n; a++) {
 		uint32_t md = (uint32_t)mode.v[a];
 		uint32_t ni = md == SVGF_MODE_SVGF ? iters.n : 1, nt = md == SVGF_MODE_SVGF ? tap.n : 1;
-		uint32_t na = md == SVGF_MODE_RAW ? 1 : alpha.n;
+		uint32_t na = md == SVGF_MODE_RAW ? 1 : alpha.n, ns = md == SVGF_MODE_RAW ? 1 : split.n;
 		for (uint32_t b = 0; b < bounces.n; b++)
 			for (uint32_t e = 0; e < nee.n; e++)
 				for (uint32_t sp = 0; sp < spp.n; sp++)
 					for (uint32_t i = 0; i < ni; i++)
 						for (uint32_t t = 0; t < nt; t++)
-							for (uint32_t al = 0; al < na; al++) {
-								if (n == ACCURACY_MAX_CONFIGS)
-									return err_fail(FAUST_EXIT_USAGE,
-											"accuracy: more than %d configurations",
-											ACCURACY_MAX_CONFIGS);
-								struct config *q = &k[n++];
-								memset(q, 0, sizeof(*q));
-								q->mode = md;
-								q->spp = (uint32_t)spp.v[sp];
-								q->bounces = (uint32_t)bounces.v[b];
-								q->nee = (uint32_t)nee.v[e];
-								q->iterations = (uint32_t)iters.v[i];
-								q->history_tap = (uint32_t)tap.v[t];
-								q->color_alpha = (float)alpha.v[al];
-								if (q->bounces > max_b)
-									max_b = q->bounces;
-								int len = snprintf(q->label, sizeof(q->label), "%s %uspp b%u%s",
-										   mode_names[md], q->spp, q->bounces,
-										   q->nee ? " nee" : "");
-								size_t L = (size_t)(len > 0 ? len : 0);
-								if (md == SVGF_MODE_SVGF && L < sizeof(q->label))
-									snprintf(q->label + L, sizeof(q->label) - L,
-										 " i%u t%u a%.2g", q->iterations,
-										 q->history_tap, q->color_alpha);
-								else if (md == SVGF_MODE_TEMPORAL && L < sizeof(q->label))
-									snprintf(q->label + L, sizeof(q->label) - L, " a%.2g",
-										 q->color_alpha);
-							}
+							for (uint32_t al = 0; al < na; al++)
+								for (uint32_t sl = 0; sl < ns; sl++) {
+									if (n == ACCURACY_MAX_CONFIGS)
+										return err_fail(FAUST_EXIT_USAGE,
+												"accuracy: more than %d configurations",
+												ACCURACY_MAX_CONFIGS);
+									struct config *q = &k[n++];
+									memset(q, 0, sizeof(*q));
+									q->mode = md;
+									q->spp = (uint32_t)spp.v[sp];
+									q->bounces = (uint32_t)bounces.v[b];
+									q->nee = (uint32_t)nee.v[e];
+									q->iterations = (uint32_t)iters.v[i];
+									q->history_tap = (uint32_t)tap.v[t];
+									q->color_alpha = (float)alpha.v[al];
+									q->split = md == SVGF_MODE_RAW ? 0 : (uint32_t)split.v[sl];
+									if (q->bounces > max_b)
+										max_b = q->bounces;
+									config_label(q);
+								}
 	}
 	if (mkdir(c->out, 0755) != 0 && errno != EEXIST)
 		return err_fail(FAUST_EXIT_IO, "%s: %s", c->out, strerror(errno));

@@ -1,8 +1,9 @@
 /* accuracy.h: faust accuracy: what accuracy costs in time, measured.
  *
  * Runs the grid of --spp x --bounces x --nee x --mode (x --iterations x
- * --history-tap x --color-alpha for the modes that use them: raw takes none,
- * temporal the alphas, svgf all) on a still view of frame 0. Each
+ * --history-tap x --color-alpha x --split-lighting for the modes that use
+ * them: raw takes none, temporal the alphas and the split, svgf all) on a
+ * still view of frame 0. Each
  * configuration gets a fresh renderer, so frame 0 starts with no history,
  * as after a camera cut; every frame is read back (renderer_read's linear
  * output) and compared with the reference. Per configuration: GPU ms per

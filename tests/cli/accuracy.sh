@@ -2,7 +2,8 @@
 # accuracy.sh: faust reference and faust accuracy end to end at 16x12: the
 # reference's PFM and sidecar, the sweep's CSV (expected rows, finite
 # values), JSON (json.tool), SVGs (minidom), the cached reference reused, a
-# bad list refused with exit 2.
+# bad list refused with exit 2; the split-lighting dimension: svgf rows with
+# split 0 and 1 (finite, labelled), raw rows only split 0.
 set -u
 F=${O:-build/release}/faust
 T=$(mktemp -d)
@@ -27,6 +28,7 @@ import csv, math, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 assert len(rows) == 2, rows
 assert sorted(r['nee'] for r in rows) == ['0', '1']
+assert all(r['split_lighting'] == '0' for r in rows), 'raw has nothing to split'
 for r in rows:
     for k in ('gpu_ms', 'rmse', 'relmse', 'ssim'):
         assert math.isfinite(float(r[k])) and float(r[k]) >= 0, (k, r)
@@ -41,6 +43,21 @@ then ok svg-parses; else no svg-parses; fi
 if [ -s "$T/sw/accuracy.md" ] && grep -q '| raw 1spp b4 nee |' "$T/sw/accuracy.md"; then ok md-table; else no md-table; fi
 if "$F" accuracy --size 16x12 --spp 1 --bounces 4 --nee 1 --mode svgf --frames 3 --out "$T/sw" 2>"$T/err" &&
 	grep -q 'reusing' "$T/err"; then ok reference-cached; else no reference-cached; fi
+if python3 - "$T/sw/accuracy.csv" "$T/sw/accuracy.json" <<'PY' 2>"$T/err"
+import csv, json, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert len(rows) == 2, rows
+assert sorted(r['split_lighting'] for r in rows) == ['0', '1'], rows
+for r in rows:
+    for k in ('gpu_ms', 'rmse', 'relmse', 'ssim'):
+        assert math.isfinite(float(r[k])) and float(r[k]) >= 0, (k, r)
+    assert r['label'].endswith(' split') == (r['split_lighting'] == '1'), r['label']
+d = json.load(open(sys.argv[2]))
+assert sorted(c['split_lighting'] for c in d['configs']) == [False, True], d
+PY
+then ok split-rows-finite; else no split-rows-finite; fi
+"$F" accuracy --size 16x12 --mode svgf --split-lighting 0,2 --out "$T/x" 2>"$T/err"; rc=$?
+if [ "$rc" -eq 2 ] && grep -q "split-lighting" "$T/err"; then ok bad-split-refused; else no bad-split-refused; fi
 "$F" accuracy --size 16x12 --mode nope --out "$T/x" 2>"$T/err"; rc=$?
 if [ "$rc" -eq 2 ] && grep -q "not raw, temporal or svgf" "$T/err"; then ok bad-list-refused; else no bad-list-refused; fi
 
