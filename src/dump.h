@@ -7,7 +7,9 @@
  * for each frame as PFM, DIR/f<frame>_<buffer>.pfm, listed in
  * DIR/index.json (frame, buffer, file, meaning, units).
  * Both need --mode temporal or svgf (raw mode has no G-buffer) and turn on
- * the renderer's SVGF readback (render_options.svgf_readback).
+ * the renderer's SVGF readback (render_options.svgf_readback). With
+ * --split-lighting, --dump writes the per-channel buffers twice (the
+ * indirect channel's as <buffer>_indirect) and --view shows channel 0's.
  * Does not: create DIR (it must exist) or read anything back.
  * Lifetime: dump_prepare before renderer_create, dump_frame after each
  * renderer_frame, dump_write_view at the end, dump_finish always.
