@@ -57,5 +57,27 @@ expect sigma-wide 0 '' -- "$F" render --mode svgf --size 24x18 --spp 1 --bounces
 if ! cmp -s "$T/s1.pfm" "$T/s2.pfm"; then pass=$((pass + 1)); echo "PASS sigma-changes-the-filter"; else
 	fail=$((fail + 1)); echo "FAIL sigma-changes-the-filter: same image with --sigma-l 1000 --sigma-n 1"; fi
 expect info 0 'mirrors +yes' -- "$F" info
+# --split-lighting: accepted in raw mode (no effect: the same bytes), two
+# channels dumped in svgf mode, and a flag that takes no value
+expect split-raw 0 '' -- "$F" render --size 16x12 --spp 1 --bounces 2 --split-lighting --out "$T/sr.pfm"
+expect split-raw-ref 0 '' -- "$F" render --size 16x12 --spp 1 --bounces 2 --out "$T/sr0.pfm"
+if cmp -s "$T/sr.pfm" "$T/sr0.pfm"; then pass=$((pass + 1)); echo "PASS split-raw-no-effect"; else
+	fail=$((fail + 1)); echo "FAIL split-raw-no-effect: raw mode changed with --split-lighting"; fi
+mkdir -p "$T/sd"
+expect split-dump 0 '' -- "$F" render --size 16x12 --spp 1 --bounces 2 --nee --mode svgf --split-lighting --frames 2 \
+	--dump "$T/sd" --out "$T/sd.png"
+if [ -s "$T/sd/f0001_input_indirect.pfm" ] && [ -s "$T/sd/f0001_filtered_indirect.pfm" ] &&
+	python3 -c "
+import json; d = json.load(open('$T/sd/index.json'))
+b = [e['buffer'] for e in d if e['frame'] == 1]
+assert 'input_indirect' in b and 'moments_indirect' in b and 'colour_history_indirect' in b and 'output' in b, b
+assert 'output_indirect' not in b and len(b) == 15, b" 2>"$T/err"
+then pass=$((pass + 1)); echo "PASS split-dump-both-channels"; else
+	fail=$((fail + 1)); echo "FAIL split-dump-both-channels"; head -c 600 "$T/err"; fi
+expect split-takes-no-value 2 '--split-lighting takes no argument' -- "$F" render --split-lighting=yes
+printf 'mode = svgf\nsplit_lighting = yes\nsize = 16x12\n' >"$T/split.conf"
+expect split-from-board 0 'radiance indirect' -- "$F" memreport --board "$T/split.conf"
+printf 'mode = svgf\nsplit_lighting = maybe\n' >"$T/split2.conf"
+expect split-bad-board-value 3 "split2.conf:2: split_lighting: 'maybe' is not one of no, yes" -- "$F" memreport --board "$T/split2.conf"
 echo "render_cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
