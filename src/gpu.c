@@ -166,8 +166,38 @@ setup_callbacks(struct gpu *g, heap *h)
 	notify_gpu = g;
 }
 
+/* The display extensions the loader lists; the instance enables them. */
+static uint32_t
+display_extensions(struct gpu *g, const char **exts)
+{
+	static VkExtensionProperties props[256];
+	uint32_t n = ARRAY_SIZE(props);
+	if (vkEnumerateInstanceExtensionProperties(NULL, &n, props) < 0)
+		return 0;
+	bool surface = false, display = false, direct = false, acquire = false;
+	for (uint32_t i = 0; i < n; i++) {
+		const char *e = props[i].extensionName;
+		surface |= strcmp(e, VK_KHR_SURFACE_EXTENSION_NAME) == 0;
+		display |= strcmp(e, VK_KHR_DISPLAY_EXTENSION_NAME) == 0;
+		direct |= strcmp(e, VK_EXT_DIRECT_MODE_DISPLAY_EXTENSION_NAME) == 0;
+		acquire |= strcmp(e, VK_EXT_ACQUIRE_DRM_DISPLAY_EXTENSION_NAME) == 0;
+	}
+	uint32_t ne = 0;
+	g->has_display = surface && display;
+	g->has_acquire_drm = g->has_display && direct && acquire;
+	if (g->has_display) {
+		exts[ne++] = VK_KHR_SURFACE_EXTENSION_NAME;
+		exts[ne++] = VK_KHR_DISPLAY_EXTENSION_NAME;
+	}
+	if (g->has_acquire_drm) {
+		exts[ne++] = VK_EXT_DIRECT_MODE_DISPLAY_EXTENSION_NAME;
+		exts[ne++] = VK_EXT_ACQUIRE_DRM_DISPLAY_EXTENSION_NAME;
+	}
+	return ne;
+}
+
 static int
-create_instance(struct gpu *g, bool validate)
+create_instance(struct gpu *g, bool validate, bool display)
 {
 	VkApplicationInfo app = {VK_STRUCTURE_TYPE_APPLICATION_INFO};
 	app.pApplicationName = "faust";
@@ -177,7 +207,8 @@ create_instance(struct gpu *g, bool validate)
 	 * validation layer Debian 12 ships knows 1.3 at most */
 	app.apiVersion = VK_API_VERSION_1_2;
 	const char *layers[1] = {"VK_LAYER_KHRONOS_validation"};
-	const char *exts[1] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
+	const char *exts[5] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
+	uint32_t ne = validate ? 1 : 0;
 	VkDebugUtilsMessengerCreateInfoEXT mci = {VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT};
 	mci.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT |
 			      VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT;
@@ -196,10 +227,14 @@ create_instance(struct gpu *g, bool validate)
 					"(Debian: vulkan-validationlayers)");
 		ci.enabledLayerCount = 1;
 		ci.ppEnabledLayerNames = layers;
-		ci.enabledExtensionCount = 1;
-		ci.ppEnabledExtensionNames = exts;
 		ci.pNext = &mci; /* also covers vkCreateInstance itself */
 	}
+	/* only when presenting could use them: a driver that opens the DRM
+	 * primary node for VK_KHR_display may take DRM master from --present kms */
+	if (display)
+		ne += display_extensions(g, exts + ne);
+	ci.enabledExtensionCount = ne;
+	ci.ppEnabledExtensionNames = exts;
 	VkResult r = vkCreateInstance(&ci, &g->alloc, &g->instance);
 	if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
 		return err_fail(FAUST_EXIT_NO_DEVICE,
@@ -237,7 +272,7 @@ has_ext(const VkExtensionProperties *e, uint32_t n, const char *name)
 /* Can this device run faust? If not, why (in why). Optional extensions are
  * reported through has_budget/has_calib. */
 struct optional_exts {
-	bool budget, calib, dmabuf;
+	bool budget, calib, dmabuf, swapchain;
 };
 
 static bool
@@ -267,6 +302,7 @@ device_usable(VkPhysicalDevice p, uint32_t *family, struct optional_exts *opt, c
 		}
 	opt->budget = has_ext(exts, n, VK_EXT_MEMORY_BUDGET_EXTENSION_NAME);
 	opt->calib = has_ext(exts, n, VK_EXT_CALIBRATED_TIMESTAMPS_EXTENSION_NAME);
+	opt->swapchain = has_ext(exts, n, VK_KHR_SWAPCHAIN_EXTENSION_NAME);
 	opt->dmabuf = has_ext(exts, n, VK_KHR_EXTERNAL_MEMORY_FD_EXTENSION_NAME) &&
 		      has_ext(exts, n, VK_EXT_EXTERNAL_MEMORY_DMA_BUF_EXTENSION_NAME);
 	VkPhysicalDeviceRayTracingPipelineFeaturesKHR rt = {
@@ -373,6 +409,7 @@ select_device(struct gpu *g, const char *want)
 			g->has_memory_budget = opt.budget;
 			g->has_calibrated_timestamps = opt.calib;
 			g->has_dmabuf_import = opt.dmabuf;
+			g->has_swapchain = opt.swapchain && g->has_display;
 		}
 	}
 	if (best < 0) {
@@ -390,7 +427,7 @@ gpu_list_devices(FILE *out, heap *driver_heap)
 	struct gpu g;
 	memset(&g, 0, sizeof(g));
 	setup_callbacks(&g, driver_heap);
-	TRY(create_instance(&g, false));
+	TRY(create_instance(&g, false, false));
 	VkPhysicalDevice devs[GPU_MAX_DEVICES];
 	uint32_t n = GPU_MAX_DEVICES;
 	VkResult r = vkEnumeratePhysicalDevices(g.instance, &n, devs);
@@ -421,7 +458,7 @@ gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
 {
 	memset(g, 0, sizeof(*g));
 	setup_callbacks(g, driver_heap);
-	TRY(create_instance(g, o->validate));
+	TRY(create_instance(g, o->validate, o->display));
 	TRY(select_device(g, o->device));
 
 	g->rt_props.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_PROPERTIES_KHR;
@@ -450,7 +487,7 @@ gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
 	v12.bufferDeviceAddress = VK_TRUE;
 	VkPhysicalDeviceFeatures2 f2 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
 
-	const char *exts[ARRAY_SIZE(required_exts) + 4];
+	const char *exts[ARRAY_SIZE(required_exts) + 5];
 	uint32_t ne = 0;
 	for (size_t i = 0; i < ARRAY_SIZE(required_exts); i++)
 		exts[ne++] = required_exts[i];
@@ -460,6 +497,8 @@ gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
 		exts[ne++] = VK_KHR_EXTERNAL_MEMORY_FD_EXTENSION_NAME;
 		exts[ne++] = VK_EXT_EXTERNAL_MEMORY_DMA_BUF_EXTENSION_NAME;
 	}
+	if (g->has_swapchain)
+		exts[ne++] = VK_KHR_SWAPCHAIN_EXTENSION_NAME;
 
 	VkDeviceCreateInfo dci = {VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &f2};
 	dci.queueCreateInfoCount = 1;

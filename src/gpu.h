@@ -34,6 +34,7 @@ struct gpu_options {
 	const char *device; /* NULL/"auto", a name substring, or an index */
 	bool validate;
 	bool list_only;     /* faust devices: instance only, no device */
+	bool display;       /* VK_KHR_display and friends where the loader has them (vk-display, auto) */
 };
 
 struct gpu {
@@ -58,6 +59,10 @@ struct gpu {
 	bool has_calibrated_timestamps;
 	bool has_dmabuf_import; /* VK_KHR_external_memory_fd + VK_EXT_external_memory_dma_buf */
 	PFN_vkGetMemoryFdPropertiesKHR vkGetMemoryFdPropertiesKHR; /* NULL without dma-buf import */
+	/* instance: VK_KHR_surface + VK_KHR_display; direct mode + acquire DRM display */
+	bool has_display;
+	bool has_acquire_drm;   /* VK_EXT_direct_mode_display + VK_EXT_acquire_drm_display */
+	bool has_swapchain;     /* device: VK_KHR_swapchain (only with has_display) */
 
 #define X(fn) PFN_##fn fn;
 	GPU_DEVICE_FUNCS(X)

@@ -46,9 +46,8 @@ kms_find_connector(const struct kms_tables *t, const char *name)
 	return KMS_NONE;
 }
 
-/* "WxH" or "WxH@Hz" into w, h, hz (0: not given). -1 if malformed. */
-static int
-parse_mode(const char *s, uint32_t *w, uint32_t *h, uint32_t *hz)
+int
+kms_parse_mode(const char *s, uint32_t *w, uint32_t *h, uint32_t *hz)
 {
 	uint32_t v[3] = {0, 0, 0};
 	uint32_t i = 0;
@@ -205,7 +204,7 @@ kms_select(const struct kms_tables *t, const char *card, const char *connector,
 {
 	uint32_t w = 0, h = 0, hz = 0;
 	if (mode != NULL && mode[0] != '\0' && strcmp(mode, "preferred") != 0 &&
-	    (parse_mode(mode, &w, &h, &hz) != 0 || w == 0 || h == 0))
+	    (kms_parse_mode(mode, &w, &h, &hz) != 0 || w == 0 || h == 0))
 		return err_fail(FAUST_EXIT_USAGE, "display mode '%s': expected WxH[@Hz] or 'preferred'",
 				mode);
 

@@ -101,6 +101,10 @@ void kms_connector_name(uint32_t type, uint32_t type_id, char *buf, size_t cap);
  * whatever its state; KMS_NONE if none matches. */
 uint32_t kms_find_connector(const struct kms_tables *t, const char *name);
 
+/* "WxH" or "WxH@Hz" into w, h, hz (0: not given); -1 if malformed.
+ * vk-display reads --display-mode with it too. */
+int kms_parse_mode(const char *s, uint32_t *w, uint32_t *h, uint32_t *hz);
+
 /* Applies all the rules. card names the device in messages ("card0").
  * connector, mode: NULL or "auto"/"preferred" for the defaults. Returns 0, or
  * prints one line (err_fail) and returns FAUST_EXIT_DISPLAY (no connected

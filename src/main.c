@@ -343,7 +343,9 @@ main(int argc, char **argv)
 		st = cmd_info(&c, &m);
 	} else {
 		struct gpu g;
-		struct gpu_options go = {.device = c.device, .validate = c.validate};
+		struct gpu_options go = {.device = c.device, .validate = c.validate,
+					 .display = c.command == CLI_CMD_RUN && (c.present == PRESENT_AUTO ||
+										 c.present == PRESENT_VK_DISPLAY)};
 		st = gpu_create(&g, &m.driver, &go);
 		if (st == 0)
 			st = c.command == CLI_CMD_MEMREPORT ? cmd_memreport(&c, &m, &g)

@@ -32,31 +32,6 @@ present_fit(uint32_t src_w, uint32_t src_h, uint32_t dst_w, uint32_t dst_h, uint
 	rect[3] = (uint32_t)h;
 }
 
-/* VK_KHR_display needs instance and device extensions that faust's
- * instance enables only where the driver has them; none of the drivers we
- * test on (lavapipe; the NVIDIA driver on a display-less server) offers a
- * display, so this backend reports why it cannot run. */
-static int
-vk_display_check(struct gpu *g)
-{
-	VkExtensionProperties props[128];
-	uint32_t n = ARRAY_SIZE(props);
-	VkResult r = vkEnumerateInstanceExtensionProperties(NULL, &n, props);
-	if (r != VK_SUCCESS && r != VK_INCOMPLETE)
-		return gpu_fail(r, "vkEnumerateInstanceExtensionProperties", __FILE__, __LINE__);
-	bool has = false;
-	for (uint32_t i = 0; i < n; i++)
-		has |= strcmp(props[i].extensionName, VK_KHR_DISPLAY_EXTENSION_NAME) == 0;
-	if (!has)
-		return err_fail(FAUST_EXIT_DISPLAY,
-				"--present vk-display: no Vulkan driver here offers VK_KHR_display "
-				"(%s has none; lavapipe never does): use --present kms",
-				g->props.deviceName);
-	return err_fail(FAUST_EXIT_DISPLAY,
-			"--present vk-display: the loader offers VK_KHR_display, but faust's display-plane "
-			"swapchain path is not built yet: use --present kms");
-}
-
 int
 present_open(struct present *p, arena *a, struct gpu *g, const struct present_options *o)
 {
@@ -65,10 +40,19 @@ present_open(struct present *p, arena *a, struct gpu *g, const struct present_op
 	p->backend = o->backend;
 	if (p->backend == PRESENT_HEADLESS)
 		return 0;
-	if (p->backend == PRESENT_VK_DISPLAY)
-		return vk_display_check(g);
-	/* auto: lavapipe has no VK_KHR_display; GPUs that do still reach KMS
-	 * through libdrm, which works for all of them */
+	if (p->backend == PRESENT_VK_DISPLAY || p->backend == PRESENT_AUTO) {
+		/* auto: lavapipe has no VK_KHR_display, and drivers that have it
+		 * may list no display (not DRM master): then KMS through libdrm */
+		struct vkd_options vo = {.card = o->card, .connector = o->connector, .mode = o->mode,
+					 .probe = p->backend == PRESENT_AUTO};
+		int st = vkd_open(a, g, &vo, &p->vkd);
+		if (st != VKD_UNAVAILABLE) {
+			p->backend = PRESENT_VK_DISPLAY;
+			if (st == 0)
+				vkd_size(p->vkd, &p->width, &p->height);
+			return st;
+		}
+	}
 	p->backend = PRESENT_KMS;
 	struct kms_options ko = {.card = o->card, .connector = o->connector, .mode = o->mode, .buffers = 2};
 	TRY(kms_open(a, &ko, &p->kms));
@@ -128,17 +112,32 @@ import_buffer(struct present *p, uint32_t i)
 	return 0;
 }
 
+/* What the renderer's plan left of --budget-mib for vk-display's own plan
+ * (0: no budget). */
+static VkDeviceSize
+budget_left(const struct renderer *r)
+{
+	if (r->gm.budget == 0)
+		return 0;
+	VkDeviceSize used = 0;
+	for (uint32_t i = 0; i < r->gm.block_count; i++)
+		used += r->gm.blocks[i].size;
+	return used < r->gm.budget ? r->gm.budget - used : 1;
+}
+
 int
 present_create(struct present *p, struct renderer *r)
 {
 	struct gpu *g = p->g;
-	if (p->backend != PRESENT_KMS)
+	if (p->backend != PRESENT_KMS && p->backend != PRESENT_VK_DISPLAY)
 		return 0;
 	present_fit(r->o.width, r->o.height, p->width, p->height, p->rect);
-	uint32_t n = kms_buffer_count(p->kms);
+	uint32_t n = p->kms ? kms_buffer_count(p->kms) : 1;
 	if (p->route == PRESENT_ROUTE_IMPORT)
 		for (uint32_t i = 0; i < n; i++)
 			TRY(import_buffer(p, i));
+	if (p->vkd)
+		TRY(vkd_create(p->vkd, budget_left(r)));
 
 	VkDescriptorSetLayoutBinding b[2] = {
 		{0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL},
@@ -172,8 +171,9 @@ present_create(struct present *p, struct renderer *r)
 	VK_CHECK(vkAllocateDescriptorSets(g->device, &sai, p->sets));
 	for (uint32_t i = 0; i < n; i++) {
 		VkDescriptorImageInfo ii = {VK_NULL_HANDLE, gpumem_get(&r->gm, r->output)->view, VK_IMAGE_LAYOUT_GENERAL};
-		VkDescriptorBufferInfo bi = {p->route == PRESENT_ROUTE_IMPORT ? p->imported[i]
-									      : gpumem_get(&r->gm, r->present_copy)->buffer,
+		VkDescriptorBufferInfo bi = {p->vkd				  ? vkd_buffer(p->vkd)
+					     : p->route == PRESENT_ROUTE_IMPORT ? p->imported[i]
+										: gpumem_get(&r->gm, r->present_copy)->buffer,
 					     0, VK_WHOLE_SIZE};
 		VkWriteDescriptorSet w[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
 		w[0].dstSet = w[1].dstSet = p->sets[i];
@@ -197,12 +197,11 @@ present_create(struct present *p, struct renderer *r)
 	return 0;
 }
 
-/* Scale shader into buffer slot i's target; waits for it. */
+/* Begins p->cmd with the scale shader writing set i's buffer. */
 static int
-scale_to(struct present *p, struct renderer *r, uint32_t i)
+record_scale(struct present *p, struct renderer *r, uint32_t i, uint32_t stride_words, uint32_t swap_rb,
+	     uint32_t or_mask)
 {
-	struct gpu *g = p->g;
-	const struct kms_buffer *kb = kms_get_buffer(p->kms, i);
 	VK_CHECK(vkResetCommandBuffer(p->cmd, 0));
 	VkCommandBufferBeginInfo bi = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
 	bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
@@ -215,12 +214,22 @@ scale_to(struct present *p, struct renderer *r, uint32_t i)
 			     &mb, 0, NULL, 0, NULL);
 	vkCmdBindPipeline(p->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
 	vkCmdBindDescriptorSets(p->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->layout, 0, 1, &p->sets[i], 0, NULL);
-	uint32_t stride_words = p->route == PRESENT_ROUTE_IMPORT ? kb->stride / 4 : p->width;
 	uint32_t push[12] = {r->o.width, r->o.height, p->width, p->height, p->rect[0], p->rect[1], p->rect[2],
-			     p->rect[3], stride_words, 0, 0, 0};
+			     p->rect[3], stride_words, swap_rb, or_mask, 0};
 	vkCmdPushConstants(p->cmd, p->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), push);
 	vkCmdDispatch(p->cmd, (p->width + PT_WORKGROUP_X - 1) / PT_WORKGROUP_X,
 		      (p->height + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y, 1);
+	return 0;
+}
+
+/* Scale shader into buffer slot i's target; waits for it. */
+static int
+scale_to(struct present *p, struct renderer *r, uint32_t i)
+{
+	struct gpu *g = p->g;
+	const struct kms_buffer *kb = kms_get_buffer(p->kms, i);
+	TRY(record_scale(p, r, i, p->route == PRESENT_ROUTE_IMPORT ? kb->stride / 4 : p->width, 0, 0));
+	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
 	mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
 	mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
 	vkCmdPipelineBarrier(p->cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0,
@@ -241,9 +250,43 @@ scale_to(struct present *p, struct renderer *r, uint32_t i)
 	return 0;
 }
 
+/* One frame onto the VK_KHR_display swapchain; a lost display is kept
+ * trying like KMS's. */
+static int
+vkd_frame(struct present *p, struct renderer *r)
+{
+	if (p->display_lost) {
+		p->lost_frames++;
+		int back = p->lost_frames % 30 != 0 ? VKD_DISPLAY_LOST : vkd_check_display(p->vkd);
+		if (back == VKD_DISPLAY_LOST)
+			return 0;
+		TRY(back);
+		err_fail(0, "display is back after %llu frames", (unsigned long long)p->lost_frames);
+		p->display_lost = false;
+	}
+	uint32_t image = 0, swap_rb, or_mask;
+	int st = vkd_acquire(p->vkd, &image);
+	if (st == 0) {
+		vkd_word_format(p->vkd, &swap_rb, &or_mask);
+		TRY(record_scale(p, r, 0, p->width, swap_rb, or_mask));
+		vkd_record_copy(p->vkd, p->cmd, image);
+		VK_CHECK(vkEndCommandBuffer(p->cmd));
+		st = vkd_submit_present(p->vkd, p->cmd, p->fence, image);
+		p->frames += st == 0;
+	}
+	if (st == VKD_DISPLAY_LOST) {
+		p->display_lost = true;
+		p->lost_frames = 0;
+		return 0;
+	}
+	return st;
+}
+
 int
 present_frame(struct present *p, struct renderer *r)
 {
+	if (p->backend == PRESENT_VK_DISPLAY)
+		return vkd_frame(p, r);
 	if (p->backend != PRESENT_KMS)
 		return 0;
 	if (p->display_lost) {
@@ -271,6 +314,13 @@ present_frame(struct present *p, struct renderer *r)
 void
 present_describe(const struct present *p, char *buf, size_t cap)
 {
+	if (p->backend == PRESENT_VK_DISPLAY && p->vkd) {
+		char v[200];
+		vkd_describe(p->vkd, v, sizeof(v));
+		snprintf(buf, cap, "vk-display %s, image %ux%u at %u,%u", v, p->rect[2], p->rect[3], p->rect[0],
+			 p->rect[1]);
+		return;
+	}
 	if (p->backend != PRESENT_KMS) {
 		snprintf(buf, cap, "%s", present_backend_name(p->backend));
 		return;
@@ -305,6 +355,7 @@ present_close(struct present *p)
 				vkFreeMemory(g->device, p->imported_memory[i], &g->alloc);
 		}
 	}
+	vkd_close(p->vkd);
 	if (p->kms) {
 		kms_wait(p->kms);
 		kms_close(p->kms);

@@ -6,7 +6,9 @@
  *               that the scale shader writes: zero copy) or by copy (the
  *               shader writes a host-visible buffer of the plan, the CPU
  *               copies it into the mapped scanout buffer)
- *   vk-display  VK_KHR_display, for drivers that offer displays
+ *   vk-display  VK_KHR_display (present_vkd.c): a display-plane surface and
+ *               a FIFO swapchain; the shader writes a device buffer of
+ *               present_vkd's own plan, copied into the swapchain image
  *   headless    offscreen: frames are rendered and dropped (soak, self-test)
  * The rendered image is scaled to the display with its aspect kept, on the
  * GPU (shaders/present.comp). Everything is set up before the first frame:
@@ -18,6 +20,7 @@
 #define FAUST_PRESENT_H
 
 #include "present_kms.h"
+#include "present_vkd.h"
 #include "renderer.h"
 
 enum present_backend {
@@ -45,6 +48,7 @@ struct present {
 	uint32_t backend;
 	uint32_t route;
 	struct kms *kms;
+	struct vkd *vkd;
 	uint32_t width, height;  /* the display's */
 	uint32_t rect[4];        /* where the image lands: x0, y0, w, h */
 	struct gpu *g;
@@ -63,8 +67,9 @@ struct present {
 };
 
 const char *present_backend_name(uint32_t backend);
-/* Opens the display (KMS) or checks the driver can (vk-display); fills
- * width/height. auto: vk-display where the driver offers displays, else kms. */
+/* Opens the display (KMS, or VK_KHR_display with its swapchain); fills
+ * width/height. auto: vk-display where the driver offers a display with a
+ * mode, else kms. */
 int present_open(struct present *p, arena *a, struct gpu *g, const struct present_options *o);
 /* Letterbox rectangle for a src_w x src_h image on a dst_w x dst_h display. */
 void present_fit(uint32_t src_w, uint32_t src_h, uint32_t dst_w, uint32_t dst_h, uint32_t rect[4]);
