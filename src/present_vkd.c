@@ -328,6 +328,7 @@ acquire_drm(struct vkd *v)
 	v->release_display = (PFN_vkReleaseDisplayEXT)vkGetInstanceProcAddr(g->instance, "vkReleaseDisplayEXT");
 	if (!v->get_drm_display || !v->acquire_drm_display || !v->release_display)
 		return err_fail(FAUST_EXIT_VULKAN, "vkGetInstanceProcAddr: VK_EXT_acquire_drm_display entry points missing");
+	uint32_t opened = 0;
 	for (int i = 0; i < (v->o.card ? 1 : VKD_CARDS_MAX); i++) {
 		char path[64];
 		if (v->o.card)
@@ -337,6 +338,7 @@ acquire_drm(struct vkd *v)
 		int fd = open(path, O_RDWR | O_CLOEXEC);
 		if (fd < 0)
 			continue;
+		opened++;
 		VkDisplayKHR d = drm_display(v, fd);
 		if (d != VK_NULL_HANDLE) {
 			int st = acquire_on(v, path, d, fd);
@@ -346,8 +348,13 @@ acquire_drm(struct vkd *v)
 		}
 		close(fd);
 	}
-	return err_fail(FAUST_EXIT_DISPLAY, "no connected display%s%s to acquire for %s on %s: use --present kms or headless",
-			v->o.connector ? " " : "", v->o.connector ? v->o.connector : "", g->props.deviceName,
+	if (opened == 0) /* no DRM device to acquire from either */
+		return err_fail(FAUST_EXIT_DISPLAY, "no display on %s: use --present kms or headless",
+				g->props.deviceName);
+	return err_fail(FAUST_EXIT_DISPLAY,
+			"no display on %s (none listed; no connected connector%s%s of it to acquire on %s): "
+			"use --present kms or headless",
+			g->props.deviceName, v->o.connector ? " " : "", v->o.connector ? v->o.connector : "",
 			v->o.card ? v->o.card : "/dev/dri/card*");
 }
 
@@ -543,6 +550,8 @@ int
 vkd_open(arena *a, struct gpu *g, const struct vkd_options *o, struct vkd **out)
 {
 	*out = NULL;
+	uint32_t w, h, hz;
+	TRY(vkd_parse_mode(o->mode, &w, &h, &hz)); /* bad text is a usage error, display or not */
 	if (!g->has_display)
 		return o->probe ? VKD_UNAVAILABLE
 				: err_fail(FAUST_EXIT_DISPLAY,

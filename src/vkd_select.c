@@ -134,13 +134,21 @@ list_modes(const struct vkd_display_info *d, char *buf, size_t cap)
 }
 
 int
+vkd_parse_mode(const char *mode, uint32_t *w, uint32_t *h, uint32_t *hz)
+{
+	*w = *h = *hz = 0;
+	if (mode != NULL && mode[0] != '\0' && strcmp(mode, "preferred") != 0 &&
+	    (kms_parse_mode(mode, w, h, hz) != 0 || *w == 0 || *h == 0))
+		return err_fail(FAUST_EXIT_USAGE, "display mode '%s': expected WxH[@Hz] or 'preferred'", mode);
+	return 0;
+}
+
+int
 vkd_select(const struct vkd_tables *t, const char *device, const char *connector, const char *mode,
 	   struct vkd_choice *out)
 {
 	uint32_t w = 0, h = 0, hz = 0;
-	if (mode != NULL && mode[0] != '\0' && strcmp(mode, "preferred") != 0 &&
-	    (kms_parse_mode(mode, &w, &h, &hz) != 0 || w == 0 || h == 0))
-		return err_fail(FAUST_EXIT_USAGE, "display mode '%s': expected WxH[@Hz] or 'preferred'", mode);
+	TRY(vkd_parse_mode(mode, &w, &h, &hz));
 	uint32_t di = vkd_find_display(t, connector);
 	if (di == VKD_NONE && (t->display_count == 0 || is_auto(connector)))
 		return err_fail(FAUST_EXIT_DISPLAY, "no display on %s: use --present kms or headless", device);

@@ -76,6 +76,10 @@ struct vkd_choice {
 /* Does name (a --connector value) pick the display called display_name? */
 bool vkd_name_matches(const char *display_name, const char *name);
 
+/* --display-mode: NULL/""/"preferred" (w = 0), "WxH" or "WxH@Hz" (hz 0 if
+ * not given). Returns 0, or prints one line and returns FAUST_EXIT_USAGE. */
+int vkd_parse_mode(const char *mode, uint32_t *w, uint32_t *h, uint32_t *hz);
+
 /* Display and mode. device names the Vulkan device in messages. connector,
  * mode: NULL or "auto"/"preferred" for the defaults. Returns 0, or prints one
  * line (err_fail) and returns FAUST_EXIT_DISPLAY (no display, the named one

@@ -19,6 +19,21 @@ expect() {
 }
 
 expect no-command-is-the-kiosk 7 'no DRM device .*use --present headless' -- "$F"
+# lavapipe's loader lists no VK_KHR_display; auto falls through to kms (above)
+expect vk-display-on-lavapipe 7 'no Vulkan driver here offers VK_KHR_display .*use --present kms' -- "$F" run --present vk-display
+expect vk-display-bad-mode 2 "display mode 'huge': expected WxH" -- "$F" run --present vk-display --display-mode huge
+expect vk-display-validated 7 'offers VK_KHR_display' -- "$F" run --present vk-display --validate
+# radv's manifest makes the loader list VK_KHR_display, but there is no AMD
+# GPU and no /dev/dri: the extension with zero displays
+ICDS=/usr/share/vulkan/icd.d
+if [ -e $ICDS/radeon_icd.json ] && [ ! -e /dev/dri/card0 ]; then
+	expect vk-display-no-display 7 '^faust: no display on llvmpipe.*: use --present kms or headless$' -- \
+		env VK_DRIVER_FILES=$ICDS/lvp_icd.json:$ICDS/radeon_icd.json "$F" run --present vk-display
+	expect auto-without-display-is-kms 7 'no DRM device .*use --present headless' -- \
+		env VK_DRIVER_FILES=$ICDS/lvp_icd.json:$ICDS/radeon_icd.json "$F" run
+else
+	echo "SKIP: vk-display with zero displays needs radv's ICD manifest and no /dev/dri"
+fi
 expect help 0 'exit codes' -- "$F" help
 expect render-help 0 '--spp N' -- "$F" render --help
 expect unknown-command 2 "unknown command 'frobnicate'" -- "$F" frobnicate

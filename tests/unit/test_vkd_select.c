@@ -89,6 +89,14 @@ TEST(errors)
 	CHECK(sel(&board, NULL, "big", &c) == FAUST_EXIT_USAGE, "bad mode text");
 	CHECK(strcmp(msg, "faust: display mode 'big': expected WxH[@Hz] or 'preferred'") == 0, "%s", msg);
 	CHECK(sel(&board, NULL, "0x480", &c) == FAUST_EXIT_USAGE, "zero width");
+	uint32_t w, h, hz;
+	test_capture_begin();
+	int st = vkd_parse_mode("1920x1080@", &w, &h, &hz);
+	test_capture_end();
+	CHECK(st == FAUST_EXIT_USAGE, "trailing @");
+	CHECK(vkd_parse_mode("1920x1080@75", &w, &h, &hz) == 0 && w == 1920 && h == 1080 && hz == 75, "%ux%u@%u", w,
+	      h, hz);
+	CHECK(vkd_parse_mode("preferred", &w, &h, &hz) == 0 && w == 0, "preferred: w 0");
 	CHECK(sel(&board, "DP-2", NULL, &c) == FAUST_EXIT_DISPLAY, "absent display");
 	CHECK(strcmp(msg, "faust: display DP-2 not found on radv TEST (it has: eDP-1, DELL S2721DGF (DP-1), "
 			  "HDMI-A-1)") == 0,
