@@ -583,10 +583,12 @@ vkd_open(arena *a, struct gpu *g, const struct vkd_options *o, struct vkd **out)
 	if (st == VKD_NEEDS_ACQUIRE && !o->probe)
 		st = err_fail(FAUST_EXIT_DISPLAY, "display %s is held by another client: use --present kms or headless",
 			      v->name);
-	if (st == VKD_NEEDS_ACQUIRE || st == VKD_UNAVAILABLE) {
+	if (st == VKD_NEEDS_ACQUIRE)
+		st = VKD_UNAVAILABLE;
+	if (st != 0) {
+		/* nothing of it outlives a failed open (the caller closes only what opened) */
 		vkd_close(v);
 		*out = NULL;
-		return VKD_UNAVAILABLE;
 	}
 	return st;
 }
@@ -725,11 +727,16 @@ vkd_check_display(struct vkd *v)
 	if (v->surface_lost)
 		surface_destroy(v);
 	if (v->surface == VK_NULL_HANDLE) {
-		/* an unplug releases an acquired display: take it again */
-		if (v->acquired && v->acquire_drm_display(g->phys, v->drm_fd, v->display) != VK_SUCCESS)
-			return VKD_DISPLAY_LOST;
-		if (surface_create(v) != VK_SUCCESS) {
-			v->surface = VK_NULL_HANDLE;
+		/* an unplug releases an acquired display: take it again. A
+		 * failure means it is still ours or still gone: the surface
+		 * below tells which, so the result is not an error here. */
+		VkResult again = v->acquired ? v->acquire_drm_display(g->phys, v->drm_fd, v->display) : VK_SUCCESS;
+		(void)again;
+		VkBool32 ok = VK_FALSE;
+		if (surface_create(v) != VK_SUCCESS ||
+		    vkGetPhysicalDeviceSurfaceSupportKHR(g->phys, g->queue_family, v->surface, &ok) != VK_SUCCESS ||
+		    !ok) {
+			surface_destroy(v);
 			return VKD_DISPLAY_LOST;
 		}
 		v->surface_lost = false;
