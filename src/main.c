@@ -218,9 +218,10 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 				     .mode = c->display_mode, .route = c->present_route};
 	TRY(present_open(&p, &m->permanent, g, &po));
 	struct render_options ro = c->render;
-	if (p.backend == PRESENT_KMS) {
+	if (p.backend == PRESENT_KMS || p.backend == PRESENT_VK_DISPLAY) {
 		ro.display_width = p.width;
 		ro.display_height = p.height;
+		ro.display_device_copy = p.backend == PRESENT_VK_DISPLAY;
 	}
 	struct renderer r;
 	int st = renderer_create(&r, g, m, &s, &ro);

@@ -112,19 +112,6 @@ import_buffer(struct present *p, uint32_t i)
 	return 0;
 }
 
-/* What the renderer's plan left of --budget-mib for vk-display's own plan
- * (0: no budget). */
-static VkDeviceSize
-budget_left(const struct renderer *r)
-{
-	if (r->gm.budget == 0)
-		return 0;
-	VkDeviceSize used = 0;
-	for (uint32_t i = 0; i < r->gm.block_count; i++)
-		used += r->gm.blocks[i].size;
-	return used < r->gm.budget ? r->gm.budget - used : 1;
-}
-
 int
 present_create(struct present *p, struct renderer *r)
 {
@@ -137,7 +124,7 @@ present_create(struct present *p, struct renderer *r)
 		for (uint32_t i = 0; i < n; i++)
 			TRY(import_buffer(p, i));
 	if (p->vkd)
-		TRY(vkd_create(p->vkd, budget_left(r)));
+		TRY(vkd_create(p->vkd, gpumem_get(&r->gm, r->present_copy)->buffer));
 
 	VkDescriptorSetLayoutBinding b[2] = {
 		{0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL},
@@ -171,9 +158,8 @@ present_create(struct present *p, struct renderer *r)
 	VK_CHECK(vkAllocateDescriptorSets(g->device, &sai, p->sets));
 	for (uint32_t i = 0; i < n; i++) {
 		VkDescriptorImageInfo ii = {VK_NULL_HANDLE, gpumem_get(&r->gm, r->output)->view, VK_IMAGE_LAYOUT_GENERAL};
-		VkDescriptorBufferInfo bi = {p->vkd				  ? vkd_buffer(p->vkd)
-					     : p->route == PRESENT_ROUTE_IMPORT ? p->imported[i]
-										: gpumem_get(&r->gm, r->present_copy)->buffer,
+		VkDescriptorBufferInfo bi = {p->route == PRESENT_ROUTE_IMPORT ? p->imported[i]
+									       : gpumem_get(&r->gm, r->present_copy)->buffer,
 					     0, VK_WHOLE_SIZE};
 		VkWriteDescriptorSet w[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
 		w[0].dstSet = w[1].dstSet = p->sets[i];

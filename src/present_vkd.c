@@ -50,10 +50,7 @@ struct vkd {
 	VkSemaphore presentable[VKD_IMAGES_MAX]; /* per image: its copy is done */
 	VkSemaphore acquired_sem;                /* one frame in flight: one is enough */
 	bool suboptimal;
-	/* the plan: one buffer */
-	struct gpumem gm;
-	uint32_t buffer_id;
-	bool planned;
+	VkBuffer words; /* the renderer's planned display-sized buffer present.comp writes */
 	/* state */
 	bool lost; /* VKD_DISPLAY_LOST reported; logged once */
 	bool surface_lost;
@@ -608,25 +605,13 @@ vkd_word_format(const struct vkd *v, uint32_t *swap_rb, uint32_t *or_mask)
 }
 
 int
-vkd_create(struct vkd *v, VkDeviceSize budget_left)
+vkd_create(struct vkd *v, VkBuffer words)
 {
 	struct gpu *g = v->g;
-	gpumem_init(&v->gm, g, v->a, 1);
-	v->gm.budget = budget_left;
-	v->planned = true;
-	TRY(gpumem_buffer(&v->gm, "vk-display image", GPUMEM_PASS_PRESENT, (VkDeviceSize)v->width * v->height * 4,
-			  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, 0,
-			  VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, &v->buffer_id));
-	TRY(gpumem_allocate(&v->gm));
+	v->words = words;
 	VkSemaphoreCreateInfo si = {VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
 	VK_CHECK(vkCreateSemaphore(g->device, &si, &g->alloc, &v->acquired_sem));
 	return 0;
-}
-
-VkBuffer
-vkd_buffer(const struct vkd *v)
-{
-	return v->gm.res[v->buffer_id].buffer;
 }
 
 /* >>frame */
@@ -678,7 +663,7 @@ vkd_record_copy(struct vkd *v, VkCommandBuffer cmd, uint32_t image)
 	VkBufferImageCopy region = {0};
 	region.imageSubresource = (VkImageSubresourceLayers){VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
 	region.imageExtent = (VkExtent3D){v->width, v->height, 1};
-	vkCmdCopyBufferToImage(cmd, vkd_buffer(v), v->images[image], VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+	vkCmdCopyBufferToImage(cmd, v->words, v->images[image], VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
 	ib.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
 	ib.dstAccessMask = 0; /* the present's semaphore makes it visible */
 	ib.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
@@ -782,9 +767,6 @@ vkd_close(struct vkd *v)
 	if (v->acquired_sem)
 		vkDestroySemaphore(g->device, v->acquired_sem, &g->alloc);
 	v->acquired_sem = VK_NULL_HANDLE;
-	if (v->planned)
-		gpumem_finish(&v->gm);
-	v->planned = false;
 	surface_destroy(v);
 	if (v->acquired && v->release_display) {
 		VkResult r = v->release_display(g->phys, v->display);

@@ -9,11 +9,11 @@
  *                 display is held (VK_ERROR_NATIVE_WINDOW_IN_USE_KHR), it takes
  *                 the display through VK_EXT_acquire_drm_display with a
  *                 libdrm fd (--card, else the /dev/dri/card* of this device)
- *   vkd_create    plans and allocates its own small memory plan (one
- *                 device-local buffer of the display's size: present.comp
- *                 writes XRGB8888 words there, the frame copies them into
- *                 the swapchain image, which needs only TRANSFER_DST usage),
- *                 and the semaphores
+ *   vkd_create    takes the renderer's planned display-sized buffer
+ *                 (device-local, render_options.display_device_copy):
+ *                 present.comp writes XRGB8888 words there, the frame
+ *                 copies them into the swapchain image, which needs only
+ *                 TRANSFER_DST usage; creates the semaphores
  *   vkd_acquire, vkd_record_copy, vkd_submit_present: one frame, waited
  *                 for with the caller's fence
  *   vkd_close     destroys the swapchain and surface, releases an acquired
@@ -54,10 +54,9 @@ void vkd_size(const struct vkd *v, uint32_t *width, uint32_t *height);
 /* present.comp's push constants for this format: red in the low byte, and
  * the bits OR-ed into every word (opaque alpha). */
 void vkd_word_format(const struct vkd *v, uint32_t *swap_rb, uint32_t *or_mask);
-/* budget_left: 0 for none, else what the renderer's plan left of --budget-mib. */
-int vkd_create(struct vkd *v, VkDeviceSize budget_left);
-/* The buffer present.comp writes (display width x height words). */
-VkBuffer vkd_buffer(const struct vkd *v);
+/* words: the buffer present.comp writes (display width x height words,
+ * TRANSFER_SRC), from the renderer's plan. */
+int vkd_create(struct vkd *v, VkBuffer words);
 /* Next swapchain image into *image. 0, VKD_DISPLAY_LOST or a failure. */
 int vkd_acquire(struct vkd *v, uint32_t *image);
 /* After the scale dispatch in cmd: buffer -> image, layout for present. */

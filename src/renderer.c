@@ -77,7 +77,14 @@ plan_create(struct renderer *r)
 	TRY(gpumem_buffer(&r->gm, "readback rgba32f", GPUMEM_PASS_OUTPUT, (VkDeviceSize)w * h * 16,
 			  VK_BUFFER_USAGE_TRANSFER_DST_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT, &r->readback_hdr));
 	r->present_copy = UINT32_MAX;
-	if (r->o.display_width && r->o.display_height)
+	/* kms copy route: the CPU copies it into the scanout buffer; vk-display:
+	 * the GPU copies it into the swapchain image, so device-local */
+	if (r->o.display_width && r->o.display_height && r->o.display_device_copy)
+		TRY(gpumem_buffer(&r->gm, "present copy (vk-display)", GPUMEM_PASS_PRESENT,
+				  (VkDeviceSize)r->o.display_width * r->o.display_height * 4,
+				  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, 0,
+				  VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, &r->present_copy));
+	else if (r->o.display_width && r->o.display_height)
 		TRY(gpumem_buffer(&r->gm, "present copy", GPUMEM_PASS_PRESENT,
 				  (VkDeviceSize)r->o.display_width * r->o.display_height * 4,
 				  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT,

@@ -32,6 +32,7 @@ struct render_options {
 	uint32_t tlas_update;   /* enum accel_tlas_update */
 	VkDeviceSize device_budget; /* bytes, 0 = none */
 	uint32_t display_width, display_height; /* presenting: plan the display-sized copy buffer */
+	bool display_device_copy; /* vk-display: that buffer is device-local, a transfer source */
 	/* >>SVGF (svgf.h) */
 	uint32_t mode;          /* enum svgf_mode: raw, temporal, svgf */
 	uint32_t gbuffer;       /* enum gbuffer_source: raster pass, or the path tracer's primary hits */
