@@ -4,6 +4,7 @@
 #include "bench.h"
 #include "board.h"
 #include "cli.h"
+#include "clock.h"
 #include "err.h"
 #include "gpu.h"
 #include "image.h"
@@ -24,13 +25,6 @@
 #include <time.h>
 #include <unistd.h>
 
-static double
-now_s(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
 
 static bool
 ends_with(const char *s, const char *suffix)
@@ -82,7 +76,7 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 	TRY(renderer_create(&r, g, m, &s, &c->render));
 	bool each = strchr(c->out, '%') != NULL;
 	bool tty = isatty(STDERR_FILENO);
-	double start = now_s();
+	double start = clock_now_s();
 	int st = 0;
 	for (uint32_t f = 0; f < c->frames && st == 0; f++) {
 		double t = (double)f * s.time_step;
@@ -96,7 +90,7 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 			st = write_output(&r, m, path);
 		}
 		if (tty) {
-			double el = now_s() - start;
+			double el = clock_now_s() - start;
 			double eta = el / (f + 1) * (c->frames - f - 1);
 			fprintf(stderr, "\rframe %u/%u  %.1f s elapsed  ETA %.1f s ", f + 1, c->frames, el, eta);
 		}
@@ -135,7 +129,7 @@ on_stop_signal(int sig)
 static void
 sleep_until(double t)
 {
-	double d = t - now_s();
+	double d = t - clock_now_s();
 	if (d <= 0)
 		return;
 	struct timespec ts = {(time_t)d, (long)((d - (double)(time_t)d) * 1e9)};
@@ -242,7 +236,7 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 	present_describe(&p, desc, sizeof(desc));
 	fprintf(stderr, "faust: run: %s, %s, %ux%u, %u spp, %u bounces; present: %s\n", g->props.deviceName, s.name,
 		ro.width, ro.height, ro.spp, ro.bounces, desc);
-	double start = now_s(), last_stats = start, prev_t = 0;
+	double start = clock_now_s(), last_stats = start, prev_t = 0;
 	uint64_t f = 0, stats_frames = 0;
 	struct soak_counters soak_start = {0}, soak_end = {0};
 	if (c->soak)
@@ -250,7 +244,7 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 	while (!stop_requested && st == 0) {
 		if (c->soak && f == 10 && (st = soak_sample(m, g, &soak_start)) != 0)
 			break;
-		double t = c->fixed_time ? (double)f * s.time_step : now_s() - start;
+		double t = c->fixed_time ? (double)f * s.time_step : clock_now_s() - start;
 		st = renderer_frame(&r, t, f ? prev_t : t);
 		if (st == 0)
 			st = present_frame(&p, &r);
@@ -259,12 +253,13 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 		stats_frames++;
 		if (c->fps_cap)
 			sleep_until(start + (double)f / c->fps_cap);
-		double now = now_s();
+		double now = clock_now_s();
 		if (now - last_stats >= c->stats_every_s) {
 			double el = now - last_stats;
-			fprintf(stderr, "faust: %llu frames, %.1f fps, %.1f ms/frame (GPU trace %.1f ms)%s\n",
+			fprintf(stderr, "faust: %llu frames, %.1f fps, %.1f ms/frame (GPU trace %.1f ms), %llu presented%s\n",
 				(unsigned long long)f, stats_frames / el, 1000.0 * el / stats_frames,
-				r.last_ms[RENDER_TIMER_TRACE], p.display_lost ? ", display lost" : "");
+				r.last_ms[RENDER_TIMER_TRACE], (unsigned long long)p.frames,
+				p.display_lost ? ", display lost" : "");
 			last_stats = now;
 			stats_frames = 0;
 		}
@@ -284,7 +279,7 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 		while (!stop_requested)
 			pause();
 	}
-	fprintf(stderr, "faust: stopped after %llu frames (%.1f s)\n", (unsigned long long)f, now_s() - start);
+	fprintf(stderr, "faust: stopped after %llu frames (%.1f s)\n", (unsigned long long)f, clock_now_s() - start);
 	renderer_destroy(&r);
 	present_close(&p); /* restores the CRTC it found */
 	return st;

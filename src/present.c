@@ -1,6 +1,7 @@
 /* present.c: the presentation backends behind one interface (see present.h). */
 #include "present.h"
 
+#include "clock.h"
 #include "err.h"
 #include "pt.h"
 #include "shared.h"
@@ -275,13 +276,23 @@ present_frame(struct present *p, struct renderer *r)
 		return vkd_frame(p, r);
 	if (p->backend != PRESENT_KMS)
 		return 0;
+	/* the connector's state every PRESENT_CHECK_S: a display unplugged
+	 * while its CRTC still scans out fails no flip, so flips alone would
+	 * not notice; back, it gets a new modeset */
+	double now = clock_now_s();
+	bool due = now >= p->next_check;
+	if (due)
+		p->next_check = now + PRESENT_CHECK_S;
 	if (p->display_lost) {
 		p->lost_frames++;
-		/* probe about once a second at kiosk rates, not every frame */
-		if (p->lost_frames % 30 != 0 || kms_check_display(p->kms) != 0)
+		if (!due || kms_check_display(p->kms) != 0)
 			return 0;
 		err_fail(0, "display is back after %llu frames", (unsigned long long)p->lost_frames);
 		p->display_lost = false;
+	} else if (due && kms_check_display(p->kms) == KMS_DISPLAY_LOST) {
+		p->display_lost = true;
+		p->lost_frames = 0;
+		return 0;
 	}
 	uint32_t i = kms_next_buffer(p->kms);
 	TRY(scale_to(p, r, i));

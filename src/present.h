@@ -23,6 +23,8 @@
 #include "present_vkd.h"
 #include "renderer.h"
 
+#define PRESENT_CHECK_S 0.5 /* kms: how often the connector's state is read (a hot-unplug fails no flip) */
+
 enum present_backend {
 	PRESENT_AUTO = 0,
 	PRESENT_KMS,
@@ -63,6 +65,7 @@ struct present {
 	VkFence fence;
 	uint64_t frames;
 	uint64_t lost_frames;    /* rendered while the display was gone */
+	double next_check;       /* kms: clock_now_s() of the next connector check */
 	bool display_lost;
 };
 

@@ -634,7 +634,10 @@ kms_next_buffer(struct kms *k)
 int
 kms_check_display(struct kms *k)
 {
-	drmModeConnectorPtr c = drmModeGetConnector(k->fd, k->conn_id);
+	/* shown: the state as the kernel last saw it (no probe: a DDC read can
+	 * take tens of ms); lost: probe, for drivers that poll for hotplug */
+	drmModeConnectorPtr c = k->lost ? drmModeGetConnector(k->fd, k->conn_id)
+					: drmModeGetConnectorCurrent(k->fd, k->conn_id);
 	int connected = c != NULL && c->connection == DRM_MODE_CONNECTED;
 	if (c)
 		drmModeFreeConnector(c);

@@ -1,6 +1,7 @@
 /* reference.c: faust reference (see reference.h). */
 #include "reference.h"
 
+#include "clock.h"
 #include "err.h"
 #include "image.h"
 #include "svgf.h"
@@ -11,13 +12,6 @@
 #include <time.h>
 #include <unistd.h>
 
-static double
-now_s(void)
-{
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
-}
 
 /* The largest chunk that divides spp exactly, so the total is what was asked. */
 static uint32_t
@@ -72,11 +66,11 @@ reference_render(struct gpu *g, struct mem *m, const struct scene *s, const stru
 		return st;
 	}
 	double time = (double)ro->frame * s->time_step;
-	double start = now_s();
+	double start = clock_now_s();
 	for (uint32_t f = 0; f < frames && st == 0; f++) {
 		st = renderer_frame(&r, time, time);
 		if (ro->progress && (f % 4 == 3 || f + 1 == frames)) {
-			double el = now_s() - start;
+			double el = clock_now_s() - start;
 			double eta = el / (f + 1) * (frames - f - 1);
 			uint32_t bar = 30 * (f + 1) / frames;
 			fprintf(stderr, "\rreference [%.*s%*s] %u/%u spp  %.1f s  ETA %.1f s ", (int)bar,
@@ -93,7 +87,7 @@ reference_render(struct gpu *g, struct mem *m, const struct scene *s, const stru
 		st = image_write_pfm(ro->out, hdr, ropt.width, ropt.height, 4, ropt.width * 4);
 	if (st == 0) {
 		struct render_options side = ropt;
-		st = write_sidecar(ro->out, g, &side, ro, now_s() - start);
+		st = write_sidecar(ro->out, g, &side, ro, clock_now_s() - start);
 	}
 	renderer_destroy(&r);
 	arena_temp_end(t);

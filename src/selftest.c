@@ -1,6 +1,7 @@
 /* selftest.c: the power-on self-test (see selftest.h). */
 #include "selftest.h"
 
+#include "clock.h"
 #include "err.h"
 #include "meshgen.h"
 #include "renderer.h"
@@ -72,9 +73,7 @@ static const struct {
 static double
 now_ms(void)
 {
-	struct timespec ts;
-	clock_gettime(CLOCK_MONOTONIC, &ts);
-	return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
+	return clock_now_s() * 1e3;
 }
 
 /* Renders frames frames of s; copies the linear output (rgba32f) to hdr and

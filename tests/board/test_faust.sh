@@ -89,10 +89,45 @@ else
 	echo "SKIP: faust selftest: this faust has no selftest command"
 fi
 
-# boot 2, bochs-drm (-vga std): no PRIME, so the copy route by itself
+# Hot-unplug: the kernel forces the connector off (sysfs status "off": a
+# disconnected display whose CRTC still scans out, so no flip fails) and
+# back ("detect"); faust must notice, keep rendering, set the mode again
+# and go on presenting, then exit 0 on SIGTERM.
+hotplug_case='faust run --board qemu-x86_64 --present kms --fixed-time --stats-every 1 >/tmp/hotplug.log 2>&1 &
+pid=$!
+cs=$(ls /sys/class/drm/card0-*/status | head -n 1)
+wait_log() { n=0; until grep -q "$1" /tmp/hotplug.log || ! kill -0 $pid 2>/dev/null || [ $n -gt 600 ]; do sleep 0.2; n=$((n + 1)); done; }
+wait_log " presented"
+echo off > $cs
+wait_log "display disconnected"
+sleep 2.5
+echo detect > $cs
+wait_log "display is back"
+sleep 2
+kill -TERM $pid; wait $pid; st=$?
+sed "s/^/[hotplug] /" /tmp/hotplug.log
+echo "FAUST_STATUS hotplug $st"'
+
+# boot 2, bochs-drm (-vga std): no PRIME, so the copy route by itself; then the hot-unplug
 dir=$B/faust-bochs
-tests/board/run-board --gpu std --image "$IMG" --dir "$dir" --timeout 300 "$(guest_case bochs "")" >"$dir.out" 2>&1
+tests/board/run-board --gpu std --image "$IMG" --dir "$dir" --timeout 300 "$(guest_case bochs "")
+$hotplug_case" >"$dir.out" 2>&1
 check_case "$dir" bochs copy
+hp=$(grep '^\[hotplug\]' "$dir/serial.log")
+if grep -q "FAUST_STATUS hotplug 0" "$dir/serial.log" && echo "$hp" | grep -q "display disconnected, will retry" &&
+	echo "$hp" | grep -q "display is back"; then
+	ok "hot-unplug: faust saw the display go, kept running, saw it come back and exited 0"
+else
+	bad "hot-unplug"; echo "$hp" | tail -12 | sed 's/^/    /'; grep "FAUST_STATUS hotplug" "$dir/serial.log" | sed 's/^/    /'
+fi
+# presented frames: at the last line with the display lost, and at the end
+lost_at=$(echo "$hp" | grep 'display lost' | tail -n 1 | sed -nE 's/.* ([0-9]+) presented.*/\1/p')
+end_at=$(echo "$hp" | grep ' presented' | tail -n 1 | sed -nE 's/.* ([0-9]+) presented.*/\1/p')
+if [ -n "$lost_at" ] && [ -n "$end_at" ] && [ "$end_at" -gt "$lost_at" ]; then
+	ok "hot-unplug: presenting again after the display came back ($lost_at presented while lost, $end_at at the end)"
+else
+	bad "hot-unplug: no frames presented after the display came back (lost at '${lost_at:-?}', end '${end_at:-?}')"
+fi
 
 echo "board_faust: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
