@@ -125,3 +125,42 @@ test_capture_end(void)
 		cap_buf[--n] = '\0';
 	return cap_buf;
 }
+
+int
+test_gpu_open(struct mem *m, size_t mib, struct gpu *g)
+{
+	if (mem_init(m, mib) != 0)
+		return 1;
+	struct gpu_options go = {.validate = true};
+	if (gpu_create(g, &m->driver, &go) != 0) {
+		printf("FAIL no Vulkan device with ray tracing pipelines (is mesa-vulkan-drivers >= 24.1 installed?)\n");
+		mem_finish(m);
+		return 1;
+	}
+	return 0;
+}
+
+int
+test_gpu_close(struct mem *m, struct gpu *g, const char *binary)
+{
+	uint32_t errors = g->validation_errors;
+	int destroyed = gpu_destroy(g);
+	mem_finish(m);
+	if (destroyed != 0 || errors != 0) {
+		printf("FAIL validation: %u validation errors\n", errors);
+		return 1;
+	}
+	return test_summary(binary);
+}
+
+double
+test_rmse_rgba8(const uint8_t *a, const uint8_t *b, uint32_t n)
+{
+	double s = 0;
+	for (uint32_t i = 0; i < n; i++)
+		for (uint32_t k = 0; k < 3; k++) {
+			double d = (double)a[i * 4 + k] - b[i * 4 + k];
+			s += d * d;
+		}
+	return sqrt(s / (3.0 * n));
+}

@@ -11,6 +11,8 @@
 #define FAUST_TEST_SUPPORT_H
 
 #include "arena.h"
+#include "gpu.h"
+#include "mem.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -56,5 +58,15 @@ void test_capture_begin(void);
 const char *test_capture_end(void);
 /* The faust binary under test: $O/faust (O set by tests/run-all). */
 const char *test_faust(void);
+
+/* GPU tests: mem_init(mib) and a device with the validation layer on.
+ * lavapipe is a dependency: no device prints a FAIL line and returns
+ * nonzero (the binary fails; it does not skip). */
+int test_gpu_open(struct mem *m, size_t mib, struct gpu *g);
+/* gpu_destroy (any validation error fails the binary), mem_finish, then
+ * test_summary(binary)'s status. */
+int test_gpu_close(struct mem *m, struct gpu *g, const char *binary);
+/* RMSE of two rgba8 images over their colour channels, in 8-bit units. */
+double test_rmse_rgba8(const uint8_t *a, const uint8_t *b, uint32_t n);
 
 #endif

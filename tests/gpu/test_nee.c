@@ -170,18 +170,9 @@ TEST(nee_has_lower_variance_than_raw)
 int
 main(void)
 {
-	if (mem_init(&mem, 512) != 0)
+	if (test_gpu_open(&mem, 512, &gpu) != 0)
 		return 1;
-	struct gpu_options go = {.validate = true};
-	if (gpu_create(&gpu, &mem.driver, &go) != 0) {
-		printf("FAIL no Vulkan device with ray tracing pipelines (is mesa-vulkan-drivers >= 24.1 installed?)\n");
-		return 1;
-	}
 	RUN(nee_agrees_with_raw_per_block);
 	RUN(nee_has_lower_variance_than_raw);
-	if (gpu_destroy(&gpu) != 0) {
-		printf("FAIL validation layer reported errors\n");
-		return 1;
-	}
-	return test_summary("test_nee");
+	return test_gpu_close(&mem, &gpu, "test_nee");
 }

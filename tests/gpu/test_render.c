@@ -334,24 +334,14 @@ TEST(long_accumulation_does_not_drift)
 int
 main(void)
 {
-	if (mem_init(&mem, 512) != 0)
+	if (test_gpu_open(&mem, 512, &gpu) != 0)
 		return 1;
-	struct gpu_options go = {.validate = true};
-	gpu_ok = gpu_create(&gpu, &mem.driver, &go) == 0;
-	/* lavapipe is a dependency: a missing device fails the tests, it does not skip them */
-	if (!gpu_ok) {
-		printf("FAIL no Vulkan device with ray tracing pipelines (is mesa-vulkan-drivers >= 24.1 installed?)\n");
-		return 1;
-	}
+	gpu_ok = true;
 	RUN(closed_sphere_matches_the_geometric_series);
 	RUN(closed_sphere_with_russian_roulette_is_unbiased);
 	RUN(cornell_is_deterministic_and_not_degenerate);
 	RUN(cornell_is_the_same_at_any_scale_and_offset);
 	RUN(mirror_free_variant_renders_like_the_general_one);
 	RUN(long_accumulation_does_not_drift);
-	if (gpu_ok && gpu_destroy(&gpu) != 0) {
-		printf("FAIL validation layer reported errors\n");
-		return 1;
-	}
-	return test_summary("test_render");
+	return test_gpu_close(&mem, &gpu, "test_render");
 }

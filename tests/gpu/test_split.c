@@ -175,19 +175,6 @@ TEST(temporal_split_equals_unsplit)
 	CHECK(agree >= N * 99 / 100, "only %u of %u pixels agree", agree, (uint32_t)N);
 }
 
-/* RMSE (tonemapped 8-bit) of a render against a reference */
-static double
-rmse(const uint8_t *a, const uint8_t *b, uint32_t n)
-{
-	double s = 0;
-	for (uint32_t i = 0; i < n; i++)
-		for (int k = 0; k < 3; k++) {
-			double d = (double)a[i * 4 + (uint32_t)k] - b[i * 4 + (uint32_t)k];
-			s += d * d;
-		}
-	return sqrt(s / (3.0 * n));
-}
-
 static int
 render_ldr(struct render_options *o, uint32_t frames, uint8_t *out)
 {
@@ -226,7 +213,7 @@ TEST(svgf_split_lowers_rmse)
 	CHECK(render_ldr(&o, 8, one) == 0, "svgf");
 	o.split_lighting = true;
 	CHECK(render_ldr(&o, 8, den) == 0, "svgf split");
-	double e_raw = rmse(raw, ref, RW * RH), e_one = rmse(one, ref, RW * RH), e_split = rmse(den, ref, RW * RH);
+	double e_raw = test_rmse_rgba8(raw, ref, RW * RH), e_one = test_rmse_rgba8(one, ref, RW * RH), e_split = test_rmse_rgba8(den, ref, RW * RH);
 	printf("    RMSE vs 512 spp NEE (8-bit units): raw 1 spp %.2f, SVGF %.2f, SVGF split %.2f: factor %.2f\n",
 	       e_raw, e_one, e_split, e_raw / e_split);
 	CHECK(e_split * 2.0 < e_raw, "SVGF split RMSE %.2f is not 2x below raw %.2f", e_split, e_raw);
@@ -235,23 +222,10 @@ TEST(svgf_split_lowers_rmse)
 int
 main(void)
 {
-	if (mem_init(&M, 384) != 0)
+	if (test_gpu_open(&M, 384, &G) != 0)
 		return 1;
-	struct gpu_options go = {.validate = true};
-	/* lavapipe is a dependency: a missing device fails the tests, it does not skip them */
-	if (gpu_create(&G, &M.driver, &go) != 0) {
-		printf("FAIL no Vulkan device with ray tracing pipelines (is mesa-vulkan-drivers >= 24.1 installed?)\n");
-		return 1;
-	}
 	RUN(furnace_per_channel);
 	RUN(temporal_split_equals_unsplit);
 	RUN(svgf_split_lowers_rmse);
-	uint32_t errors = G.validation_errors;
-	if (gpu_destroy(&G) != 0 || errors != 0) {
-		printf("FAIL validation: %u validation errors\n", errors);
-		mem_finish(&M);
-		return 1;
-	}
-	mem_finish(&M);
-	return test_summary("test_split");
+	return test_gpu_close(&M, &G, "test_split");
 }

@@ -381,19 +381,6 @@ TEST(traced_gbuffer_matches_raster)
 	CHECK(worst_mat == 0, "albedo/emission differ by %.2g", worst_mat);
 }
 
-/* RMSE (tonemapped 8-bit) of a render against a reference */
-static double
-rmse(const uint8_t *a, const uint8_t *b, uint32_t n)
-{
-	double s = 0;
-	for (uint32_t i = 0; i < n; i++)
-		for (int k = 0; k < 3; k++) {
-			double d = (double)a[i * 4 + (uint32_t)k] - b[i * 4 + (uint32_t)k];
-			s += d * d;
-		}
-	return sqrt(s / (3.0 * n));
-}
-
 static int
 render_ldr(struct render_options *o, uint32_t frames, uint8_t *out, float *hdr_out)
 {
@@ -464,7 +451,7 @@ TEST(svgf_lowers_rmse)
 	o.color_alpha = 0.2f;
 	o.moments_alpha = 0.2f;
 	CHECK(render_ldr(&o, 8, den, den_h) == 0, "svgf");
-	double e_raw = rmse(raw, ref, RW * RH), e_svgf = rmse(den, ref, RW * RH);
+	double e_raw = test_rmse_rgba8(raw, ref, RW * RH), e_svgf = test_rmse_rgba8(den, ref, RW * RH);
 	printf("    RMSE vs 512 spp (8-bit units): raw 1 spp %.2f, SVGF 8 frames x 1 spp %.2f: factor %.2f\n", e_raw,
 	       e_svgf, e_raw / e_svgf);
 	/* measured 2.49 (the reference's own noise is ~16 of the 31: a 4096-spp
@@ -512,15 +499,9 @@ TEST(walls_keep_colours)
 int
 main(void)
 {
-	if (mem_init(&M, 384) != 0)
+	if (test_gpu_open(&M, 384, &G) != 0)
 		return 1;
-	struct gpu_options go = {.validate = true};
-	have_gpu = gpu_create(&G, &M.driver, &go) == 0;
-	/* lavapipe is a dependency: a missing device fails the tests, it does not skip them */
-	if (!have_gpu) {
-		printf("FAIL no Vulkan device with ray tracing pipelines (is mesa-vulkan-drivers >= 24.1 installed?)\n");
-		return 1;
-	}
+	have_gpu = true;
 	RUN(constant_unchanged);
 	RUN(exact_mean_and_variance);
 	RUN(bright_and_quiet);
@@ -529,14 +510,5 @@ main(void)
 	RUN(traced_gbuffer_matches_raster);
 	RUN(svgf_lowers_rmse);
 	RUN(walls_keep_colours);
-	if (have_gpu) {
-		uint32_t errors = G.validation_errors;
-		if (gpu_destroy(&G) != 0 || errors != 0) {
-			printf("FAIL validation: %u validation errors\n", errors);
-			mem_finish(&M);
-			return 1;
-		}
-	}
-	mem_finish(&M);
-	return test_summary("test_svgf");
+	return test_gpu_close(&M, &G, "test_svgf");
 }

@@ -620,13 +620,8 @@ TEST(dump_and_view)
 int
 main(void)
 {
-	if (mem_init(&M, 384) != 0)
+	if (test_gpu_open(&M, 384, &G) != 0)
 		return 1;
-	struct gpu_options go = {.validate = true};
-	if (gpu_create(&G, &M.driver, &go) != 0) {
-		printf("FAIL no Vulkan device with ray tracing pipelines (is mesa-vulkan-drivers >= 24.1 installed?)\n");
-		return 1;
-	}
 	RUN(firefly_1e6);
 	RUN(firefly_1e5);
 	RUN(alpha_one);
@@ -638,12 +633,5 @@ main(void)
 	RUN(cpu_temporal);
 	RUN(cpu_atrous);
 	RUN(dump_and_view);
-	uint32_t errors = G.validation_errors;
-	if (gpu_destroy(&G) != 0 || errors != 0) {
-		printf("FAIL validation: %u validation errors\n", errors);
-		mem_finish(&M);
-		return 1;
-	}
-	mem_finish(&M);
-	return test_summary("test_svgf_hard");
+	return test_gpu_close(&M, &G, "test_svgf_hard");
 }
