@@ -1,6 +1,8 @@
 /* support.c: the test harness (see support.h). */
 #include "support.h"
 
+#include "scene.h"
+
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -163,4 +165,29 @@ test_rmse_rgba8(const uint8_t *a, const uint8_t *b, uint32_t n)
 			s += d * d;
 		}
 	return sqrt(s / (3.0 * n));
+}
+
+int
+test_render_cornell(struct mem *m, struct gpu *g, const struct render_options *o, uint32_t frames, uint8_t *ldr,
+		    float *hdr)
+{
+	arena_temp t = arena_temp_begin(&m->permanent);
+	struct scene s;
+	scene_builtin_cornell(&m->permanent, &s);
+	struct renderer r;
+	int st = renderer_create(&r, g, m, &s, o);
+	for (uint32_t f = 0; f < frames && st == 0; f++)
+		st = renderer_frame(&r, 0, 0);
+	const uint8_t *l;
+	const float *h;
+	if (st == 0)
+		st = renderer_read(&r, &l, &h);
+	if (st == 0 && ldr)
+		memcpy(ldr, l, (size_t)o->width * o->height * 4);
+	if (st == 0 && hdr)
+		memcpy(hdr, h, (size_t)o->width * o->height * 16);
+	if (st == 0 || r.init_done)
+		renderer_destroy(&r);
+	arena_temp_end(t);
+	return st;
 }

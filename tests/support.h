@@ -13,6 +13,7 @@
 #include "arena.h"
 #include "gpu.h"
 #include "mem.h"
+#include "renderer.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -66,6 +67,12 @@ int test_gpu_open(struct mem *m, size_t mib, struct gpu *g);
 /* gpu_destroy (any validation error fails the binary), mem_finish, then
  * test_summary(binary)'s status. */
 int test_gpu_close(struct mem *m, struct gpu *g, const char *binary);
+/* Renders frames frames of the built-in Cornell box (time 0: a static
+ * view) with o, then copies the last frame's rgba8 output to ldr and its
+ * linear rgba32f result to hdr (either may be NULL). The scene lives in a
+ * temporary scope of m's permanent arena. Returns renderer's status. */
+int test_render_cornell(struct mem *m, struct gpu *g, const struct render_options *o, uint32_t frames, uint8_t *ldr,
+			float *hdr);
 /* RMSE of two rgba8 images over their colour channels, in 8-bit units. */
 double test_rmse_rgba8(const uint8_t *a, const uint8_t *b, uint32_t n);
 

@@ -123,29 +123,6 @@ TEST(furnace_per_channel)
 			}
 }
 
-/* 8 frames of the Cornell box in temporal mode, split and not, same seed */
-static int
-render_hdr(struct render_options *o, uint32_t frames, float *hdr_out)
-{
-	struct scene s;
-	arena_temp t = arena_temp_begin(&M.permanent);
-	scene_builtin_cornell(&M.permanent, &s);
-	struct renderer r;
-	int st = renderer_create(&r, &G, &M, &s, o);
-	for (uint32_t f = 0; f < frames && st == 0; f++)
-		st = renderer_frame(&r, 0, 0);
-	const uint8_t *ldr;
-	const float *hdr;
-	if (st == 0)
-		st = renderer_read(&r, &ldr, &hdr);
-	if (st == 0)
-		memcpy(hdr_out, hdr, (size_t)o->width * o->height * 16);
-	if (st == 0 || r.init_done)
-		renderer_destroy(&r);
-	arena_temp_end(t);
-	return st;
-}
-
 static double
 luminance(const float *c)
 {
@@ -158,9 +135,9 @@ TEST(temporal_split_equals_unsplit)
 	static float a[N * 4], b[N * 4];
 	struct render_options o = {.width = W, .height = H, .spp = 1, .bounces = 4, .nee = true, .seed = 3,
 				   .mode = SVGF_MODE_TEMPORAL, .color_alpha = 0.2f, .moments_alpha = 0.2f};
-	CHECK(render_hdr(&o, 8, a) == 0, "unsplit");
+	CHECK(test_render_cornell(&M, &G, &o, 8, NULL, a) == 0, "unsplit");
 	o.split_lighting = true;
-	CHECK(render_hdr(&o, 8, b) == 0, "split");
+	CHECK(test_render_cornell(&M, &G, &o, 8, NULL, b) == 0, "split");
 	double la = 0, lb = 0;
 	uint32_t agree = 0;
 	for (uint32_t i = 0; i < N; i++) {
@@ -175,44 +152,23 @@ TEST(temporal_split_equals_unsplit)
 	CHECK(agree >= N * 99 / 100, "only %u of %u pixels agree", agree, (uint32_t)N);
 }
 
-static int
-render_ldr(struct render_options *o, uint32_t frames, uint8_t *out)
-{
-	struct scene s;
-	arena_temp t = arena_temp_begin(&M.permanent);
-	scene_builtin_cornell(&M.permanent, &s);
-	struct renderer r;
-	int st = renderer_create(&r, &G, &M, &s, o);
-	for (uint32_t f = 0; f < frames && st == 0; f++)
-		st = renderer_frame(&r, 0, 0);
-	const uint8_t *ldr;
-	if (st == 0)
-		st = renderer_read(&r, &ldr, NULL);
-	if (st == 0)
-		memcpy(out, ldr, (size_t)o->width * o->height * 4);
-	if (st == 0 || r.init_done)
-		renderer_destroy(&r);
-	arena_temp_end(t);
-	return st;
-}
-
 TEST(svgf_split_lowers_rmse)
 {
 	enum { RW = 48, RH = 36 };
 	static uint8_t ref[RW * RH * 4], raw[RW * RH * 4], den[RW * RH * 4], one[RW * RH * 4];
 	struct render_options o = {.width = RW, .height = RH, .spp = 64, .bounces = 8, .nee = true,
 				   .accumulate = true, .seed = 7};
-	CHECK(render_ldr(&o, 8, ref) == 0, "reference");
+	CHECK(test_render_cornell(&M, &G, &o, 8, ref, NULL) == 0, "reference");
 	o = (struct render_options){.width = RW, .height = RH, .spp = 1, .bounces = 8, .nee = true};
-	CHECK(render_ldr(&o, 8, raw) == 0, "raw");
+	CHECK(test_render_cornell(&M, &G, &o, 8, raw, NULL) == 0, "raw");
 	o.mode = SVGF_MODE_SVGF;
 	o.iterations = 5;
 	o.history_tap = 1;
 	o.color_alpha = 0.2f;
 	o.moments_alpha = 0.2f;
-	CHECK(render_ldr(&o, 8, one) == 0, "svgf");
+	CHECK(test_render_cornell(&M, &G, &o, 8, one, NULL) == 0, "svgf");
 	o.split_lighting = true;
-	CHECK(render_ldr(&o, 8, den) == 0, "svgf split");
+	CHECK(test_render_cornell(&M, &G, &o, 8, den, NULL) == 0, "svgf split");
 	double e_raw = test_rmse_rgba8(raw, ref, RW * RH), e_one = test_rmse_rgba8(one, ref, RW * RH), e_split = test_rmse_rgba8(den, ref, RW * RH);
 	printf("    RMSE vs 512 spp NEE (8-bit units): raw 1 spp %.2f, SVGF %.2f, SVGF split %.2f: factor %.2f\n",
 	       e_raw, e_one, e_split, e_raw / e_split);

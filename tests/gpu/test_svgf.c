@@ -381,28 +381,6 @@ TEST(traced_gbuffer_matches_raster)
 	CHECK(worst_mat == 0, "albedo/emission differ by %.2g", worst_mat);
 }
 
-static int
-render_ldr(struct render_options *o, uint32_t frames, uint8_t *out, float *hdr_out)
-{
-	struct scene s;
-	scene_builtin_cornell(&M.permanent, &s);
-	struct renderer r;
-	TRY(renderer_create(&r, &G, &M, &s, o));
-	int st = 0;
-	for (uint32_t f = 0; f < frames && st == 0; f++)
-		st = renderer_frame(&r, 0, 0);
-	const uint8_t *ldr;
-	const float *hdr;
-	if (st == 0)
-		st = renderer_read(&r, &ldr, &hdr);
-	if (st == 0)
-		memcpy(out, ldr, (size_t)o->width * o->height * 4);
-	if (st == 0 && hdr_out)
-		memcpy(hdr_out, hdr, (size_t)o->width * o->height * 16);
-	renderer_destroy(&r);
-	return st;
-}
-
 /* Colour bleeding across the red wall / white back wall edge (x = -1,
  * z = -1, a vertical line in the image). Its column, from the camera
  * (0, 1, 3.9) looking down -z with P00 = 1 / (tan(fov/2) aspect): depth
@@ -442,15 +420,15 @@ TEST(svgf_lowers_rmse)
 	static uint8_t ref[RW * RH * 4], raw[RW * RH * 4], den[RW * RH * 4];
 	static float ref_h[RW * RH * 4], den_h[RW * RH * 4];
 	struct render_options o = {.width = RW, .height = RH, .spp = 64, .bounces = 8, .accumulate = true, .seed = 7};
-	CHECK(render_ldr(&o, 8, ref, ref_h) == 0, "reference");
+	CHECK(test_render_cornell(&M, &G, &o, 8, ref, ref_h) == 0, "reference");
 	o = (struct render_options){.width = RW, .height = RH, .spp = 1, .bounces = 8};
-	CHECK(render_ldr(&o, 8, raw, NULL) == 0, "raw");
+	CHECK(test_render_cornell(&M, &G, &o, 8, raw, NULL) == 0, "raw");
 	o.mode = SVGF_MODE_SVGF;
 	o.iterations = 5;
 	o.history_tap = 1;
 	o.color_alpha = 0.2f;
 	o.moments_alpha = 0.2f;
-	CHECK(render_ldr(&o, 8, den, den_h) == 0, "svgf");
+	CHECK(test_render_cornell(&M, &G, &o, 8, den, den_h) == 0, "svgf");
 	double e_raw = test_rmse_rgba8(raw, ref, RW * RH), e_svgf = test_rmse_rgba8(den, ref, RW * RH);
 	printf("    RMSE vs 512 spp (8-bit units): raw 1 spp %.2f, SVGF 8 frames x 1 spp %.2f: factor %.2f\n", e_raw,
 	       e_svgf, e_raw / e_svgf);
@@ -474,7 +452,7 @@ TEST(walls_keep_colours)
 	static uint8_t ldr[RW * RH * 4];
 	static float ref_h[RW * RH * 4], den_h[RW * RH * 4];
 	struct render_options o = {.width = RW, .height = RH, .spp = 64, .bounces = 8, .accumulate = true, .seed = 7};
-	CHECK(render_ldr(&o, 4, ldr, ref_h) == 0, "reference");
+	CHECK(test_render_cornell(&M, &G, &o, 4, ldr, ref_h) == 0, "reference");
 	o = (struct render_options){.width = RW, .height = RH, .spp = 1, .bounces = 8, .mode = SVGF_MODE_SVGF,
 				    .iterations = 5, .history_tap = 1, .color_alpha = 0.2f, .moments_alpha = 0.2f};
 	const int k = 2;
@@ -483,7 +461,7 @@ TEST(walls_keep_colours)
 		lum_ref += lum(&ref_h[i * 4]);
 	for (uint32_t seed = 0; seed < 4; seed++) {
 		o.seed = seed;
-		CHECK(render_ldr(&o, 8, ldr, den_h) == 0, "svgf seed %u", seed);
+		CHECK(test_render_cornell(&M, &G, &o, 8, ldr, den_h) == 0, "svgf seed %u", seed);
 		q += red_green(den_h, RW, RH, k, NULL) / 4;
 		for (uint32_t i = 0; i < RW * RH; i++)
 			lum_den += lum(&den_h[i * 4]) / 4;
