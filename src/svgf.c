@@ -274,23 +274,14 @@ svgf_record_test_upload(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, u
 		VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
 }
 
-static uint32_t
-div_up(uint32_t a, uint32_t b)
-{
-	return (a + b - 1) / b;
-}
-
-/* step: 1 for a pass over the image in tiles; an a-trous step s > 1 covers
- * each of the s x s interleaved subimages in tiles (svgf_atrous.comp) */
 static void
-dispatch(struct svgf *s, VkCommandBuffer cmd, VkPipeline pipe, VkDescriptorSet set, const struct svgf_push *p,
-	 uint32_t step)
+dispatch(struct svgf *s, VkCommandBuffer cmd, VkPipeline pipe, VkDescriptorSet set, const struct svgf_push *p)
 {
 	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipe);
 	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, s->layout, 0, 1, &set, 0, NULL);
 	vkCmdPushConstants(cmd, s->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(*p), p);
-	vkCmdDispatch(cmd, step * div_up(div_up(s->width, step), PT_WORKGROUP_X),
-		      step * div_up(div_up(s->height, step), PT_WORKGROUP_Y), 1);
+	vkCmdDispatch(cmd, (s->width + PT_WORKGROUP_X - 1) / PT_WORKGROUP_X,
+		      (s->height + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y, 1);
 }
 
 /* readback: copies image src to dst between compute passes */
@@ -335,14 +326,14 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 				  (!svgf || s->o.history_tap == 0 ? SV_FLAG_WRITE_HIST : 0);
 	for (uint32_t c = 0; c < n; c++) {
 		p.q[0] = temporal_flags | (c > 0 ? SV_FLAG_NO_GEO : 0);
-		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p, 1);
+		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p);
 	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_TEMPORAL]);
 	if (svgf) {
 		compute_barrier(cmd);
 		p.q[0] = 0;
 		for (uint32_t c = 0; c < n; c++)
-			dispatch(s, cmd, s->variance, ch[c].sets[slot][SVGF_STEP_VARIANCE], &p, 1);
+			dispatch(s, cmd, s->variance, ch[c].sets[slot][SVGF_STEP_VARIANCE], &p);
 	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_VARIANCE]);
 	for (uint32_t k = 0; svgf && k < s->o.iterations; k++) {
@@ -350,7 +341,7 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 		p.q[0] = k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0;
 		p.q[1] = 1u << k;
 		for (uint32_t c = 0; c < n; c++)
-			dispatch(s, cmd, s->atrous, ch[c].sets[slot][SVGF_STEP_ATROUS0 + k], &p, p.q[1]);
+			dispatch(s, cmd, s->atrous, ch[c].sets[slot][SVGF_STEP_ATROUS0 + k], &p);
 		if (s->o.readback && k + 1 == s->o.snap_iteration)
 			snapshot(s, s->gm, cmd, ch[0].ping[(k + 1) % 2], s->snap_iter);
 	}
@@ -358,7 +349,7 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	compute_barrier(cmd);
 	p.q[0] = (s->o.test_input ? 0 : SV_FLAG_REMODULATE) | (n > 1 ? SV_FLAG_SPLIT : 0);
 	p.q[1] = 0;
-	dispatch(s, cmd, s->remodulate, ch[0].sets[slot][SVGF_STEP_REMODULATE], &p, 1);
+	dispatch(s, cmd, s->remodulate, ch[0].sets[slot][SVGF_STEP_REMODULATE], &p);
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_REMODULATE]);
 	s->filtered++;
 }
