@@ -128,8 +128,16 @@ probe(struct vkd *v, VkDisplayKHR only, struct probe *p)
 	VkResult r = vkGetPhysicalDeviceDisplayPropertiesKHR(v->g->phys, &n, props);
 	if (display_held(r) && only == VK_NULL_HANDLE)
 		return VKD_NEEDS_ACQUIRE;
-	if (r != VK_SUCCESS && r != VK_INCOMPLETE)
-		return gpu_fail(r, "vkGetPhysicalDeviceDisplayPropertiesKHR", __FILE__, __LINE__);
+	if (r != VK_SUCCESS && r != VK_INCOMPLETE) {
+		/* NVIDIA's driver on a headless server answers VK_ERROR_UNKNOWN:
+		 * no display to drive, not a failure of faust's */
+		if (v->o.probe)
+			return VKD_UNAVAILABLE;
+		return err_fail(FAUST_EXIT_DISPLAY,
+				"no display on %s: the driver cannot list displays "
+				"(vkGetPhysicalDeviceDisplayPropertiesKHR: %s): use --present kms or headless",
+				v->g->props.deviceName, gpu_result_name(r));
+	}
 	for (uint32_t i = 0; i < n; i++) {
 		if (only != VK_NULL_HANDLE && props[i].display != only)
 			continue;

@@ -297,7 +297,7 @@ TEST(motion_vectors)
  * the raster pass, with the camera moving sideways, the box spinning and
  * the sphere orbiting: the same instance at each pixel centre (but for
  * pixels on an edge, where raster and ray tracing round differently), the
- * same depth to fp32 precision, normals, albedo, emission and motion alike,
+ * same depth to the raster's interpolation precision, normals, albedo, emission and motion alike,
  * and the depth gradient alike to the difference of one-sided and
  * quad-shared (coarse) differences: 2 grad^2 / z to second order, where
  * depth changes fastest (the floor far off) half as much again from the
@@ -374,7 +374,9 @@ TEST(traced_gbuffer_matches_raster)
 	CHECK(surface > N / 2 && interior > N / 3, "too few pixels compared: %u, %u", surface, interior);
 	CHECK(id_mismatch <= N / 100, "instance differs at %u pixels (edges only: at most 1%%)", id_mismatch);
 	CHECK(max_mv > 1.0, "the scene did not move (%.2f px)", max_mv);
-	CHECK(worst_z < 1e-4, "depth differs by %.2g relative", worst_z);
+	/* raster attributes are interpolated in hardware: 1.6e-4 relative on an
+	 * H100 (lavapipe 1.8e-6); the temporal pass's depth test allows 1% */
+	CHECK(worst_z < 1e-3, "depth differs by %.2g relative", worst_z);
 	CHECK(worst_n < 1e-3, "normals differ: 1 - n.n = %.2g", worst_n);
 	CHECK(worst_mv < 0.01, "motion differs by %.3g px", worst_mv);
 	CHECK(worst_grad < 1.5, "depth gradient differs by %.2f of its second-order bound", worst_grad);
