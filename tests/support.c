@@ -191,3 +191,18 @@ test_render_cornell(struct mem *m, struct gpu *g, const struct render_options *o
 	arena_temp_end(t);
 	return st;
 }
+
+double
+test_mean_channel(const float *rgba, uint32_t n, uint32_t c, double *se)
+{
+	double sum = 0, sq = 0;
+	for (uint32_t i = 0; i < n; i++) {
+		double v = rgba[i * 4 + c];
+		sum += v;
+		sq += v * v;
+	}
+	double mean = sum / n;
+	if (se)
+		*se = sqrt(fmax(0, sq / n - mean * mean) / (n - 1));
+	return mean;
+}

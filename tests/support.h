@@ -73,6 +73,9 @@ int test_gpu_close(struct mem *m, struct gpu *g, const char *binary);
  * temporary scope of m's permanent arena. Returns renderer's status. */
 int test_render_cornell(struct mem *m, struct gpu *g, const struct render_options *o, uint32_t frames, uint8_t *ldr,
 			float *hdr);
+/* Mean of channel c over n rgba32f pixels; *se (if not NULL): the standard
+ * error of that mean, from the pixels' spread. */
+double test_mean_channel(const float *rgba, uint32_t n, uint32_t c, double *se);
 /* RMSE of two rgba8 images over their colour channels, in 8-bit units. */
 double test_rmse_rgba8(const uint8_t *a, const uint8_t *b, uint32_t n);
 

@@ -66,21 +66,6 @@ render(const struct scene *s, const struct render_options *o, uint32_t frames, f
 }
 
 static double
-mean_channel(const float *hdr, uint32_t n, int c, double *se)
-{
-	double sum = 0, sq = 0;
-	for (uint32_t i = 0; i < n; i++) {
-		double v = hdr[i * 4 + (uint32_t)c];
-		sum += v;
-		sq += v * v;
-	}
-	double mean = sum / n;
-	if (se)
-		*se = sqrt(fmax(0, sq / n - mean * mean) / (n - 1));
-	return mean;
-}
-
-static double
 geometric(double rho, uint32_t bounces)
 {
 	double s = 0, p = 1;
@@ -105,12 +90,12 @@ TEST(closed_sphere_matches_the_geometric_series)
 			struct render_options o = opts(W, H, 2, bounces[b]);
 			CHECK(render(&s, &o, 1, hdr, NULL) == 0, "render failed");
 			double expect = 2.0 * geometric(rhos[i], bounces[b]);
-			for (int c = 0; c < 3; c++) {
-				double m = mean_channel(hdr, W * H, c, NULL);
+			for (uint32_t c = 0; c < 3; c++) {
+				double m = test_mean_channel(hdr, W * H, c, NULL);
 				/* no variance: only fp32 rounding of a few products */
 				CHECK_NEAR(m, expect, 1e-5 * expect);
 			}
-			double m = mean_channel(hdr, W * H, 0, NULL);
+			double m = test_mean_channel(hdr, W * H, 0, NULL);
 			CHECK(m > prev, "radiance must grow with bounces: B=%u gives %g after %g", bounces[b], m, prev);
 			prev = m;
 		}
@@ -128,7 +113,7 @@ TEST(closed_sphere_with_russian_roulette_is_unbiased)
 	struct render_options o = opts(W, H, 8, 12);
 	o.russian_roulette = true;
 	CHECK(render(&s, &o, 1, hdr, NULL) == 0, "render failed");
-	double se, m = mean_channel(hdr, W * H, 1, &se);
+	double se, m = test_mean_channel(hdr, W * H, 1, &se);
 	double expect = geometric(0.7, 12);
 	CHECK(se > 0, "Russian roulette must add variance");
 	CHECK(fabs(m - expect) < 4 * se, "mean %g, expected %g, standard error %g", m, expect, se);

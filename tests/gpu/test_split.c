@@ -44,21 +44,6 @@ grab(struct renderer *r, uint32_t image, float *out)
 	return 0;
 }
 
-/* mean of channel c over n rgba pixels; *se: standard error of the mean */
-static double
-mean_se(const float *img, uint32_t n, int c, double *se)
-{
-	double s = 0, q = 0;
-	for (uint32_t i = 0; i < n; i++) {
-		double v = img[i * 4 + (uint32_t)c];
-		s += v;
-		q += v * v;
-	}
-	double m = s / n;
-	*se = sqrt(fmax(0, q / n - m * m) / (n - 1));
-	return m;
-}
-
 /* Le * sum_{k=lo..hi} rho^k (0 when hi < lo) */
 static double
 series(double le, double rho, int lo, int hi)
@@ -108,10 +93,11 @@ TEST(furnace_per_channel)
 				int B = (int)bounces[b];
 				double e_d = B >= 1 ? le : 0, e_i = series(le, rhos[i], 1, B - 1),
 				       e_o = series(le, rhos[i], 0, B);
-				for (int c = 0; c < 3; c++) {
+				for (uint32_t c = 0; c < 3; c++) {
 					double se_d, se_i, se_o;
-					double d = mean_se(direct, N, c, &se_d), ind = mean_se(indirect, N, c, &se_i),
-					       o_ = mean_se(out, N, c, &se_o);
+					double d = test_mean_channel(direct, N, c, &se_d);
+					double ind = test_mean_channel(indirect, N, c, &se_i);
+					double o_ = test_mean_channel(out, N, c, &se_o);
 					CHECK(near(d, se_d, e_d, nee), "nee %d rho %.2f B %d: direct %.6g (SE %.2g), want %.6g",
 					      nee, (double)rhos[i], B, d, se_d, e_d);
 					CHECK(near(ind, se_i, e_i, nee),
@@ -169,7 +155,8 @@ TEST(svgf_split_lowers_rmse)
 	CHECK(test_render_cornell(&M, &G, &o, 8, one, NULL) == 0, "svgf");
 	o.split_lighting = true;
 	CHECK(test_render_cornell(&M, &G, &o, 8, den, NULL) == 0, "svgf split");
-	double e_raw = test_rmse_rgba8(raw, ref, RW * RH), e_one = test_rmse_rgba8(one, ref, RW * RH), e_split = test_rmse_rgba8(den, ref, RW * RH);
+	double e_raw = test_rmse_rgba8(raw, ref, RW * RH), e_one = test_rmse_rgba8(one, ref, RW * RH);
+	double e_split = test_rmse_rgba8(den, ref, RW * RH);
 	printf("    RMSE vs 512 spp NEE (8-bit units): raw 1 spp %.2f, SVGF %.2f, SVGF split %.2f: factor %.2f\n",
 	       e_raw, e_one, e_split, e_raw / e_split);
 	CHECK(e_split * 2.0 < e_raw, "SVGF split RMSE %.2f is not 2x below raw %.2f", e_split, e_raw);
