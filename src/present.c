@@ -244,7 +244,11 @@ vkd_frame(struct present *p, struct renderer *r)
 {
 	if (p->display_lost) {
 		p->lost_frames++;
-		int back = p->lost_frames % 30 != 0 ? VKD_DISPLAY_LOST : vkd_check_display(p->vkd);
+		double now = clock_now_s();
+		if (now < p->next_check)
+			return 0;
+		p->next_check = now + PRESENT_CHECK_S;
+		int back = vkd_check_display(p->vkd);
 		if (back == VKD_DISPLAY_LOST)
 			return 0;
 		TRY(back);

@@ -23,7 +23,7 @@
 #include "present_vkd.h"
 #include "renderer.h"
 
-#define PRESENT_CHECK_S 0.5 /* kms: how often the connector's state is read (a hot-unplug fails no flip) */
+#define PRESENT_CHECK_S 0.5 /* how often the display is checked (kms: always, a hot-unplug fails no flip; vk-display: while lost) */
 
 enum present_backend {
 	PRESENT_AUTO = 0,
@@ -65,7 +65,7 @@ struct present {
 	VkFence fence;
 	uint64_t frames;
 	uint64_t lost_frames;    /* rendered while the display was gone */
-	double next_check;       /* kms: clock_now_s() of the next connector check */
+	double next_check;       /* clock_now_s() of the next display check (kms: connector; vk-display: when lost) */
 	bool display_lost;
 };
 
