@@ -155,12 +155,21 @@ run: deps
 lint: $(SHO)/shaders_all.h
 	cppcheck --quiet --error-exitcode=1 --std=c11 --enable=warning,performance,portability \
 	  --inline-suppr --suppress=missingIncludeSystem --suppress=uninitvar --suppress=arrayIndexThenCheck -Isrc -Ishaders -I$(SHO) src
-	clang-tidy --quiet $(SRCS) -- $(CSTD) $(CPPFLAGS) 2>&1 | { grep -E 'warning:|error:' && exit 1 || true; }
 	clang $(CSTD) $(WARN) $(CPPFLAGS) -fsyntax-only $(SRCS)
+	@# clang-tidy and gcc -fanalyzer file by file, on both cores: always
+	@# from scratch (a header change must re-lint every file that includes it)
+	rm -rf build/tidy build/analyzer
+	$(MAKE) -j2 --no-print-directory $(TIDY_LOGS) $(ANALYZER_OBJS)
+
+TIDY_LOGS     := $(SRCS:src/%.c=build/tidy/%.log)
+ANALYZER_OBJS := $(SRCS:src/%.c=build/analyzer/%.c.o)
+build/tidy/%.log: src/%.c $(SHO)/shaders_all.h
+	@mkdir -p build/tidy
+	clang-tidy --quiet $< -- $(CSTD) $(CPPFLAGS) >$@ 2>&1 || true
+	@! grep -E 'warning:|error:' $@
+build/analyzer/%.c.o: src/%.c $(SHO)/shaders_all.h
 	@mkdir -p build/analyzer
-	for f in $(SRCS); do \
-	  gcc $(CSTD) $(CPPFLAGS) -fanalyzer -Werror -c -o build/analyzer/$$(basename $$f).o $$f || exit 1; \
-	done
+	gcc $(CSTD) $(CPPFLAGS) -fanalyzer -Werror -c -o $@ $<
 
 fuzz: $(SHO)/shaders_all.h
 	$(MAKE) -f tests/fuzz/fuzz.mk
