@@ -206,3 +206,25 @@ test_mean_channel(const float *rgba, uint32_t n, uint32_t c, double *se)
 		*se = sqrt(fmax(0, sq / n - mean * mean) / (n - 1));
 	return mean;
 }
+
+void
+test_svgf_set(struct render_options *o, uint32_t mode, float alpha, uint32_t iterations)
+{
+	o->mode = mode;
+	o->iterations = iterations;
+	o->history_tap = iterations ? 1 : 0;
+	o->color_alpha = alpha;
+	o->moments_alpha = alpha;
+}
+
+void
+test_path_anim(arena *a, struct scene_anim *anim, float dx, float dy, float dz)
+{
+	float *times = arena_push(a, float, 2);
+	float *pos = arena_push(a, float, 6);
+	times[0] = 0.0f;
+	times[1] = 1.0f;
+	const float keys[6] = {0, 0, 0, dx, dy, dz};
+	memcpy(pos, keys, sizeof(keys));
+	*anim = (struct scene_anim){.kind = SCENE_ANIM_PATH, .key_count = 2, .key_times = times, .key_pos = pos};
+}

@@ -67,6 +67,12 @@ int test_gpu_open(struct mem *m, size_t mib, struct gpu *g);
 /* gpu_destroy (any validation error fails the binary), mem_finish, then
  * test_summary(binary)'s status. */
 int test_gpu_close(struct mem *m, struct gpu *g, const char *binary);
+/* SVGF settings on o: mode, both alphas, iterations and the paper's history
+ * tap (1; 0 without iterations). */
+void test_svgf_set(struct render_options *o, uint32_t mode, float alpha, uint32_t iterations);
+/* anim: a straight path from the base transform, moving d per second
+ * (keys at t = 0 and 1, allocated in a). */
+void test_path_anim(arena *a, struct scene_anim *anim, float dx, float dy, float dz);
 /* Renders frames frames of the built-in Cornell box (time 0: a static
  * view) with o, then copies the last frame's rgba8 output to ldr and its
  * linear rgba32f result to hdr (either may be NULL). The scene lives in a

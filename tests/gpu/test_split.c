@@ -20,6 +20,7 @@
  */
 #include "support.h"
 
+#include "dump.h"
 #include "err.h"
 #include "gpu.h"
 #include "mem.h"
@@ -32,17 +33,6 @@
 
 static struct mem M;
 static struct gpu G;
-
-/* image (gpumem id) of the last frame into out (w*h*4 floats) */
-static int
-grab(struct renderer *r, uint32_t image, float *out)
-{
-	const float *p;
-	TRY(renderer_read(r, NULL, NULL));
-	TRY(svgf_read(&r->sv, r->g, &r->gm, r->cmd_pool, image, &p));
-	memcpy(out, p, (size_t)r->o.width * r->o.height * 16);
-	return 0;
-}
 
 /* Le * sum_{k=lo..hi} rho^k (0 when hi < lo) */
 static double
@@ -82,8 +72,8 @@ TEST(furnace_per_channel)
 				struct renderer r;
 				CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
 				CHECK(renderer_frame(&r, 0, 0) == 0, "frame");
-				CHECK(grab(&r, r.sv.ch[SVGF_CHANNEL_DIRECT].snap_in, direct) == 0 &&
-					      grab(&r, r.sv.ch[SVGF_CHANNEL_INDIRECT].snap_in, indirect) == 0,
+				CHECK(dump_read_image(&r, r.sv.ch[SVGF_CHANNEL_DIRECT].snap_in, direct) == 0 &&
+					      dump_read_image(&r, r.sv.ch[SVGF_CHANNEL_INDIRECT].snap_in, indirect) == 0,
 				      "read the channels");
 				const float *hdr;
 				CHECK(renderer_read(&r, NULL, &hdr) == 0, "read the output");
@@ -147,11 +137,7 @@ TEST(svgf_split_lowers_rmse)
 	CHECK(test_render_cornell(&M, &G, &o, 8, ref, NULL) == 0, "reference");
 	o = (struct render_options){.width = RW, .height = RH, .spp = 1, .bounces = 8, .nee = true};
 	CHECK(test_render_cornell(&M, &G, &o, 8, raw, NULL) == 0, "raw");
-	o.mode = SVGF_MODE_SVGF;
-	o.iterations = 5;
-	o.history_tap = 1;
-	o.color_alpha = 0.2f;
-	o.moments_alpha = 0.2f;
+	test_svgf_set(&o, SVGF_MODE_SVGF, 0.2f, 5);
 	CHECK(test_render_cornell(&M, &G, &o, 8, one, NULL) == 0, "svgf");
 	o.split_lighting = true;
 	CHECK(test_render_cornell(&M, &G, &o, 8, den, NULL) == 0, "svgf split");

@@ -27,17 +27,8 @@ static bool have_gpu;
 static struct render_options
 opts(uint32_t mode, float alpha, uint32_t iterations)
 {
-	struct render_options o = {0};
-	o.width = W;
-	o.height = H;
-	o.spp = 1;
-	o.bounces = 4;
-	o.mode = mode;
-	o.iterations = iterations;
-	o.history_tap = iterations ? 1 : 0;
-	o.color_alpha = alpha;
-	o.moments_alpha = alpha;
-	o.svgf_test_input = true;
+	struct render_options o = {.width = W, .height = H, .spp = 1, .bounces = 4, .svgf_test_input = true};
+	test_svgf_set(&o, mode, alpha, iterations);
 	return o;
 }
 
@@ -244,14 +235,8 @@ TEST(motion_vectors)
 	rt[1] = fw[2] * up[0] - fw[0] * up[2];
 	rt[2] = fw[0] * up[1] - fw[1] * up[0];
 	double rl = sqrt(rt[0] * rt[0] + rt[1] * rt[1] + rt[2] * rt[2]);
-	static float key_times[2] = {0.0f, 1.0f};
-	static float key_pos[6];
-	for (int k = 0; k < 3; k++)
-		key_pos[3 + k] = (float)(rt[k] / rl); /* 1 unit to the right per second */
-	c->anim.kind = SCENE_ANIM_PATH;
-	c->anim.key_count = 2;
-	c->anim.key_times = key_times;
-	c->anim.key_pos = key_pos;
+	/* 1 unit to the right per second */
+	test_path_anim(&M.permanent, &c->anim, (float)(rt[0] / rl), (float)(rt[1] / rl), (float)(rt[2] / rl));
 	const double t1 = 0.0625; /* d = 1/16 unit */
 	struct renderer r;
 	struct render_options o = opts(SVGF_MODE_TEMPORAL, 0.2f, 0);
@@ -266,7 +251,7 @@ TEST(motion_vectors)
 	memcpy(dm, dm_, W * H * 16);
 	CHECK(svgf_read(&r.sv, &G, &r.gm, r.cmd_pool, r.gb.ni[1], &ni_) == 0, "ni");
 	double p00 = 1.0 / tan(c->fov_y_deg * M_PI / 360.0) / ((double)W / H);
-	double d = key_pos[3] * 0 + t1; /* distance moved */
+	double d = t1; /* distance moved */
 	uint32_t checked = 0;
 	double worst = 0;
 	for (int y = 1; y < H - 1; y++)
@@ -311,11 +296,7 @@ TEST(traced_gbuffer_matches_raster)
 	for (uint32_t src = 0; src < 2; src++) {
 		struct scene s;
 		scene_builtin_cornell(&M.permanent, &s);
-		static float key_times[2] = {0.0f, 1.0f};
-		static float key_pos[6] = {0, 0, 0, 1, 0, 0}; /* camera: 1 unit right per second */
-		s.camera.anim = (struct scene_anim){.kind = SCENE_ANIM_PATH, .key_count = 2};
-		s.camera.anim.key_times = key_times;
-		s.camera.anim.key_pos = key_pos;
+		test_path_anim(&M.permanent, &s.camera.anim, 1, 0, 0); /* camera: 1 unit right per second */
 		struct scene_instance *box = &s.instances[7], *sphere = &s.instances[6];
 		box->anim = (struct scene_anim){.kind = SCENE_ANIM_SPIN, .axis = {0, 1, 0}, .speed = 3.0f};
 		sphere->anim = (struct scene_anim){.kind = SCENE_ANIM_ORBIT, .axis = {0, 1, 0},
@@ -425,11 +406,7 @@ TEST(svgf_lowers_rmse)
 	CHECK(test_render_cornell(&M, &G, &o, 8, ref, ref_h) == 0, "reference");
 	o = (struct render_options){.width = RW, .height = RH, .spp = 1, .bounces = 8};
 	CHECK(test_render_cornell(&M, &G, &o, 8, raw, NULL) == 0, "raw");
-	o.mode = SVGF_MODE_SVGF;
-	o.iterations = 5;
-	o.history_tap = 1;
-	o.color_alpha = 0.2f;
-	o.moments_alpha = 0.2f;
+	test_svgf_set(&o, SVGF_MODE_SVGF, 0.2f, 5);
 	CHECK(test_render_cornell(&M, &G, &o, 8, den, den_h) == 0, "svgf");
 	double e_raw = test_rmse_rgba8(raw, ref, RW * RH), e_svgf = test_rmse_rgba8(den, ref, RW * RH);
 	printf("    RMSE vs 512 spp (8-bit units): raw 1 spp %.2f, SVGF 8 frames x 1 spp %.2f: factor %.2f\n", e_raw,

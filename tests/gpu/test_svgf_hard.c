@@ -33,9 +33,6 @@ static struct gpu G;
 #define H 24
 #define N (W * H)
 
-static float key_times[2] = {0.0f, 1.0f};
-static float box_keys[6], cam_keys[6];
-
 /* bg quad, and a box moving dx units between t = 0 and t = 1 when with_box */
 static void
 build_scene_at(struct scene *s, bool with_box, float box_dx, float box_z, float box_size)
@@ -65,12 +62,7 @@ build_scene_at(struct scene *s, bool with_box, float box_dx, float box_z, float 
 	glm_scale(m, (vec3){box_size, box_size, 0.05f});
 	memcpy(s->instances[1].transform, m, sizeof(m));
 	s->instances[1].mesh = 1;
-	memset(box_keys, 0, sizeof(box_keys));
-	box_keys[3] = box_dx;
-	s->instances[1].anim.kind = SCENE_ANIM_PATH;
-	s->instances[1].anim.key_count = 2;
-	s->instances[1].anim.key_times = key_times;
-	s->instances[1].anim.key_pos = box_keys;
+	test_path_anim(a, &s->instances[1].anim, box_dx, 0, 0);
 	s->camera.target[2] = -1;
 	s->camera.up[1] = 1;
 	s->camera.fov_y_deg = 60;
@@ -85,17 +77,8 @@ build_scene(struct scene *s, bool with_box, float box_dx)
 static struct render_options
 opts(uint32_t mode, float alpha, uint32_t iterations)
 {
-	struct render_options o = {0};
-	o.width = W;
-	o.height = H;
-	o.spp = 1;
-	o.bounces = 2;
-	o.mode = mode;
-	o.iterations = iterations;
-	o.history_tap = iterations ? 1 : 0;
-	o.color_alpha = alpha;
-	o.moments_alpha = alpha;
-	o.svgf_test_input = true;
+	struct render_options o = {.width = W, .height = H, .spp = 1, .bounces = 2, .svgf_test_input = true};
+	test_svgf_set(&o, mode, alpha, iterations);
 	return o;
 }
 
@@ -270,12 +253,7 @@ TEST(camera_cut)
 {
 	struct scene s;
 	build_scene(&s, false, 0);
-	memset(cam_keys, 0, sizeof(cam_keys));
-	cam_keys[3] = 50.0f;
-	s.camera.anim.kind = SCENE_ANIM_PATH;
-	s.camera.anim.key_count = 2;
-	s.camera.anim.key_times = key_times;
-	s.camera.anim.key_pos = cam_keys;
+	test_path_anim(&M.permanent, &s.camera.anim, 50.0f, 0, 0);
 	struct renderer r;
 	struct render_options o = opts(SVGF_MODE_TEMPORAL, 0.2f, 0);
 	CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
@@ -454,12 +432,7 @@ TEST(cpu_temporal)
 {
 	struct scene s;
 	build_scene_at(&s, true, 8.0f, 9.95f, 4.0f);
-	memset(cam_keys, 0, sizeof(cam_keys));
-	cam_keys[3] = 0.3f;
-	s.camera.anim.kind = SCENE_ANIM_PATH;
-	s.camera.anim.key_count = 2;
-	s.camera.anim.key_times = key_times;
-	s.camera.anim.key_pos = cam_keys;
+	test_path_anim(&M.permanent, &s.camera.anim, 0.3f, 0, 0);
 	struct renderer r;
 	struct render_options o = opts(SVGF_MODE_TEMPORAL, 0.2f, 0);
 	CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
