@@ -113,6 +113,25 @@ F_STRUCT(LightTri) {
 	F_VEC4(cdf);         /* x CDF up to and including this triangle (0..1], y lum * area / total */
 };
 
+/* >>compute tracer: faust's own BVH (bvh.c builds it, pt_compute.comp walks it).
+ * An inner node holds both children's boxes; a child is an inner node
+ * (count 0: child = its index) or a leaf (bottom level: count triangles
+ * from BvhTri child; top level: instance child, count = its mesh's root
+ * node + 1). An empty child (a tree of one leaf) has count 0, child 0 and a
+ * box at +inf that no ray reaches. uint fields are float bits in C. */
+F_STRUCT(BvhNode) {
+	F_VEC4(lo_l);        /* xyz left child's box min; w child */
+	F_VEC4(hi_l);        /* xyz its max; w count */
+	F_VEC4(lo_r);        /* the same for the right child */
+	F_VEC4(hi_r);
+};
+
+F_STRUCT(BvhTri) {
+	F_VEC4(v0);          /* xyz first vertex (object space); w mesh-local triangle index */
+	F_VEC4(e1);          /* xyz v1 - v0 */
+	F_VEC4(e2);          /* xyz v2 - v0 */
+};
+
 /* >>SVGF (gbuffer.c, svgf.c): G-buffer raster set and the filter's own set 0 */
 #define GB_B_FRAME 0      /* FrameUniforms */
 #define GB_B_INSTANCES 1  /* InstanceData[] */
@@ -161,6 +180,8 @@ F_STRUCT(LightTri) {
 #define SHARED_MATERIAL_DATA_SIZE 48
 #define SHARED_LIGHT_HEADER_SIZE 32
 #define SHARED_LIGHT_TRI_SIZE 32
+#define SHARED_BVH_NODE_SIZE 64
+#define SHARED_BVH_TRI_SIZE 48
 #endif
 
 #endif

@@ -1,0 +1,76 @@
+/* bvh.h: faust's own bounding volume hierarchy, built on the host (the
+ * compute tracer's; the pipeline tracer uses the driver's, accel.h).
+ *
+ * Binary trees with binned SAH splits (Wald 2007: BVH_BINS bins on each
+ * axis, leaf or split by the SAH cost), laid out for shaders/pt_compute.comp:
+ * an inner node holds both children's boxes (one load tests two), nodes are
+ * depth first with the left child right after its parent, and a leaf's
+ * triangles are consecutive BvhTri records (v0 and two edges, for the
+ * Moeller-Trumbore test) in leaf order. Below depth BVH_SAH_DEPTH splits are
+ * object medians, so a tree is never deeper than BVH_SAH_DEPTH + log2(n):
+ * the shader's traversal stack is sized from bvh.depth.
+ *
+ * Bottom level: one tree per mesh, in object space, built once at load
+ * (bvh_build). Top level: one leaf per instance over its world-space box,
+ * rebuilt or refit whenever something moves (bvh_top_build, bvh_top_refit);
+ * its size and depth bound depend only on the instance count.
+ * Memory: bvh_build keeps the trees and triangles in the arena it is given
+ * (scratch is released; the results slide down over it, so pointers taken
+ * into that arena during the call are stale afterwards). Does not: touch
+ * Vulkan (bvhaccel.h puts these on the device).
+ */
+#ifndef FAUST_BVH_H
+#define FAUST_BVH_H
+
+#include "scene.h"
+#include "shared.h"
+
+#define BVH_BINS 16        /* SAH candidate planes per axis: 15; more bought nothing on the armadillo */
+#define BVH_LEAF_MAX 8     /* triangles a leaf holds at most */
+#define BVH_COST_NODE 1.0f /* SAH: visiting a node (two box tests), in triangle tests */
+#define BVH_SAH_DEPTH 40   /* deeper nodes split at the object median: bounds the depth */
+#define BVH_TOP_SAH_DEPTH 8 /* the same for the top level, rebuilt every frame */
+
+struct bvh_box {
+	float lo[3], hi[3];
+};
+
+struct bvh_mesh {
+	uint32_t root;       /* its root in bvh.nodes */
+	uint32_t node_count;
+	uint32_t depth;      /* inner-node levels (the traversal stack it needs) */
+	float sah;           /* SAH cost of the tree, relative to its root box (triangle tests per ray) */
+};
+
+struct bvh {
+	struct BvhNode *nodes; /* every mesh's tree; leaves index tris */
+	uint32_t node_count;
+	struct BvhTri *tris;   /* every mesh's triangles in leaf order (w: mesh-local index) */
+	uint32_t tri_count;
+	struct bvh_mesh *mesh; /* per scene mesh */
+	uint32_t depth;        /* deepest mesh tree */
+};
+
+/* Every mesh's tree. 0, or FAUST_EXIT_MEMORY (raise --arena-mib) or
+ * FAUST_EXIT_INPUT (over 2^31 triangles) after a message. */
+int bvh_build(struct bvh *b, arena *a, const struct scene *s);
+
+/* Top level over n instances: the nodes it needs and the inner-node levels
+ * it can reach, whatever the instances' boxes. */
+uint32_t bvh_top_node_count(uint32_t n);
+uint32_t bvh_top_depth(uint32_t n);
+/* World box of mesh m under the column-major object-to-world matrix. */
+void bvh_instance_box(const struct scene_mesh *m, const float model[16], struct bvh_box *out);
+/* Builds the top level over boxes[n] into out[bvh_top_node_count(n)]; a
+ * leaf is instance i with count roots[i] + 1 (its mesh's root node + 1).
+ * scratch: temporary memory, released before returning. */
+void bvh_top_build(struct BvhNode *out, const struct bvh_box *boxes, const uint32_t *roots, uint32_t n,
+		   arena *scratch);
+/* New boxes, the same tree: every node's boxes from its leaves up. */
+void bvh_top_refit(struct BvhNode *nodes, uint32_t n, const struct bvh_box *boxes);
+
+/* A node child's fields (shared.h's BvhNode): side 0 left, 1 right. */
+uint32_t bvh_child(const struct BvhNode *node, int side);
+uint32_t bvh_child_count(const struct BvhNode *node, int side);
+
+#endif
