@@ -30,6 +30,7 @@
 #define PT_RR_START 3         /* with --russian-roulette: bounces before it starts */
 #define PT_RAY_OFFSET 1.9e-6  /* 2^-19: 16 ulps of the largest coordinate (see offset_ray) */
 #define PT_MISS_T -1.0        /* payload t of a miss */
+#define PT_TRI_EPS 1e-6       /* compute tracer: barycentric slack, so no ray slips between two triangles of a mesh */
 
 /* >>specialization constants (pt.c builds variants from the scene's features) */
 #define SC_MIRRORS 0          /* scene has mirrors: keep the specular branch */
@@ -38,6 +39,8 @@
 #define SC_COUNT_RAYS 3       /* faust bench: count traced rays (one atomic per pixel) */
 #define SC_NEE 4              /* --nee: next event estimation with MIS (scene has emitters) */
 #define SC_GBUFFER 5          /* --gbuffer trace: raygen writes the SVGF G-buffer from its primary hits */
+#define SC_TOP_STACK 6        /* compute tracer: traversal stack entries for the top level (bvh_top_depth) */
+#define SC_BLAS_STACK 7       /* compute tracer: the same for the deepest mesh tree (bvh.depth) */
 
 /* >>frame flags (FrameUniforms.size.z) */
 #define FRAME_FLAG_ACCUM_RESET 1u   /* accumulation restarts this frame */
@@ -50,7 +53,7 @@
 #define MAT_MIRROR 1u
 
 /* >>descriptor set 0: the path tracer */
-#define B_TLAS 0        /* top-level acceleration structure */
+#define B_TLAS 0        /* top-level acceleration structure; compute tracer: this slot's top-level BvhNode[] */
 #define B_FRAME 1       /* FrameUniforms */
 #define B_INSTANCES 2   /* InstanceData[], indexed by gl_InstanceCustomIndexEXT */
 #define B_MATERIALS 3   /* MaterialData[] */
@@ -69,8 +72,10 @@
 #define B_RADIANCE_IND 16 /* rgba32f: --split-lighting's indirect channel (unsplit: B_RADIANCE's image again, unwritten) */
 #define B_GB_DM 17      /* rgba32f: with SC_GBUFFER, raygen writes the G-buffer's depth/motion (SV_B_GB_DM) */
 #define B_GB_NI 18      /* rgba32f: with SC_GBUFFER, the normal/instance image (SV_B_GB_NI) */
+#define B_BVH_NODES 19  /* compute tracer: every mesh's BvhNode[] (pipeline: a placeholder) */
+#define B_BVH_TRIS 20   /* compute tracer: BvhTri[] in leaf order (pipeline: a placeholder) */
 /* new bindings go here, then B_COUNT = the last + 1 */
-#define B_COUNT 19
+#define B_COUNT 21
 
 F_STRUCT(FrameUniforms) {
 	F_MAT4(view);

@@ -269,42 +269,28 @@ has_ext(const VkExtensionProperties *e, uint32_t n, const char *name)
 	return false;
 }
 
-/* Can this device run faust? If not, why (in why). Optional extensions are
- * reported through has_budget/has_calib. */
-struct optional_exts {
-	bool budget, calib, dmabuf, swapchain;
+/* What this device can run. Both tracers need Vulkan 1.2 and a queue with
+ * graphics, compute and timestamps; the pipeline tracer also the ray
+ * tracing extensions and features. why: what is missing for the pipeline
+ * (or, with neither, for both). */
+struct device_caps {
+	bool pipeline, compute;
+	uint32_t family;
+	bool budget, calib, dmabuf, swapchain; /* optional extensions */
 };
 
-static bool
-device_usable(VkPhysicalDevice p, uint32_t *family, struct optional_exts *opt, char *why, size_t cap)
+static void
+ray_tracing_caps(VkPhysicalDevice p, const VkPhysicalDeviceProperties *props, const VkExtensionProperties *exts,
+		 uint32_t n, struct device_caps *c, char *why, size_t cap)
 {
-	VkPhysicalDeviceProperties props;
-	vkGetPhysicalDeviceProperties(p, &props);
-	if (props.apiVersion < VK_API_VERSION_1_2) {
-		snprintf(why, cap, "Vulkan %u.%u, faust needs 1.2", VK_API_VERSION_MAJOR(props.apiVersion),
-			 VK_API_VERSION_MINOR(props.apiVersion));
-		return false;
-	}
-	static VkExtensionProperties exts[512];
-	uint32_t n = ARRAY_SIZE(exts);
-	VkResult r = vkEnumerateDeviceExtensionProperties(p, NULL, &n, exts);
-	if (r < 0) {
-		snprintf(why, cap, "cannot list its extensions (%s%s)", gpu_result_name(r),
-			 r == VK_ERROR_OUT_OF_HOST_MEMORY ? ": raise --arena-mib" : "");
-		return false;
-	}
 	for (size_t i = 0; i < ARRAY_SIZE(required_exts); i++)
 		if (!has_ext(exts, n, required_exts[i])) {
 			snprintf(why, cap, "no %s%s", required_exts[i],
-				 props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU
+				 props->deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU
 					 ? " (lavapipe has it from Mesa 24.1)" : "");
-			return false;
+			return;
 		}
-	opt->budget = has_ext(exts, n, VK_EXT_MEMORY_BUDGET_EXTENSION_NAME);
-	opt->calib = has_ext(exts, n, VK_EXT_CALIBRATED_TIMESTAMPS_EXTENSION_NAME);
-	opt->swapchain = has_ext(exts, n, VK_KHR_SWAPCHAIN_EXTENSION_NAME);
-	opt->dmabuf = has_ext(exts, n, VK_KHR_EXTERNAL_MEMORY_FD_EXTENSION_NAME) &&
-		      has_ext(exts, n, VK_EXT_EXTERNAL_MEMORY_DMA_BUF_EXTENSION_NAME);
+	/* the ray tracing feature structs only where the extensions exist */
 	VkPhysicalDeviceRayTracingPipelineFeaturesKHR rt = {
 		VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_FEATURES_KHR};
 	VkPhysicalDeviceAccelerationStructureFeaturesKHR as = {
@@ -314,21 +300,77 @@ device_usable(VkPhysicalDevice p, uint32_t *family, struct optional_exts *opt, c
 	vkGetPhysicalDeviceFeatures2(p, &f2);
 	if (!rt.rayTracingPipeline || !as.accelerationStructure || !v12.bufferDeviceAddress) {
 		snprintf(why, cap, "ray tracing pipeline, acceleration structure or buffer device address feature missing");
-		return false;
+		return;
+	}
+	c->pipeline = true;
+}
+
+static void
+device_caps(VkPhysicalDevice p, struct device_caps *c, char *why, size_t cap)
+{
+	memset(c, 0, sizeof(*c));
+	why[0] = '\0';
+	VkPhysicalDeviceProperties props;
+	vkGetPhysicalDeviceProperties(p, &props);
+	if (props.apiVersion < VK_API_VERSION_1_2) {
+		snprintf(why, cap, "Vulkan %u.%u, faust needs 1.2", VK_API_VERSION_MAJOR(props.apiVersion),
+			 VK_API_VERSION_MINOR(props.apiVersion));
+		return;
+	}
+	static VkExtensionProperties exts[512];
+	uint32_t n = ARRAY_SIZE(exts);
+	VkResult r = vkEnumerateDeviceExtensionProperties(p, NULL, &n, exts);
+	if (r < 0) {
+		snprintf(why, cap, "cannot list its extensions (%s%s)", gpu_result_name(r),
+			 r == VK_ERROR_OUT_OF_HOST_MEMORY ? ": raise --arena-mib" : "");
+		return;
 	}
 	VkQueueFamilyProperties q[16];
 	uint32_t nq = ARRAY_SIZE(q);
 	vkGetPhysicalDeviceQueueFamilyProperties(p, &nq, q);
-	for (uint32_t i = 0; i < nq; i++) {
+	uint32_t fam = UINT32_MAX;
+	for (uint32_t i = 0; i < nq && fam == UINT32_MAX; i++) {
 		VkQueueFlags need = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
-		if ((q[i].queueFlags & need) == need && q[i].timestampValidBits > 0) {
-			*family = i;
-			why[0] = '\0';
-			return true;
-		}
+		if ((q[i].queueFlags & need) == need && q[i].timestampValidBits > 0)
+			fam = i;
 	}
-	snprintf(why, cap, "no queue family with graphics, compute and timestamps");
-	return false;
+	if (fam == UINT32_MAX) {
+		snprintf(why, cap, "no queue family with graphics, compute and timestamps");
+		return;
+	}
+	c->family = fam;
+	c->compute = true; /* core Vulkan 1.2: compute shaders, storage buffers and images */
+	ray_tracing_caps(p, &props, exts, n, c, why, cap);
+	c->budget = has_ext(exts, n, VK_EXT_MEMORY_BUDGET_EXTENSION_NAME);
+	c->calib = has_ext(exts, n, VK_EXT_CALIBRATED_TIMESTAMPS_EXTENSION_NAME);
+	c->swapchain = has_ext(exts, n, VK_KHR_SWAPCHAIN_EXTENSION_NAME);
+	c->dmabuf = has_ext(exts, n, VK_KHR_EXTERNAL_MEMORY_FD_EXTENSION_NAME) &&
+		    has_ext(exts, n, VK_EXT_EXTERNAL_MEMORY_DMA_BUF_EXTENSION_NAME);
+}
+
+/* Can it run the tracer asked for? why: if not, what is missing. */
+static bool
+caps_allow(const struct device_caps *c, uint32_t tracer, char *why, size_t cap)
+{
+	if (!c->compute)
+		return false; /* why says what: the version, the extensions or the queue */
+	if ((tracer == GPU_TRACER_PIPELINE || tracer == GPU_TRACER_BOTH) && !c->pipeline) {
+		char what[200];
+		snprintf(what, sizeof(what), "%s", why);
+		snprintf(why, cap, "--tracer %s needs ray tracing pipelines: %.120s",
+			 tracer == GPU_TRACER_BOTH ? "both" : "pipeline", what);
+		return false;
+	}
+	return true;
+}
+
+uint32_t
+gpu_auto_tracer(VkPhysicalDeviceType type, bool has_pipeline)
+{
+	/* lavapipe: the compute tracer traces faster (measured: README, Performance) */
+	if (!has_pipeline || type == VK_PHYSICAL_DEVICE_TYPE_CPU)
+		return GPU_TRACER_COMPUTE;
+	return GPU_TRACER_PIPELINE;
 }
 
 static int
@@ -371,8 +413,9 @@ name_matches(const char *name, const char *want)
 
 #define GPU_MAX_DEVICES 16
 
+/* The device to use and its tracer (tracer: enum gpu_tracer asked for). */
 static int
-select_device(struct gpu *g, const char *want)
+select_device(struct gpu *g, const char *want, uint32_t tracer)
 {
 	VkPhysicalDevice devs[GPU_MAX_DEVICES];
 	uint32_t n = GPU_MAX_DEVICES;
@@ -393,10 +436,10 @@ select_device(struct gpu *g, const char *want)
 			continue;
 		if (!any && !by_index && !name_matches(p.deviceName, want))
 			continue;
-		char why[160];
-		uint32_t fam = 0;
-		struct optional_exts opt;
-		if (!device_usable(devs[i], &fam, &opt, why, sizeof(why))) {
+		char why[200];
+		struct device_caps c;
+		device_caps(devs[i], &c, why, sizeof(why));
+		if (!caps_allow(&c, tracer, why, sizeof(why))) {
 			size_t len = strlen(reasons);
 			snprintf(reasons + len, sizeof(reasons) - len, "%s device %u (%s): %s",
 				 len ? ";" : "", i, p.deviceName, why);
@@ -405,11 +448,15 @@ select_device(struct gpu *g, const char *want)
 		if (type_rank(p.deviceType) > best_rank) {
 			best = (int)i;
 			best_rank = type_rank(p.deviceType);
-			g->queue_family = fam;
-			g->has_memory_budget = opt.budget;
-			g->has_calibrated_timestamps = opt.calib;
-			g->has_dmabuf_import = opt.dmabuf;
-			g->has_swapchain = opt.swapchain && g->has_display;
+			g->queue_family = c.family;
+			g->has_memory_budget = c.budget;
+			g->has_calibrated_timestamps = c.calib;
+			g->has_dmabuf_import = c.dmabuf;
+			g->has_swapchain = c.swapchain && g->has_display;
+			g->tracer = tracer == GPU_TRACER_PIPELINE || tracer == GPU_TRACER_COMPUTE
+					    ? tracer
+					    : gpu_auto_tracer(p.deviceType, c.pipeline);
+			g->has_rt = tracer == GPU_TRACER_BOTH || g->tracer == GPU_TRACER_PIPELINE;
 		}
 	}
 	if (best < 0) {
@@ -433,17 +480,23 @@ gpu_list_devices(FILE *out, heap *driver_heap)
 	VkResult r = vkEnumeratePhysicalDevices(g.instance, &n, devs);
 	if (r != VK_SUCCESS && r != VK_INCOMPLETE)
 		return gpu_fail(r, "vkEnumeratePhysicalDevices", __FILE__, __LINE__);
-	fprintf(out, "%-5s %-40s %-15s %-8s %s\n", "index", "name", "type", "vulkan", "runs faust");
+	fprintf(out, "%-5s %-40s %-15s %-8s %-17s %s\n", "index", "name", "type", "vulkan", "tracers", "auto");
 	for (uint32_t i = 0; i < n; i++) {
 		VkPhysicalDeviceProperties p;
 		vkGetPhysicalDeviceProperties(devs[i], &p);
-		char why[160];
-		uint32_t fam;
-		struct optional_exts opt;
-		bool ok = device_usable(devs[i], &fam, &opt, why, sizeof(why));
-		fprintf(out, "%-5u %-40s %-15s %u.%u.%-4u %s%s\n", i, p.deviceName, type_name(p.deviceType),
+		char why[200];
+		struct device_caps c;
+		device_caps(devs[i], &c, why, sizeof(why));
+		const char *tracers = c.pipeline ? "pipeline, compute" : c.compute ? "compute" : "none";
+		fprintf(out, "%-5u %-40s %-15s %u.%u.%-4u %-17s ", i, p.deviceName, type_name(p.deviceType),
 			VK_API_VERSION_MAJOR(p.apiVersion), VK_API_VERSION_MINOR(p.apiVersion),
-			VK_API_VERSION_PATCH(p.apiVersion), ok ? "yes" : "no: ", ok ? "" : why);
+			VK_API_VERSION_PATCH(p.apiVersion), tracers);
+		if (!c.compute)
+			fprintf(out, "-    cannot run faust: %s\n", why);
+		else if (!c.pipeline)
+			fprintf(out, "%-4s (no pipeline: %s)\n", "compute", why);
+		else
+			fprintf(out, "%s\n", gpu_auto_tracer(p.deviceType, true) == GPU_TRACER_PIPELINE ? "pipeline" : "compute");
 	}
 	if (n == 0)
 		fprintf(out, "(no Vulkan devices: install mesa-vulkan-drivers or a GPU driver)\n");
@@ -459,17 +512,22 @@ gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
 	memset(g, 0, sizeof(*g));
 	setup_callbacks(g, driver_heap);
 	TRY(create_instance(g, o->validate, o->display));
-	TRY(select_device(g, o->device));
+	TRY(select_device(g, o->device, o->tracer));
 
-	g->rt_props.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_PROPERTIES_KHR;
-	g->as_props.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_PROPERTIES_KHR;
-	g->as_props.pNext = &g->rt_props;
-	VkPhysicalDeviceProperties2 p2 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &g->as_props};
+	VkPhysicalDeviceProperties2 p2 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+	if (g->has_rt) {
+		g->rt_props.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_PROPERTIES_KHR;
+		g->as_props.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_ACCELERATION_STRUCTURE_PROPERTIES_KHR;
+		g->as_props.pNext = &g->rt_props;
+		p2.pNext = &g->as_props;
+	}
 	vkGetPhysicalDeviceProperties2(g->phys, &p2);
 	g->props = p2.properties;
 	g->as_props.pNext = NULL;
 	g->rt_props.pNext = NULL;
 	vkGetPhysicalDeviceMemoryProperties(g->phys, &g->mem_props);
+	g->trace_stages = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
+			  (g->has_rt ? VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR : 0);
 
 	float prio = 1.0f;
 	VkDeviceQueueCreateInfo qci = {VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
@@ -477,6 +535,7 @@ gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
 	qci.queueCount = 1;
 	qci.pQueuePriorities = &prio;
 
+	/* the compute tracer needs no feature beyond core Vulkan 1.2 */
 	VkPhysicalDeviceRayTracingPipelineFeaturesKHR rt = {
 		VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_FEATURES_KHR};
 	rt.rayTracingPipeline = VK_TRUE;
@@ -487,9 +546,9 @@ gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
 	v12.bufferDeviceAddress = VK_TRUE;
 	VkPhysicalDeviceFeatures2 f2 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
 
-	const char *exts[ARRAY_SIZE(required_exts) + 5];
+	const char **exts = g->enabled_exts;
 	uint32_t ne = 0;
-	for (size_t i = 0; i < ARRAY_SIZE(required_exts); i++)
+	for (size_t i = 0; g->has_rt && i < ARRAY_SIZE(required_exts); i++)
 		exts[ne++] = required_exts[i];
 	if (g->has_memory_budget)
 		exts[ne++] = VK_EXT_MEMORY_BUDGET_EXTENSION_NAME;
@@ -499,8 +558,9 @@ gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
 	}
 	if (g->has_swapchain)
 		exts[ne++] = VK_KHR_SWAPCHAIN_EXTENSION_NAME;
+	g->enabled_ext_count = ne;
 
-	VkDeviceCreateInfo dci = {VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &f2};
+	VkDeviceCreateInfo dci = {VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, g->has_rt ? &f2 : NULL};
 	dci.queueCreateInfoCount = 1;
 	dci.pQueueCreateInfos = &qci;
 	dci.enabledExtensionCount = ne;
@@ -512,7 +572,9 @@ gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
 	g->fn = (PFN_##fn)vkGetDeviceProcAddr(g->device, #fn);               \
 	if (!g->fn)                                                          \
 		return err_fail(FAUST_EXIT_VULKAN, "vkGetDeviceProcAddr(%s) returned NULL", #fn);
-	GPU_DEVICE_FUNCS(X)
+	if (g->has_rt) {
+		GPU_DEVICE_FUNCS(X)
+	}
 #undef X
 	if (g->has_dmabuf_import)
 		g->vkGetMemoryFdPropertiesKHR =

@@ -1,7 +1,9 @@
 /* gpu.h: the Vulkan instance, device and queue, and how failures are told.
  *
- * gpu_create() picks a device that runs ray tracing pipelines (a GPU first,
- * lavapipe as fallback, or the one --device names), creates it with every
+ * gpu_create() picks a device that runs one of faust's tracers (a GPU first,
+ * lavapipe as fallback, or the one --device names), chooses the tracer
+ * (gpu_options.tracer, or the auto rule), creates the device with the ray
+ * tracing extensions only when the pipeline tracer may run, with every
  * host allocation going through VkAllocationCallbacks backed by the arena's
  * TLSF heap, and loads the extension entry points. With validation on, a
  * debug messenger counts every validation error; gpu_destroy() reports them
@@ -30,8 +32,17 @@
 	X(vkGetRayTracingShaderGroupHandlesKHR)     \
 	X(vkCmdTraceRaysKHR)
 
+/* Which path tracer: the ray tracing pipeline (VK_KHR_ray_tracing_pipeline)
+ * or the compute shader over faust's own BVH (Vulkan 1.2 compute and
+ * storage buffers, no extension). auto: see gpu_auto_tracer. both: a device
+ * with ray tracing on which either runs (faust bench --tracer both, tests). */
+enum gpu_tracer { GPU_TRACER_AUTO = 0, GPU_TRACER_PIPELINE, GPU_TRACER_COMPUTE, GPU_TRACER_BOTH };
+
+#define GPU_MAX_DEVICE_EXTS 12
+
 struct gpu_options {
 	const char *device; /* NULL/"auto", a name substring, or an index */
+	uint32_t tracer;    /* enum gpu_tracer */
 	bool validate;
 	bool list_only;     /* faust devices: instance only, no device */
 	bool display;       /* VK_KHR_display and friends where the loader has them (vk-display, auto) */
@@ -53,7 +64,12 @@ struct gpu {
 
 	VkPhysicalDeviceProperties props;
 	VkPhysicalDeviceMemoryProperties mem_props;
-	VkPhysicalDeviceRayTracingPipelinePropertiesKHR rt_props;
+	uint32_t tracer;        /* enum gpu_tracer: the one a render uses unless told (PIPELINE or COMPUTE) */
+	bool has_rt;            /* ray tracing extensions and features enabled: the pipeline tracer can run */
+	VkPipelineStageFlags trace_stages; /* shader stages that may trace: compute, and ray tracing with has_rt (barriers) */
+	const char *enabled_exts[GPU_MAX_DEVICE_EXTS]; /* what vkCreateDevice got */
+	uint32_t enabled_ext_count;
+	VkPhysicalDeviceRayTracingPipelinePropertiesKHR rt_props; /* only with has_rt */
 	VkPhysicalDeviceAccelerationStructurePropertiesKHR as_props;
 	bool has_memory_budget;
 	bool has_calibrated_timestamps;
@@ -86,7 +102,10 @@ int gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o);
 /* Waits for the device to go idle, destroys it. Returns 0, or
  * FAUST_EXIT_VALIDATION when the validation layer reported errors. */
 int gpu_destroy(struct gpu *g);
-/* faust devices: every device, whether it can run faust and why not. */
+/* --tracer auto: compute on CPU devices (lavapipe: faster there, measured in
+ * the README) and where there are no ray tracing pipelines, else pipeline. */
+uint32_t gpu_auto_tracer(VkPhysicalDeviceType type, bool has_pipeline);
+/* faust devices: every device and the tracers it can run (why not, if none). */
 int gpu_list_devices(FILE *out, heap *driver_heap);
 /* First memory type in type_bits with all of want (then prefer all of
  * prefer too). UINT32_MAX if none. */

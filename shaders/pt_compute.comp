@@ -1,0 +1,190 @@
+#version 460
+// pt_compute.comp: the path tracer as a compute shader over faust's own BVH
+// (bvh.h): pt_shade.glsl's shading with a software traversal, for devices
+// without ray tracing pipelines and where it is faster (lavapipe). One
+// invocation a pixel, 16x16 groups.
+// Traversal: the top level over instance boxes, then the instance's mesh
+// tree with the ray in object space (the inverse model matrix: t keeps its
+// meaning); both children's boxes come with their parent, the nearer child
+// is visited first and the farther one stacked. Triangles: Moeller-Trumbore
+// with PT_TRI_EPS of barycentric slack. Shadow rays stop at the first hit.
+#extension GL_GOOGLE_include_directive : require
+#include "shared.h"
+#include "pt_shade.glsl"
+
+layout(local_size_x = PT_WORKGROUP_X, local_size_y = PT_WORKGROUP_Y) in;
+layout(constant_id = SC_TOP_STACK) const uint sc_top_stack = 16u;
+layout(constant_id = SC_BLAS_STACK) const uint sc_blas_stack = 64u;
+
+layout(set = 0, binding = B_TLAS, std430) readonly buffer Top { BvhNode top[]; };
+layout(set = 0, binding = B_BVH_NODES, std430) readonly buffer Nodes { BvhNode nodes[]; };
+layout(set = 0, binding = B_BVH_TRIS, std430) readonly buffer Tris { BvhTri tris[]; };
+
+const float FAR = 3.0e38; // a box distance that means "missed": above any tmax
+
+struct Hit {
+	float t;    // closest so far (the ray's tmax)
+	uint inst;  // ~0u: nothing yet
+	uint prim;
+	vec2 uv;
+};
+
+// 1/d without infinities, sign kept: 0 * inf would make NaN slabs
+vec3 safe_inv(vec3 d)
+{
+	vec3 s = mix(vec3(1.0), vec3(-1.0), lessThan(d, vec3(0.0)));
+	return s / max(abs(d), vec3(1e-30));
+}
+
+// Distance to the box along the ray where it enters within [0, tmax], else FAR.
+float box_near(vec3 lo, vec3 hi, vec3 o, vec3 inv, float tmax)
+{
+	vec3 a = (lo - o) * inv, b = (hi - o) * inv;
+	vec3 n = min(a, b), f = max(a, b);
+	float tn = max(max(n.x, n.y), max(n.z, 0.0));
+	float tf = min(min(f.x, f.y), min(f.z, tmax));
+	return tn <= tf ? tn : FAR;
+}
+
+// Triangles [first, first + count) of instance inst; true if any_hit and one was hit.
+bool leaf_test(uint first, uint count, uint inst, vec3 o, vec3 d, bool any_hit, inout Hit h)
+{
+	for (uint i = first; i < first + count; i++) {
+		BvhTri tr = tris[i];
+		vec3 pv = cross(d, tr.e2.xyz);
+		float inv_det = 1.0 / dot(tr.e1.xyz, pv);
+		vec3 tv = o - tr.v0.xyz;
+		float bu = dot(tv, pv) * inv_det;
+		vec3 qv = cross(tv, tr.e1.xyz);
+		float bv = dot(d, qv) * inv_det;
+		float t = dot(tr.e2.xyz, qv) * inv_det;
+		// a zero determinant gives inf/NaN: every comparison below fails
+		if (bu >= -PT_TRI_EPS && bv >= -PT_TRI_EPS && bu + bv <= 1.0 + PT_TRI_EPS && t > 0.0 && t < h.t) {
+			h.t = t;
+			h.inst = inst;
+			h.prim = floatBitsToUint(tr.v0.w);
+			h.uv = vec2(bu, bv);
+			if (any_hit)
+				return true;
+		}
+	}
+	return false;
+}
+
+// Instance inst's mesh tree from node root, the ray in object space.
+bool blas_trace(uint root, uint inst, vec3 o, vec3 d, bool any_hit, inout Hit h)
+{
+	vec3 inv = safe_inv(d);
+	uint stack[sc_blas_stack];
+	uint sp = 0u, node = root;
+	for (;;) {
+		BvhNode n = nodes[node];
+		float tl = box_near(n.lo_l.xyz, n.hi_l.xyz, o, inv, h.t);
+		float tr = box_near(n.lo_r.xyz, n.hi_r.xyz, o, inv, h.t);
+		uint cl = floatBitsToUint(n.lo_l.w), kl = floatBitsToUint(n.hi_l.w);
+		uint cr = floatBitsToUint(n.lo_r.w), kr = floatBitsToUint(n.hi_r.w);
+		if (tr < tl) { // nearer child first
+			float tt = tl; tl = tr; tr = tt;
+			uint c = cl; cl = cr; cr = c;
+			uint k = kl; kl = kr; kr = k;
+		}
+		if (tl < FAR && kl != 0u) {
+			if (leaf_test(cl, kl, inst, o, d, any_hit, h))
+				return true;
+			tl = FAR;
+		}
+		if (tr < h.t && kr != 0u) {
+			if (leaf_test(cr, kr, inst, o, d, any_hit, h))
+				return true;
+			tr = FAR;
+		}
+		if (tr >= h.t)
+			tr = FAR; // a leaf came nearer than the far child
+		if (tl < FAR) {
+			if (tr < FAR)
+				stack[sp++] = cr;
+			node = cl;
+		} else if (tr < FAR) {
+			node = cr;
+		} else if (sp > 0u) {
+			node = stack[--sp];
+		} else {
+			return false;
+		}
+	}
+}
+
+// Enters instance inst (mesh tree at root): the ray into object space.
+bool instance_trace(uint inst, uint root, vec3 o, vec3 d, bool any_hit, inout Hit h)
+{
+	// normal_model = transpose(inverse(model)): v * normal_model = inverse(model) * v
+	mat4 nm = instances[inst].normal_model;
+	vec3 oo = (vec4(o, 1.0) * nm).xyz, od = (vec4(d, 0.0) * nm).xyz;
+	return blas_trace(root, inst, oo, od, any_hit, h);
+}
+
+// The top level: a leaf is an instance, its count its mesh's root + 1.
+void top_trace(vec3 o, vec3 d, bool any_hit, inout Hit h)
+{
+	vec3 inv = safe_inv(d);
+	uint stack[sc_top_stack];
+	uint sp = 0u, node = 0u;
+	for (;;) {
+		BvhNode n = top[node];
+		float tl = box_near(n.lo_l.xyz, n.hi_l.xyz, o, inv, h.t);
+		float tr = box_near(n.lo_r.xyz, n.hi_r.xyz, o, inv, h.t);
+		uint cl = floatBitsToUint(n.lo_l.w), kl = floatBitsToUint(n.hi_l.w);
+		uint cr = floatBitsToUint(n.lo_r.w), kr = floatBitsToUint(n.hi_r.w);
+		if (tr < tl) {
+			float tt = tl; tl = tr; tr = tt;
+			uint c = cl; cl = cr; cr = c;
+			uint k = kl; kl = kr; kr = k;
+		}
+		if (tl < FAR && kl != 0u) {
+			if (instance_trace(cl, kl - 1u, o, d, any_hit, h))
+				return;
+			tl = FAR;
+		}
+		if (tr < h.t && kr != 0u) {
+			if (instance_trace(cr, kr - 1u, o, d, any_hit, h))
+				return;
+			tr = FAR;
+		}
+		if (tr >= h.t)
+			tr = FAR;
+		if (tl < FAR) {
+			if (tr < FAR)
+				stack[sp++] = cr;
+			node = cl;
+		} else if (tr < FAR) {
+			node = cr;
+		} else if (sp > 0u) {
+			node = stack[--sp];
+		} else {
+			return;
+		}
+	}
+}
+
+HitPayload trace_closest(vec3 org, vec3 dir)
+{
+	Hit h = Hit(1e38, ~0u, 0u, vec2(0.0));
+	top_trace(org, dir, false, h);
+	if (h.inst == ~0u)
+		return HitPayload(vec4(0.0, 0.0, 0.0, PT_MISS_T), vec4(0.0), vec4(0.0));
+	return surface_at(h.inst, h.prim, h.uv, h.t, mat4x3(instances[h.inst].model));
+}
+
+bool trace_occluded(vec3 org, vec3 dir, float tmax)
+{
+	Hit h = Hit(tmax, ~0u, 0u, vec2(0.0));
+	top_trace(org, dir, true, h);
+	return h.inst != ~0u;
+}
+
+void main()
+{
+	uvec2 pix = gl_GlobalInvocationID.xy, size = u.size.xy;
+	if (pix.x < size.x && pix.y < size.y)
+		pt_shade_pixel(pix, size);
+}

@@ -1,0 +1,97 @@
+/* bvhaccel.c: faust's BVH in the memory plan, its upload and the top level
+ * per frame (see bvhaccel.h). */
+#include "bvhaccel.h"
+
+#include "accel.h"
+#include "clock.h"
+#include "err.h"
+
+#include <string.h>
+
+int
+bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct scene *s, bool enabled, bool dynamic,
+	      uint32_t update_mode)
+{
+	memset(b, 0, sizeof(*b));
+	b->enabled = enabled;
+	b->staging = UINT32_MAX;
+	const VkBufferUsageFlags use = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+	const VkMemoryPropertyFlags dl = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
+	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+	if (!enabled) {
+		TRY(gpumem_buffer(m, "BVH nodes (unused)", GPUMEM_PASS_ACCEL, sizeof(struct BvhNode), use, 0, dl,
+				  &b->nodes));
+		TRY(gpumem_buffer(m, "BVH triangles (unused)", GPUMEM_PASS_ACCEL, sizeof(struct BvhTri), use, 0, dl,
+				  &b->tris));
+		return 0;
+	}
+	double t0 = clock_now_s();
+	TRY(bvh_build(&b->bvh, a, s));
+	b->build_ms = (clock_now_s() - t0) * 1e3;
+	b->dynamic = dynamic;
+	if (update_mode == ACCEL_TLAS_AUTO)
+		update_mode = s->instance_count <= ACCEL_REBUILD_MAX ? ACCEL_TLAS_REBUILD : ACCEL_TLAS_REFIT;
+	b->refit = update_mode == ACCEL_TLAS_REFIT;
+	b->top_count = bvh_top_node_count(s->instance_count);
+	b->top_depth = bvh_top_depth(s->instance_count);
+	b->boxes = arena_push(a, struct bvh_box, s->instance_count ? s->instance_count : 1);
+	b->roots = arena_push(a, uint32_t, s->instance_count ? s->instance_count : 1);
+	for (uint32_t i = 0; i < s->instance_count; i++)
+		b->roots[i] = b->bvh.mesh[s->instances[i].mesh].root;
+	VkDeviceSize nbytes = (VkDeviceSize)b->bvh.node_count * sizeof(struct BvhNode);
+	VkDeviceSize tbytes = (VkDeviceSize)(b->bvh.tri_count ? b->bvh.tri_count : 1) * sizeof(struct BvhTri);
+	TRY(gpumem_buffer(m, "BVH nodes", GPUMEM_PASS_ACCEL, nbytes, use, 0, dl, &b->nodes));
+	TRY(gpumem_buffer(m, "BVH triangles", GPUMEM_PASS_ACCEL, tbytes, use, 0, dl, &b->tris));
+	TRY(gpumem_buffer(m, "BVH staging", GPUMEM_PASS_UNIFORM, nbytes + tbytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, hv,
+			  0, &b->staging));
+	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+		char name[GPUMEM_NAME_MAX];
+		snprintf(name, sizeof(name), "BVH top level [%u]", f);
+		TRY(gpumem_buffer(m, name, GPUMEM_PASS_ACCEL, (VkDeviceSize)b->top_count * sizeof(struct BvhNode),
+				  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, hv, 0, &b->top[f]));
+	}
+	return 0;
+}
+
+void
+bvhaccel_upload(struct bvhaccel *b, struct gpumem *m, VkCommandBuffer cmd)
+{
+	if (!b->enabled)
+		return;
+	struct gpumem_res *st = gpumem_get(m, b->staging);
+	VkDeviceSize nbytes = (VkDeviceSize)b->bvh.node_count * sizeof(struct BvhNode);
+	VkDeviceSize tbytes = (VkDeviceSize)b->bvh.tri_count * sizeof(struct BvhTri);
+	memcpy(st->map, b->bvh.nodes, nbytes);
+	if (tbytes)
+		memcpy((uint8_t *)st->map + nbytes, b->bvh.tris, tbytes);
+	VkBufferCopy c = {0, 0, nbytes};
+	vkCmdCopyBuffer(cmd, st->buffer, gpumem_get(m, b->nodes)->buffer, 1, &c);
+	if (tbytes) {
+		c = (VkBufferCopy){nbytes, 0, tbytes};
+		vkCmdCopyBuffer(cmd, st->buffer, gpumem_get(m, b->tris)->buffer, 1, &c);
+	}
+	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+	mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+	mb.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
+	vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &mb, 0,
+			     NULL, 0, NULL);
+}
+
+void
+bvhaccel_write_top(struct bvhaccel *b, struct gpumem *m, const struct scene *s, uint32_t slot, double t,
+		   arena *scratch)
+{
+	if (!b->enabled || (b->top_built[slot] && !b->dynamic))
+		return;
+	for (uint32_t i = 0; i < s->instance_count; i++) {
+		float w[16];
+		scene_instance_matrix(&s->instances[i], t, w);
+		bvh_instance_box(&s->meshes[s->instances[i].mesh], w, &b->boxes[i]);
+	}
+	struct BvhNode *nodes = gpumem_get(m, b->top[slot])->map;
+	if (b->top_built[slot] && b->refit)
+		bvh_top_refit(nodes, s->instance_count, b->boxes);
+	else
+		bvh_top_build(nodes, b->boxes, b->roots, s->instance_count, scratch);
+	b->top_built[slot] = true;
+}

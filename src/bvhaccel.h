@@ -1,0 +1,47 @@
+/* bvhaccel.h: the compute tracer's acceleration structure on the device.
+ *
+ * bvh.h's trees for every mesh (built on the host in bvhaccel_plan, so
+ * their sizes are exact in the memory plan) in two device-local buffers,
+ * uploaded once through a staging buffer of the plan; and a top level over
+ * the instances per frame slot, host-visible, written by the CPU in
+ * bvhaccel_write_top: built once for a static scene, rebuilt or refit every
+ * frame when something moves (--tlas, as accel.h's TLAS). The shader binds
+ * them as B_BVH_NODES, B_BVH_TRIS and B_TLAS (shaders/pt_compute.comp).
+ * Disabled (the pipeline tracer): 64-byte placeholders keep the descriptor
+ * set valid; nothing is built.
+ * Lifetime: bvhaccel_plan (before gpumem_allocate), bvhaccel_upload once,
+ * bvhaccel_write_top per frame.
+ */
+#ifndef FAUST_BVHACCEL_H
+#define FAUST_BVHACCEL_H
+
+#include "bvh.h"
+#include "geom.h"
+#include "gpumem.h"
+
+struct bvhaccel {
+	bool enabled;
+	struct bvh bvh;
+	double build_ms;          /* host build of every mesh tree, wall clock (clock.h) */
+	uint32_t nodes, tris;     /* gpumem ids */
+	uint32_t staging;         /* gpumem id; UINT32_MAX when disabled */
+	uint32_t top[FRAME_LAG];  /* BvhNode[bvh_top_node_count], host-visible */
+	uint32_t top_count;       /* nodes of a top level */
+	uint32_t top_depth;       /* its traversal stack bound */
+	struct bvh_box *boxes;    /* per instance, world space (scratch for the top level) */
+	uint32_t *roots;          /* per instance: its mesh's root node */
+	bool dynamic;             /* something moves: the top level follows every frame */
+	bool refit;               /* refit a built top level instead of rebuilding it */
+	bool top_built[FRAME_LAG];
+};
+
+/* enabled: the compute tracer; dynamic and update_mode as accel_plan's. */
+int bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct scene *s, bool enabled, bool dynamic,
+		  uint32_t update_mode);
+/* Fills the staging buffer and records its copies (nothing when disabled). */
+void bvhaccel_upload(struct bvhaccel *b, struct gpumem *m, VkCommandBuffer cmd);
+/* Slot's top level for time t (a no-op when disabled, or static and built). */
+void bvhaccel_write_top(struct bvhaccel *b, struct gpumem *m, const struct scene *s, uint32_t slot, double t,
+			arena *scratch);
+
+#endif
