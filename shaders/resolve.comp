@@ -14,7 +14,7 @@ layout(set = 0, binding = B_ACCUM_C, rgba32f) uniform image2D accum_c;
 layout(set = 0, binding = B_OUTPUT, rgba8) uniform writeonly image2D output_ldr;
 layout(set = 0, binding = B_RESOLVED, rgba32f) uniform writeonly image2D resolved;
 
-layout(push_constant) uniform Push { uvec4 mode; }; // x: 1 = accumulate
+layout(push_constant) uniform Push { ResolvePush pc; }; // shared.h
 
 vec3 aces(vec3 x)
 {
@@ -33,7 +33,7 @@ void main()
 		return;
 	vec4 x = imageLoad(radiance_in, p);
 	vec3 mean = x.rgb;
-	if (mode.x == 1u) {
+	if (pc.mode.x == 1u) {
 		uint n = u.size.w; // frames summed before this one
 		if ((u.size.z & FRAME_FLAG_ACCUM_RESET) != 0u)
 			n = 0u;

@@ -2,8 +2,11 @@
  *
  * Included by C (src/) and by every shader (compiled with -DFAUST_GLSL).
  * Uniform blocks are std140 and storage blocks std430; every member is a
- * vec4, uvec4 or mat4 so both layouts equal the C layout, and src/shared.c
- * static-asserts the sizes. Each #define says why it has its value.
+ * vec4, uvec4 or mat4 so both layouts equal the C layout, and the end of
+ * this file static-asserts the sizes on the C side. Push constant blocks are
+ * structs here too: a shader wraps its struct in its push_constant block,
+ * and the C side takes the range's size from sizeof. Each #define says why
+ * it has its value.
  */
 #ifndef FAUST_SHARED_H
 #define FAUST_SHARED_H
@@ -155,12 +158,43 @@ F_STRUCT(LightTri) {
 #define SV_FLAG_SPLIT 8u      /* remodulate pass: c is SV_B_IN + SV_B_IN2 (direct + indirect, --split-lighting) */
 #define SV_FLAG_NO_GEO 16u    /* temporal pass: leave SV_B_GEO alone (the indirect channel: the direct one wrote it) */
 
+
+/* >>push constants (one struct a pass; the shader's block holds it as `pc`) */
+F_STRUCT(ResolvePush) {
+	F_UVEC4(mode);       /* x 1 = accumulate (--accumulate), yzw 0 */
+};
+
+F_STRUCT(SvgfPush) {
+	F_VEC4(p);           /* x colour alpha, y moments alpha, z sigma_z, w sigma_l */
+	F_UVEC4(q);          /* x SV_FLAG_*, y a-trous step, z sigma_n's float bits, w 0 */
+};
+
+F_STRUCT(PresentPush) {
+	F_UVEC4(sizes);      /* src w, src h, dst w, dst h */
+	F_UVEC4(rect);       /* x0, y0, w, h of the image on the display */
+	F_UVEC4(stride);     /* x row stride in words, y swap red and blue, z OR mask, w 0 */
+};
+
 #ifndef FAUST_GLSL
 #define SHARED_FRAME_UNIFORMS_SIZE 448
 #define SHARED_INSTANCE_DATA_SIZE 208
 #define SHARED_MATERIAL_DATA_SIZE 48
 #define SHARED_LIGHT_HEADER_SIZE 32
 #define SHARED_LIGHT_TRI_SIZE 32
+#define SHARED_RESOLVE_PUSH_SIZE 16
+#define SHARED_SVGF_PUSH_SIZE 32
+#define SHARED_PRESENT_PUSH_SIZE 48
+/* the GLSL layouts (std140/std430, all vec4s) are these sizes: a C struct that differs has padding or a typo */
+_Static_assert(sizeof(struct FrameUniforms) == SHARED_FRAME_UNIFORMS_SIZE, "FrameUniforms layout");
+_Static_assert(sizeof(struct InstanceData) == SHARED_INSTANCE_DATA_SIZE, "InstanceData layout");
+_Static_assert(sizeof(struct MaterialData) == SHARED_MATERIAL_DATA_SIZE, "MaterialData layout");
+_Static_assert(sizeof(struct LightHeader) == SHARED_LIGHT_HEADER_SIZE, "LightHeader layout");
+_Static_assert(sizeof(struct LightTri) == SHARED_LIGHT_TRI_SIZE, "LightTri layout");
+_Static_assert(sizeof(struct ResolvePush) == SHARED_RESOLVE_PUSH_SIZE, "ResolvePush layout");
+_Static_assert(sizeof(struct SvgfPush) == SHARED_SVGF_PUSH_SIZE, "SvgfPush layout");
+_Static_assert(sizeof(struct PresentPush) == SHARED_PRESENT_PUSH_SIZE, "PresentPush layout");
+/* Vulkan guarantees maxPushConstantsSize >= 128 */
+_Static_assert(SHARED_PRESENT_PUSH_SIZE <= 128 && SHARED_SVGF_PUSH_SIZE <= 128, "push constants fit everywhere");
 #endif
 
 #endif

@@ -5,7 +5,7 @@
 layout(local_size_x = PT_WORKGROUP_X, local_size_y = PT_WORKGROUP_Y) in;
 layout(set = 0, binding = SV_B_FRAME, std140) uniform Frame { FrameUniforms u; };
 // p: colour alpha, moments alpha, sigma_z, sigma_l; q: SV_FLAG_*, a-trous step, sigma_n bits
-layout(push_constant) uniform Push { vec4 p; uvec4 q; } pc;
+layout(push_constant) uniform Push { SvgfPush pc; }; // shared.h
 
 float luminance(vec3 c)
 {

@@ -2,8 +2,8 @@
 #include "gbuffer.h"
 
 #include "err.h"
-#include "pt.h"
 #include "shared.h"
+#include "vkutil.h"
 
 #include <string.h>
 
@@ -126,58 +126,28 @@ render_pass_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m)
 	return 0;
 }
 
+static const VkDescriptorType binding_types[GB_B_COUNT] = {
+	[GB_B_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,     [GB_B_INSTANCES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[GB_B_MATERIALS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, [GB_B_POSITIONS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[GB_B_NORMALS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,   [GB_B_INDICES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+};
+
 static int
 descriptors_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m, const struct geom *geo,
 		   const uint32_t uniforms[FRAME_LAG])
 {
-	VkDescriptorSetLayoutBinding b[GB_B_COUNT];
-	for (uint32_t i = 0; i < GB_B_COUNT; i++)
-		b[i] = (VkDescriptorSetLayoutBinding){
-			i, i == GB_B_FRAME ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1,
-			VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, NULL};
-	VkDescriptorSetLayoutCreateInfo lci = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-	lci.bindingCount = GB_B_COUNT;
-	lci.pBindings = b;
-	VK_CHECK(vkCreateDescriptorSetLayout(g->device, &lci, &g->alloc, &gb->set_layout));
-	VkPipelineLayoutCreateInfo plci = {VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-	plci.setLayoutCount = 1;
-	plci.pSetLayouts = &gb->set_layout;
-	VK_CHECK(vkCreatePipelineLayout(g->device, &plci, &g->alloc, &gb->layout));
-	VkDescriptorPoolSize sizes[] = {
-		{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, FRAME_LAG},
-		{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, (GB_B_COUNT - 1) * FRAME_LAG},
-	};
-	VkDescriptorPoolCreateInfo pci = {VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-	pci.maxSets = FRAME_LAG;
-	pci.poolSizeCount = ARRAY_SIZE(sizes);
-	pci.pPoolSizes = sizes;
-	VK_CHECK(vkCreateDescriptorPool(g->device, &pci, &g->alloc, &gb->pool));
-	VkDescriptorSetLayout layouts[FRAME_LAG];
-	for (uint32_t f = 0; f < FRAME_LAG; f++)
-		layouts[f] = gb->set_layout;
-	VkDescriptorSetAllocateInfo sai = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-	sai.descriptorPool = gb->pool;
-	sai.descriptorSetCount = FRAME_LAG;
-	sai.pSetLayouts = layouts;
-	VK_CHECK(vkAllocateDescriptorSets(g->device, &sai, gb->sets));
+	TRY(vkutil_set_layout_create(g, binding_types, GB_B_COUNT, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT,
+				     &gb->set_layout));
+	TRY(vkutil_pipeline_layout_create(g, gb->set_layout, 0, 0, &gb->layout));
+	TRY(vkutil_pool_create(g, binding_types, GB_B_COUNT, FRAME_LAG, &gb->pool));
+	TRY(vkutil_sets_allocate(g, gb->pool, gb->set_layout, FRAME_LAG, gb->sets));
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
-		const uint32_t buf_of[GB_B_COUNT] = {
-			[GB_B_FRAME] = uniforms[f],       [GB_B_INSTANCES] = geo->instances[f],
+		const uint32_t res_of[GB_B_COUNT] = {
+			[GB_B_FRAME] = uniforms[f],        [GB_B_INSTANCES] = geo->instances[f],
 			[GB_B_MATERIALS] = geo->materials, [GB_B_POSITIONS] = geo->positions,
 			[GB_B_NORMALS] = geo->normals,     [GB_B_INDICES] = geo->indices,
 		};
-		VkWriteDescriptorSet w[GB_B_COUNT];
-		VkDescriptorBufferInfo bi[GB_B_COUNT];
-		for (uint32_t i = 0; i < GB_B_COUNT; i++) {
-			bi[i] = (VkDescriptorBufferInfo){gpumem_get(m, buf_of[i])->buffer, 0, VK_WHOLE_SIZE};
-			w[i] = (VkWriteDescriptorSet){VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-			w[i].dstSet = gb->sets[f];
-			w[i].dstBinding = i;
-			w[i].descriptorCount = 1;
-			w[i].descriptorType = b[i].descriptorType;
-			w[i].pBufferInfo = &bi[i];
-		}
-		vkUpdateDescriptorSets(g->device, GB_B_COUNT, w, 0, NULL);
+		vkutil_set_write_res(g, m, gb->sets[f], binding_types, GB_B_COUNT, res_of, VK_NULL_HANDLE);
 	}
 	return 0;
 }
@@ -186,9 +156,9 @@ static int
 pipeline_create(struct gbuffer *gb, struct gpu *g)
 {
 	VkShaderModule vs = VK_NULL_HANDLE, fs = VK_NULL_HANDLE;
-	int st = pt_shader_module(g, "gbuffer_vert", &vs);
+	int st = vkutil_shader_module(g, "gbuffer_vert", &vs);
 	if (st == 0)
-		st = pt_shader_module(g, "gbuffer_frag", &fs);
+		st = vkutil_shader_module(g, "gbuffer_frag", &fs);
 	VkBool32 moving = gb->moving;
 	VkSpecializationMapEntry entry = {0, 0, sizeof(VkBool32)};
 	VkSpecializationInfo spec = {1, &entry, sizeof(moving), &moving};

@@ -3,8 +3,8 @@
 
 #include "clock.h"
 #include "err.h"
-#include "pt.h"
 #include "shared.h"
+#include "vkutil.h"
 
 #include <string.h>
 #include <unistd.h>
@@ -113,6 +113,9 @@ import_buffer(struct present *p, uint32_t i)
 	return 0;
 }
 
+/* present.comp's set: the rendered image, the words it writes */
+static const VkDescriptorType binding_types[] = {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
+
 int
 present_create(struct present *p, struct renderer *r)
 {
@@ -127,52 +130,20 @@ present_create(struct present *p, struct renderer *r)
 	if (p->vkd)
 		TRY(vkd_create(p->vkd, gpumem_get(&r->gm, r->present_copy)->buffer));
 
-	VkDescriptorSetLayoutBinding b[2] = {
-		{0, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL},
-		{1, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL},
-	};
-	VkDescriptorSetLayoutCreateInfo lci = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-	lci.bindingCount = 2;
-	lci.pBindings = b;
-	VK_CHECK(vkCreateDescriptorSetLayout(g->device, &lci, &g->alloc, &p->set_layout));
-	VkPushConstantRange pc = {VK_SHADER_STAGE_COMPUTE_BIT, 0, 48};
-	VkPipelineLayoutCreateInfo plci = {VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-	plci.setLayoutCount = 1;
-	plci.pSetLayouts = &p->set_layout;
-	plci.pushConstantRangeCount = 1;
-	plci.pPushConstantRanges = &pc;
-	VK_CHECK(vkCreatePipelineLayout(g->device, &plci, &g->alloc, &p->layout));
-	TRY(pt_compute_pipeline(g, "present_comp", p->layout, NULL, &p->pipeline));
-
-	VkDescriptorPoolSize sizes[2] = {{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, KMS_BUFFERS_MAX},
-					 {VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, KMS_BUFFERS_MAX}};
-	VkDescriptorPoolCreateInfo pci = {VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-	pci.maxSets = KMS_BUFFERS_MAX;
-	pci.poolSizeCount = 2;
-	pci.pPoolSizes = sizes;
-	VK_CHECK(vkCreateDescriptorPool(g->device, &pci, &g->alloc, &p->pool));
-	VkDescriptorSetLayout layouts[KMS_BUFFERS_MAX] = {p->set_layout, p->set_layout, p->set_layout};
-	VkDescriptorSetAllocateInfo sai = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-	sai.descriptorPool = p->pool;
-	sai.descriptorSetCount = n;
-	sai.pSetLayouts = layouts;
-	VK_CHECK(vkAllocateDescriptorSets(g->device, &sai, p->sets));
+	TRY(vkutil_set_layout_create(g, binding_types, ARRAY_SIZE(binding_types), VK_SHADER_STAGE_COMPUTE_BIT,
+				     &p->set_layout));
+	TRY(vkutil_pipeline_layout_create(g, p->set_layout, sizeof(struct PresentPush), VK_SHADER_STAGE_COMPUTE_BIT,
+					  &p->layout));
+	TRY(vkutil_compute_pipeline(g, "present_comp", p->layout, NULL, &p->pipeline));
+	TRY(vkutil_pool_create(g, binding_types, ARRAY_SIZE(binding_types), KMS_BUFFERS_MAX, &p->pool));
+	TRY(vkutil_sets_allocate(g, p->pool, p->set_layout, n, p->sets));
 	for (uint32_t i = 0; i < n; i++) {
-		VkDescriptorImageInfo ii = {VK_NULL_HANDLE, gpumem_get(&r->gm, r->output)->view, VK_IMAGE_LAYOUT_GENERAL};
-		VkDescriptorBufferInfo bi = {p->route == PRESENT_ROUTE_IMPORT ? p->imported[i]
-									       : gpumem_get(&r->gm, r->present_copy)->buffer,
-					     0, VK_WHOLE_SIZE};
-		VkWriteDescriptorSet w[2] = {{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}, {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET}};
-		w[0].dstSet = w[1].dstSet = p->sets[i];
-		w[0].dstBinding = 0;
-		w[0].descriptorCount = 1;
-		w[0].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
-		w[0].pImageInfo = &ii;
-		w[1].dstBinding = 1;
-		w[1].descriptorCount = 1;
-		w[1].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-		w[1].pBufferInfo = &bi;
-		vkUpdateDescriptorSets(g->device, 2, w, 0, NULL);
+		const struct vkutil_desc d[ARRAY_SIZE(binding_types)] = {
+			{.view = gpumem_get(&r->gm, r->output)->view},
+			{.buffer = p->route == PRESENT_ROUTE_IMPORT ? p->imported[i]
+								    : gpumem_get(&r->gm, r->present_copy)->buffer},
+		};
+		vkutil_set_write(g, p->sets[i], binding_types, ARRAY_SIZE(binding_types), d);
 	}
 	VkCommandBufferAllocateInfo ai = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
 	ai.commandPool = r->cmd_pool;
@@ -194,18 +165,12 @@ record_scale(struct present *p, struct renderer *r, uint32_t i, uint32_t stride_
 	bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
 	VK_CHECK(vkBeginCommandBuffer(p->cmd, &bi));
 	/* the renderer's resolve wrote the output image in an earlier submission */
-	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-	mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-	mb.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
-	vkCmdPipelineBarrier(p->cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1,
-			     &mb, 0, NULL, 0, NULL);
-	vkCmdBindPipeline(p->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
-	vkCmdBindDescriptorSets(p->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->layout, 0, 1, &p->sets[i], 0, NULL);
-	uint32_t push[12] = {r->o.width, r->o.height, p->width, p->height, p->rect[0], p->rect[1], p->rect[2],
-			     p->rect[3], stride_words, swap_rb, or_mask, 0};
-	vkCmdPushConstants(p->cmd, p->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), push);
-	vkCmdDispatch(p->cmd, (p->width + PT_WORKGROUP_X - 1) / PT_WORKGROUP_X,
-		      (p->height + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y, 1);
+	vkutil_barrier(p->cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+		       VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT);
+	const struct PresentPush push = {{r->o.width, r->o.height, p->width, p->height},
+					 {p->rect[0], p->rect[1], p->rect[2], p->rect[3]},
+					 {stride_words, swap_rb, or_mask, 0}};
+	vkutil_dispatch(p->cmd, p->pipeline, p->layout, p->sets[i], &push, sizeof(push), p->width, p->height);
 	return 0;
 }
 
@@ -216,11 +181,8 @@ scale_to(struct present *p, struct renderer *r, uint32_t i)
 	struct gpu *g = p->g;
 	const struct kms_buffer *kb = kms_get_buffer(p->kms, i);
 	TRY(record_scale(p, r, i, p->route == PRESENT_ROUTE_IMPORT ? kb->stride / 4 : p->width, 0, 0));
-	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-	mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-	mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-	vkCmdPipelineBarrier(p->cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0,
-			     NULL, 0, NULL);
+	vkutil_barrier(p->cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+		       VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
 	VK_CHECK(vkEndCommandBuffer(p->cmd));
 	VkSubmitInfo si = {VK_STRUCTURE_TYPE_SUBMIT_INFO};
 	si.commandBufferCount = 1;

@@ -5,6 +5,7 @@
 #include "gpumem.h"
 #include "kms_select.h"
 #include "vkd_select.h"
+#include "vkutil.h"
 
 #include <fcntl.h>
 #include <stdio.h>
@@ -654,30 +655,17 @@ vkd_record_copy(struct vkd *v, VkCommandBuffer cmd, uint32_t image)
 {
 	/* the scale shader's words, and the acquired image out of whatever
 	 * layout presentation left it in (its contents are all overwritten) */
-	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-	mb.srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT;
-	mb.dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT;
-	VkImageMemoryBarrier ib = {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-	ib.srcAccessMask = 0;
-	ib.dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-	ib.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-	ib.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-	ib.srcQueueFamilyIndex = ib.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-	ib.image = v->images[image];
-	ib.subresourceRange = (VkImageSubresourceRange){VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
 	/* TRANSFER in the source stages: chains with the acquire semaphore's wait */
-	vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT,
-			     VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &mb, 0, NULL, 1, &ib);
-	VkBufferImageCopy region = {0};
-	region.imageSubresource = (VkImageSubresourceLayers){VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-	region.imageExtent = (VkExtent3D){v->width, v->height, 1};
-	vkCmdCopyBufferToImage(cmd, v->words, v->images[image], VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
-	ib.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-	ib.dstAccessMask = 0; /* the present's semaphore makes it visible */
-	ib.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-	ib.newLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
-	vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0, 0, NULL, 0,
-			     NULL, 1, &ib);
+	const VkPipelineStageFlags src = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT;
+	vkutil_barrier(cmd, src, VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
+	vkutil_image_barrier(cmd, v->images[image], VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, src, 0,
+			     VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT);
+	vkutil_copy_buffer_to_image(cmd, v->words, v->images[image], VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, v->width,
+				    v->height);
+	/* dst access 0: the present's semaphore makes it visible */
+	vkutil_image_barrier(cmd, v->images[image], VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+			     VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+			     VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, 0);
 }
 
 int

@@ -2,8 +2,8 @@
 #include "pt.h"
 
 #include "err.h"
-#include "shaders.h"
 #include "shared.h"
+#include "vkutil.h"
 
 #include <string.h>
 
@@ -14,38 +14,6 @@ static VkDeviceSize
 align_up(VkDeviceSize x, VkDeviceSize a)
 {
 	return (x + a - 1) / a * a;
-}
-
-int
-pt_shader_module(struct gpu *g, const char *name, VkShaderModule *out)
-{
-	const struct shader_code *sc = shader_find(name);
-	if (!sc)
-		return err_fail(FAUST_EXIT_VULKAN, "shader '%s' is not built in", name);
-	VkShaderModuleCreateInfo ci = {VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
-	ci.codeSize = sc->size;
-	ci.pCode = sc->words;
-	VK_CHECK(vkCreateShaderModule(g->device, &ci, &g->alloc, out));
-	return 0;
-}
-
-int
-pt_compute_pipeline(struct gpu *g, const char *name, VkPipelineLayout layout, const VkSpecializationInfo *spec,
-		    VkPipeline *out)
-{
-	VkShaderModule mod = VK_NULL_HANDLE;
-	TRY(pt_shader_module(g, name, &mod));
-	VkComputePipelineCreateInfo ci = {VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
-	ci.stage = (VkPipelineShaderStageCreateInfo){VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
-	ci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
-	ci.stage.module = mod;
-	ci.stage.pName = "main";
-	ci.stage.pSpecializationInfo = spec;
-	ci.layout = layout;
-	VkResult r = vkCreateComputePipelines(g->device, VK_NULL_HANDLE, 1, &ci, &g->alloc, out);
-	vkDestroyShaderModule(g->device, mod, &g->alloc); /* the pipeline keeps what it needs */
-	VK_CHECK(r);
-	return 0;
 }
 
 int
@@ -82,7 +50,7 @@ pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout
 	VkSpecializationInfo spec = {ARRAY_SIZE(entries), entries, sizeof(spec_data), spec_data};
 	int status = 0;
 	for (uint32_t i = 0; i < STAGE_COUNT && status == 0; i++) {
-		status = pt_shader_module(g, names[i], &mods[i]);
+		status = vkutil_shader_module(g, names[i], &mods[i]);
 		st[i] = (VkPipelineShaderStageCreateInfo){VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
 		st[i].stage = stages[i];
 		st[i].module = mods[i];

@@ -34,11 +34,5 @@ int pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout la
 void pt_record(struct pt *p, struct gpu *g, VkCommandBuffer cmd, VkPipelineLayout layout, VkDescriptorSet set,
 	       uint32_t width, uint32_t height);
 void pt_destroy(struct pt *p, struct gpu *g);
-/* Shader module from the baked-in table; fails if name is unknown. */
-int pt_shader_module(struct gpu *g, const char *name, VkShaderModule *out);
-/* A compute pipeline of a baked-in shader ("resolve_comp") with layout. */
-/* spec: specialization constants, or NULL */
-int pt_compute_pipeline(struct gpu *g, const char *name, VkPipelineLayout layout, const VkSpecializationInfo *spec,
-			VkPipeline *out);
 
 #endif

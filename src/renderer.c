@@ -3,16 +3,12 @@
 
 #include "err.h"
 #include "shared.h"
+#include "vkutil.h"
 
 #include <cglm/cglm.h>
 #include <cglm/clipspace/persp_rh_zo.h>
 #include <string.h>
 
-_Static_assert(sizeof(struct FrameUniforms) == SHARED_FRAME_UNIFORMS_SIZE, "FrameUniforms layout");
-_Static_assert(sizeof(struct InstanceData) == SHARED_INSTANCE_DATA_SIZE, "InstanceData layout");
-_Static_assert(sizeof(struct MaterialData) == SHARED_MATERIAL_DATA_SIZE, "MaterialData layout");
-_Static_assert(sizeof(struct LightHeader) == SHARED_LIGHT_HEADER_SIZE, "LightHeader layout");
-_Static_assert(sizeof(struct LightTri) == SHARED_LIGHT_TRI_SIZE, "LightTri layout");
 
 #define TIMESTAMPS_PER_SLOT (RENDER_TIMER_COUNT + 1)
 
@@ -161,22 +157,6 @@ commands_destroy(struct renderer *r)
 }
 
 /* >>upload: geometry, BLAS builds, image layouts; once */
-static void
-image_barrier(VkCommandBuffer cmd, VkImage img, VkImageLayout from, VkImageLayout to)
-{
-	VkImageMemoryBarrier b = {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-	b.srcAccessMask = 0;
-	b.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT;
-	b.oldLayout = from;
-	b.newLayout = to;
-	b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-	b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-	b.image = img;
-	b.subresourceRange = (VkImageSubresourceRange){VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-	vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0, 0, NULL, 0,
-			     NULL, 1, &b);
-}
-
 static int
 upload_create(struct renderer *r)
 {
@@ -187,117 +167,68 @@ upload_create(struct renderer *r)
 	for (uint32_t i = 0; i < r->gm.count; i++) {
 		struct gpumem_res *res = gpumem_get(&r->gm, i);
 		if (res->is_image && res->format != VK_FORMAT_D32_SFLOAT) /* depth: the render pass's */
-			image_barrier(cmd, res->image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL);
+			vkutil_image_barrier(cmd, res->image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL,
+					     VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
+					     VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
 	}
 	return gpu_end_once(r->g, r->cmd_pool, cmd);
 }
 
 /* >>descriptors: one layout for the path tracer and resolve (shared.h's B_*) */
+static const VkDescriptorType binding_types[B_COUNT] = {
+	[B_TLAS] = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR,
+	[B_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
+	[B_INSTANCES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_MATERIALS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_POSITIONS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_NORMALS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_INDICES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_RADIANCE] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_ACCUM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_ACCUM_C] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_OUTPUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_RESOLVED] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_STATS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_GB_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_GB_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_LIGHTS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_RADIANCE_IND] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_GB_DM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_GB_NI] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+};
+
+/* Slot f's set: what each binding points at. */
+static void
+set_write(struct renderer *r, uint32_t f)
+{
+	const uint32_t res_of[B_COUNT] = {
+		[B_FRAME] = r->uniforms[f],       [B_INSTANCES] = r->geo.instances[f],
+		[B_MATERIALS] = r->geo.materials, [B_POSITIONS] = r->geo.positions,
+		[B_NORMALS] = r->geo.normals,     [B_INDICES] = r->geo.indices,
+		[B_RADIANCE] = r->radiance,       [B_ACCUM] = r->accum,
+		[B_ACCUM_C] = r->accum_c,         [B_OUTPUT] = r->output,
+		[B_RESOLVED] = r->resolved,       [B_STATS] = r->stats[f],
+		[B_GB_ALBEDO] = r->gb.albedo,     [B_GB_EMISSION] = r->gb.emission,
+		[B_LIGHTS] = r->geo.lights,       [B_RADIANCE_IND] = r->radiance_ind,
+		[B_GB_DM] = r->gb.dm[f],          [B_GB_NI] = r->gb.ni[f],
+	};
+	vkutil_set_write_res(r->g, &r->gm, r->sets[f], binding_types, B_COUNT, res_of, r->ac.tlas[f]);
+}
+
 static int
 descriptors_create(struct renderer *r)
 {
 	struct gpu *g = r->g;
-	static const VkDescriptorType types[B_COUNT] = {
-		[B_TLAS] = VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR,
-		[B_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
-		[B_INSTANCES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-		[B_MATERIALS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-		[B_POSITIONS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-		[B_NORMALS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-		[B_INDICES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-		[B_RADIANCE] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-		[B_ACCUM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-		[B_ACCUM_C] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-		[B_OUTPUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-		[B_RESOLVED] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-		[B_STATS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-		[B_GB_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-		[B_GB_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-		[B_LIGHTS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-		[B_RADIANCE_IND] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-		[B_GB_DM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-		[B_GB_NI] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	};
-	VkDescriptorSetLayoutBinding b[B_COUNT];
-	for (uint32_t i = 0; i < B_COUNT; i++)
-		b[i] = (VkDescriptorSetLayoutBinding){i, types[i], 1,
-						      VK_SHADER_STAGE_RAYGEN_BIT_KHR |
-							      VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR |
-							      VK_SHADER_STAGE_MISS_BIT_KHR | VK_SHADER_STAGE_COMPUTE_BIT,
-						      NULL};
-	VkDescriptorSetLayoutCreateInfo lci = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-	lci.bindingCount = B_COUNT;
-	lci.pBindings = b;
-	VK_CHECK(vkCreateDescriptorSetLayout(g->device, &lci, &g->alloc, &r->set_layout));
-	VkPushConstantRange pc = {VK_SHADER_STAGE_COMPUTE_BIT, 0, 16};
-	VkPipelineLayoutCreateInfo plci = {VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-	plci.setLayoutCount = 1;
-	plci.pSetLayouts = &r->set_layout;
-	plci.pushConstantRangeCount = 1;
-	plci.pPushConstantRanges = &pc;
-	VK_CHECK(vkCreatePipelineLayout(g->device, &plci, &g->alloc, &r->layout));
-
-	VkDescriptorPoolSize sizes[] = {
-		{VK_DESCRIPTOR_TYPE_ACCELERATION_STRUCTURE_KHR, 0},
-		{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, 0},
-		{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 0},
-		{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, 0},
-	};
-	for (uint32_t i = 0; i < B_COUNT; i++)
-		for (uint32_t k = 0; k < ARRAY_SIZE(sizes); k++)
-			sizes[k].descriptorCount += sizes[k].type == types[i] ? FRAME_LAG : 0;
-	VkDescriptorPoolCreateInfo pci = {VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-	pci.maxSets = FRAME_LAG;
-	pci.poolSizeCount = ARRAY_SIZE(sizes);
-	pci.pPoolSizes = sizes;
-	VK_CHECK(vkCreateDescriptorPool(g->device, &pci, &g->alloc, &r->pool));
-	VkDescriptorSetLayout layouts[FRAME_LAG];
+	const VkShaderStageFlags stages = VK_SHADER_STAGE_RAYGEN_BIT_KHR | VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR |
+					  VK_SHADER_STAGE_MISS_BIT_KHR | VK_SHADER_STAGE_COMPUTE_BIT;
+	TRY(vkutil_set_layout_create(g, binding_types, B_COUNT, stages, &r->set_layout));
+	/* the resolve pass's push constants (pt.rgen has none) */
+	TRY(vkutil_pipeline_layout_create(g, r->set_layout, sizeof(struct ResolvePush), VK_SHADER_STAGE_COMPUTE_BIT,
+					  &r->layout));
+	TRY(vkutil_pool_create(g, binding_types, B_COUNT, FRAME_LAG, &r->pool));
+	TRY(vkutil_sets_allocate(g, r->pool, r->set_layout, FRAME_LAG, r->sets));
 	for (uint32_t f = 0; f < FRAME_LAG; f++)
-		layouts[f] = r->set_layout;
-	VkDescriptorSetAllocateInfo sai = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-	sai.descriptorPool = r->pool;
-	sai.descriptorSetCount = FRAME_LAG;
-	sai.pSetLayouts = layouts;
-	VK_CHECK(vkAllocateDescriptorSets(g->device, &sai, r->sets));
-
-	for (uint32_t f = 0; f < FRAME_LAG; f++) {
-		VkWriteDescriptorSet w[B_COUNT];
-		VkDescriptorBufferInfo bi[B_COUNT];
-		VkDescriptorImageInfo ii[B_COUNT];
-		VkWriteDescriptorSetAccelerationStructureKHR asw = {
-			VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET_ACCELERATION_STRUCTURE_KHR};
-		asw.accelerationStructureCount = 1;
-		asw.pAccelerationStructures = &r->ac.tlas[f];
-		const uint32_t buf_of[B_COUNT] = {
-			[B_FRAME] = r->uniforms[f], [B_INSTANCES] = r->geo.instances[f],
-			[B_MATERIALS] = r->geo.materials, [B_POSITIONS] = r->geo.positions,
-			[B_NORMALS] = r->geo.normals, [B_INDICES] = r->geo.indices,
-			[B_RADIANCE] = r->radiance, [B_ACCUM] = r->accum, [B_ACCUM_C] = r->accum_c,
-			[B_OUTPUT] = r->output, [B_RESOLVED] = r->resolved, [B_STATS] = r->stats[f],
-			[B_GB_ALBEDO] = r->gb.albedo, [B_GB_EMISSION] = r->gb.emission,
-			[B_LIGHTS] = r->geo.lights, [B_RADIANCE_IND] = r->radiance_ind,
-			[B_GB_DM] = r->gb.dm[f], [B_GB_NI] = r->gb.ni[f],
-		};
-		for (uint32_t i = 0; i < B_COUNT; i++) {
-			w[i] = (VkWriteDescriptorSet){VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-			w[i].dstSet = r->sets[f];
-			w[i].dstBinding = i;
-			w[i].descriptorCount = 1;
-			w[i].descriptorType = types[i];
-			if (i == B_TLAS) {
-				w[i].pNext = &asw;
-			} else if (types[i] == VK_DESCRIPTOR_TYPE_STORAGE_IMAGE) {
-				ii[i] = (VkDescriptorImageInfo){VK_NULL_HANDLE, gpumem_get(&r->gm, buf_of[i])->view,
-								VK_IMAGE_LAYOUT_GENERAL};
-				w[i].pImageInfo = &ii[i];
-			} else {
-				bi[i] = (VkDescriptorBufferInfo){gpumem_get(&r->gm, buf_of[i])->buffer, 0,
-								 VK_WHOLE_SIZE};
-				w[i].pBufferInfo = &bi[i];
-			}
-		}
-		vkUpdateDescriptorSets(g->device, B_COUNT, w, 0, NULL);
-	}
+		set_write(r, f);
 	return 0;
 }
 
@@ -324,7 +255,7 @@ pipelines_create(struct renderer *r)
 		.gbuffer = r->gb.traced,
 	};
 	TRY(pt_create(&r->pt, g, &r->gm, r->layout, &v));
-	TRY(pt_compute_pipeline(g, "resolve_comp", r->layout, NULL, &r->resolve_pipeline));
+	TRY(vkutil_compute_pipeline(g, "resolve_comp", r->layout, NULL, &r->resolve_pipeline));
 	return 0;
 }
 
@@ -466,17 +397,18 @@ write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
 	u->params[0] = r->o.exposure;
 }
 
+/* Between passes: what the src stages wrote (shader or transfer writes) before
+ * the dst stages read or write it (ray tracing, compute, fragment shaders;
+ * transfer reads for the readback). */
 static void
-compute_to_compute(VkCommandBuffer cmd, VkPipelineStageFlags src, VkPipelineStageFlags dst)
+pass_barrier(VkCommandBuffer cmd, VkPipelineStageFlags src, VkPipelineStageFlags dst)
 {
 	const VkPipelineStageFlags shaders = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
 					     VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR |
 					     VK_PIPELINE_STAGE_FRAGMENT_SHADER_BIT;
-	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-	mb.srcAccessMask = (src & shaders) ? VK_ACCESS_SHADER_WRITE_BIT : VK_ACCESS_TRANSFER_WRITE_BIT;
-	mb.dstAccessMask = ((dst & shaders) ? VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT : 0) |
-			   ((dst & VK_PIPELINE_STAGE_TRANSFER_BIT) ? VK_ACCESS_TRANSFER_READ_BIT : 0);
-	vkCmdPipelineBarrier(cmd, src, dst, 0, 1, &mb, 0, NULL, 0, NULL);
+	vkutil_barrier(cmd, src, (src & shaders) ? VK_ACCESS_SHADER_WRITE_BIT : VK_ACCESS_TRANSFER_WRITE_BIT, dst,
+		       ((dst & shaders) ? VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT : 0) |
+			       ((dst & VK_PIPELINE_STAGE_TRANSFER_BIT) ? VK_ACCESS_TRANSFER_READ_BIT : 0));
 }
 
 /* Waits for slot's previous frame and takes its timestamps. */
@@ -532,7 +464,7 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_ALL_GRAPHICS_BIT, r->queries, q0 + 1 + RENDER_TIMER_GBUFFER);
 
 	/* the previous frame's resolve may still read the radiance image */
-	compute_to_compute(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR);
+	pass_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR);
 	if (r->sv.test_map)
 		svgf_record_test_upload(&r->sv, &r->gm, cmd, r->radiance);
 	else
@@ -540,20 +472,17 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR, r->queries,
 			    q0 + 1 + RENDER_TIMER_TRACE);
 
-	compute_to_compute(cmd, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+	pass_barrier(cmd, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 	/* >>SVGF: temporal, variance, a-trous, remodulate (timestamps only in raw mode) */
 	const uint32_t sv_ts[SVGF_TIMER_COUNT] = {q0 + 1 + RENDER_TIMER_TEMPORAL, q0 + 1 + RENDER_TIMER_VARIANCE,
 						  q0 + 1 + RENDER_TIMER_ATROUS, q0 + 1 + RENDER_TIMER_REMODULATE};
 	svgf_record(&r->sv, cmd, slot, r->queries, sv_ts);
-	compute_to_compute(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
-	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->resolve_pipeline);
-	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->layout, 0, 1, &r->sets[slot], 0, NULL);
-	uint32_t push[4] = {r->o.accumulate ? 1u : 0u, 0, 0, 0};
-	vkCmdPushConstants(cmd, r->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), push);
-	vkCmdDispatch(cmd, (r->o.width + PT_WORKGROUP_X - 1) / PT_WORKGROUP_X,
-		      (r->o.height + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y, 1);
+	pass_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+	const struct ResolvePush push = {{r->o.accumulate ? 1u : 0u, 0, 0, 0}};
+	vkutil_dispatch(cmd, r->resolve_pipeline, r->layout, r->sets[slot], &push, sizeof(push), r->o.width,
+			r->o.height);
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, r->queries, q0 + 1 + RENDER_TIMER_RESOLVE);
-	compute_to_compute(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+	pass_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
 			   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT);
 	VK_CHECK(vkEndCommandBuffer(cmd));
 
@@ -571,14 +500,13 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 static void
 copy_image(VkCommandBuffer cmd, struct gpumem_res *img, struct gpumem_res *buf)
 {
-	VkBufferImageCopy c = {0};
-	c.imageSubresource = (VkImageSubresourceLayers){VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-	c.imageExtent = (VkExtent3D){img->width, img->height, 1};
-	vkCmdCopyImageToBuffer(cmd, img->image, VK_IMAGE_LAYOUT_GENERAL, buf->buffer, 1, &c);
+	vkutil_copy_image_to_buffer(cmd, img->image, buf->buffer, img->width, img->height);
+	vkutil_buffer_barrier(cmd, buf->buffer, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+			      VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
 }
 
 /* Waits for every frame, then copies ldr_image (if not UINT32_MAX) and
- * hdr_image to the readback buffers. */
+ * hdr_image to the readback buffers, for the host to read. */
 static int
 read_images(struct renderer *r, uint32_t ldr_image, uint32_t hdr_image)
 {
@@ -586,16 +514,11 @@ read_images(struct renderer *r, uint32_t ldr_image, uint32_t hdr_image)
 		TRY(wait_slot(r, f));
 	VkCommandBuffer cmd;
 	TRY(gpu_begin_once(r->g, r->cmd_pool, &cmd));
-	compute_to_compute(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR,
+	pass_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR,
 			   VK_PIPELINE_STAGE_TRANSFER_BIT);
 	if (ldr_image != UINT32_MAX)
 		copy_image(cmd, gpumem_get(&r->gm, ldr_image), gpumem_get(&r->gm, r->readback_ldr));
 	copy_image(cmd, gpumem_get(&r->gm, hdr_image), gpumem_get(&r->gm, r->readback_hdr));
-	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-	mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-	mb.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-	vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, NULL, 0,
-			     NULL);
 	return gpu_end_once(r->g, r->cmd_pool, cmd);
 }
 

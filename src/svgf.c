@@ -2,17 +2,12 @@
 #include "svgf.h"
 
 #include "err.h"
-#include "pt.h"
 #include "shared.h"
+#include "vkutil.h"
 
 #include <string.h>
 
 _Static_assert(SVGF_STEP_COUNT == SVGF_STEP_ATROUS0 + SV_MAX_ITERATIONS, "one set per a-trous iteration");
-
-struct svgf_push {
-	float p[4];    /* x colour alpha, y moments alpha */
-	uint32_t q[4]; /* x SV_FLAG_*, y a-trous step */
-};
 
 /* Channel c's images; names carry " indirect" for channel 1, so the
  * unsplit plan's names are unchanged. */
@@ -140,25 +135,7 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 				[SV_B_ALBEDO] = gb->albedo,     [SV_B_EMISSION] = gb->emission,
 				[SV_B_GEO] = s->geo,            [SV_B_IN2] = in2,
 			};
-			VkWriteDescriptorSet w[SV_B_COUNT];
-			VkDescriptorBufferInfo bi;
-			VkDescriptorImageInfo ii[SV_B_COUNT];
-			for (uint32_t i = 0; i < SV_B_COUNT; i++) {
-				struct gpumem_res *r = gpumem_get(m, res_of[i]);
-				w[i] = (VkWriteDescriptorSet){VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-				w[i].dstSet = ch->sets[f][step];
-				w[i].dstBinding = i;
-				w[i].descriptorCount = 1;
-				w[i].descriptorType = binding_types[i];
-				if (i == SV_B_FRAME) {
-					bi = (VkDescriptorBufferInfo){r->buffer, 0, VK_WHOLE_SIZE};
-					w[i].pBufferInfo = &bi;
-				} else {
-					ii[i] = (VkDescriptorImageInfo){VK_NULL_HANDLE, r->view, VK_IMAGE_LAYOUT_GENERAL};
-					w[i].pImageInfo = &ii[i];
-				}
-			}
-			vkUpdateDescriptorSets(g->device, SV_B_COUNT, w, 0, NULL);
+			vkutil_set_write_res(g, m, ch->sets[f][step], binding_types, SV_B_COUNT, res_of, VK_NULL_HANDLE);
 		}
 	}
 }
@@ -167,39 +144,13 @@ static int
 descriptors_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
 		   const uint32_t uniforms[FRAME_LAG])
 {
-	VkDescriptorSetLayoutBinding b[SV_B_COUNT];
-	for (uint32_t i = 0; i < SV_B_COUNT; i++)
-		b[i] = (VkDescriptorSetLayoutBinding){i, binding_types[i], 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL};
-	VkDescriptorSetLayoutCreateInfo lci = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-	lci.bindingCount = SV_B_COUNT;
-	lci.pBindings = b;
-	VK_CHECK(vkCreateDescriptorSetLayout(g->device, &lci, &g->alloc, &s->set_layout));
-	VkPushConstantRange pc = {VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(struct svgf_push)};
-	VkPipelineLayoutCreateInfo plci = {VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-	plci.setLayoutCount = 1;
-	plci.pSetLayouts = &s->set_layout;
-	plci.pushConstantRangeCount = 1;
-	plci.pPushConstantRanges = &pc;
-	VK_CHECK(vkCreatePipelineLayout(g->device, &plci, &g->alloc, &s->layout));
-	const uint32_t per_channel = FRAME_LAG * SVGF_STEP_COUNT, sets = s->channels * per_channel;
-	VkDescriptorPoolSize sizes[] = {
-		{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, sets},
-		{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, (SV_B_COUNT - 1) * sets},
-	};
-	VkDescriptorPoolCreateInfo pci = {VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-	pci.maxSets = sets;
-	pci.poolSizeCount = ARRAY_SIZE(sizes);
-	pci.pPoolSizes = sizes;
-	VK_CHECK(vkCreateDescriptorPool(g->device, &pci, &g->alloc, &s->pool));
-	VkDescriptorSetLayout layouts[FRAME_LAG * SVGF_STEP_COUNT];
-	for (uint32_t i = 0; i < per_channel; i++)
-		layouts[i] = s->set_layout;
+	TRY(vkutil_set_layout_create(g, binding_types, SV_B_COUNT, VK_SHADER_STAGE_COMPUTE_BIT, &s->set_layout));
+	TRY(vkutil_pipeline_layout_create(g, s->set_layout, sizeof(struct SvgfPush), VK_SHADER_STAGE_COMPUTE_BIT,
+					  &s->layout));
+	const uint32_t per_channel = FRAME_LAG * SVGF_STEP_COUNT;
+	TRY(vkutil_pool_create(g, binding_types, SV_B_COUNT, s->channels * per_channel, &s->pool));
 	for (uint32_t c = 0; c < s->channels; c++) {
-		VkDescriptorSetAllocateInfo sai = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-		sai.descriptorPool = s->pool;
-		sai.descriptorSetCount = per_channel;
-		sai.pSetLayouts = layouts;
-		VK_CHECK(vkAllocateDescriptorSets(g->device, &sai, &s->ch[c].sets[0][0]));
+		TRY(vkutil_sets_allocate(g, s->pool, s->set_layout, per_channel, &s->ch[c].sets[0][0]));
 		channel_sets_write(s, g, m, gb, c, uniforms);
 	}
 	return 0;
@@ -231,29 +182,19 @@ svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffe
 	const VkBool32 sigma_n_paper = s->o.sigma_n == SV_SIGMA_N;
 	const VkSpecializationMapEntry entry = {SV_SC_SIGMA_N_PAPER, 0, sizeof(VkBool32)};
 	const VkSpecializationInfo spec = {1, &entry, sizeof(sigma_n_paper), &sigma_n_paper};
-	TRY(pt_compute_pipeline(g, "svgf_temporal_comp", s->layout, &spec, &s->temporal));
-	TRY(pt_compute_pipeline(g, "svgf_remodulate_comp", s->layout, &spec, &s->remodulate));
+	TRY(vkutil_compute_pipeline(g, "svgf_temporal_comp", s->layout, &spec, &s->temporal));
+	TRY(vkutil_compute_pipeline(g, "svgf_remodulate_comp", s->layout, &spec, &s->remodulate));
 	if (s->o.mode == SVGF_MODE_SVGF) {
-		TRY(pt_compute_pipeline(g, "svgf_variance_comp", s->layout, &spec, &s->variance));
-		TRY(pt_compute_pipeline(g, "svgf_atrous_comp", s->layout, &spec, &s->atrous));
+		TRY(vkutil_compute_pipeline(g, "svgf_variance_comp", s->layout, &spec, &s->variance));
+		TRY(vkutil_compute_pipeline(g, "svgf_atrous_comp", s->layout, &spec, &s->atrous));
 	}
 	return 0;
 }
 
 static void
-barrier(VkCommandBuffer cmd, VkPipelineStageFlags src, VkAccessFlags src_access, VkPipelineStageFlags dst,
-	VkAccessFlags dst_access)
-{
-	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-	mb.srcAccessMask = src_access;
-	mb.dstAccessMask = dst_access;
-	vkCmdPipelineBarrier(cmd, src, dst, 0, 1, &mb, 0, NULL, 0, NULL);
-}
-
-static void
 compute_barrier(VkCommandBuffer cmd)
 {
-	barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
+	vkutil_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_WRITE_BIT,
 		VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
 }
 
@@ -262,26 +203,18 @@ svgf_record_test_upload(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, u
 {
 	const VkPipelineStageFlags sh = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
 					VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR;
-	barrier(cmd, sh, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+	vkutil_barrier(cmd, sh, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
 		VK_ACCESS_TRANSFER_WRITE_BIT);
-	struct gpumem_res *img = gpumem_get(m, radiance);
-	VkBufferImageCopy c = {0};
-	c.imageSubresource = (VkImageSubresourceLayers){VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-	c.imageExtent = (VkExtent3D){s->width, s->height, 1};
-	vkCmdCopyBufferToImage(cmd, gpumem_get(m, s->test_staging)->buffer, img->image, VK_IMAGE_LAYOUT_GENERAL, 1,
-			       &c);
-	barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, sh,
+	vkutil_copy_buffer_to_image(cmd, gpumem_get(m, s->test_staging)->buffer, gpumem_get(m, radiance)->image,
+				    VK_IMAGE_LAYOUT_GENERAL, s->width, s->height);
+	vkutil_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, sh,
 		VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
 }
 
 static void
-dispatch(struct svgf *s, VkCommandBuffer cmd, VkPipeline pipe, VkDescriptorSet set, const struct svgf_push *p)
+dispatch(struct svgf *s, VkCommandBuffer cmd, VkPipeline pipe, VkDescriptorSet set, const struct SvgfPush *p)
 {
-	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipe);
-	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, s->layout, 0, 1, &set, 0, NULL);
-	vkCmdPushConstants(cmd, s->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(*p), p);
-	vkCmdDispatch(cmd, (s->width + PT_WORKGROUP_X - 1) / PT_WORKGROUP_X,
-		      (s->height + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y, 1);
+	vkutil_dispatch(cmd, pipe, s->layout, set, p, sizeof(*p), s->width, s->height);
 }
 
 /* readback: copies image src to dst between compute passes */
@@ -290,7 +223,7 @@ snapshot(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t src, ui
 {
 	const VkPipelineStageFlags sh = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
 					VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR | VK_PIPELINE_STAGE_TRANSFER_BIT;
-	barrier(cmd, sh, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+	vkutil_barrier(cmd, sh, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
 		VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT);
 	VkImageCopy c = {0};
 	c.srcSubresource = (VkImageSubresourceLayers){VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
@@ -298,7 +231,7 @@ snapshot(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t src, ui
 	c.extent = (VkExtent3D){s->width, s->height, 1};
 	vkCmdCopyImage(cmd, gpumem_get(m, src)->image, VK_IMAGE_LAYOUT_GENERAL, gpumem_get(m, dst)->image,
 		       VK_IMAGE_LAYOUT_GENERAL, 1, &c);
-	barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
+	vkutil_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
 		VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
 }
 
@@ -320,7 +253,7 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	 * (they share only the read-only G-buffer; channel 0 writes SV_B_GEO).
 	 * p.z, p.w: sigma_z, sigma_l; q.z: sigma_n's bits (the shader squares
 	 * 7 times for the paper's 128, else calls pow) */
-	struct svgf_push p = {{s->o.color_alpha, s->o.moments_alpha, s->o.sigma_z, s->o.sigma_l}, {0, 0, 0, 0}};
+	struct SvgfPush p = {{s->o.color_alpha, s->o.moments_alpha, s->o.sigma_z, s->o.sigma_l}, {0, 0, 0, 0}};
 	memcpy(&p.q[2], &s->o.sigma_n, sizeof(float));
 	uint32_t temporal_flags = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) |
 				  (!svgf || s->o.history_tap == 0 ? SV_FLAG_WRITE_HIST : 0);
@@ -367,16 +300,13 @@ svgf_read(struct svgf *s, struct gpu *g, struct gpumem *m, VkCommandPool pool, u
 		return err_fail(FAUST_EXIT_USAGE, "svgf_read needs the test hook or readback");
 	VkCommandBuffer cmd;
 	TRY(gpu_begin_once(g, pool, &cmd));
-	barrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+	vkutil_barrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
 		VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT);
 	struct gpumem_res *img = gpumem_get(m, image);
-	VkBufferImageCopy c = {0};
-	c.imageSubresource = (VkImageSubresourceLayers){VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-	c.imageExtent = (VkExtent3D){img->width, img->height, 1};
-	vkCmdCopyImageToBuffer(cmd, img->image, VK_IMAGE_LAYOUT_GENERAL, gpumem_get(m, s->test_readback)->buffer, 1,
-			       &c);
-	barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_HOST_BIT,
-		VK_ACCESS_HOST_READ_BIT);
+	VkBuffer buf = gpumem_get(m, s->test_readback)->buffer;
+	vkutil_copy_image_to_buffer(cmd, img->image, buf, img->width, img->height);
+	vkutil_buffer_barrier(cmd, buf, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+			      VK_PIPELINE_STAGE_HOST_BIT, VK_ACCESS_HOST_READ_BIT);
 	TRY(gpu_end_once(g, pool, cmd));
 	*out = gpumem_get(m, s->test_readback)->map;
 	return 0;
