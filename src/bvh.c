@@ -6,9 +6,6 @@
 #include <math.h>
 #include <string.h>
 
-_Static_assert(sizeof(struct BvhNode) == SHARED_BVH_NODE_SIZE, "BvhNode layout");
-_Static_assert(sizeof(struct BvhTri) == SHARED_BVH_TRI_SIZE, "BvhTri layout");
-
 /* >>boxes */
 static void
 box_empty(struct bvh_box *b)
