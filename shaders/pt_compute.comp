@@ -3,9 +3,10 @@
 // (bvh.h): pt_shade.glsl's shading with a software traversal, for devices
 // without ray tracing pipelines and where it is faster (lavapipe). One
 // invocation a pixel, 16x16 groups.
-// Traversal: the top level over instance boxes, then the instance's mesh
-// tree with the ray in object space (the inverse model matrix: t keeps its
-// meaning); both children's boxes come with their parent, the nearer child
+// Traversal: the top level over the moving instances' boxes and the static
+// world tree, then that tree (world space) or the instance's mesh tree with
+// the ray in object space (the inverse model matrix: t keeps its meaning);
+// both children's boxes come with their parent, the nearer child
 // is visited first and the farther one stacked. Triangles: Moeller-Trumbore
 // with PT_TRI_EPS of barycentric slack. Shadow rays stop at the first hit.
 #extension GL_GOOGLE_include_directive : require
@@ -60,8 +61,9 @@ bool leaf_test(uint first, uint count, uint inst, vec3 o, vec3 d, bool any_hit, 
 		float t = dot(tr.e2.xyz, qv) * inv_det;
 		// a zero determinant gives inf/NaN: every comparison below fails
 		if (bu >= -PT_TRI_EPS && bv >= -PT_TRI_EPS && bu + bv <= 1.0 + PT_TRI_EPS && t > 0.0 && t < h.t) {
+			uint ti = floatBitsToUint(tr.e1.w); // the world tree names each triangle's instance
 			h.t = t;
-			h.inst = inst;
+			h.inst = ti == ~0u ? inst : ti;
 			h.prim = floatBitsToUint(tr.v0.w);
 			h.uv = vec2(bu, bv);
 			if (any_hit)
@@ -114,9 +116,12 @@ bool blas_trace(uint root, uint inst, vec3 o, vec3 d, bool any_hit, inout Hit h)
 	}
 }
 
-// Enters instance inst (mesh tree at root): the ray into object space.
+// Enters instance inst (mesh tree at root): the ray into object space; the
+// world tree (inst ~0u) is in world space already.
 bool instance_trace(uint inst, uint root, vec3 o, vec3 d, bool any_hit, inout Hit h)
 {
+	if (inst == ~0u)
+		return blas_trace(root, inst, o, d, any_hit, h);
 	// normal_model = transpose(inverse(model)): v * normal_model = inverse(model) * v
 	mat4 nm = instances[inst].normal_model;
 	vec3 oo = (vec4(o, 1.0) * nm).xyz, od = (vec4(d, 0.0) * nm).xyz;

@@ -11,6 +11,7 @@ enum { COLS = RENDER_TIMER_COUNT + 1, WARMUP = 3 };
 
 struct bench_result {
 	uint32_t mode;
+	uint32_t tracer;   /* enum gpu_tracer */
 	uint32_t frames;
 	double med[COLS], lo[COLS], hi[COLS]; /* per pass, then the whole frame */
 	double rays_per_frame;
@@ -19,6 +20,7 @@ struct bench_result {
 };
 
 static const char *const mode_names[] = {"raw", "temporal", "svgf"};
+static const char *const tracer_names[] = {"auto", "pipeline", "compute", "both"}; /* enum gpu_tracer */
 
 static int
 cmp_double(const void *a, const void *b)
@@ -27,50 +29,79 @@ cmp_double(const void *a, const void *b)
 	return (x > y) - (x < y);
 }
 
+/* One renderer's samples: --frames frames of per-pass times. */
+struct run {
+	struct renderer r;
+	double *ms; /* COLS x frames */
+	double ray_sum;
+	uint32_t got;
+};
+
+/* Takes r's last completed frame (after warm-up) into its samples. */
+static void
+take_sample(struct run *u, uint32_t f, uint32_t n)
+{
+	if (f < WARMUP + FRAME_LAG || !u->r.timing_ready || u->got >= n)
+		return;
+	double total = 0;
+	for (uint32_t k = 0; k < RENDER_TIMER_COUNT; k++) {
+		u->ms[(size_t)k * n + u->got] = u->r.last_ms[k];
+		total += u->r.last_ms[k];
+	}
+	u->ms[(size_t)RENDER_TIMER_COUNT * n + u->got] = total;
+	u->ray_sum += (double)u->r.last_rays;
+	u->got++;
+}
+
+static void
+summarize(struct run *u, uint32_t n, uint32_t mode, uint32_t tracer, struct bench_result *out)
+{
+	memset(out, 0, sizeof(*out));
+	out->mode = mode;
+	out->tracer = tracer;
+	out->frames = u->got;
+	for (uint32_t k = 0; k < COLS; k++) {
+		double *v = u->ms + (size_t)k * n;
+		qsort(v, u->got, sizeof(double), cmp_double);
+		out->med[k] = v[u->got / 2];
+		out->lo[k] = v[0];
+		out->hi[k] = v[u->got - 1];
+	}
+	out->rays_per_frame = u->ray_sum / u->got;
+	out->mrays_per_s = out->rays_per_frame / (out->med[RENDER_TIMER_TRACE] * 1e-3) / 1e6;
+	out->fps = 1000.0 / out->med[RENDER_TIMER_COUNT];
+}
+
+/* mode with each of tracers[nt] side by side: one renderer each, their
+ * frames interleaved (A, B, A, B, ...) so a shared machine's load falls on
+ * both alike. */
 static int
 bench_mode(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s, uint32_t mode,
-	   struct bench_result *out)
+	   const uint32_t *tracers, uint32_t nt, struct bench_result *out)
 {
 	arena_temp t = arena_temp_begin(&m->permanent);
-	struct render_options o = c->render;
-	o.mode = mode;
-	struct renderer r;
-	TRY(renderer_create(&r, g, m, s, &o));
-	uint32_t n = c->frames;
-	double *ms = arena_push(&m->permanent, double, (size_t)n * COLS);
-	double ray_sum = 0;
-	uint32_t got = 0;
+	struct run *runs = arena_push(&m->permanent, struct run, nt);
+	uint32_t n = c->frames, made = 0;
 	int st = 0;
-	for (uint32_t f = 0; got < n && st == 0; f++) {
-		st = renderer_frame(&r, f * s->time_step, f ? (f - 1) * s->time_step : 0);
-		/* renderer_frame waited for the frame FRAME_LAG back: its timings */
-		if (st != 0 || f < WARMUP + FRAME_LAG || !r.timing_ready)
-			continue;
-		double total = 0;
-		for (uint32_t k = 0; k < RENDER_TIMER_COUNT; k++) {
-			ms[(size_t)k * n + got] = r.last_ms[k];
-			total += r.last_ms[k];
-		}
-		ms[(size_t)RENDER_TIMER_COUNT * n + got] = total;
-		ray_sum += (double)r.last_rays;
-		got++;
+	for (; made < nt && st == 0; made++) {
+		struct render_options o = c->render;
+		o.mode = mode;
+		o.tracer = tracers[made];
+		runs[made].ms = arena_push(&m->permanent, double, (size_t)n * COLS);
+		st = renderer_create(&runs[made].r, g, m, s, &o);
+		if (st != 0)
+			break;
 	}
-	renderer_destroy(&r);
-	if (st == 0) {
-		memset(out, 0, sizeof(*out));
-		out->mode = mode;
-		out->frames = got;
-		for (uint32_t k = 0; k < COLS; k++) {
-			double *v = ms + (size_t)k * n;
-			qsort(v, got, sizeof(double), cmp_double);
-			out->med[k] = v[got / 2];
-			out->lo[k] = v[0];
-			out->hi[k] = v[got - 1];
+	for (uint32_t f = 0; st == 0 && runs[nt - 1].got < n; f++)
+		for (uint32_t i = 0; i < nt && st == 0; i++) {
+			st = renderer_frame(&runs[i].r, f * s->time_step, f ? (f - 1) * s->time_step : 0);
+			/* renderer_frame waited for the frame FRAME_LAG back: its timings */
+			take_sample(&runs[i], f, n);
 		}
-		out->rays_per_frame = ray_sum / got;
-		out->mrays_per_s = out->rays_per_frame / (out->med[RENDER_TIMER_TRACE] * 1e-3) / 1e6;
-		out->fps = 1000.0 / out->med[RENDER_TIMER_COUNT];
-	}
+	for (uint32_t i = made; i-- > 0;)
+		renderer_destroy(&runs[i].r);
+	for (uint32_t i = 0; st == 0 && i < nt; i++)
+		summarize(&runs[i], n, mode, runs[i].r.tracer, &out[i]);
 	arena_temp_end(t);
 	return st;
 }
@@ -95,7 +126,8 @@ pass_runs(uint32_t mode, uint32_t k)
 static void
 print_table(const struct bench_result *b)
 {
-	printf("\nmode %s: %u frames after %u warm-up\n", mode_names[b->mode], b->frames, (unsigned)WARMUP);
+	printf("\nmode %s, %s tracer: %u frames after %u warm-up\n", mode_names[b->mode], tracer_names[b->tracer],
+	       b->frames, (unsigned)WARMUP);
 	printf("  %-11s %10s %10s %10s\n", "pass", "median ms", "min ms", "max ms");
 	for (uint32_t k = 0; k < COLS; k++) {
 		if (k < RENDER_TIMER_COUNT && !pass_runs(b->mode, k))
@@ -116,8 +148,8 @@ print_json(const struct cli *c, const struct gpu *g, const struct scene *s, cons
 	       g->props.deviceName, s->name, c->render.width, c->render.height, c->render.spp, c->render.bounces,
 	       c->render.gbuffer == GBUFFER_TRACE ? "trace" : "raster");
 	for (uint32_t i = 0; i < n; i++) {
-		printf("%s{\"mode\": \"%s\", \"frames\": %u, \"passes\": {", i ? ", " : "", mode_names[b[i].mode],
-		       b[i].frames);
+		printf("%s{\"mode\": \"%s\", \"tracer\": \"%s\", \"frames\": %u, \"passes\": {", i ? ", " : "",
+		       mode_names[b[i].mode], tracer_names[b[i].tracer], b[i].frames);
 		bool first = true;
 		for (uint32_t k = 0; k < RENDER_TIMER_COUNT; k++) {
 			if (!pass_runs(b[i].mode, k))
@@ -137,13 +169,17 @@ bench_run(struct cli *c, struct mem *m, struct gpu *g)
 {
 	struct scene s;
 	TRY(scene_open(&m->permanent, c->scene, &s));
-	struct bench_result res[3];
+	/* --tracer both: pipeline and compute side by side (the device has ray tracing) */
+	const uint32_t both[2] = {GPU_TRACER_PIPELINE, GPU_TRACER_COMPUTE};
+	uint32_t one[1] = {c->render.tracer}, nt = c->render.tracer == GPU_TRACER_BOTH ? 2 : 1;
+	const uint32_t *tracers = nt == 2 ? both : one;
+	struct bench_result res[3 * 2];
 	uint32_t n = 0;
-	if (cli_given(c, "--mode")) {
-		TRY(bench_mode(c, m, g, &s, c->render.mode, &res[n++]));
-	} else {
-		for (uint32_t mode = SVGF_MODE_RAW; mode <= SVGF_MODE_SVGF; mode++)
-			TRY(bench_mode(c, m, g, &s, mode, &res[n++]));
+	for (uint32_t mode = SVGF_MODE_RAW; mode <= SVGF_MODE_SVGF; mode++) {
+		if (cli_given(c, "--mode") && mode != c->render.mode)
+			continue;
+		TRY(bench_mode(c, m, g, &s, mode, tracers, nt, &res[n]));
+		n += nt;
 	}
 	if (c->json) {
 		print_json(c, g, &s, res, n);
@@ -154,10 +190,16 @@ bench_run(struct cli *c, struct mem *m, struct gpu *g)
 	       c->render.gbuffer == GBUFFER_TRACE ? "traced" : "raster");
 	for (uint32_t i = 0; i < n; i++)
 		print_table(&res[i]);
-	/* the reference renderer's table */
-	printf("\n  %-10s %10s %10s %12s\n", "mode", "fps", "frame ms", "vs raw");
+	/* the reference renderer's table, per tracer */
+	printf("\n  %-10s %-9s %10s %10s %12s\n", "mode", "tracer", "fps", "frame ms", "vs raw");
 	for (uint32_t i = n; i-- > 0;)
-		printf("  %-10s %10.2f %10.3f %11.2fx\n", mode_names[res[i].mode], res[i].fps,
-		       res[i].med[RENDER_TIMER_COUNT], res[i].fps / res[0].fps);
+		printf("  %-10s %-9s %10.2f %10.3f %11.2fx\n", mode_names[res[i].mode], tracer_names[res[i].tracer],
+		       res[i].fps, res[i].med[RENDER_TIMER_COUNT], res[i].fps / res[i % nt].fps);
+	if (nt == 2) {
+		printf("\n  compute vs pipeline, interleaved frames (trace pass rays/s):");
+		for (uint32_t i = 0; i < n; i += 2)
+			printf(" %s %.2fx", mode_names[res[i].mode], res[i + 1].mrays_per_s / res[i].mrays_per_s);
+		printf("\n");
+	}
 	return 0;
 }

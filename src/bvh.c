@@ -90,7 +90,8 @@ struct builder {
 	uint32_t node_count;
 	uint32_t leaf_max;
 	uint32_t sah_depth;
-	const uint32_t *roots; /* top level: leaf count = roots[instance] + 1; NULL: bottom level */
+	const uint32_t *roots; /* top level: leaf count = roots[prim] + 1; NULL: bottom level */
+	const uint32_t *ids;   /* top level: leaf child = ids[prim] (an instance, or BVH_ANY_INSTANCE) */
 	uint32_t depth;
 	double sah;            /* sum of area * cost over the tree (divided by the root's area at the end) */
 };
@@ -257,8 +258,9 @@ emit_leaf(struct builder *bd, const struct task *t)
 {
 	uint32_t child = t->begin, count = t->end - t->begin;
 	if (bd->roots) {
-		child = bd->ord[t->begin]; /* top level: one instance a leaf */
-		count = bd->roots[child] + 1;
+		uint32_t prim = bd->ord[t->begin]; /* top level: one instance a leaf */
+		child = bd->ids[prim];
+		count = bd->roots[prim] + 1;
 	}
 	uint32_t parent = t->parent, side = t->side;
 	if (parent == UINT32_MAX) {
@@ -315,37 +317,152 @@ build_tree(struct builder *bd, uint32_t n, struct task *stack)
 }
 
 /* >>bottom level */
+/* Triangle t's box and centroid from three positions. */
 static void
-tri_prims(const struct scene_mesh *m, struct bvh_box *box, float *cen, uint32_t *ord)
+tri_prim(const float *p0, const float *p1, const float *p2, struct bvh_box *box, float *cen)
 {
-	for (uint32_t t = 0; t < m->triangle_count; t++) {
-		box_empty(&box[t]);
-		for (uint32_t j = 0; j < 3; j++) {
-			const float *p = &m->positions[m->indices[t * 3u + j] * 3u];
-			struct bvh_box pt = {{p[0], p[1], p[2]}, {p[0], p[1], p[2]}};
-			box_grow(&box[t], &pt);
-		}
-		for (uint32_t k = 0; k < 3; k++)
-			cen[t * 3u + k] = 0.5f * (box[t].lo[k] + box[t].hi[k]);
-		ord[t] = t;
+	const float *p[3] = {p0, p1, p2};
+	box_empty(box);
+	for (int j = 0; j < 3; j++) {
+		struct bvh_box pt = {{p[j][0], p[j][1], p[j][2]}, {p[j][0], p[j][1], p[j][2]}};
+		box_grow(box, &pt);
 	}
+	for (int k = 0; k < 3; k++)
+		cen[k] = 0.5f * (box->lo[k] + box->hi[k]);
 }
 
 static void
-tri_records(const struct scene_mesh *m, const uint32_t *ord, struct BvhTri *out)
+tri_record(const float *p0, const float *p1, const float *p2, uint32_t prim, uint32_t inst, struct BvhTri *r)
 {
-	for (uint32_t i = 0; i < m->triangle_count; i++) {
-		const uint32_t *tri = &m->indices[ord[i] * 3u];
-		const float *p0 = &m->positions[tri[0] * 3u], *p1 = &m->positions[tri[1] * 3u],
-			    *p2 = &m->positions[tri[2] * 3u];
-		struct BvhTri *r = &out[i];
-		memset(r, 0, sizeof(*r));
-		for (int k = 0; k < 3; k++) {
-			r->v0[k] = p0[k];
-			r->e1[k] = p1[k] - p0[k];
-			r->e2[k] = p2[k] - p0[k];
+	memset(r, 0, sizeof(*r));
+	for (int k = 0; k < 3; k++) {
+		r->v0[k] = p0[k];
+		r->e1[k] = p1[k] - p0[k];
+		r->e2[k] = p2[k] - p0[k];
+	}
+	set_bits(&r->v0[3], prim);
+	set_bits(&r->e1[3], inst);
+}
+
+/* The triangles one tree is built over: a mesh in object space, or the
+ * flattened static instances in world space (triangle t: corners
+ * world[3t..3t+2], mesh triangle prim[t] of instance inst[t]). */
+struct tri_source {
+	const struct scene *s;
+	int32_t mesh;          /* >= 0: this mesh; -1: the static world */
+	float (*world)[3];
+	const uint32_t *prim, *inst;
+	uint32_t count;
+};
+
+static void
+source_corners(const struct tri_source *src, uint32_t t, uint32_t *prim, uint32_t *inst, const float *p[3])
+{
+	if (src->mesh >= 0) {
+		const struct scene_mesh *m = &src->s->meshes[src->mesh];
+		for (int j = 0; j < 3; j++)
+			p[j] = &m->positions[m->indices[t * 3u + (uint32_t)j] * 3u];
+		*prim = t;
+		*inst = BVH_ANY_INSTANCE;
+		return;
+	}
+	for (int j = 0; j < 3; j++)
+		p[j] = src->world[t * 3u + (uint32_t)j];
+	*prim = src->prim[t];
+	*inst = src->inst[t];
+}
+
+/* Builds one tree over src into nodes (from index node_base) and tris
+ * (from tri_base); returns its node count and depth. */
+static void
+build_source(const struct tri_source *src, struct bvh_box *box, float *cen, uint32_t *ord, struct task *stack,
+	     struct BvhNode *nodes, uint32_t node_base, struct BvhTri *tris, uint32_t tri_base, struct bvh_mesh *out)
+{
+	struct builder bd = {box, cen, ord, nodes + node_base, 0, BVH_LEAF_MAX, BVH_SAH_DEPTH, NULL, NULL, 0, 0.0};
+	out->root = node_base;
+	out->sah = 0;
+	if (src->count == 0) {
+		node_set_empty(&bd.nodes[0], 0);
+		node_set_empty(&bd.nodes[0], 1);
+		bd.node_count = 1;
+	} else {
+		for (uint32_t t = 0; t < src->count; t++) {
+			uint32_t prim, inst;
+			const float *p[3];
+			source_corners(src, t, &prim, &inst, p);
+			tri_prim(p[0], p[1], p[2], &box[t], &cen[t * 3u]);
+			ord[t] = t;
 		}
-		set_bits(&r->v0[3], ord[i]);
+		build_tree(&bd, src->count, stack);
+		for (uint32_t i = 0; i < src->count; i++) {
+			uint32_t prim, inst;
+			const float *p[3];
+			source_corners(src, ord[i], &prim, &inst, p);
+			tri_record(p[0], p[1], p[2], prim, inst, &tris[tri_base + i]);
+		}
+		struct bvh_box root;
+		range_box(&bd, 0, src->count, &root);
+		float ra = box_area(&root);
+		out->sah = ra > 0 ? (float)(bd.sah / (double)ra) : 0.0f;
+		out->box = root;
+	}
+	/* leaves point at tree-relative triangles, inner children at
+	 * tree-relative nodes: make both global (an empty child stays 0) */
+	for (uint32_t k = 0; k < bd.node_count; k++)
+		for (int side = 0; side < 2; side++) {
+			uint32_t child = bvh_child(&bd.nodes[k], side), count = bvh_child_count(&bd.nodes[k], side);
+			float *w = side ? &bd.nodes[k].lo_r[3] : &bd.nodes[k].lo_l[3];
+			if (count != 0)
+				set_bits(w, child + tri_base);
+			else if (child != 0)
+				set_bits(w, child + node_base);
+		}
+	out->node_count = bd.node_count;
+	out->depth = bd.depth;
+}
+
+/* Which instances go into the static world tree: those that never move,
+ * unless their mesh is big and instanced again (the copies would cost more
+ * memory than the second level saves). */
+static uint32_t
+choose_flat(const struct scene *s, bool *flat, bool *mesh_tree)
+{
+	uint32_t world = 0;
+	for (uint32_t i = 0; i < s->instance_count; i++) {
+		const struct scene_instance *in = &s->instances[i];
+		uint32_t uses = 0;
+		for (uint32_t j = 0; j < s->instance_count; j++)
+			uses += s->instances[j].mesh == in->mesh;
+		uint32_t n = s->meshes[in->mesh].triangle_count;
+		flat[i] = in->anim.kind == SCENE_ANIM_NONE && (uses == 1 || n <= BVH_FLATTEN_SHARED_MAX);
+		if (flat[i])
+			world += n;
+		else
+			mesh_tree[in->mesh] = true;
+	}
+	return world;
+}
+
+/* The flattened instances' triangles at t = 0 (they do not move). */
+static void
+world_corners(const struct scene *s, const bool *flat, float (*out)[3], uint32_t *prim, uint32_t *inst)
+{
+	uint32_t k = 0, t = 0;
+	for (uint32_t i = 0; i < s->instance_count; i++) {
+		if (!flat[i])
+			continue;
+		float w[16];
+		scene_instance_matrix(&s->instances[i], 0.0, w);
+		const struct scene_mesh *m = &s->meshes[s->instances[i].mesh];
+		for (uint32_t v = 0; v < 3u * m->triangle_count; v++, k++) {
+			const float *p = &m->positions[m->indices[v] * 3u];
+			for (int r = 0; r < 3; r++)
+				out[k][r] = w[12 + r] + w[r] * p[0] + w[4 + r] * p[1] + w[8 + r] * p[2];
+		}
+		for (uint32_t j = 0; j < m->triangle_count; j++, t++) {
+			prim[t] = j;
+			inst[t] = i;
+		}
 	}
 }
 
@@ -360,13 +477,31 @@ slide_down(uint8_t *at, void **p, size_t bytes)
 	return at + bytes;
 }
 
+static int
+no_room(arena_temp tmp, uint64_t total)
+{
+	arena_temp_end(tmp);
+	return err_fail(FAUST_EXIT_MEMORY,
+			"compute tracer: no arena room for the BVH of %llu triangles (%llu bytes); raise --arena-mib",
+			(unsigned long long)total,
+			(unsigned long long)(total * (sizeof(struct BvhTri) + sizeof(struct BvhNode) + 80)));
+}
+
 int
 bvh_build(struct bvh *b, arena *a, const struct scene *s)
 {
 	memset(b, 0, sizeof(*b));
-	uint64_t total = 0, cap = 0, largest = 0;
+	arena_temp tmp = arena_temp_begin(a);
+	uint32_t mc = s->mesh_count ? s->mesh_count : 1, ic = s->instance_count ? s->instance_count : 1;
+	b->mesh = arena_try_push(a, sizeof(struct bvh_mesh), mc, 16);
+	b->flat = arena_try_push(a, sizeof(bool), ic, 16);
+	bool *mesh_tree = arena_try_push(a, sizeof(bool), mc, 16);
+	if (!b->mesh || !b->flat || !mesh_tree)
+		return no_room(tmp, 0);
+	uint64_t world = choose_flat(s, b->flat, mesh_tree);
+	uint64_t total = world, cap = world > 1 ? world - 1 : 1, largest = world;
 	for (uint32_t i = 0; i < s->mesh_count; i++) {
-		uint32_t n = s->meshes[i].triangle_count;
+		uint32_t n = mesh_tree[i] ? s->meshes[i].triangle_count : 0;
 		total += n;
 		cap += n > 1 ? n - 1 : 1; /* inner nodes of a tree whose leaves hold >= 1 triangle */
 		largest = n > largest ? n : largest;
@@ -374,61 +509,44 @@ bvh_build(struct bvh *b, arena *a, const struct scene *s)
 	if (total > (1u << 31))
 		return err_fail(FAUST_EXIT_INPUT, "scene has %llu triangles: the compute tracer's BVH takes 2^31",
 				(unsigned long long)total);
-	arena_temp tmp = arena_temp_begin(a);
-	b->mesh = arena_try_push(a, sizeof(struct bvh_mesh), s->mesh_count ? s->mesh_count : 1, 16);
+	size_t l = largest ? largest : 1;
 	b->tris = arena_try_push(a, sizeof(struct BvhTri), total ? total : 1, 16);
-	b->nodes = arena_try_push(a, sizeof(struct BvhNode), cap ? cap : 1, 16);
-	struct bvh_box *box = arena_try_push(a, sizeof(struct bvh_box), largest ? largest : 1, 16);
-	float *cen = arena_try_push(a, 3 * sizeof(float), largest ? largest : 1, 16);
-	uint32_t *ord = arena_try_push(a, sizeof(uint32_t), largest ? largest : 1, 16);
-	struct task *stack = arena_try_push(a, sizeof(struct task), largest ? largest : 1, 16);
-	if (!b->mesh || !b->tris || !b->nodes || !box || !cen || !ord || !stack) {
-		arena_temp_end(tmp);
-		return err_fail(FAUST_EXIT_MEMORY,
-				"compute tracer: no arena room for the BVH of %llu triangles (%llu bytes); raise --arena-mib",
-				(unsigned long long)total,
-				(unsigned long long)(total * (sizeof(struct BvhTri) + sizeof(struct BvhNode) + 64)));
-	}
+	b->nodes = arena_try_push(a, sizeof(struct BvhNode), cap, 16);
+	struct bvh_box *box = arena_try_push(a, sizeof(struct bvh_box), l, 16);
+	float *cen = arena_try_push(a, 3 * sizeof(float), l, 16);
+	uint32_t *ord = arena_try_push(a, sizeof(uint32_t), l, 16);
+	struct task *stack = arena_try_push(a, sizeof(struct task), l, 16);
+	size_t wl = world ? world : 1;
+	float(*corners)[3] = arena_try_push(a, 3 * sizeof(float), 3u * wl, 16);
+	uint32_t *wprim = arena_try_push(a, sizeof(uint32_t), wl, 16), *winst = arena_try_push(a, sizeof(uint32_t), wl, 16);
+	if (!b->tris || !b->nodes || !box || !cen || !ord || !stack || !corners || !wprim || !winst)
+		return no_room(tmp, total);
 	uint32_t tri_base = 0;
 	for (uint32_t i = 0; i < s->mesh_count; i++) {
-		const struct scene_mesh *m = &s->meshes[i];
-		struct builder bd = {box, cen, ord, b->nodes + b->node_count, 0, BVH_LEAF_MAX, BVH_SAH_DEPTH,
-				     NULL, 0, 0.0};
-		struct bvh_mesh *bm = &b->mesh[i];
-		bm->root = b->node_count;
-		if (m->triangle_count == 0) {
-			node_set_empty(&bd.nodes[0], 0);
-			node_set_empty(&bd.nodes[0], 1);
-			bd.node_count = 1;
-		} else {
-			tri_prims(m, box, cen, ord);
-			build_tree(&bd, m->triangle_count, stack);
-			tri_records(m, ord, b->tris + tri_base);
-			struct bvh_box root;
-			range_box(&bd, 0, m->triangle_count, &root);
-			float ra = box_area(&root);
-			bm->sah = ra > 0 ? (float)(bd.sah / (double)ra) : 0.0f;
-		}
-		/* leaves point at mesh-relative triangles: make them global */
-		for (uint32_t k = 0; k < bd.node_count; k++)
-			for (int side = 0; side < 2; side++)
-				if (bvh_child_count(&bd.nodes[k], side) != 0)
-					set_bits(side ? &bd.nodes[k].lo_r[3] : &bd.nodes[k].lo_l[3],
-						 bvh_child(&bd.nodes[k], side) + tri_base);
-				else if (bvh_child(&bd.nodes[k], side) != 0)
-					set_bits(side ? &bd.nodes[k].lo_r[3] : &bd.nodes[k].lo_l[3],
-						 bvh_child(&bd.nodes[k], side) + bm->root);
-		bm->node_count = bd.node_count;
-		bm->depth = bd.depth;
-		b->node_count += bd.node_count;
-		b->depth = bd.depth > b->depth ? bd.depth : b->depth;
-		tri_base += m->triangle_count;
+		b->mesh[i].root = BVH_NO_TREE;
+		if (!mesh_tree[i])
+			continue;
+		struct tri_source src = {s, (int32_t)i, NULL, NULL, NULL, s->meshes[i].triangle_count};
+		build_source(&src, box, cen, ord, stack, b->nodes, b->node_count, b->tris, tri_base, &b->mesh[i]);
+		b->node_count += b->mesh[i].node_count;
+		b->depth = b->mesh[i].depth > b->depth ? b->mesh[i].depth : b->depth;
+		tri_base += src.count;
+	}
+	b->world.root = BVH_NO_TREE;
+	if (world) {
+		world_corners(s, b->flat, corners, wprim, winst);
+		struct tri_source src = {s, -1, corners, wprim, winst, (uint32_t)world};
+		build_source(&src, box, cen, ord, stack, b->nodes, b->node_count, b->tris, tri_base, &b->world);
+		b->node_count += b->world.node_count;
+		b->depth = b->world.depth > b->depth ? b->world.depth : b->depth;
+		tri_base += src.count;
 	}
 	b->tri_count = tri_base;
 	/* keep the results, release the scratch and the nodes' unused tail */
 	uint8_t *at = a->base + tmp.pos;
-	at = slide_down(at, (void **)&b->mesh, sizeof(struct bvh_mesh) * s->mesh_count);
-	at = slide_down(at, (void **)&b->tris, sizeof(struct BvhTri) * b->tri_count);
+	at = slide_down(at, (void **)&b->mesh, sizeof(struct bvh_mesh) * mc);
+	at = slide_down(at, (void **)&b->flat, sizeof(bool) * ic);
+	at = slide_down(at, (void **)&b->tris, sizeof(struct BvhTri) * (b->tri_count ? b->tri_count : 1));
 	at = slide_down(at, (void **)&b->nodes, sizeof(struct BvhNode) * b->node_count);
 	size_t end = (size_t)(at - a->base);
 #ifdef FAUST_POISON
@@ -473,7 +591,8 @@ bvh_instance_box(const struct scene_mesh *m, const float model[16], struct bvh_b
 }
 
 void
-bvh_top_build(struct BvhNode *out, const struct bvh_box *boxes, const uint32_t *roots, uint32_t n, arena *scratch)
+bvh_top_build(struct BvhNode *out, const struct bvh_box *boxes, const uint32_t *roots, const uint32_t *ids, uint32_t n,
+	      arena *scratch)
 {
 	if (n == 0) {
 		node_set_empty(&out[0], 0);
@@ -489,13 +608,13 @@ bvh_top_build(struct BvhNode *out, const struct bvh_box *boxes, const uint32_t *
 			cen[i * 3u + (uint32_t)k] = 0.5f * (boxes[i].lo[k] + boxes[i].hi[k]);
 		ord[i] = i;
 	}
-	struct builder bd = {boxes, cen, ord, out, 0, 1, BVH_TOP_SAH_DEPTH, roots, 0, 0.0};
+	struct builder bd = {boxes, cen, ord, out, 0, 1, BVH_TOP_SAH_DEPTH, roots, ids, 0, 0.0};
 	build_tree(&bd, n, stack);
 	arena_temp_end(tmp);
 }
 
 void
-bvh_top_refit(struct BvhNode *nodes, uint32_t n, const struct bvh_box *boxes)
+bvh_top_refit(struct BvhNode *nodes, uint32_t n, const struct bvh_box *boxes, const struct bvh_box *world)
 {
 	if (n == 0)
 		return;
@@ -505,7 +624,7 @@ bvh_top_refit(struct BvhNode *nodes, uint32_t n, const struct bvh_box *boxes)
 			uint32_t child = bvh_child(&nodes[k], side), count = bvh_child_count(&nodes[k], side);
 			struct bvh_box b;
 			if (count != 0) {
-				b = boxes[child];
+				b = child == BVH_ANY_INSTANCE ? *world : boxes[child];
 			} else if (child != 0) {
 				const struct BvhNode *c = &nodes[child];
 				for (int a = 0; a < 3; a++) {

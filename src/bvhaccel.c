@@ -32,12 +32,24 @@ bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct scene
 	if (update_mode == ACCEL_TLAS_AUTO)
 		update_mode = s->instance_count <= ACCEL_REBUILD_MAX ? ACCEL_TLAS_REBUILD : ACCEL_TLAS_REFIT;
 	b->refit = update_mode == ACCEL_TLAS_REFIT;
-	b->top_count = bvh_top_node_count(s->instance_count);
-	b->top_depth = bvh_top_depth(s->instance_count);
-	b->boxes = arena_push(a, struct bvh_box, s->instance_count ? s->instance_count : 1);
-	b->roots = arena_push(a, uint32_t, s->instance_count ? s->instance_count : 1);
+	/* top-level leaves: each moving (not flattened) instance, then the world tree */
+	uint32_t n = s->instance_count ? s->instance_count : 1;
+	b->leaf_boxes = arena_push(a, struct bvh_box, n + 1);
+	b->leaf_roots = arena_push(a, uint32_t, n + 1);
+	b->leaf_ids = arena_push(a, uint32_t, n + 1);
+	b->inst_boxes = arena_push(a, struct bvh_box, n);
 	for (uint32_t i = 0; i < s->instance_count; i++)
-		b->roots[i] = b->bvh.mesh[s->instances[i].mesh].root;
+		if (!b->bvh.flat[i]) {
+			b->leaf_roots[b->leaves] = b->bvh.mesh[s->instances[i].mesh].root;
+			b->leaf_ids[b->leaves++] = i;
+		}
+	if (b->bvh.world.root != BVH_NO_TREE) {
+		b->leaf_roots[b->leaves] = b->bvh.world.root;
+		b->leaf_ids[b->leaves] = BVH_ANY_INSTANCE;
+		b->leaf_boxes[b->leaves++] = b->bvh.world.box;
+	}
+	b->top_count = bvh_top_node_count(b->leaves);
+	b->top_depth = bvh_top_depth(b->leaves);
 	VkDeviceSize nbytes = (VkDeviceSize)b->bvh.node_count * sizeof(struct BvhNode);
 	VkDeviceSize tbytes = (VkDeviceSize)(b->bvh.tri_count ? b->bvh.tri_count : 1) * sizeof(struct BvhTri);
 	TRY(gpumem_buffer(m, "BVH nodes", GPUMEM_PASS_ACCEL, nbytes, use, 0, dl, &b->nodes));
@@ -83,15 +95,19 @@ bvhaccel_write_top(struct bvhaccel *b, struct gpumem *m, const struct scene *s, 
 {
 	if (!b->enabled || (b->top_built[slot] && !b->dynamic))
 		return;
-	for (uint32_t i = 0; i < s->instance_count; i++) {
+	for (uint32_t k = 0; k < b->leaves; k++) {
+		uint32_t i = b->leaf_ids[k];
+		if (i == BVH_ANY_INSTANCE)
+			continue; /* the world tree's box does not change */
 		float w[16];
 		scene_instance_matrix(&s->instances[i], t, w);
-		bvh_instance_box(&s->meshes[s->instances[i].mesh], w, &b->boxes[i]);
+		bvh_instance_box(&s->meshes[s->instances[i].mesh], w, &b->leaf_boxes[k]);
+		b->inst_boxes[i] = b->leaf_boxes[k];
 	}
 	struct BvhNode *nodes = gpumem_get(m, b->top[slot])->map;
 	if (b->top_built[slot] && b->refit)
-		bvh_top_refit(nodes, s->instance_count, b->boxes);
+		bvh_top_refit(nodes, b->leaves, b->inst_boxes, &b->bvh.world.box);
 	else
-		bvh_top_build(nodes, b->boxes, b->roots, s->instance_count, scratch);
+		bvh_top_build(nodes, b->leaf_boxes, b->leaf_roots, b->leaf_ids, b->leaves, scratch);
 	b->top_built[slot] = true;
 }

@@ -28,8 +28,11 @@ struct bvhaccel {
 	uint32_t top[FRAME_LAG];  /* BvhNode[bvh_top_node_count], host-visible */
 	uint32_t top_count;       /* nodes of a top level */
 	uint32_t top_depth;       /* its traversal stack bound */
-	struct bvh_box *boxes;    /* per instance, world space (scratch for the top level) */
-	uint32_t *roots;          /* per instance: its mesh's root node */
+	uint32_t leaves;          /* top-level leaves: the moving instances and the world tree */
+	struct bvh_box *leaf_boxes; /* per leaf, world space, this frame */
+	uint32_t *leaf_roots;     /* per leaf: its tree's root node */
+	uint32_t *leaf_ids;       /* per leaf: the instance, or BVH_ANY_INSTANCE (world tree) */
+	struct bvh_box *inst_boxes; /* per instance: leaf_boxes by instance (refit) */
 	bool dynamic;             /* something moves: the top level follows every frame */
 	bool refit;               /* refit a built top level instead of rebuilding it */
 	bool top_built[FRAME_LAG];

@@ -84,8 +84,7 @@ render_pass_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m)
 	sp.colorAttachmentCount = GB_COLOR_COUNT;
 	sp.pColorAttachments = cref;
 	sp.pDepthStencilAttachment = &dref;
-	const VkPipelineStageFlags shaders =
-		VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR;
+	const VkPipelineStageFlags shaders = g->trace_stages; /* compute, and ray tracing where enabled */
 	const VkPipelineStageFlags att = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT |
 					 VK_PIPELINE_STAGE_EARLY_FRAGMENT_TESTS_BIT |
 					 VK_PIPELINE_STAGE_LATE_FRAGMENT_TESTS_BIT;

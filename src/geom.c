@@ -2,6 +2,7 @@
 #include "geom.h"
 
 #include "err.h"
+#include "vkutil.h"
 
 #include <cglm/cglm.h>
 #include <string.h>
@@ -80,10 +81,11 @@ geom_plan(struct geom *g, struct gpumem *m, arena *a, const struct scene *s, boo
 	if (g->index_count > UINT32_MAX || g->vertex_count > UINT32_MAX / 3)
 		return err_fail(FAUST_EXIT_INPUT, "scene too large: %llu vertices, %llu indices",
 				(unsigned long long)g->vertex_count, (unsigned long long)g->index_count);
-	const VkBufferUsageFlags geo_use = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT |
-					   VK_BUFFER_USAGE_TRANSFER_DST_BIT |
-					   VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT |
-					   VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR;
+	/* the driver's BLAS builds read them by address (pipeline tracer only) */
+	const VkBufferUsageFlags geo_use = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
+					   (m->g->has_rt ? VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT |
+								   VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR
+							 : 0);
 	const VkMemoryPropertyFlags dl = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
 	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
 	VkDeviceSize vbytes = g->vertex_count * 3 * sizeof(float);
@@ -157,14 +159,11 @@ geom_upload(struct geom *g, struct gpumem *m, VkCommandBuffer cmd)
 	c.srcOffset = 2 * vbytes + ibytes;
 	c.size = (VkDeviceSize)s->material_count * sizeof(struct MaterialData);
 	vkCmdCopyBuffer(cmd, src, gpumem_get(m, g->materials)->buffer, 1, &c);
-	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-	mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-	mb.dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR;
-	vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT,
-			     VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR |
-				     VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR |
-				     VK_PIPELINE_STAGE_VERTEX_SHADER_BIT | VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
-			     0, 1, &mb, 0, NULL, 0, NULL);
+	bool rt = m->g->has_rt; /* the BLAS builds read these too */
+	vkutil_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
+		       m->g->trace_stages | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT |
+			       (rt ? VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR : 0),
+		       VK_ACCESS_SHADER_READ_BIT | (rt ? VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR : 0));
 }
 
 void

@@ -172,7 +172,8 @@ gpumem_allocate(struct gpumem *m)
 		struct gpumem_block *b = &m->blocks[i];
 		VkMemoryAllocateFlagsInfo fi = {VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_FLAGS_INFO};
 		fi.flags = VK_MEMORY_ALLOCATE_DEVICE_ADDRESS_BIT;
-		VkMemoryAllocateInfo ai = {VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, &fi};
+		/* addresses only for the pipeline tracer (SBT, BLAS inputs): the compute one needs no feature */
+		VkMemoryAllocateInfo ai = {VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, g->has_rt ? &fi : NULL};
 		ai.allocationSize = b->size;
 		ai.memoryTypeIndex = b->type;
 		VkResult r = vkAllocateMemory(g->device, &ai, &g->alloc, &b->memory);

@@ -342,6 +342,7 @@ main(int argc, char **argv)
 		struct gpu_options go = {.device = c.device, .validate = c.validate,
 					 .display = c.command == CLI_CMD_RUN && (c.present == PRESENT_AUTO ||
 										 c.present == PRESENT_VK_DISPLAY)};
+		{ const char *e = getenv("FAUST_TRACER"); if (e) go.tracer = (uint32_t)atoi(e); c.render.tracer = go.tracer; } /* TEMP */
 		st = gpu_create(&g, &m.driver, &go);
 		if (st == 0)
 			st = c.command == CLI_CMD_MEMREPORT ? cmd_memreport(&c, &m, &g)

@@ -1,4 +1,5 @@
-/* pt.c: the ray tracing pipeline and its shader binding table (see pt.h). */
+/* pt.c: the path tracing pass: the ray tracing pipeline and its shader
+ * binding table, or the compute tracer (see pt.h). */
 #include "pt.h"
 
 #include "err.h"
@@ -17,9 +18,12 @@ align_up(VkDeviceSize x, VkDeviceSize a)
 }
 
 int
-pt_plan(struct pt *p, struct gpu *g, struct gpumem *m)
+pt_plan(struct pt *p, struct gpu *g, struct gpumem *m, uint32_t tracer)
 {
 	memset(p, 0, sizeof(*p));
+	p->sbt = UINT32_MAX;
+	if (tracer == GPU_TRACER_COMPUTE)
+		return 0; /* no shader binding table */
 	const VkPhysicalDeviceRayTracingPipelinePropertiesKHR *rp = &g->rt_props;
 	p->handle_stride = align_up(rp->shaderGroupHandleSize, rp->shaderGroupHandleAlignment);
 	/* one group per region, each region at shaderGroupBaseAlignment */
@@ -29,25 +33,34 @@ pt_plan(struct pt *p, struct gpu *g, struct gpumem *m)
 			     VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, 0, &p->sbt);
 }
 
-int
-pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout, const struct pt_variant *v)
+/* The variant's specialization constants (shared.h's SC_*): data holds them. */
+static VkSpecializationInfo
+variant_spec(const struct pt_variant *v, uint32_t data[8], VkSpecializationMapEntry entries[8])
 {
-	p->variant = *v;
+	const uint32_t values[8] = {v->mirrors,    v->emissive, v->russian_roulette, v->count_rays,
+				    v->nee,        v->gbuffer,  v->top_stack,        v->blas_stack};
+	static const uint32_t ids[8] = {SC_MIRRORS, SC_EMISSIVE, SC_RUSSIAN_ROULETTE, SC_COUNT_RAYS,
+					SC_NEE,     SC_GBUFFER,  SC_TOP_STACK,        SC_BLAS_STACK};
+	for (uint32_t i = 0; i < 8; i++) {
+		data[i] = values[i]; /* VkBool32 and uint32_t alike */
+		entries[i] = (VkSpecializationMapEntry){ids[i], i * 4u, 4};
+	}
+	/* the pipeline's raygen has no stack constants */
+	uint32_t n = v->tracer == GPU_TRACER_COMPUTE ? 8 : 6;
+	return (VkSpecializationInfo){n, entries, n * 4u, data};
+}
+
+static int
+rt_pipeline_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout, const struct pt_variant *v)
+{
 	static const char *const names[STAGE_COUNT] = {"pt_rgen", "pt_rmiss", "pt_rchit"};
 	static const VkShaderStageFlagBits stages[STAGE_COUNT] = {
 		VK_SHADER_STAGE_RAYGEN_BIT_KHR, VK_SHADER_STAGE_MISS_BIT_KHR, VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR};
 	VkShaderModule mods[STAGE_COUNT] = {0};
 	VkPipelineShaderStageCreateInfo st[STAGE_COUNT];
-	VkBool32 spec_data[6] = {v->mirrors, v->emissive, v->russian_roulette, v->count_rays, v->nee, v->gbuffer};
-	VkSpecializationMapEntry entries[] = {
-		{SC_MIRRORS, 0, sizeof(VkBool32)},
-		{SC_EMISSIVE, sizeof(VkBool32), sizeof(VkBool32)},
-		{SC_RUSSIAN_ROULETTE, 2 * sizeof(VkBool32), sizeof(VkBool32)},
-		{SC_COUNT_RAYS, 3 * sizeof(VkBool32), sizeof(VkBool32)},
-		{SC_NEE, 4 * sizeof(VkBool32), sizeof(VkBool32)}, /* >>NEE */
-		{SC_GBUFFER, 5 * sizeof(VkBool32), sizeof(VkBool32)}, /* >>SVGF */
-	};
-	VkSpecializationInfo spec = {ARRAY_SIZE(entries), entries, sizeof(spec_data), spec_data};
+	uint32_t spec_data[8];
+	VkSpecializationMapEntry entries[8];
+	VkSpecializationInfo spec = variant_spec(v, spec_data, entries);
 	int status = 0;
 	for (uint32_t i = 0; i < STAGE_COUNT && status == 0; i++) {
 		status = vkutil_shader_module(g, names[i], &mods[i]);
@@ -111,10 +124,29 @@ pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout
 	return 0;
 }
 
+int
+pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout, const struct pt_variant *v)
+{
+	p->variant = *v;
+	if (v->tracer == GPU_TRACER_PIPELINE)
+		return rt_pipeline_create(p, g, m, layout, v);
+	uint32_t spec_data[8];
+	VkSpecializationMapEntry entries[8];
+	VkSpecializationInfo spec = variant_spec(v, spec_data, entries);
+	return vkutil_compute_pipeline(g, "pt_compute_comp", layout, &spec, &p->pipeline);
+}
+
 void
 pt_record(struct pt *p, struct gpu *g, VkCommandBuffer cmd, VkPipelineLayout layout, VkDescriptorSet set,
 	  uint32_t width, uint32_t height)
 {
+	if (p->variant.tracer == GPU_TRACER_COMPUTE) {
+		vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
+		vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &set, 0, NULL);
+		vkCmdDispatch(cmd, (width + PT_WORKGROUP_X - 1) / PT_WORKGROUP_X,
+			      (height + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y, 1);
+		return;
+	}
 	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, p->pipeline);
 	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, layout, 0, 1, &set, 0, NULL);
 	g->vkCmdTraceRaysKHR(cmd, &p->rgen, &p->miss, &p->hit, &p->call, width, height, 1);

@@ -1,4 +1,6 @@
-/* pt.h: the path tracing pass: ray tracing pipeline, shader binding table.
+/* pt.h: the path tracing pass: ray tracing pipeline and shader binding
+ * table (pt.rgen), or the compute tracer (pt_compute.comp over bvhaccel.h's
+ * BVH: a compute pipeline, no binding table); both run pt_shade.glsl.
  *
  * The pipeline is specialized on what the scene calls for (mirrors,
  * emitters, Russian roulette): shaders drop branches the scene cannot reach.
@@ -18,17 +20,20 @@ struct pt_variant {
 	bool count_rays;
 	bool nee; /* next event estimation (needs emitters and the light buffer) */
 	bool gbuffer; /* >>SVGF: raygen writes the G-buffer (gbuffer.h, traced) */
+	uint32_t tracer; /* enum gpu_tracer: PIPELINE or COMPUTE */
+	uint32_t top_stack, blas_stack; /* compute: traversal stack entries (bvhaccel.h) */
 };
 
 struct pt {
 	struct pt_variant variant;
 	VkPipeline pipeline;
-	uint32_t sbt;                 /* gpumem id */
+	uint32_t sbt;                 /* gpumem id; UINT32_MAX for the compute tracer */
 	VkDeviceSize handle_stride;
 	VkStridedDeviceAddressRegionKHR rgen, miss, hit, call;
 };
 
-int pt_plan(struct pt *p, struct gpu *g, struct gpumem *m);
+/* tracer: enum gpu_tracer, PIPELINE or COMPUTE */
+int pt_plan(struct pt *p, struct gpu *g, struct gpumem *m, uint32_t tracer);
 int pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout,
 	      const struct pt_variant *v);
 void pt_record(struct pt *p, struct gpu *g, VkCommandBuffer cmd, VkPipelineLayout layout, VkDescriptorSet set,

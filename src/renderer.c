@@ -35,12 +35,19 @@ static int
 plan_create(struct renderer *r)
 {
 	struct gpu *g = r->g;
+	r->tracer = r->o.tracer == GPU_TRACER_PIPELINE || r->o.tracer == GPU_TRACER_COMPUTE ? r->o.tracer : g->tracer;
+	if (r->tracer == GPU_TRACER_PIPELINE && !g->has_rt)
+		return err_fail(FAUST_EXIT_USAGE, "--tracer pipeline: the device was created without ray tracing");
 	arena *a = &r->mem->permanent;
 	gpumem_init(&r->gm, g, a, 256);
 	r->gm.budget = r->o.device_budget;
 	TRY(geom_plan(&r->geo, &r->gm, a, r->scene, r->o.nee && r->features.emissive));
-	TRY(accel_plan(&r->ac, g, &r->gm, a, &r->geo, r->features.anything_moving, r->o.tlas_update));
-	TRY(pt_plan(&r->pt, g, &r->gm));
+	/* >>tracer: the driver's acceleration structures, or faust's own BVH */
+	bool compute = r->tracer == GPU_TRACER_COMPUTE;
+	if (!compute)
+		TRY(accel_plan(&r->ac, g, &r->gm, a, &r->geo, r->features.anything_moving, r->o.tlas_update));
+	TRY(bvhaccel_plan(&r->bv, &r->gm, a, r->scene, compute, r->features.anything_moving, r->o.tlas_update));
+	TRY(pt_plan(&r->pt, g, &r->gm, r->tracer));
 	/* >>SVGF: nothing but two 1x1 images in raw mode */
 	struct svgf_options so = {r->o.mode,          r->o.iterations,       r->o.history_tap,
 				  r->o.color_alpha,   r->o.moments_alpha,    r->o.sigma_z,
@@ -112,13 +119,14 @@ memory_create(struct renderer *r)
 static int
 accel_step_create(struct renderer *r)
 {
-	return accel_create(&r->ac, r->g, &r->gm);
+	return r->tracer == GPU_TRACER_PIPELINE ? accel_create(&r->ac, r->g, &r->gm) : 0;
 }
 
 static void
 accel_step_destroy(struct renderer *r)
 {
-	accel_destroy(&r->ac, r->g);
+	if (r->tracer == GPU_TRACER_PIPELINE)
+		accel_destroy(&r->ac, r->g);
 }
 
 /* >>commands */
@@ -163,7 +171,9 @@ upload_create(struct renderer *r)
 	VkCommandBuffer cmd;
 	TRY(gpu_begin_once(r->g, r->cmd_pool, &cmd));
 	geom_upload(&r->geo, &r->gm, cmd);
-	accel_build_blas(&r->ac, r->g, &r->gm, &r->geo, cmd);
+	if (r->tracer == GPU_TRACER_PIPELINE)
+		accel_build_blas(&r->ac, r->g, &r->gm, &r->geo, cmd);
+	bvhaccel_upload(&r->bv, &r->gm, cmd);
 	for (uint32_t i = 0; i < r->gm.count; i++) {
 		struct gpumem_res *res = gpumem_get(&r->gm, i);
 		if (res->is_image && res->format != VK_FORMAT_D32_SFLOAT) /* depth: the render pass's */
@@ -195,7 +205,18 @@ static const VkDescriptorType binding_types[B_COUNT] = {
 	[B_RADIANCE_IND] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[B_GB_DM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[B_GB_NI] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_BVH_NODES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_BVH_TRIS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
 };
+
+/* The table for r's tracer: the compute tracer's top level is a buffer. */
+static void
+tracer_types(const struct renderer *r, VkDescriptorType out[B_COUNT])
+{
+	memcpy(out, binding_types, sizeof(binding_types));
+	if (r->tracer == GPU_TRACER_COMPUTE)
+		out[B_TLAS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+}
 
 /* Slot f's set: what each binding points at. */
 static void
@@ -211,21 +232,30 @@ set_write(struct renderer *r, uint32_t f)
 		[B_GB_ALBEDO] = r->gb.albedo,     [B_GB_EMISSION] = r->gb.emission,
 		[B_LIGHTS] = r->geo.lights,       [B_RADIANCE_IND] = r->radiance_ind,
 		[B_GB_DM] = r->gb.dm[f],          [B_GB_NI] = r->gb.ni[f],
+		[B_TLAS] = r->bv.top[f],          [B_BVH_NODES] = r->bv.nodes,
+		[B_BVH_TRIS] = r->bv.tris,
 	};
-	vkutil_set_write_res(r->g, &r->gm, r->sets[f], binding_types, B_COUNT, res_of, r->ac.tlas[f]);
+	VkDescriptorType types[B_COUNT];
+	tracer_types(r, types);
+	bool rt = r->tracer == GPU_TRACER_PIPELINE;
+	vkutil_set_write_res(r->g, &r->gm, r->sets[f], types, B_COUNT, res_of, rt ? r->ac.tlas[f] : VK_NULL_HANDLE);
 }
 
 static int
 descriptors_create(struct renderer *r)
 {
 	struct gpu *g = r->g;
-	const VkShaderStageFlags stages = VK_SHADER_STAGE_RAYGEN_BIT_KHR | VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR |
-					  VK_SHADER_STAGE_MISS_BIT_KHR | VK_SHADER_STAGE_COMPUTE_BIT;
-	TRY(vkutil_set_layout_create(g, binding_types, B_COUNT, stages, &r->set_layout));
+	const VkShaderStageFlags rt_stages = VK_SHADER_STAGE_RAYGEN_BIT_KHR | VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR |
+					     VK_SHADER_STAGE_MISS_BIT_KHR;
+	const VkShaderStageFlags stages =
+		VK_SHADER_STAGE_COMPUTE_BIT | (r->tracer == GPU_TRACER_PIPELINE ? rt_stages : 0);
+	VkDescriptorType types[B_COUNT];
+	tracer_types(r, types);
+	TRY(vkutil_set_layout_create(g, types, B_COUNT, stages, &r->set_layout));
 	/* the resolve pass's push constants (pt.rgen has none) */
 	TRY(vkutil_pipeline_layout_create(g, r->set_layout, sizeof(struct ResolvePush), VK_SHADER_STAGE_COMPUTE_BIT,
 					  &r->layout));
-	TRY(vkutil_pool_create(g, binding_types, B_COUNT, FRAME_LAG, &r->pool));
+	TRY(vkutil_pool_create(g, types, B_COUNT, FRAME_LAG, &r->pool));
 	TRY(vkutil_sets_allocate(g, r->pool, r->set_layout, FRAME_LAG, r->sets));
 	for (uint32_t f = 0; f < FRAME_LAG; f++)
 		set_write(r, f);
@@ -253,6 +283,9 @@ pipelines_create(struct renderer *r)
 		.count_rays = r->o.count_rays,
 		.nee = r->o.nee && r->geo.light_count > 0,
 		.gbuffer = r->gb.traced,
+		.tracer = r->tracer,
+		.top_stack = r->bv.top_depth ? r->bv.top_depth : 1,
+		.blas_stack = r->bv.bvh.depth ? r->bv.bvh.depth : 1,
 	};
 	TRY(pt_create(&r->pt, g, &r->gm, r->layout, &v));
 	TRY(vkutil_compute_pipeline(g, "resolve_comp", r->layout, NULL, &r->resolve_pipeline));
@@ -456,23 +489,30 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	vkCmdResetQueryPool(cmd, r->queries, q0, TIMESTAMPS_PER_SLOT);
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, r->queries, q0);
 
-	accel_record_tlas(&r->ac, g, &r->gm, &r->geo, slot, t, cmd);
-	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR, r->queries,
+	bool rt = r->tracer == GPU_TRACER_PIPELINE;
+	if (rt)
+		accel_record_tlas(&r->ac, g, &r->gm, &r->geo, slot, t, cmd);
+	else
+		bvhaccel_write_top(&r->bv, &r->gm, r->scene, slot, t, &r->mem->frame); /* on the host */
+	vkCmdWriteTimestamp(cmd, rt ? VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR : VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT,
+			    r->queries,
 			    q0 + 1 + RENDER_TIMER_TLAS);
 
 	gbuffer_record(&r->gb, cmd, slot, r->scene); /* >>SVGF */
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_ALL_GRAPHICS_BIT, r->queries, q0 + 1 + RENDER_TIMER_GBUFFER);
 
 	/* the previous frame's resolve may still read the radiance image */
-	pass_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR);
+	const VkPipelineStageFlags trace = rt ? VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR
+					      : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
+	pass_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, trace);
 	if (r->sv.test_map)
 		svgf_record_test_upload(&r->sv, &r->gm, cmd, r->radiance);
 	else
 		pt_record(&r->pt, g, cmd, r->layout, r->sets[slot], r->o.width, r->o.height);
-	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR, r->queries,
+	vkCmdWriteTimestamp(cmd, trace, r->queries,
 			    q0 + 1 + RENDER_TIMER_TRACE);
 
-	pass_barrier(cmd, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+	pass_barrier(cmd, trace, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 	/* >>SVGF: temporal, variance, a-trous, remodulate (timestamps only in raw mode) */
 	const uint32_t sv_ts[SVGF_TIMER_COUNT] = {q0 + 1 + RENDER_TIMER_TEMPORAL, q0 + 1 + RENDER_TIMER_VARIANCE,
 						  q0 + 1 + RENDER_TIMER_ATROUS, q0 + 1 + RENDER_TIMER_REMODULATE};
@@ -514,7 +554,7 @@ read_images(struct renderer *r, uint32_t ldr_image, uint32_t hdr_image)
 		TRY(wait_slot(r, f));
 	VkCommandBuffer cmd;
 	TRY(gpu_begin_once(r->g, r->cmd_pool, &cmd));
-	pass_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR,
+	pass_barrier(cmd, r->g->trace_stages,
 			   VK_PIPELINE_STAGE_TRANSFER_BIT);
 	if (ldr_image != UINT32_MAX)
 		copy_image(cmd, gpumem_get(&r->gm, ldr_image), gpumem_get(&r->gm, r->readback_ldr));

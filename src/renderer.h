@@ -11,6 +11,7 @@
 #define FAUST_RENDERER_H
 
 #include "accel.h"
+#include "bvhaccel.h"
 #include "geom.h"
 #include "gpumem.h"
 #include "mem.h"
@@ -30,6 +31,7 @@ struct render_options {
 	bool count_rays;        /* faust bench: rays traced per frame (last_rays) */
 	bool nee;               /* next event estimation with MIS (scenes with emitters) */
 	uint32_t tlas_update;   /* enum accel_tlas_update */
+	uint32_t tracer;        /* enum gpu_tracer: PIPELINE, COMPUTE, or AUTO = the device's (gpu.tracer) */
 	VkDeviceSize device_budget; /* bytes, 0 = none */
 	uint32_t display_width, display_height; /* presenting: plan the display-sized copy buffer */
 	bool display_device_copy; /* vk-display: that buffer is device-local, a transfer source */
@@ -72,7 +74,9 @@ struct renderer {
 	struct render_options o;
 	struct gpumem gm;
 	struct geom geo;
+	uint32_t tracer;          /* enum gpu_tracer: PIPELINE (ac) or COMPUTE (bv) */
 	struct accel ac;
+	struct bvhaccel bv;
 	struct pt pt;
 	struct gbuffer gb;
 	struct svgf sv;

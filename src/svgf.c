@@ -201,8 +201,7 @@ compute_barrier(VkCommandBuffer cmd)
 void
 svgf_record_test_upload(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t radiance)
 {
-	const VkPipelineStageFlags sh = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
-					VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR;
+	const VkPipelineStageFlags sh = m->g->trace_stages; /* the tracer's, and compute */
 	vkutil_barrier(cmd, sh, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
 		VK_ACCESS_TRANSFER_WRITE_BIT);
 	vkutil_copy_buffer_to_image(cmd, gpumem_get(m, s->test_staging)->buffer, gpumem_get(m, radiance)->image,
@@ -221,8 +220,7 @@ dispatch(struct svgf *s, VkCommandBuffer cmd, VkPipeline pipe, VkDescriptorSet s
 static void
 snapshot(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t src, uint32_t dst)
 {
-	const VkPipelineStageFlags sh = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT |
-					VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR | VK_PIPELINE_STAGE_TRANSFER_BIT;
+	const VkPipelineStageFlags sh = m->g->trace_stages | VK_PIPELINE_STAGE_TRANSFER_BIT;
 	vkutil_barrier(cmd, sh, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
 		VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT);
 	VkImageCopy c = {0};
