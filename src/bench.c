@@ -6,6 +6,7 @@
 
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 enum { COLS = RENDER_TIMER_COUNT + 1, WARMUP = 3 };
 
@@ -17,6 +18,7 @@ struct bench_result {
 	double rays_per_frame;
 	double mrays_per_s; /* trace pass only */
 	double fps;         /* from the median whole-frame GPU time */
+	double cpu_ms;      /* median process CPU time of a frame, every thread (lavapipe: its work) */
 };
 
 static const char *const mode_names[] = {"raw", "temporal", "svgf"};
@@ -33,16 +35,18 @@ cmp_double(const void *a, const void *b)
 struct run {
 	struct renderer r;
 	double *ms; /* COLS x frames */
+	double *cpu; /* frames: process CPU ms of each */
 	double ray_sum;
 	uint32_t got;
 };
 
 /* Takes r's last completed frame (after warm-up) into its samples. */
 static void
-take_sample(struct run *u, uint32_t f, uint32_t n)
+take_sample(struct run *u, uint32_t f, uint32_t n, double cpu_ms)
 {
 	if (f < WARMUP + FRAME_LAG || !u->r.timing_ready || u->got >= n)
 		return;
+	u->cpu[u->got] = cpu_ms;
 	double total = 0;
 	for (uint32_t k = 0; k < RENDER_TIMER_COUNT; k++) {
 		u->ms[(size_t)k * n + u->got] = u->r.last_ms[k];
@@ -70,6 +74,16 @@ summarize(struct run *u, uint32_t n, uint32_t mode, uint32_t tracer, struct benc
 	out->rays_per_frame = u->ray_sum / u->got;
 	out->mrays_per_s = out->rays_per_frame / (out->med[RENDER_TIMER_TRACE] * 1e-3) / 1e6;
 	out->fps = 1000.0 / out->med[RENDER_TIMER_COUNT];
+	qsort(u->cpu, u->got, sizeof(double), cmp_double);
+	out->cpu_ms = u->cpu[u->got / 2];
+}
+
+static double
+cpu_now_ms(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+	return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
 }
 
 /* mode with each of tracers[nt] side by side: one renderer each, their
@@ -88,15 +102,21 @@ bench_mode(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s, u
 		o.mode = mode;
 		o.tracer = tracers[made];
 		runs[made].ms = arena_push(&m->permanent, double, (size_t)n * COLS);
+		runs[made].cpu = arena_push(&m->permanent, double, n);
 		st = renderer_create(&runs[made].r, g, m, s, &o);
 		if (st != 0)
 			break;
 	}
 	for (uint32_t f = 0; st == 0 && runs[nt - 1].got < n; f++)
 		for (uint32_t i = 0; i < nt && st == 0; i++) {
+			/* each frame alone on the queue: its CPU time is its own (on
+			 * lavapipe the work itself, whatever else the machine runs) */
+			double c0 = cpu_now_ms();
 			st = renderer_frame(&runs[i].r, f * s->time_step, f ? (f - 1) * s->time_step : 0);
+			if (st == 0 && vkQueueWaitIdle(g->queue) != VK_SUCCESS)
+				st = gpu_fail(vkQueueWaitIdle(g->queue), "vkQueueWaitIdle", __FILE__, __LINE__);
 			/* renderer_frame waited for the frame FRAME_LAG back: its timings */
-			take_sample(&runs[i], f, n);
+			take_sample(&runs[i], f, n, cpu_now_ms() - c0);
 		}
 	for (uint32_t i = made; i-- > 0;)
 		renderer_destroy(&runs[i].r);
@@ -135,8 +155,8 @@ print_table(const struct bench_result *b)
 		printf("  %-11s %10.3f %10.3f %10.3f\n", k < RENDER_TIMER_COUNT ? renderer_timer_name(k) : "frame",
 		       b->med[k], b->lo[k], b->hi[k]);
 	}
-	printf("  %.2f fps, %.0f rays/frame, %.3f Mrays/s in the trace pass\n", b->fps, b->rays_per_frame,
-	       b->mrays_per_s);
+	printf("  %.2f fps, %.0f rays/frame, %.3f Mrays/s in the trace pass; %.1f ms CPU a frame\n", b->fps,
+	       b->rays_per_frame, b->mrays_per_s, b->cpu_ms);
 }
 
 static void
@@ -158,8 +178,9 @@ print_json(const struct cli *c, const struct gpu *g, const struct scene *s, cons
 			       renderer_timer_name(k), b[i].med[k], b[i].lo[k], b[i].hi[k]);
 			first = false;
 		}
-		printf("}, \"frame_ms\": %.4f, \"fps\": %.3f, \"rays_per_frame\": %.0f, \"mrays_per_s\": %.4f}",
-		       b[i].med[RENDER_TIMER_COUNT], b[i].fps, b[i].rays_per_frame, b[i].mrays_per_s);
+		printf("}, \"frame_ms\": %.4f, \"fps\": %.3f, \"rays_per_frame\": %.0f, \"mrays_per_s\": %.4f, "
+		       "\"cpu_ms\": %.3f}",
+		       b[i].med[RENDER_TIMER_COUNT], b[i].fps, b[i].rays_per_frame, b[i].mrays_per_s, b[i].cpu_ms);
 	}
 	printf("]}\n");
 }
@@ -196,9 +217,12 @@ bench_run(struct cli *c, struct mem *m, struct gpu *g)
 		printf("  %-10s %-9s %10.2f %10.3f %11.2fx\n", mode_names[res[i].mode], tracer_names[res[i].tracer],
 		       res[i].fps, res[i].med[RENDER_TIMER_COUNT], res[i].fps / res[i % nt].fps);
 	if (nt == 2) {
-		printf("\n  compute vs pipeline, interleaved frames (trace pass rays/s):");
+		printf("\n  compute vs pipeline, interleaved frames: trace pass rays/s");
 		for (uint32_t i = 0; i < n; i += 2)
 			printf(" %s %.2fx", mode_names[res[i].mode], res[i + 1].mrays_per_s / res[i].mrays_per_s);
+		printf("; CPU time a frame");
+		for (uint32_t i = 0; i < n; i += 2)
+			printf(" %s %.2fx", mode_names[res[i].mode], res[i].cpu_ms / res[i + 1].cpu_ms);
 		printf("\n");
 	}
 	return 0;
