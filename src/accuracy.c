@@ -2,6 +2,8 @@
 #include "accuracy.h"
 
 #include "err.h"
+#include "outfile.h"
+#include "sig.h"
 #include "image.h"
 #include "metrics.h"
 #include "reference.h"
@@ -195,22 +197,12 @@ get_reference(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s
 }
 
 /* >>output */
-static FILE *
-open_out(const char *dir, const char *name, char *path, size_t cap)
-{
-	snprintf(path, cap, "%s/%s", dir, name);
-	FILE *f = fopen(path, "w");
-	if (!f)
-		err_fail(FAUST_EXIT_IO, "%s: %s", path, strerror(errno));
-	return f;
-}
-
 static int
-close_out(FILE *f, const char *path)
+open_out(const char *dir, const char *name, struct outfile *of)
 {
-	if (fclose(f) != 0)
-		return err_fail(FAUST_EXIT_IO, "%s: %s", path, strerror(errno));
-	return 0;
+	char path[OUTFILE_PATH_MAX];
+	snprintf(path, sizeof(path), "%s/%s", dir, name);
+	return outfile_open(of, path);
 }
 
 static void
@@ -228,17 +220,16 @@ mark_pareto(struct config *k, uint32_t n)
 static int
 write_csv(const char *dir, const struct config *k, uint32_t n, uint32_t frames)
 {
-	char path[1100];
-	FILE *f = open_out(dir, "accuracy.csv", path, sizeof(path));
-	if (!f)
-		return FAUST_EXIT_IO;
+	struct outfile of;
+	TRY(open_out(dir, "accuracy.csv", &of));
+	FILE *f = of.fp;
 	fprintf(f, "label,mode,spp,bounces,nee,iterations,history_tap,color_alpha,split_lighting,frames,gpu_ms,rmse,relmse,"
 		   "ssim,pareto\n");
 	for (uint32_t i = 0; i < n; i++)
 		fprintf(f, "%s,%s,%u,%u,%u,%u,%u,%.3g,%u,%u,%.4f,%.6g,%.6g,%.6g,%d\n", k[i].label, mode_names[k[i].mode],
 			k[i].spp, k[i].bounces, k[i].nee, k[i].iterations, k[i].history_tap, k[i].color_alpha,
 			k[i].split, frames, k[i].ms, k[i].rmse, k[i].relmse, k[i].ssim, k[i].pareto);
-	return close_out(f, path);
+	return outfile_commit(&of);
 }
 
 /* JSON has no NaN: null */
@@ -255,10 +246,9 @@ static int
 write_json(const char *dir, const struct cli *c, const struct gpu *g, const struct config *k, uint32_t n,
 	   uint32_t frames, const char *date)
 {
-	char path[1100];
-	FILE *f = open_out(dir, "accuracy.json", path, sizeof(path));
-	if (!f)
-		return FAUST_EXIT_IO;
+	struct outfile of;
+	TRY(open_out(dir, "accuracy.json", &of));
+	FILE *f = of.fp;
 	fprintf(f, "{\"scene\": \"%s\", \"width\": %u, \"height\": %u, \"frames\": %u, \"device\": \"%s\", "
 		   "\"date\": \"%s\", \"configs\": [",
 		c->scene ? c->scene : "builtin:cornell", c->render.width, c->render.height, frames, g->props.deviceName,
@@ -285,24 +275,23 @@ write_json(const char *dir, const struct cli *c, const struct gpu *g, const stru
 		fprintf(f, "]}");
 	}
 	fprintf(f, "\n]}\n");
-	return close_out(f, path);
+	return outfile_commit(&of);
 }
 
 static int
 write_md(const char *dir, const struct cli *c, const struct gpu *g, const struct config *k, uint32_t n,
 	 uint32_t frames, const char *date)
 {
-	char path[1100];
-	FILE *f = open_out(dir, "accuracy.md", path, sizeof(path));
-	if (!f)
-		return FAUST_EXIT_IO;
+	struct outfile of;
+	TRY(open_out(dir, "accuracy.md", &of));
+	FILE *f = of.fp;
 	fprintf(f, "# faust accuracy: %s, %ux%u, %u frames, %s, %s\n\n", c->scene ? c->scene : "builtin:cornell",
 		c->render.width, c->render.height, frames, g->props.deviceName, date);
 	fprintf(f, "| configuration | GPU ms/frame | RMSE | relMSE | SSIM | Pareto |\n| --- | ---: | ---: | ---: | ---: | :---: |\n");
 	for (uint32_t i = 0; i < n; i++)
 		fprintf(f, "| %s | %.2f | %.4g | %.4g | %.4f | %s |\n", k[i].label, k[i].ms, k[i].rmse, k[i].relmse,
 			k[i].ssim, k[i].pareto ? "yes" : "");
-	return close_out(f, path);
+	return outfile_commit(&of);
 }
 
 /* >>plots: plain SVG, log-log axes */
@@ -364,10 +353,9 @@ svg_axes(FILE *f, const struct axis *x, const struct axis *y, const char *xl, co
 static int
 write_scatter(const char *dir, const struct config *k, uint32_t n, uint32_t frames)
 {
-	char path[1100];
-	FILE *f = open_out(dir, "accuracy.svg", path, sizeof(path));
-	if (!f)
-		return FAUST_EXIT_IO;
+	struct outfile of;
+	TRY(open_out(dir, "accuracy.svg", &of));
+	FILE *f = of.fp;
 	double xl = INFINITY, xh = -INFINITY, yl = INFINITY, yh = -INFINITY;
 	for (uint32_t i = 0; i < n; i++) {
 		if (!isfinite(k[i].ms) || !isfinite(k[i].rmse))
@@ -420,7 +408,7 @@ write_scatter(const char *dir, const struct config *k, uint32_t n, uint32_t fram
 				px, py, k[i].label);
 	}
 	fprintf(f, "</svg>\n");
-	return close_out(f, path);
+	return outfile_commit(&of);
 }
 
 static int
@@ -428,10 +416,9 @@ write_recovery(const char *dir, const struct config *k, uint32_t n, uint32_t fra
 {
 	static const char *const palette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
 					      "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
-	char path[1100];
-	FILE *f = open_out(dir, "recovery.svg", path, sizeof(path));
-	if (!f)
-		return FAUST_EXIT_IO;
+	struct outfile of;
+	TRY(open_out(dir, "recovery.svg", &of));
+	FILE *f = of.fp;
 	double yl = INFINITY, yh = -INFINITY;
 	for (uint32_t i = 0; i < n; i++)
 		for (uint32_t fr = 0; fr < frames; fr++)
@@ -460,7 +447,7 @@ write_recovery(const char *dir, const struct config *k, uint32_t n, uint32_t fra
 				MT + 10 + 15 * i, k[i].label);
 	}
 	fprintf(f, "</svg>\n");
-	return close_out(f, path);
+	return outfile_commit(&of);
 }
 
 /* "svgf 1spp b4 nee i5 t1 a0.2 split": what differs between configurations */
@@ -539,7 +526,11 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 	float *ref;
 	TRY(get_reference(c, m, g, &s, max_b, &ref));
 	for (uint32_t i = 0; i < n; i++) {
-		TRY(run_config(m, g, &s, &c->render, frames, ref, &k[i]));
+		int st = run_config(m, g, &s, &c->render, frames, ref, &k[i]);
+		if (st == FAUST_EXIT_STOPPED)
+			fprintf(stderr, "faust: accuracy: stopped by %s in configuration %u of %u; no table written\n",
+				sig_name(sig_stop()), i + 1, n);
+		TRY(st);
 		fprintf(stderr, "faust: accuracy [%u/%u] %-32s %8.2f ms  RMSE %.4g  relMSE %.4g  SSIM %.4f\n", i + 1, n,
 			k[i].label, k[i].ms, k[i].rmse, k[i].relmse, k[i].ssim);
 	}

@@ -5,7 +5,6 @@
 #include "image.h"
 #include "shared.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -152,13 +151,11 @@ dump_frame(struct dump *d, struct renderer *r, struct mem *m, uint32_t frame)
 {
 	if (!d->dir)
 		return 0;
-	if (!d->index) { /* opened here, not in dump_prepare: nothing to close if setup fails */
-		char path[1024];
+	if (!d->index.fp) { /* opened here, not in dump_prepare: nothing to close if setup fails */
+		char path[OUTFILE_PATH_MAX];
 		snprintf(path, sizeof(path), "%s/index.json", d->dir);
-		d->index = fopen(path, "w");
-		if (!d->index)
-			return err_fail(FAUST_EXIT_IO, "%s: %s", path, strerror(errno));
-		fputs("[\n", d->index);
+		TRY(outfile_open(&d->index, path));
+		fputs("[\n", d->index.fp);
 	}
 	size_t n = (size_t)r->o.width * r->o.height;
 	arena_temp t = arena_temp_begin(&m->permanent);
@@ -188,7 +185,7 @@ dump_frame(struct dump *d, struct renderer *r, struct mem *m, uint32_t frame)
 		snprintf(path, sizeof(path), "%s/%s", d->dir, file);
 		st = image_write_pfm(path, rgb, r->o.width, r->o.height, 3, r->o.width * 3);
 		if (st == 0)
-			fprintf(d->index,
+			fprintf(d->index.fp,
 				"%s  {\"frame\": %u, \"buffer\": \"%s\", \"file\": \"%s\", \"meaning\": \"%s%s\", "
 				"\"units\": \"%s\"}",
 				d->entries++ ? ",\n" : "", frame, name, file,
@@ -267,10 +264,8 @@ dump_write_view(struct dump *d, struct renderer *r, struct mem *m, const char *p
 int
 dump_finish(struct dump *d)
 {
-	if (!d->index)
+	if (!d->index.fp)
 		return 0;
-	fputs("\n]\n", d->index);
-	int bad = fclose(d->index) != 0;
-	d->index = NULL;
-	return bad ? err_fail(FAUST_EXIT_IO, "%s/index.json: %s", d->dir, strerror(errno)) : 0;
+	fputs("\n]\n", d->index.fp);
+	return outfile_commit(&d->index);
 }

@@ -18,6 +18,7 @@
 #define FAUST_DUMP_H
 
 #include "mem.h"
+#include "outfile.h"
 #include "renderer.h"
 
 #include <stdio.h>
@@ -38,7 +39,7 @@ struct dump {
 	uint32_t view;      /* enum dump_view */
 	uint32_t iteration; /* DUMP_VIEW_ITERATION: K, 1-based */
 	const char *dir;    /* NULL: no --dump */
-	FILE *index;
+	struct outfile index; /* DIR/index.json, written atomically at dump_finish */
 	uint32_t entries;
 };
 
@@ -52,7 +53,9 @@ int dump_prepare(struct dump *d, const char *view, const char *dir, struct rende
 int dump_frame(struct dump *d, struct renderer *r, struct mem *m, uint32_t frame);
 /* --view: writes the chosen buffer of the last frame to path (.pfm or .png). */
 int dump_write_view(struct dump *d, struct renderer *r, struct mem *m, const char *path);
-/* Closes index.json. Returns 0 or FAUST_EXIT_IO. */
+/* Commits index.json, listing every frame whose files were all written
+ * (after a failure or a stop too: those files are complete). Returns 0 or
+ * FAUST_EXIT_IO. */
 int dump_finish(struct dump *d);
 
 /* Image (a gpumem id, rgba32f or rgba16f, r->o.width x height) of the last

@@ -21,7 +21,8 @@
 	X(NO_DEVICE, 6, "no Vulkan device can run faust")                    \
 	X(DISPLAY, 7, "no usable display")                                   \
 	X(VALIDATION, 8, "the validation layer reported an error")           \
-	X(IO, 9, "a file could not be read or written")
+	X(IO, 9, "a file could not be read or written")                      \
+	X(STOPPED, 10, "stopped by SIGINT or SIGTERM before the work was done")
 
 enum faust_exit {
 #define X(name, code, text) FAUST_EXIT_##name = code,

@@ -2,6 +2,7 @@
 #include "image.h"
 
 #include "err.h"
+#include "outfile.h"
 
 #include <errno.h>
 #include <png.h>
@@ -69,20 +70,6 @@ write_png_rows(png_structp png, png_infop info, const uint8_t *rgba8, uint32_t w
 	png_write_end(png, NULL);
 }
 
-static int
-close_written(FILE *fp, const char *path)
-{
-	int bad = fflush(fp) != 0 || ferror(fp);
-	int e = errno;
-	if (fclose(fp) != 0 && !bad) {
-		bad = 1;
-		e = errno;
-	}
-	if (bad)
-		return err_fail(FAUST_EXIT_IO, "cannot write %s: %s", path, strerror(e ? e : EIO));
-	return 0;
-}
-
 int
 image_write_png(heap *hp, const char *path, const uint8_t *rgba8, uint32_t w, uint32_t h,
 		uint32_t stride)
@@ -101,26 +88,25 @@ image_write_png(heap *hp, const char *path, const uint8_t *rgba8, uint32_t w, ui
 		png_destroy_write_struct(&png, NULL);
 		return err_fail(FAUST_EXIT_MEMORY, "%s: no heap memory for libpng", path);
 	}
-	FILE *fp = fopen(path, "wb");
-	if (!fp) {
-		int e = errno;
+	struct outfile of;
+	if (outfile_open(&of, path) != 0) {
 		png_destroy_write_struct(&png, &info);
-		return err_fail(FAUST_EXIT_IO, "cannot write %s: %s", path, strerror(e));
+		return FAUST_EXIT_IO;
 	}
 	if (setjmp(png_jmpbuf(png))) {
 		int e = errno;
 		png_destroy_write_struct(&png, &info);
-		fclose(fp);
+		outfile_discard(&of);
 		if (ctx.oom)
 			return err_fail(FAUST_EXIT_MEMORY, "%s: heap too small for libpng (%s)", path,
 					ctx.msg);
 		return err_fail(FAUST_EXIT_IO, "cannot write %s: %s (%s)", path, ctx.msg,
 				strerror(e ? e : EIO));
 	}
-	png_init_io(png, fp);
+	png_init_io(png, of.fp);
 	write_png_rows(png, info, rgba8, w, h, stride);
 	png_destroy_write_struct(&png, &info);
-	return close_written(fp, path);
+	return outfile_commit(&of);
 }
 
 struct pngout {
@@ -248,9 +234,9 @@ image_write_pfm(const char *path, const float *rgb_or_rgba, uint32_t w, uint32_t
 	    stride_floats / channels_in < w)
 		return err_fail(FAUST_EXIT_FAIL, "%s: cannot write a %ux%u PFM from %u channels, stride %u",
 				path, w, h, channels_in, stride_floats);
-	FILE *fp = fopen(path, "wb");
-	if (!fp)
-		return err_fail(FAUST_EXIT_IO, "cannot write %s: %s", path, strerror(errno));
+	struct outfile of;
+	TRY(outfile_open(&of, path));
+	FILE *fp = of.fp;
 	fprintf(fp, "PF\n%u %u\n-1.0\n", w, h);
 	enum { CHUNK = 1024 }; /* pixels per fwrite */
 	uint8_t buf[CHUNK * 12] = {0};
@@ -263,10 +249,10 @@ image_write_pfm(const char *path, const float *rgb_or_rgba, uint32_t w, uint32_t
 				for (uint32_t c = 0; c < 3; c++)
 					put_le32(buf + i * 12 + c * 4, row[(size_t)(x0 + i) * channels_in + c]);
 			if (fwrite(buf, 12, n, fp) != n)
-				break;
+				break; /* the commit sees the stream's error */
 		}
 	}
-	return close_written(fp, path);
+	return outfile_commit(&of);
 }
 
 /* Next whitespace-separated header token; consumes the one whitespace byte

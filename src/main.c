@@ -17,11 +17,11 @@
 #include "renderer.h"
 #include "scene.h"
 #include "selftest.h"
+#include "sig.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <signal.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -64,6 +64,19 @@ check_out_path(const char *out)
 	return 0;
 }
 
+/* What a stopped render leaves: every file it wrote is complete, the one it
+ * was about to write is not touched. */
+static void
+report_stop(const struct cli *c, uint32_t done, bool each)
+{
+	fprintf(stderr, "faust: render: stopped by %s after %u of %u frames; ", sig_name(sig_stop()), done,
+		c->frames);
+	if (each && done > 0)
+		fprintf(stderr, "frames 0 to %u written (%s), the rest not\n", done - 1, c->out);
+	else
+		fprintf(stderr, "%s not written%s\n", c->out, c->dump_dir ? " (--dump: index.json lists the frames written)" : "");
+}
+
 static int
 cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 {
@@ -78,6 +91,7 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 	bool tty = isatty(STDERR_FILENO);
 	double start = clock_now_s();
 	int st = 0;
+	uint32_t done = 0; /* frames rendered (and, with %d, written) */
 	for (uint32_t f = 0; f < c->frames && st == 0; f++) {
 		double t = (double)f * s.time_step;
 		double prev = f == 0 ? t : t - s.time_step;
@@ -89,6 +103,8 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 			frame_path(path, sizeof(path), c->out, f);
 			st = write_output(&r, m, path);
 		}
+		if (st == 0)
+			done = f + 1;
 		if (tty) {
 			double el = clock_now_s() - start;
 			double eta = el / (f + 1) * (c->frames - f - 1);
@@ -97,6 +113,8 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 	}
 	if (tty)
 		fputc('\n', stderr);
+	if (st == FAUST_EXIT_STOPPED)
+		report_stop(c, done, each);
 	if (st == 0 && !each)
 		st = dp.view ? dump_write_view(&dp, &r, m, c->out) : write_output(&r, m, c->out);
 	if (dump_finish(&dp) != 0 && st == 0)
@@ -117,23 +135,12 @@ cmd_memreport(struct cli *c, struct mem *m, struct gpu *g)
 }
 
 /* >>run: the kiosk */
-static volatile sig_atomic_t stop_requested;
-
-static void
-on_stop_signal(int sig)
-{
-	(void)sig;
-	stop_requested = 1;
-}
-
 static void
 sleep_until(double t)
 {
 	double d = t - clock_now_s();
-	if (d <= 0)
-		return;
-	struct timespec ts = {(time_t)d, (long)((d - (double)(time_t)d) * 1e9)};
-	nanosleep(&ts, NULL);
+	if (d > 0)
+		sig_sleep(d);
 }
 
 /* >>soak: the counters that must stay flat in a kiosk */
@@ -227,11 +234,6 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 		present_close(&p);
 		return st;
 	}
-	struct sigaction sa;
-	memset(&sa, 0, sizeof(sa));
-	sa.sa_handler = on_stop_signal;
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGTERM, &sa, NULL);
 	char desc[256];
 	present_describe(&p, desc, sizeof(desc));
 	fprintf(stderr, "faust: run: %s, %s, %ux%u, %u spp, %u bounces; present: %s\n", g->props.deviceName, s.name,
@@ -241,7 +243,7 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 	struct soak_counters soak_start = {0}, soak_end = {0};
 	if (c->soak)
 		c->frames = c->soak;
-	while (!stop_requested && st == 0) {
+	while (!sig_stop() && st == 0) {
 		if (c->soak && f == 10 && (st = soak_sample(m, g, &soak_start)) != 0)
 			break;
 		double t = c->fixed_time ? (double)f * s.time_step : clock_now_s() - start;
@@ -276,10 +278,13 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 		if (p.kms)
 			st = kms_wait(p.kms);
 		fprintf(stderr, "faust: holding frame %llu on screen\n", (unsigned long long)f);
-		while (!stop_requested)
-			pause();
+		while (!sig_stop())
+			sig_sleep(1.0);
 	}
-	fprintf(stderr, "faust: stopped after %llu frames (%.1f s)\n", (unsigned long long)f, clock_now_s() - start);
+	if (st == FAUST_EXIT_STOPPED)
+		st = 0; /* a signal is how a kiosk stops */
+	fprintf(stderr, "faust: stopped%s%s after %llu frames (%.1f s)\n", sig_stop() ? " by " : "",
+		sig_stop() ? sig_name(sig_stop()) : "", (unsigned long long)f, clock_now_s() - start);
 	renderer_destroy(&r);
 	present_close(&p); /* restores the CRTC it found */
 	return st;
@@ -313,6 +318,7 @@ cmd_info(struct cli *c, struct mem *m)
 int
 main(int argc, char **argv)
 {
+	sig_install(); /* before the driver's threads exist: they inherit nothing to undo */
 	struct cli c;
 	int st = cli_parse(&c, argc, argv);
 	if (st != 0 || c.help)
@@ -356,5 +362,7 @@ main(int argc, char **argv)
 			st = st2;
 	}
 	mem_finish(&m);
+	if (st == FAUST_EXIT_STOPPED)
+		fprintf(stderr, "faust: stopped by %s (exit %d)\n", sig_name(sig_stop()), st);
 	return st;
 }

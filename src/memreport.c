@@ -2,6 +2,7 @@
 #include "memreport.h"
 
 #include "err.h"
+#include "outfile.h"
 
 #include <errno.h>
 #include <stdlib.h>
@@ -514,9 +515,9 @@ xml_text(FILE *out, const char *s)
 int
 memreport_write_svg(const char *path, const struct memreport_total *t, uint32_t n, VkDeviceSize budget)
 {
-	FILE *f = fopen(path, "w");
-	if (!f)
-		return err_fail(FAUST_EXIT_IO, "--svg %s: %s", path, strerror(errno));
+	struct outfile of;
+	TRY(outfile_open(&of, path));
+	FILE *f = of.fp;
 	const double left = 110, bar_w = 560, bar_h = 26, gap = 12, top = 40;
 	VkDeviceSize maxb = budget;
 	for (uint32_t i = 0; i < n; i++)
@@ -571,9 +572,7 @@ memreport_write_svg(const char *path, const struct memreport_total *t, uint32_t 
 		fprintf(f, "</text>\n");
 	}
 	fprintf(f, "</svg>\n");
-	if (fclose(f) != 0)
-		return err_fail(FAUST_EXIT_IO, "--svg %s: %s", path, strerror(errno));
-	return 0;
+	return outfile_commit(&of);
 }
 
 /* >>command */

@@ -3,10 +3,11 @@
 
 #include "clock.h"
 #include "err.h"
+#include "outfile.h"
+#include "sig.h"
 #include "image.h"
 #include "svgf.h"
 
-#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -30,9 +31,9 @@ write_sidecar(const char *pfm, const struct gpu *g, const struct render_options 
 	char path[1024];
 	if ((size_t)snprintf(path, sizeof(path), "%s.json", pfm) >= sizeof(path))
 		return err_fail(FAUST_EXIT_USAGE, "--out %s: path too long", pfm);
-	FILE *f = fopen(path, "w");
-	if (!f)
-		return err_fail(FAUST_EXIT_IO, "%s: %s", path, strerror(errno));
+	struct outfile of;
+	TRY(outfile_open(&of, path));
+	FILE *f = of.fp;
 	char date[32];
 	time_t now = time(NULL);
 	struct tm tm;
@@ -44,9 +45,7 @@ write_sidecar(const char *pfm, const struct gpu *g, const struct render_options 
 		"\"seconds\": %.2f}\n",
 		ro->scene_name, ro->frame, o->width, o->height, ro->spp, o->bounces, o->nee ? "true" : "false",
 		o->russian_roulette ? "true" : "false", o->seed, g->props.deviceName, date, seconds);
-	if (fclose(f) != 0)
-		return err_fail(FAUST_EXIT_IO, "%s: %s", path, strerror(errno));
-	return 0;
+	return outfile_commit(&of);
 }
 
 int
@@ -83,6 +82,9 @@ reference_render(struct gpu *g, struct mem *m, const struct scene *s, const stru
 		st = renderer_read(&r, NULL, &hdr);
 	if (ro->progress)
 		fputc('\n', stderr);
+	if (st == FAUST_EXIT_STOPPED)
+		fprintf(stderr, "faust: reference: stopped by %s after %u of %u spp; %s not written\n",
+			sig_name(sig_stop()), r.accumulated * ropt.spp, ro->spp, ro->out);
 	if (st == 0)
 		st = image_write_pfm(ro->out, hdr, ropt.width, ropt.height, 4, ropt.width * 4);
 	if (st == 0) {

@@ -3,6 +3,7 @@
 
 #include "err.h"
 #include "shared.h"
+#include "sig.h"
 
 #include <cglm/cglm.h>
 #include <cglm/clipspace/persp_rh_zo.h>
@@ -508,6 +509,8 @@ int
 renderer_frame(struct renderer *r, double t, double prev_t)
 {
 	struct gpu *g = r->g;
+	if (sig_stop())
+		return FAUST_EXIT_STOPPED;
 	uint32_t slot = (uint32_t)(r->frame % FRAME_LAG);
 	TRY(wait_slot(r, slot));
 	arena_reset(&r->mem->frame);

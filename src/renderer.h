@@ -106,7 +106,9 @@ struct renderer {
 
 int renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
 		    const struct render_options *o);
-/* Records and submits frame r->frame at time t; waits for the slot first. */
+/* Records and submits frame r->frame at time t; waits for the slot first.
+ * Returns FAUST_EXIT_STOPPED, submitting nothing, once a stop was
+ * requested (sig.h): every command's frame loop stops there. */
 int renderer_frame(struct renderer *r, double t, double prev_t);
 /* Waits for all frames, copies the output to host memory: rgba8 (w*h*4)
  * and/or linear rgba32f (w*h*4 floats). Either may be NULL. */

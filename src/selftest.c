@@ -6,6 +6,7 @@
 #include "meshgen.h"
 #include "renderer.h"
 #include "scene.h"
+#include "sig.h"
 
 #include <cglm/cglm.h>
 #include <math.h>
@@ -464,6 +465,11 @@ selftest_run(struct cli *c, struct mem *m, struct gpu *g)
 		int st = cases[i].fn(&x, r);
 		r->ms = now_ms() - t0;
 		arena_temp_end(t);
+		if (st == FAUST_EXIT_STOPPED) {
+			fprintf(stderr, "faust: selftest: stopped by %s in case %s, %u of %u cases done (%u passed)\n",
+				sig_name(sig_stop()), cases[i].name, i, CASE_COUNT, passed);
+			return st;
+		}
 		if (st != 0) {
 			r->pass = false;
 			snprintf(r->measured, sizeof(r->measured), "error (exit code %d, see the message above)", st);
