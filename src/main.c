@@ -363,6 +363,6 @@ main(int argc, char **argv)
 	}
 	mem_finish(&m);
 	if (st == FAUST_EXIT_STOPPED)
-		fprintf(stderr, "faust: stopped by %s (exit %d)\n", sig_name(sig_stop()), st);
+		fprintf(stderr, "faust: stopped by %s before the work was done (exit %d)\n", sig_name(sig_stop()), st);
 	return st;
 }
