@@ -5,7 +5,10 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <limits.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 /* a temporary name stays within NAME_MAX (255) whatever the target's */
@@ -28,6 +31,21 @@ outfile_open(struct outfile *o, const char *path)
 		return err_fail(FAUST_EXIT_IO, "cannot write '%s': not a file name that fits %d bytes", path,
 				OUTFILE_PATH_MAX - TMP_BASE_MAX / 4);
 	memcpy(o->path, path, n + 1);
+	struct stat sb;
+	if (lstat(path, &sb) == 0 && S_ISLNK(sb.st_mode)) {
+		/* replace the file the link names, and keep the link */
+		char real[PATH_MAX];
+		if (realpath(path, real) && strlen(real) < sizeof(o->path) - TMP_BASE_MAX / 4)
+			snprintf(o->path, sizeof(o->path), "%s", real);
+	}
+	if (stat(o->path, &sb) == 0 && S_ISDIR(sb.st_mode))
+		return fail(o, EISDIR, "");
+	if (stat(o->path, &sb) == 0 && !S_ISREG(sb.st_mode)) {
+		/* a device or a pipe (/dev/stdout): nothing to rename over, write it */
+		o->fp = fopen(o->path, "wb");
+		return o->fp ? 0 : fail(o, errno, "");
+	}
+	path = o->path;
 	const char *slash = strrchr(path, '/');
 	int dir_len = slash ? (int)(slash - path) + 1 : 0;
 	const char *base = path + dir_len;
@@ -98,7 +116,7 @@ outfile_commit(struct outfile *o)
 	if (fflush(o->fp) != 0 || ferror(o->fp)) {
 		e = errno;
 		what = "";
-	} else if (fsync(fileno(o->fp)) != 0) {
+	} else if (fsync(fileno(o->fp)) != 0 && (o->tmp[0] || errno != EINVAL)) {
 		e = errno;
 		what = "fsync: ";
 	}
@@ -107,6 +125,8 @@ outfile_commit(struct outfile *o)
 		what = "";
 	}
 	o->fp = NULL;
+	if (!o->tmp[0]) /* a device or pipe, written in place */
+		return e ? fail(o, e, what) : 0;
 	if (!e && rename(o->tmp, o->path) != 0) {
 		e = errno;
 		what = "rename: ";

@@ -8,6 +8,9 @@
  * target is untouched, so a full disk, a failed write or a stop leaves the
  * old file (or none) and never a truncated one; any failure, and
  * outfile_discard(), removes the temporary file.
+ * A symbolic link keeps pointing where it did (the file it names is
+ * replaced); a target that is a device or a pipe (/dev/stdout, /dev/null)
+ * is written in place, there being nothing to rename over.
  * Does not: lock the target (a concurrent writer's rename wins), keep the
  * old file's owner or mode (new files get 0666 less the umask), or buffer
  * in its own memory (stdio's buffer, as for fopen).

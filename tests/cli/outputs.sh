@@ -24,6 +24,8 @@ ok() { pass=$((pass + 1)); echo "PASS $1"; }
 bad() { fail=$((fail + 1)); echo "FAIL $1: $2"; }
 # no .NAME.PID.N.tmp left in DIR
 no_temp() { ! ls -A "$1" | grep -q '\.tmp$'; }
+# png_complete FILE: non-empty and ends in the IEND chunk
+png_complete() { [ -s "$1" ] && tail -c 8 "$1" | od -An -c | tr -d ' \n' | grep -q 'IEND'; }
 
 # >>full file system
 mkdir -p "$M"
@@ -59,9 +61,17 @@ else
 	echo "SKIP: full file system: cannot mount a tmpfs here ($(cat "$T/mount.err"))"
 fi
 
+# a link keeps pointing where it did; a directory is refused
+mkdir -p "$T/l"; printf 'old\n' >"$T/l/real.png"; ln -s real.png "$T/l/link.png"
+"$F" render --size 16x12 --spp 1 --bounces 1 --out "$T/l/link.png" >/dev/null 2>"$T/err"; rc=$?
+if [ $rc -eq 0 ] && [ -L "$T/l/link.png" ] && png_complete "$T/l/real.png" && no_temp "$T/l"; then ok symlink-kept; else
+	bad symlink-kept "exit $rc: $(ls -la "$T/l")"; fi
+mkdir -p "$T/l/dir.png"
+"$F" render --size 16x12 --spp 1 --bounces 1 --out "$T/l/dir.png" >/dev/null 2>"$T/err"; rc=$?
+if [ $rc -eq 9 ] && grep -q "dir.png: Is a directory" "$T/err"; then ok directory-refused; else
+	bad directory-refused "exit $rc: $(cat "$T/err")"; fi
+
 # >>signals
-# png_complete FILE: non-empty and ends in the IEND chunk
-png_complete() { [ -s "$1" ] && tail -c 8 "$1" | od -An -c | tr -d ' \n' | grep -q 'IEND'; }
 # waits (up to 60 s) until FILE exists
 wait_for() { i=0; while [ ! -e "$1" ] && [ $i -lt 600 ]; do sleep 0.1; i=$((i + 1)); done; }
 
