@@ -2,6 +2,7 @@
 #include "accuracy.h"
 
 #include "err.h"
+#include "json.h"
 #include "outfile.h"
 #include "sig.h"
 #include "image.h"
@@ -140,20 +141,37 @@ run_config(struct mem *m, struct gpu *g, const struct scene *s, const struct ren
 }
 
 /* >>reference: --ref, or DIR/reference.pfm cached, or rendered now */
+/* Whether pfm's JSON sidecar says it is the reference this sweep needs:
+ * the same scene, frame 0, the sweep's size, at least its bounces and the
+ * default spp. A sidecar that is not strict JSON is reported and ignored. */
 static bool
-sidecar_matches(const char *pfm, const char *scene_name)
+sidecar_matches(arena *a, const char *pfm, const char *scene_name, const struct render_options *o,
+		uint32_t bounces)
 {
-	char path[1100], text[2048];
+	char path[OUTFILE_PATH_MAX + 8];
 	snprintf(path, sizeof(path), "%s.json", pfm);
-	FILE *f = fopen(path, "r");
+	FILE *f = fopen(path, "rb");
 	if (!f)
 		return false;
-	size_t n = fread(text, 1, sizeof(text) - 1, f);
+	enum { SIDECAR_MAX = 64 << 10 };
+	arena_temp t = arena_temp_begin(a);
+	char *text = arena_push(a, char, SIDECAR_MAX);
+	size_t n = fread(text, 1, SIDECAR_MAX, f);
 	fclose(f);
-	text[n] = '\0';
-	char want[256];
-	snprintf(want, sizeof(want), "\"scene\": \"%s\"", scene_name);
-	return strstr(text, want) != NULL && strstr(text, "\"frame\": 0,") != NULL;
+	struct json_value *v;
+	const char *scene = NULL;
+	double frame = -1, w = 0, h = 0, b = 0, spp = 0;
+	bool ok = n < SIDECAR_MAX && json_parse(a, path, text, n, &v) == 0;
+	ok = ok && json_get_string(v, "scene", &scene) && json_get_number(v, "frame", &frame) &&
+	     json_get_number(v, "width", &w) && json_get_number(v, "height", &h) &&
+	     json_get_number(v, "bounces", &b) && json_get_number(v, "spp", &spp);
+	bool match = ok && strcmp(scene, scene_name) == 0 && frame == 0 && w == o->width && h == o->height &&
+		     b >= bounces && spp >= REFERENCE_DEFAULT_SPP;
+	if (!match)
+		fprintf(stderr, "faust: accuracy: %s is not the reference for %s at %ux%u, %u bounces: rendering it again\n",
+			path, scene_name, o->width, o->height, bounces);
+	arena_temp_end(t);
+	return match;
 }
 
 static int
@@ -168,7 +186,9 @@ get_reference(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s
 	} else {
 		snprintf(path, sizeof(path), "%s/reference.pfm", c->out);
 		struct stat sb;
-		bool cached = stat(path, &sb) == 0 && sidecar_matches(path, scene_name);
+		uint32_t ref_bounces = max_bounces > PT_DEFAULT_BOUNCES ? max_bounces : PT_DEFAULT_BOUNCES;
+		bool cached = stat(path, &sb) == 0 &&
+			      sidecar_matches(&m->permanent, path, scene_name, &c->render, ref_bounces);
 		if (cached) {
 			arena_temp t = arena_temp_begin(&m->permanent);
 			float *tmp;
@@ -181,7 +201,7 @@ get_reference(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s
 		} else {
 			struct render_options o = c->render;
 			o.nee = true;
-			o.bounces = max_bounces > PT_DEFAULT_BOUNCES ? max_bounces : PT_DEFAULT_BOUNCES;
+			o.bounces = ref_bounces;
 			o.seed = c->render.seed ^ 0x9e3779b9u; /* samples independent of the sweep's */
 			struct reference_options ro = {scene_name, 0, REFERENCE_DEFAULT_SPP, path, isatty(STDERR_FILENO) != 0};
 			fprintf(stderr, "faust: accuracy: rendering the reference %s (%u spp, %u bounces, nee)\n", path,
@@ -232,49 +252,47 @@ write_csv(const char *dir, const struct config *k, uint32_t n, uint32_t frames)
 	return outfile_commit(&of);
 }
 
-/* JSON has no NaN: null */
-static void
-json_num(FILE *f, double v)
-{
-	if (isfinite(v))
-		fprintf(f, "%.6g", v);
-	else
-		fprintf(f, "null");
-}
-
 static int
 write_json(const char *dir, const struct cli *c, const struct gpu *g, const struct config *k, uint32_t n,
 	   uint32_t frames, const char *date)
 {
 	struct outfile of;
 	TRY(open_out(dir, "accuracy.json", &of));
-	FILE *f = of.fp;
-	fprintf(f, "{\"scene\": \"%s\", \"width\": %u, \"height\": %u, \"frames\": %u, \"device\": \"%s\", "
-		   "\"date\": \"%s\", \"configs\": [",
-		c->scene ? c->scene : "builtin:cornell", c->render.width, c->render.height, frames, g->props.deviceName,
-		date);
+	struct json_writer w;
+	json_init(&w, of.fp);
+	json_object(&w, 0);
+	json_kv_string(&w, "scene", c->scene ? c->scene : "builtin:cornell");
+	json_kv_uint(&w, "width", c->render.width);
+	json_kv_uint(&w, "height", c->render.height);
+	json_kv_uint(&w, "frames", frames);
+	json_kv_string(&w, "device", g->props.deviceName);
+	json_kv_string(&w, "date", date);
+	json_key(&w, "configs");
+	json_array(&w, JSON_LINES);
 	for (uint32_t i = 0; i < n; i++) {
-		fprintf(f, "%s\n  {\"label\": \"%s\", \"mode\": \"%s\", \"spp\": %u, \"bounces\": %u, \"nee\": %s, "
-			   "\"iterations\": %u, \"history_tap\": %u, \"color_alpha\": %.3g, \"split_lighting\": %s, "
-			   "\"gpu_ms\": ",
-			i ? "," : "", k[i].label, mode_names[k[i].mode], k[i].spp, k[i].bounces,
-			k[i].nee ? "true" : "false", k[i].iterations, k[i].history_tap, k[i].color_alpha,
-			k[i].split ? "true" : "false");
-		json_num(f, k[i].ms);
-		fprintf(f, ", \"rmse\": ");
-		json_num(f, k[i].rmse);
-		fprintf(f, ", \"relmse\": ");
-		json_num(f, k[i].relmse);
-		fprintf(f, ", \"ssim\": ");
-		json_num(f, k[i].ssim);
-		fprintf(f, ", \"pareto\": %s, \"rmse_per_frame\": [", k[i].pareto ? "true" : "false");
-		for (uint32_t fr = 0; fr < frames; fr++) {
-			fprintf(f, "%s", fr ? ", " : "");
-			json_num(f, k[i].rmse_frame[fr]);
-		}
-		fprintf(f, "]}");
+		json_object(&w, 0);
+		json_kv_string(&w, "label", k[i].label);
+		json_kv_string(&w, "mode", mode_names[k[i].mode]);
+		json_kv_uint(&w, "spp", k[i].spp);
+		json_kv_uint(&w, "bounces", k[i].bounces);
+		json_kv_bool(&w, "nee", k[i].nee);
+		json_kv_uint(&w, "iterations", k[i].iterations);
+		json_kv_uint(&w, "history_tap", k[i].history_tap);
+		json_kv_double(&w, "color_alpha", k[i].color_alpha, "%.3g");
+		json_kv_bool(&w, "split_lighting", k[i].split);
+		json_kv_double(&w, "gpu_ms", k[i].ms, "%.6g");
+		json_kv_double(&w, "rmse", k[i].rmse, "%.6g");
+		json_kv_double(&w, "relmse", k[i].relmse, "%.6g");
+		json_kv_double(&w, "ssim", k[i].ssim, "%.6g");
+		json_kv_bool(&w, "pareto", k[i].pareto);
+		json_key(&w, "rmse_per_frame");
+		json_array(&w, 0);
+		for (uint32_t fr = 0; fr < frames; fr++)
+			json_double(&w, k[i].rmse_frame[fr], "%.6g");
+		json_end(&w);
+		json_end(&w);
 	}
-	fprintf(f, "\n]}\n");
+	json_finish(&w);
 	return outfile_commit(&of);
 }
 

@@ -2,6 +2,7 @@
 #include "bench.h"
 
 #include "err.h"
+#include "json.h"
 #include "svgf.h"
 
 #include <stdlib.h>
@@ -111,25 +112,42 @@ static void
 print_json(const struct cli *c, const struct gpu *g, const struct scene *s, const struct bench_result *b,
 	   uint32_t n)
 {
-	printf("{\"device\": \"%s\", \"scene\": \"%s\", \"width\": %u, \"height\": %u, \"spp\": %u, \"bounces\": %u, "
-	       "\"gbuffer\": \"%s\", \"modes\": [",
-	       g->props.deviceName, s->name, c->render.width, c->render.height, c->render.spp, c->render.bounces,
-	       c->render.gbuffer == GBUFFER_TRACE ? "trace" : "raster");
+	struct json_writer w;
+	json_init(&w, stdout);
+	json_object(&w, 0);
+	json_kv_string(&w, "device", g->props.deviceName);
+	json_kv_string(&w, "scene", s->name);
+	json_kv_uint(&w, "width", c->render.width);
+	json_kv_uint(&w, "height", c->render.height);
+	json_kv_uint(&w, "spp", c->render.spp);
+	json_kv_uint(&w, "bounces", c->render.bounces);
+	json_kv_string(&w, "gbuffer", c->render.gbuffer == GBUFFER_TRACE ? "trace" : "raster");
+	json_key(&w, "modes");
+	json_array(&w, 0);
 	for (uint32_t i = 0; i < n; i++) {
-		printf("%s{\"mode\": \"%s\", \"frames\": %u, \"passes\": {", i ? ", " : "", mode_names[b[i].mode],
-		       b[i].frames);
-		bool first = true;
+		json_object(&w, 0);
+		json_kv_string(&w, "mode", mode_names[b[i].mode]);
+		json_kv_uint(&w, "frames", b[i].frames);
+		json_key(&w, "passes");
+		json_object(&w, 0);
 		for (uint32_t k = 0; k < RENDER_TIMER_COUNT; k++) {
 			if (!pass_runs(b[i].mode, k))
 				continue;
-			printf("%s\"%s\": {\"median_ms\": %.4f, \"min_ms\": %.4f, \"max_ms\": %.4f}", first ? "" : ", ",
-			       renderer_timer_name(k), b[i].med[k], b[i].lo[k], b[i].hi[k]);
-			first = false;
+			json_key(&w, renderer_timer_name(k));
+			json_object(&w, 0);
+			json_kv_double(&w, "median_ms", b[i].med[k], "%.4f");
+			json_kv_double(&w, "min_ms", b[i].lo[k], "%.4f");
+			json_kv_double(&w, "max_ms", b[i].hi[k], "%.4f");
+			json_end(&w);
 		}
-		printf("}, \"frame_ms\": %.4f, \"fps\": %.3f, \"rays_per_frame\": %.0f, \"mrays_per_s\": %.4f}",
-		       b[i].med[RENDER_TIMER_COUNT], b[i].fps, b[i].rays_per_frame, b[i].mrays_per_s);
+		json_end(&w);
+		json_kv_double(&w, "frame_ms", b[i].med[RENDER_TIMER_COUNT], "%.4f");
+		json_kv_double(&w, "fps", b[i].fps, "%.3f");
+		json_kv_double(&w, "rays_per_frame", b[i].rays_per_frame, "%.0f");
+		json_kv_double(&w, "mrays_per_s", b[i].mrays_per_s, "%.4f");
+		json_end(&w);
 	}
-	printf("]}\n");
+	json_finish(&w);
 }
 
 int

@@ -155,7 +155,8 @@ dump_frame(struct dump *d, struct renderer *r, struct mem *m, uint32_t frame)
 		char path[OUTFILE_PATH_MAX];
 		snprintf(path, sizeof(path), "%s/index.json", d->dir);
 		TRY(outfile_open(&d->index, path));
-		fputs("[\n", d->index.fp);
+		json_init(&d->json, d->index.fp);
+		json_array(&d->json, JSON_LINES);
 	}
 	size_t n = (size_t)r->o.width * r->o.height;
 	arena_temp t = arena_temp_begin(&m->permanent);
@@ -184,12 +185,18 @@ dump_frame(struct dump *d, struct renderer *r, struct mem *m, uint32_t frame)
 		snprintf(file, sizeof(file), "f%04u_%s.pfm", frame, name);
 		snprintf(path, sizeof(path), "%s/%s", d->dir, file);
 		st = image_write_pfm(path, rgb, r->o.width, r->o.height, 3, r->o.width * 3);
-		if (st == 0)
-			fprintf(d->index.fp,
-				"%s  {\"frame\": %u, \"buffer\": \"%s\", \"file\": \"%s\", \"meaning\": \"%s%s\", "
-				"\"units\": \"%s\"}",
-				d->entries++ ? ",\n" : "", frame, name, file,
-				split && db->per_channel ? channel_meaning[c] : "", db->meaning, db->units);
+		if (st == 0) {
+			char meaning[512];
+			snprintf(meaning, sizeof(meaning), "%s%s", split && db->per_channel ? channel_meaning[c] : "",
+				 db->meaning);
+			json_object(&d->json, 0);
+			json_kv_uint(&d->json, "frame", frame);
+			json_kv_string(&d->json, "buffer", name);
+			json_kv_string(&d->json, "file", file);
+			json_kv_string(&d->json, "meaning", meaning);
+			json_kv_string(&d->json, "units", db->units);
+			json_end(&d->json);
+		}
 	}
 	arena_temp_end(t);
 	return st;
@@ -266,6 +273,6 @@ dump_finish(struct dump *d)
 {
 	if (!d->index.fp)
 		return 0;
-	fputs("\n]\n", d->index.fp);
+	json_finish(&d->json);
 	return outfile_commit(&d->index);
 }

@@ -17,6 +17,7 @@
 #ifndef FAUST_DUMP_H
 #define FAUST_DUMP_H
 
+#include "json.h"
 #include "mem.h"
 #include "outfile.h"
 #include "renderer.h"
@@ -40,7 +41,7 @@ struct dump {
 	uint32_t iteration; /* DUMP_VIEW_ITERATION: K, 1-based */
 	const char *dir;    /* NULL: no --dump */
 	struct outfile index; /* DIR/index.json, written atomically at dump_finish */
-	uint32_t entries;
+	struct json_writer json; /* into index */
 };
 
 /* What --help says about --view's PNG mapping. */

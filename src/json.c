@@ -195,6 +195,34 @@ json_null(struct json_writer *w)
 }
 
 void
+json_kv_string(struct json_writer *w, const char *key, const char *s)
+{
+	json_key(w, key);
+	json_string(w, s);
+}
+
+void
+json_kv_uint(struct json_writer *w, const char *key, uint64_t v)
+{
+	json_key(w, key);
+	json_uint(w, v);
+}
+
+void
+json_kv_double(struct json_writer *w, const char *key, double v, const char *fmt)
+{
+	json_key(w, key);
+	json_double(w, v, fmt);
+}
+
+void
+json_kv_bool(struct json_writer *w, const char *key, bool v)
+{
+	json_key(w, key);
+	json_bool(w, v);
+}
+
+void
 json_finish(struct json_writer *w)
 {
 	while (w->depth)

@@ -53,6 +53,11 @@ void json_int(struct json_writer *w, int64_t v);
 void json_double(struct json_writer *w, double v, const char *fmt);
 void json_bool(struct json_writer *w, bool v);
 void json_null(struct json_writer *w);
+/* A key and its value, in one call. */
+void json_kv_string(struct json_writer *w, const char *key, const char *s);
+void json_kv_uint(struct json_writer *w, const char *key, uint64_t v);
+void json_kv_double(struct json_writer *w, const char *key, double v, const char *fmt);
+void json_kv_bool(struct json_writer *w, const char *key, bool v);
 /* Finishes the document with a newline. */
 void json_finish(struct json_writer *w);
 /* Writes s as a JSON string literal, quotes included. */

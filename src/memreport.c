@@ -2,6 +2,7 @@
 #include "memreport.h"
 
 #include "err.h"
+#include "json.h"
 #include "outfile.h"
 
 #include <errno.h>
@@ -344,148 +345,205 @@ memreport_print_sizes(FILE *out, const struct memreport_total *s, uint32_t n, Vk
 			s[best].width, s[best].height, (double)s[best].blocks / MIB);
 }
 
-/* >>json */
+/* >>json: one function per section, all through json.h */
 static void
-json_string(FILE *out, const char *s)
+json_total(struct json_writer *w, const struct memreport_total *t, VkDeviceSize budget)
 {
-	fputc('"', out);
-	for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
-		if (*p == '"' || *p == '\\')
-			fprintf(out, "\\%c", *p);
-		else if (*p < 0x20)
-			fprintf(out, "\\u%04x", *p);
-		else
-			fputc(*p, out);
-	}
-	fputc('"', out);
+	json_object(w, 0);
+	json_kv_uint(w, "width", t->width);
+	json_kv_uint(w, "height", t->height);
+	json_kv_uint(w, "blocks_bytes", t->blocks);
+	json_kv_uint(w, "used_bytes", t->used);
+	json_kv_uint(w, "resources", t->resources);
+	json_kv_bool(w, "fits", !budget || t->blocks <= budget);
+	json_key(w, "passes");
+	json_object(w, 0);
+	for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++)
+		if (t->pass_count[p])
+			json_kv_uint(w, gpumem_pass_name(p), t->pass_bytes[p]);
+	json_end(w);
+	json_end(w);
 }
 
 static void
-json_total(FILE *out, const struct memreport_total *t, VkDeviceSize budget)
+json_types(struct json_writer *w, const struct memreport *rep)
 {
-	fprintf(out, "{\"width\": %u, \"height\": %u, \"blocks_bytes\": %llu, \"used_bytes\": %llu, "
-		     "\"resources\": %u, \"fits\": %s, \"passes\": {",
-		t->width, t->height, (unsigned long long)t->blocks, (unsigned long long)t->used, t->resources,
-		(!budget || t->blocks <= budget) ? "true" : "false");
-	bool first = true;
-	for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++) {
-		if (!t->pass_count[p])
-			continue;
-		fprintf(out, "%s", first ? "" : ", ");
-		json_string(out, gpumem_pass_name(p));
-		fprintf(out, ": %llu", (unsigned long long)t->pass_bytes[p]);
-		first = false;
+	json_key(w, "memory_types");
+	json_array(w, JSON_LINES);
+	for (uint32_t i = 0; i < rep->type_count; i++) {
+		const struct memreport_type *t = &rep->types[i];
+		char fl[128];
+		flags_text(fl, sizeof(fl), t->flags);
+		json_object(w, 0);
+		json_kv_uint(w, "type", t->type);
+		json_kv_uint(w, "heap", t->heap);
+		json_kv_string(w, "flags", fl);
+		json_kv_uint(w, "blocks", t->blocks);
+		json_kv_uint(w, "allocations", t->resources);
+		json_kv_uint(w, "block_bytes", t->size);
+		json_kv_uint(w, "used_bytes", t->used);
+		json_kv_uint(w, "alignment_bytes", t->lost);
+		json_kv_uint(w, "smallest", t->smallest);
+		json_kv_uint(w, "largest", t->largest);
+		json_end(w);
 	}
-	fprintf(out, "}}");
+	json_end(w);
+	json_key(w, "heaps");
+	json_array(w, JSON_LINES);
+	for (uint32_t h = 0; h < rep->heap_count; h++) {
+		const struct memreport_heap *hp = &rep->heaps[h];
+		json_object(w, 0);
+		json_kv_uint(w, "heap", h);
+		json_kv_bool(w, "device_local", (hp->flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) != 0);
+		json_kv_uint(w, "size", hp->size);
+		json_kv_uint(w, "planned", hp->planned);
+		json_key(w, "budget");
+		hp->has_budget ? json_uint(w, hp->budget) : json_null(w);
+		json_key(w, "usage");
+		hp->has_budget ? json_uint(w, hp->usage) : json_null(w);
+		json_end(w);
+	}
+	json_end(w);
+}
+
+static void
+json_resources(struct json_writer *w, const struct memreport *rep)
+{
+	json_key(w, "resources");
+	json_array(w, JSON_LINES);
+	for (uint32_t i = 0; i < rep->res_count; i++) {
+		const struct memreport_res *r = &rep->res[i];
+		json_object(w, 0);
+		json_kv_string(w, "name", r->name);
+		json_kv_string(w, "pass", gpumem_pass_name(r->pass));
+		json_kv_string(w, "kind", r->is_image ? "image" : "buffer");
+		json_key(w, "format");
+		r->is_image ? json_string(w, memreport_format_name(r->format)) : json_null(w);
+		json_kv_uint(w, "width", r->width);
+		json_kv_uint(w, "height", r->height);
+		json_kv_uint(w, "bytes", r->bytes);
+		json_kv_uint(w, "alignment", r->alignment);
+		json_kv_uint(w, "offset", r->offset);
+		json_kv_uint(w, "type", r->type);
+		json_end(w);
+	}
+	json_end(w);
+	json_key(w, "passes");
+	json_array(w, JSON_LINES);
+	for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++) {
+		if (!rep->total.pass_count[p])
+			continue;
+		json_object(w, 0);
+		json_kv_string(w, "pass", gpumem_pass_name(p));
+		json_kv_uint(w, "resources", rep->total.pass_count[p]);
+		json_kv_uint(w, "bytes", rep->total.pass_bytes[p]);
+		json_end(w);
+	}
+	json_end(w);
+	const struct memreport_total *t = &rep->total;
+	json_key(w, "totals");
+	json_object(w, 0);
+	json_kv_uint(w, "resources", t->resources);
+	json_kv_uint(w, "blocks", rep->type_count);
+	json_kv_uint(w, "block_bytes", t->blocks);
+	json_kv_uint(w, "used_bytes", t->used);
+	json_kv_uint(w, "alignment_bytes", t->blocks - t->used);
+	json_end(w);
+}
+
+static void
+json_host(struct json_writer *w, const struct memreport *rep)
+{
+	const struct heap_stats *d = &rep->driver;
+	json_key(w, "host");
+	json_object(w, 0);
+	json_kv_uint(w, "reservation", rep->reservation);
+	json_key(w, "permanent");
+	json_object(w, 0);
+	json_kv_uint(w, "capacity", rep->permanent_cap);
+	json_kv_uint(w, "used", rep->permanent_used);
+	json_kv_uint(w, "peak", rep->permanent_peak);
+	json_end(w);
+	json_key(w, "frame");
+	json_object(w, 0);
+	json_kv_uint(w, "capacity", rep->frame_cap);
+	json_kv_uint(w, "peak", rep->frame_peak);
+	json_end(w);
+	json_key(w, "driver_heap");
+	json_object(w, 0);
+	json_kv_uint(w, "capacity", d->capacity);
+	json_kv_uint(w, "current", d->current);
+	json_kv_uint(w, "peak", d->peak);
+	json_kv_uint(w, "live", d->live);
+	json_kv_uint(w, "allocs", d->allocs);
+	json_kv_uint(w, "frees", d->frees);
+	json_kv_uint(w, "failures", d->failures);
+	json_key(w, "scopes");
+	json_array(w, JSON_LINES);
+	for (uint32_t s = 0; s < HEAP_SCOPES; s++) {
+		json_object(w, 0);
+		json_kv_string(w, "scope", memreport_scope_name(s));
+		json_kv_uint(w, "current", d->scope_current[s]);
+		json_kv_uint(w, "peak", d->scope_peak[s]);
+		json_kv_uint(w, "allocs", d->scope_allocs[s]);
+		json_end(w);
+	}
+	json_end(w);
+	json_end(w);
+	json_end(w);
+}
+
+static void
+json_budget(struct json_writer *w, const struct memreport *rep, const struct memreport_total *sizes, uint32_t n)
+{
+	const struct memreport_total *t = &rep->total;
+	json_key(w, "budget");
+	json_object(w, 0);
+	if (rep->budget) {
+		bool over = memreport_over(rep);
+		json_kv_uint(w, "bytes", rep->budget);
+		json_kv_string(w, "status", over ? "OVER" : "OK");
+		json_kv_uint(w, over ? "over_by" : "left", over ? t->blocks - rep->budget : rep->budget - t->blocks);
+	} else {
+		json_key(w, "bytes");
+		json_null(w);
+		json_kv_string(w, "status", "none");
+	}
+	json_end(w);
+	if (!n)
+		return;
+	json_key(w, "sizes");
+	json_array(w, JSON_LINES);
+	for (uint32_t i = 0; i < n; i++)
+		json_total(w, &sizes[i], rep->budget);
+	json_end(w);
+	int best = largest_fitting(sizes, n, rep->budget);
+	json_key(w, "largest_fitting");
+	if (best < 0) {
+		json_null(w);
+	} else {
+		char wh[32];
+		snprintf(wh, sizeof(wh), "%ux%u", sizes[best].width, sizes[best].height);
+		json_string(w, wh);
+	}
 }
 
 void
 memreport_print_json(FILE *out, const struct memreport *rep, const struct memreport_total *sizes, uint32_t n)
 {
-	fprintf(out, "{\n  \"source\": ");
-	json_string(out, rep->source);
-	fprintf(out, ",\n  \"scene\": ");
-	json_string(out, rep->scene);
-	fprintf(out, ",\n  \"device\": ");
-	json_string(out, rep->device);
-	fprintf(out, ",\n  \"width\": %u,\n  \"height\": %u,\n", rep->width, rep->height);
-
-	fprintf(out, "  \"memory_types\": [");
-	for (uint32_t i = 0; i < rep->type_count; i++) {
-		const struct memreport_type *t = &rep->types[i];
-		char fl[128];
-		flags_text(fl, sizeof(fl), t->flags);
-		fprintf(out, "%s\n    {\"type\": %u, \"heap\": %u, \"flags\": ", i ? "," : "", t->type, t->heap);
-		json_string(out, fl);
-		fprintf(out,
-			", \"blocks\": %u, \"allocations\": %u, \"block_bytes\": %llu, \"used_bytes\": %llu, "
-			"\"alignment_bytes\": %llu, \"smallest\": %llu, \"largest\": %llu}",
-			t->blocks, t->resources, (unsigned long long)t->size, (unsigned long long)t->used,
-			(unsigned long long)t->lost, (unsigned long long)t->smallest, (unsigned long long)t->largest);
-	}
-	fprintf(out, "\n  ],\n  \"heaps\": [");
-	for (uint32_t h = 0; h < rep->heap_count; h++) {
-		const struct memreport_heap *hp = &rep->heaps[h];
-		fprintf(out, "%s\n    {\"heap\": %u, \"device_local\": %s, \"size\": %llu, \"planned\": %llu, ",
-			h ? "," : "", h, (hp->flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT) ? "true" : "false",
-			(unsigned long long)hp->size, (unsigned long long)hp->planned);
-		if (hp->has_budget)
-			fprintf(out, "\"budget\": %llu, \"usage\": %llu}", (unsigned long long)hp->budget,
-				(unsigned long long)hp->usage);
-		else
-			fprintf(out, "\"budget\": null, \"usage\": null}");
-	}
-	fprintf(out, "\n  ],\n  \"resources\": [");
-	for (uint32_t i = 0; i < rep->res_count; i++) {
-		const struct memreport_res *r = &rep->res[i];
-		fprintf(out, "%s\n    {\"name\": ", i ? "," : "");
-		json_string(out, r->name);
-		fprintf(out, ", \"pass\": ");
-		json_string(out, gpumem_pass_name(r->pass));
-		fprintf(out, ", \"kind\": \"%s\", \"format\": ", r->is_image ? "image" : "buffer");
-		if (r->is_image)
-			json_string(out, memreport_format_name(r->format));
-		else
-			fprintf(out, "null");
-		fprintf(out, ", \"width\": %u, \"height\": %u, \"bytes\": %llu, \"alignment\": %llu, "
-			     "\"offset\": %llu, \"type\": %u}",
-			r->width, r->height, (unsigned long long)r->bytes, (unsigned long long)r->alignment,
-			(unsigned long long)r->offset, r->type);
-	}
-	fprintf(out, "\n  ],\n  \"passes\": [");
-	bool first = true;
-	for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++) {
-		if (!rep->total.pass_count[p])
-			continue;
-		fprintf(out, "%s\n    {\"pass\": ", first ? "" : ",");
-		json_string(out, gpumem_pass_name(p));
-		fprintf(out, ", \"resources\": %u, \"bytes\": %llu}", rep->total.pass_count[p],
-			(unsigned long long)rep->total.pass_bytes[p]);
-		first = false;
-	}
-	const struct memreport_total *t = &rep->total;
-	fprintf(out, "\n  ],\n  \"totals\": {\"resources\": %u, \"blocks\": %u, \"block_bytes\": %llu, "
-		     "\"used_bytes\": %llu, \"alignment_bytes\": %llu},\n",
-		t->resources, rep->type_count, (unsigned long long)t->blocks, (unsigned long long)t->used,
-		(unsigned long long)(t->blocks - t->used));
-	const struct heap_stats *d = &rep->driver;
-	fprintf(out,
-		"  \"host\": {\"reservation\": %zu, \"permanent\": {\"capacity\": %zu, \"used\": %zu, \"peak\": %zu}, "
-		"\"frame\": {\"capacity\": %zu, \"peak\": %zu},\n    \"driver_heap\": {\"capacity\": %zu, "
-		"\"current\": %zu, \"peak\": %zu, \"live\": %zu, \"allocs\": %llu, \"frees\": %llu, "
-		"\"failures\": %llu, \"scopes\": [",
-		rep->reservation, rep->permanent_cap, rep->permanent_used, rep->permanent_peak, rep->frame_cap,
-		rep->frame_peak, d->capacity, d->current, d->peak, d->live, (unsigned long long)d->allocs,
-		(unsigned long long)d->frees, (unsigned long long)d->failures);
-	for (uint32_t s = 0; s < HEAP_SCOPES; s++) {
-		fprintf(out, "%s\n      {\"scope\": ", s ? "," : "");
-		json_string(out, memreport_scope_name(s));
-		fprintf(out, ", \"current\": %zu, \"peak\": %zu, \"allocs\": %llu}", d->scope_current[s],
-			d->scope_peak[s], (unsigned long long)d->scope_allocs[s]);
-	}
-	fprintf(out, "]}},\n  \"budget\": {\"bytes\": ");
-	if (rep->budget) {
-		bool over = memreport_over(rep);
-		VkDeviceSize diff = over ? t->blocks - rep->budget : rep->budget - t->blocks;
-		fprintf(out, "%llu, \"status\": \"%s\", \"%s\": %llu}", (unsigned long long)rep->budget,
-			over ? "OVER" : "OK", over ? "over_by" : "left", (unsigned long long)diff);
-	} else {
-		fprintf(out, "null, \"status\": \"none\"}");
-	}
-	if (n) {
-		fprintf(out, ",\n  \"sizes\": [");
-		for (uint32_t i = 0; i < n; i++) {
-			fprintf(out, "%s\n    ", i ? "," : "");
-			json_total(out, &sizes[i], rep->budget);
-		}
-		int best = largest_fitting(sizes, n, rep->budget);
-		fprintf(out, "\n  ],\n  \"largest_fitting\": ");
-		if (best < 0)
-			fprintf(out, "null");
-		else
-			fprintf(out, "\"%ux%u\"", sizes[best].width, sizes[best].height);
-	}
-	fprintf(out, "\n}\n");
+	struct json_writer w;
+	json_init(&w, out);
+	json_object(&w, JSON_LINES);
+	json_kv_string(&w, "source", rep->source);
+	json_kv_string(&w, "scene", rep->scene);
+	json_kv_string(&w, "device", rep->device);
+	json_kv_uint(&w, "width", rep->width);
+	json_kv_uint(&w, "height", rep->height);
+	json_types(&w, rep);
+	json_resources(&w, rep);
+	json_host(&w, rep);
+	json_budget(&w, rep, sizes, n);
+	json_finish(&w);
 }
 
 /* >>svg */

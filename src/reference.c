@@ -3,6 +3,7 @@
 
 #include "clock.h"
 #include "err.h"
+#include "json.h"
 #include "outfile.h"
 #include "sig.h"
 #include "image.h"
@@ -39,12 +40,22 @@ write_sidecar(const char *pfm, const struct gpu *g, const struct render_options 
 	struct tm tm;
 	gmtime_r(&now, &tm);
 	strftime(date, sizeof(date), "%Y-%m-%dT%H:%M:%SZ", &tm);
-	fprintf(f,
-		"{\"scene\": \"%s\", \"frame\": %u, \"width\": %u, \"height\": %u, \"spp\": %u, \"bounces\": %u, "
-		"\"nee\": %s, \"russian_roulette\": %s, \"seed\": %u, \"device\": \"%s\", \"date\": \"%s\", "
-		"\"seconds\": %.2f}\n",
-		ro->scene_name, ro->frame, o->width, o->height, ro->spp, o->bounces, o->nee ? "true" : "false",
-		o->russian_roulette ? "true" : "false", o->seed, g->props.deviceName, date, seconds);
+	struct json_writer w;
+	json_init(&w, f);
+	json_object(&w, 0);
+	json_kv_string(&w, "scene", ro->scene_name);
+	json_kv_uint(&w, "frame", ro->frame);
+	json_kv_uint(&w, "width", o->width);
+	json_kv_uint(&w, "height", o->height);
+	json_kv_uint(&w, "spp", ro->spp);
+	json_kv_uint(&w, "bounces", o->bounces);
+	json_kv_bool(&w, "nee", o->nee);
+	json_kv_bool(&w, "russian_roulette", o->russian_roulette);
+	json_kv_uint(&w, "seed", o->seed);
+	json_kv_string(&w, "device", g->props.deviceName);
+	json_kv_string(&w, "date", date);
+	json_kv_double(&w, "seconds", seconds, "%.2f");
+	json_finish(&w);
 	return outfile_commit(&of);
 }
 

@@ -3,6 +3,7 @@
 
 #include "clock.h"
 #include "err.h"
+#include "json.h"
 #include "meshgen.h"
 #include "renderer.h"
 #include "scene.h"
@@ -383,22 +384,6 @@ case_memory(struct st_ctx *x, struct st_result *r)
 /* >>report */
 
 static void
-json_string(const char *s)
-{
-	putchar('"');
-	for (; *s; s++) {
-		unsigned char ch = (unsigned char)*s;
-		if (ch == '"' || ch == '\\')
-			printf("\\%c", ch);
-		else if (ch < 0x20)
-			printf("\\u%04x", ch);
-		else
-			putchar(ch);
-	}
-	putchar('"');
-}
-
-static void
 print_line(const char *name, const struct st_result *r)
 {
 	printf("%s %s: measured %s, expected %s (tolerance %s), %.0f ms\n", r->pass ? "PASS" : "FAIL", name,
@@ -412,28 +397,44 @@ print_json(const struct st_ctx *x, const struct st_result *res, double total_ms,
 	const struct mem *m = x->m;
 	const struct heap_stats *h = &m->driver.stats;
 	const struct render_options *o = &x->c->render;
-	printf("{\"device\": ");
-	json_string(x->g->props.deviceName);
-	printf(", \"width\": %u, \"height\": %u, \"spp\": %u, \"bounces\": %u, \"cases\": [", o->width, o->height,
-	       o->spp, o->bounces);
+	struct json_writer w;
+	json_init(&w, stdout);
+	json_object(&w, 0);
+	json_kv_string(&w, "device", x->g->props.deviceName);
+	json_kv_uint(&w, "width", o->width);
+	json_kv_uint(&w, "height", o->height);
+	json_kv_uint(&w, "spp", o->spp);
+	json_kv_uint(&w, "bounces", o->bounces);
+	json_key(&w, "cases");
+	json_array(&w, 0);
 	for (uint32_t i = 0; i < CASE_COUNT; i++) {
-		printf("%s{\"name\": ", i ? ", " : "");
-		json_string(cases[i].name);
-		printf(", \"pass\": %s, \"measured\": ", res[i].pass ? "true" : "false");
-		json_string(res[i].measured);
-		printf(", \"expected\": ");
-		json_string(res[i].expected);
-		printf(", \"tolerance\": ");
-		json_string(res[i].tolerance);
-		printf(", \"ms\": %.1f}", res[i].ms);
+		json_object(&w, 0);
+		json_kv_string(&w, "name", cases[i].name);
+		json_kv_bool(&w, "pass", res[i].pass);
+		json_kv_string(&w, "measured", res[i].measured);
+		json_kv_string(&w, "expected", res[i].expected);
+		json_kv_string(&w, "tolerance", res[i].tolerance);
+		json_kv_double(&w, "ms", res[i].ms, "%.1f");
+		json_end(&w);
 	}
-	printf("], \"total_ms\": %.1f, \"memory\": {\"permanent_peak\": %zu, \"permanent_cap\": %zu, "
-	       "\"frame_peak\": %zu, \"frame_cap\": %zu, \"driver_heap_peak\": %zu, \"driver_heap_cap\": %zu, "
-	       "\"driver_heap_live\": %zu, \"device_plan_bytes\": %llu, \"device_budget_bytes\": %llu}, "
-	       "\"validation_errors\": %u, \"passed\": %u, \"failed\": %u}\n",
-	       total_ms, m->permanent.peak, m->permanent.cap, m->frame.peak, m->frame.cap, h->peak, h->capacity,
-	       h->live, (unsigned long long)x->plan_bytes, (unsigned long long)o->device_budget,
-	       x->g->validation_errors, passed, CASE_COUNT - passed);
+	json_end(&w);
+	json_kv_double(&w, "total_ms", total_ms, "%.1f");
+	json_key(&w, "memory");
+	json_object(&w, 0);
+	json_kv_uint(&w, "permanent_peak", m->permanent.peak);
+	json_kv_uint(&w, "permanent_cap", m->permanent.cap);
+	json_kv_uint(&w, "frame_peak", m->frame.peak);
+	json_kv_uint(&w, "frame_cap", m->frame.cap);
+	json_kv_uint(&w, "driver_heap_peak", h->peak);
+	json_kv_uint(&w, "driver_heap_cap", h->capacity);
+	json_kv_uint(&w, "driver_heap_live", h->live);
+	json_kv_uint(&w, "device_plan_bytes", x->plan_bytes);
+	json_kv_uint(&w, "device_budget_bytes", o->device_budget);
+	json_end(&w);
+	json_kv_uint(&w, "validation_errors", x->g->validation_errors);
+	json_kv_uint(&w, "passed", passed);
+	json_kv_uint(&w, "failed", CASE_COUNT - passed);
+	json_finish(&w);
 }
 
 int
