@@ -426,7 +426,7 @@ static int
 parse_container(struct parser *ps, struct json_value *v, int depth)
 {
 	bool object = *ps->p == '{';
-	char close = object ? '}' : ']';
+	unsigned char close = object ? '}' : ']';
 	v->type = object ? JSON_OBJECT : JSON_ARRAY;
 	ps->p++;
 	skip_ws(ps);
@@ -443,7 +443,7 @@ parse_container(struct parser *ps, struct json_value *v, int depth)
 		if (object) {
 			if (ps->p >= ps->end || *ps->p != '"')
 				return perr(ps, "an object key must be a string");
-			size_t len;
+			size_t len = 0;
 			int kline = ps->line;
 			TRY(parse_string(ps, &e->key, &len));
 			if (strlen(e->key) != len)
