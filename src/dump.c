@@ -5,7 +5,6 @@
 #include "image.h"
 #include "shared.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -152,13 +151,12 @@ dump_frame(struct dump *d, struct renderer *r, struct mem *m, uint32_t frame)
 {
 	if (!d->dir)
 		return 0;
-	if (!d->index) { /* opened here, not in dump_prepare: nothing to close if setup fails */
-		char path[1024];
+	if (!d->index.fp) { /* opened here, not in dump_prepare: nothing to close if setup fails */
+		char path[OUTFILE_PATH_MAX];
 		snprintf(path, sizeof(path), "%s/index.json", d->dir);
-		d->index = fopen(path, "w");
-		if (!d->index)
-			return err_fail(FAUST_EXIT_IO, "%s: %s", path, strerror(errno));
-		fputs("[\n", d->index);
+		TRY(outfile_open(&d->index, path));
+		json_init(&d->json, d->index.fp);
+		json_array(&d->json, JSON_LINES);
 	}
 	size_t n = (size_t)r->o.width * r->o.height;
 	arena_temp t = arena_temp_begin(&m->permanent);
@@ -187,12 +185,18 @@ dump_frame(struct dump *d, struct renderer *r, struct mem *m, uint32_t frame)
 		snprintf(file, sizeof(file), "f%04u_%s.pfm", frame, name);
 		snprintf(path, sizeof(path), "%s/%s", d->dir, file);
 		st = image_write_pfm(path, rgb, r->o.width, r->o.height, 3, r->o.width * 3);
-		if (st == 0)
-			fprintf(d->index,
-				"%s  {\"frame\": %u, \"buffer\": \"%s\", \"file\": \"%s\", \"meaning\": \"%s%s\", "
-				"\"units\": \"%s\"}",
-				d->entries++ ? ",\n" : "", frame, name, file,
-				split && db->per_channel ? channel_meaning[c] : "", db->meaning, db->units);
+		if (st == 0) {
+			char meaning[512];
+			snprintf(meaning, sizeof(meaning), "%s%s", split && db->per_channel ? channel_meaning[c] : "",
+				 db->meaning);
+			json_object(&d->json, 0);
+			json_kv_uint(&d->json, "frame", frame);
+			json_kv_string(&d->json, "buffer", name);
+			json_kv_string(&d->json, "file", file);
+			json_kv_string(&d->json, "meaning", meaning);
+			json_kv_string(&d->json, "units", db->units);
+			json_end(&d->json);
+		}
 	}
 	arena_temp_end(t);
 	return st;
@@ -267,10 +271,8 @@ dump_write_view(struct dump *d, struct renderer *r, struct mem *m, const char *p
 int
 dump_finish(struct dump *d)
 {
-	if (!d->index)
+	if (!d->index.fp)
 		return 0;
-	fputs("\n]\n", d->index);
-	int bad = fclose(d->index) != 0;
-	d->index = NULL;
-	return bad ? err_fail(FAUST_EXIT_IO, "%s/index.json: %s", d->dir, strerror(errno)) : 0;
+	json_finish(&d->json);
+	return outfile_commit(&d->index);
 }

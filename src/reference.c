@@ -3,10 +3,12 @@
 
 #include "clock.h"
 #include "err.h"
+#include "json.h"
+#include "outfile.h"
+#include "sig.h"
 #include "image.h"
 #include "svgf.h"
 
-#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -30,23 +32,31 @@ write_sidecar(const char *pfm, const struct gpu *g, const struct render_options 
 	char path[1024];
 	if ((size_t)snprintf(path, sizeof(path), "%s.json", pfm) >= sizeof(path))
 		return err_fail(FAUST_EXIT_USAGE, "--out %s: path too long", pfm);
-	FILE *f = fopen(path, "w");
-	if (!f)
-		return err_fail(FAUST_EXIT_IO, "%s: %s", path, strerror(errno));
+	struct outfile of;
+	TRY(outfile_open(&of, path));
+	FILE *f = of.fp;
 	char date[32];
 	time_t now = time(NULL);
 	struct tm tm;
 	gmtime_r(&now, &tm);
 	strftime(date, sizeof(date), "%Y-%m-%dT%H:%M:%SZ", &tm);
-	fprintf(f,
-		"{\"scene\": \"%s\", \"frame\": %u, \"width\": %u, \"height\": %u, \"spp\": %u, \"bounces\": %u, "
-		"\"nee\": %s, \"russian_roulette\": %s, \"seed\": %u, \"device\": \"%s\", \"date\": \"%s\", "
-		"\"seconds\": %.2f}\n",
-		ro->scene_name, ro->frame, o->width, o->height, ro->spp, o->bounces, o->nee ? "true" : "false",
-		o->russian_roulette ? "true" : "false", o->seed, g->props.deviceName, date, seconds);
-	if (fclose(f) != 0)
-		return err_fail(FAUST_EXIT_IO, "%s: %s", path, strerror(errno));
-	return 0;
+	struct json_writer w;
+	json_init(&w, f);
+	json_object(&w, 0);
+	json_kv_string(&w, "scene", ro->scene_name);
+	json_kv_uint(&w, "frame", ro->frame);
+	json_kv_uint(&w, "width", o->width);
+	json_kv_uint(&w, "height", o->height);
+	json_kv_uint(&w, "spp", ro->spp);
+	json_kv_uint(&w, "bounces", o->bounces);
+	json_kv_bool(&w, "nee", o->nee);
+	json_kv_bool(&w, "russian_roulette", o->russian_roulette);
+	json_kv_uint(&w, "seed", o->seed);
+	json_kv_string(&w, "device", g->props.deviceName);
+	json_kv_string(&w, "date", date);
+	json_kv_double(&w, "seconds", seconds, "%.2f");
+	json_finish(&w);
+	return outfile_commit(&of);
 }
 
 int
@@ -83,6 +93,9 @@ reference_render(struct gpu *g, struct mem *m, const struct scene *s, const stru
 		st = renderer_read(&r, NULL, &hdr);
 	if (ro->progress)
 		fputc('\n', stderr);
+	if (st == FAUST_EXIT_STOPPED)
+		fprintf(stderr, "faust: reference: stopped by %s after %u of %u spp; %s not written\n",
+			sig_name(sig_stop()), r.accumulated * ropt.spp, ro->spp, ro->out);
 	if (st == 0)
 		st = image_write_pfm(ro->out, hdr, ropt.width, ropt.height, 4, ropt.width * 4);
 	if (st == 0) {
