@@ -14,12 +14,11 @@
 #include "pt_shade.glsl"
 
 layout(local_size_x = PT_WORKGROUP_X, local_size_y = PT_WORKGROUP_Y) in;
-layout(constant_id = SC_TOP_STACK) const uint sc_top_stack = 16u;
-layout(constant_id = SC_BLAS_STACK) const uint sc_blas_stack = 64u;
+layout(constant_id = SC_STACK) const uint sc_stack = 80u;
 
-layout(set = 0, binding = B_TLAS, std430) readonly buffer Top { BvhNode top[]; };
 layout(set = 0, binding = B_BVH_NODES, std430) readonly buffer Nodes { BvhNode nodes[]; };
 layout(set = 0, binding = B_BVH_TRIS, std430) readonly buffer Tris { BvhTri tris[]; };
+layout(push_constant) uniform Push { TracePush pc; };
 
 const float FAR = 3.0e38; // a box distance that means "missed": above any tmax
 
@@ -77,7 +76,7 @@ bool leaf_test(uint first, uint count, uint inst, vec3 o, vec3 d, bool any_hit, 
 bool blas_trace(uint root, uint inst, vec3 o, vec3 d, bool any_hit, inout Hit h)
 {
 	vec3 inv = safe_inv(d);
-	uint stack[sc_blas_stack];
+	uint stack[sc_stack];
 	uint sp = 0u, node = root;
 	for (;;) {
 		BvhNode n = nodes[node];
@@ -132,10 +131,10 @@ bool instance_trace(uint inst, uint root, vec3 o, vec3 d, bool any_hit, inout Hi
 void top_trace(vec3 o, vec3 d, bool any_hit, inout Hit h)
 {
 	vec3 inv = safe_inv(d);
-	uint stack[sc_top_stack];
+	uint stack[sc_stack];
 	uint sp = 0u, node = 0u;
 	for (;;) {
-		BvhNode n = top[node];
+		BvhNode n = nodes[pc.top.x + node];
 		float tl = box_near(n.lo_l.xyz, n.hi_l.xyz, o, inv, h.t);
 		float tr = box_near(n.lo_r.xyz, n.hi_r.xyz, o, inv, h.t);
 		uint cl = floatBitsToUint(n.lo_l.w), kl = floatBitsToUint(n.hi_l.w);

@@ -42,8 +42,7 @@
 #define SC_COUNT_RAYS 3       /* faust bench: count traced rays (one atomic per pixel) */
 #define SC_NEE 4              /* --nee: next event estimation with MIS (scene has emitters) */
 #define SC_GBUFFER 5          /* --gbuffer trace: raygen writes the SVGF G-buffer from its primary hits */
-#define SC_TOP_STACK 6        /* compute tracer: traversal stack entries for the top level (bvh_top_depth) */
-#define SC_BLAS_STACK 7       /* compute tracer: the same for the deepest mesh tree (bvh.depth) */
+#define SC_STACK 6            /* compute tracer: traversal stack entries (the deeper of the top level's bound and the deepest tree) */
 
 /* >>frame flags (FrameUniforms.size.z) */
 #define FRAME_FLAG_ACCUM_RESET 1u   /* accumulation restarts this frame */
@@ -56,7 +55,7 @@
 #define MAT_MIRROR 1u
 
 /* >>descriptor set 0: the path tracer */
-#define B_TLAS 0        /* top-level acceleration structure; compute tracer: this slot's top-level BvhNode[] */
+#define B_TLAS 0        /* top-level acceleration structure; compute tracer: this slot's top level as written (unread) */
 #define B_FRAME 1       /* FrameUniforms */
 #define B_INSTANCES 2   /* InstanceData[], indexed by gl_InstanceCustomIndexEXT */
 #define B_MATERIALS 3   /* MaterialData[] */
@@ -75,7 +74,7 @@
 #define B_RADIANCE_IND 16 /* rgba32f: --split-lighting's indirect channel (unsplit: B_RADIANCE's image again, unwritten) */
 #define B_GB_DM 17      /* rgba32f: with SC_GBUFFER, raygen writes the G-buffer's depth/motion (SV_B_GB_DM) */
 #define B_GB_NI 18      /* rgba32f: with SC_GBUFFER, the normal/instance image (SV_B_GB_NI) */
-#define B_BVH_NODES 19  /* compute tracer: every mesh's BvhNode[] (pipeline: a placeholder) */
+#define B_BVH_NODES 19  /* compute tracer: every tree's BvhNode[], then each slot's top level (pipeline: a placeholder) */
 #define B_BVH_TRIS 20   /* compute tracer: BvhTri[] in leaf order (pipeline: a placeholder) */
 /* new bindings go here, then B_COUNT = the last + 1 */
 #define B_COUNT 21
@@ -188,6 +187,10 @@ F_STRUCT(ResolvePush) {
 	F_UVEC4(mode);       /* x 1 = accumulate (--accumulate), yzw 0 */
 };
 
+F_STRUCT(TracePush) {
+	F_UVEC4(top);        /* compute tracer: x this slot's top-level root in B_BVH_NODES, yzw 0 */
+};
+
 F_STRUCT(SvgfPush) {
 	F_VEC4(p);           /* x colour alpha, y moments alpha, z sigma_z, w sigma_l */
 	F_UVEC4(q);          /* x SV_FLAG_*, y a-trous step, z sigma_n's float bits, w 0 */
@@ -209,6 +212,7 @@ F_STRUCT(PresentPush) {
 #define SHARED_BVH_TRI_SIZE 48
 #define SHARED_RESOLVE_PUSH_SIZE 16
 #define SHARED_SVGF_PUSH_SIZE 32
+#define SHARED_TRACE_PUSH_SIZE 16
 #define SHARED_PRESENT_PUSH_SIZE 48
 /* the GLSL layouts (std140/std430, all vec4s) are these sizes: a C struct that differs has padding or a typo */
 _Static_assert(sizeof(struct FrameUniforms) == SHARED_FRAME_UNIFORMS_SIZE, "FrameUniforms layout");
@@ -220,6 +224,7 @@ _Static_assert(sizeof(struct BvhNode) == SHARED_BVH_NODE_SIZE, "BvhNode layout")
 _Static_assert(sizeof(struct BvhTri) == SHARED_BVH_TRI_SIZE, "BvhTri layout");
 _Static_assert(sizeof(struct ResolvePush) == SHARED_RESOLVE_PUSH_SIZE, "ResolvePush layout");
 _Static_assert(sizeof(struct SvgfPush) == SHARED_SVGF_PUSH_SIZE, "SvgfPush layout");
+_Static_assert(sizeof(struct TracePush) == SHARED_TRACE_PUSH_SIZE, "TracePush layout");
 _Static_assert(sizeof(struct PresentPush) == SHARED_PRESENT_PUSH_SIZE, "PresentPush layout");
 /* Vulkan guarantees maxPushConstantsSize >= 128 */
 _Static_assert(SHARED_PRESENT_PUSH_SIZE <= 128 && SHARED_SVGF_PUSH_SIZE <= 128, "push constants fit everywhere");

@@ -29,7 +29,7 @@
 #include "shared.h"
 
 #define BVH_BINS 16        /* SAH candidate planes per axis: 15; more bought nothing on the armadillo */
-#define BVH_LEAF_MAX 8     /* triangles a leaf holds at most */
+#define BVH_LEAF_MAX 4     /* triangles a leaf holds at most */
 #define BVH_COST_NODE 1.0f /* SAH: visiting a node (two box tests), in triangle tests */
 #define BVH_SAH_DEPTH 40   /* deeper nodes split at the object median: bounds the depth */
 #define BVH_TOP_SAH_DEPTH 8 /* the same for the top level, rebuilt every frame */

@@ -5,6 +5,7 @@
 #include "accel.h"
 #include "clock.h"
 #include "err.h"
+#include "vkutil.h"
 
 #include <string.h>
 
@@ -50,17 +51,19 @@ bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct scene
 	}
 	b->top_count = bvh_top_node_count(b->leaves);
 	b->top_depth = bvh_top_depth(b->leaves);
+	/* one node buffer: the trees, then each slot's top level (copied in per frame) */
 	VkDeviceSize nbytes = (VkDeviceSize)b->bvh.node_count * sizeof(struct BvhNode);
 	VkDeviceSize tbytes = (VkDeviceSize)(b->bvh.tri_count ? b->bvh.tri_count : 1) * sizeof(struct BvhTri);
-	TRY(gpumem_buffer(m, "BVH nodes", GPUMEM_PASS_ACCEL, nbytes, use, 0, dl, &b->nodes));
+	VkDeviceSize topbytes = (VkDeviceSize)b->top_count * sizeof(struct BvhNode);
+	TRY(gpumem_buffer(m, "BVH nodes", GPUMEM_PASS_ACCEL, nbytes + FRAME_LAG * topbytes, use, 0, dl, &b->nodes));
 	TRY(gpumem_buffer(m, "BVH triangles", GPUMEM_PASS_ACCEL, tbytes, use, 0, dl, &b->tris));
 	TRY(gpumem_buffer(m, "BVH staging", GPUMEM_PASS_UNIFORM, nbytes + tbytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, hv,
 			  0, &b->staging));
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
 		char name[GPUMEM_NAME_MAX];
 		snprintf(name, sizeof(name), "BVH top level [%u]", f);
-		TRY(gpumem_buffer(m, name, GPUMEM_PASS_ACCEL, (VkDeviceSize)b->top_count * sizeof(struct BvhNode),
-				  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, hv, 0, &b->top[f]));
+		TRY(gpumem_buffer(m, name, GPUMEM_PASS_ACCEL, topbytes,
+				  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, hv, 0, &b->top[f]));
 	}
 	return 0;
 }
@@ -89,9 +92,15 @@ bvhaccel_upload(struct bvhaccel *b, struct gpumem *m, VkCommandBuffer cmd)
 			     NULL, 0, NULL);
 }
 
+uint32_t
+bvhaccel_top_root(const struct bvhaccel *b, uint32_t slot)
+{
+	return b->bvh.node_count + slot * b->top_count;
+}
+
 void
-bvhaccel_write_top(struct bvhaccel *b, struct gpumem *m, const struct scene *s, uint32_t slot, double t,
-		   arena *scratch)
+bvhaccel_record_top(struct bvhaccel *b, struct gpumem *m, const struct scene *s, uint32_t slot, double t,
+		    arena *scratch, VkCommandBuffer cmd)
 {
 	if (!b->enabled || (b->top_built[slot] && !b->dynamic))
 		return;
@@ -104,10 +113,18 @@ bvhaccel_write_top(struct bvhaccel *b, struct gpumem *m, const struct scene *s, 
 		bvh_instance_box(&s->meshes[s->instances[i].mesh], w, &b->leaf_boxes[k]);
 		b->inst_boxes[i] = b->leaf_boxes[k];
 	}
-	struct BvhNode *nodes = gpumem_get(m, b->top[slot])->map;
+	struct gpumem_res *top = gpumem_get(m, b->top[slot]);
 	if (b->top_built[slot] && b->refit)
-		bvh_top_refit(nodes, b->leaves, b->inst_boxes, &b->bvh.world.box);
+		bvh_top_refit(top->map, b->leaves, b->inst_boxes, &b->bvh.world.box);
 	else
-		bvh_top_build(nodes, b->leaf_boxes, b->leaf_roots, b->leaf_ids, b->leaves, scratch);
+		bvh_top_build(top->map, b->leaf_boxes, b->leaf_roots, b->leaf_ids, b->leaves, scratch);
 	b->top_built[slot] = true;
+	/* this slot's region: the frame FRAME_LAG back may still read it */
+	vkutil_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+		       VK_ACCESS_TRANSFER_WRITE_BIT);
+	VkBufferCopy c = {0, (VkDeviceSize)bvhaccel_top_root(b, slot) * sizeof(struct BvhNode),
+			  (VkDeviceSize)b->top_count * sizeof(struct BvhNode)};
+	vkCmdCopyBuffer(cmd, top->buffer, gpumem_get(m, b->nodes)->buffer, 1, &c);
+	vkutil_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+		       VK_ACCESS_SHADER_READ_BIT);
 }

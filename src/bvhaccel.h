@@ -1,16 +1,17 @@
 /* bvhaccel.h: the compute tracer's acceleration structure on the device.
  *
- * bvh.h's trees for every mesh (built on the host in bvhaccel_plan, so
- * their sizes are exact in the memory plan) in two device-local buffers,
- * uploaded once through a staging buffer of the plan; and a top level over
- * the instances per frame slot, host-visible, written by the CPU in
- * bvhaccel_write_top: built once for a static scene, rebuilt or refit every
+ * bvh.h's trees (built on the host in bvhaccel_plan, so their sizes are
+ * exact in the memory plan) in two device-local buffers, uploaded once
+ * through a staging buffer of the plan; and a top level per frame slot,
+ * built by the CPU into a host-visible buffer and copied to its region at
+ * the end of the node buffer (one buffer: the shader's node load needs no
+ * choice of buffer): built once for a static scene, rebuilt or refit every
  * frame when something moves (--tlas, as accel.h's TLAS). The shader binds
- * them as B_BVH_NODES, B_BVH_TRIS and B_TLAS (shaders/pt_compute.comp).
+ * B_BVH_NODES and B_BVH_TRIS (shaders/pt_compute.comp).
  * Disabled (the pipeline tracer): 64-byte placeholders keep the descriptor
  * set valid; nothing is built.
  * Lifetime: bvhaccel_plan (before gpumem_allocate), bvhaccel_upload once,
- * bvhaccel_write_top per frame.
+ * bvhaccel_record_top per frame.
  */
 #ifndef FAUST_BVHACCEL_H
 #define FAUST_BVHACCEL_H
@@ -25,7 +26,7 @@ struct bvhaccel {
 	double build_ms;          /* host build of every mesh tree, wall clock (clock.h) */
 	uint32_t nodes, tris;     /* gpumem ids */
 	uint32_t staging;         /* gpumem id; UINT32_MAX when disabled */
-	uint32_t top[FRAME_LAG];  /* BvhNode[bvh_top_node_count], host-visible */
+	uint32_t top[FRAME_LAG];  /* BvhNode[top_count], host-visible: copied into nodes */
 	uint32_t top_count;       /* nodes of a top level */
 	uint32_t top_depth;       /* its traversal stack bound */
 	uint32_t leaves;          /* top-level leaves: the moving instances and the world tree */
@@ -43,8 +44,12 @@ int bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct s
 		  uint32_t update_mode);
 /* Fills the staging buffer and records its copies (nothing when disabled). */
 void bvhaccel_upload(struct bvhaccel *b, struct gpumem *m, VkCommandBuffer cmd);
-/* Slot's top level for time t (a no-op when disabled, or static and built). */
-void bvhaccel_write_top(struct bvhaccel *b, struct gpumem *m, const struct scene *s, uint32_t slot, double t,
-			arena *scratch);
+/* Slot's top level for time t, built on the host and its copy into the
+ * node buffer recorded into cmd, with barriers (a no-op when disabled, or
+ * static and built). */
+void bvhaccel_record_top(struct bvhaccel *b, struct gpumem *m, const struct scene *s, uint32_t slot, double t,
+			 arena *scratch, VkCommandBuffer cmd);
+/* Where slot's top-level root sits in the node buffer (TracePush.top.x). */
+uint32_t bvhaccel_top_root(const struct bvhaccel *b, uint32_t slot);
 
 #endif

@@ -35,18 +35,18 @@ pt_plan(struct pt *p, struct gpu *g, struct gpumem *m, uint32_t tracer)
 
 /* The variant's specialization constants (shared.h's SC_*): data holds them. */
 static VkSpecializationInfo
-variant_spec(const struct pt_variant *v, uint32_t data[8], VkSpecializationMapEntry entries[8])
+variant_spec(const struct pt_variant *v, uint32_t data[7], VkSpecializationMapEntry entries[7])
 {
-	const uint32_t values[8] = {v->mirrors,    v->emissive, v->russian_roulette, v->count_rays,
-				    v->nee,        v->gbuffer,  v->top_stack,        v->blas_stack};
-	static const uint32_t ids[8] = {SC_MIRRORS, SC_EMISSIVE, SC_RUSSIAN_ROULETTE, SC_COUNT_RAYS,
-					SC_NEE,     SC_GBUFFER,  SC_TOP_STACK,        SC_BLAS_STACK};
-	for (uint32_t i = 0; i < 8; i++) {
+	const uint32_t values[7] = {v->mirrors, v->emissive, v->russian_roulette, v->count_rays,
+				    v->nee,     v->gbuffer,  v->stack};
+	static const uint32_t ids[7] = {SC_MIRRORS, SC_EMISSIVE, SC_RUSSIAN_ROULETTE, SC_COUNT_RAYS,
+					SC_NEE,     SC_GBUFFER,  SC_STACK};
+	for (uint32_t i = 0; i < 7; i++) {
 		data[i] = values[i]; /* VkBool32 and uint32_t alike */
 		entries[i] = (VkSpecializationMapEntry){ids[i], i * 4u, 4};
 	}
-	/* the pipeline's raygen has no stack constants */
-	uint32_t n = v->tracer == GPU_TRACER_COMPUTE ? 8 : 6;
+	/* the pipeline's raygen has no stack */
+	uint32_t n = v->tracer == GPU_TRACER_COMPUTE ? 7 : 6;
 	return (VkSpecializationInfo){n, entries, n * 4u, data};
 }
 
@@ -58,8 +58,8 @@ rt_pipeline_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayo
 		VK_SHADER_STAGE_RAYGEN_BIT_KHR, VK_SHADER_STAGE_MISS_BIT_KHR, VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR};
 	VkShaderModule mods[STAGE_COUNT] = {0};
 	VkPipelineShaderStageCreateInfo st[STAGE_COUNT];
-	uint32_t spec_data[8];
-	VkSpecializationMapEntry entries[8];
+	uint32_t spec_data[7];
+	VkSpecializationMapEntry entries[7];
 	VkSpecializationInfo spec = variant_spec(v, spec_data, entries);
 	int status = 0;
 	for (uint32_t i = 0; i < STAGE_COUNT && status == 0; i++) {
@@ -130,21 +130,19 @@ pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout
 	p->variant = *v;
 	if (v->tracer == GPU_TRACER_PIPELINE)
 		return rt_pipeline_create(p, g, m, layout, v);
-	uint32_t spec_data[8];
-	VkSpecializationMapEntry entries[8];
+	uint32_t spec_data[7];
+	VkSpecializationMapEntry entries[7];
 	VkSpecializationInfo spec = variant_spec(v, spec_data, entries);
 	return vkutil_compute_pipeline(g, "pt_compute_comp", layout, &spec, &p->pipeline);
 }
 
 void
 pt_record(struct pt *p, struct gpu *g, VkCommandBuffer cmd, VkPipelineLayout layout, VkDescriptorSet set,
-	  uint32_t width, uint32_t height)
+	  uint32_t width, uint32_t height, uint32_t top_root)
 {
 	if (p->variant.tracer == GPU_TRACER_COMPUTE) {
-		vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
-		vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &set, 0, NULL);
-		vkCmdDispatch(cmd, (width + PT_WORKGROUP_X - 1) / PT_WORKGROUP_X,
-			      (height + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y, 1);
+		const struct TracePush push = {{top_root, 0, 0, 0}};
+		vkutil_dispatch(cmd, p->pipeline, layout, set, &push, sizeof(push), width, height);
 		return;
 	}
 	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, p->pipeline);

@@ -21,7 +21,7 @@ struct pt_variant {
 	bool nee; /* next event estimation (needs emitters and the light buffer) */
 	bool gbuffer; /* >>SVGF: raygen writes the G-buffer (gbuffer.h, traced) */
 	uint32_t tracer; /* enum gpu_tracer: PIPELINE or COMPUTE */
-	uint32_t top_stack, blas_stack; /* compute: traversal stack entries (bvhaccel.h) */
+	uint32_t stack; /* compute: entries of each traversal stack (the top level's and the trees' depth bounds) */
 };
 
 struct pt {
@@ -36,8 +36,9 @@ struct pt {
 int pt_plan(struct pt *p, struct gpu *g, struct gpumem *m, uint32_t tracer);
 int pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout,
 	      const struct pt_variant *v);
+/* top_root: the compute tracer's top-level root node (bvhaccel_top_root) */
 void pt_record(struct pt *p, struct gpu *g, VkCommandBuffer cmd, VkPipelineLayout layout, VkDescriptorSet set,
-	       uint32_t width, uint32_t height);
+	       uint32_t width, uint32_t height, uint32_t top_root);
 void pt_destroy(struct pt *p, struct gpu *g);
 
 #endif

@@ -253,7 +253,7 @@ descriptors_create(struct renderer *r)
 	VkDescriptorType types[B_COUNT];
 	tracer_types(r, types);
 	TRY(vkutil_set_layout_create(g, types, B_COUNT, stages, &r->set_layout));
-	/* the resolve pass's push constants (pt.rgen has none) */
+	/* push constants: the resolve pass's, or the compute tracer's (16 bytes both; pt.rgen has none) */
 	TRY(vkutil_pipeline_layout_create(g, r->set_layout, sizeof(struct ResolvePush), VK_SHADER_STAGE_COMPUTE_BIT,
 					  &r->layout));
 	TRY(vkutil_pool_create(g, types, B_COUNT, FRAME_LAG, &r->pool));
@@ -285,8 +285,8 @@ pipelines_create(struct renderer *r)
 		.nee = r->o.nee && r->geo.light_count > 0,
 		.gbuffer = r->gb.traced,
 		.tracer = r->tracer,
-		.top_stack = r->bv.top_depth ? r->bv.top_depth : 1,
-		.blas_stack = r->bv.bvh.depth ? r->bv.bvh.depth : 1,
+		/* one stack for the top level, one for the tree of the instance entered */
+		.stack = r->bv.top_depth > r->bv.bvh.depth ? r->bv.top_depth : r->bv.bvh.depth,
 	};
 	TRY(pt_create(&r->pt, g, &r->gm, r->layout, &v));
 	TRY(vkutil_compute_pipeline(g, "resolve_comp", r->layout, NULL, &r->resolve_pipeline));
@@ -496,8 +496,8 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	if (rt)
 		accel_record_tlas(&r->ac, g, &r->gm, &r->geo, slot, t, cmd);
 	else
-		bvhaccel_write_top(&r->bv, &r->gm, r->scene, slot, t, &r->mem->frame); /* on the host */
-	vkCmdWriteTimestamp(cmd, rt ? VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR : VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT,
+		bvhaccel_record_top(&r->bv, &r->gm, r->scene, slot, t, &r->mem->frame, cmd); /* built on the host */
+	vkCmdWriteTimestamp(cmd, rt ? VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR : VK_PIPELINE_STAGE_TRANSFER_BIT,
 			    r->queries,
 			    q0 + 1 + RENDER_TIMER_TLAS);
 
@@ -511,7 +511,8 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	if (r->sv.test_map)
 		svgf_record_test_upload(&r->sv, &r->gm, cmd, r->radiance);
 	else
-		pt_record(&r->pt, g, cmd, r->layout, r->sets[slot], r->o.width, r->o.height);
+		pt_record(&r->pt, g, cmd, r->layout, r->sets[slot], r->o.width, r->o.height,
+			  r->bv.enabled ? bvhaccel_top_root(&r->bv, slot) : 0);
 	vkCmdWriteTimestamp(cmd, trace, r->queries,
 			    q0 + 1 + RENDER_TIMER_TRACE);
 
