@@ -40,7 +40,8 @@ else ifeq ($(BUILD),asan)
 endif
 
 CFLAGS  ?=
-CPPFLAGS += -Isrc -Ishaders -I$(SHO) $(PKG_CFLAGS) -DFAUST_BOARD_DIR_DEFAULT='"$(PREFIX)/share/faust/board"'
+# no install path is compiled in: the board profiles are found beside the binary (board.h)
+CPPFLAGS += -Isrc -Ishaders -I$(SHO) -Ibuild $(PKG_CFLAGS)
 ALL_CFLAGS = $(CSTD) $(WARN) $(OPT) $(CFLAGS)
 
 SRCS     := $(sort $(wildcard src/*.c))
@@ -56,8 +57,8 @@ GPU_SRCS  := $(sort $(wildcard tests/gpu/test_*.c))
 TEST_BINS := $(UNIT_SRCS:tests/unit/%.c=$(O)/tests/%) $(GPU_SRCS:tests/gpu/%.c=$(O)/tests/%)
 TEST_SUPPORT := $(O)/obj/tests_support.o $(O)/obj/tests_svgf_ref.o
 
-.PHONY: all deps-test debug asan test unit-test board-test bench run lint fuzz install clean help deps shaders
-all: $(O)/faust
+.PHONY: all deps-test debug asan test unit-test board-test bench run lint fuzz install uninstall clean help deps shaders docs man
+all: $(O)/faust $(O)/faust.1
 
 help:
 	@sed -n '2,14p' Makefile | sed 's/^# \{0,1\}//'
@@ -75,9 +76,31 @@ deps-test:
 $(O)/faust: $(OBJS)
 	$(CC) $(LDFLAGS) -o $@ $^ $(LIBS)
 
+# >>version: VERSION and the commit, rewritten only when they change (help.c)
+VERSION  := $(shell cat VERSION)
+GIT_REV  := $(shell git rev-parse --short HEAD 2>/dev/null)
+FAUST_VERSION_TEXT := $(VERSION)$(if $(GIT_REV), (git $(GIT_REV)),)
+build/version.h: FORCE
+	@mkdir -p build
+	@echo '#define FAUST_VERSION "$(FAUST_VERSION_TEXT)"' > $@.tmp
+	@cmp -s $@.tmp $@ && rm -f $@.tmp || mv $@.tmp $@
+FORCE:
+$(O)/obj/help.o: build/version.h
+
 $(O)/obj/%.o: src/%.c | $(SHO)/shaders_all.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(ALL_CFLAGS) -MMD -MP -c -o $@ $<
+
+# >>docs: faust(1) and board/README.md's key table, both printed by faust from its settings table
+$(O)/faust.1: $(O)/faust
+	$(O)/faust help --man > $@.tmp && mv $@.tmp $@
+man: $(O)/faust.1
+
+docs: $(O)/faust
+	$(O)/faust help --board-keys > build/board-keys.md
+	awk -v t=build/board-keys.md '/<!-- settings table: end -->/ { skip = 0 } !skip { print } \
+	  /<!-- settings table: begin -->/ { while ((getline l < t) > 0) print l; skip = 1 }' \
+	  board/README.md > board/README.md.tmp && mv board/README.md.tmp board/README.md
 
 # >>shaders: GLSL -> SPIR-V (validated) -> uint32_t array header, baked into the binary
 $(SHO)/%.h:

@@ -1,14 +1,16 @@
 /* cli.h: faust's command line: the command, its options, and --help.
  *
- * One table (cli.c, options[]) lists every option with its argument kind,
- * the commands it applies to and its help line; parsing and --help both read
- * it. A usage error prints one line and returns FAUST_EXIT_USAGE (2).
- * Does not: act on the options (main.c).
+ * The options are the rows of the settings table (settings.h): cli_parse
+ * fills struct cli from their defaults, then from argv; a board profile
+ * (board.h) fills in what argv did not give; cli_finish checks the result.
+ * A usage error prints one line and returns FAUST_EXIT_USAGE (2).
+ * Does not: act on the options (main.c), or print help (help.c).
  */
 #ifndef FAUST_CLI_H
 #define FAUST_CLI_H
 
 #include "renderer.h"
+#include "settings.h"
 
 #include <stdbool.h>
 #include <stdint.h>
@@ -23,7 +25,8 @@
 	X(SELFTEST, "selftest", "power-on self-test, offscreen (default 64x48, 8 bounces); exit 1 on a failure") \
 	X(REFERENCE, "reference", "accumulate frame K to N samples per pixel; write F.pfm and F.pfm.json") \
 	X(ACCURACY, "accuracy", "sweep settings: GPU ms per frame and error vs a reference; CSV, JSON, table, plots") \
-	X(HELP, "help", "this help")
+	X(SETTINGS, "settings", "print the settings in effect (defaults, board, command line) as board.conf lines") \
+	X(HELP, "help", "the commands and exit codes; 'faust help COMMAND' lists a command's options")
 
 enum cli_command {
 #define X(id, name, text) CLI_CMD_##id,
@@ -54,8 +57,8 @@ struct cli {
 	uint32_t present_route; /* enum present_route; 0 automatic */
 	const char *card;
 	const char *connector;
-	const char *display_mode;
-	char display_mode_buf[32];
+	const char *display_mode; /* NULL: the preferred mode */
+	bool wait_display;      /* run: no display yet is no error: wait for one */
 	uint32_t duration_s;
 	uint32_t fps_cap;
 	uint32_t stats_every_s;
@@ -67,19 +70,26 @@ struct cli {
 	const char *ref;        /* accuracy --ref F.pfm */
 	const char *acc_spp, *acc_bounces, *acc_nee, *acc_mode; /* comma lists */
 	const char *acc_iterations, *acc_history_tap, *acc_color_alpha, *acc_split;
-	uint64_t given;         /* bit i: options[i] was on the command line */
+	/* help: faust help [COMMAND], --man, --board-keys; --version */
+	uint32_t help_command;  /* CLI_CMD_COUNT: none named */
+	bool man, board_keys, version;
+	const char *board_name; /* board key name: shown in logs */
+	const char *board_path; /* the board file read, for messages; NULL: none */
+	int32_t origin[SETTINGS_MAX]; /* per settings row: SETTING_DEFAULT, SETTING_CLI or a board line */
 	struct render_options render;
 };
 
 /* Was the option (by name, "--mode") on the command line? */
 bool cli_given(const struct cli *c, const char *name);
 
-struct board_profile;
-/* Fills what the command line did not give from a board profile. */
-void cli_apply_board(struct cli *c, const struct board_profile *b);
-
-/* Fills c from argv. Returns 0, or FAUST_EXIT_USAGE after printing why. */
+/* Fills c from the defaults, then argv. Returns 0, or FAUST_EXIT_USAGE
+ * after printing why. */
 int cli_parse(struct cli *c, int argc, char **argv);
-void cli_usage(FILE *out, uint32_t command);
+/* After the board: checks between settings and derives the rest (the
+ * device budget in bytes, the command's frame count). Returns 0,
+ * FAUST_EXIT_USAGE or FAUST_EXIT_INPUT (a board's value). */
+int cli_finish(struct cli *c);
+const char *cli_command_name(uint32_t command);
+const char *cli_command_text(uint32_t command);
 
 #endif

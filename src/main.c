@@ -7,6 +7,7 @@
 #include "clock.h"
 #include "err.h"
 #include "gpu.h"
+#include "help.h"
 #include "image.h"
 #include "mem.h"
 #include "present.h"
@@ -315,21 +316,33 @@ main(int argc, char **argv)
 {
 	struct cli c;
 	int st = cli_parse(&c, argc, argv);
-	if (st != 0 || c.help)
+	if (st != 0)
 		return st;
-	if (c.command == CLI_CMD_HELP) {
-		cli_usage(stdout, CLI_CMD_HELP);
+	if (c.version) {
+		help_version(stdout);
+		return 0;
+	}
+	if (c.help || c.command == CLI_CMD_HELP) {
+		if (c.man)
+			help_man(stdout);
+		else if (c.board_keys)
+			help_board_keys(stdout);
+		else
+			help_usage(stdout, c.help ? c.command : c.help_command);
 		return 0;
 	}
 	/* the board profile is read before the arena exists (it may size it):
 	 * into static scratch, kept for the whole run (its strings are used) */
 	static uint8_t board_scratch[64 << 10];
 	static arena board_arena;
-	static struct board_profile board;
 	if (c.board) {
 		arena_init(&board_arena, "board", board_scratch, sizeof(board_scratch));
-		TRY(board_load(&board_arena, c.board, &board));
-		cli_apply_board(&c, &board);
+		TRY(board_load(&board_arena, c.board, &c));
+	}
+	TRY(cli_finish(&c));
+	if (c.command == CLI_CMD_SETTINGS) {
+		help_settings(stdout, &c);
+		return 0;
 	}
 	struct mem m;
 	TRY(mem_init(&m, c.arena_mib));

@@ -21,7 +21,7 @@ expect() {
 expect no-command-is-the-kiosk 7 'no DRM device .*use --present headless' -- "$F"
 # lavapipe's loader lists no VK_KHR_display; auto falls through to kms (above)
 expect vk-display-on-lavapipe 7 'no Vulkan driver here offers VK_KHR_display .*use --present kms' -- "$F" run --present vk-display
-expect vk-display-bad-mode 2 "display mode 'huge': expected WxH" -- "$F" run --present vk-display --display-mode huge
+expect vk-display-bad-mode 2 "--display-mode: 'huge' is not preferred, WxH or WxH@Hz" -- "$F" run --present vk-display --display-mode huge
 expect vk-display-validated 7 'offers VK_KHR_display' -- "$F" run --present vk-display --validate
 # radv's manifest makes the loader list VK_KHR_display, but there is no AMD
 # GPU and no /dev/dri: the extension with zero displays
@@ -44,7 +44,7 @@ expect bad-size 2 "--size: '12by5' is not WxH" -- "$F" render --size 12by5
 expect missing-arg 2 '--frames needs an argument' -- "$F" render --frames
 expect wrong-command 2 '--out does not apply to .info.' -- "$F" info --out x.png
 expect bad-extension 2 'must end in .png or .pfm' -- "$F" render --out x.jpg
-expect bad-exposure 2 "--exposure: 'nan' is not a finite number" -- "$F" render --exposure nan
+expect bad-exposure 2 "--exposure: 'nan' is not a number in \[-64, 64\]" -- "$F" render --exposure nan
 expect zero-arena 2 "--arena-mib: '0' is not a whole number in 1\.\." -- "$F" render --arena-mib 0
 expect no-driver 6 'no Vulkan (driver|device) found' -- env VK_DRIVER_FILES=$T/none.json VK_ICD_FILENAMES= "$F" render --out "$T/x.png"
 expect no-such-device 6 '--device 7: no such device' -- "$F" render --device 7 --out "$T/x.png"
@@ -65,7 +65,7 @@ if [ -s "$T/f0.pfm" ] && [ -s "$T/f2.pfm" ] && head -c 2 "$T/f1.pfm" | grep -q P
 else
 	fail=$((fail + 1)); echo "FAIL pfm-per-frame"
 fi
-expect bad-sigma 2 '--sigma-z and --sigma-l must be > 0' -- "$F" render --sigma-l 0
+expect bad-sigma 2 "--sigma-l: '0' is not a number in \(0, 1e\+06\]" -- "$F" render --sigma-l 0
 # the edge-stopping options reach the filter: another sigma, another image
 expect sigma-default 0 '' -- "$F" render --mode svgf --size 24x18 --spp 1 --bounces 2 --frames 3 --out "$T/s1.pfm"
 expect sigma-wide 0 '' -- "$F" render --mode svgf --size 24x18 --spp 1 --bounces 2 --frames 3 --sigma-l 1000 --sigma-n 1 --out "$T/s2.pfm"
@@ -93,6 +93,6 @@ expect split-takes-no-value 2 '--split-lighting takes no argument' -- "$F" rende
 printf 'mode = svgf\nsplit_lighting = yes\nsize = 16x12\n' >"$T/split.conf"
 expect split-from-board 0 'radiance indirect' -- "$F" memreport --board "$T/split.conf"
 printf 'mode = svgf\nsplit_lighting = maybe\n' >"$T/split2.conf"
-expect split-bad-board-value 3 "split2.conf:2: split_lighting: 'maybe' is not one of no, yes" -- "$F" memreport --board "$T/split2.conf"
+expect split-bad-board-value 3 "split2.conf:2: split_lighting: 'maybe' is not one of yes, no" -- "$F" memreport --board "$T/split2.conf"
 echo "render_cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]
