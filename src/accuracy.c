@@ -497,6 +497,15 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 	TRY(parse_list("--history-tap", c->acc_history_tap, "1", false, 0, SV_MAX_ITERATIONS, &tap));
 	TRY(parse_list("--color-alpha", c->acc_color_alpha, "0.2", false, 0, 1, &alpha));
 	TRY(parse_list("--split-lighting", c->acc_split, "0,1", false, 0, 1, &split));
+	/* svgf runs every pair of the two lists: a tap past an iteration count
+	 * is refused, as the settings table refuses one (never clamped) */
+	for (uint32_t a = 0; a < mode.n; a++)
+		for (uint32_t i = 0; mode.v[a] == SVGF_MODE_SVGF && i < iters.n; i++)
+			for (uint32_t t = 0; t < tap.n; t++)
+				if (tap.v[t] > iters.v[i])
+					return err_fail(FAUST_EXIT_USAGE,
+							"--history-tap %g must be at most --iterations %g (svgf runs every pair)",
+							tap.v[t], iters.v[i]);
 	/* the grid: options a mode does not use take their first value only;
 	 * raw has nothing to split (split 0 whatever the list) */
 	struct config *k = arena_push(&m->permanent, struct config, ACCURACY_MAX_CONFIGS);

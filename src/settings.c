@@ -501,6 +501,8 @@ settings_check(const struct cli *c)
 {
 	const struct setting *tap = settings_find_option("--history-tap", strlen("--history-tap"), CLI_CMD_RUN);
 	const struct setting *it = settings_find_option("--iterations", strlen("--iterations"), CLI_CMD_RUN);
+	if (!tap || !it)
+		return 0; /* both are rows of the table above */
 	int32_t at = c->origin[settings_index(tap)];
 	/* a tap given past the last iteration is an error; the default
 	 * follows fewer iterations down (cli_finish) */

@@ -336,6 +336,7 @@ int
 main(void)
 {
 	A = test_arena(1 << 20);
+	unsetenv("FAUST_VALIDATE"); /* the tests' environment turns --validate on */
 	RUN(parses_every_key);
 	RUN(empty_is_the_defaults);
 	RUN(syntax_errors);
