@@ -6,7 +6,21 @@
 #include <math.h>
 #include <string.h>
 
-/* >>boxes */
+/* >>boxes. Plain comparisons, not fminf/fmaxf: those are calls into libm
+ * here (NaN rules), and the build's inner loops are min/max; the inputs
+ * are finite (mesh_finish checks). */
+static inline float
+fmin_(float a, float b)
+{
+	return a < b ? a : b;
+}
+
+static inline float
+fmax_(float a, float b)
+{
+	return a > b ? a : b;
+}
+
 static void
 box_empty(struct bvh_box *b)
 {
@@ -20,8 +34,8 @@ static void
 box_grow(struct bvh_box *b, const struct bvh_box *x)
 {
 	for (int k = 0; k < 3; k++) {
-		b->lo[k] = fminf(b->lo[k], x->lo[k]);
-		b->hi[k] = fmaxf(b->hi[k], x->hi[k]);
+		b->lo[k] = fmin_(b->lo[k], x->lo[k]);
+		b->hi[k] = fmax_(b->hi[k], x->hi[k]);
 	}
 }
 
@@ -31,7 +45,7 @@ box_area(const struct bvh_box *b)
 {
 	float d[3];
 	for (int k = 0; k < 3; k++)
-		d[k] = fmaxf(b->hi[k] - b->lo[k], 0.0f);
+		d[k] = fmax_(b->hi[k] - b->lo[k], 0.0f);
 	return d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
 }
 
@@ -133,8 +147,8 @@ sah_split(struct builder *bd, uint32_t begin, uint32_t end, struct split *sp)
 	for (uint32_t i = begin; i < end; i++) {
 		const float *c = &bd->cen[bd->ord[i] * 3u];
 		for (int k = 0; k < 3; k++) {
-			clo[k] = fminf(clo[k], c[k]);
-			chi[k] = fmaxf(chi[k], c[k]);
+			clo[k] = fmin_(clo[k], c[k]);
+			chi[k] = fmax_(chi[k], c[k]);
 		}
 	}
 	float scale[3];
@@ -212,8 +226,8 @@ median_split(struct builder *bd, uint32_t begin, uint32_t end, struct split *sp)
 	float clo[3] = {INFINITY, INFINITY, INFINITY}, chi[3] = {-INFINITY, -INFINITY, -INFINITY};
 	for (uint32_t i = begin; i < end; i++)
 		for (int k = 0; k < 3; k++) {
-			clo[k] = fminf(clo[k], bd->cen[bd->ord[i] * 3u + (uint32_t)k]);
-			chi[k] = fmaxf(chi[k], bd->cen[bd->ord[i] * 3u + (uint32_t)k]);
+			clo[k] = fmin_(clo[k], bd->cen[bd->ord[i] * 3u + (uint32_t)k]);
+			chi[k] = fmax_(chi[k], bd->cen[bd->ord[i] * 3u + (uint32_t)k]);
 		}
 	uint32_t k = 0;
 	for (uint32_t a = 1; a < 3; a++)
@@ -628,8 +642,8 @@ bvh_top_refit(struct BvhNode *nodes, uint32_t n, const struct bvh_box *boxes, co
 			} else if (child != 0) {
 				const struct BvhNode *c = &nodes[child];
 				for (int a = 0; a < 3; a++) {
-					b.lo[a] = fminf(c->lo_l[a], c->lo_r[a]);
-					b.hi[a] = fmaxf(c->hi_l[a], c->hi_r[a]);
+					b.lo[a] = fmin_(c->lo_l[a], c->lo_r[a]);
+					b.hi[a] = fmax_(c->hi_l[a], c->hi_r[a]);
 				}
 			} else {
 				continue; /* empty */

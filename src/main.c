@@ -2,6 +2,7 @@
  * needs, do its job, tear down in reverse, exit with an FAUST_EXIT_* code. */
 #include "accel.h"
 #include "bench.h"
+#include "bvh.h"
 #include "board.h"
 #include "cli.h"
 #include "clock.h"
@@ -313,6 +314,30 @@ cmd_info(struct cli *c, struct mem *m)
 	printf("  TLAS             %s\n", !f.anything_moving                    ? "built once"
 					 : s.instance_count <= ACCEL_REBUILD_MAX ? "rebuilt every frame (--tlas auto)"
 										   : "refitted every frame (--tlas auto)");
+	/* the compute tracer's BVH, built here on the host as at load */
+	struct bvh b;
+	struct timespec c0, c1;
+	double t0 = clock_now_s();
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c0);
+	TRY(bvh_build(&b, &m->permanent, &s));
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &c1);
+	double ms = (clock_now_s() - t0) * 1e3;
+	double cpu_ms = (double)(c1.tv_sec - c0.tv_sec) * 1e3 + (double)(c1.tv_nsec - c0.tv_nsec) * 1e-6;
+	uint32_t flat = 0;
+	for (uint32_t i = 0; i < s.instance_count; i++)
+		flat += b.flat[i];
+	printf("compute tracer BVH (binned SAH, one thread): built in %.0f ms (%.0f ms CPU) on this host\n", ms, cpu_ms);
+	printf("  nodes %u, triangles %u (%.2f MiB), deepest tree %u levels\n", b.node_count, b.tri_count,
+	       (double)((size_t)b.node_count * sizeof(struct BvhNode) + (size_t)b.tri_count * sizeof(struct BvhTri)) /
+		       1048576.0,
+	       b.depth);
+	if (b.world.root != BVH_NO_TREE)
+		printf("  static world tree: %u instances, %u nodes, SAH cost %.1f\n", flat, b.world.node_count,
+		       (double)b.world.sah);
+	for (uint32_t i = 0; i < s.mesh_count; i++)
+		if (b.mesh[i].root != BVH_NO_TREE)
+			printf("  mesh %-10s %u triangles, %u nodes, depth %u, SAH cost %.1f\n", s.meshes[i].name,
+			       s.meshes[i].triangle_count, b.mesh[i].node_count, b.mesh[i].depth, (double)b.mesh[i].sah);
 	return 0;
 }
 
@@ -361,7 +386,11 @@ main(int argc, char **argv)
 		struct gpu_options go = {.device = c.device, .validate = c.validate,
 					 .display = c.command == CLI_CMD_RUN && (c.present == PRESENT_AUTO ||
 										 c.present == PRESENT_VK_DISPLAY)};
-		{ const char *e = getenv("FAUST_TRACER"); if (e) go.tracer = (uint32_t)atoi(e); c.render.tracer = go.tracer; } /* TEMP */
+		go.tracer = c.render.tracer;
+		if (go.tracer == GPU_TRACER_BOTH && c.command != CLI_CMD_BENCH) {
+			mem_finish(&m);
+			return err_fail(FAUST_EXIT_USAGE, "--tracer both: only faust bench runs both tracers");
+		}
 		st = gpu_create(&g, &m.driver, &go);
 		if (st == 0)
 			st = c.command == CLI_CMD_MEMREPORT ? cmd_memreport(&c, &m, &g)

@@ -33,8 +33,9 @@ static const char *const gbuffer_names[] = {"raster", "trace", NULL};           
 static const char *const tlas_names[] = {"auto", "refit", "rebuild", NULL};             /* enum accel_tlas_update */
 static const char *const present_names[] = {"auto", "kms", "vk-display", "headless", NULL}; /* enum present_backend */
 static const char *const route_names[] = {"auto", "copy", "import", NULL};              /* enum present_route */
+static const char *const tracer_names[] = {"auto", "pipeline", "compute", "both", NULL}; /* enum gpu_tracer */
 _Static_assert(SVGF_MODE_SVGF == 2 && GBUFFER_TRACE == 1 && ACCEL_TLAS_REBUILD == 2 && PRESENT_HEADLESS == 3 &&
-		       PRESENT_ROUTE_IMPORT == 2,
+		       PRESENT_ROUTE_IMPORT == 2 && GPU_TRACER_BOTH == 3,
 	       "the name lists follow their enums");
 
 /* Rows with a key are what a board profile may set (board/README.md's
@@ -69,6 +70,9 @@ static const struct setting rows[] = {
 	 .help = "build the general pipeline variant, not the scene's"},
 	{"--tlas", "tlas", SETTING_ENUM, OFF(render.tlas_update), PLANNING, .names = tlas_names, .def = "auto",
 	 .arg = "MODE", .help = "TLAS update for moving scenes (auto: rebuild few instances, refit many)"},
+	{"--tracer", "tracer", SETTING_ENUM, OFF(render.tracer), PLANNING | CMD(SELFTEST) | REFACC, .names = tracer_names,
+	 .def = "auto", .arg = "TRACER",
+	 .help = "ray tracing pipeline, or compute shaders over faust's BVH (auto: compute on CPUs and without ray tracing; bench: both)"},
 	/* >>SVGF */
 	{"--mode", "mode", SETTING_ENUM, OFF(render.mode), PLANNING, .names = mode_names, .def = "raw", .arg = "MODE",
 	 .help = "denoising: none, temporal accumulation, or SVGF"},
