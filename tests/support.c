@@ -47,6 +47,22 @@ test_run(const char *name, void (*fn)(void))
 	fflush(stdout);
 }
 
+uint32_t test_tracer;
+
+void
+test_run_tracers(const char *name, void (*fn)(void))
+{
+	static const uint32_t tracers[2] = {GPU_TRACER_PIPELINE, GPU_TRACER_COMPUTE};
+	static const char *const names[2] = {"pipeline", "compute"};
+	for (int i = 0; i < 2; i++) {
+		char full[160];
+		snprintf(full, sizeof(full), "%s [%s]", name, names[i]);
+		test_tracer = tracers[i];
+		test_run(full, fn);
+	}
+	test_tracer = GPU_TRACER_AUTO;
+}
+
 int
 test_summary(const char *binary)
 {
@@ -133,7 +149,7 @@ test_gpu_open(struct mem *m, size_t mib, struct gpu *g)
 {
 	if (mem_init(m, mib) != 0)
 		return 1;
-	struct gpu_options go = {.validate = true};
+	struct gpu_options go = {.validate = true, .tracer = GPU_TRACER_BOTH};
 	if (gpu_create(g, &m->driver, &go) != 0) {
 		printf("FAIL no Vulkan device with ray tracing pipelines (is mesa-vulkan-drivers >= 24.1 installed?)\n");
 		mem_finish(m);

@@ -27,6 +27,11 @@ int test_summary(const char *binary);
 
 #define TEST(name) static void name(void)
 #define RUN(name) test_run(#name, name)
+/* Runs the test once per tracer, test_tracer set to each (GPU tests that
+ * render through render_options.tracer = test_tracer). */
+#define RUN_TRACERS(name) test_run_tracers(#name, name)
+extern uint32_t test_tracer; /* enum gpu_tracer: GPU_TRACER_AUTO (the device's) outside RUN_TRACERS */
+void test_run_tracers(const char *name, void (*fn)(void));
 #define CHECK(cond, ...)                                                     \
 	do {                                                                 \
 		if (!(cond))                                                 \
@@ -60,7 +65,8 @@ const char *test_capture_end(void);
 /* The faust binary under test: $O/faust (O set by tests/run-all). */
 const char *test_faust(void);
 
-/* GPU tests: mem_init(mib) and a device with the validation layer on.
+/* GPU tests: mem_init(mib) and a device with the validation layer on, on
+ * which both tracers run (GPU_TRACER_BOTH; its default is the auto rule's).
  * lavapipe is a dependency: no device prints a FAIL line and returns
  * nonzero (the binary fails; it does not skip). */
 int test_gpu_open(struct mem *m, size_t mib, struct gpu *g);

@@ -11,6 +11,8 @@
  *   built with the mirror-free variant renders what the general variant does.
  * - 2^20 samples per pixel accumulated on the GPU match a double-precision
  *   sum of the same per-frame values on the host.
+ * The furnace, the offset/scale hard cases and the drift test run with
+ * each tracer (pipeline, compute); the rest with the device's default.
  */
 #include "support.h"
 
@@ -38,6 +40,7 @@ opts(uint32_t w, uint32_t h, uint32_t spp, uint32_t bounces)
 	o.height = h;
 	o.spp = spp;
 	o.bounces = bounces;
+	o.tracer = test_tracer;
 	return o;
 }
 
@@ -322,11 +325,11 @@ main(void)
 	if (test_gpu_open(&mem, 512, &gpu) != 0)
 		return 1;
 	gpu_ok = true;
-	RUN(closed_sphere_matches_the_geometric_series);
+	RUN_TRACERS(closed_sphere_matches_the_geometric_series);
 	RUN(closed_sphere_with_russian_roulette_is_unbiased);
 	RUN(cornell_is_deterministic_and_not_degenerate);
-	RUN(cornell_is_the_same_at_any_scale_and_offset);
+	RUN_TRACERS(cornell_is_the_same_at_any_scale_and_offset);
 	RUN(mirror_free_variant_renders_like_the_general_one);
-	RUN(long_accumulation_does_not_drift);
+	RUN_TRACERS(long_accumulation_does_not_drift);
 	return test_gpu_close(&mem, &gpu, "test_render");
 }

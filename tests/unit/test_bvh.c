@@ -124,12 +124,27 @@ check_tree(const struct bvh *b, const struct scene_mesh *m, uint32_t mi, uint32_
 	free(seen);
 }
 
+/* One instance per mesh: moving (a spin), so each mesh gets a tree of its
+ * own, or static at the identity, so they all go into the world tree. */
 static struct scene *
-scene_of(arena *a, struct scene_mesh *meshes, uint32_t n)
+scene_of(arena *a, struct scene_mesh *meshes, uint32_t n, bool moving)
 {
 	struct scene *s = arena_push(a, struct scene, 1);
 	s->meshes = meshes;
 	s->mesh_count = n;
+	s->instances = arena_push(a, struct scene_instance, n);
+	s->instance_count = n;
+	for (uint32_t i = 0; i < n; i++) {
+		struct scene_instance *in = &s->instances[i];
+		in->mesh = i;
+		for (int k = 0; k < 4; k++)
+			in->transform[k * 5] = 1.0f;
+		if (moving) {
+			in->anim.kind = SCENE_ANIM_SPIN;
+			in->anim.axis[1] = 1.0f;
+			in->anim.speed = 1.0f;
+		}
+	}
 	return s;
 }
 
@@ -143,9 +158,10 @@ TEST(every_triangle_in_one_leaf_inside_its_boxes)
 	soup(a, &ms[3], 1, 0.5f, 2);
 	soup(a, &ms[4], 2, 0.5f, 3);
 	soup(a, &ms[5], 5000, 0.9f, 4); /* big overlapping triangles */
-	struct scene *s = scene_of(a, ms, 6);
+	struct scene *s = scene_of(a, ms, 6, true);
 	struct bvh b;
 	CHECK(bvh_build(&b, a, s) == 0, "build failed");
+	CHECK(b.world.root == BVH_NO_TREE, "moving instances in a world tree");
 	static const char *const what[] = {"soup", "sphere", "stacked copies", "one triangle", "two triangles",
 					   "overlapping"};
 	uint32_t base = 0;
@@ -233,7 +249,7 @@ TEST(closest_hits_match_brute_force)
 	struct scene_mesh *ms = arena_push(a, struct scene_mesh, 1);
 	soup(a, &ms[0], 3000, 0.1f, 11);
 	struct bvh b;
-	CHECK(bvh_build(&b, a, scene_of(a, ms, 1)) == 0, "build failed");
+	CHECK(bvh_build(&b, a, scene_of(a, ms, 1, true)) == 0, "build failed");
 	uint32_t seed = 5, hits = 0, wrong = 0, tests = 0;
 	for (int r = 0; r < 2000; r++) {
 		float o[3] = {rndf(&seed), rndf(&seed), -1.0f};
@@ -263,7 +279,7 @@ TEST(top_level_one_leaf_per_instance_and_refit)
 	arena *a = test_arena(8 << 20);
 	for (uint32_t n = 1; n <= 600; n = n * 3 + 1) {
 		struct bvh_box *bx = arena_push(a, struct bvh_box, n);
-		uint32_t *roots = arena_push(a, uint32_t, n);
+		uint32_t *roots = arena_push(a, uint32_t, n), *ids = arena_push(a, uint32_t, n);
 		struct BvhNode *nodes = arena_push(a, struct BvhNode, bvh_top_node_count(n));
 		uint32_t seed = n;
 		for (uint32_t i = 0; i < n; i++) {
@@ -272,17 +288,18 @@ TEST(top_level_one_leaf_per_instance_and_refit)
 				bx[i].hi[k] = bx[i].lo[k] + rndf(&seed);
 			}
 			roots[i] = 1000 + 7 * i;
+			ids[i] = i;
 		}
 		for (int pass = 0; pass < 2; pass++) {
 			if (pass == 0) {
-				bvh_top_build(nodes, bx, roots, n, a);
+				bvh_top_build(nodes, bx, roots, ids, n, a);
 			} else {
 				for (uint32_t i = 0; i < n; i++)
 					for (int k = 0; k < 3; k++) {
 						bx[i].lo[k] += 3.0f * (float)i;
 						bx[i].hi[k] += 3.0f * (float)i;
 					}
-				bvh_top_refit(nodes, n, bx);
+				bvh_top_refit(nodes, n, bx, NULL);
 			}
 			uint32_t *seen = calloc(n, sizeof(uint32_t)), bad = 0, depth_max = 0;
 			/* depth first over the nodes, tracking each node's level */
@@ -322,11 +339,48 @@ TEST(top_level_one_leaf_per_instance_and_refit)
 	free(a);
 }
 
+/* Static instances: one world-space tree whose triangles name their
+ * instance and mesh triangle, at the instances' transforms. */
+TEST(static_instances_share_one_world_tree)
+{
+	arena *a = test_arena(16 << 20);
+	struct scene_mesh *ms = arena_push(a, struct scene_mesh, 2);
+	soup(a, &ms[0], 500, 0.1f, 21);
+	meshgen_sphere(a, &ms[1], 2);
+	struct scene *s = scene_of(a, ms, 2, false);
+	s->instances[1].transform[12] = 1e4f; /* translated: world coordinates, not object ones */
+	struct bvh b;
+	CHECK(bvh_build(&b, a, s) == 0, "build failed");
+	CHECK(b.world.root != BVH_NO_TREE && b.flat[0] && b.flat[1], "static instances not flattened");
+	CHECK(b.mesh[0].root == BVH_NO_TREE && b.mesh[1].root == BVH_NO_TREE, "a mesh tree nobody traverses");
+	CHECK(b.tri_count == 500 + 320, "%u triangle records", b.tri_count);
+	uint32_t bad = 0, seen[2] = {0, 0};
+	for (uint32_t i = 0; i < b.tri_count; i++) {
+		uint32_t prim, inst;
+		memcpy(&prim, &b.tris[i].v0[3], 4);
+		memcpy(&inst, &b.tris[i].e1[3], 4);
+		if (inst > 1 || prim >= ms[inst].triangle_count) {
+			bad++;
+			continue;
+		}
+		seen[inst]++;
+		const float *p0 = &ms[inst].positions[ms[inst].indices[3 * prim] * 3];
+		float dx = inst ? 1e4f : 0.0f;
+		if (b.tris[i].v0[0] != p0[0] + dx || b.tris[i].v0[1] != p0[1] || b.tris[i].v0[2] != p0[2])
+			bad++;
+	}
+	CHECK(bad == 0 && seen[0] == 500 && seen[1] == 320, "%u wrong records; %u and %u per instance", bad, seen[0],
+	      seen[1]);
+	free(a->base);
+	free(a);
+}
+
 int
 main(void)
 {
 	RUN(every_triangle_in_one_leaf_inside_its_boxes);
 	RUN(closest_hits_match_brute_force);
 	RUN(top_level_one_leaf_per_instance_and_refit);
+	RUN(static_instances_share_one_world_tree);
 	return test_summary("test_bvh");
 }
