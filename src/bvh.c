@@ -495,10 +495,11 @@ static int
 no_room(arena_temp tmp, uint64_t total)
 {
 	arena_temp_end(tmp);
+	const uint64_t per_tri = sizeof(struct BvhTri) + sizeof(struct BvhNode) + 80; /* records, nodes, scratch */
+	uint64_t bytes = total * per_tri;
 	return err_fail(FAUST_EXIT_MEMORY,
 			"compute tracer: no arena room for the BVH of %llu triangles (%llu bytes); raise --arena-mib",
-			(unsigned long long)total,
-			(unsigned long long)(total * (sizeof(struct BvhTri) + sizeof(struct BvhNode) + 80)));
+			(unsigned long long)total, (unsigned long long)bytes);
 }
 
 int

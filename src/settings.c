@@ -112,7 +112,7 @@ static const struct setting rows[] = {
 	 .help = "write a bar chart of bytes per pass (one bar per --sizes entry)"},
 	/* >>device and memory */
 	{"--device", "device", SETTING_STRING, OFF(device), PLANNING | CMD(SELFTEST) | REFACC, .max = 63, .none = "auto",
-	 .def = "auto", .arg = "NAME|INDEX", .help = "Vulkan device: an index or a name substring (auto: a GPU with ray tracing, else lavapipe)"},
+	 .def = "auto", .arg = "NAME|INDEX", .help = "Vulkan device: an index or a name substring (auto: a GPU, else lavapipe)"},
 	{"--validate", NULL, SETTING_FLAG, OFF(validate), PLANNING | CMD(SELFTEST) | REFACC,
 	 .help = "VK_LAYER_KHRONOS_validation on; any error exits 8 (also FAUST_VALIDATE=1)"},
 	{"--arena-mib", "arena_mib", SETTING_U32, OFF(arena_mib), ALL, MEM_MIN_MIB, 1u << 20, .def = STR(MEM_DEFAULT_MIB),

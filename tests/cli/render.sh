@@ -49,7 +49,7 @@ expect zero-arena 2 "--arena-mib: '0' is not a whole number in 1\.\." -- "$F" re
 expect no-driver 6 'no Vulkan (driver|device) found' -- env VK_DRIVER_FILES=$T/none.json VK_ICD_FILENAMES= "$F" render --out "$T/x.png"
 expect no-such-device 6 '--device 7: no such device' -- "$F" render --device 7 --out "$T/x.png"
 expect no-such-device-name 6 '--device nvidia: no such device' -- "$F" render --device nvidia --out "$T/x.png"
-expect devices 0 'llvmpipe.* yes' -- "$F" devices
+expect devices 0 'llvmpipe.* pipeline, compute +compute' -- "$F" devices
 expect arena-too-small 5 'driver heap refused [0-9]+ bytes.*raise --arena-mib' -- "$F" render --arena-mib 2 --size 64x48 --out "$T/x.png"
 expect unwritable-output 9 "$T/no/such/dir/x.png" -- "$F" render --size 16x12 --spp 1 --bounces 1 --out "$T/no/such/dir/x.png"
 expect over-budget 5 'over the budget of 1.00 MiB' -- "$F" render --budget-mib 1 --size 640x480 --out "$T/x.png"
