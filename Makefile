@@ -175,7 +175,7 @@ run: deps
 # cppcheck 2.10 reads arrays passed as outputs (memcpy(dst, ...), vec3 out
 # parameters) as uninitialised reads: uninitvar is left to -fanalyzer and
 # clang-analyzer, which track them correctly.
-lint: $(SHO)/shaders_all.h
+lint: $(SHO)/shaders_all.h build/version.h
 	cppcheck --quiet --error-exitcode=1 --std=c11 --enable=warning,performance,portability \
 	  --inline-suppr --suppress=missingIncludeSystem --suppress=uninitvar --suppress=arrayIndexThenCheck -Isrc -Ishaders -I$(SHO) src
 	clang $(CSTD) $(WARN) $(CPPFLAGS) -fsyntax-only $(SRCS)
