@@ -8,6 +8,7 @@
 layout(constant_id = 0) const bool sc_moving = true;
 
 layout(set = 0, binding = GB_B_FRAME, std140) uniform Frame { FrameUniforms u; };
+#include "camera.glsl"
 layout(set = 0, binding = GB_B_INSTANCES, std430) readonly buffer Instances { InstanceData instances[]; };
 layout(set = 0, binding = GB_B_POSITIONS, std430) readonly buffer Positions { float positions[]; };
 layout(set = 0, binding = GB_B_NORMALS, std430) readonly buffer Normals { float normals[]; };
@@ -48,5 +49,9 @@ void main()
 	v_depth = -(u.view * vec4(v_world, 1.0)).z;
 	v_clip = u.view_proj * vec4(v_world, 1.0);
 	v_prev_clip = sc_moving ? u.prev_view_proj * (inst.prev_model * vec4(obj, 1.0)) : v_clip;
+	// the jittered projection: the surface at pixel position c + jitter lands
+	// on the centre c, as pt.rgen's ray through c + jitter meets it. v_clip
+	// stays unjittered, so the motion vectors carry no jitter.
 	gl_Position = v_clip;
+	gl_Position.xy -= frame_jitter() * 2.0 / vec2(u.size.xy) * v_clip.w;
 }

@@ -44,6 +44,30 @@
 #define FRAME_FLAG_ACCUM_NAIVE 2u   /* plain fp32 sums, for the drift test only */
 #define FRAME_FLAG_DEMODULATE 4u    /* SVGF: pt writes (radiance - emission) / albedo */
 #define FRAME_FLAG_SPLIT 8u         /* --split-lighting (with DEMODULATE): direct to B_RADIANCE, indirect to B_RADIANCE_IND */
+#define FRAME_FLAG_JITTER_SAMPLE 16u /* pixel filter, raw: each sample's primary ray through its own random point */
+#define FRAME_FLAG_JITTER_FRAME 32u  /* pixel filter, temporal/svgf: one Halton point per frame, G-buffer and rays alike */
+#define FRAME_FLAG_GAUSSIAN 64u      /* the points follow the Gaussian filter (else the box) */
+
+/* >>pixel filter (camera.glsl; --pixel-filter) */
+#define PIXEL_FILTER_BOX 0u   /* the default (zero in render_options): uniform over the pixel */
+#define PIXEL_FILTER_GAUSSIAN 1u
+#define PIXEL_FILTER_NONE 2u  /* every ray through the pixel centre, as before the filter */
+#define PF_GAUSS_SIGMA 0.5    /* px: pbrt-v4's Gaussian filter (sigma 0.5, radius 1.5) */
+#define PF_GAUSS_RADIUS 1.5   /* px: the Gaussian is cut at 3 sigma (a disk: closed-form inverse CDF) */
+#define PF_HALTON_PHASES 16u  /* temporal/svgf jitter: Halton(2,3) points 1..16, then again */
+
+/* >>TAA (taa.c, taa.comp) */
+#define TAA_B_FRAME 0       /* FrameUniforms */
+#define TAA_B_IN 1          /* rgba32f: this frame's remodulated radiance */
+#define TAA_B_DM 2          /* rgba32f G-buffer depth/motion, this frame (zw: motion in px) */
+#define TAA_B_HIST_PREV 3   /* rgba16f: rgb antialiased colour, a history length; previous frame */
+#define TAA_B_HIST_CUR 4    /* rgba16f: the same, this frame */
+#define TAA_B_OUT 5         /* rgba32f: the renderer's radiance image, which resolve reads */
+#define TAA_B_COUNT 6
+#define TAA_ALPHA 0.1         /* weight of the new frame once the history is full (Karis 2014) */
+#define TAA_MAX_HISTORY 16.0  /* alpha = max(TAA_ALPHA, 1/n): a restarted history converges as a plain mean first; n (capped) is what --view taa shows */
+#define TAA_GAMMA 1.0         /* variance clipping: the box is mean +- gamma sigma of the 3x3 (Salvi 2016) */
+#define TAA_FLAG_HISTORY 1u   /* push constant: the previous frame's history is valid */
 
 /* >>material types (scene.h's enum, repeated for GLSL) */
 #define MAT_DIFFUSE 0u
@@ -154,6 +178,7 @@ F_STRUCT(LightTri) {
 #define SV_FLAG_REMODULATE 4u /* remodulate pass: albedo * c + emission (off: copy, test hook) */
 #define SV_FLAG_SPLIT 8u      /* remodulate pass: c is SV_B_IN + SV_B_IN2 (direct + indirect, --split-lighting) */
 #define SV_FLAG_NO_GEO 16u    /* temporal pass: leave SV_B_GEO alone (the indirect channel: the direct one wrote it) */
+#define SV_FLAG_TO_OUT 32u    /* remodulate pass: write SV_B_OUT (the TAA pass's input), not SV_B_RADIANCE */
 
 #ifndef FAUST_GLSL
 #define SHARED_FRAME_UNIFORMS_SIZE 448

@@ -4,6 +4,7 @@
 // that resolve tonemaps. The exact inverse of pt.rgen's demodulation.
 // With SV_FLAG_SPLIT (--split-lighting) the illumination is the sum of the
 // direct (SV_B_IN) and indirect (SV_B_IN2) channels, filtered apart.
+// With SV_FLAG_TO_OUT the result goes to SV_B_OUT for the TAA pass (taa.comp).
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
 #include "svgf_common.glsl"
@@ -13,6 +14,7 @@ layout(set = 0, binding = SV_B_IN2, rgba32f) uniform readonly image2D in2_img;
 layout(set = 0, binding = SV_B_ALBEDO, rgba16f) uniform readonly image2D albedo;
 layout(set = 0, binding = SV_B_EMISSION, rgba16f) uniform readonly image2D emission;
 layout(set = 0, binding = SV_B_RADIANCE, rgba32f) uniform writeonly image2D radiance;
+layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img; // SV_FLAG_TO_OUT: TAA's input
 
 void main()
 {
@@ -26,5 +28,8 @@ void main()
 		c = max(imageLoad(albedo, pix).rgb, vec3(GB_ALBEDO_MIN)) * c + imageLoad(emission, pix).rgb;
 	if (!finite3(c))
 		c = vec3(0.0);
-	imageStore(radiance, pix, vec4(c, 1.0));
+	if ((pc.q.x & SV_FLAG_TO_OUT) != 0u)
+		imageStore(out_img, pix, vec4(c, 1.0));
+	else
+		imageStore(radiance, pix, vec4(c, 1.0));
 }

@@ -26,6 +26,7 @@
 	X(GBUFFER, "G-buffer")                    \
 	X(TEMPORAL, "temporal history")           \
 	X(ATROUS, "a-trous")                      \
+	X(TAA, "TAA history")                     \
 	X(OUTPUT, "output")                       \
 	X(PRESENT, "present")                     \
 	X(UNIFORM, "uniforms/staging")

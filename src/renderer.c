@@ -34,6 +34,27 @@ split_lighting(const struct renderer *r)
 	return r->o.split_lighting && r->o.mode != SVGF_MODE_RAW;
 }
 
+/* >>antialiasing: TAA where frames are jittered and filtered; the SVGF
+ * test hook feeds the filter fixed images, so it gets neither */
+static bool
+taa_enabled(const struct renderer *r)
+{
+	if (r->o.mode == SVGF_MODE_RAW || r->o.svgf_test_input)
+		return false;
+	return r->o.taa == TAA_ON || (r->o.taa == TAA_AUTO && r->o.pixel_filter != PIXEL_FILTER_NONE);
+}
+
+/* the pixel filter's frame flags: per sample in raw mode, per frame (the
+ * G-buffer's jitter) in the filtered modes */
+static uint32_t
+filter_flags(const struct renderer *r)
+{
+	if (r->o.pixel_filter == PIXEL_FILTER_NONE || r->o.svgf_test_input)
+		return 0;
+	return (r->o.pixel_filter == PIXEL_FILTER_GAUSSIAN ? FRAME_FLAG_GAUSSIAN : 0) |
+	       (r->o.mode == SVGF_MODE_RAW ? FRAME_FLAG_JITTER_SAMPLE : FRAME_FLAG_JITTER_FRAME);
+}
+
 /* >>plan: every buffer and image, before any memory exists */
 static int
 plan_create(struct renderer *r)
@@ -49,11 +70,13 @@ plan_create(struct renderer *r)
 	struct svgf_options so = {r->o.mode,          r->o.iterations,       r->o.history_tap,
 				  r->o.color_alpha,   r->o.moments_alpha,    r->o.sigma_z,
 				  r->o.sigma_n,       r->o.sigma_l,          r->o.svgf_test_input,
-				  r->o.svgf_readback, r->o.svgf_snap_iteration, split_lighting(r)};
+				  r->o.svgf_readback, r->o.svgf_snap_iteration, split_lighting(r),
+				  taa_enabled(r)};
 	/* the test hook uploads radiance instead of tracing: its G-buffer is the raster's */
 	bool traced = r->o.gbuffer == GBUFFER_TRACE && !r->o.svgf_test_input;
 	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, r->o.width, r->o.height));
 	TRY(svgf_plan(&r->sv, &r->gm, &so, r->o.width, r->o.height));
+	TRY(taa_plan(&r->taa, &r->gm, taa_enabled(r), r->o.width, r->o.height));
 	uint32_t w = r->o.width, h = r->o.height;
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 	TRY(gpumem_image(&r->gm, "radiance", GPUMEM_PASS_PT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h,
@@ -341,12 +364,14 @@ svgf_step_create(struct renderer *r)
 {
 	TRY(gbuffer_create(&r->gb, r->g, &r->gm, &r->geo, r->uniforms, r->features.anything_moving));
 	const uint32_t radiance[SVGF_MAX_CHANNELS] = {r->radiance, r->radiance_ind};
-	return svgf_create(&r->sv, r->g, &r->gm, &r->gb, radiance, r->uniforms);
+	TRY(svgf_create(&r->sv, r->g, &r->gm, &r->gb, radiance, r->uniforms));
+	return taa_create(&r->taa, r->g, &r->gm, &r->gb, r->sv.remodulated, r->radiance, r->uniforms);
 }
 
 static void
 svgf_step_destroy(struct renderer *r)
 {
+	taa_destroy(&r->taa, r->g);
 	svgf_destroy(&r->sv, r->g);
 	gbuffer_destroy(&r->gb, r->g);
 }
@@ -461,7 +486,7 @@ write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
 	u->size[2] = (r->accumulated == 0 ? FRAME_FLAG_ACCUM_RESET : 0) |
 		     (r->o.accumulate_naive ? FRAME_FLAG_ACCUM_NAIVE : 0) |
 		     (r->o.mode != SVGF_MODE_RAW ? FRAME_FLAG_DEMODULATE : 0) |
-		     (split_lighting(r) ? FRAME_FLAG_SPLIT : 0);
+		     (split_lighting(r) ? FRAME_FLAG_SPLIT : 0) | filter_flags(r);
 	u->size[3] = r->accumulated;
 	u->params[0] = r->o.exposure;
 }
@@ -545,6 +570,11 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	const uint32_t sv_ts[SVGF_TIMER_COUNT] = {q0 + 1 + RENDER_TIMER_TEMPORAL, q0 + 1 + RENDER_TIMER_VARIANCE,
 						  q0 + 1 + RENDER_TIMER_ATROUS, q0 + 1 + RENDER_TIMER_REMODULATE};
 	svgf_record(&r->sv, cmd, slot, r->queries, sv_ts);
+	if (r->taa.enabled) {
+		compute_to_compute(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+		taa_record(&r->taa, cmd, slot);
+	}
+	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, r->queries, q0 + 1 + RENDER_TIMER_TAA);
 	compute_to_compute(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->resolve_pipeline);
 	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->layout, 0, 1, &r->sets[slot], 0, NULL);

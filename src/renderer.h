@@ -2,7 +2,7 @@
  *
  * A frame: update instance data and the TLAS (only when something moves),
  * trace (pt.c), then resolve (accumulate, tonemap) into the output image; the
- * SVGF passes slot in between trace and resolve. Init and teardown walk one
+ * SVGF passes and TAA slot in between trace and resolve. Init and teardown walk one
  * ordered table forwards and backwards (renderer.c, init_steps[]).
  * Per-frame objects live in [FRAME_LAG] arrays indexed by frame % FRAME_LAG.
  * Does not: present (present_*.c) or parse options (cli.c).
@@ -17,6 +17,7 @@
 #include "pt.h"
 #include "scene.h"
 #include "svgf.h"
+#include "taa.h"
 
 struct render_options {
 	uint32_t width, height;
@@ -44,6 +45,9 @@ struct render_options {
 	bool svgf_readback;     /* --view/--dump: host readback of the SVGF buffers (svgf.h) */
 	uint32_t svgf_snap_iteration; /* --view iteration:K: the a-trous iteration kept */
 	bool split_lighting;    /* --split-lighting: filter direct and indirect apart (temporal, svgf; raw ignores it) */
+	/* >>antialiasing (camera.glsl, taa.h) */
+	uint32_t pixel_filter;  /* PIXEL_FILTER_* (shared.h); 0 = box */
+	uint32_t taa;           /* enum taa_setting; 0 = auto: on in temporal and svgf modes */
 };
 
 /* GPU timestamps per pass, in frame order */
@@ -55,6 +59,7 @@ struct render_options {
 	X(VARIANCE, "variance") \
 	X(ATROUS, "atrous")  \
 	X(REMODULATE, "remodulate") \
+	X(TAA, "taa")        \
 	X(RESOLVE, "resolve")
 
 enum render_timer {
@@ -76,6 +81,7 @@ struct renderer {
 	struct pt pt;
 	struct gbuffer gb;
 	struct svgf sv;
+	struct taa taa;
 
 	/* images and buffers (gpumem ids) */
 	uint32_t radiance, accum, accum_c, resolved, output;

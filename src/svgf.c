@@ -108,8 +108,8 @@ step_io(const struct svgf_channel *ch, uint32_t step, uint32_t *in, uint32_t *ou
 		*in = ch->ping[1];
 		*out = ch->ping[0];
 	} else if (step == SVGF_STEP_REMODULATE) {
-		*in = ch->final_ping;
-		*out = ch->ping[0];
+		*in = ch->final_ping; /* out: where it writes with SV_FLAG_TO_OUT (o.taa) */
+		*out = ch->final_ping == ch->ping[0] ? ch->ping[1] : ch->ping[0];
 	} else {
 		uint32_t k = step - SVGF_STEP_ATROUS0;
 		*in = ch->ping[k % 2];
@@ -221,6 +221,9 @@ svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffe
 			ch->final_ping = ch->ping[s->o.iterations % 2];
 		ch->radiance = radiance[c];
 	}
+	uint32_t in, out;
+	step_io(&s->ch[0], SVGF_STEP_REMODULATE, &in, &out);
+	s->remodulated = s->o.taa ? out : radiance[0];
 	if (s->o.test_input)
 		s->test_map = gpumem_get(m, s->test_staging)->map;
 	s->gm = m;
@@ -347,7 +350,8 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_ATROUS]);
 	compute_barrier(cmd);
-	p.q[0] = (s->o.test_input ? 0 : SV_FLAG_REMODULATE) | (n > 1 ? SV_FLAG_SPLIT : 0);
+	p.q[0] = (s->o.test_input ? 0 : SV_FLAG_REMODULATE) | (n > 1 ? SV_FLAG_SPLIT : 0) |
+		 (s->o.taa ? SV_FLAG_TO_OUT : 0);
 	p.q[1] = 0;
 	dispatch(s, cmd, s->remodulate, ch[0].sets[slot][SVGF_STEP_REMODULATE], &p);
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_REMODULATE]);

@@ -9,7 +9,8 @@
  *   a-trous     `iterations` edge-avoiding wavelet steps 1, 2, 4, ...
  *               (svgf mode); iteration `history_tap` feeds the next frame
  *   remodulate  albedo * filtered + emission back into the radiance image,
- *               which resolve tonemaps
+ *               which resolve tonemaps (with o.taa into the ping image the
+ *               filter's result is not in, for the TAA pass: taa.h)
  * Raw mode plans nothing and records only its timestamps.
  * Split lighting (o.split, --split-lighting; Schied et al. 2017 filter
  * direct and indirect apart): two channels, each with its own histories,
@@ -51,6 +52,7 @@ struct svgf_options {
 	bool readback;          /* --view/--dump: host readback and the two snapshot images */
 	uint32_t snap_iteration; /* with readback: a-trous iteration (1-based) copied to snap_iter; 0 none */
 	bool split;             /* --split-lighting: filter direct and indirect apart (two channels) */
+	bool taa;               /* a TAA pass follows: remodulate writes s->remodulated, not the radiance image */
 };
 
 enum { SVGF_TIMER_TEMPORAL, SVGF_TIMER_VARIANCE, SVGF_TIMER_ATROUS, SVGF_TIMER_REMODULATE, SVGF_TIMER_COUNT };
@@ -83,6 +85,7 @@ struct svgf {
 	uint32_t geo;                                      /* gpumem id: packed normal and depth (SV_B_GEO) */
 	uint32_t test_staging, test_readback;              /* gpumem ids, test hook; readback also with o.readback */
 	uint32_t snap_iter;          /* gpumem id (o.readback): channel 0 after iteration snap_iteration */
+	uint32_t remodulated;        /* gpumem id remodulate writes: radiance[0], or with o.taa channel 0's free ping */
 	struct gpumem *gm;           /* the renderer's, from svgf_create (snapshots) */
 	float *test_map;         /* test hook: host image uploaded each frame, rgba32f */
 	uint64_t filtered;       /* frames filtered: history valid from the second */

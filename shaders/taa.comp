@@ -1,0 +1,106 @@
+#version 460
+// taa.comp: temporal antialiasing after remodulation (the SVGF paper's last
+// pass; Karis 2014, variance clipping of Salvi 2016). The frames are
+// jittered (camera.glsl), so blending them integrates the pixel filter. The
+// history is reprojected with the G-buffer's motion, which carries no
+// jitter: the history is the pixel's filtered value, centred on the pixel, so
+// a static pixel reads its own history exactly (adding this frame's jitter
+// minus the last one's would resample a still image by a new sub-pixel
+// offset every frame and blur it). Ghosts: the history is clipped, in YCoCg,
+// to the box mean +- TAA_GAMMA sigma of this frame's 3x3 neighbourhood
+// (within its min/max), so what the current frame cannot show leaves it.
+#extension GL_GOOGLE_include_directive : require
+#include "shared.h"
+
+layout(local_size_x = PT_WORKGROUP_X, local_size_y = PT_WORKGROUP_Y) in;
+layout(set = 0, binding = TAA_B_FRAME, std140) uniform Frame { FrameUniforms u; };
+layout(set = 0, binding = TAA_B_IN, rgba32f) uniform readonly image2D in_img;
+layout(set = 0, binding = TAA_B_DM, rgba32f) uniform readonly image2D gb_dm;
+layout(set = 0, binding = TAA_B_HIST_PREV, rgba16f) uniform readonly image2D hist_prev;
+layout(set = 0, binding = TAA_B_HIST_CUR, rgba16f) uniform writeonly image2D hist_cur;
+layout(set = 0, binding = TAA_B_OUT, rgba32f) uniform writeonly image2D out_img;
+layout(push_constant) uniform Push { uvec4 q; } pc; // x: TAA_FLAG_*
+
+vec3 to_ycocg(vec3 c)
+{
+	return vec3(0.25 * c.r + 0.5 * c.g + 0.25 * c.b, 0.5 * c.r - 0.5 * c.b, -0.25 * c.r + 0.5 * c.g - 0.25 * c.b);
+}
+
+vec3 from_ycocg(vec3 c)
+{
+	return vec3(c.x + c.y - c.z, c.x + c.z, c.x - c.y - c.z);
+}
+
+bool inside(ivec2 q)
+{
+	return all(greaterThanEqual(q, ivec2(0))) && all(lessThan(q, ivec2(u.size.xy)));
+}
+
+vec3 load_current(ivec2 q)
+{
+	vec3 c = imageLoad(in_img, clamp(q, ivec2(0), ivec2(u.size.xy) - 1)).rgb;
+	return any(isnan(c)) || any(isinf(c)) ? vec3(0.0) : c;
+}
+
+// h moved along the line to the box's centre until it lies inside the box
+vec3 clip_box(vec3 lo, vec3 hi, vec3 h)
+{
+	vec3 c = 0.5 * (lo + hi), e = 0.5 * (hi - lo) + 1e-7;
+	vec3 v = h - c;
+	vec3 a = abs(v) / e;
+	float m = max(a.x, max(a.y, a.z));
+	return m > 1.0 ? c + v / m : h;
+}
+
+void main()
+{
+	ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
+	if (!inside(pix))
+		return;
+	vec3 cur = to_ycocg(load_current(pix));
+	vec3 m1 = vec3(0.0), m2 = vec3(0.0), lo = cur, hi = cur;
+	for (int dy = -1; dy <= 1; dy++)
+		for (int dx = -1; dx <= 1; dx++) {
+			vec3 c = to_ycocg(load_current(pix + ivec2(dx, dy)));
+			m1 += c;
+			m2 += c * c;
+			lo = min(lo, c);
+			hi = max(hi, c);
+		}
+	m1 /= 9.0;
+	vec3 sigma = sqrt(max(m2 / 9.0 - m1 * m1, vec3(0.0)));
+	vec3 blo = max(lo, m1 - TAA_GAMMA * sigma), bhi = min(hi, m1 + TAA_GAMMA * sigma);
+
+	// the history at the pixel centre moved by the motion, bilinear over the
+	// texels inside the image
+	vec4 h = vec4(0.0);
+	float wsum = 0.0;
+	vec2 mv = imageLoad(gb_dm, pix).zw;
+	if ((pc.q.x & TAA_FLAG_HISTORY) != 0u && !any(isnan(mv)) && !any(isinf(mv))) {
+		vec2 prev = vec2(pix) + mv;
+		ivec2 b = ivec2(floor(prev));
+		vec2 f = prev - vec2(b);
+		for (int i = 0; i < 4; i++) {
+			ivec2 o = ivec2(i & 1, i >> 1);
+			float w = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
+			if (w <= 0.0 || !inside(b + o))
+				continue;
+			h += w * imageLoad(hist_prev, b + o);
+			wsum += w;
+		}
+	}
+	vec3 res;
+	float n = 1.0;
+	if (wsum > 0.5) { // most of the footprint on screen
+		h /= wsum;
+		vec3 hc = clip_box(blo, bhi, to_ycocg(h.rgb));
+		n = min(h.a + 1.0, TAA_MAX_HISTORY);
+		float a = max(TAA_ALPHA, 1.0 / n);
+		res = from_ycocg(mix(hc, cur, a));
+	} else {
+		res = from_ycocg(cur); // first frame, or the history came from off screen
+	}
+	res = max(res, vec3(0.0)); // the YCoCg round trip can leave -1e-8
+	imageStore(out_img, pix, vec4(res, 1.0));
+	imageStore(hist_cur, pix, vec4(min(res, vec3(65504.0)), n)); // rgba16f's largest finite value
+}

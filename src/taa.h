@@ -1,0 +1,44 @@
+/* taa.h: temporal antialiasing after SVGF's remodulation (shaders/taa.comp).
+ *
+ * One compute pass: this frame's remodulated radiance (jittered, camera.glsl)
+ * blended with the previous frame's antialiased history, reprojected by the
+ * G-buffer's motion and clipped to this frame's 3x3 neighbourhood in YCoCg;
+ * the result goes into the renderer's radiance image, which resolve reads.
+ * The history is two rgba16f images (rgb colour, a history length),
+ * ping-ponged by frame slot like SVGF's: 16 bytes a pixel.
+ * Disabled (raw mode, --taa off): nothing is planned and nothing recorded.
+ * Does not: jitter (camera.glsl, the renderer's frame flags) or own its
+ * input and output images (svgf.c's, renderer.c's).
+ * Lifetime: taa_plan (before gpumem_allocate), taa_create, taa_record per
+ * frame, taa_destroy.
+ */
+#ifndef FAUST_TAA_H
+#define FAUST_TAA_H
+
+#include "gbuffer.h"
+
+enum taa_setting { TAA_AUTO, TAA_ON, TAA_OFF }; /* auto: on in temporal and svgf modes */
+
+struct taa {
+	bool enabled;
+	uint32_t width, height;
+	uint32_t hist[FRAME_LAG];    /* gpumem ids */
+	uint64_t filtered;           /* frames: the history is valid from the second */
+	VkDescriptorSetLayout set_layout;
+	VkPipelineLayout layout;
+	VkDescriptorPool pool;
+	VkDescriptorSet sets[FRAME_LAG];
+	VkPipeline pipeline;
+};
+
+int taa_plan(struct taa *t, struct gpumem *m, bool enabled, uint32_t w, uint32_t h);
+/* input: the remodulated image, output: the radiance image (gpumem ids) */
+int taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t input,
+	       uint32_t output, const uint32_t uniforms[FRAME_LAG]);
+/* Records slot's pass; a no-op when disabled. */
+void taa_record(struct taa *t, VkCommandBuffer cmd, uint32_t slot);
+/* Restarts the history (the next frame has no previous one). */
+void taa_reset(struct taa *t);
+void taa_destroy(struct taa *t, struct gpu *g);
+
+#endif
