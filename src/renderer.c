@@ -34,12 +34,11 @@ split_lighting(const struct renderer *r)
 	return r->o.split_lighting && r->o.mode != SVGF_MODE_RAW;
 }
 
-/* >>antialiasing: TAA where frames are jittered and filtered; the SVGF
- * test hook feeds the filter fixed images, so it gets neither */
+/* >>antialiasing: TAA (auto) where frames are jittered and filtered */
 static bool
 taa_enabled(const struct renderer *r)
 {
-	if (r->o.mode == SVGF_MODE_RAW || r->o.svgf_test_input)
+	if (r->o.mode == SVGF_MODE_RAW)
 		return false;
 	return r->o.taa == TAA_ON || (r->o.taa == TAA_AUTO && r->o.pixel_filter != PIXEL_FILTER_NONE);
 }
@@ -49,7 +48,7 @@ taa_enabled(const struct renderer *r)
 static uint32_t
 filter_flags(const struct renderer *r)
 {
-	if (r->o.pixel_filter == PIXEL_FILTER_NONE || r->o.svgf_test_input)
+	if (r->o.pixel_filter == PIXEL_FILTER_NONE)
 		return 0;
 	return (r->o.pixel_filter == PIXEL_FILTER_GAUSSIAN ? FRAME_FLAG_GAUSSIAN : 0) |
 	       (r->o.mode == SVGF_MODE_RAW ? FRAME_FLAG_JITTER_SAMPLE : FRAME_FLAG_JITTER_FRAME);

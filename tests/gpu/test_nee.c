@@ -17,6 +17,7 @@
 #include "mem.h"
 #include "renderer.h"
 #include "scene.h"
+#include "shared.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -46,6 +47,10 @@ render_stats(bool nee, struct stats *out)
 	o.spp = SPP;
 	o.bounces = BOUNCES;
 	o.nee = nee;
+	/* pixel centres: at 16x12 most pixels hold an edge, whose spread over
+	 * the pixel (the box filter's) NEE does not lower and would swamp the
+	 * light transport's variance this test compares */
+	o.pixel_filter = PIXEL_FILTER_NONE;
 	struct renderer r;
 	int st = renderer_create(&r, &gpu, &mem, &s, &o);
 	for (uint32_t f = 0; f < FRAMES && st == 0; f++) {

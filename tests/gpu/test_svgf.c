@@ -27,7 +27,10 @@ static bool have_gpu;
 static struct render_options
 opts(uint32_t mode, float alpha, uint32_t iterations)
 {
-	struct render_options o = {.width = W, .height = H, .spp = 1, .bounces = 4, .svgf_test_input = true};
+	/* the filter's own checks: fixed inputs at pixel centres, no jitter and
+	 * so no TAA after remodulation (test_aa.c tests those) */
+	struct render_options o = {.width = W, .height = H, .spp = 1, .bounces = 4, .svgf_test_input = true,
+				   .pixel_filter = PIXEL_FILTER_NONE};
 	test_svgf_set(&o, mode, alpha, iterations);
 	return o;
 }

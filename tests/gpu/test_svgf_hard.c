@@ -77,7 +77,10 @@ build_scene(struct scene *s, bool with_box, float box_dx)
 static struct render_options
 opts(uint32_t mode, float alpha, uint32_t iterations)
 {
-	struct render_options o = {.width = W, .height = H, .spp = 1, .bounces = 2, .svgf_test_input = true};
+	/* the filter's own checks: fixed inputs at pixel centres, no jitter and
+	 * so no TAA after remodulation (test_aa.c tests those) */
+	struct render_options o = {.width = W, .height = H, .spp = 1, .bounces = 2, .svgf_test_input = true,
+				   .pixel_filter = PIXEL_FILTER_NONE};
 	test_svgf_set(&o, mode, alpha, iterations);
 	return o;
 }
