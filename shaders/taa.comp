@@ -18,7 +18,7 @@ layout(set = 0, binding = TAA_B_IN, rgba32f) uniform readonly image2D in_img;
 layout(set = 0, binding = TAA_B_DM, rgba32f) uniform readonly image2D gb_dm;
 layout(set = 0, binding = TAA_B_HIST_PREV, rgba16f) uniform readonly image2D hist_prev;
 layout(set = 0, binding = TAA_B_HIST_CUR, rgba16f) uniform writeonly image2D hist_cur;
-layout(set = 0, binding = TAA_B_OUT, rgba32f) uniform writeonly image2D out_img;
+layout(set = 0, binding = TAA_B_OUT, rgba32f) uniform writeonly image2D out_img; // a: the clip's move, relative
 layout(push_constant) uniform Push { uvec4 q; } pc; // x: TAA_FLAG_*
 
 vec3 to_ycocg(vec3 c)
@@ -90,10 +90,11 @@ void main()
 		}
 	}
 	vec3 res;
-	float n = 1.0;
+	float n = 1.0, moved = 0.0;
 	if (wsum > 0.5) { // most of the footprint on screen
 		h /= wsum;
-		vec3 hc = clip_box(blo, bhi, to_ycocg(h.rgb));
+		vec3 hy = to_ycocg(h.rgb), hc = clip_box(blo, bhi, hy);
+		moved = min(length(hy - hc) / max(hy.x, 1e-6), 1.0);
 		n = min(h.a + 1.0, TAA_MAX_HISTORY);
 		float a = max(TAA_ALPHA, 1.0 / n);
 		res = from_ycocg(mix(hc, cur, a));
@@ -101,6 +102,6 @@ void main()
 		res = from_ycocg(cur); // first frame, or the history came from off screen
 	}
 	res = max(res, vec3(0.0)); // the YCoCg round trip can leave -1e-8
-	imageStore(out_img, pix, vec4(res, 1.0));
+	imageStore(out_img, pix, vec4(res, moved)); // a: how far the clip moved the history (--view taa)
 	imageStore(hist_cur, pix, vec4(min(res, vec3(65504.0)), n)); // rgba16f's largest finite value
 }

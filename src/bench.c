@@ -11,6 +11,7 @@ enum { COLS = RENDER_TIMER_COUNT + 1, WARMUP = 3 };
 
 struct bench_result {
 	uint32_t mode;
+	bool taa;           /* the TAA pass ran (--taa, on by default in temporal and svgf) */
 	uint32_t frames;
 	double med[COLS], lo[COLS], hi[COLS]; /* per pass, then the whole frame */
 	double rays_per_frame;
@@ -55,10 +56,12 @@ bench_mode(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s, u
 		ray_sum += (double)r.last_rays;
 		got++;
 	}
+	bool taa = r.taa.enabled;
 	renderer_destroy(&r);
 	if (st == 0) {
 		memset(out, 0, sizeof(*out));
 		out->mode = mode;
+		out->taa = taa;
 		out->frames = got;
 		for (uint32_t k = 0; k < COLS; k++) {
 			double *v = ms + (size_t)k * n;
@@ -75,11 +78,14 @@ bench_mode(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s, u
 	return st;
 }
 
-/* Does mode run pass k? (the other timestamps bracket no work) */
+/* Does b's run have pass k? (the other timestamps bracket no work) */
 static bool
-pass_runs(uint32_t mode, uint32_t k)
+pass_runs(const struct bench_result *b, uint32_t k)
 {
+	uint32_t mode = b->mode;
 	switch (k) {
+	case RENDER_TIMER_TAA:
+		return b->taa;
 	case RENDER_TIMER_GBUFFER:
 	case RENDER_TIMER_TEMPORAL:
 	case RENDER_TIMER_REMODULATE:
@@ -98,7 +104,7 @@ print_table(const struct bench_result *b)
 	printf("\nmode %s: %u frames after %u warm-up\n", mode_names[b->mode], b->frames, (unsigned)WARMUP);
 	printf("  %-11s %10s %10s %10s\n", "pass", "median ms", "min ms", "max ms");
 	for (uint32_t k = 0; k < COLS; k++) {
-		if (k < RENDER_TIMER_COUNT && !pass_runs(b->mode, k))
+		if (k < RENDER_TIMER_COUNT && !pass_runs(b, k))
 			continue;
 		printf("  %-11s %10.3f %10.3f %10.3f\n", k < RENDER_TIMER_COUNT ? renderer_timer_name(k) : "frame",
 		       b->med[k], b->lo[k], b->hi[k]);
@@ -120,7 +126,7 @@ print_json(const struct cli *c, const struct gpu *g, const struct scene *s, cons
 		       b[i].frames);
 		bool first = true;
 		for (uint32_t k = 0; k < RENDER_TIMER_COUNT; k++) {
-			if (!pass_runs(b[i].mode, k))
+			if (!pass_runs(&b[i], k))
 				continue;
 			printf("%s\"%s\": {\"median_ms\": %.4f, \"min_ms\": %.4f, \"max_ms\": %.4f}", first ? "" : ", ",
 			       renderer_timer_name(k), b[i].med[k], b[i].lo[k], b[i].hi[k]);

@@ -13,14 +13,15 @@
 const char dump_view_help[] =
 	"--view PNG mapping: motion 0.5 + (dx, dy) / 16 (+-8 px full scale); depth 1 - z / max z (sky black);\n"
 	"  normal 0.5 + n / 2; id a colour per instance (sky black); albedo as is; variance sqrt(var) / its max;\n"
-	"  history n / 32; iteration:K x / (1 + x). PFM: the floats as they are.\n"
+	"  history n / 32; iteration:K x / (1 + x); taa how far TAA's clip moved the history, relative (0..1).\n"
+	"  PFM: the floats as they are.\n"
 	"With --split-lighting, variance, history and iteration:K show the direct channel; --dump writes both\n"
 	"  (the indirect channel's files end in _indirect).\n";
 
 static const char *const view_names[] = {
 	[DUMP_VIEW_MOTION] = "motion", [DUMP_VIEW_DEPTH] = "depth",       [DUMP_VIEW_NORMAL] = "normal",
 	[DUMP_VIEW_ID] = "id",         [DUMP_VIEW_ALBEDO] = "albedo",     [DUMP_VIEW_VARIANCE] = "variance",
-	[DUMP_VIEW_HISTORY] = "history", [DUMP_VIEW_ITERATION] = "iteration",
+	[DUMP_VIEW_HISTORY] = "history", [DUMP_VIEW_ITERATION] = "iteration", [DUMP_VIEW_TAA] = "taa",
 };
 
 int
@@ -47,7 +48,7 @@ dump_prepare(struct dump *d, const char *view, const char *dir, struct render_op
 		if (d->view == DUMP_VIEW_NONE)
 			return err_fail(FAUST_EXIT_USAGE,
 					"--view %s: one of motion, depth, normal, id, albedo, variance, history, "
-					"iteration:K (K 1..%d)",
+					"iteration:K (K 1..%d), taa",
 					view, SV_MAX_ITERATIONS);
 	}
 	if ((d->view || dir) && o->mode == SVGF_MODE_RAW)
@@ -55,6 +56,8 @@ dump_prepare(struct dump *d, const char *view, const char *dir, struct render_op
 	if (d->view == DUMP_VIEW_ITERATION && (o->mode != SVGF_MODE_SVGF || d->iteration > o->iterations))
 		return err_fail(FAUST_EXIT_USAGE, "--view iteration:%u needs --mode svgf and --iterations >= %u",
 				d->iteration, d->iteration);
+	if (d->view == DUMP_VIEW_TAA && !renderer_taa_enabled(o))
+		return err_fail(FAUST_EXIT_USAGE, "--view taa needs the TAA pass: --taa on, or a --pixel-filter other than none");
 	o->svgf_readback = d->view || dir;
 	o->svgf_snap_iteration = d->view == DUMP_VIEW_ITERATION ? d->iteration : 0;
 	return 0;
@@ -107,7 +110,7 @@ struct dump_buffer {
 	bool per_channel; /* --split-lighting: one per channel (svgf.h) */
 };
 
-enum { DB_INPUT, DB_DEPTH, DB_MOTION, DB_NORMAL, DB_ID, DB_ALBEDO, DB_EMISSION, DB_MOMENTS, DB_HISTORY, DB_FILTERED, DB_OUTPUT, DB_N };
+enum { DB_INPUT, DB_DEPTH, DB_MOTION, DB_NORMAL, DB_ID, DB_ALBEDO, DB_EMISSION, DB_MOMENTS, DB_HISTORY, DB_FILTERED, DB_TAA_HISTORY, DB_TAA_CLIP, DB_OUTPUT, DB_N };
 
 static const struct dump_buffer buffers[DB_N] = {
 	[DB_INPUT] = {"input", "path tracer output, demodulated: (radiance - emission) / albedo", "radiance / albedo", {0, 1, 2}, true},
@@ -120,7 +123,9 @@ static const struct dump_buffer buffers[DB_N] = {
 	[DB_MOMENTS] = {"moments", "temporal mean luminance, luminance variance, history length", "luminance, luminance^2, frames", {0, 1, 2}, true},
 	[DB_HISTORY] = {"colour_history", "colour history this frame leaves for the next", "radiance / albedo", {0, 1, 2}, true},
 	[DB_FILTERED] = {"filtered", "filter output before remodulation (rgb); variance dropped", "radiance / albedo", {0, 1, 2}, true},
-	[DB_OUTPUT] = {"output", "remodulated result: albedo * filtered + emission (split: albedo * (direct + indirect) + emission)", "radiance", {0, 1, 2}},
+	[DB_TAA_HISTORY] = {"taa_history", "TAA: the antialiased colour this frame leaves for the next", "radiance", {0, 1, 2}},
+	[DB_TAA_CLIP] = {"taa_clip", "TAA: how far the clip moved the history (YCoCg distance / luminance, at most 1)", "ratio", {3, 3, 3}},
+	[DB_OUTPUT] = {"output", "remodulated result: albedo * filtered + emission (split: albedo * (direct + indirect) + emission), then TAA where it runs", "radiance", {0, 1, 2}},
 };
 
 /* --split-lighting: what a per-channel buffer's meaning is prefixed with */
@@ -143,6 +148,7 @@ source(struct renderer *r, uint32_t b, uint32_t c)
 	case DB_MOMENTS: return ch->mom[s];
 	case DB_HISTORY: return ch->hist[s];
 	case DB_FILTERED: return ch->final_ping;
+	case DB_TAA_HISTORY: return r->taa.hist[s];
 	default: return r->radiance;
 	}
 }
@@ -169,7 +175,7 @@ dump_frame(struct dump *d, struct renderer *r, struct mem *m, uint32_t frame)
 	for (uint32_t e = 0; e < DB_N * r->sv.channels && st == 0; e++) {
 		uint32_t b = e % DB_N, c = e / DB_N;
 		const struct dump_buffer *db = &buffers[b];
-		if (c > 0 && !db->per_channel)
+		if ((c > 0 && !db->per_channel) || ((b == DB_TAA_HISTORY || b == DB_TAA_CLIP) && !r->taa.enabled))
 			continue;
 		if (b == DB_OUTPUT) {
 			const float *hdr;
@@ -220,6 +226,7 @@ dump_write_view(struct dump *d, struct renderer *r, struct mem *m, const char *p
 	/* --split-lighting: the direct channel's (dump_view_help) */
 	case DUMP_VIEW_VARIANCE: image = r->sv.ch[0].mom[s]; c[0] = c[1] = c[2] = 1; break;
 	case DUMP_VIEW_HISTORY: image = r->sv.ch[0].mom[s]; c[0] = c[1] = c[2] = 2; break;
+	case DUMP_VIEW_TAA: image = r->radiance; c[0] = c[1] = c[2] = 3; break;
 	default: image = r->sv.snap_iter; break;
 	}
 	arena_temp t = arena_temp_begin(&m->permanent);

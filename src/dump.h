@@ -32,6 +32,7 @@ enum dump_view {
 	DUMP_VIEW_VARIANCE,
 	DUMP_VIEW_HISTORY,
 	DUMP_VIEW_ITERATION,
+	DUMP_VIEW_TAA,
 };
 
 struct dump {

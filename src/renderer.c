@@ -34,13 +34,23 @@ split_lighting(const struct renderer *r)
 	return r->o.split_lighting && r->o.mode != SVGF_MODE_RAW;
 }
 
-/* >>antialiasing: TAA (auto) where frames are jittered and filtered */
+const char *const renderer_pixel_filter_names[] = {
+	[PIXEL_FILTER_BOX] = "box", [PIXEL_FILTER_GAUSSIAN] = "gaussian", [PIXEL_FILTER_NONE] = "none", NULL};
+const char *const renderer_taa_names[] = {[TAA_AUTO] = "auto", [TAA_ON] = "on", [TAA_OFF] = "off", NULL};
+
+/* >>antialiasing: TAA where frames are filtered; auto: where they are jittered too */
+bool
+renderer_taa_enabled(const struct render_options *o)
+{
+	if (o->mode == SVGF_MODE_RAW)
+		return false;
+	return o->taa == TAA_ON || (o->taa == TAA_AUTO && o->pixel_filter != PIXEL_FILTER_NONE);
+}
+
 static bool
 taa_enabled(const struct renderer *r)
 {
-	if (r->o.mode == SVGF_MODE_RAW)
-		return false;
-	return r->o.taa == TAA_ON || (r->o.taa == TAA_AUTO && r->o.pixel_filter != PIXEL_FILTER_NONE);
+	return renderer_taa_enabled(&r->o);
 }
 
 /* the pixel filter's frame flags: per sample in raw mode, per frame (the

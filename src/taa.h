@@ -3,7 +3,9 @@
  * One compute pass: this frame's remodulated radiance (jittered, camera.glsl)
  * blended with the previous frame's antialiased history, reprojected by the
  * G-buffer's motion and clipped to this frame's 3x3 neighbourhood in YCoCg;
- * the result goes into the renderer's radiance image, which resolve reads.
+ * the result goes into the renderer's radiance image, which resolve reads;
+ * its alpha is how far the clip moved the history (YCoCg distance over the
+ * history's luminance, at most 1: --view taa).
  * The history is two rgba16f images (rgb colour, a history length),
  * ping-ponged by frame slot like SVGF's: 16 bytes a pixel.
  * Disabled (raw mode, --taa off): nothing is planned and nothing recorded.
