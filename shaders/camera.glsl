@@ -47,12 +47,13 @@ vec2 frame_jitter()
 }
 
 // the world-space direction of the ray through p (pixel coordinates:
-// (0, 0) is the top-left corner, pixel centres at + 0.5)
-vec3 camera_dir(vec2 p, vec2 size)
+// (0, 0) is the top-left corner, pixel centres at + 0.5); unit length up to
+// the view matrix's rounding (normalize it for a primary ray)
+vec3 camera_ray(vec2 p, vec2 size)
 {
 	vec2 ndc = p / size * 2.0 - 1.0;
 	vec4 target = u.proj_inv * vec4(ndc, 1.0, 1.0);
-	return normalize((u.view_inv * vec4(normalize(target.xyz / target.w), 0.0)).xyz);
+	return (u.view_inv * vec4(normalize(target.xyz / target.w), 0.0)).xyz;
 }
 
 #endif

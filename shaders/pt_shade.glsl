@@ -106,7 +106,7 @@ vec3 sample_light(vec3 x, vec3 ns, vec3 nf, vec3 albedo, inout uint rng, inout u
 // triangle's plane, as the raster's interpolated depth is.
 float plane_depth(uvec2 pix, uvec2 size, vec3 org, vec3 x, vec3 ng)
 {
-	vec3 d = camera_dir(vec2(pix) + 0.5 + frame_jitter(), vec2(size));
+	vec3 d = camera_ray(vec2(pix) + 0.5 + frame_jitter(), vec2(size));
 	float t = dot(x - org, ng) / dot(d, ng);
 	return -(u.view * vec4(org + t * d, 1.0)).z;
 }
@@ -236,7 +236,7 @@ void trace_sample(uvec2 pix, uvec2 size, vec3 org0, vec3 dir0, uint s, uint pixe
 	p.org = org0;
 	p.dir = dir0;
 	if ((u.size.z & FRAME_FLAG_JITTER_SAMPLE) != 0u) // >>pixel filter (raw): this sample's own point
-		p.dir = camera_dir(vec2(pix) + 0.5 + filter_offset(vec2(rng_next(p.rng), rng_next(p.rng))), vec2(size));
+		p.dir = normalize(camera_ray(vec2(pix) + 0.5 + filter_offset(vec2(rng_next(p.rng), rng_next(p.rng))), vec2(size)));
 	p.throughput = vec3(1.0);
 	p.radiance = vec3(0.0);
 	p.indirect = vec3(0.0);
@@ -268,7 +268,7 @@ void pt_shade_pixel(uvec2 pix, uvec2 size)
 {
 	// the pixel centre plus this frame's jitter (temporal/svgf): the
 	// G-buffer's sample point, so demodulation divides by what the rays see
-	vec3 dir0 = camera_dir(vec2(pix) + 0.5 + frame_jitter(), vec2(size));
+	vec3 dir0 = normalize(camera_ray(vec2(pix) + 0.5 + frame_jitter(), vec2(size)));
 	vec3 org0 = u.camera_pos.xyz;
 	uint spp = max(u.frame.z, 1u);
 	// >>split lighting: sum holds the direct part plus the primary hit's own

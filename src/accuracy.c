@@ -25,6 +25,7 @@ struct list {
 
 struct config {
 	uint32_t mode, spp, bounces, nee, iterations, history_tap, split;
+	uint32_t filter, taa; /* PIXEL_FILTER_*, enum taa_setting (the grid: on or off) */
 	float color_alpha;
 	char label[64];
 	double ms, rmse, relmse, ssim;
@@ -32,11 +33,13 @@ struct config {
 	bool pareto;
 };
 
-static const char *const mode_names[] = {"raw", "temporal", "svgf"};
+static const char *const mode_names[] = {"raw", "temporal", "svgf", NULL};
 
-/* "1,4,16" (or "raw,svgf" when modes) into l; def when s is NULL. */
+/* "1,4,16", or with names (NULL-terminated) "raw,svgf" as indices, into l;
+ * def when s is NULL. */
 static int
-parse_list(const char *opt, const char *s, const char *def, bool modes, double lo, double hi, struct list *l)
+parse_list(const char *opt, const char *s, const char *def, const char *const *names, double lo, double hi,
+	   struct list *l)
 {
 	l->n = 0;
 	const char *p = s ? s : def;
@@ -49,9 +52,9 @@ parse_list(const char *opt, const char *s, const char *def, bool modes, double l
 		memcpy(buf, p, len);
 		buf[len] = '\0';
 		double v = -1;
-		if (modes) {
-			for (uint32_t i = 0; i < 3; i++)
-				if (strcmp(buf, mode_names[i]) == 0)
+		if (names) {
+			for (uint32_t i = 0; names[i]; i++)
+				if (strcmp(buf, names[i]) == 0)
 					v = i;
 		} else {
 			char *end;
@@ -59,9 +62,14 @@ parse_list(const char *opt, const char *s, const char *def, bool modes, double l
 			if (*end)
 				v = -1;
 		}
-		if (!(v >= lo && v <= hi))
-			return err_fail(FAUST_EXIT_USAGE, "%s: '%s' is not %s", opt, buf,
-					modes ? "raw, temporal or svgf" : "in range");
+		if (!(v >= lo && v <= hi)) {
+			char want[64] = "in range";
+			for (uint32_t i = 0; names && names[i]; i++)
+				if (i >= lo && i <= hi)
+					snprintf(want + (i > lo ? strlen(want) : 0), sizeof(want) - (i > lo ? strlen(want) : 0),
+						 "%s%s", i > lo ? ", " : "one of ", names[i]);
+			return err_fail(FAUST_EXIT_USAGE, "%s: '%s' is not %s", opt, buf, want);
+		}
 		l->v[l->n++] = v;
 		p = e ? e + 1 : p + len;
 	}
@@ -98,6 +106,8 @@ run_config(struct mem *m, struct gpu *g, const struct scene *s, const struct ren
 	o.history_tap = k->history_tap;
 	o.color_alpha = k->color_alpha;
 	o.split_lighting = k->split != 0;
+	o.pixel_filter = k->filter;
+	o.taa = k->taa;
 	o.accumulate = false;
 	size_t px = (size_t)o.width * o.height;
 	k->rmse_frame = arena_push(&m->permanent, double, frames);
@@ -151,7 +161,9 @@ sidecar_matches(const char *pfm, const char *scene_name)
 	text[n] = '\0';
 	char want[256];
 	snprintf(want, sizeof(want), "\"scene\": \"%s\"", scene_name);
-	return strstr(text, want) != NULL && strstr(text, "\"frame\": 0,") != NULL;
+	/* references from before the pixel filter sampled pixel centres */
+	return strstr(text, want) != NULL && strstr(text, "\"frame\": 0,") != NULL &&
+	       strstr(text, "\"pixel_filter\": \"box\"") != NULL;
 }
 
 static int
@@ -179,6 +191,7 @@ get_reference(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s
 		} else {
 			struct render_options o = c->render;
 			o.nee = true;
+			o.pixel_filter = PIXEL_FILTER_BOX; /* the converged image, whatever the sweep's filters */
 			o.bounces = max_bounces > PT_DEFAULT_BOUNCES ? max_bounces : PT_DEFAULT_BOUNCES;
 			o.seed = c->render.seed ^ 0x9e3779b9u; /* samples independent of the sweep's */
 			struct reference_options ro = {scene_name, 0, REFERENCE_DEFAULT_SPP, path, isatty(STDERR_FILENO) != 0};
@@ -232,12 +245,13 @@ write_csv(const char *dir, const struct config *k, uint32_t n, uint32_t frames)
 	FILE *f = open_out(dir, "accuracy.csv", path, sizeof(path));
 	if (!f)
 		return FAUST_EXIT_IO;
-	fprintf(f, "label,mode,spp,bounces,nee,iterations,history_tap,color_alpha,split_lighting,frames,gpu_ms,rmse,relmse,"
-		   "ssim,pareto\n");
+	fprintf(f, "label,mode,spp,bounces,nee,iterations,history_tap,color_alpha,split_lighting,pixel_filter,taa,frames,"
+		   "gpu_ms,rmse,relmse,ssim,pareto\n");
 	for (uint32_t i = 0; i < n; i++)
-		fprintf(f, "%s,%s,%u,%u,%u,%u,%u,%.3g,%u,%u,%.4f,%.6g,%.6g,%.6g,%d\n", k[i].label, mode_names[k[i].mode],
-			k[i].spp, k[i].bounces, k[i].nee, k[i].iterations, k[i].history_tap, k[i].color_alpha,
-			k[i].split, frames, k[i].ms, k[i].rmse, k[i].relmse, k[i].ssim, k[i].pareto);
+		fprintf(f, "%s,%s,%u,%u,%u,%u,%u,%.3g,%u,%s,%u,%u,%.4f,%.6g,%.6g,%.6g,%d\n", k[i].label,
+			mode_names[k[i].mode], k[i].spp, k[i].bounces, k[i].nee, k[i].iterations, k[i].history_tap,
+			k[i].color_alpha, k[i].split, renderer_pixel_filter_names[k[i].filter], k[i].taa == TAA_ON, frames,
+			k[i].ms, k[i].rmse, k[i].relmse, k[i].ssim, k[i].pareto);
 	return close_out(f, path);
 }
 
@@ -266,10 +280,11 @@ write_json(const char *dir, const struct cli *c, const struct gpu *g, const stru
 	for (uint32_t i = 0; i < n; i++) {
 		fprintf(f, "%s\n  {\"label\": \"%s\", \"mode\": \"%s\", \"spp\": %u, \"bounces\": %u, \"nee\": %s, "
 			   "\"iterations\": %u, \"history_tap\": %u, \"color_alpha\": %.3g, \"split_lighting\": %s, "
-			   "\"gpu_ms\": ",
+			   "\"pixel_filter\": \"%s\", \"taa\": %s, \"gpu_ms\": ",
 			i ? "," : "", k[i].label, mode_names[k[i].mode], k[i].spp, k[i].bounces,
 			k[i].nee ? "true" : "false", k[i].iterations, k[i].history_tap, k[i].color_alpha,
-			k[i].split ? "true" : "false");
+			k[i].split ? "true" : "false", renderer_pixel_filter_names[k[i].filter],
+			k[i].taa == TAA_ON ? "true" : "false");
 		json_num(f, k[i].ms);
 		fprintf(f, ", \"rmse\": ");
 		json_num(f, k[i].rmse);
@@ -298,10 +313,12 @@ write_md(const char *dir, const struct cli *c, const struct gpu *g, const struct
 		return FAUST_EXIT_IO;
 	fprintf(f, "# faust accuracy: %s, %ux%u, %u frames, %s, %s\n\n", c->scene ? c->scene : "builtin:cornell",
 		c->render.width, c->render.height, frames, g->props.deviceName, date);
-	fprintf(f, "| configuration | GPU ms/frame | RMSE | relMSE | SSIM | Pareto |\n| --- | ---: | ---: | ---: | ---: | :---: |\n");
+	fprintf(f, "| configuration | pixel filter | TAA | GPU ms/frame | RMSE | relMSE | SSIM | Pareto |\n"
+		   "| --- | --- | --- | ---: | ---: | ---: | ---: | :---: |\n");
 	for (uint32_t i = 0; i < n; i++)
-		fprintf(f, "| %s | %.2f | %.4g | %.4g | %.4f | %s |\n", k[i].label, k[i].ms, k[i].rmse, k[i].relmse,
-			k[i].ssim, k[i].pareto ? "yes" : "");
+		fprintf(f, "| %s | %s | %s | %.2f | %.4g | %.4g | %.4f | %s |\n", k[i].label,
+			renderer_pixel_filter_names[k[i].filter], k[i].taa == TAA_ON ? "on" : "off", k[i].ms, k[i].rmse,
+			k[i].relmse, k[i].ssim, k[i].pareto ? "yes" : "");
 	return close_out(f, path);
 }
 
@@ -479,7 +496,12 @@ config_label(struct config *q)
 		len = 0;
 	L += (size_t)(len > 0 ? len : 0);
 	if (q->split && L < cap)
-		snprintf(q->label + L, cap - L, " split");
+		L += (size_t)snprintf(q->label + L, cap - L, " split");
+	/* >>antialiasing: the defaults (box, TAA in the filtered modes) unnamed */
+	if (q->filter != PIXEL_FILTER_BOX && L < cap)
+		L += (size_t)snprintf(q->label + L, cap - L, " %s", renderer_pixel_filter_names[q->filter]);
+	if (q->mode != SVGF_MODE_RAW && q->taa != TAA_ON && L < cap)
+		snprintf(q->label + L, cap - L, " noTAA");
 }
 
 int
@@ -488,49 +510,59 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 	if (!cli_given(c, "--out"))
 		c->out = "accuracy";
 	uint32_t frames = c->frames ? c->frames : ACCURACY_DEFAULT_FRAMES;
-	struct list spp, bounces, nee, mode, iters, tap, alpha, split;
-	TRY(parse_list("--spp", c->acc_spp, "1,4", false, 1, 65536, &spp));
-	TRY(parse_list("--bounces", c->acc_bounces, "4", false, 0, PT_MAX_BOUNCES, &bounces));
-	TRY(parse_list("--nee", c->acc_nee, "0,1", false, 0, 1, &nee));
-	TRY(parse_list("--mode", c->acc_mode, "raw,svgf", true, 0, 2, &mode));
-	TRY(parse_list("--iterations", c->acc_iterations, "5", false, 0, SV_MAX_ITERATIONS, &iters));
-	TRY(parse_list("--history-tap", c->acc_history_tap, "1", false, 0, SV_MAX_ITERATIONS, &tap));
-	TRY(parse_list("--color-alpha", c->acc_color_alpha, "0.2", false, 0, 1, &alpha));
-	TRY(parse_list("--split-lighting", c->acc_split, "0,1", false, 0, 1, &split));
-	/* the grid: options a mode does not use take their first value only;
-	 * raw has nothing to split (split 0 whatever the list) */
+	struct list spp, bounces, nee, mode, iters, tap, alpha, split, filter, taa;
+	TRY(parse_list("--spp", c->acc_spp, "1,4", NULL, 1, 65536, &spp));
+	TRY(parse_list("--bounces", c->acc_bounces, "4", NULL, 0, PT_MAX_BOUNCES, &bounces));
+	TRY(parse_list("--nee", c->acc_nee, "0,1", NULL, 0, 1, &nee));
+	TRY(parse_list("--mode", c->acc_mode, "raw,svgf", mode_names, 0, 2, &mode));
+	TRY(parse_list("--iterations", c->acc_iterations, "5", NULL, 0, SV_MAX_ITERATIONS, &iters));
+	TRY(parse_list("--history-tap", c->acc_history_tap, "1", NULL, 0, SV_MAX_ITERATIONS, &tap));
+	TRY(parse_list("--color-alpha", c->acc_color_alpha, "0.2", NULL, 0, 1, &alpha));
+	TRY(parse_list("--split-lighting", c->acc_split, "0,1", NULL, 0, 1, &split));
+	TRY(parse_list("--pixel-filter", c->acc_pixel_filter, "box", renderer_pixel_filter_names, PIXEL_FILTER_BOX,
+		       PIXEL_FILTER_NONE, &filter));
+	TRY(parse_list("--taa", c->acc_taa, "on", renderer_taa_names, TAA_ON, TAA_OFF, &taa));
+	/* the grid, one odometer per mode (the last dimension turns fastest):
+	 * options a mode does not use take their first value only; raw has
+	 * nothing to split and no TAA */
+	enum { D_BOUNCES, D_NEE, D_SPP, D_ITERS, D_TAP, D_ALPHA, D_SPLIT, D_FILTER, D_TAA, D_COUNT };
+	const struct list *dim[D_COUNT] = {&bounces, &nee, &spp, &iters, &tap, &alpha, &split, &filter, &taa};
 	struct config *k = arena_push(&m->permanent, struct config, ACCURACY_MAX_CONFIGS);
 	uint32_t n = 0;
 	uint32_t max_b = 0;
 	for (uint32_t a = 0; a < mode.n; a++) {
 		uint32_t md = (uint32_t)mode.v[a];
-		uint32_t ni = md == SVGF_MODE_SVGF ? iters.n : 1, nt = md == SVGF_MODE_SVGF ? tap.n : 1;
-		uint32_t na = md == SVGF_MODE_RAW ? 1 : alpha.n, ns = md == SVGF_MODE_RAW ? 1 : split.n;
-		for (uint32_t b = 0; b < bounces.n; b++)
-			for (uint32_t e = 0; e < nee.n; e++)
-				for (uint32_t sp = 0; sp < spp.n; sp++)
-					for (uint32_t i = 0; i < ni; i++)
-						for (uint32_t t = 0; t < nt; t++)
-							for (uint32_t al = 0; al < na; al++)
-								for (uint32_t sl = 0; sl < ns; sl++) {
-									if (n == ACCURACY_MAX_CONFIGS)
-										return err_fail(FAUST_EXIT_USAGE,
-												"accuracy: more than %d configurations",
-												ACCURACY_MAX_CONFIGS);
-									struct config *q = &k[n++];
-									memset(q, 0, sizeof(*q));
-									q->mode = md;
-									q->spp = (uint32_t)spp.v[sp];
-									q->bounces = (uint32_t)bounces.v[b];
-									q->nee = (uint32_t)nee.v[e];
-									q->iterations = (uint32_t)iters.v[i];
-									q->history_tap = (uint32_t)tap.v[t];
-									q->color_alpha = (float)alpha.v[al];
-									q->split = md == SVGF_MODE_RAW ? 0 : (uint32_t)split.v[sl];
-									if (q->bounces > max_b)
-										max_b = q->bounces;
-									config_label(q);
-								}
+		uint32_t count[D_COUNT], at[D_COUNT] = {0};
+		for (uint32_t d = 0; d < D_COUNT; d++)
+			count[d] = dim[d]->n;
+		if (md != SVGF_MODE_SVGF)
+			count[D_ITERS] = count[D_TAP] = 1;
+		if (md == SVGF_MODE_RAW)
+			count[D_ALPHA] = count[D_SPLIT] = count[D_TAA] = 1;
+		for (;;) {
+			if (n == ACCURACY_MAX_CONFIGS)
+				return err_fail(FAUST_EXIT_USAGE, "accuracy: more than %d configurations", ACCURACY_MAX_CONFIGS);
+			struct config *q = &k[n++];
+			memset(q, 0, sizeof(*q));
+			q->mode = md;
+			q->spp = (uint32_t)spp.v[at[D_SPP]];
+			q->bounces = (uint32_t)bounces.v[at[D_BOUNCES]];
+			q->nee = (uint32_t)nee.v[at[D_NEE]];
+			q->iterations = (uint32_t)iters.v[at[D_ITERS]];
+			q->history_tap = (uint32_t)tap.v[at[D_TAP]];
+			q->color_alpha = (float)alpha.v[at[D_ALPHA]];
+			q->split = md == SVGF_MODE_RAW ? 0 : (uint32_t)split.v[at[D_SPLIT]];
+			q->filter = (uint32_t)filter.v[at[D_FILTER]];
+			q->taa = md == SVGF_MODE_RAW ? TAA_OFF : (uint32_t)taa.v[at[D_TAA]];
+			if (q->bounces > max_b)
+				max_b = q->bounces;
+			config_label(q);
+			uint32_t d = D_COUNT;
+			while (d-- > 0 && ++at[d] == count[d])
+				at[d] = 0;
+			if (d == UINT32_MAX)
+				break; /* every digit wrapped */
+		}
 	}
 	if (mkdir(c->out, 0755) != 0 && errno != EEXIST)
 		return err_fail(FAUST_EXIT_IO, "%s: %s", c->out, strerror(errno));

@@ -17,7 +17,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum arg_kind { ARG_FLAG, ARG_U32, ARG_FLOAT, ARG_STRING, ARG_SIZE, ARG_TLAS, ARG_PRESENT, ARG_ROUTE, ARG_MODE, ARG_GBUFFER };
+enum arg_kind { ARG_FLAG, ARG_U32, ARG_FLOAT, ARG_STRING, ARG_SIZE, ARG_TLAS, ARG_PRESENT, ARG_ROUTE, ARG_MODE, ARG_GBUFFER,
+		ARG_PIXEL_FILTER, ARG_TAA };
 
 #define CMD(id) (1u << CLI_CMD_##id)
 #define RENDERING (CMD(RENDER) | CMD(BENCH) | CMD(RUN))
@@ -59,6 +60,9 @@ static const struct option options[] = {
 	{"--sigma-l", ARG_FLOAT, OFF(render.sigma_l), RENDERING, 0, 0, "S", "SVGF luminance edge-stopping scale (default 4)"},
 	{"--moments-alpha", ARG_FLOAT, OFF(render.moments_alpha), RENDERING, 0, 0, "A", "temporal moments EMA weight in 0..1 (default 0.2)"},
 	{"--split-lighting", ARG_FLAG, OFF(render.split_lighting), PLANNING, 0, 0, NULL, "temporal/svgf: filter direct and indirect light apart (raw: no effect)"},
+	/* >>antialiasing */
+	{"--pixel-filter", ARG_PIXEL_FILTER, OFF(render.pixel_filter), PLANNING | CMD(REFERENCE), 0, 0, "box|gaussian|none", "primary rays through the pixel: box (default), Gaussian (sigma 0.5 px), none = centres"},
+	{"--taa", ARG_TAA, OFF(render.taa), PLANNING, 0, 0, "on|off", "temporal antialiasing after SVGF (default: on in temporal and svgf modes, unless --pixel-filter none)"},
 	{"--out", ARG_STRING, OFF(out), CMD(RENDER) | REFACC, 0, 0, "PATH", "output .png or .pfm; a %d writes every frame (default faust.png)"},
 	{"--view", ARG_STRING, OFF(view), CMD(RENDER), 0, 0, "NAME", "write an SVGF buffer instead: motion|depth|normal|id|albedo|variance|history|iteration:K"},
 	{"--dump", ARG_STRING, OFF(dump_dir), CMD(RENDER), 0, 0, "DIR", "write every SVGF input and output of each frame as PFM, listed in DIR/index.json"},
@@ -94,6 +98,8 @@ static const struct option options[] = {
 	{"--history-tap", ARG_STRING, OFF(acc_history_tap), CMD(ACCURACY), 0, 0, "LIST", "svgf history tap (default 1)"},
 	{"--color-alpha", ARG_STRING, OFF(acc_color_alpha), CMD(ACCURACY), 0, 0, "LIST", "temporal colour EMA weight (default 0.2)"},
 	{"--split-lighting", ARG_STRING, OFF(acc_split), CMD(ACCURACY), 0, 0, "LIST", "0 and/or 1, temporal and svgf only (default 0,1)"},
+	{"--pixel-filter", ARG_STRING, OFF(acc_pixel_filter), CMD(ACCURACY), 0, 0, "LIST", "box, gaussian, none (default box; the reference is box)"},
+	{"--taa", ARG_STRING, OFF(acc_taa), CMD(ACCURACY), 0, 0, "LIST", "on and/or off, temporal and svgf only (default on)"},
 	{"--help", ARG_FLAG, OFF(help), ~0u, 0, 0, NULL, "help for the command"},
 };
 
@@ -239,6 +245,17 @@ set_option(struct cli *c, const struct option *o, const char *val)
 				return 0;
 			}
 		return usage_error("%s: '%s' is not raw, temporal or svgf", o->name, val);
+	}
+	case ARG_PIXEL_FILTER:
+	case ARG_TAA: {
+		const char *const *names = o->kind == ARG_TAA ? renderer_taa_names + 1 : renderer_pixel_filter_names;
+		for (uint32_t i = 0; names[i]; i++)
+			if (strcmp(val, names[i]) == 0) {
+				*(uint32_t *)(base + o->offset) = o->kind == ARG_TAA ? i + 1 : i; /* TAA: past auto */
+				return 0;
+			}
+		return usage_error("%s: '%s' is not %s", o->name, val,
+				   o->kind == ARG_TAA ? "on or off" : "box, gaussian or none");
 	}
 	case ARG_GBUFFER:
 		if (strcmp(val, "raster") == 0 || strcmp(val, "trace") == 0) {

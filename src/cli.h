@@ -67,6 +67,7 @@ struct cli {
 	const char *ref;        /* accuracy --ref F.pfm */
 	const char *acc_spp, *acc_bounces, *acc_nee, *acc_mode; /* comma lists */
 	const char *acc_iterations, *acc_history_tap, *acc_color_alpha, *acc_split;
+	const char *acc_pixel_filter, *acc_taa; /* accuracy: lists of --pixel-filter and --taa values */
 	uint64_t given;         /* bit i: options[i] was on the command line */
 	struct render_options render;
 };

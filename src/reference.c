@@ -41,9 +41,10 @@ write_sidecar(const char *pfm, const struct gpu *g, const struct render_options 
 	fprintf(f,
 		"{\"scene\": \"%s\", \"frame\": %u, \"width\": %u, \"height\": %u, \"spp\": %u, \"bounces\": %u, "
 		"\"nee\": %s, \"russian_roulette\": %s, \"seed\": %u, \"device\": \"%s\", \"date\": \"%s\", "
-		"\"seconds\": %.2f}\n",
+		"\"pixel_filter\": \"%s\", \"seconds\": %.2f}\n",
 		ro->scene_name, ro->frame, o->width, o->height, ro->spp, o->bounces, o->nee ? "true" : "false",
-		o->russian_roulette ? "true" : "false", o->seed, g->props.deviceName, date, seconds);
+		o->russian_roulette ? "true" : "false", o->seed, g->props.deviceName, date,
+		renderer_pixel_filter_names[o->pixel_filter], seconds);
 	if (fclose(f) != 0)
 		return err_fail(FAUST_EXIT_IO, "%s: %s", path, strerror(errno));
 	return 0;

@@ -3,7 +3,8 @@
 # reference's PFM and sidecar, the sweep's CSV (expected rows, finite
 # values), JSON (json.tool), SVGs (minidom), the cached reference reused, a
 # bad list refused with exit 2; the split-lighting dimension: svgf rows with
-# split 0 and 1 (finite, labelled), raw rows only split 0.
+# split 0 and 1 (finite, labelled), raw rows only split 0; the pixel
+# filter and TAA dimensions (rows, labels, the Markdown table's columns).
 set -u
 F=${O:-build/release}/faust
 T=$(mktemp -d)
@@ -56,10 +57,30 @@ d = json.load(open(sys.argv[2]))
 assert sorted(c['split_lighting'] for c in d['configs']) == [False, True], d
 PY
 then ok split-rows-finite; else no split-rows-finite; fi
+# the antialiasing dimensions: raw takes each filter once (no TAA), svgf
+# each filter with TAA on and off, labelled and in the table's columns
+if "$F" accuracy --size 16x12 --spp 1 --bounces 2 --nee 1 --mode raw,svgf --split-lighting 0 \
+	--pixel-filter box,none --taa on,off --frames 3 --out "$T/aa" 2>"$T/err" &&
+	python3 - "$T/aa/accuracy.csv" "$T/aa/accuracy.md" <<'PY' 2>>"$T/err"
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+got = sorted((r['mode'], r['pixel_filter'], r['taa']) for r in rows)
+assert got == [('raw', 'box', '0'), ('raw', 'none', '0'), ('svgf', 'box', '0'), ('svgf', 'box', '1'),
+               ('svgf', 'none', '0'), ('svgf', 'none', '1')], got
+for r in rows:
+    assert math.isfinite(float(r['gpu_ms'])) and math.isfinite(float(r['rmse'])), r
+    assert r['label'].endswith(' none') == (r['pixel_filter'] == 'none') or 'noTAA' in r['label'], r['label']
+    assert ('noTAA' in r['label']) == (r['mode'] == 'svgf' and r['taa'] == '0'), r['label']
+md = open(sys.argv[2]).read()
+assert '| configuration | pixel filter | TAA |' in md and '| svgf 1spp b2 nee i5 t1 a0.2 none noTAA | none | off |' in md, md
+PY
+then ok aa-dimensions; else no aa-dimensions; fi
+"$F" accuracy --size 16x12 --pixel-filter box,tent --out "$T/x" 2>"$T/err"; rc=$?
+if [ "$rc" -eq 2 ] && grep -q "'tent' is not one of box, gaussian, none" "$T/err"; then ok bad-filter-refused; else no bad-filter-refused; fi
 "$F" accuracy --size 16x12 --mode svgf --split-lighting 0,2 --out "$T/x" 2>"$T/err"; rc=$?
 if [ "$rc" -eq 2 ] && grep -q "split-lighting" "$T/err"; then ok bad-split-refused; else no bad-split-refused; fi
 "$F" accuracy --size 16x12 --mode nope --out "$T/x" 2>"$T/err"; rc=$?
-if [ "$rc" -eq 2 ] && grep -q "not raw, temporal or svgf" "$T/err"; then ok bad-list-refused; else no bad-list-refused; fi
+if [ "$rc" -eq 2 ] && grep -q "not one of raw, temporal, svgf" "$T/err"; then ok bad-list-refused; else no bad-list-refused; fi
 
 echo "accuracy_cli: $pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -38,6 +38,10 @@ expect help 0 'exit codes' -- "$F" help
 expect render-help 0 '--spp N' -- "$F" render --help
 expect unknown-command 2 "unknown command 'frobnicate'" -- "$F" frobnicate
 expect unknown-option 2 "unknown option '--nope'" -- "$F" render --nope
+expect bad-pixel-filter 2 "--pixel-filter: 'tent' is not box, gaussian or none" -- "$F" render --pixel-filter tent
+expect bad-taa 2 "--taa: 'maybe' is not on or off" -- "$F" render --taa maybe
+expect view-taa-needs-taa 2 '--view taa needs the TAA pass' -- "$F" render --mode svgf --taa off --view taa
+expect view-taa-without-jitter 2 '--view taa needs the TAA pass' -- "$F" render --mode svgf --pixel-filter none --view taa
 expect bad-number 2 "--spp: 'many' is not a whole number" -- "$F" render --spp many
 expect zero-spp 2 "--spp: '0' is not a whole number in 1\.\.65536" -- "$F" render --spp 0
 expect bad-size 2 "--size: '12by5' is not WxH" -- "$F" render --size 12by5
@@ -86,7 +90,8 @@ if [ -s "$T/sd/f0001_input_indirect.pfm" ] && [ -s "$T/sd/f0001_filtered_indirec
 import json; d = json.load(open('$T/sd/index.json'))
 b = [e['buffer'] for e in d if e['frame'] == 1]
 assert 'input_indirect' in b and 'moments_indirect' in b and 'colour_history_indirect' in b and 'output' in b, b
-assert 'output_indirect' not in b and len(b) == 15, b" 2>"$T/err"
+assert 'taa_history' in b and 'taa_clip' in b and 'taa_history_indirect' not in b, b
+assert 'output_indirect' not in b and len(b) == 17, b" 2>"$T/err"
 then pass=$((pass + 1)); echo "PASS split-dump-both-channels"; else
 	fail=$((fail + 1)); echo "FAIL split-dump-both-channels"; head -c 600 "$T/err"; fi
 expect split-takes-no-value 2 '--split-lighting takes no argument' -- "$F" render --split-lighting=yes
