@@ -44,16 +44,9 @@ write_sidecar(const char *pfm, const struct gpu *g, const struct render_options 
 		"\"nee\": %s, \"russian_roulette\": %s, \"seed\": %u, \"device\": \"%s\", \"date\": \"%s\", "
 		"\"pixel_filter\": \"%s\", \"seconds\": %.2f}\n",
 		ro->scene_name, ro->frame, o->width, o->height, ro->spp, o->bounces, o->nee ? "true" : "false",
-<<<<<<< HEAD
 		o->russian_roulette ? "true" : "false", o->seed, g->props.deviceName, date,
 		renderer_pixel_filter_names[o->pixel_filter], seconds);
-	if (fclose(f) != 0)
-		return err_fail(FAUST_EXIT_IO, "%s: %s", path, strerror(errno));
-	return 0;
-=======
-		o->russian_roulette ? "true" : "false", o->seed, g->props.deviceName, date, seconds);
 	return outfile_commit(&of);
->>>>>>> main
 }
 
 int
