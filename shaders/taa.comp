@@ -19,7 +19,7 @@ layout(set = 0, binding = TAA_B_DM, rgba32f) uniform readonly image2D gb_dm;
 layout(set = 0, binding = TAA_B_HIST_PREV, rgba16f) uniform readonly image2D hist_prev;
 layout(set = 0, binding = TAA_B_HIST_CUR, rgba16f) uniform writeonly image2D hist_cur;
 layout(set = 0, binding = TAA_B_OUT, rgba32f) uniform writeonly image2D out_img; // a: the clip's move, relative
-layout(push_constant) uniform Push { uvec4 q; } pc; // x: TAA_FLAG_*
+layout(push_constant) uniform Push { TaaPush pc; }; // shared.h
 
 vec3 to_ycocg(vec3 c)
 {
@@ -76,7 +76,7 @@ void main()
 	vec4 h = vec4(0.0);
 	float wsum = 0.0;
 	vec2 mv = imageLoad(gb_dm, pix).zw;
-	if ((pc.q.x & TAA_FLAG_HISTORY) != 0u && !any(isnan(mv)) && !any(isinf(mv))) {
+	if ((pc.flags.x & TAA_FLAG_HISTORY) != 0u && !any(isnan(mv)) && !any(isinf(mv))) {
 		vec2 prev = vec2(pix) + mv;
 		ivec2 b = ivec2(floor(prev));
 		vec2 f = prev - vec2(b);

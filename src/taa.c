@@ -2,8 +2,8 @@
 #include "taa.h"
 
 #include "err.h"
-#include "pt.h"
 #include "shared.h"
+#include "vkutil.h"
 
 #include <string.h>
 
@@ -32,77 +32,26 @@ static const VkDescriptorType binding_types[TAA_B_COUNT] = {
 	[TAA_B_HIST_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,  [TAA_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
-static void
-sets_write(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t input,
-	   uint32_t output, const uint32_t uniforms[FRAME_LAG])
-{
-	for (uint32_t f = 0; f < FRAME_LAG; f++) {
-		uint32_t p = (f + 1) % FRAME_LAG; /* the previous frame's slot */
-		const uint32_t res_of[TAA_B_COUNT] = {
-			[TAA_B_FRAME] = uniforms[f],    [TAA_B_IN] = input,           [TAA_B_DM] = gb->dm[f],
-			[TAA_B_HIST_PREV] = t->hist[p], [TAA_B_HIST_CUR] = t->hist[f], [TAA_B_OUT] = output,
-		};
-		VkWriteDescriptorSet w[TAA_B_COUNT];
-		VkDescriptorBufferInfo bi;
-		VkDescriptorImageInfo ii[TAA_B_COUNT];
-		for (uint32_t i = 0; i < TAA_B_COUNT; i++) {
-			struct gpumem_res *r = gpumem_get(m, res_of[i]);
-			w[i] = (VkWriteDescriptorSet){VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
-			w[i].dstSet = t->sets[f];
-			w[i].dstBinding = i;
-			w[i].descriptorCount = 1;
-			w[i].descriptorType = binding_types[i];
-			if (i == TAA_B_FRAME) {
-				bi = (VkDescriptorBufferInfo){r->buffer, 0, VK_WHOLE_SIZE};
-				w[i].pBufferInfo = &bi;
-			} else {
-				ii[i] = (VkDescriptorImageInfo){VK_NULL_HANDLE, r->view, VK_IMAGE_LAYOUT_GENERAL};
-				w[i].pImageInfo = &ii[i];
-			}
-		}
-		vkUpdateDescriptorSets(g->device, TAA_B_COUNT, w, 0, NULL);
-	}
-}
-
 int
 taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t input, uint32_t output,
 	   const uint32_t uniforms[FRAME_LAG])
 {
 	if (!t->enabled)
 		return 0;
-	VkDescriptorSetLayoutBinding b[TAA_B_COUNT];
-	for (uint32_t i = 0; i < TAA_B_COUNT; i++)
-		b[i] = (VkDescriptorSetLayoutBinding){i, binding_types[i], 1, VK_SHADER_STAGE_COMPUTE_BIT, NULL};
-	VkDescriptorSetLayoutCreateInfo lci = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
-	lci.bindingCount = TAA_B_COUNT;
-	lci.pBindings = b;
-	VK_CHECK(vkCreateDescriptorSetLayout(g->device, &lci, &g->alloc, &t->set_layout));
-	VkPushConstantRange pc = {VK_SHADER_STAGE_COMPUTE_BIT, 0, 4 * sizeof(uint32_t)};
-	VkPipelineLayoutCreateInfo plci = {VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-	plci.setLayoutCount = 1;
-	plci.pSetLayouts = &t->set_layout;
-	plci.pushConstantRangeCount = 1;
-	plci.pPushConstantRanges = &pc;
-	VK_CHECK(vkCreatePipelineLayout(g->device, &plci, &g->alloc, &t->layout));
-	VkDescriptorPoolSize sizes[] = {
-		{VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, FRAME_LAG},
-		{VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, (TAA_B_COUNT - 1) * FRAME_LAG},
-	};
-	VkDescriptorPoolCreateInfo pci = {VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-	pci.maxSets = FRAME_LAG;
-	pci.poolSizeCount = ARRAY_SIZE(sizes);
-	pci.pPoolSizes = sizes;
-	VK_CHECK(vkCreateDescriptorPool(g->device, &pci, &g->alloc, &t->pool));
-	VkDescriptorSetLayout layouts[FRAME_LAG];
-	for (uint32_t f = 0; f < FRAME_LAG; f++)
-		layouts[f] = t->set_layout;
-	VkDescriptorSetAllocateInfo sai = {VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
-	sai.descriptorPool = t->pool;
-	sai.descriptorSetCount = FRAME_LAG;
-	sai.pSetLayouts = layouts;
-	VK_CHECK(vkAllocateDescriptorSets(g->device, &sai, t->sets));
-	sets_write(t, g, m, gb, input, output, uniforms);
-	return pt_compute_pipeline(g, "taa_comp", t->layout, NULL, &t->pipeline);
+	TRY(vkutil_set_layout_create(g, binding_types, TAA_B_COUNT, VK_SHADER_STAGE_COMPUTE_BIT, &t->set_layout));
+	TRY(vkutil_pipeline_layout_create(g, t->set_layout, sizeof(struct TaaPush), VK_SHADER_STAGE_COMPUTE_BIT,
+					  &t->layout));
+	TRY(vkutil_pool_create(g, binding_types, TAA_B_COUNT, FRAME_LAG, &t->pool));
+	TRY(vkutil_sets_allocate(g, t->pool, t->set_layout, FRAME_LAG, t->sets));
+	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+		uint32_t p = (f + 1) % FRAME_LAG; /* the previous frame's slot */
+		const uint32_t res_of[TAA_B_COUNT] = {
+			[TAA_B_FRAME] = uniforms[f],    [TAA_B_IN] = input,            [TAA_B_DM] = gb->dm[f],
+			[TAA_B_HIST_PREV] = t->hist[p], [TAA_B_HIST_CUR] = t->hist[f], [TAA_B_OUT] = output,
+		};
+		vkutil_set_write_res(g, m, t->sets[f], binding_types, TAA_B_COUNT, res_of, VK_NULL_HANDLE);
+	}
+	return vkutil_compute_pipeline(g, "taa_comp", t->layout, NULL, &t->pipeline);
 }
 
 void
@@ -110,12 +59,8 @@ taa_record(struct taa *t, VkCommandBuffer cmd, uint32_t slot)
 {
 	if (!t->enabled)
 		return;
-	uint32_t push[4] = {t->filtered > 0 ? TAA_FLAG_HISTORY : 0, 0, 0, 0};
-	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, t->pipeline);
-	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, t->layout, 0, 1, &t->sets[slot], 0, NULL);
-	vkCmdPushConstants(cmd, t->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), push);
-	vkCmdDispatch(cmd, (t->width + PT_WORKGROUP_X - 1) / PT_WORKGROUP_X, (t->height + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y,
-		      1);
+	const struct TaaPush push = {{t->filtered > 0 ? TAA_FLAG_HISTORY : 0, 0, 0, 0}};
+	vkutil_dispatch(cmd, t->pipeline, t->layout, t->sets[slot], &push, sizeof(push), t->width, t->height);
 	t->filtered++;
 }
 
