@@ -36,7 +36,8 @@ check_json memreport-json "$T/mr.json" "d['scene'].startswith($NAME) and d['widt
 check_json reference-sidecar "$T/ref.pfm.json" "d['scene'] == sys.argv[2] and d['spp'] == 4" "$S"
 mkdir -p "$T/dump"
 "$F" render --scene "$S" --mode svgf --size $Q --spp 1 --bounces 1 --frames 2 --dump "$T/dump" --out "$T/d.png" 2>"$T/err"
-check_json dump-index "$T/dump/index.json" "len(d) == 22 and d[0]['frame'] == 0 and d[-1]['frame'] == 1"
+# 2 frames x 13 buffers (TAA on by default: its history and clip among them)
+check_json dump-index "$T/dump/index.json" "len(d) == 26 and d[0]['frame'] == 0 and d[-1]['frame'] == 1"
 
 # a malformed sidecar in the accuracy directory: named, then ignored
 mkdir -p "$T/sw"
