@@ -529,6 +529,15 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 	TRY(parse_list("--pixel-filter", c->acc_pixel_filter, "box", renderer_pixel_filter_names, PIXEL_FILTER_BOX,
 		       PIXEL_FILTER_NONE, &filter));
 	TRY(parse_list("--taa", c->acc_taa, "on", renderer_taa_names, TAA_ON, TAA_OFF, &taa));
+	/* svgf runs every pair of the two lists: a tap past an iteration count
+	 * is refused, as the settings table refuses one (never clamped) */
+	for (uint32_t a = 0; a < mode.n; a++)
+		for (uint32_t i = 0; mode.v[a] == SVGF_MODE_SVGF && i < iters.n; i++)
+			for (uint32_t t = 0; t < tap.n; t++)
+				if (tap.v[t] > iters.v[i])
+					return err_fail(FAUST_EXIT_USAGE,
+							"--history-tap %g must be at most --iterations %g (svgf runs every pair)",
+							tap.v[t], iters.v[i]);
 	/* the grid, one odometer per mode (the last dimension turns fastest):
 	 * options a mode does not use take their first value only; raw has
 	 * nothing to split and no TAA */
