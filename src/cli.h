@@ -70,6 +70,7 @@ struct cli {
 	const char *ref;        /* accuracy --ref F.pfm */
 	const char *acc_spp, *acc_bounces, *acc_nee, *acc_mode; /* comma lists */
 	const char *acc_iterations, *acc_history_tap, *acc_color_alpha, *acc_split;
+	const char *acc_pixel_filter, *acc_taa; /* accuracy: lists of --pixel-filter and --taa values */
 	/* help: faust help [COMMAND], --man, --board-keys; --version */
 	uint32_t help_command;  /* CLI_CMD_COUNT: none named */
 	bool man, board_keys, version;

@@ -1,0 +1,88 @@
+/* taa.c: the TAA pass (see taa.h). */
+#include "taa.h"
+
+#include "err.h"
+#include "shared.h"
+#include "vkutil.h"
+
+#include <string.h>
+
+int
+taa_plan(struct taa *t, struct gpumem *m, bool enabled, uint32_t w, uint32_t h)
+{
+	memset(t, 0, sizeof(*t));
+	t->enabled = enabled;
+	t->width = w;
+	t->height = h;
+	if (!enabled)
+		return 0;
+	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+		char name[GPUMEM_NAME_MAX];
+		snprintf(name, sizeof(name), "TAA history [%u]", f);
+		/* rgba16f: the history is a display image (clamped to 65504), not a sum */
+		TRY(gpumem_image(m, name, GPUMEM_PASS_TAA, VK_FORMAT_R16G16B16A16_SFLOAT, w, h,
+				 VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, &t->hist[f]));
+	}
+	return 0;
+}
+
+static const VkDescriptorType binding_types[TAA_B_COUNT] = {
+	[TAA_B_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,    [TAA_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[TAA_B_DM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,        [TAA_B_HIST_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[TAA_B_HIST_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,  [TAA_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+};
+
+int
+taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t input, uint32_t output,
+	   const uint32_t uniforms[FRAME_LAG])
+{
+	if (!t->enabled)
+		return 0;
+	TRY(vkutil_set_layout_create(g, binding_types, TAA_B_COUNT, VK_SHADER_STAGE_COMPUTE_BIT, &t->set_layout));
+	TRY(vkutil_pipeline_layout_create(g, t->set_layout, sizeof(struct TaaPush), VK_SHADER_STAGE_COMPUTE_BIT,
+					  &t->layout));
+	TRY(vkutil_pool_create(g, binding_types, TAA_B_COUNT, FRAME_LAG, &t->pool));
+	TRY(vkutil_sets_allocate(g, t->pool, t->set_layout, FRAME_LAG, t->sets));
+	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+		uint32_t p = (f + 1) % FRAME_LAG; /* the previous frame's slot */
+		const uint32_t res_of[TAA_B_COUNT] = {
+			[TAA_B_FRAME] = uniforms[f],    [TAA_B_IN] = input,            [TAA_B_DM] = gb->dm[f],
+			[TAA_B_HIST_PREV] = t->hist[p], [TAA_B_HIST_CUR] = t->hist[f], [TAA_B_OUT] = output,
+		};
+		vkutil_set_write_res(g, m, t->sets[f], binding_types, TAA_B_COUNT, res_of, VK_NULL_HANDLE);
+	}
+	return vkutil_compute_pipeline(g, "taa_comp", t->layout, NULL, &t->pipeline);
+}
+
+void
+taa_record(struct taa *t, VkCommandBuffer cmd, uint32_t slot)
+{
+	if (!t->enabled)
+		return;
+	const struct TaaPush push = {{t->filtered > 0 ? TAA_FLAG_HISTORY : 0, 0, 0, 0}};
+	vkutil_dispatch(cmd, t->pipeline, t->layout, t->sets[slot], &push, sizeof(push), t->width, t->height);
+	t->filtered++;
+}
+
+void
+taa_reset(struct taa *t)
+{
+	t->filtered = 0;
+}
+
+void
+taa_destroy(struct taa *t, struct gpu *g)
+{
+	if (t->pipeline)
+		vkDestroyPipeline(g->device, t->pipeline, &g->alloc);
+	if (t->pool)
+		vkDestroyDescriptorPool(g->device, t->pool, &g->alloc);
+	if (t->layout)
+		vkDestroyPipelineLayout(g->device, t->layout, &g->alloc);
+	if (t->set_layout)
+		vkDestroyDescriptorSetLayout(g->device, t->set_layout, &g->alloc);
+	t->pipeline = VK_NULL_HANDLE;
+	t->pool = VK_NULL_HANDLE;
+	t->layout = VK_NULL_HANDLE;
+	t->set_layout = VK_NULL_HANDLE;
+}
