@@ -14,6 +14,7 @@ enum { COLS = RENDER_TIMER_COUNT + 1, WARMUP = 3 };
 struct bench_result {
 	uint32_t mode;
 	uint32_t tracer;   /* enum gpu_tracer */
+	bool taa;           /* the TAA pass ran (--taa, on by default in temporal and svgf) */
 	uint32_t frames;
 	double med[COLS], lo[COLS], hi[COLS]; /* per pass, then the whole frame */
 	double rays_per_frame;
@@ -64,6 +65,7 @@ summarize(struct run *u, uint32_t n, uint32_t mode, uint32_t tracer, struct benc
 	memset(out, 0, sizeof(*out));
 	out->mode = mode;
 	out->tracer = tracer;
+	out->taa = u->r.taa.enabled;
 	out->frames = u->got;
 	for (uint32_t k = 0; k < COLS; k++) {
 		double *v = u->ms + (size_t)k * n;
@@ -114,8 +116,9 @@ bench_mode(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s, u
 			 * lavapipe the work itself, whatever else the machine runs) */
 			double c0 = cpu_now_ms();
 			st = renderer_frame(&runs[i].r, f * s->time_step, f ? (f - 1) * s->time_step : 0);
-			if (st == 0 && vkQueueWaitIdle(g->queue) != VK_SUCCESS)
-				st = gpu_fail(vkQueueWaitIdle(g->queue), "vkQueueWaitIdle", __FILE__, __LINE__);
+			VkResult w = st == 0 ? vkQueueWaitIdle(g->queue) : VK_SUCCESS;
+			if (w != VK_SUCCESS)
+				st = gpu_fail(w, "vkQueueWaitIdle", __FILE__, __LINE__);
 			/* renderer_frame waited for the frame FRAME_LAG back: its timings */
 			take_sample(&runs[i], f, n, cpu_now_ms() - c0);
 		}
@@ -127,11 +130,14 @@ bench_mode(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s, u
 	return st;
 }
 
-/* Does mode run pass k? (the other timestamps bracket no work) */
+/* Does b's run have pass k? (the other timestamps bracket no work) */
 static bool
-pass_runs(uint32_t mode, uint32_t k)
+pass_runs(const struct bench_result *b, uint32_t k)
 {
+	uint32_t mode = b->mode;
 	switch (k) {
+	case RENDER_TIMER_TAA:
+		return b->taa;
 	case RENDER_TIMER_GBUFFER:
 	case RENDER_TIMER_TEMPORAL:
 	case RENDER_TIMER_REMODULATE:
@@ -151,7 +157,7 @@ print_table(const struct bench_result *b)
 	       b->frames, (unsigned)WARMUP);
 	printf("  %-11s %10s %10s %10s\n", "pass", "median ms", "min ms", "max ms");
 	for (uint32_t k = 0; k < COLS; k++) {
-		if (k < RENDER_TIMER_COUNT && !pass_runs(b->mode, k))
+		if (k < RENDER_TIMER_COUNT && !pass_runs(b, k))
 			continue;
 		printf("  %-11s %10.3f %10.3f %10.3f\n", k < RENDER_TIMER_COUNT ? renderer_timer_name(k) : "frame",
 		       b->med[k], b->lo[k], b->hi[k]);
@@ -184,7 +190,7 @@ print_json(const struct cli *c, const struct gpu *g, const struct scene *s, cons
 		json_key(&w, "passes");
 		json_object(&w, 0);
 		for (uint32_t k = 0; k < RENDER_TIMER_COUNT; k++) {
-			if (!pass_runs(b[i].mode, k))
+			if (!pass_runs(&b[i], k))
 				continue;
 			json_key(&w, renderer_timer_name(k));
 			json_object(&w, 0);

@@ -84,6 +84,8 @@ TEST(parses_every_key)
 		       "iterations = 4\n"
 		       "history_tap = 3\n"
 		       "split_lighting = yes\n"
+		       "pixel_filter = gaussian\n"
+		       "taa = off\n"
 		       "scene = scenes/a#b.scene\n"
 		       "arena_mib = 16\n"
 		       "device_budget_mib = 256\n"
@@ -110,6 +112,8 @@ TEST(parses_every_key)
 	CHECK(c.render.iterations == 4 && c.render.history_tap == 3, "iterations %u tap %u", c.render.iterations,
 	      c.render.history_tap);
 	CHECK(c.render.split_lighting, "split_lighting = yes not taken");
+	CHECK(c.render.pixel_filter == PIXEL_FILTER_GAUSSIAN && c.render.taa == TAA_OFF, "pixel_filter %u taa %u",
+	      c.render.pixel_filter, c.render.taa);
 	/* '#' not after a blank is part of the value */
 	CHECK(strcmp(c.scene, "scenes/a#b.scene") == 0, "scene %s", c.scene);
 	CHECK(c.arena_mib == 16 && c.budget_mib == 256 && c.fps_cap == 30 && c.stats_every_s == 2, "mib %u %u %u",
@@ -197,6 +201,8 @@ TEST(value_errors)
 	EXPECT_ERROR("sigma_l = 0\n", "t.conf:1: sigma_l: '0' is not a number in (0, 1e+06]");
 	EXPECT_ERROR("iterations = 3\nhistory_tap = 4\n", "t.conf:2: history_tap 4 must be at most iterations 3");
 	EXPECT_ERROR("history_tap = 6\n", "t.conf:1: history_tap 6 must be at most iterations 5");
+	EXPECT_ERROR("pixel_filter = tent\n", "t.conf:1: pixel_filter: 'tent' is not one of box, gaussian, none");
+	EXPECT_ERROR("taa = 1\n", "t.conf:1: taa: '1' is not one of auto, on, off");
 	EXPECT_ERROR("size = 64\n", "t.conf:1: size: '64' is not WxH, each side in 1..16384");
 	EXPECT_ERROR("size = 0x48\n", "t.conf:1: size: '0x48' is not WxH, each side in 1..16384");
 	EXPECT_ERROR("display_mode = 640x480@0\n",
