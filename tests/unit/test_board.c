@@ -74,6 +74,7 @@ TEST(parses_every_key)
 		       "seed = 7\n"
 		       "exposure = -1.5\n"
 		       "tlas = refit\n"
+		       "tracer = compute\n"
 		       "mode = temporal\n"
 		       "gbuffer = trace\n"
 		       "color_alpha = 0.25\n"
@@ -106,6 +107,7 @@ TEST(parses_every_key)
 	      "nee/rr/seed/exposure");
 	CHECK(c.render.tlas_update == 1 && c.render.mode == 1 && c.render.gbuffer == 1, "tlas %u mode %u gbuffer %u",
 	      c.render.tlas_update, c.render.mode, c.render.gbuffer);
+	CHECK(c.render.tracer == GPU_TRACER_COMPUTE, "tracer %u", c.render.tracer);
 	CHECK(c.render.color_alpha == 0.25f && c.render.moments_alpha == 1.0f, "alphas %g %g",
 	      (double)c.render.color_alpha, (double)c.render.moments_alpha);
 	CHECK(c.render.sigma_z == 2.0f && c.render.sigma_n == 64.0f && c.render.sigma_l == 8.0f, "sigmas");
