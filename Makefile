@@ -56,7 +56,7 @@ GPU_SRCS  := $(sort $(wildcard tests/gpu/test_*.c))
 TEST_BINS := $(UNIT_SRCS:tests/unit/%.c=$(O)/tests/%) $(GPU_SRCS:tests/gpu/%.c=$(O)/tests/%)
 TEST_SUPPORT := $(O)/obj/tests_support.o $(O)/obj/tests_svgf_ref.o
 
-.PHONY: all deps-test debug asan test unit-test board-test bench run lint fuzz install clean help deps shaders
+.PHONY: lint-tools all deps-test debug asan test unit-test board-test bench run lint fuzz install clean help deps shaders
 all: $(O)/faust
 
 help:
@@ -152,8 +152,11 @@ run: deps
 # cppcheck 2.10 reads arrays passed as outputs (memcpy(dst, ...), vec3 out
 # parameters) as uninitialised reads: uninitvar is left to -fanalyzer and
 # clang-analyzer, which track them correctly.
-lint: $(SHO)/shaders_all.h
-	cppcheck --quiet --error-exitcode=1 --std=c11 --enable=warning,performance,portability \
+CPPCHECK   ?= cppcheck
+CLANG_TIDY ?= clang-tidy
+LINT_TOOLS  = $(CPPCHECK) clang $(CLANG_TIDY) gcc
+lint: $(SHO)/shaders_all.h lint-tools
+	$(CPPCHECK) --quiet --error-exitcode=1 --std=c11 --enable=warning,performance,portability \
 	  --inline-suppr --suppress=missingIncludeSystem --suppress=uninitvar --suppress=arrayIndexThenCheck -Isrc -Ishaders -I$(SHO) src
 	clang $(CSTD) $(WARN) $(CPPFLAGS) -fsyntax-only $(SRCS)
 	@# clang-tidy and gcc -fanalyzer file by file, on both cores: always
@@ -161,12 +164,18 @@ lint: $(SHO)/shaders_all.h
 	rm -rf build/tidy build/analyzer
 	$(MAKE) -j2 --no-print-directory $(TIDY_LOGS) $(ANALYZER_OBJS)
 
+# a linter that is missing or crashes fails lint: it does not pass by silence
+lint-tools:
+	@for t in $(LINT_TOOLS); do command -v $$t >/dev/null 2>&1 || \
+	  { echo "make lint: $$t is not installed (tools/install-deps installs it)"; exit 1; }; done
+
 TIDY_LOGS     := $(SRCS:src/%.c=build/tidy/%.log)
 ANALYZER_OBJS := $(SRCS:src/%.c=build/analyzer/%.c.o)
 build/tidy/%.log: src/%.c $(SHO)/shaders_all.h
 	@mkdir -p build/tidy
-	clang-tidy --quiet $< -- $(CSTD) $(CPPFLAGS) >$@ 2>&1 || true
-	@! grep -E 'warning:|error:' $@
+	@$(CLANG_TIDY) --quiet $< -- $(CSTD) $(CPPFLAGS) >$@ 2>&1; rc=$$?; \
+	  if [ $$rc -ne 0 ]; then cat $@; echo "make lint: $(CLANG_TIDY) failed on $< (exit $$rc)"; rm -f $@; exit 1; fi
+	@! grep -E 'warning:|error:' $@ || { rm -f $@; exit 1; }
 build/analyzer/%.c.o: src/%.c $(SHO)/shaders_all.h
 	@mkdir -p build/analyzer
 	gcc $(CSTD) $(CPPFLAGS) -fanalyzer -Werror -c -o $@ $<
