@@ -9,6 +9,7 @@
 #   make run        render the built-in Cornell box to faust.png
 #   make lint       cppcheck, clang-tidy, gcc -fanalyzer
 #   make fuzz       libFuzzer targets (clang)
+#   make fuzz-long  each fuzz target for 10^6 executions
 #   make install    PREFIX=/usr/local DESTDIR=
 #   make clean
 
@@ -56,11 +57,11 @@ GPU_SRCS  := $(sort $(wildcard tests/gpu/test_*.c))
 TEST_BINS := $(UNIT_SRCS:tests/unit/%.c=$(O)/tests/%) $(GPU_SRCS:tests/gpu/%.c=$(O)/tests/%)
 TEST_SUPPORT := $(O)/obj/tests_support.o $(O)/obj/tests_svgf_ref.o
 
-.PHONY: lint-tools all deps-test debug asan test unit-test board-test bench run lint fuzz install clean help deps shaders
+.PHONY: fuzz-long lint-tools all deps-test debug asan test unit-test board-test bench run lint fuzz install clean help deps shaders
 all: $(O)/faust
 
 help:
-	@sed -n '2,14p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '2,15p' Makefile | sed 's/^# \{0,1\}//'
 
 # Missing tools or libraries: install them (Debian) or say what is needed.
 deps:
@@ -182,6 +183,10 @@ build/analyzer/%.c.o: src/%.c $(SHO)/shaders_all.h
 
 fuzz: $(SHO)/shaders_all.h
 	$(MAKE) -f tests/fuzz/fuzz.mk
+
+# each target 10^6 executions, one after another (CPU heavy: minutes)
+fuzz-long:
+	tools/fuzz-long
 
 install: $(O)/faust
 	install -d $(DESTDIR)$(BINDIR)

@@ -2,15 +2,17 @@
 # clang with -fsanitize=fuzzer,address,undefined; the parsers' src/ files
 # are compiled again with the sanitizers into build/fuzz/obj.
 #   build/fuzz/fuzz_scene build/fuzz/fuzz_off build/fuzz/fuzz_obj build/fuzz/fuzz_ply
+#   build/fuzz/fuzz_board
 # Run one: build/fuzz/fuzz_off -max_total_time=60 tests/fuzz/corpus/off
+# make fuzz-long (tools/fuzz-long): each target 10^6 runs, one after another.
 FUZZ_CC  ?= clang
 FO       := build/fuzz
 SAN      := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
 FCFLAGS  := -std=c11 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L -g -O1 $(SAN) -Isrc -Ishaders
 FUZZ_SRCS := arena err mesh_off mesh_obj mesh_ply mesh_order meshgen subdivide teapot \
-             scene_parse scene_anim
+             scene_parse scene_anim board
 FUZZ_OBJS := $(FUZZ_SRCS:%=$(FO)/obj/%.o)
-TARGETS  := scene off obj ply
+TARGETS  := scene off obj ply board
 
 .PHONY: all
 all: $(TARGETS:%=$(FO)/fuzz_%)
@@ -22,3 +24,4 @@ $(FO)/obj/%.o: src/%.c
 $(FO)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_mesh.h $(FUZZ_OBJS)
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FCFLAGS) -fsanitize=fuzzer -o $@ $< $(FUZZ_OBJS) -lm
+.SECONDARY: $(FUZZ_OBJS)

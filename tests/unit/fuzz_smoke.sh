@@ -18,7 +18,7 @@ if ! make -s fuzz >build/fuzz-build.log 2>&1; then
 fi
 passed=0; failed=0
 mkdir -p build/fuzz/artifacts
-for t in scene off obj ply; do
+for t in scene off obj ply board; do
 	mkdir -p "build/fuzz/corpus/$t"
 	log=build/fuzz/fuzz_$t.log
 	if build/fuzz/fuzz_$t -max_total_time="$secs" -timeout=5 -rss_limit_mb=2048 \

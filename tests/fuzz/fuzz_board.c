@@ -1,0 +1,24 @@
+/* fuzz_board.c: libFuzzer target for the board profile parser, from memory
+ * (no files). Any input must give 0 or an exit code with a message: never a
+ * crash, an out-of-bounds read, a hang or exit(). */
+#include "board.h"
+
+#include <stdint.h>
+#include <stdlib.h>
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+#define FUZZ_ARENA (1u << 20)
+
+int
+LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+	static void *mem;
+	static arena a;
+	if (!mem)
+		mem = malloc(FUZZ_ARENA);
+	arena_init(&a, "fuzz", mem, FUZZ_ARENA);
+	struct board_profile p;
+	board_parse(&a, "fuzz/board.conf", (const char *)data, size, &p);
+	return 0;
+}
