@@ -40,6 +40,16 @@ struct key {
 	int line;
 };
 
+/* Names to indices (open addressing, linear probing, at most half full),
+ * so a scene of 10^6 instances parses in linear time. The name is the first
+ * member of each element of arr (materials, meshes, instances). */
+struct names {
+	const void *arr;
+	size_t stride;
+	uint32_t *slot; /* index into arr, UINT32_MAX: empty */
+	uint32_t mask;
+};
+
 struct parser {
 	arena *a;
 	struct mesh_text t;
@@ -48,6 +58,8 @@ struct parser {
 	uint32_t cap_mat, cap_mesh, cap_inst, cap_key;
 	struct key *keys;
 	uint32_t key_count;
+	struct names mat_names, mesh_names, inst_names;
+	float *last_key_t; /* per instance, then the camera: the last key's time */
 };
 
 #define SHOW(len) ((int)((len) < 40 ? (len) : 40))
@@ -104,14 +116,52 @@ unexpected(struct parser *p, const char *where)
 	return err_input(p->t.name, p->t.line, "unknown option '%.*s' for %s", SHOW(len), tok, where);
 }
 
-/* Finds name among n named structs of size stride; n if absent. */
 static uint32_t
-find(const void *arr, uint32_t n, size_t stride, const char *name)
+hash_name(const char *name)
 {
-	for (uint32_t i = 0; i < n; i++)
-		if (strcmp((const char *)arr + (size_t)i * stride, name) == 0)
+	uint32_t h = 2166136261u; /* FNV-1a */
+	for (; *name; name++)
+		h = (h ^ (uint8_t)*name) * 16777619u;
+	return h;
+}
+
+static bool
+names_init(struct names *n, arena *a, const void *arr, size_t stride, uint32_t cap)
+{
+	uint32_t size = 16;
+	while (size < 2ull * cap && size < (1u << 31))
+		size *= 2;
+	n->arr = arr;
+	n->stride = stride;
+	n->mask = size - 1;
+	n->slot = arena_try_push(a, sizeof(uint32_t), size, _Alignof(uint32_t));
+	if (n->slot)
+		memset(n->slot, 0xff, sizeof(uint32_t) * size);
+	return n->slot != NULL;
+}
+
+/* The index of name, or count (the caller's "absent", as the arrays' size). */
+static uint32_t
+find(const struct names *n, uint32_t count, const char *name)
+{
+	for (uint32_t h = hash_name(name) & n->mask;; h = (h + 1) & n->mask) {
+		uint32_t i = n->slot[h];
+		if (i == UINT32_MAX)
+			return count;
+		if (strcmp((const char *)n->arr + (size_t)i * n->stride, name) == 0)
 			return i;
-	return n;
+	}
+}
+
+/* Adds element i (its name already in arr); it must not be there yet. */
+static void
+names_add(struct names *n, uint32_t i)
+{
+	const char *name = (const char *)n->arr + (size_t)i * n->stride;
+	uint32_t h = hash_name(name) & n->mask;
+	while (n->slot[h] != UINT32_MAX)
+		h = (h + 1) & n->mask;
+	n->slot[h] = i;
 }
 
 static int
@@ -163,7 +213,7 @@ parse_material(struct parser *p)
 	struct scene_material *m = &s->materials[s->material_count];
 	memset(m, 0, sizeof(*m));
 	TRY(name_of(p, "material name", m->name));
-	if (find(s->materials, s->material_count, sizeof(*m), m->name) != s->material_count)
+	if (find(&p->mat_names, s->material_count, m->name) != s->material_count)
 		return err_input(p->t.name, p->t.line, "material '%s' defined twice", m->name);
 	const char *tok;
 	size_t len;
@@ -188,7 +238,7 @@ parse_material(struct parser *p)
 			if (m->emission[k] < 0)
 				return err_input(p->t.name, p->t.line, "emission must not be negative");
 	}
-	s->material_count++;
+	names_add(&p->mat_names, s->material_count++);
 	return 0;
 }
 
@@ -286,7 +336,7 @@ parse_mesh(struct parser *p)
 	struct scene_mesh *m = &s->meshes[s->mesh_count];
 	char name[SCENE_NAME_MAX];
 	TRY(name_of(p, "mesh name", name));
-	if (find(s->meshes, s->mesh_count, sizeof(*m), name) != s->mesh_count)
+	if (find(&p->mesh_names, s->mesh_count, name) != s->mesh_count)
 		return err_input(p->t.name, p->t.line, "mesh '%s' defined twice", name);
 	const char *kind, *tok;
 	size_t klen, len;
@@ -376,7 +426,7 @@ parse_mesh(struct parser *p)
 		TRY(mesh_order_sah(p->a, m));
 	memset(m->name, 0, sizeof(m->name));
 	memcpy(m->name, name, sizeof(name));
-	s->mesh_count++;
+	names_add(&p->mesh_names, s->mesh_count++);
 	return 0;
 }
 
@@ -389,15 +439,15 @@ parse_instance(struct parser *p)
 	TRY(name_of(p, "instance name", in->name));
 	if (strcmp(in->name, "camera") == 0)
 		return err_input(p->t.name, p->t.line, "'camera' is reserved, not an instance name");
-	if (find(s->instances, s->instance_count, sizeof(*in), in->name) != s->instance_count)
+	if (find(&p->inst_names, s->instance_count, in->name) != s->instance_count)
 		return err_input(p->t.name, p->t.line, "instance '%s' defined twice", in->name);
 	char ref[SCENE_NAME_MAX];
 	TRY(name_of(p, "mesh name", ref));
-	in->mesh = find(s->meshes, s->mesh_count, sizeof(s->meshes[0]), ref);
+	in->mesh = find(&p->mesh_names, s->mesh_count, ref);
 	if (in->mesh == s->mesh_count)
 		return err_input(p->t.name, p->t.line, "undefined mesh '%s'", ref);
 	TRY(name_of(p, "material name", ref));
-	in->material = find(s->materials, s->material_count, sizeof(s->materials[0]), ref);
+	in->material = find(&p->mat_names, s->material_count, ref);
 	if (in->material == s->material_count)
 		return err_input(p->t.name, p->t.line, "undefined material '%s'", ref);
 	mat4 m;
@@ -438,7 +488,7 @@ parse_instance(struct parser *p)
 	for (int k = 0; k < 16; k++)
 		if (!isfinite(in->transform[k]))
 			return err_input(p->t.name, p->t.line, "transform overflows (not finite)");
-	s->instance_count++;
+	names_add(&p->inst_names, s->instance_count++);
 	return 0;
 }
 
@@ -455,7 +505,7 @@ anim_target(struct parser *p, uint32_t *index)
 		*index = KEY_CAMERA;
 		return &s->camera.anim;
 	}
-	uint32_t i = find(s->instances, s->instance_count, sizeof(s->instances[0]), name);
+	uint32_t i = find(&p->inst_names, s->instance_count, name);
 	if (i == s->instance_count) {
 		err_input(p->t.name, p->t.line, "undefined instance '%s'", name);
 		return NULL;
@@ -517,14 +567,11 @@ parse_key(struct parser *p)
 	if (mesh_text_more(&p->t))
 		return unexpected(p, "key");
 	/* keys of one target must come in time order */
-	for (uint32_t i = p->key_count; i-- > 0;)
-		if (p->keys[i].target == k->target) {
-			if (!(k->t > p->keys[i].t))
-				return err_input(p->t.name, p->t.line,
-						 "key time %g is not after the previous key's %g", (double)k->t,
-						 (double)p->keys[i].t);
-			break;
-		}
+	float *last = &p->last_key_t[k->target == KEY_CAMERA ? p->s->instance_count : k->target];
+	if (an->key_count > 0 && !(k->t > *last))
+		return err_input(p->t.name, p->t.line, "key time %g is not after the previous key's %g", (double)k->t,
+				 (double)*last);
+	*last = k->t;
 	k->line = p->t.line;
 	an->kind = SCENE_ANIM_PATH;
 	an->key_count++;
@@ -573,26 +620,25 @@ parse_line(struct parser *p, const char *kw, size_t len)
 	return 0;
 }
 
-/* Hands each target its keys as contiguous arrays. */
+/* Hands each target its keys as contiguous arrays, in one pass over them. */
 static void
 gather_keys(struct parser *p)
 {
 	struct scene *s = p->s;
 	for (uint32_t target = 0; target <= s->instance_count; target++) {
-		uint32_t id = target == s->instance_count ? KEY_CAMERA : target;
-		struct scene_anim *an =
-			id == KEY_CAMERA ? &s->camera.anim : &s->instances[target].anim;
+		struct scene_anim *an = target == s->instance_count ? &s->camera.anim : &s->instances[target].anim;
 		if (an->kind != SCENE_ANIM_PATH)
 			continue;
 		an->key_times = arena_push(p->a, float, an->key_count);
 		an->key_pos = arena_push(p->a, float, 3u * an->key_count);
-		uint32_t n = 0;
-		for (uint32_t i = 0; i < p->key_count; i++)
-			if (p->keys[i].target == id) {
-				an->key_times[n] = p->keys[i].t;
-				memcpy(&an->key_pos[n * 3u], p->keys[i].p, sizeof(float) * 3);
-				n++;
-			}
+		an->key_count = 0; /* refilled below */
+	}
+	for (uint32_t i = 0; i < p->key_count; i++) {
+		const struct key *k = &p->keys[i];
+		struct scene_anim *an = k->target == KEY_CAMERA ? &s->camera.anim : &s->instances[k->target].anim;
+		an->key_times[an->key_count] = k->t;
+		memcpy(&an->key_pos[an->key_count * 3u], k->p, sizeof(float) * 3);
+		an->key_count++;
 	}
 }
 
@@ -626,7 +672,11 @@ scene_parse(arena *a, const char *name, const char *dir, const uint8_t *data, si
 	out->meshes = arena_try_push(a, sizeof(struct scene_mesh), p.cap_mesh, 16);
 	out->instances = arena_try_push(a, sizeof(struct scene_instance), p.cap_inst, 16);
 	p.keys = arena_try_push(a, sizeof(struct key), p.cap_key, 16);
-	if (!out->materials || !out->meshes || !out->instances || !p.keys) {
+	p.last_key_t = arena_try_push(a, sizeof(float), p.cap_inst + 1u, 16);
+	if (!out->materials || !out->meshes || !out->instances || !p.keys || !p.last_key_t ||
+	    !names_init(&p.mat_names, a, out->materials, sizeof(struct scene_material), p.cap_mat) ||
+	    !names_init(&p.mesh_names, a, out->meshes, sizeof(struct scene_mesh), p.cap_mesh) ||
+	    !names_init(&p.inst_names, a, out->instances, sizeof(struct scene_instance), p.cap_inst)) {
 		err_input(name, 0, "scene does not fit: arena '%s' has %zu bytes left", a->name,
 			  arena_left(a));
 		return FAUST_EXIT_MEMORY;
