@@ -433,13 +433,13 @@ static int
 load_file(arena *a, const char *path, struct board_profile *out)
 {
 	FILE *f = fopen(path, "rb");
+	/* an input file: exit 3 whatever is wrong with it (README, exit codes) */
 	if (f == NULL)
-		return err_fail(errno == ENOENT ? FAUST_EXIT_INPUT : FAUST_EXIT_IO,
-				"cannot open board file %s: %s", path, strerror(errno));
+		return err_input(path, 0, "cannot open board file: %s", strerror(errno));
 	struct stat st;
 	if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
 		fclose(f);
-		return err_fail(FAUST_EXIT_IO, "board file %s is not a regular file", path);
+		return err_input(path, 0, "board file is not a regular file");
 	}
 	if (st.st_size > (off_t)BOARD_FILE_MAX) {
 		fclose(f);
@@ -453,7 +453,7 @@ load_file(arena *a, const char *path, struct board_profile *out)
 	int bad = ferror(f);
 	fclose(f);
 	if (bad)
-		return err_fail(FAUST_EXIT_IO, "cannot read board file %s", path);
+		return err_input(path, 0, "cannot read board file: %s", strerror(errno));
 	TRY(board_parse(a, path, text, len, out));
 	out->path = arena_strndup(a, path, strlen(path));
 	return 0;

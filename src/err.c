@@ -3,14 +3,32 @@
 
 #include <stdio.h>
 
+#include <string.h>
+
+/* One line on stderr, control bytes (from input files) as \xNN. */
+static void
+put_line(const char *prefix, const char *fmt, va_list ap)
+{
+	char buf[8192];
+	int n = vsnprintf(buf, sizeof(buf), fmt, ap);
+	size_t len = n < 0 ? 0 : (size_t)n < sizeof(buf) ? (size_t)n : sizeof(buf) - 1;
+	fputs(prefix, stderr);
+	for (size_t i = 0; i < len; i++) {
+		unsigned char c = (unsigned char)buf[i];
+		if (c < 0x20 || c == 0x7f)
+			fprintf(stderr, "\\x%02x", c);
+		else
+			fputc(c, stderr);
+	}
+	fputc('\n', stderr);
+}
+
 int
 err_fail(int code, const char *fmt, ...)
 {
 	va_list ap;
 	va_start(ap, fmt);
-	fputs("faust: ", stderr);
-	vfprintf(stderr, fmt, ap);
-	fputc('\n', stderr);
+	put_line("faust: ", fmt, ap);
 	va_end(ap);
 	return code;
 }
@@ -18,16 +36,33 @@ err_fail(int code, const char *fmt, ...)
 int
 err_input(const char *file, int line, const char *fmt, ...)
 {
+	char prefix[4200];
+	if (line > 0)
+		snprintf(prefix, sizeof(prefix), "%s:%d: ", file, line);
+	else
+		snprintf(prefix, sizeof(prefix), "%s: ", file);
 	va_list ap;
 	va_start(ap, fmt);
-	if (line > 0)
-		fprintf(stderr, "%s:%d: ", file, line);
-	else
-		fprintf(stderr, "%s: ", file);
-	vfprintf(stderr, fmt, ap);
-	fputc('\n', stderr);
+	put_line(prefix, fmt, ap);
 	va_end(ap);
 	return FAUST_EXIT_INPUT;
+}
+
+int
+err_text_nul(const char *name, const uint8_t *data, size_t size)
+{
+	const uint8_t *nul = memchr(data, 0, size);
+	if (!nul)
+		return 0;
+	int line = 1;
+	const uint8_t *bol = data;
+	for (const uint8_t *p = data; p < nul; p++)
+		if (*p == '\n') {
+			line++;
+			bol = p + 1;
+		}
+	return err_input(name, line, "a NUL byte (column %zu): binary data, not a text file",
+			 (size_t)(nul - bol) + 1);
 }
 
 const char *

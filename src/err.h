@@ -3,13 +3,17 @@
  * Every failure path prints one line on stderr, "faust: <what>", or
  * "file:line: <what>" for bad input, and returns one of these codes up to
  * main(), which exits with it. The list is an X-macro so the README table,
- * `faust --help` and the tests all read the same codes.
+ * `faust --help` and the tests all read the same codes. Control bytes in
+ * a message (a token from a binary file) are printed as \xNN, so a
+ * message is always one printable line.
  * Does not: abort, longjmp, or allocate.
  */
 #ifndef FAUST_ERR_H
 #define FAUST_ERR_H
 
 #include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
 
 #define FAUST_EXIT_LIST(X)                                                   \
 	X(OK, 0, "success")                                                  \
@@ -35,6 +39,10 @@ int err_fail(int code, const char *fmt, ...) __attribute__((format(printf, 2, 3)
 /* Prints "<file>:<line>: <fmt>" (bad input); returns FAUST_EXIT_INPUT. */
 int err_input(const char *file, int line, const char *fmt, ...)
 	__attribute__((format(printf, 3, 4)));
+/* Text input (scene, OBJ, OFF): a NUL byte is binary data, reported as
+ * such with its line ("name:line: a NUL byte (column C): ..."); returns
+ * FAUST_EXIT_INPUT, or 0 when there is none. */
+int err_text_nul(const char *name, const uint8_t *data, size_t size);
 /* The table's text for an exit code, for --help. */
 const char *err_exit_text(int code);
 

@@ -48,7 +48,7 @@ gpu_fail(VkResult r, const char *call, const char *file, int line)
 		snprintf(why, sizeof(why), "; the driver heap refused %zu bytes (alignment %zu): raise --arena-mib",
 			 failed_size, failed_align);
 	else if (r == VK_ERROR_OUT_OF_DEVICE_MEMORY)
-		snprintf(why, sizeof(why), "; see faust memreport");
+		snprintf(why, sizeof(why), "; the device has no room for it: lower --size (faust memreport shows the plan)");
 	err_fail(code, "%.*s failed: %s (%d) at %s:%d%s", name_len, call, gpu_result_name(r), (int)r, file, line,
 		 why);
 	return code;
@@ -415,6 +415,12 @@ select_device(struct gpu *g, const char *want)
 	if (best < 0) {
 		if (!any && !reasons[0])
 			return err_fail(FAUST_EXIT_NO_DEVICE, "--device %s: no such device (see faust devices)", want);
+		/* the arena, not the device: the driver could not even answer */
+		if (strstr(reasons, gpu_result_name(VK_ERROR_OUT_OF_HOST_MEMORY)))
+			return err_fail(FAUST_EXIT_MEMORY,
+					"the driver heap is too small to query the devices (it refused %zu bytes): "
+					"raise --arena-mib (%s)",
+					failed_size, reasons + 1);
 		return err_fail(FAUST_EXIT_NO_DEVICE, "no Vulkan device can run faust:%s", reasons);
 	}
 	g->phys = devs[best];

@@ -55,6 +55,17 @@ choose_type(struct gpumem *m, struct gpumem_res *r)
 	return 0;
 }
 
+/* A resource the device refuses to create (too large for it): name it and
+ * the option that shrinks it, as well as the call, the result and file:line. */
+static int
+create_failed(const struct gpumem_res *r, VkResult vr, const char *call, const char *what, int line)
+{
+	if (vr != VK_ERROR_OUT_OF_DEVICE_MEMORY && vr != VK_ERROR_OUT_OF_HOST_MEMORY)
+		return gpu_fail(vr, call, __FILE__, line);
+	return err_fail(FAUST_EXIT_MEMORY, "%s failed: %s (%d) at %s:%d: the device cannot hold '%s' (%s): lower --size",
+			call, gpu_result_name(vr), (int)vr, __FILE__, line, r->name, what);
+}
+
 int
 gpumem_buffer(struct gpumem *m, const char *name, uint32_t pass, VkDeviceSize size,
 	      VkBufferUsageFlags usage, VkMemoryPropertyFlags want, VkMemoryPropertyFlags prefer,
@@ -67,7 +78,12 @@ gpumem_buffer(struct gpumem *m, const char *name, uint32_t pass, VkDeviceSize si
 	bi.size = size ? size : 16; /* zero-sized buffers are invalid; keep the plan uniform */
 	bi.usage = usage;
 	bi.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-	VK_CHECK(vkCreateBuffer(m->g->device, &bi, &m->g->alloc, &r->buffer));
+	VkResult vr = vkCreateBuffer(m->g->device, &bi, &m->g->alloc, &r->buffer);
+	if (vr != VK_SUCCESS) {
+		char what[48];
+		snprintf(what, sizeof(what), "%.2f MiB", (double)bi.size / (1 << 20));
+		return create_failed(r, vr, "vkCreateBuffer", what, __LINE__);
+	}
 	gpu_name(m->g, VK_OBJECT_TYPE_BUFFER, (uint64_t)r->buffer, r->name);
 	vkGetBufferMemoryRequirements(m->g->device, r->buffer, &r->req);
 	r->size = bi.size;
@@ -95,7 +111,12 @@ gpumem_image(struct gpumem *m, const char *name, uint32_t pass, VkFormat format,
 	ii.usage = usage;
 	ii.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
 	ii.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-	VK_CHECK(vkCreateImage(m->g->device, &ii, &m->g->alloc, &r->image));
+	VkResult vr = vkCreateImage(m->g->device, &ii, &m->g->alloc, &r->image);
+	if (vr != VK_SUCCESS) {
+		char what[48];
+		snprintf(what, sizeof(what), "a %ux%u image", w, h);
+		return create_failed(r, vr, "vkCreateImage", what, __LINE__);
+	}
 	gpu_name(m->g, VK_OBJECT_TYPE_IMAGE, (uint64_t)r->image, r->name);
 	vkGetImageMemoryRequirements(m->g->device, r->image, &r->req);
 	r->is_image = true;

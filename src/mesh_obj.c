@@ -113,6 +113,7 @@ int
 mesh_parse_obj(arena *a, const char *name, const uint8_t *data, size_t size, struct scene_mesh *out)
 {
 	memset(out, 0, sizeof(*out));
+	TRY(err_text_nul(name, data, size));
 	struct obj_counts c;
 	TRY(count_pass(name, data, size, &c));
 

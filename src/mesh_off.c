@@ -461,6 +461,7 @@ int
 mesh_parse_off(arena *a, const char *name, const uint8_t *data, size_t size, struct scene_mesh *out)
 {
 	memset(out, 0, sizeof(*out));
+	TRY(err_text_nul(name, data, size));
 	struct mesh_text t;
 	mesh_text_init(&t, name, data, size, '#');
 	const char *tok;

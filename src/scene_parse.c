@@ -652,6 +652,7 @@ scene_parse(arena *a, const char *name, const char *dir, const uint8_t *data, si
 	p.a = a;
 	p.s = out;
 	p.dir = dir;
+	TRY(err_text_nul(name, data, size));
 	/* pass 1: how many of each */
 	mesh_text_init(&p.t, name, data, size, '#');
 	do {
