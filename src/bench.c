@@ -35,6 +35,7 @@ bench_mode(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s, u
 	arena_temp t = arena_temp_begin(&m->permanent);
 	struct render_options o = c->render;
 	o.mode = mode;
+	o.time_end = (double)(c->frames + WARMUP + FRAME_LAG) * s->time_step; /* what the loop below reaches */
 	struct renderer r;
 	TRY(renderer_create(&r, g, m, s, &o));
 	uint32_t n = c->frames;

@@ -86,6 +86,7 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 	struct scene s;
 	TRY(scene_open(&m->permanent, c->scene, &s));
 	struct renderer r;
+	c->render.time_end = (double)(c->frames - 1) * s.time_step;
 	TRY(renderer_create(&r, g, m, &s, &c->render));
 	bool each = strchr(c->out, '%') != NULL;
 	bool tty = isatty(STDERR_FILENO);
@@ -219,6 +220,9 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 				     .mode = c->display_mode, .route = c->present_route};
 	TRY(present_open(&p, &m->permanent, g, &po));
 	struct render_options ro = c->render;
+	/* the clock or frame x step; a kiosk without an end is checked for 10^9 s (31 years) */
+	uint32_t frames = c->soak ? c->soak : c->frames;
+	ro.time_end = c->fixed_time && frames ? (double)frames * s.time_step : c->duration_s ? (double)c->duration_s : 1e9;
 	if (p.backend == PRESENT_KMS || p.backend == PRESENT_VK_DISPLAY) {
 		ro.display_width = p.width;
 		ro.display_height = p.height;

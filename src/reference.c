@@ -68,6 +68,7 @@ reference_render(struct gpu *g, struct mem *m, const struct scene *s, const stru
 	ropt.accumulate = true;
 	ropt.spp = chunk_of(ro->spp);
 	uint32_t frames = ro->spp / ropt.spp;
+	ropt.time_end = (double)ro->frame * s->time_step;
 	arena_temp t = arena_temp_begin(&m->permanent);
 	struct renderer r;
 	int st = renderer_create(&r, g, m, s, &ropt);

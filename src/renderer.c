@@ -310,6 +310,9 @@ renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct
 	r->scene = s;
 	r->o = *o;
 	scene_features_of(s, &r->features);
+	/* what would render nothing, or NaN, is refused before anything exists */
+	TRY(scene_check_fov(s, o->height));
+	TRY(scene_check_motion(s, o->time_end));
 	for (uint32_t i = 0; i < ARRAY_SIZE(init_steps); i++) {
 		int st = init_steps[i].create(r);
 		if (st != 0) {
@@ -364,15 +367,17 @@ write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
 	const struct scene_camera *c = &r->scene->camera;
 	float aspect = (float)r->o.width / (float)r->o.height;
 	mat4 view, proj, vp, pview, pvp, inv;
-	vec3 pos, tgt, up = {c->up[0], c->up[1], c->up[2]};
+	vec3 pos, tgt, up;
 	scene_camera_at(c, t, pos, tgt);
+	scene_camera_up(c, pos, tgt, up);
 	glm_lookat_rh(pos, tgt, up, view);
 	glm_perspective_rh_zo(glm_rad(c->fov_y_deg), aspect, 0.01f, 1000.0f, proj);
 	proj[1][1] = -proj[1][1]; /* Vulkan's clip space has y down */
 	glm_mat4_mul(proj, view, vp);
-	vec3 ppos, ptgt;
+	vec3 ppos, ptgt, pup;
 	scene_camera_at(c, prev_t, ppos, ptgt);
-	glm_lookat_rh(ppos, ptgt, up, pview);
+	scene_camera_up(c, ppos, ptgt, pup);
+	glm_lookat_rh(ppos, ptgt, pup, pview);
 	glm_mat4_mul(proj, pview, pvp);
 	memcpy(u->view, view, sizeof(mat4));
 	memcpy(u->proj, proj, sizeof(mat4));

@@ -30,6 +30,7 @@ struct render_options {
 	bool count_rays;        /* faust bench: rays traced per frame (last_rays) */
 	bool nee;               /* next event estimation with MIS (scenes with emitters) */
 	uint32_t tlas_update;   /* enum accel_tlas_update */
+	double time_end;        /* the last scene time the run reaches: motion is checked finite up to it */
 	VkDeviceSize device_budget; /* bytes, 0 = none */
 	uint32_t display_width, display_height; /* presenting: plan the display-sized copy buffer */
 	bool display_device_copy; /* vk-display: that buffer is device-local, a transfer source */

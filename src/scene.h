@@ -121,5 +121,19 @@ void scene_features_of(const struct scene *s, struct scene_features *f);
 void scene_instance_matrix(const struct scene_instance *inst, double t, float out[16]);
 /* Camera position and target at time t. */
 void scene_camera_at(const struct scene_camera *c, double t, float pos[3], float target[3]);
+/* The up vector for a view from pos to target: the camera's up, unless the
+ * view is (nearly) parallel to it (a top-down camera with the default up):
+ * then up x (1,0,0) (or up x (0,0,1) when up is along x), negated when
+ * looking the way up points. For the default up, looking down puts -z at
+ * the top of the image, looking up +z. */
+void scene_camera_up(const struct scene_camera *c, const float pos[3], const float target[3], float up[3]);
+/* Refuses a scene whose motion is not finite at some time in [0, t_end]
+ * (every instance's world matrix and the camera's view, at both ends, each
+ * key and between keys). Returns 0 or FAUST_EXIT_INPUT after "scene: what". */
+int scene_check_motion(const struct scene *s, double t_end);
+/* Refuses a field of view whose pixel (fov / rows) is narrower than fp32 ray
+ * directions resolve (SCENE_MIN_PIXEL_RAD). Returns 0 or FAUST_EXIT_INPUT. */
+#define SCENE_MIN_PIXEL_RAD 1e-6
+int scene_check_fov(const struct scene *s, uint32_t rows);
 
 #endif

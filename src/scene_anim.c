@@ -2,6 +2,8 @@
  * derived from a scene (see scene.h). */
 #include "scene.h"
 
+#include "err.h"
+
 #include <cglm/cglm.h>
 #include <math.h>
 #include <string.h>
@@ -76,6 +78,116 @@ scene_camera_at(const struct scene_camera *c, double t, float pos[3], float targ
 	memcpy(pos, q, sizeof(float) * 3);
 	glm_mat4_mulv(m, g, q);
 	memcpy(target, q, sizeof(float) * 3);
+}
+
+void
+scene_camera_up(const struct scene_camera *c, const float pos[3], const float target[3], float up[3])
+{
+	vec3 d = {target[0] - pos[0], target[1] - pos[1], target[2] - pos[2]}, u, x;
+	memcpy(u, c->up, sizeof(vec3));
+	glm_vec3_normalize(d);
+	glm_vec3_cross(d, u, x);
+	if (glm_vec3_norm(x) >= 1e-4f) {
+		memcpy(up, u, sizeof(vec3));
+		return;
+	}
+	vec3 axis = {1, 0, 0};
+	if (fabsf(u[0]) > 0.9f)
+		axis[0] = 0, axis[2] = 1;
+	glm_vec3_cross(u, axis, x);
+	glm_vec3_normalize(x);
+	float sign = glm_vec3_dot(d, u) > 0 ? -1.0f : 1.0f;
+	for (int k = 0; k < 3; k++)
+		up[k] = sign * x[k];
+}
+
+static bool
+finite16(const float *m)
+{
+	for (int k = 0; k < 16; k++)
+		if (!isfinite(m[k]))
+			return false;
+	return true;
+}
+
+/* the times at which motion is checked: both ends, every key and the
+ * midpoints between keys (a path is linear between them) */
+static bool
+motion_finite(const struct scene_anim *an, double t_end, bool (*ok)(const void *obj, double t), const void *obj,
+	      double *bad_t)
+{
+	double ts[2] = {0, t_end};
+	for (int i = 0; i < 2; i++)
+		if (!ok(obj, ts[i])) {
+			*bad_t = ts[i];
+			return false;
+		}
+	if (an->kind != SCENE_ANIM_PATH)
+		return true; /* spin and orbit: the angle is linear in t, finite at both ends */
+	for (uint32_t k = 0; k < an->key_count; k++) {
+		double t = an->key_times[k], mid = k + 1 < an->key_count ? 0.5 * (t + an->key_times[k + 1]) : t;
+		if (t > t_end)
+			break;
+		if (mid > t_end)
+			mid = t; /* t_end itself was checked above */
+		if (!ok(obj, t) || !ok(obj, mid)) {
+			*bad_t = ok(obj, t) ? mid : t;
+			return false;
+		}
+	}
+	return true;
+}
+
+static bool
+instance_ok(const void *obj, double t)
+{
+	float m[16];
+	scene_instance_matrix(obj, t, m);
+	return finite16(m);
+}
+
+static bool
+camera_ok(const void *obj, double t)
+{
+	const struct scene_camera *c = obj;
+	vec3 pos, tgt, up;
+	mat4 view;
+	scene_camera_at(c, t, pos, tgt);
+	scene_camera_up(c, pos, tgt, up);
+	vec3 d = {tgt[0] - pos[0], tgt[1] - pos[1], tgt[2] - pos[2]};
+	if (!(glm_vec3_norm(d) > 0))
+		return false;
+	glm_lookat_rh(pos, tgt, up, view);
+	return finite16(&view[0][0]);
+}
+
+int
+scene_check_motion(const struct scene *s, double t_end)
+{
+	double bad = 0;
+	for (uint32_t i = 0; i < s->instance_count; i++) {
+		const struct scene_instance *in = &s->instances[i];
+		if (in->anim.kind != SCENE_ANIM_NONE && !motion_finite(&in->anim, t_end, instance_ok, in, &bad))
+			return err_input(s->name, 0,
+					 "instance '%s': its transform is not finite at time %g s (the run reaches %g s)",
+					 in->name, bad, t_end);
+	}
+	if (!motion_finite(&s->camera.anim, t_end, camera_ok, &s->camera, &bad))
+		return err_input(s->name, 0, "the camera's view is not finite at time %g s (the run reaches %g s)", bad,
+				 t_end);
+	return 0;
+}
+
+int
+scene_check_fov(const struct scene *s, uint32_t rows)
+{
+	double pixel = (double)s->camera.fov_y_deg * M_PI / 180.0 / rows;
+	if (pixel >= SCENE_MIN_PIXEL_RAD)
+		return 0;
+	return err_input(s->name, 0,
+			 "camera fov %g degrees over %u rows: a pixel covers %.2g rad, below the %g rad fp32 ray "
+			 "directions resolve (every pixel would see the same point): widen fov or lower --size",
+			 (double)s->camera.fov_y_deg, rows, pixel, SCENE_MIN_PIXEL_RAD);
 }
 
 void

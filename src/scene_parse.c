@@ -176,6 +176,17 @@ unit_axis(struct parser *p, float v[3])
 	return 0;
 }
 
+/* degrees to radians in double, checked after the conversion: glm_rad's
+ * float v * pi overflows for |v| above 1.08e38 */
+static int
+radians(struct parser *p, const char *what, float deg, float *out)
+{
+	*out = (float)((double)deg * M_PI / 180.0);
+	if (!isfinite(*out))
+		return err_input(p->t.name, p->t.line, "%s %g degrees is not finite in radians", what, (double)deg);
+	return 0;
+}
+
 /* ---- statements ---- */
 
 static int
@@ -466,8 +477,10 @@ parse_instance(struct parser *p)
 			vec3 axis = {0, 1, 0};
 			TRY(mesh_text_float(&p->t, "rotation angle", &deg));
 			TRY(unit_axis(p, axis));
-			if (deg != 0)
-				glm_rotate(m, glm_rad(deg), axis);
+			float rad;
+			TRY(radians(p, "rotation angle", deg, &rad));
+			if (rad != 0)
+				glm_rotate(m, rad, axis);
 		} else if (mesh_tok_is(tok, len, "scale")) {
 			vec3 v = {0, 0, 0};
 			TRY(mesh_text_float(&p->t, "scale", &v[0]));
@@ -536,11 +549,11 @@ parse_spin_orbit(struct parser *p, bool orbit)
 			center = true;
 		} else if (mesh_tok_is(tok, len, "speed")) {
 			TRY(mesh_text_float(&p->t, "speed", &v));
-			an->speed = glm_rad(v);
+			TRY(radians(p, "speed", v, &an->speed));
 			speed = true;
 		} else if (mesh_tok_is(tok, len, "phase")) {
 			TRY(mesh_text_float(&p->t, "phase", &v));
-			an->phase = glm_rad(v);
+			TRY(radians(p, "phase", v, &an->phase));
 		} else {
 			return err_input(p->t.name, p->t.line, "unknown option '%.*s' for %s", SHOW(len),
 					 tok, orbit ? "orbit" : "spin");
