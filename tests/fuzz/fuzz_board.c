@@ -2,9 +2,12 @@
  * (no files). Any input must give 0 or an exit code with a message: never a
  * crash, an out-of-bounds read, a hang or exit(). */
 #include "board.h"
+#include "cli.h"
+#include "settings.h"
 
 #include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
@@ -18,7 +21,9 @@ LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 	if (!mem)
 		mem = malloc(FUZZ_ARENA);
 	arena_init(&a, "fuzz", mem, FUZZ_ARENA);
-	struct board_profile p;
-	board_parse(&a, "fuzz/board.conf", (const char *)data, size, &p);
+	struct cli c;
+	memset(&c, 0, sizeof(c));
+	settings_defaults(&c, CLI_CMD_RUN);
+	board_parse(&a, "fuzz/board.conf", (const char *)data, size, &c);
 	return 0;
 }
