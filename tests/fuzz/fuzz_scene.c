@@ -12,7 +12,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 /* small enough that huge requests (teapot 128, subdivide 6) fail the
  * up-front memory checks fast instead of timing out; libFuzzer's data is
  * its own exact-size heap block, so ASan sees any read past the end */
-#define FUZZ_ARENA (32u << 20)
+#define FUZZ_ARENA (2u << 20)
 
 int
 LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
