@@ -6,6 +6,8 @@
 #include <string.h>
 
 /* One line on stderr, control bytes (from input files) as \xNN. */
+static void put_line(const char *prefix, const char *fmt, va_list ap) __attribute__((format(printf, 2, 0)));
+
 static void
 put_line(const char *prefix, const char *fmt, va_list ap)
 {
