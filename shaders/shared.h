@@ -47,6 +47,30 @@
 #define FRAME_FLAG_ACCUM_NAIVE 2u   /* plain fp32 sums, for the drift test only */
 #define FRAME_FLAG_DEMODULATE 4u    /* SVGF: pt writes (radiance - emission) / albedo */
 #define FRAME_FLAG_SPLIT 8u         /* --split-lighting (with DEMODULATE): direct to B_RADIANCE, indirect to B_RADIANCE_IND */
+#define FRAME_FLAG_JITTER_SAMPLE 16u /* pixel filter, raw: each sample's primary ray through its own random point */
+#define FRAME_FLAG_JITTER_FRAME 32u  /* pixel filter, temporal/svgf: one Halton point per frame, G-buffer and rays alike */
+#define FRAME_FLAG_GAUSSIAN 64u      /* the points follow the Gaussian filter (else the box) */
+
+/* >>pixel filter (camera.glsl; --pixel-filter) */
+#define PIXEL_FILTER_BOX 0u   /* the default (zero in render_options): uniform over the pixel */
+#define PIXEL_FILTER_GAUSSIAN 1u
+#define PIXEL_FILTER_NONE 2u  /* every ray through the pixel centre, as before the filter */
+#define PF_GAUSS_SIGMA 0.5    /* px: pbrt-v4's Gaussian filter (sigma 0.5, radius 1.5) */
+#define PF_GAUSS_RADIUS 1.5   /* px: the Gaussian is cut at 3 sigma (a disk: closed-form inverse CDF) */
+#define PF_HALTON_PHASES 16u  /* temporal/svgf jitter: Halton(2,3) points 1..16, then again */
+
+/* >>TAA (taa.c, taa.comp) */
+#define TAA_B_FRAME 0       /* FrameUniforms */
+#define TAA_B_IN 1          /* rgba32f: this frame's remodulated radiance */
+#define TAA_B_DM 2          /* rgba32f G-buffer depth/motion, this frame (zw: motion in px) */
+#define TAA_B_HIST_PREV 3   /* rgba16f: rgb antialiased colour, a history length; previous frame */
+#define TAA_B_HIST_CUR 4    /* rgba16f: the same, this frame */
+#define TAA_B_OUT 5         /* rgba32f: the renderer's radiance image, which resolve reads */
+#define TAA_B_COUNT 6
+#define TAA_ALPHA 0.1         /* weight of the new frame once the history is full (Karis 2014) */
+#define TAA_MAX_HISTORY 16.0  /* alpha = max(TAA_ALPHA, 1/n): a restarted history converges as a plain mean first; n (capped) is what --view taa shows */
+#define TAA_GAMMA 1.0         /* variance clipping: the box is mean +- gamma sigma of the 3x3 (Salvi 2016) */
+#define TAA_FLAG_HISTORY 1u   /* push constant: the previous frame's history is valid */
 
 /* >>material types (scene.h's enum, repeated for GLSL) */
 #define MAT_DIFFUSE 0u
@@ -157,6 +181,7 @@ F_STRUCT(LightTri) {
 #define SV_FLAG_REMODULATE 4u /* remodulate pass: albedo * c + emission (off: copy, test hook) */
 #define SV_FLAG_SPLIT 8u      /* remodulate pass: c is SV_B_IN + SV_B_IN2 (direct + indirect, --split-lighting) */
 #define SV_FLAG_NO_GEO 16u    /* temporal pass: leave SV_B_GEO alone (the indirect channel: the direct one wrote it) */
+#define SV_FLAG_TO_OUT 32u    /* remodulate pass: write SV_B_OUT (the TAA pass's input), not SV_B_RADIANCE */
 
 
 /* >>push constants (one struct a pass; the shader's block holds it as `pc`) */
@@ -167,6 +192,10 @@ F_STRUCT(ResolvePush) {
 F_STRUCT(SvgfPush) {
 	F_VEC4(p);           /* x colour alpha, y moments alpha, z sigma_z, w sigma_l */
 	F_UVEC4(q);          /* x SV_FLAG_*, y a-trous step, z sigma_n's float bits, w 0 */
+};
+
+F_STRUCT(TaaPush) {
+	F_UVEC4(flags);      /* x TAA_FLAG_*, yzw 0 */
 };
 
 F_STRUCT(PresentPush) {
@@ -184,6 +213,7 @@ F_STRUCT(PresentPush) {
 #define SHARED_RESOLVE_PUSH_SIZE 16
 #define SHARED_SVGF_PUSH_SIZE 32
 #define SHARED_PRESENT_PUSH_SIZE 48
+#define SHARED_TAA_PUSH_SIZE 16
 /* the GLSL layouts (std140/std430, all vec4s) are these sizes: a C struct that differs has padding or a typo */
 _Static_assert(sizeof(struct FrameUniforms) == SHARED_FRAME_UNIFORMS_SIZE, "FrameUniforms layout");
 _Static_assert(sizeof(struct InstanceData) == SHARED_INSTANCE_DATA_SIZE, "InstanceData layout");
@@ -193,6 +223,7 @@ _Static_assert(sizeof(struct LightTri) == SHARED_LIGHT_TRI_SIZE, "LightTri layou
 _Static_assert(sizeof(struct ResolvePush) == SHARED_RESOLVE_PUSH_SIZE, "ResolvePush layout");
 _Static_assert(sizeof(struct SvgfPush) == SHARED_SVGF_PUSH_SIZE, "SvgfPush layout");
 _Static_assert(sizeof(struct PresentPush) == SHARED_PRESENT_PUSH_SIZE, "PresentPush layout");
+_Static_assert(sizeof(struct TaaPush) == SHARED_TAA_PUSH_SIZE, "TaaPush layout");
 /* Vulkan guarantees maxPushConstantsSize >= 128 */
 _Static_assert(SHARED_PRESENT_PUSH_SIZE <= 128 && SHARED_SVGF_PUSH_SIZE <= 128, "push constants fit everywhere");
 #endif
