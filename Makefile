@@ -179,7 +179,7 @@ run: deps
 CPPCHECK   ?= cppcheck
 CLANG_TIDY ?= clang-tidy
 LINT_TOOLS  = $(CPPCHECK) clang $(CLANG_TIDY) gcc
-lint: $(SHO)/shaders_all.h lint-tools
+lint: $(SHO)/shaders_all.h build/version.h lint-tools
 	$(CPPCHECK) --quiet --error-exitcode=1 --std=c11 --enable=warning,performance,portability \
 	  --inline-suppr --suppress=missingIncludeSystem --suppress=uninitvar --suppress=arrayIndexThenCheck -Isrc -Ishaders -I$(SHO) src
 	clang $(CSTD) $(WARN) $(CPPFLAGS) -fsyntax-only $(SRCS)
