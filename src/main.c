@@ -233,7 +233,8 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 	int st = renderer_create(&r, g, m, &s, &ro);
 	if (st == 0)
 		st = present_create(&p, &r);
-	if (st != 0) {
+	if (st != 0) { /* in mirror order, like the end of the run below */
+		present_destroy(&p);
 		if (r.init_done)
 			renderer_destroy(&r);
 		present_close(&p);
@@ -290,6 +291,8 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 		st = 0; /* a signal is how a kiosk stops */
 	fprintf(stderr, "faust: stopped%s%s after %llu frames (%.1f s)\n", sig_stop() ? " by " : "",
 		sig_stop() ? sig_name(sig_stop()) : "", (unsigned long long)f, clock_now_s() - start);
+	/* the mirror of open, renderer_create, present_create */
+	present_destroy(&p);
 	renderer_destroy(&r);
 	present_close(&p); /* restores the CRTC it found */
 	return st;

@@ -296,28 +296,41 @@ present_describe(const struct present *p, char *buf, size_t cap)
 }
 
 void
-present_close(struct present *p)
+present_destroy(struct present *p)
 {
 	struct gpu *g = p->g;
-	if (g && g->device) {
-		vkDeviceWaitIdle(g->device);
-		if (p->fence)
-			vkDestroyFence(g->device, p->fence, &g->alloc);
-		if (p->pool)
-			vkDestroyDescriptorPool(g->device, p->pool, &g->alloc);
-		if (p->pipeline)
-			vkDestroyPipeline(g->device, p->pipeline, &g->alloc);
-		if (p->layout)
-			vkDestroyPipelineLayout(g->device, p->layout, &g->alloc);
-		if (p->set_layout)
-			vkDestroyDescriptorSetLayout(g->device, p->set_layout, &g->alloc);
-		for (uint32_t i = KMS_BUFFERS_MAX; i-- > 0;) {
-			if (p->imported[i])
-				vkDestroyBuffer(g->device, p->imported[i], &g->alloc);
-			if (p->imported_memory[i])
-				vkFreeMemory(g->device, p->imported_memory[i], &g->alloc);
-		}
+	if (!g || !g->device)
+		return;
+	vkDeviceWaitIdle(g->device);
+	if (p->fence)
+		vkDestroyFence(g->device, p->fence, &g->alloc);
+	if (p->pool)
+		vkDestroyDescriptorPool(g->device, p->pool, &g->alloc);
+	if (p->pipeline)
+		vkDestroyPipeline(g->device, p->pipeline, &g->alloc);
+	if (p->layout)
+		vkDestroyPipelineLayout(g->device, p->layout, &g->alloc);
+	if (p->set_layout)
+		vkDestroyDescriptorSetLayout(g->device, p->set_layout, &g->alloc);
+	for (uint32_t i = KMS_BUFFERS_MAX; i-- > 0;) {
+		if (p->imported[i])
+			vkDestroyBuffer(g->device, p->imported[i], &g->alloc);
+		if (p->imported_memory[i])
+			vkFreeMemory(g->device, p->imported_memory[i], &g->alloc);
+		p->imported[i] = VK_NULL_HANDLE;
+		p->imported_memory[i] = VK_NULL_HANDLE;
 	}
+	p->fence = VK_NULL_HANDLE;
+	p->pool = VK_NULL_HANDLE;
+	p->pipeline = VK_NULL_HANDLE;
+	p->layout = VK_NULL_HANDLE;
+	p->set_layout = VK_NULL_HANDLE;
+}
+
+void
+present_close(struct present *p)
+{
+	present_destroy(p);
 	vkd_close(p->vkd);
 	if (p->kms) {
 		kms_wait(p->kms);

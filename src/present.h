@@ -82,6 +82,12 @@ int present_create(struct present *p, struct renderer *r);
 int present_frame(struct present *p, struct renderer *r);
 /* "kms card0 Virtual-1 1280x800@75 gbm x2 prime atomic, import route" */
 void present_describe(const struct present *p, char *buf, size_t cap);
+/* Undoes present_create (its pipeline, descriptors, fence, imported
+ * buffers); the swapchain stays with the display until present_close.
+ * Safe on a partly made or already destroyed p. */
+void present_destroy(struct present *p);
+/* present_destroy, then the display: swapchain, surface, KMS (the CRTC
+ * found at start is restored). */
 void present_close(struct present *p);
 
 #endif

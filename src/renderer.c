@@ -8,6 +8,7 @@
 
 #include <cglm/cglm.h>
 #include <cglm/clipspace/persp_rh_zo.h>
+#include <stdlib.h>
 #include <string.h>
 
 
@@ -318,21 +319,37 @@ svgf_step_destroy(struct renderer *r)
 }
 
 /* Init walks this forwards, teardown backwards. Each step needs the ones
- * above it: accel objects need memory, descriptors need the TLAS handles. */
+ * above it: accel objects need memory, descriptors need the TLAS handles.
+ * A destroy takes a partly made step (it skips null handles), so a step
+ * that fails is undone like the ones before it. fail_code: what a failure
+ * there exits with, for the test hook (renderer.h). */
 static const struct init_step {
 	const char *name;
 	int (*create)(struct renderer *r);
 	void (*destroy)(struct renderer *r);
+	int fail_code;
 } init_steps[] = {
-	{"plan", plan_create, plan_destroy},
-	{"memory", memory_create, NULL},
-	{"acceleration structures", accel_step_create, accel_step_destroy},
-	{"commands", commands_create, commands_destroy},
-	{"upload", upload_create, NULL},
-	{"descriptors", descriptors_create, descriptors_destroy},
-	{"pipelines", pipelines_create, pipelines_destroy},
-	{"svgf", svgf_step_create, svgf_step_destroy},
+	{"plan", plan_create, plan_destroy, FAUST_EXIT_MEMORY},
+	{"memory", memory_create, NULL, FAUST_EXIT_MEMORY},
+	{"acceleration structures", accel_step_create, accel_step_destroy, FAUST_EXIT_VULKAN},
+	{"commands", commands_create, commands_destroy, FAUST_EXIT_VULKAN},
+	{"upload", upload_create, NULL, FAUST_EXIT_VULKAN},
+	{"descriptors", descriptors_create, descriptors_destroy, FAUST_EXIT_VULKAN},
+	{"pipelines", pipelines_create, pipelines_destroy, FAUST_EXIT_VULKAN},
+	{"svgf", svgf_step_create, svgf_step_destroy, FAUST_EXIT_VULKAN},
 };
+
+/* FAUST_TEST_FAIL_INIT=N: init step N (1-based) fails once it has made its
+ * objects, as if its last call had failed */
+static int
+test_fail_init(uint32_t i)
+{
+	const char *env = getenv("FAUST_TEST_FAIL_INIT");
+	if (!env || strtoul(env, NULL, 10) != i + 1)
+		return 0;
+	return err_fail(init_steps[i].fail_code, "init step %u (%s) failed (FAUST_TEST_FAIL_INIT=%s)", i + 1,
+			init_steps[i].name, env);
+}
 
 int
 renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
@@ -349,11 +366,13 @@ renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct
 	TRY(scene_check_motion(s, o->time_end));
 	for (uint32_t i = 0; i < ARRAY_SIZE(init_steps); i++) {
 		int st = init_steps[i].create(r);
+		if (st == 0)
+			st = test_fail_init(i);
+		r->init_done = i + 1; /* a failed step is undone too */
 		if (st != 0) {
 			renderer_destroy(r);
 			return st;
 		}
-		r->init_done = i + 1;
 	}
 	return 0;
 }
@@ -363,8 +382,7 @@ renderer_destroy(struct renderer *r)
 {
 	if (r->g && r->g->device)
 		vkDeviceWaitIdle(r->g->device);
-	/* a step whose create failed may have made part of its objects;
-	 * its destroy is not run, the device teardown reclaims them */
+	/* every child object goes before the device does (gpu_destroy) */
 	for (uint32_t i = r->init_done; i-- > 0;)
 		if (init_steps[i].destroy)
 			init_steps[i].destroy(r);

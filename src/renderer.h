@@ -111,6 +111,10 @@ struct renderer {
 	bool timing_ready;        /* last_ms/last_rays hold a completed frame */
 };
 
+/* Walks init_steps[]; on a failure undoes every step made so far, the
+ * failed one included, and returns its code. Test hook: the environment
+ * variable FAUST_TEST_FAIL_INIT=N makes step N (1-based) fail after it made
+ * its objects (tests/cli/teardown.sh runs every N under --validate). */
 int renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
 		    const struct render_options *o);
 /* Records and submits frame r->frame at time t; waits for the slot first.
