@@ -189,6 +189,12 @@ F_STRUCT(ResolvePush) {
 	F_UVEC4(mode);       /* x 1 = accumulate (--accumulate), yzw 0 */
 };
 
+/* pt.rgen's, after ResolvePush (offset 16): a heavy frame is traced in
+ * tiles, one GPU submission each (renderer.c, >>split) */
+F_STRUCT(TracePush) {
+	F_UVEC4(tile);       /* xy the tile's first pixel, zw its size */
+};
+
 F_STRUCT(SvgfPush) {
 	F_VEC4(p);           /* x colour alpha, y moments alpha, z sigma_z, w sigma_l */
 	F_UVEC4(q);          /* x SV_FLAG_*, y a-trous step, z sigma_n's float bits, w 0 */
@@ -211,6 +217,7 @@ F_STRUCT(PresentPush) {
 #define SHARED_LIGHT_HEADER_SIZE 32
 #define SHARED_LIGHT_TRI_SIZE 32
 #define SHARED_RESOLVE_PUSH_SIZE 16
+#define SHARED_TRACE_PUSH_SIZE 16
 #define SHARED_SVGF_PUSH_SIZE 32
 #define SHARED_PRESENT_PUSH_SIZE 48
 #define SHARED_TAA_PUSH_SIZE 16
@@ -221,6 +228,7 @@ _Static_assert(sizeof(struct MaterialData) == SHARED_MATERIAL_DATA_SIZE, "Materi
 _Static_assert(sizeof(struct LightHeader) == SHARED_LIGHT_HEADER_SIZE, "LightHeader layout");
 _Static_assert(sizeof(struct LightTri) == SHARED_LIGHT_TRI_SIZE, "LightTri layout");
 _Static_assert(sizeof(struct ResolvePush) == SHARED_RESOLVE_PUSH_SIZE, "ResolvePush layout");
+_Static_assert(sizeof(struct TracePush) == SHARED_TRACE_PUSH_SIZE, "TracePush layout");
 _Static_assert(sizeof(struct SvgfPush) == SHARED_SVGF_PUSH_SIZE, "SvgfPush layout");
 _Static_assert(sizeof(struct PresentPush) == SHARED_PRESENT_PUSH_SIZE, "PresentPush layout");
 _Static_assert(sizeof(struct TaaPush) == SHARED_TAA_PUSH_SIZE, "TaaPush layout");

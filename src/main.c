@@ -254,6 +254,8 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 			break;
 		double t = c->fixed_time ? (double)f * s.time_step : clock_now_s() - start;
 		st = renderer_frame(&r, t, f ? prev_t : t);
+		if (st == FAUST_EXIT_STOPPED)
+			break; /* mid-frame: that frame is dropped */
 		if (st == 0)
 			st = present_frame(&p, &r);
 		prev_t = t;

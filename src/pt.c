@@ -113,11 +113,13 @@ pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout
 
 void
 pt_record(struct pt *p, struct gpu *g, VkCommandBuffer cmd, VkPipelineLayout layout, VkDescriptorSet set,
-	  uint32_t width, uint32_t height)
+	  uint32_t x, uint32_t y, uint32_t w, uint32_t h)
 {
 	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, p->pipeline);
 	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, layout, 0, 1, &set, 0, NULL);
-	g->vkCmdTraceRaysKHR(cmd, &p->rgen, &p->miss, &p->hit, &p->call, width, height, 1);
+	const struct TracePush push = {{x, y, w, h}};
+	vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_RAYGEN_BIT_KHR, SHARED_RESOLVE_PUSH_SIZE, sizeof(push), &push);
+	g->vkCmdTraceRaysKHR(cmd, &p->rgen, &p->miss, &p->hit, &p->call, w, h, 1);
 }
 
 void

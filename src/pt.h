@@ -31,8 +31,9 @@ struct pt {
 int pt_plan(struct pt *p, struct gpu *g, struct gpumem *m);
 int pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout,
 	      const struct pt_variant *v);
+/* Traces the tile of w x h pixels at (x, y) (TracePush, shared.h). */
 void pt_record(struct pt *p, struct gpu *g, VkCommandBuffer cmd, VkPipelineLayout layout, VkDescriptorSet set,
-	       uint32_t width, uint32_t height);
+	       uint32_t x, uint32_t y, uint32_t w, uint32_t h);
 void pt_destroy(struct pt *p, struct gpu *g);
 
 #endif

@@ -1,6 +1,7 @@
 /* renderer.c: the frame's passes and their shared resources (see renderer.h). */
 #include "renderer.h"
 
+#include "clock.h"
 #include "err.h"
 #include "shared.h"
 #include "sig.h"
@@ -8,6 +9,7 @@
 
 #include <cglm/cglm.h>
 #include <cglm/clipspace/persp_rh_zo.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -256,9 +258,18 @@ descriptors_create(struct renderer *r)
 	const VkShaderStageFlags stages = VK_SHADER_STAGE_RAYGEN_BIT_KHR | VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR |
 					  VK_SHADER_STAGE_MISS_BIT_KHR | VK_SHADER_STAGE_COMPUTE_BIT;
 	TRY(vkutil_set_layout_create(g, binding_types, B_COUNT, stages, &r->set_layout));
-	/* the resolve pass's push constants (pt.rgen has none) */
-	TRY(vkutil_pipeline_layout_create(g, r->set_layout, sizeof(struct ResolvePush), VK_SHADER_STAGE_COMPUTE_BIT,
-					  &r->layout));
+	/* push constants: the resolve pass's, then pt.rgen's tile (disjoint
+	 * ranges, so each stage pushes its own) */
+	const VkPushConstantRange pc[2] = {
+		{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(struct ResolvePush)},
+		{VK_SHADER_STAGE_RAYGEN_BIT_KHR, sizeof(struct ResolvePush), sizeof(struct TracePush)},
+	};
+	VkPipelineLayoutCreateInfo lci = {VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+	lci.setLayoutCount = 1;
+	lci.pSetLayouts = &r->set_layout;
+	lci.pushConstantRangeCount = ARRAY_SIZE(pc);
+	lci.pPushConstantRanges = pc;
+	VK_CHECK(vkCreatePipelineLayout(g->device, &lci, &g->alloc, &r->layout));
 	TRY(vkutil_pool_create(g, binding_types, B_COUNT, FRAME_LAG, &r->pool));
 	TRY(vkutil_sets_allocate(g, r->pool, r->set_layout, FRAME_LAG, r->sets));
 	for (uint32_t f = 0; f < FRAME_LAG; f++)
@@ -494,6 +505,112 @@ wait_slot(struct renderer *r, uint32_t slot)
 	return 0;
 }
 
+/* >>split: a heavy frame's trace goes to the GPU in tiles of at most
+ * RENDER_SUBMIT_S each, one submission a tile, waited for before the next:
+ * a stop request (sig.h) is seen between two, so it waits for one tile, not
+ * for a whole frame (SIGTERM within 2 s at any spp, bounces or size). What
+ * a pixel costs: the last frame's average (its trace timestamps), moved
+ * towards each tile's cost as the frame goes; before any frame, a bound on the segments
+ * (spp x (bounces + 1), x2 with NEE) at a slow device's rate. Pixels vary
+ * about the average, hence a budget of a tenth of the 2 s. */
+#define RENDER_SUBMIT_S 0.2
+#define RENDER_PRIOR_CPU_S 2e-6   /* per bounded segment: lavapipe on 2 shared cores measured 1.1e-6 */
+#define RENDER_MEASURE_MIN_PX 16
+#define RENDER_PRIOR_GPU_S 1e-8   /* any GPU with ray tracing pipelines is faster than 1e8 a second */
+
+/* FAUST_TEST_SUBMIT_S: another budget a submission (tests compare a frame
+ * traced in tiles with one traced at once) */
+static double
+submit_budget(void)
+{
+	const char *env = getenv("FAUST_TEST_SUBMIT_S");
+	double s = env ? strtod(env, NULL) : 0;
+	return s > 0 ? s : RENDER_SUBMIT_S;
+}
+
+static double
+seconds_per_pixel(const struct renderer *r)
+{
+	if (r->trace_s_per_px > 0)
+		return r->trace_s_per_px;
+	double segments = (double)r->o.spp * (r->o.bounces + 1.0) * (r->o.nee ? 2.0 : 1.0);
+	return segments * (r->g->props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? RENDER_PRIOR_CPU_S
+										: RENDER_PRIOR_GPU_S);
+}
+
+/* The tile of at most px pixels starting at pixel index `at` (row-major):
+ * whole rows where a row fits, else part of one row. */
+static void
+next_tile(const struct renderer *r, uint64_t at, uint64_t px, uint32_t tile[4])
+{
+	uint32_t w = r->o.width, h = r->o.height;
+	uint32_t y = (uint32_t)(at / w), x = (uint32_t)(at % w);
+	if (x == 0 && px >= w) {
+		uint64_t rows = px / w;
+		tile[0] = 0, tile[1] = y, tile[2] = w;
+		tile[3] = (uint32_t)(rows < h - y ? rows : h - y);
+	} else {
+		uint64_t n = px < w - x ? px : w - x;
+		tile[0] = x, tile[1] = y, tile[2] = (uint32_t)(n ? n : 1), tile[3] = 1;
+	}
+}
+
+/* Ends cmd, submits it and waits for it; begins it again. *s_per_px moves
+ * halfway (geometrically) to the tile's cost, one slow or fast tile being
+ * noise on a shared machine; tiles of a few pixels (the end of a row) say
+ * more about the submission's overhead and are left out. Returns
+ * FAUST_EXIT_STOPPED when a stop is asked. */
+static int
+submit_tile(struct renderer *r, uint32_t slot, VkCommandBuffer cmd, const uint32_t tile[4], double *s_per_px)
+{
+	struct gpu *g = r->g;
+	VK_CHECK(vkEndCommandBuffer(cmd));
+	VkSubmitInfo si = {VK_STRUCTURE_TYPE_SUBMIT_INFO};
+	si.commandBufferCount = 1;
+	si.pCommandBuffers = &cmd;
+	double t0 = clock_now_s();
+	VK_CHECK(vkQueueSubmit(g->queue, 1, &si, r->fences[slot]));
+	VK_CHECK(vkWaitForFences(g->device, 1, &r->fences[slot], VK_TRUE, UINT64_MAX));
+	VK_CHECK(vkResetFences(g->device, 1, &r->fences[slot]));
+	double px = (double)tile[2] * tile[3];
+	if (px >= RENDER_MEASURE_MIN_PX)
+		*s_per_px = sqrt(*s_per_px * ((clock_now_s() - t0) / px));
+	r->tiles_submitted++;
+	if (sig_stop())
+		return FAUST_EXIT_STOPPED;
+	VK_CHECK(vkResetCommandBuffer(cmd, 0));
+	VkCommandBufferBeginInfo bi = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+	bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+	VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
+	return 0;
+}
+
+/* The trace of the whole image: one launch, or tiles each in its own
+ * submission (all but the last submitted here; the last stays in cmd). */
+static int
+record_trace(struct renderer *r, uint32_t slot, VkCommandBuffer cmd)
+{
+	uint64_t total = (uint64_t)r->o.width * r->o.height;
+	const double budget = submit_budget();
+	double s_per_px = seconds_per_pixel(r);
+	double budget_px = budget / s_per_px;
+	uint64_t px = budget_px >= (double)total ? total : budget_px < 1 ? 1 : (uint64_t)budget_px;
+	if (px < total) /* the GPU to ourselves: no earlier frame in the way of the timing */
+		for (uint32_t f = 0; f < FRAME_LAG; f++)
+			TRY(wait_slot(r, f));
+	for (uint64_t at = 0;;) {
+		uint32_t tile[4];
+		next_tile(r, at, px, tile);
+		pt_record(&r->pt, r->g, cmd, r->layout, r->sets[slot], tile[0], tile[1], tile[2], tile[3]);
+		at += (uint64_t)tile[2] * tile[3];
+		if (at >= total)
+			return 0;
+		TRY(submit_tile(r, slot, cmd, tile, &s_per_px));
+		double n = budget / s_per_px;
+		px = n >= (double)(total - at) ? total - at : n < 1 ? 1 : (uint64_t)n;
+	}
+}
+
 int
 renderer_frame(struct renderer *r, double t, double prev_t)
 {
@@ -502,6 +619,8 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 		return FAUST_EXIT_STOPPED;
 	uint32_t slot = (uint32_t)(r->frame % FRAME_LAG);
 	TRY(wait_slot(r, slot));
+	if (r->timing_ready && r->last_ms[RENDER_TIMER_TRACE] > 0) /* >>split: what a pixel costs */
+		r->trace_s_per_px = r->last_ms[RENDER_TIMER_TRACE] * 1e-3 / ((double)r->o.width * r->o.height);
 	arena_reset(&r->mem->frame);
 	write_uniforms(r, slot, t, prev_t);
 	memset(gpumem_get(&r->gm, r->stats[slot])->map, 0, 4 * sizeof(uint32_t));
@@ -528,7 +647,7 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	if (r->sv.test_map)
 		svgf_record_test_upload(&r->sv, &r->gm, cmd, r->radiance);
 	else
-		pt_record(&r->pt, g, cmd, r->layout, r->sets[slot], r->o.width, r->o.height);
+		TRY(record_trace(r, slot, cmd));
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR, r->queries,
 			    q0 + 1 + RENDER_TIMER_TRACE);
 

@@ -109,6 +109,8 @@ struct renderer {
 	double last_ms[RENDER_TIMER_COUNT]; /* GPU ms of the last completed frame */
 	uint64_t last_rays;       /* rays the last completed frame traced (count_rays) */
 	bool timing_ready;        /* last_ms/last_rays hold a completed frame */
+	double trace_s_per_px;    /* what a pixel's trace costs (renderer.c, >>split); 0: not measured yet */
+	uint64_t tiles_submitted; /* trace tiles submitted on their own (heavy frames) */
 };
 
 /* Walks init_steps[]; on a failure undoes every step made so far, the
@@ -119,7 +121,9 @@ int renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const st
 		    const struct render_options *o);
 /* Records and submits frame r->frame at time t; waits for the slot first.
  * Returns FAUST_EXIT_STOPPED, submitting nothing, once a stop was
- * requested (sig.h): every command's frame loop stops there. */
+ * requested (sig.h): every command's frame loop stops there. A heavy
+ * frame's trace is split into submissions of about 0.25 s each and a stop
+ * is seen between them too (the frame is then dropped). */
 int renderer_frame(struct renderer *r, double t, double prev_t);
 /* Waits for all frames, copies the output to host memory: rgba8 (w*h*4)
  * and/or linear rgba32f (w*h*4 floats). Either may be NULL. */
