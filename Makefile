@@ -9,13 +9,16 @@
 #   make run        render the built-in Cornell box to faust.png
 #   make lint       cppcheck, clang-tidy, gcc -fanalyzer
 #   make fuzz       libFuzzer targets (clang)
-#   make install    PREFIX=/usr/local DESTDIR=
+#   make install    PREFIX=/usr/local DESTDIR= (make uninstall: the same files removed)
+#   make deb        the Debian package (dpkg-deb); make deb-test installs it in a fresh chroot
+#   make docs       board/README.md's key table from the settings table (make man: faust(1))
 #   make clean
 
 CC       ?= cc
 BUILD    ?= release
 PREFIX   ?= /usr/local
 BINDIR   ?= $(PREFIX)/bin
+MANDIR   ?= $(PREFIX)/share/man
 O        := build/$(BUILD)
 SHO      := build/shaders
 GLSLANG  ?= glslangValidator
@@ -24,7 +27,7 @@ SPIRVVAL ?= spirv-val
 WARN     := -Wall -Wextra -Werror -Wsign-conversion -Wstrict-prototypes -Wshadow \
             -Wmissing-prototypes -Wvla -Wformat=2 -Wno-missing-field-initializers
 CSTD     := -std=c11 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L
-PKGS     := libpng libdrm gbm
+PKGS     := libpng libdrm gbm libsystemd
 PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 PKG_LIBS   := $(shell pkg-config --libs $(PKGS) 2>/dev/null)
 # -l:libvulkan.so.1: the loader's soname, so a machine with only libvulkan1 links too
@@ -57,11 +60,11 @@ GPU_SRCS  := $(sort $(wildcard tests/gpu/test_*.c))
 TEST_BINS := $(UNIT_SRCS:tests/unit/%.c=$(O)/tests/%) $(GPU_SRCS:tests/gpu/%.c=$(O)/tests/%)
 TEST_SUPPORT := $(O)/obj/tests_support.o $(O)/obj/tests_svgf_ref.o
 
-.PHONY: all deps-test debug asan test unit-test board-test bench run lint fuzz install uninstall clean help deps shaders docs man
+.PHONY: all deps-test debug asan test unit-test board-test bench run lint fuzz install uninstall deb deb-test clean help deps shaders docs man
 all: $(O)/faust $(O)/faust.1
 
 help:
-	@sed -n '2,14p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '2,17p' Makefile | sed 's/^# \{0,1\}//'
 
 # Missing tools or libraries: install them (Debian) or say what is needed.
 deps:
@@ -197,10 +200,26 @@ build/analyzer/%.c.o: src/%.c $(SHO)/shaders_all.h
 fuzz: $(SHO)/shaders_all.h
 	$(MAKE) -f tests/fuzz/fuzz.mk
 
-install: $(O)/faust
-	install -d $(DESTDIR)$(BINDIR)
+# >>install: PREFIX only decides where files go; faust finds its profiles
+# beside its binary, so no install path is compiled in and nothing rebuilds
+install: $(O)/faust $(O)/faust.1
+	install -d $(DESTDIR)$(BINDIR) $(DESTDIR)$(MANDIR)/man1
 	install -m 755 $(O)/faust $(DESTDIR)$(BINDIR)/faust
+	install -m 644 $(O)/faust.1 $(DESTDIR)$(MANDIR)/man1/faust.1
 	tools/install-board "$(DESTDIR)" "$(PREFIX)"
+
+uninstall:
+	rm -f $(DESTDIR)$(BINDIR)/faust $(DESTDIR)$(MANDIR)/man1/faust.1
+	tools/install-board --uninstall "$(DESTDIR)" "$(PREFIX)"
+
+# the Debian package (dpkg-deb): build/faust-kiosk_VERSION_ARCH.deb
+deb: $(O)/faust $(O)/faust.1
+	tools/make-deb $(O) build
+
+# the package in a fresh Debian 12 chroot (debootstrap; minutes, needs the
+# mirror and root): installs it, runs faust selftest there (not in make test)
+deb-test: deb
+	tools/deb-test build/faust-kiosk_$(VERSION)_$$(dpkg --print-architecture).deb
 
 clean:
 	rm -rf build faust.png

@@ -10,6 +10,7 @@
 #include "help.h"
 #include "image.h"
 #include "mem.h"
+#include "notify.h"
 #include "present.h"
 #include "accuracy.h"
 #include "reference.h"
@@ -210,15 +211,79 @@ soak_report(const struct soak_counters *a, const struct soak_counters *b, uint64
 	return flat;
 }
 
+/* >>reload: SIGHUP reads argv and the board again and restarts run in
+ * this process (main's loop); a status, never an exit code */
+#define RUN_RELOAD 100
+_Static_assert(RUN_RELOAD > FAUST_EXIT_STOPPED, "RUN_RELOAD is no exit code");
+static int saved_argc;
+static char **saved_argv;
+
+static int load_settings(struct cli *c, int argc, char **argv, arena *board_arena);
+
+/* SIGHUP: RUN_RELOAD if the command line and the board, read again, are
+ * good; else 0 (logged: the running profile stays). */
+static int
+reload_requested(void)
+{
+	static uint8_t scratch[64 << 10];
+	static struct cli fresh;
+	arena a;
+	arena_init(&a, "board check", scratch, sizeof(scratch));
+	fprintf(stderr, "faust: SIGHUP: reading the board profile again\n");
+	if (load_settings(&fresh, saved_argc, saved_argv, &a) != 0) {
+		fprintf(stderr, "faust: SIGHUP: the profile above does not load; the running one stays\n");
+		return 0;
+	}
+	notify_reloading();
+	return RUN_RELOAD;
+}
+
+/* No display yet (exit 7 from present_open): with --wait-display, try again
+ * with a backoff from 0.5 s doubling up to WAIT_DISPLAY_MAX_S, logging each
+ * try, pinging the watchdog, until a display comes, a stop signal or SIGHUP. */
+#define WAIT_DISPLAY_MAX_S 8.0
+static int
+open_display(struct present *p, struct mem *m, struct gpu *g, const struct present_options *po, bool wait)
+{
+	double delay = 0.5;
+	for (uint32_t tries = 1;; tries++) {
+		arena_temp t = arena_temp_begin(&m->permanent);
+		int st = present_open(p, &m->permanent, g, po);
+		if (st != FAUST_EXIT_DISPLAY || !wait)
+			return st;
+		present_close(p);
+		arena_temp_end(t); /* a failed try leaves nothing behind */
+		if (tries == 1)
+			notify_ready("waiting for a display");
+		fprintf(stderr, "faust: no display yet (try %u); trying again in %.1f s (--wait-display)\n", tries, delay);
+		notify_status("waiting for a display (try %u)", tries);
+		for (double end = clock_now_s() + delay; clock_now_s() < end && !sig_stop();) {
+			notify_alive();
+			sig_sleep(end - clock_now_s() < 1.0 ? end - clock_now_s() : 1.0);
+			if (sig_take_hup() && reload_requested() == RUN_RELOAD)
+				return RUN_RELOAD;
+		}
+		if (sig_stop())
+			return FAUST_EXIT_STOPPED;
+		delay = delay * 2 < WAIT_DISPLAY_MAX_S ? delay * 2 : WAIT_DISPLAY_MAX_S;
+	}
+}
+
 static int
 cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 {
 	struct scene s;
 	TRY(scene_open(&m->permanent, c->scene, &s));
+	sig_watch_hup(true);
+	notify_init();
 	struct present p;
 	struct present_options po = {.backend = c->present, .card = c->card, .connector = c->connector,
 				     .mode = c->display_mode, .route = c->present_route};
-	TRY(present_open(&p, &m->permanent, g, &po));
+	int ds = open_display(&p, m, g, &po, c->wait_display);
+	if (ds == FAUST_EXIT_STOPPED)
+		return 0; /* stopped while waiting: a kiosk's clean stop */
+	if (ds != 0)
+		return ds;
 	struct render_options ro = c->render;
 	if (p.backend == PRESENT_KMS || p.backend == PRESENT_VK_DISPLAY) {
 		ro.display_width = p.width;
@@ -237,8 +302,8 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 	}
 	char desc[256];
 	present_describe(&p, desc, sizeof(desc));
-	fprintf(stderr, "faust: run: %s, %s, %ux%u, %u spp, %u bounces; present: %s\n", g->props.deviceName, s.name,
-		ro.width, ro.height, ro.spp, ro.bounces, desc);
+	fprintf(stderr, "faust: run: %s, %s, %ux%u, %u spp, %u bounces; board %s; present: %s\n", g->props.deviceName,
+		s.name, ro.width, ro.height, ro.spp, ro.bounces, c->board_path ? c->board_path : "none", desc);
 	double start = clock_now_s(), last_stats = start, prev_t = 0;
 	uint64_t f = 0, stats_frames = 0;
 	struct soak_counters soak_start = {0}, soak_end = {0};
@@ -254,6 +319,11 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 		prev_t = t;
 		f++;
 		stats_frames++;
+		if (f == 1)
+			notify_ready("presenting");
+		notify_alive();
+		if (sig_take_hup() && st == 0 && (st = reload_requested()) != 0)
+			break;
 		if (c->fps_cap)
 			sleep_until(start + (double)f / c->fps_cap);
 		double now = clock_now_s();
@@ -263,6 +333,8 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 				(unsigned long long)f, stats_frames / el, 1000.0 * el / stats_frames,
 				r.last_ms[RENDER_TIMER_TRACE], (unsigned long long)p.frames,
 				p.display_lost ? ", display lost" : "");
+			notify_status("%.1f fps, %llu frames presented%s", stats_frames / el, (unsigned long long)p.frames,
+				      p.display_lost ? ", display lost" : "");
 			last_stats = now;
 			stats_frames = 0;
 		}
@@ -279,13 +351,19 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 		if (p.kms)
 			st = kms_wait(p.kms);
 		fprintf(stderr, "faust: holding frame %llu on screen\n", (unsigned long long)f);
-		while (!sig_stop())
+		while (!sig_stop() && st == 0) {
 			sig_sleep(1.0);
+			if (sig_take_hup())
+				st = reload_requested();
+		}
 	}
 	if (st == FAUST_EXIT_STOPPED)
 		st = 0; /* a signal is how a kiosk stops */
-	fprintf(stderr, "faust: stopped%s%s after %llu frames (%.1f s)\n", sig_stop() ? " by " : "",
-		sig_stop() ? sig_name(sig_stop()) : "", (unsigned long long)f, clock_now_s() - start);
+	if (st != RUN_RELOAD)
+		notify_stopping();
+	fprintf(stderr, "faust: stopped%s%s after %llu frames (%.1f s)%s\n", sig_stop() ? " by " : "",
+		sig_stop() ? sig_name(sig_stop()) : "", (unsigned long long)f, clock_now_s() - start,
+		st == RUN_RELOAD ? "; restarting with the profile read again (SIGHUP)" : "");
 	renderer_destroy(&r);
 	present_close(&p); /* restores the CRTC it found */
 	return st;
@@ -316,12 +394,26 @@ cmd_info(struct cli *c, struct mem *m)
 	return 0;
 }
 
-int
-main(int argc, char **argv)
+/* The command line, then the board, then the checks between them. */
+static int
+load_settings(struct cli *c, int argc, char **argv, arena *board_arena)
 {
-	sig_install(); /* before the driver's threads exist: they inherit nothing to undo */
+	TRY(cli_parse(c, argc, argv));
+	if (c->board && !c->help && !c->version && c->command != CLI_CMD_HELP)
+		TRY(board_load(board_arena, c->board, c));
+	return cli_finish(c);
+}
+
+static int
+faust_main(int argc, char **argv)
+{
 	struct cli c;
-	int st = cli_parse(&c, argc, argv);
+	/* the board profile is read before the arena exists (it may size it):
+	 * into static scratch, kept for the whole run (its strings are used) */
+	static uint8_t board_scratch[64 << 10];
+	static arena board_arena;
+	arena_init(&board_arena, "board", board_scratch, sizeof(board_scratch));
+	int st = load_settings(&c, argc, argv, &board_arena);
 	if (st != 0)
 		return st;
 	if (c.version) {
@@ -337,15 +429,6 @@ main(int argc, char **argv)
 			help_usage(stdout, c.help ? c.command : c.help_command);
 		return 0;
 	}
-	/* the board profile is read before the arena exists (it may size it):
-	 * into static scratch, kept for the whole run (its strings are used) */
-	static uint8_t board_scratch[64 << 10];
-	static arena board_arena;
-	if (c.board) {
-		arena_init(&board_arena, "board", board_scratch, sizeof(board_scratch));
-		TRY(board_load(&board_arena, c.board, &c));
-	}
-	TRY(cli_finish(&c));
 	if (c.command == CLI_CMD_SETTINGS) {
 		help_settings(stdout, &c);
 		return 0;
@@ -377,5 +460,19 @@ main(int argc, char **argv)
 	mem_finish(&m);
 	if (st == FAUST_EXIT_STOPPED)
 		fprintf(stderr, "faust: stopped by %s before the work was done (exit %d)\n", sig_name(sig_stop()), st);
+	return st;
+}
+
+int
+main(int argc, char **argv)
+{
+	sig_install(); /* before the driver's threads exist: they inherit nothing to undo */
+	saved_argc = argc;
+	saved_argv = argv;
+	int st;
+	/* SIGHUP in run: everything is torn down in mirror order (the display
+	 * restored, the device and the arena released), then built again */
+	while ((st = faust_main(argc, argv)) == RUN_RELOAD)
+		;
 	return st;
 }

@@ -9,7 +9,8 @@
 # out independently, bars black, tolerance TOL per channel). Runs both
 # buffer routes on virtio-gpu (import of the scanout dma-buf, and copy) and
 # the copy route on bochs-drm (no PRIME), checks faust exits 0 on SIGTERM,
-# and runs `faust selftest` in the guest when faust has it.
+# waits for a display that is not connected at start (--wait-display) and
+# survives a hot-unplug, and runs `faust selftest` in the guest.
 # Prints "board_faust: N passed, N failed".
 set -u
 cd "$(dirname "$0")/../.."
@@ -108,11 +109,36 @@ kill -TERM $pid; wait $pid; st=$?
 sed "s/^/[hotplug] /" /tmp/hotplug.log
 echo "FAUST_STATUS hotplug $st"'
 
-# boot 2, bochs-drm (-vga std): no PRIME, so the copy route by itself; then the hot-unplug
+# No display at boot: the connector is forced off before faust starts (as a
+# monitor that is not plugged in yet); with --wait-display (the unit's)
+# faust must wait, retrying, and present once the display is there.
+wait_case='cs=$(ls /sys/class/drm/card0-*/status | head -n 1)
+echo off > $cs
+faust run --board qemu-x86_64 --present kms --fixed-time --stats-every 1 --wait-display >/tmp/wait.log 2>&1 &
+pid=$!
+wait_log() { n=0; until grep -q "$1" /tmp/wait.log || ! kill -0 $pid 2>/dev/null || [ $n -gt 600 ]; do sleep 0.2; n=$((n + 1)); done; }
+wait_log "no display yet (try 2)"
+echo detect > $cs
+wait_log " presented"
+kill -TERM $pid; wait $pid; st=$?
+sed "s/^/[wait] /" /tmp/wait.log
+echo "FAUST_STATUS wait $st"'
+
+# boot 2, bochs-drm (-vga std): no PRIME, so the copy route by itself; then
+# no display at start, then the hot-unplug
 dir=$B/faust-bochs
-tests/board/run-board --gpu std --image "$IMG" --dir "$dir" --timeout 300 "$(guest_case bochs "")
+tests/board/run-board --gpu std --image "$IMG" --dir "$dir" --timeout 420 "$(guest_case bochs "")
+$wait_case
 $hotplug_case" >"$dir.out" 2>&1
 check_case "$dir" bochs copy
+wl=$(grep '^\[wait\]' "$dir/serial.log")
+if grep -q "FAUST_STATUS wait 0" "$dir/serial.log" && echo "$wl" | grep -q "no display yet (try 1)" &&
+	echo "$wl" | grep -q "no display yet (try 2)" && echo "$wl" | grep -q '^\[wait\] faust: run: .*present: kms' &&
+	echo "$wl" | grep ' presented' | tail -n 1 | grep -qv ' 0 presented'; then
+	ok "no display at boot: faust waited ($(echo "$wl" | grep -c 'no display yet') tries), then presented and exited 0"
+else
+	bad "no display at boot"; echo "$wl" | tail -12 | sed 's/^/    /'; grep "FAUST_STATUS wait" "$dir/serial.log" | sed 's/^/    /'
+fi
 hp=$(grep '^\[hotplug\]' "$dir/serial.log")
 if grep -q "FAUST_STATUS hotplug 0" "$dir/serial.log" && echo "$hp" | grep -q "display disconnected, will retry" &&
 	echo "$hp" | grep -q "display is back"; then
