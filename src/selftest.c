@@ -128,6 +128,7 @@ case_closed_sphere(struct st_ctx *x, struct st_result *r)
 	struct render_options o = x->c->render;
 	o.accumulate = false;
 	o.russian_roulette = false;
+	o.nee = false; /* exact only when every path carries the same weight: NEE's light samples vary */
 	uint32_t n = o.width * o.height;
 	float *hdr = arena_push(&x->m->permanent, float, (size_t)n * 4);
 	double worst = 0, worst_m = 0, worst_e = 0, worst_rho = 0;
