@@ -6,7 +6,7 @@
 #   make test       lint, unit, lavapipe GPU (validation on), CLI and virtual-board tests
 #   make board-test the virtual-board (QEMU) tests alone
 #   make bench      performance figures (never part of test)
-#   make run        render the built-in Cornell box to faust.png
+#   make run        render the showcase through SVGF to faust.png
 #   make lint       cppcheck, clang-tidy, gcc -fanalyzer
 #   make fuzz       libFuzzer targets (clang)
 #   make install    PREFIX=/usr/local DESTDIR= (make uninstall: the same files removed)
@@ -168,11 +168,15 @@ bench: deps
 	$(MAKE) $(O)/faust
 	O=$(O) tools/bench
 
+# the showcase (its armadillo from Debian: tools/fetch-assets) through SVGF:
+# 24 frames of the moving scene, 2 spp, 3 bounces, light sampling
 run: deps
+	@tools/fetch-assets
 	$(MAKE) $(O)/faust
 	VK_DRIVER_FILES=$${VK_DRIVER_FILES:-/usr/share/vulkan/icd.d/lvp_icd.json} \
-	  $(O)/faust render --size 320x240 --frames 8 --accumulate --out faust.png
-	@echo "wrote faust.png"
+	  $(O)/faust render --scene scenes/showcase.scene --mode svgf --gbuffer trace --nee \
+	  --size 400x300 --spp 2 --bounces 3 --frames 24 --out faust.png
+	@echo "wrote faust.png: the showcase, SVGF over 2 spp with NEE, frame 24"
 
 # >>lint: cppcheck, clang-tidy, clang's warnings (gcc's are the build's), gcc -fanalyzer; all clean.
 # cppcheck 2.10 reads arrays passed as outputs (memcpy(dst, ...), vec3 out

@@ -149,7 +149,7 @@ cli_finish(struct cli *c)
 		c->render.history_tap = c->render.iterations;
 	c->render.device_budget = (VkDeviceSize)c->budget_mib << 20;
 	if (c->command == CLI_CMD_RENDER && c->frames == 0)
-		c->frames = 1;
+		c->frames = c->compare ? 16 : 1; /* the temporal modes want a history to show */
 	if (c->command == CLI_CMD_BENCH) {
 		c->render.count_rays = true;
 		if (c->frames == 0)

@@ -40,6 +40,7 @@ struct cli {
 	const char *scene;      /* NULL: built-in Cornell box */
 	const char *out;        /* render: output path, .png or .pfm; may hold one %d */
 	const char *view, *dump_dir; /* render --view NAME, --dump DIR (dump.h) */
+	const char *compare;    /* render --compare MODES: side by side (compare.h) */
 	const char *device;
 	uint32_t frames;
 	uint32_t arena_mib;

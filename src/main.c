@@ -5,6 +5,7 @@
 #include "board.h"
 #include "cli.h"
 #include "clock.h"
+#include "compare.h"
 #include "err.h"
 #include "gpu.h"
 #include "help.h"
@@ -83,6 +84,8 @@ static int
 cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 {
 	TRY(check_out_path(c->out));
+	if (c->compare)
+		return compare_run(c, m, g);
 	struct dump dp; /* --view, --dump */
 	TRY(dump_prepare(&dp, c->view, c->dump_dir, &c->render));
 	struct scene s;
