@@ -67,9 +67,9 @@ render_panel(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s,
 		st = renderer_read(&r, ldr ? &l : NULL, hdr ? &h : NULL);
 	for (uint32_t y = 0; st == 0 && y < o.height; y++) {
 		size_t dst = ((size_t)(y0 + y) * stride_px + x0) * 4, src = (size_t)y * o.width * 4;
-		if (ldr)
+		if (ldr && l)
 			memcpy(ldr + dst, l + src, (size_t)o.width * 4);
-		else
+		else if (hdr && h)
 			memcpy(hdr + dst, h + src, (size_t)o.width * 4 * sizeof(float));
 	}
 	renderer_destroy(&r);
@@ -116,7 +116,7 @@ compare_run(struct cli *c, struct mem *m, struct gpu *g)
 				size_t p = ((size_t)(ly + y) * cw + lx + x) * 4;
 				if (ldr)
 					memset(ldr + p, 255, 3);
-				else
+				else if (hdr)
 					hdr[p] = hdr[p + 1] = hdr[p + 2] = 1.0f;
 			}
 	}
