@@ -512,8 +512,9 @@ wait_slot(struct renderer *r, uint32_t slot)
  * a pixel costs: the last frame's average (its trace timestamps), moved
  * towards each tile's cost as the frame goes; before any frame, a bound on the segments
  * (spp x (bounces + 1), x2 with NEE) at a slow device's rate. Pixels vary
- * about the average, hence a budget of a tenth of the 2 s. */
-#define RENDER_SUBMIT_S 0.2
+ * about the average and load on a shared machine stretches a tile, hence
+ * a sixteenth of the 2 s. */
+#define RENDER_SUBMIT_S 0.125
 #define RENDER_PRIOR_CPU_S 2e-6   /* per bounded segment: lavapipe on 2 shared cores measured 1.1e-6 */
 #define RENDER_MEASURE_MIN_PX 16
 #define RENDER_PRIOR_GPU_S 1e-8   /* any GPU with ray tracing pipelines is faster than 1e8 a second */
