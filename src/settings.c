@@ -72,7 +72,7 @@ static const struct setting rows[] = {
 	/* >>SVGF */
 	{"--mode", "mode", SETTING_ENUM, OFF(render.mode), PLANNING, .names = mode_names, .def = "raw", .arg = "MODE",
 	 .help = "denoising: none, temporal accumulation, or SVGF"},
-	{"--gbuffer", "gbuffer", SETTING_ENUM, OFF(render.gbuffer), PLANNING, .names = gbuffer_names, .def = "raster",
+	{"--gbuffer", "gbuffer", SETTING_ENUM, OFF(render.gbuffer), PLANNING, .names = gbuffer_names, .def = "trace",
 	 .arg = "SOURCE", .help = "SVGF G-buffer: a raster pass, or the path tracer's primary hits"},
 	{"--iterations", "iterations", SETTING_U32, OFF(render.iterations), PLANNING, 0, SV_MAX_ITERATIONS, .def = "5",
 	 .arg = "N", .help = "SVGF a-trous iterations"},
