@@ -10,8 +10,11 @@ FO       := build/fuzz
 SAN      := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
 FCFLAGS  := -std=c11 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L -g -O1 $(SAN) -Isrc -Ishaders
 FUZZ_SRCS := arena err mesh_off mesh_obj mesh_ply mesh_order meshgen subdivide teapot \
-             scene_parse scene_anim board settings cli kms_select
+             scene_parse scene_anim
 FUZZ_OBJS := $(FUZZ_SRCS:%=$(FO)/obj/%.o)
+# the board profile parser and the settings table it reads (no Vulkan)
+BOARD_SRCS := arena err board settings cli kms_select
+BOARD_OBJS := $(BOARD_SRCS:%=$(FO)/obj/%.o)
 TARGETS  := scene off obj ply board
 
 .PHONY: all
@@ -21,7 +24,11 @@ $(FO)/obj/%.o: src/%.c
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FCFLAGS) -fsanitize=fuzzer-no-link -c -o $@ $<
 
+$(FO)/fuzz_board: tests/fuzz/fuzz_board.c $(BOARD_OBJS)
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(FCFLAGS) -fsanitize=fuzzer -o $@ $< $(BOARD_OBJS) -lm
+
 $(FO)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_mesh.h $(FUZZ_OBJS)
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FCFLAGS) -fsanitize=fuzzer -o $@ $< $(FUZZ_OBJS) -lm
-.SECONDARY: $(FUZZ_OBJS)
+.SECONDARY: $(FUZZ_OBJS) $(BOARD_OBJS)
