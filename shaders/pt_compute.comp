@@ -18,7 +18,9 @@ layout(constant_id = SC_STACK) const uint sc_stack = 80u;
 
 layout(set = 0, binding = B_BVH_NODES, std430) readonly buffer Nodes { BvhNode nodes[]; };
 layout(set = 0, binding = B_BVH_TRIS, std430) readonly buffer Tris { BvhTri tris[]; };
-layout(push_constant) uniform Push { TracePush pc; };
+// the tile this launch covers (renderer.c splits heavy frames) and the top
+// level's root; the resolve pass's ResolvePush holds bytes 0-15
+layout(push_constant) uniform Push { layout(offset = 16) TracePush pc; };
 
 const float FAR = 3.0e38; // a box distance that means "missed": above any tmax
 
@@ -188,7 +190,7 @@ bool trace_occluded(vec3 org, vec3 dir, float tmax)
 
 void main()
 {
-	uvec2 pix = gl_GlobalInvocationID.xy, size = u.size.xy;
-	if (pix.x < size.x && pix.y < size.y)
-		pt_shade_pixel(pix, size);
+	uvec2 id = gl_GlobalInvocationID.xy;
+	if (id.x < pc.tile.z && id.y < pc.tile.w)
+		pt_shade_pixel(id + pc.tile.xy, u.size.xy);
 }

@@ -212,7 +212,10 @@ F_STRUCT(ResolvePush) {
 	F_UVEC4(mode);       /* x 1 = accumulate (--accumulate), yzw 0 */
 };
 
+/* the tracer's, after ResolvePush (offset 16): a heavy frame is traced in
+ * tiles, one GPU submission each (renderer.c, >>split) */
 F_STRUCT(TracePush) {
+	F_UVEC4(tile);       /* xy the tile's first pixel, zw its size */
 	F_UVEC4(top);        /* compute tracer: x this slot's top-level root in B_BVH_NODES, yzw 0 */
 };
 
@@ -241,7 +244,7 @@ F_STRUCT(PresentPush) {
 #define SHARED_BVH_TRI_SIZE 48
 #define SHARED_RESOLVE_PUSH_SIZE 16
 #define SHARED_SVGF_PUSH_SIZE 32
-#define SHARED_TRACE_PUSH_SIZE 16
+#define SHARED_TRACE_PUSH_SIZE 32
 #define SHARED_PRESENT_PUSH_SIZE 48
 #define SHARED_TAA_PUSH_SIZE 16
 /* the GLSL layouts (std140/std430, all vec4s) are these sizes: a C struct that differs has padding or a typo */

@@ -104,6 +104,7 @@ bench_mode(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s, u
 		struct render_options o = c->render;
 		o.mode = mode;
 		o.tracer = tracers[made];
+		o.time_end = (double)(c->frames + WARMUP + FRAME_LAG) * s->time_step; /* what the loop below reaches */
 		runs[made].ms = arena_push(&m->permanent, double, (size_t)n * COLS);
 		runs[made].cpu = arena_push(&m->permanent, double, n);
 		st = renderer_create(&runs[made].r, g, m, s, &o);

@@ -138,16 +138,20 @@ pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout
 
 void
 pt_record(struct pt *p, struct gpu *g, VkCommandBuffer cmd, VkPipelineLayout layout, VkDescriptorSet set,
-	  uint32_t width, uint32_t height, uint32_t top_root)
+	  uint32_t x, uint32_t y, uint32_t w, uint32_t h, uint32_t top_root)
 {
+	const struct TracePush push = {{x, y, w, h}, {top_root, 0, 0, 0}};
 	if (p->variant.tracer == GPU_TRACER_COMPUTE) {
-		const struct TracePush push = {{top_root, 0, 0, 0}};
-		vkutil_dispatch(cmd, p->pipeline, layout, set, &push, sizeof(push), width, height);
+		vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
+		vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &set, 0, NULL);
+		vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_COMPUTE_BIT, SHARED_RESOLVE_PUSH_SIZE, sizeof(push), &push);
+		vkCmdDispatch(cmd, (w + PT_WORKGROUP_X - 1) / PT_WORKGROUP_X, (h + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y, 1);
 		return;
 	}
 	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, p->pipeline);
 	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_RAY_TRACING_KHR, layout, 0, 1, &set, 0, NULL);
-	g->vkCmdTraceRaysKHR(cmd, &p->rgen, &p->miss, &p->hit, &p->call, width, height, 1);
+	vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_RAYGEN_BIT_KHR, SHARED_RESOLVE_PUSH_SIZE, sizeof(push), &push);
+	g->vkCmdTraceRaysKHR(cmd, &p->rgen, &p->miss, &p->hit, &p->call, w, h, 1);
 }
 
 void

@@ -2,7 +2,9 @@
 # clang with -fsanitize=fuzzer,address,undefined; the parsers' src/ files
 # are compiled again with the sanitizers into build/fuzz/obj.
 #   build/fuzz/fuzz_scene build/fuzz/fuzz_off build/fuzz/fuzz_obj build/fuzz/fuzz_ply
+#   build/fuzz/fuzz_board
 # Run one: build/fuzz/fuzz_off -max_total_time=60 tests/fuzz/corpus/off
+# make fuzz-long (tools/fuzz-long): each target 10^6 runs, one after another.
 FUZZ_CC  ?= clang
 FO       := build/fuzz
 SAN      := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
@@ -10,7 +12,10 @@ FCFLAGS  := -std=c11 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L -g -O1 $(SAN) -
 FUZZ_SRCS := arena err mesh_off mesh_obj mesh_ply mesh_order meshgen subdivide teapot \
              scene_parse scene_anim
 FUZZ_OBJS := $(FUZZ_SRCS:%=$(FO)/obj/%.o)
-TARGETS  := scene off obj ply
+# the board profile parser and the settings table it reads (no Vulkan)
+BOARD_SRCS := arena err board settings cli kms_select
+BOARD_OBJS := $(BOARD_SRCS:%=$(FO)/obj/%.o)
+TARGETS  := scene off obj ply board
 
 .PHONY: all
 all: $(TARGETS:%=$(FO)/fuzz_%)
@@ -19,6 +24,11 @@ $(FO)/obj/%.o: src/%.c
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FCFLAGS) -fsanitize=fuzzer-no-link -c -o $@ $<
 
+$(FO)/fuzz_board: tests/fuzz/fuzz_board.c $(BOARD_OBJS)
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(FCFLAGS) -fsanitize=fuzzer -o $@ $< $(BOARD_OBJS) -lm
+
 $(FO)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_mesh.h $(FUZZ_OBJS)
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FCFLAGS) -fsanitize=fuzzer -o $@ $< $(FUZZ_OBJS) -lm
+.SECONDARY: $(FUZZ_OBJS) $(BOARD_OBJS)
