@@ -19,9 +19,9 @@
 	X(OK, 0, "success")                                                  \
 	X(FAIL, 1, "a self-test or check failed")                            \
 	X(USAGE, 2, "bad command line")                                      \
-	X(INPUT, 3, "bad input file (scene, mesh, board profile)")           \
+	X(INPUT, 3, "bad input file (scene, mesh, board): missing, unreadable, a directory or malformed") \
 	X(VULKAN, 4, "a Vulkan call failed")                                 \
-	X(MEMORY, 5, "arena or device memory budget too small")              \
+	X(MEMORY, 5, "arena or device memory too small (the message names the option)") \
 	X(NO_DEVICE, 6, "no Vulkan device can run faust")                    \
 	X(DISPLAY, 7, "no usable display")                                   \
 	X(VALIDATION, 8, "the validation layer reported an error")           \
