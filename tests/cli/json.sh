@@ -41,15 +41,15 @@ check_json dump-index "$T/dump/index.json" "len(d) == 26 and d[0]['frame'] == 0 
 
 # a malformed sidecar in the accuracy directory: named, then ignored
 mkdir -p "$T/sw"
-"$F" reference --size $Q --spp 4 --bounces 4 --out "$T/sw/reference.pfm" 2>/dev/null
+"$F" reference --size 8x6 --spp 4 --bounces 4 --out "$T/sw/reference.pfm" 2>/dev/null
 printf '{"scene": "builtin:cornell",\n "frame": 0,\n}\n' >"$T/sw/reference.pfm.json"
-"$F" accuracy --size $Q --spp 1 --bounces 2 --nee 0 --mode raw --frames 2 --out "$T/sw" 2>"$T/err"; rc=$?
+"$F" accuracy --size 8x6 --spp 1 --bounces 2 --nee 0 --mode raw --frames 2 --out "$T/sw" 2>"$T/err"; rc=$?
 if [ $rc -eq 0 ] && grep -q "reference.pfm.json:3: a trailing comma" "$T/err" && grep -q 'rendering it again' "$T/err" &&
 	! grep -q reusing "$T/err"; then ok malformed-sidecar-refused; else no malformed-sidecar-refused "exit $rc: $(cat "$T/err")"; fi
 check_json accuracy-json "$T/sw/accuracy.json" "len(d['configs']) == 1 and d['configs'][0]['mode'] == 'raw'"
 check_json rewritten-sidecar "$T/sw/reference.pfm.json" "d['frame'] == 0 and d['spp'] == 1024"
 # the sidecar this run wrote is reused next time
-"$F" accuracy --size $Q --spp 1 --bounces 2 --nee 0 --mode raw --frames 2 --out "$T/sw" 2>"$T/err"
+"$F" accuracy --size 8x6 --spp 1 --bounces 2 --nee 0 --mode raw --frames 2 --out "$T/sw" 2>"$T/err"
 if grep -q reusing "$T/err"; then ok good-sidecar-reused; else no good-sidecar-reused "$(cat "$T/err")"; fi
 
 echo "json: $pass passed, $fail failed"

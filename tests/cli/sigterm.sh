@@ -15,12 +15,12 @@ pass=0; fail=0
 ok() { pass=$((pass + 1)); echo "PASS $1"; }
 no() { fail=$((fail + 1)); echo "FAIL $1: $2"; }
 now() { date +%s.%N; }
-# latency NAME WANT_CODE command...: signal 4 s in (well into the first frame)
+# latency NAME WANT_CODE command...: signal 3 s in (into the first frame)
 latency() {
 	name=$1 want=$2; shift 2
 	env -u FAUST_VALIDATE "$@" >"$T/out" 2>"$T/err" &
 	pid=$!
-	sleep 4
+	sleep 3
 	t0=$(now)
 	kill -TERM $pid
 	wait $pid; rc=$?
