@@ -207,7 +207,8 @@ help_man(FILE *out)
 		fputs("\n", out);
 	}
 	fputs(".SH SIGNALS\n"
-	      "SIGINT and SIGTERM stop faust: it finishes the frame in flight, restores the display and exits 0.\n"
+	      "SIGINT and SIGTERM stop faust between GPU submissions: \\fBrun\\fR restores the display and exits 0, "
+	      "the other commands leave every output file either complete or untouched and exit 10.\n"
 	      "SIGHUP makes \\fBrun\\fR read its board profile again and restart its renderer and display in the "
 	      "same process (a profile that does not parse is reported and the running one kept).\n"
 	      ".SH EXIT STATUS\n",
