@@ -8,7 +8,7 @@
 
 layout(local_size_x = PT_WORKGROUP_X, local_size_y = PT_WORKGROUP_Y) in;
 layout(set = 0, binding = B_FRAME, std140) uniform Frame { FrameUniforms u; };
-layout(set = 0, binding = B_RADIANCE, rgba32f) uniform readonly image2D radiance_in;
+layout(set = 0, binding = B_RESOLVE_IN, rgba32f) uniform readonly image2D radiance_in;
 layout(set = 0, binding = B_ACCUM, rgba32f) uniform image2D accum;
 layout(set = 0, binding = B_ACCUM_C, rgba32f) uniform image2D accum_c;
 layout(set = 0, binding = B_OUTPUT, rgba8) uniform writeonly image2D output_ldr;

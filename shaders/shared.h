@@ -69,8 +69,9 @@
 #define B_RADIANCE_IND 16 /* rgba32f: --split-lighting's indirect channel (unsplit: B_RADIANCE's image again, unwritten) */
 #define B_GB_DM 17      /* rgba32f: with SC_GBUFFER, raygen writes the G-buffer's depth/motion (SV_B_GB_DM) */
 #define B_GB_NI 18      /* rgba32f: with SC_GBUFFER, the normal/instance image (SV_B_GB_NI) */
+#define B_RESOLVE_IN 19 /* rgba32f: what resolve reads: B_RADIANCE's image (raw), else the remodulated result */
 /* new bindings go here, then B_COUNT = the last + 1 */
-#define B_COUNT 19
+#define B_COUNT 20
 
 F_STRUCT(FrameUniforms) {
 	F_MAT4(view);
@@ -124,7 +125,7 @@ F_STRUCT(LightTri) {
 #define GB_ALBEDO_MIN 0.001   /* demodulation divides by max(albedo, this) */
 
 #define SV_B_FRAME 0        /* FrameUniforms */
-#define SV_B_RADIANCE 1     /* rgba32f: this frame's (demodulated) radiance; remodulate writes it */
+#define SV_B_RADIANCE 1     /* rgba32f: this frame's (demodulated) radiance, the temporal pass's input */
 #define SV_B_GB_DM 2        /* rgba32f G-buffer, this frame: x linear depth, y fwidth(depth), zw motion (px) */
 #define SV_B_GB_NI 3        /* rgba32f G-buffer, this frame: xyz world normal, w mesh id + 1 (0 = sky) */
 #define SV_B_GB_DM_PREV 4   /* the same, previous frame */

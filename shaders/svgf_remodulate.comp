@@ -1,7 +1,7 @@
 #version 460
 // svgf_remodulate.comp: the filtered illumination times the G-buffer albedo
-// plus the emission of the visible surface, back into the radiance image
-// that resolve tonemaps. The exact inverse of pt.rgen's demodulation.
+// plus the emission of the visible surface, into the ping image that
+// resolve tonemaps (the one the filter does not read last). The exact inverse of pt.rgen's demodulation.
 // With SV_FLAG_SPLIT (--split-lighting) the illumination is the sum of the
 // direct (SV_B_IN) and indirect (SV_B_IN2) channels, filtered apart.
 #extension GL_GOOGLE_include_directive : require
@@ -12,7 +12,7 @@ layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
 layout(set = 0, binding = SV_B_IN2, rgba32f) uniform readonly image2D in2_img;
 layout(set = 0, binding = SV_B_ALBEDO, rgba16f) uniform readonly image2D albedo;
 layout(set = 0, binding = SV_B_EMISSION, rgba16f) uniform readonly image2D emission;
-layout(set = 0, binding = SV_B_RADIANCE, rgba32f) uniform writeonly image2D radiance;
+layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
 
 void main()
 {
@@ -26,5 +26,5 @@ void main()
 		c = max(imageLoad(albedo, pix).rgb, vec3(GB_ALBEDO_MIN)) * c + imageLoad(emission, pix).rgb;
 	if (!finite3(c))
 		c = vec3(0.0);
-	imageStore(radiance, pix, vec4(c, 1.0));
+	imageStore(out_img, pix, vec4(c, 1.0));
 }

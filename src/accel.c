@@ -137,6 +137,8 @@ accel_plan(struct accel *ac, struct gpu *g, struct gpumem *m, arena *a, const st
 	TRY(gpumem_buffer(m, "AS build scratch", GPUMEM_PASS_SCRATCH, ac->scratch_size,
 			  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT, 0,
 			  VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, &ac->scratch));
+	/* BLAS builds at upload, TLAS builds at the start of a frame */
+	gpumem_use(m, ac->scratch, GPUMEM_AT_UPLOAD | GPUMEM_AT_TLAS, GPUMEM_AT_UPLOAD | GPUMEM_AT_TLAS, false);
 	return 0;
 }
 

@@ -43,10 +43,17 @@ gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, ui
 		snprintf(name, sizeof(name), "G-buffer normal/id [%u]", f);
 		TRY(gpumem_image(m, name, GPUMEM_PASS_GBUFFER, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, att, &gb->ni[f]));
 	}
+	/* this frame's surface: written by the raster pass or the path tracer,
+	 * read by demodulation and remodulation */
+	const uint32_t written = gb->traced ? GPUMEM_AT_TRACE : GPUMEM_AT_GBUFFER;
+	gpumem_use(m, gb->albedo, written, GPUMEM_AT_TRACE | GPUMEM_AT_REMODULATE, false);
+	gpumem_use(m, gb->emission, written, GPUMEM_AT_TRACE | GPUMEM_AT_REMODULATE, false);
 	if (gb->traced)
 		return 0; /* pt.rgen writes the images: no raster, no depth buffer */
-	return gpumem_image(m, "G-buffer depth D32", GPUMEM_PASS_GBUFFER, VK_FORMAT_D32_SFLOAT, w, h,
-			    VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, &gb->depth);
+	TRY(gpumem_image(m, "G-buffer depth D32", GPUMEM_PASS_GBUFFER, VK_FORMAT_D32_SFLOAT, w, h,
+			 VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, &gb->depth));
+	gpumem_use(m, gb->depth, GPUMEM_AT_GBUFFER, GPUMEM_AT_GBUFFER, false);
+	return 0;
 }
 
 static int

@@ -97,6 +97,8 @@ geom_plan(struct geom *g, struct gpumem *m, arena *a, const struct scene *s, boo
 			  &g->materials));
 	TRY(gpumem_buffer(m, "geometry staging", GPUMEM_PASS_UNIFORM, 2 * vbytes + ibytes + mbytes,
 			  VK_BUFFER_USAGE_TRANSFER_SRC_BIT, hv, 0, &g->staging));
+	/* uploads end before the first frame: its memory serves the frames' images */
+	gpumem_use(m, g->staging, GPUMEM_AT_UPLOAD, GPUMEM_AT_UPLOAD, false);
 	/* >>NEE */
 	if (nee)
 		TRY(lights_build(g, a, s));

@@ -217,6 +217,13 @@ create_instance(struct gpu *g, bool validate, bool display)
 			  VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
 	mci.pfnUserCallback = on_debug_message;
 	mci.pUserData = g;
+	/* synchronization validation too: the memory plan aliases images, and
+	 * a missing barrier between two owners of the same memory is a hazard
+	 * only it reports */
+	static const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+	VkValidationFeaturesEXT vf = {VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT, &mci};
+	vf.enabledValidationFeatureCount = ARRAY_SIZE(enables);
+	vf.pEnabledValidationFeatures = enables;
 
 	VkInstanceCreateInfo ci = {VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
 	ci.pApplicationInfo = &app;
@@ -227,7 +234,7 @@ create_instance(struct gpu *g, bool validate, bool display)
 					"(Debian: vulkan-validationlayers)");
 		ci.enabledLayerCount = 1;
 		ci.ppEnabledLayerNames = layers;
-		ci.pNext = &mci; /* also covers vkCreateInstance itself */
+		ci.pNext = &vf; /* the messenger also covers vkCreateInstance itself */
 	}
 	/* only when presenting could use them: a driver that opens the DRM
 	 * primary node for VK_KHR_display may take DRM master from --present kms */

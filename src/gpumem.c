@@ -16,6 +16,17 @@ gpumem_pass_name(uint32_t pass)
 	return pass < ARRAY_SIZE(names) ? names[pass] : "?";
 }
 
+const char *
+gpumem_step_name(uint32_t step)
+{
+	static const char *const names[] = {
+#define X(id, text) [GPUMEM_STEP_##id] = text,
+		GPUMEM_STEP_LIST(X)
+#undef X
+	};
+	return step < ARRAY_SIZE(names) ? names[step] : "?";
+}
+
 void
 gpumem_init(struct gpumem *m, struct gpu *g, arena *a, uint32_t max_resources)
 {
@@ -23,6 +34,45 @@ gpumem_init(struct gpumem *m, struct gpu *g, arena *a, uint32_t max_resources)
 	m->g = g;
 	m->cap = max_resources;
 	m->res = arena_push(a, struct gpumem_res, max_resources);
+	m->order = arena_push(a, uint32_t, max_resources);
+}
+
+void
+gpumem_why(struct gpumem *m, uint32_t id, const char *why)
+{
+	m->res[id].why = why;
+}
+
+void
+gpumem_use(struct gpumem *m, uint32_t id, uint32_t writes, uint32_t reads, bool across)
+{
+	struct gpumem_res *r = &m->res[id];
+	r->writes = writes;
+	r->reads = reads;
+	uint32_t all = writes | reads;
+	r->frames = across || all == 0 || m->no_sharing;
+	r->first = 0;
+	r->last = GPUMEM_STEP_COUNT - 1;
+	r->enter = GPUMEM_STEP_COUNT;
+	if (r->frames)
+		return;
+	while (!(all & (1u << r->first)))
+		r->first++;
+	while (!(all & (1u << r->last)))
+		r->last--;
+	/* used at upload and in every frame (the AS scratch): each frame takes
+	 * the memory over at its first step in the frame */
+	for (uint32_t s = GPUMEM_STEP_UPLOAD + 1; s < GPUMEM_STEP_COUNT && r->enter == GPUMEM_STEP_COUNT; s++)
+		if (all & (1u << s))
+			r->enter = s;
+}
+
+bool
+gpumem_overlap(const struct gpumem_res *a, const struct gpumem_res *b)
+{
+	if (a->frames || b->frames)
+		return true;
+	return a->first <= b->last && b->first <= a->last;
 }
 
 /* A new entry in the plan, or NULL (after a message) when it cannot take one. */
@@ -42,6 +92,9 @@ new_res(struct gpumem *m, const char *name, uint32_t pass, uint32_t *id)
 	memset(r, 0, sizeof(*r));
 	strncpy(r->name, name, sizeof(r->name) - 1);
 	r->pass = pass;
+	r->frames = true; /* until gpumem_use says otherwise */
+	r->last = GPUMEM_STEP_COUNT - 1;
+	r->enter = GPUMEM_STEP_COUNT;
 	return r;
 }
 
@@ -114,14 +167,44 @@ align_up(VkDeviceSize x, VkDeviceSize a)
 	return (x + a - 1) / a * a;
 }
 
+/* Lowest offset >= base (aligned to al) where r fits beside the resources
+ * already placed (placed[0..n)) that are live in a step r is live in. */
+static VkDeviceSize
+first_fit(const struct gpumem *m, const struct gpumem_res *r, VkDeviceSize size, const uint32_t *placed, uint32_t n,
+	  VkDeviceSize base, VkDeviceSize al, VkDeviceSize gran)
+{
+	VkDeviceSize at = align_up(base, al);
+	for (;;) {
+		/* the nearest end among what is in the way; none: it fits here */
+		VkDeviceSize next = UINT64_MAX;
+		for (uint32_t k = 0; k < n; k++) {
+			const struct gpumem_res *q = &m->res[placed[k]];
+			VkDeviceSize qend = align_up(q->offset + q->req.size, gran);
+			if (gpumem_overlap(r, q) && q->offset < at + size && at < qend && qend < next)
+				next = qend;
+		}
+		if (next == UINT64_MAX)
+			return at;
+		at = align_up(next, al);
+	}
+}
+
 void
 gpumem_layout(struct gpumem *m)
 {
-	/* Buffers first, then images, in each type's block: linear and
-	 * optimal resources then meet at one place only, which is aligned to
-	 * bufferImageGranularity (Vulkan spec, "Buffer-Image Granularity"). */
+	/* Across-frame resources first: buffers, then images, in each type's
+	 * block: linear and optimal resources then meet at one place only,
+	 * which is aligned to bufferImageGranularity (Vulkan spec,
+	 * "Buffer-Image Granularity"). Then the per-frame resources, largest
+	 * first, each at the lowest offset where nothing live in its steps
+	 * lies; every one of them starts and ends on a granularity boundary,
+	 * so a buffer and an image that are live together never share a page. */
 	VkDeviceSize gran = m->g->props.limits.bufferImageGranularity;
+	if (gran == 0)
+		gran = 1;
 	m->block_count = 0;
+	for (uint32_t i = 0; i < m->count; i++)
+		m->res[i].shared = false;
 	for (uint32_t t = 0; t < m->g->mem_props.memoryTypeCount; t++) {
 		struct gpumem_block b = {.type = t, .smallest = UINT64_MAX};
 		VkDeviceSize at = 0;
@@ -129,7 +212,7 @@ gpumem_layout(struct gpumem *m)
 			bool first = true;
 			for (uint32_t i = 0; i < m->count; i++) {
 				struct gpumem_res *r = &m->res[i];
-				if (r->type != t || r->is_image != (pass_images == 1))
+				if (r->type != t || !r->frames || r->is_image != (pass_images == 1))
 					continue;
 				VkDeviceSize al = r->req.alignment;
 				if (first && pass_images == 1 && at > 0 && gran > al)
@@ -138,19 +221,104 @@ gpumem_layout(struct gpumem *m)
 				at = align_up(at, al);
 				r->offset = at;
 				at += r->req.size;
-				b.used += r->req.size;
-				b.resources++;
-				if (r->req.size < b.smallest)
-					b.smallest = r->req.size;
-				if (r->req.size > b.largest)
-					b.largest = r->req.size;
 			}
+		}
+		/* per-frame resources, by size, largest first (stable: by index) */
+		uint32_t n = 0;
+		for (uint32_t i = 0; i < m->count; i++) {
+			const struct gpumem_res *r = &m->res[i];
+			if (r->type != t || r->frames)
+				continue;
+			uint32_t k = n++;
+			while (k > 0 && m->res[m->order[k - 1]].req.size < r->req.size) {
+				m->order[k] = m->order[k - 1];
+				k--;
+			}
+			m->order[k] = i;
+		}
+		VkDeviceSize base = n ? align_up(at, gran) : at, end = at;
+		for (uint32_t k = 0; k < n; k++) {
+			struct gpumem_res *r = &m->res[m->order[k]];
+			VkDeviceSize al = r->req.alignment > gran ? r->req.alignment : gran;
+			r->offset = first_fit(m, r, r->req.size, m->order, k, base, al, gran);
+			if (r->offset + r->req.size > end)
+				end = r->offset + r->req.size;
+		}
+		for (uint32_t k = 0; k < n; k++)
+			for (uint32_t j = k + 1; j < n; j++) {
+				struct gpumem_res *a = &m->res[m->order[k]], *c = &m->res[m->order[j]];
+				if (a->offset < c->offset + c->req.size && c->offset < a->offset + a->req.size)
+					a->shared = c->shared = true;
+			}
+		for (uint32_t i = 0; i < m->count; i++) {
+			const struct gpumem_res *r = &m->res[i];
+			if (r->type != t)
+				continue;
+			b.used += r->req.size;
+			b.resources++;
+			if (r->req.size < b.smallest)
+				b.smallest = r->req.size;
+			if (r->req.size > b.largest)
+				b.largest = r->req.size;
 		}
 		if (b.resources == 0)
 			continue;
-		b.size = at;
+		for (uint32_t s = 0; s < GPUMEM_STEP_COUNT; s++) {
+			VkDeviceSize live = 0;
+			for (uint32_t i = 0; i < m->count; i++) {
+				const struct gpumem_res *r = &m->res[i];
+				if (r->type == t && (r->frames || (r->first <= s && s <= r->last)))
+					live += r->req.size;
+			}
+			if (live > b.peak)
+				b.peak = live;
+		}
+		b.size = end;
 		m->blocks[m->block_count++] = b;
 	}
+}
+
+void
+gpumem_acquire(struct gpumem *m, VkCommandBuffer cmd, uint32_t step)
+{
+	VkImageMemoryBarrier ib[32];
+	uint32_t n = 0;
+	bool buffers = false;
+	for (uint32_t i = 0; i < m->count; i++) {
+		const struct gpumem_res *r = &m->res[i];
+		if (!r->shared || r->enter != step)
+			continue;
+		if (!r->is_image) {
+			buffers = true;
+			continue;
+		}
+		if (r->format == VK_FORMAT_D32_SFLOAT || r->format == VK_FORMAT_D16_UNORM)
+			continue; /* the render pass starts it from UNDEFINED */
+		if (n == ARRAY_SIZE(ib)) {
+			vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0,
+					     0, NULL, 0, NULL, n, ib);
+			n = 0;
+		}
+		VkImageMemoryBarrier *b = &ib[n++];
+		*b = (VkImageMemoryBarrier){VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
+		/* whatever used this memory before (this frame or the last) is done
+		 * with it; the old contents are garbage, so UNDEFINED */
+		b->srcAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
+		b->dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
+		b->oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+		b->newLayout = VK_IMAGE_LAYOUT_GENERAL;
+		b->srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+		b->dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+		b->image = r->image;
+		b->subresourceRange = (VkImageSubresourceRange){VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+	}
+	if (n == 0 && !buffers)
+		return;
+	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
+	mb.srcAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
+	mb.dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
+	vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0,
+			     buffers ? 1 : 0, &mb, 0, NULL, n, ib);
 }
 
 int

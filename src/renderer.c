@@ -42,6 +42,8 @@ plan_create(struct renderer *r)
 	arena *a = &r->mem->permanent;
 	gpumem_init(&r->gm, g, a, 256);
 	r->gm.budget = r->o.device_budget;
+	/* the test hook and --view/--dump read the filter's images after the frame */
+	r->gm.no_sharing = r->o.svgf_test_input || r->o.svgf_readback;
 	TRY(geom_plan(&r->geo, &r->gm, a, r->scene, r->o.nee && r->features.emissive));
 	TRY(accel_plan(&r->ac, g, &r->gm, a, &r->geo, r->features.anything_moving, r->o.tlas_update));
 	TRY(pt_plan(&r->pt, g, &r->gm));
@@ -58,13 +60,21 @@ plan_create(struct renderer *r)
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 	TRY(gpumem_image(&r->gm, "radiance", GPUMEM_PASS_PT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h,
 			 st | (r->o.svgf_test_input ? VK_IMAGE_USAGE_TRANSFER_DST_BIT : 0), &r->radiance));
+	bool filtered = r->o.mode != SVGF_MODE_RAW;
+	r->resolve_in = filtered ? r->sv.ch[0].remod : r->radiance;
+	gpumem_use(&r->gm, r->radiance, GPUMEM_AT_TRACE,
+		   filtered ? GPUMEM_AT_TEMPORAL : GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT, false);
 	r->radiance_ind = r->radiance;
-	if (split_lighting(r))
+	if (split_lighting(r)) {
 		TRY(gpumem_image(&r->gm, "radiance indirect", GPUMEM_PASS_PT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, st,
 				 &r->radiance_ind));
+		gpumem_use(&r->gm, r->radiance_ind, GPUMEM_AT_TRACE, GPUMEM_AT_TEMPORAL, false);
+	}
 	TRY(gpumem_image(&r->gm, "resolved", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, st,
 			 &r->resolved));
 	TRY(gpumem_image(&r->gm, "output", GPUMEM_PASS_OUTPUT, VK_FORMAT_R8G8B8A8_UNORM, w, h, st, &r->output));
+	gpumem_use(&r->gm, r->resolved, GPUMEM_AT_RESOLVE, GPUMEM_AT_OUTPUT, false);
+	gpumem_use(&r->gm, r->output, GPUMEM_AT_RESOLVE, GPUMEM_AT_OUTPUT, false);
 	/* accumulation only when asked: no resources for disabled passes */
 	uint32_t aw = r->o.accumulate ? w : 1, ah = r->o.accumulate ? h : 1;
 	TRY(gpumem_image(&r->gm, "accumulation sum", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, aw, ah, st,
@@ -186,7 +196,8 @@ upload_create(struct renderer *r)
 	accel_build_blas(&r->ac, r->g, &r->gm, &r->geo, cmd);
 	for (uint32_t i = 0; i < r->gm.count; i++) {
 		struct gpumem_res *res = gpumem_get(&r->gm, i);
-		if (res->is_image && res->format != VK_FORMAT_D32_SFLOAT) /* depth: the render pass's */
+		/* depth: the render pass's; shared images: gpumem_acquire's, every frame */
+		if (res->is_image && res->format != VK_FORMAT_D32_SFLOAT && !res->shared)
 			image_barrier(cmd, res->image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL);
 	}
 	return gpu_end_once(r->g, r->cmd_pool, cmd);
@@ -217,6 +228,7 @@ descriptors_create(struct renderer *r)
 		[B_RADIANCE_IND] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 		[B_GB_DM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 		[B_GB_NI] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+		[B_RESOLVE_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	};
 	VkDescriptorSetLayoutBinding b[B_COUNT];
 	for (uint32_t i = 0; i < B_COUNT; i++)
@@ -277,6 +289,7 @@ descriptors_create(struct renderer *r)
 			[B_GB_ALBEDO] = r->gb.albedo, [B_GB_EMISSION] = r->gb.emission,
 			[B_LIGHTS] = r->geo.lights, [B_RADIANCE_IND] = r->radiance_ind,
 			[B_GB_DM] = r->gb.dm[f], [B_GB_NI] = r->gb.ni[f],
+			[B_RESOLVE_IN] = r->resolve_in,
 		};
 		for (uint32_t i = 0; i < B_COUNT; i++) {
 			w[i] = (VkWriteDescriptorSet){VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
@@ -524,15 +537,18 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	vkCmdResetQueryPool(cmd, r->queries, q0, TIMESTAMPS_PER_SLOT);
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, r->queries, q0);
 
+	gpumem_acquire(&r->gm, cmd, GPUMEM_STEP_TLAS);
 	accel_record_tlas(&r->ac, g, &r->gm, &r->geo, slot, t, cmd);
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR, r->queries,
 			    q0 + 1 + RENDER_TIMER_TLAS);
 
+	gpumem_acquire(&r->gm, cmd, GPUMEM_STEP_GBUFFER);
 	gbuffer_record(&r->gb, cmd, slot, r->scene); /* >>SVGF */
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_ALL_GRAPHICS_BIT, r->queries, q0 + 1 + RENDER_TIMER_GBUFFER);
 
 	/* the previous frame's resolve may still read the radiance image */
 	compute_to_compute(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR);
+	gpumem_acquire(&r->gm, cmd, GPUMEM_STEP_TRACE);
 	if (r->sv.test_map)
 		svgf_record_test_upload(&r->sv, &r->gm, cmd, r->radiance);
 	else
@@ -545,6 +561,7 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	const uint32_t sv_ts[SVGF_TIMER_COUNT] = {q0 + 1 + RENDER_TIMER_TEMPORAL, q0 + 1 + RENDER_TIMER_VARIANCE,
 						  q0 + 1 + RENDER_TIMER_ATROUS, q0 + 1 + RENDER_TIMER_REMODULATE};
 	svgf_record(&r->sv, cmd, slot, r->queries, sv_ts);
+	gpumem_acquire(&r->gm, cmd, GPUMEM_STEP_RESOLVE);
 	compute_to_compute(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->resolve_pipeline);
 	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->layout, 0, 1, &r->sets[slot], 0, NULL);
@@ -613,7 +630,7 @@ renderer_read(struct renderer *r, const uint8_t **ldr, const float **hdr)
 int
 renderer_read_radiance(struct renderer *r, const float **hdr)
 {
-	TRY(read_images(r, UINT32_MAX, r->radiance));
+	TRY(read_images(r, UINT32_MAX, r->resolve_in));
 	*hdr = gpumem_get(&r->gm, r->readback_hdr)->map;
 	return 0;
 }

@@ -80,6 +80,7 @@ struct renderer {
 	/* images and buffers (gpumem ids) */
 	uint32_t radiance, accum, accum_c, resolved, output;
 	uint32_t radiance_ind;    /* --split-lighting's indirect channel; unsplit: radiance (bound, never written) */
+	uint32_t resolve_in;      /* what resolve reads: radiance (raw), the remodulated ping (SVGF modes) */
 	uint32_t readback_ldr, readback_hdr;
 	uint32_t present_copy;    /* display-sized XRGB8888 words; UINT32_MAX when not presenting */
 	uint32_t uniforms[FRAME_LAG];
@@ -111,8 +112,9 @@ int renderer_frame(struct renderer *r, double t, double prev_t);
 /* Waits for all frames, copies the output to host memory: rgba8 (w*h*4)
  * and/or linear rgba32f (w*h*4 floats). Either may be NULL. */
 int renderer_read(struct renderer *r, const uint8_t **ldr, const float **hdr);
-/* The path tracer's own output of the last frame (rgba32f), before any
- * accumulation or filtering: tests and references sum it on the host. */
+/* The last frame's radiance before accumulation (rgba32f): raw, the path
+ * tracer's own output; SVGF modes, the remodulated filter output. Tests
+ * and references sum it on the host. */
 int renderer_read_radiance(struct renderer *r, const float **hdr);
 void renderer_destroy(struct renderer *r);
 /* memreport: the plan step alone. Declares every resource (buffers and

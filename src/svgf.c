@@ -35,6 +35,23 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[0]));
 	snprintf(name, sizeof(name), "SVGF pong%s", suffix);
 	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[1]));
+	/* temporal writes ping[1]; the variance pass ping[0]; a-trous k
+	 * ping[(k+1)%2]; remodulate reads the last one and writes the other,
+	 * which resolve reads (channel 0) */
+	bool svgf = s->o.mode == SVGF_MODE_SVGF;
+	uint32_t fin = svgf ? s->o.iterations % 2 : 1;
+	ch->final_ping = ch->ping[fin];
+	ch->remod = ch->ping[fin ^ 1u];
+	uint32_t wr[2] = {svgf ? GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS : 0,
+			  GPUMEM_AT_TEMPORAL | (svgf ? GPUMEM_AT_ATROUS : 0)};
+	uint32_t rd[2] = {svgf ? GPUMEM_AT_ATROUS : 0, svgf ? GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS : 0};
+	rd[fin] |= GPUMEM_AT_REMODULATE;
+	if (c == SVGF_CHANNEL_DIRECT) {
+		wr[fin ^ 1u] |= GPUMEM_AT_REMODULATE;
+		rd[fin ^ 1u] |= GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT;
+	}
+	for (uint32_t k = 0; k < 2; k++)
+		gpumem_use(m, ch->ping[k], wr[k], rd[k], false);
 	if (s->o.readback) {
 		snprintf(name, sizeof(name), "SVGF input copy%s", suffix);
 		TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
@@ -71,6 +88,7 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 	const VkFormat f32 = VK_FORMAT_R32G32B32A32_SFLOAT;
 	TRY(gpumem_image(m, "SVGF geometry", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->geo));
+	gpumem_use(m, s->geo, GPUMEM_AT_TEMPORAL, GPUMEM_AT_ATROUS, false);
 	if (!o->test_input && !o->readback)
 		return 0;
 	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
@@ -109,7 +127,7 @@ step_io(const struct svgf_channel *ch, uint32_t step, uint32_t *in, uint32_t *ou
 		*out = ch->ping[0];
 	} else if (step == SVGF_STEP_REMODULATE) {
 		*in = ch->final_ping;
-		*out = ch->ping[0];
+		*out = ch->remod;
 	} else {
 		uint32_t k = step - SVGF_STEP_ATROUS0;
 		*in = ch->ping[k % 2];
@@ -211,16 +229,8 @@ svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffe
 {
 	if (s->o.mode == SVGF_MODE_RAW)
 		return 0;
-	/* every channel's final image first: channel 0's sets bind channel 1's (SV_B_IN2) */
-	for (uint32_t c = 0; c < s->channels; c++) {
-		struct svgf_channel *ch = &s->ch[c];
-		/* temporal writes ping[1]; the variance pass ping[0]; a-trous k ping[(k+1)%2] */
-		if (s->o.mode == SVGF_MODE_TEMPORAL)
-			ch->final_ping = ch->ping[1];
-		else
-			ch->final_ping = ch->ping[s->o.iterations % 2];
-		ch->radiance = radiance[c];
-	}
+	for (uint32_t c = 0; c < s->channels; c++)
+		s->ch[c].radiance = radiance[c];
 	if (s->o.test_input)
 		s->test_map = gpumem_get(m, s->test_staging)->map;
 	s->gm = m;
@@ -316,6 +326,7 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	uint32_t n = s->channels;
 	for (uint32_t c = 0; s->o.readback && c < n; c++)
 		snapshot(s, s->gm, cmd, ch[c].radiance, ch[c].snap_in);
+	gpumem_acquire(s->gm, cmd, GPUMEM_STEP_TEMPORAL);
 	/* each pass once per channel, channels between one pair of barriers
 	 * (they share only the read-only G-buffer; channel 0 writes SV_B_GEO).
 	 * p.z, p.w: sigma_z, sigma_l; q.z: sigma_n's bits (the shader squares
@@ -330,12 +341,15 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_TEMPORAL]);
 	if (svgf) {
+		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_VARIANCE);
 		compute_barrier(cmd);
 		p.q[0] = 0;
 		for (uint32_t c = 0; c < n; c++)
 			dispatch(s, cmd, s->variance, ch[c].sets[slot][SVGF_STEP_VARIANCE], &p);
 	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_VARIANCE]);
+	if (svgf)
+		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_ATROUS);
 	for (uint32_t k = 0; svgf && k < s->o.iterations; k++) {
 		compute_barrier(cmd);
 		p.q[0] = k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0;
@@ -346,6 +360,7 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 			snapshot(s, s->gm, cmd, ch[0].ping[(k + 1) % 2], s->snap_iter);
 	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_ATROUS]);
+	gpumem_acquire(s->gm, cmd, GPUMEM_STEP_REMODULATE);
 	compute_barrier(cmd);
 	p.q[0] = (s->o.test_input ? 0 : SV_FLAG_REMODULATE) | (n > 1 ? SV_FLAG_SPLIT : 0);
 	p.q[1] = 0;
