@@ -1,7 +1,7 @@
 #version 460
 // svgf_remodulate.comp: the filtered illumination times the G-buffer albedo
-// plus the emission of the visible surface, into the ping image that
-// resolve tonemaps (the one the filter does not read last). The exact inverse of pt.rgen's demodulation.
+// plus the emission of the visible surface, into the image resolve
+// tonemaps. The exact inverse of pt.rgen's demodulation.
 // With SV_FLAG_SPLIT (--split-lighting) the illumination is the sum of the
 // direct (SV_B_IN) and indirect (SV_B_IN2) channels, filtered apart.
 #extension GL_GOOGLE_include_directive : require

@@ -61,7 +61,7 @@ plan_create(struct renderer *r)
 	TRY(gpumem_image(&r->gm, "radiance", GPUMEM_PASS_PT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h,
 			 st | (r->o.svgf_test_input ? VK_IMAGE_USAGE_TRANSFER_DST_BIT : 0), &r->radiance));
 	bool filtered = r->o.mode != SVGF_MODE_RAW;
-	r->resolve_in = filtered ? r->sv.ch[0].remod : r->radiance;
+	r->resolve_in = filtered ? r->sv.remodulated : r->radiance;
 	gpumem_use(&r->gm, r->radiance, GPUMEM_AT_TRACE,
 		   filtered ? GPUMEM_AT_TEMPORAL : GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT, false);
 	r->radiance_ind = r->radiance;

@@ -36,20 +36,14 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	snprintf(name, sizeof(name), "SVGF pong%s", suffix);
 	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[1]));
 	/* temporal writes ping[1]; the variance pass ping[0]; a-trous k
-	 * ping[(k+1)%2]; remodulate reads the last one and writes the other,
-	 * which resolve reads (channel 0) */
+	 * ping[(k+1)%2]; remodulate reads the last one */
 	bool svgf = s->o.mode == SVGF_MODE_SVGF;
 	uint32_t fin = svgf ? s->o.iterations % 2 : 1;
 	ch->final_ping = ch->ping[fin];
-	ch->remod = ch->ping[fin ^ 1u];
 	uint32_t wr[2] = {svgf ? GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS : 0,
 			  GPUMEM_AT_TEMPORAL | (svgf ? GPUMEM_AT_ATROUS : 0)};
 	uint32_t rd[2] = {svgf ? GPUMEM_AT_ATROUS : 0, svgf ? GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS : 0};
 	rd[fin] |= GPUMEM_AT_REMODULATE;
-	if (c == SVGF_CHANNEL_DIRECT) {
-		wr[fin ^ 1u] |= GPUMEM_AT_REMODULATE;
-		rd[fin ^ 1u] |= GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT;
-	}
 	for (uint32_t k = 0; k < 2; k++)
 		gpumem_use(m, ch->ping[k], wr[k], rd[k], false);
 	if (s->o.readback) {
@@ -89,6 +83,10 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 	const VkFormat f32 = VK_FORMAT_R32G32B32A32_SFLOAT;
 	TRY(gpumem_image(m, "SVGF geometry", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->geo));
 	gpumem_use(m, s->geo, GPUMEM_AT_TEMPORAL, GPUMEM_AT_ATROUS, false);
+	/* its own image, not the path tracer's: the radiance is dead after the
+	 * temporal pass, and the plan gives its memory to whatever fits there */
+	TRY(gpumem_image(m, "remodulated", GPUMEM_PASS_OUTPUT, f32, w, h, st, &s->remodulated));
+	gpumem_use(m, s->remodulated, GPUMEM_AT_REMODULATE, GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT, false);
 	if (!o->test_input && !o->readback)
 		return 0;
 	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
@@ -117,7 +115,7 @@ static const VkDescriptorType binding_types[SV_B_COUNT] = {
 
 /* What each step of a channel reads as SV_B_IN and writes as SV_B_OUT. */
 static void
-step_io(const struct svgf_channel *ch, uint32_t step, uint32_t *in, uint32_t *out)
+step_io(const struct svgf_channel *ch, uint32_t remodulated, uint32_t step, uint32_t *in, uint32_t *out)
 {
 	if (step == SVGF_STEP_TEMPORAL) {
 		*in = ch->ping[0];
@@ -127,7 +125,7 @@ step_io(const struct svgf_channel *ch, uint32_t step, uint32_t *in, uint32_t *ou
 		*out = ch->ping[0];
 	} else if (step == SVGF_STEP_REMODULATE) {
 		*in = ch->final_ping;
-		*out = ch->remod;
+		*out = remodulated;
 	} else {
 		uint32_t k = step - SVGF_STEP_ATROUS0;
 		*in = ch->ping[k % 2];
@@ -147,7 +145,7 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 		uint32_t p = (f + 1) % FRAME_LAG; /* the previous frame's slot */
 		for (uint32_t step = 0; step < SVGF_STEP_COUNT; step++) {
 			uint32_t in, out;
-			step_io(ch, step, &in, &out);
+			step_io(ch, s->remodulated, step, &in, &out);
 			const uint32_t res_of[SV_B_COUNT] = {
 				[SV_B_FRAME] = uniforms[f],     [SV_B_RADIANCE] = ch->radiance,
 				[SV_B_GB_DM] = gb->dm[f],       [SV_B_GB_NI] = gb->ni[f],

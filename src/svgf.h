@@ -8,8 +8,8 @@
  *   variance    7x7 bilateral estimate where history < 4 frames (svgf mode)
  *   a-trous     `iterations` edge-avoiding wavelet steps 1, 2, 4, ...
  *               (svgf mode); iteration `history_tap` feeds the next frame
- *   remodulate  albedo * filtered + emission into the other ping image
- *               (ch[0].remod), which resolve tonemaps
+ *   remodulate  albedo * filtered + emission into the remodulated image,
+ *               which resolve tonemaps
  * Raw mode plans nothing and records only its timestamps.
  * Split lighting (o.split, --split-lighting; Schied et al. 2017 filter
  * direct and indirect apart): two channels, each with its own histories,
@@ -72,7 +72,6 @@ struct svgf_channel {
 	uint32_t snap_in;        /* gpumem id (o.readback): this frame's filter input */
 	uint32_t radiance;       /* gpumem id of the renderer's image the channel reads (SV_B_RADIANCE) */
 	uint32_t final_ping;     /* ping image remodulate reads */
-	uint32_t remod;          /* the other ping: remodulate writes it, resolve reads channel 0's */
 	VkDescriptorSet sets[FRAME_LAG][SVGF_STEP_COUNT];
 };
 
@@ -82,6 +81,7 @@ struct svgf {
 	uint32_t channels;                                 /* 1, or 2 with o.split */
 	struct svgf_channel ch[SVGF_MAX_CHANNELS];
 	uint32_t geo;                                      /* gpumem id: packed normal and depth (SV_B_GEO) */
+	uint32_t remodulated;                              /* gpumem id: remodulate's output, resolve's input */
 	uint32_t test_staging, test_readback;              /* gpumem ids, test hook; readback also with o.readback */
 	uint32_t snap_iter;          /* gpumem id (o.readback): channel 0 after iteration snap_iteration */
 	struct gpumem *gm;           /* the renderer's, from svgf_create (snapshots) */
@@ -95,7 +95,7 @@ struct svgf {
 
 int svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h);
 /* radiance[c]: the renderer's image channel c reads (gpumem ids);
- * remodulate writes the result into ch[0].remod. */
+ * remodulate writes the result into s->remodulated. */
 int svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
 		const uint32_t radiance[SVGF_MAX_CHANNELS], const uint32_t uniforms[FRAME_LAG]);
 /* Test hook: records the upload of test_map into the radiance image, in
