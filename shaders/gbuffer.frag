@@ -4,6 +4,7 @@
 // previous frame (pixels), albedo and front-side emission of the surface.
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
+#include "gbuffer_pack.glsl"
 
 layout(constant_id = 0) const bool sc_moving = true;
 
@@ -19,10 +20,13 @@ layout(location = 4) in vec4 v_prev_clip;
 layout(location = 5) flat in vec3 v_ng;
 layout(location = 6) flat in uint v_inst;
 
-layout(location = 0) out vec4 o_dm;
-layout(location = 1) out vec4 o_ni;
-layout(location = 2) out vec4 o_albedo;
-layout(location = 3) out vec4 o_emission;
+// the attachments in gbuffer.c's order (GB_ATT_*)
+layout(location = 0) out float o_depth;
+layout(location = 1) out vec2 o_normal;
+layout(location = 2) out uint o_id;
+layout(location = 3) out vec4 o_gm;
+layout(location = 4) out vec4 o_albedo;
+layout(location = 5) out vec4 o_emission;
 
 void main()
 {
@@ -40,8 +44,10 @@ void main()
 		vec2 prev = v_prev_clip.xy / v_prev_clip.w;
 		mv = (prev - cur) * 0.5 * vec2(u.size.xy);
 	}
-	o_dm = vec4(v_depth, fwidth(v_depth), mv);
-	o_ni = vec4(ns, float(v_inst + 1u));
+	o_depth = v_depth;
+	o_normal = oct_encode(ns);
+	o_id = v_inst + 1u;
+	o_gm = gm_pack(fwidth(v_depth), mv);
 	MaterialData m = materials[instances[v_inst].info.x];
 	o_albedo = vec4(m.albedo.rgb, 1.0);
 	o_emission = vec4(front ? min(m.emission.rgb, vec3(65504.0)) : vec3(0.0), 1.0);

@@ -17,6 +17,7 @@
 #define PT_SHADE_GLSL
 
 #include "pt_surface.glsl"
+#include "gbuffer_pack.glsl"
 
 layout(constant_id = SC_MIRRORS) const bool sc_mirrors = true;
 layout(constant_id = SC_EMISSIVE) const bool sc_emissive = true;
@@ -33,10 +34,12 @@ layout(set = 0, binding = B_RADIANCE_IND, rgba32f) uniform writeonly image2D rad
 layout(set = 0, binding = B_STATS, std430) buffer Stats { uint stats[]; };
 // >>SVGF: the G-buffer's surface at this pixel: raster at the same pixel
 // centre, or (sc_gbuffer) written here from the primary hit
-layout(set = 0, binding = B_GB_ALBEDO, rgba16f) uniform image2D gb_albedo;
+layout(set = 0, binding = B_GB_ALBEDO, rgba8) uniform image2D gb_albedo;
 layout(set = 0, binding = B_GB_EMISSION, rgba16f) uniform image2D gb_emission;
-layout(set = 0, binding = B_GB_DM, rgba32f) uniform writeonly image2D gb_dm;
-layout(set = 0, binding = B_GB_NI, rgba32f) uniform writeonly image2D gb_ni;
+layout(set = 0, binding = B_GB_DEPTH, r32f) uniform writeonly image2D gb_depth;
+layout(set = 0, binding = B_GB_NORMAL, rg16_snorm) uniform writeonly image2D gb_normal;
+layout(set = 0, binding = B_GB_ID) uniform writeonly uimage2D gb_id; // r16ui or r32ui (gbuffer.h)
+layout(set = 0, binding = B_GB_GM, rgba16f) uniform writeonly image2D gb_gm;
 // >>NEE: light sampling reads the emissive triangles in world space
 layout(set = 0, binding = B_LIGHTS, std430) readonly buffer Lights { LightHeader light_header; LightTri lights[]; };
 
@@ -123,8 +126,10 @@ void write_gbuffer(uvec2 pix, uvec2 size, vec3 org, vec3 dir, HitPayload hit)
 	ivec2 q = ivec2(pix);
 	if (hit.pos_t.w < 0.0) {
 		// the raster pass's clear values: background
-		imageStore(gb_dm, q, vec4(0.0));
-		imageStore(gb_ni, q, vec4(0.0));
+		imageStore(gb_depth, q, vec4(0.0));
+		imageStore(gb_normal, q, vec4(0.0));
+		imageStore(gb_id, q, uvec4(0u));
+		imageStore(gb_gm, q, vec4(0.0));
 		imageStore(gb_albedo, q, vec4(0.0));
 		imageStore(gb_emission, q, vec4(0.0));
 		return;
@@ -149,8 +154,10 @@ void write_gbuffer(uvec2 pix, uvec2 size, vec3 org, vec3 dir, HitPayload hit)
 		prev = (inst.prev_model * (inverse(inst.model) * vec4(x, 1.0))).xyz;
 	vec4 cc = u.view_proj * vec4(x, 1.0), pc = u.prev_view_proj * vec4(prev, 1.0);
 	vec2 mv = (pc.xy / pc.w - cc.xy / cc.w) * 0.5 * vec2(size);
-	imageStore(gb_dm, q, vec4(z, grad, mv));
-	imageStore(gb_ni, q, vec4(ns, float(id + 1u)));
+	imageStore(gb_depth, q, vec4(z));
+	imageStore(gb_normal, q, vec4(oct_encode(ns), 0.0, 0.0));
+	imageStore(gb_id, q, uvec4(id + 1u));
+	imageStore(gb_gm, q, gm_pack(grad, mv));
 	imageStore(gb_albedo, q, vec4(m.albedo.rgb, 1.0));
 	imageStore(gb_emission, q, vec4(front ? min(m.emission.rgb, vec3(65504.0)) : vec3(0.0), 1.0));
 }
@@ -289,7 +296,7 @@ void pt_shade_pixel(uvec2 pix, uvec2 size)
 	vec3 result = sum / float(spp);
 	if ((u.size.z & FRAME_FLAG_DEMODULATE) != 0u) {
 		// >>SVGF: illumination only; svgf_remodulate.comp inverts this exactly
-		// the rgba16f values remodulation reads (with sc_gbuffer this
+		// the rgba8 and rgba16f values remodulation reads (with sc_gbuffer this
 		// invocation's own stores: program order makes them visible)
 		vec3 e = imageLoad(gb_emission, ivec2(pix)).rgb;
 		vec3 a = max(imageLoad(gb_albedo, ivec2(pix)).rgb, vec3(GB_ALBEDO_MIN));

@@ -63,15 +63,17 @@
 #define B_OUTPUT 10     /* rgba8: tonemapped, sRGB-encoded result */
 #define B_RESOLVED 11   /* rgba32f: linear result (accumulated mean or this frame) */
 #define B_STATS 12      /* uint[4]: x rays traced this frame (with SC_COUNT_RAYS) */
-#define B_GB_ALBEDO 13  /* rgba16f: G-buffer albedo of the visible surface (demodulation) */
+#define B_GB_ALBEDO 13  /* rgba8: G-buffer albedo of the visible surface (demodulation) */
 #define B_GB_EMISSION 14 /* rgba16f: G-buffer emission of the visible surface */
 #define B_LIGHTS 15     /* >>NEE: LightHeader then LightTri[] (a one-entry placeholder without --nee) */
 #define B_RADIANCE_IND 16 /* rgba32f: --split-lighting's indirect channel (unsplit: B_RADIANCE's image again, unwritten) */
-#define B_GB_DM 17      /* rgba32f: with SC_GBUFFER, raygen writes the G-buffer's depth/motion (SV_B_GB_DM) */
-#define B_GB_NI 18      /* rgba32f: with SC_GBUFFER, the normal/instance image (SV_B_GB_NI) */
+#define B_GB_DEPTH 17   /* r32f: with SC_GBUFFER, raygen writes the G-buffer's linear depth (SV_B_GB_DEPTH) */
+#define B_GB_NORMAL 18  /* rg16_snorm: with SC_GBUFFER, the octahedral normal (SV_B_GB_NORMAL) */
 #define B_RESOLVE_IN 19 /* rgba32f: what resolve reads: B_RADIANCE's image (raw), else the remodulated result */
+#define B_GB_ID 20      /* r16ui/r32ui: with SC_GBUFFER, instance + 1 (SV_B_GB_ID) */
+#define B_GB_GM 21      /* rgba16f: with SC_GBUFFER, depth gradient and motion (SV_B_GB_GM) */
 /* new bindings go here, then B_COUNT = the last + 1 */
-#define B_COUNT 20
+#define B_COUNT 22
 
 F_STRUCT(FrameUniforms) {
 	F_MAT4(view);
@@ -126,21 +128,24 @@ F_STRUCT(LightTri) {
 
 #define SV_B_FRAME 0        /* FrameUniforms */
 #define SV_B_RADIANCE 1     /* rgba32f: this frame's (demodulated) radiance, the temporal pass's input */
-#define SV_B_GB_DM 2        /* rgba32f G-buffer, this frame: x linear depth, y fwidth(depth), zw motion (px) */
-#define SV_B_GB_NI 3        /* rgba32f G-buffer, this frame: xyz world normal, w mesh id + 1 (0 = sky) */
-#define SV_B_GB_DM_PREV 4   /* the same, previous frame */
-#define SV_B_GB_NI_PREV 5
+#define SV_B_GB_DEPTH 2     /* r32f G-buffer, this frame: linear depth (0 = sky) */
+#define SV_B_GB_NORMAL 3    /* rg16_snorm G-buffer, this frame: octahedral world shading normal */
+#define SV_B_GB_DEPTH_PREV 4 /* the same, previous frame */
+#define SV_B_GB_NORMAL_PREV 5
 #define SV_B_HIST_PREV 6    /* rgba32f colour history, previous frame */
 #define SV_B_HIST_CUR 7     /* rgba32f colour history, this frame */
 #define SV_B_MOM_PREV 8     /* rgba32f moments: x mean luminance, y EMA variance, z history length */
 #define SV_B_MOM_CUR 9
 #define SV_B_IN 10          /* rgba32f rgb colour, a variance: the pass's input */
 #define SV_B_OUT 11         /* rgba32f: the pass's output */
-#define SV_B_ALBEDO 12      /* rgba16f G-buffer albedo */
+#define SV_B_ALBEDO 12      /* rgba8 G-buffer albedo */
 #define SV_B_EMISSION 13    /* rgba16f G-buffer emission */
 #define SV_B_GEO 14         /* rgba32f, this frame: xyz world normal, w linear depth; 0 = sky (temporal writes it for a-trous: one load a tap) */
 #define SV_B_IN2 15         /* rgba32f: remodulate with SV_FLAG_SPLIT: the indirect channel's filtered result */
-#define SV_B_COUNT 16
+#define SV_B_GB_ID 16       /* r16ui/r32ui G-buffer, this frame: instance + 1 (0 = sky) */
+#define SV_B_GB_ID_PREV 17  /* the same, previous frame */
+#define SV_B_GB_GM 18       /* rgba16f G-buffer, this frame only: x fwidth(depth), yz motion (px) */
+#define SV_B_COUNT 19
 #define SV_MAX_HISTORY 32.0   /* history length cap: alpha never falls below 1/32 */
 #define SV_SPATIAL_HISTORY 4.0 /* below this many frames, variance is estimated spatially (7x7) */
 #define SV_SIGMA_N 128.0      /* normal edge-stopping exponent (Schied et al. 2017); normal_weight() squares 7 times */

@@ -13,7 +13,7 @@
 #include "shared.h"
 #include "svgf_common.glsl"
 
-layout(set = 0, binding = SV_B_GB_DM, rgba32f) uniform readonly image2D gb_dm;
+layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
 layout(set = 0, binding = SV_B_GEO, rgba32f) uniform readonly image2D geo;
 layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
@@ -34,7 +34,7 @@ void main()
 	vec4 ni = imageLoad(geo, pix); // xyz normal, w depth; 0: sky
 	vec4 o = c;
 	if (ni != vec4(0.0)) {
-		vec4 dm = imageLoad(gb_dm, pix);
+		float grad = imageLoad(gb_gm, pix).x;
 		// 3x3 Gaussian (1/4, 1/8, 1/16) of the variance
 		float vf = 0.0, vw = 0.0;
 		[[unroll]] for (int dy = -1; dy <= 1; dy++)
@@ -52,7 +52,7 @@ void main()
 		float lc = luminance(c.rgb);
 		int step = int(pc.q.y);
 		// depth_sigma(z, grad, step * r) = a r + b for the taps' radii r
-		float za = pc.p.z * dm.y * float(step), zb = 1e-3 * abs(dm.x) + 1e-20;
+		float za = pc.p.z * grad * float(step), zb = 1e-3 * abs(ni.w) + 1e-20;
 		const float radius[6] = float[6](0.0, 1.0, 1.4142135623730951, 2.0, 2.23606797749979, 2.8284271247461903);
 		float inv_z[6];
 		[[unroll]] for (int r = 1; r < 6; r++)

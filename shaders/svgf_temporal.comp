@@ -4,14 +4,19 @@
 // moments: the EMA form of Welford's algorithm (mean and variance about the
 // running mean), so a bright, quiet signal keeps its variance in fp32.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_image_load_formatted : require // the id image: r16ui or r32ui
 #include "shared.h"
 #include "svgf_common.glsl"
+#include "gbuffer_pack.glsl"
 
 layout(set = 0, binding = SV_B_RADIANCE, rgba32f) uniform readonly image2D radiance;
-layout(set = 0, binding = SV_B_GB_DM, rgba32f) uniform readonly image2D gb_dm;
-layout(set = 0, binding = SV_B_GB_NI, rgba32f) uniform readonly image2D gb_ni;
-layout(set = 0, binding = SV_B_GB_DM_PREV, rgba32f) uniform readonly image2D gb_dm_prev;
-layout(set = 0, binding = SV_B_GB_NI_PREV, rgba32f) uniform readonly image2D gb_ni_prev;
+layout(set = 0, binding = SV_B_GB_DEPTH, r32f) uniform readonly image2D gb_depth;
+layout(set = 0, binding = SV_B_GB_NORMAL, rg16_snorm) uniform readonly image2D gb_normal;
+layout(set = 0, binding = SV_B_GB_ID) uniform readonly uimage2D gb_id;
+layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
+layout(set = 0, binding = SV_B_GB_DEPTH_PREV, r32f) uniform readonly image2D gb_depth_prev;
+layout(set = 0, binding = SV_B_GB_NORMAL_PREV, rg16_snorm) uniform readonly image2D gb_normal_prev;
+layout(set = 0, binding = SV_B_GB_ID_PREV) uniform readonly uimage2D gb_id_prev;
 layout(set = 0, binding = SV_B_HIST_PREV, rgba32f) uniform readonly image2D hist_prev;
 layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform writeonly image2D hist_cur;
 layout(set = 0, binding = SV_B_MOM_PREV, rgba32f) uniform readonly image2D mom_prev;
@@ -25,18 +30,18 @@ vec3 load_radiance(ivec2 q)
 	return finite3(x) ? x : vec3(0.0); // a NaN or Inf sample would stay in the history forever
 }
 
-// Is the previous frame's pixel t the same surface as this pixel?
-bool consistent(ivec2 t, vec4 dm, vec4 ni)
+// Is the previous frame's pixel t the same surface as this pixel (depth z,
+// its gradient grad, normal n, instance id)?
+bool consistent(ivec2 t, float z, float grad, vec3 n, uint id)
 {
 	if (!inside(t))
 		return false;
-	vec4 pni = imageLoad(gb_ni_prev, t);
-	if (pni.w != ni.w)
+	if (imageLoad(gb_id_prev, t).x != id)
 		return false; // another instance, or the background
-	if (dot(pni.xyz, ni.xyz) < 0.9)
+	if (dot(oct_decode(imageLoad(gb_normal_prev, t).xy), n) < 0.9)
 		return false; // ~25 degrees
-	float pz = imageLoad(gb_dm_prev, t).x;
-	return abs(pz - dm.x) <= 3.0 * dm.y + 0.01 * dm.x;
+	float pz = imageLoad(gb_depth_prev, t).x;
+	return abs(pz - z) <= 3.0 * grad + 0.01 * z;
 }
 
 void main()
@@ -60,21 +65,23 @@ void main()
 	float lx = luminance(x);
 	if (nmax > 0.0 && lx > SV_FIREFLY_K * nmax)
 		x *= SV_FIREFLY_K * nmax / lx;
-	vec4 dm = imageLoad(gb_dm, pix);
-	vec4 ni = imageLoad(gb_ni, pix);
+	float z = imageLoad(gb_depth, pix).x;
+	vec4 gm = imageLoad(gb_gm, pix); // x depth gradient, yz motion
+	uint id = imageLoad(gb_id, pix).x;
+	vec3 n = oct_decode(imageLoad(gb_normal, pix).xy);
 	float lum = luminance(x);
 
 	vec3 pc_ = vec3(0.0);
 	vec3 pm = vec3(0.0); // mean, variance, history length
 	float wsum = 0.0;
-	if ((pc.q.x & SV_FLAG_HISTORY) != 0u && ni.w > 0.0 && finite4(dm)) {
-		vec2 prev = vec2(pix) + 0.5 + dm.zw - 0.5; // previous position, in texel-centre units
+	if ((pc.q.x & SV_FLAG_HISTORY) != 0u && id != 0u && finite4(gm) && !isnan(z) && !isinf(z)) {
+		vec2 prev = vec2(pix) + 0.5 + gm.yz - 0.5; // previous position, in texel-centre units
 		ivec2 b = ivec2(floor(prev));
 		vec2 f = prev - vec2(b);
 		for (int i = 0; i < 4; i++) {
 			ivec2 o = ivec2(i & 1, i >> 1);
 			float w = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
-			if (w <= 0.0 || !consistent(b + o, dm, ni))
+			if (w <= 0.0 || !consistent(b + o, z, gm.x, n, id))
 				continue;
 			vec3 hc = imageLoad(hist_prev, b + o).rgb;
 			vec3 hm = imageLoad(mom_prev, b + o).xyz;
@@ -93,7 +100,7 @@ void main()
 			for (int dy = -1; dy <= 1; dy++)
 				for (int dx = -1; dx <= 1; dx++) {
 					ivec2 t = c + ivec2(dx, dy);
-					if (!consistent(t, dm, ni))
+					if (!consistent(t, z, gm.x, n, id))
 						continue;
 					vec3 hc = imageLoad(hist_prev, t).rgb;
 					vec3 hm = imageLoad(mom_prev, t).xyz;
@@ -124,7 +131,7 @@ void main()
 	}
 	imageStore(out_img, pix, vec4(c, m.y));
 	if ((pc.q.x & SV_FLAG_NO_GEO) == 0u)
-		imageStore(geo, pix, ni.w != 0.0 ? vec4(ni.xyz, dm.x) : vec4(0.0));
+		imageStore(geo, pix, id != 0u ? vec4(n, z) : vec4(0.0));
 	imageStore(mom_cur, pix, vec4(m, 0.0));
 	if ((pc.q.x & SV_FLAG_WRITE_HIST) != 0u)
 		imageStore(hist_cur, pix, vec4(c, 0.0));

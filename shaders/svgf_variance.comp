@@ -8,8 +8,9 @@
 #include "shared.h"
 #include "svgf_common.glsl"
 
-layout(set = 0, binding = SV_B_GB_DM, rgba32f) uniform readonly image2D gb_dm;
-layout(set = 0, binding = SV_B_GB_NI, rgba32f) uniform readonly image2D gb_ni;
+// the temporal pass's decoded G-buffer: xyz normal, w depth; 0 = sky
+layout(set = 0, binding = SV_B_GEO, rgba32f) uniform readonly image2D geo;
+layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
 layout(set = 0, binding = SV_B_MOM_CUR, rgba32f) uniform readonly image2D mom;
 layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
@@ -21,12 +22,12 @@ void main()
 		return;
 	vec4 c = imageLoad(in_img, pix);
 	vec4 m = imageLoad(mom, pix);
-	vec4 ni = imageLoad(gb_ni, pix);
-	if (m.z >= SV_SPATIAL_HISTORY || ni.w == 0.0) {
+	vec4 ni = imageLoad(geo, pix);
+	if (m.z >= SV_SPATIAL_HISTORY || ni == vec4(0.0)) {
 		imageStore(out_img, pix, finite4(c) ? c : vec4(0.0));
 		return;
 	}
-	vec4 dm = imageLoad(gb_dm, pix);
+	float z = ni.w, grad = imageLoad(gb_gm, pix).x;
 	vec3 sc = vec3(0.0);
 	float sw = 0.0, s1 = 0.0, s2 = 0.0;
 	for (int dy = -3; dy <= 3; dy++)
@@ -34,14 +35,14 @@ void main()
 			ivec2 q = pix + ivec2(dx, dy);
 			if (!inside(q))
 				continue;
-			vec4 nq = imageLoad(gb_ni, q);
-			float zq = imageLoad(gb_dm, q).x;
+			vec4 nq = imageLoad(geo, q);
+			float zq = nq.w;
 			vec4 cq = imageLoad(in_img, q);
 			vec4 mq = imageLoad(mom, q);
 			if (!finite4(cq) || !finite4(mq))
 				continue;
 			float dist = length(vec2(dx, dy));
-			float wz = exp(-abs(dm.x - zq) / depth_sigma(dm.x, dm.y, dist));
+			float wz = exp(-abs(z - zq) / depth_sigma(z, grad, dist));
 			float wn = normal_weight(ni.xyz, nq.xyz);
 			float w = (dx == 0 && dy == 0) ? 1.0 : wz * wn;
 			float d = mq.x - m.x;

@@ -3,6 +3,7 @@
 
 #include "err.h"
 #include "image.h"
+#include "pack.h"
 #include "shared.h"
 
 #include <errno.h>
@@ -60,29 +61,76 @@ dump_prepare(struct dump *d, const char *view, const char *dir, struct render_op
 	return 0;
 }
 
-static float
-half_to_float(uint16_t h)
-{
-	uint32_t e = (h >> 10) & 31u, m = h & 1023u;
-	float v = e == 0 ? ldexpf((float)m, -24) : e == 31 ? (m ? NAN : INFINITY) : ldexpf((float)(m | 1024u), (int)e - 25);
-	return (h & 0x8000u) ? -v : v;
-}
-
 int
 dump_read_image(struct renderer *r, uint32_t image, float *out)
 {
 	const float *p;
 	TRY(renderer_read(r, NULL, NULL));
 	TRY(svgf_read(&r->sv, r->g, &r->gm, r->cmd_pool, image, &p));
-	size_t n = (size_t)r->o.width * r->o.height * 4;
-	if (gpumem_get(&r->gm, image)->format == VK_FORMAT_R16G16B16A16_SFLOAT) {
-		const uint16_t *hp = (const uint16_t *)(const void *)p;
-		for (size_t i = 0; i < n; i++)
-			out[i] = half_to_float(hp[i]);
-	} else {
-		memcpy(out, p, n * sizeof(float));
+	size_t n = (size_t)r->o.width * r->o.height;
+	const void *raw = p;
+	const uint16_t *h = raw;
+	const int16_t *sn = raw;
+	const uint32_t *u32 = raw;
+	const uint8_t *u8 = raw;
+	for (size_t i = 0; i < n; i++) {
+		float *o = &out[i * 4];
+		switch (gpumem_get(&r->gm, image)->format) {
+		case VK_FORMAT_R16G16B16A16_SFLOAT:
+			for (size_t k = 0; k < 4; k++)
+				o[k] = pack_half_to_float(h[i * 4 + k]);
+			break;
+		case VK_FORMAT_R32_SFLOAT:
+			o[0] = p[i];
+			o[1] = o[2] = o[3] = 0.0f;
+			break;
+		case VK_FORMAT_R16G16_SNORM: {
+			const float e[2] = {pack_snorm16_to_float(sn[i * 2]), pack_snorm16_to_float(sn[i * 2 + 1])};
+			pack_oct_decode(e, o);
+			o[3] = 0.0f;
+			break;
+		}
+		case VK_FORMAT_R16_UINT:
+			o[0] = (float)h[i];
+			o[1] = o[2] = o[3] = 0.0f;
+			break;
+		case VK_FORMAT_R32_UINT:
+			o[0] = (float)u32[i];
+			o[1] = o[2] = o[3] = 0.0f;
+			break;
+		case VK_FORMAT_R8G8B8A8_UNORM:
+			for (size_t k = 0; k < 4; k++)
+				o[k] = (float)u8[i * 4 + k] / 255.0f;
+			break;
+		default: /* rgba32f */
+			memcpy(o, &p[i * 4], 4 * sizeof(float));
+			break;
+		}
 	}
 	return 0;
+}
+
+int
+dump_read_gbuffer(struct renderer *r, float *dm, float *ni)
+{
+	uint32_t s = (uint32_t)((r->frame - 1) % FRAME_LAG);
+	size_t n = (size_t)r->o.width * r->o.height;
+	arena_temp t = arena_temp_begin(&r->mem->permanent);
+	float *a = arena_push(&r->mem->permanent, float, n * 4);
+	int st = dump_read_image(r, r->gb.depth[s], dm);
+	if (st == 0)
+		st = dump_read_image(r, r->gb.gm, a);
+	for (size_t i = 0; st == 0 && i < n; i++)
+		memcpy(&dm[i * 4 + 1], &a[i * 4], 3 * sizeof(float));
+	if (st == 0)
+		st = dump_read_image(r, r->gb.id[s], a);
+	/* the normals as the filter decoded them (exactly what it weighs with) */
+	if (st == 0)
+		st = dump_read_image(r, r->sv.geo, ni);
+	for (size_t i = 0; st == 0 && i < n; i++)
+		ni[i * 4 + 3] = a[i * 4];
+	arena_temp_end(t);
+	return st;
 }
 
 static uint32_t
@@ -136,8 +184,6 @@ source(struct renderer *r, uint32_t b, uint32_t c)
 	const struct svgf_channel *ch = &r->sv.ch[c];
 	switch (b) {
 	case DB_INPUT: return ch->snap_in;
-	case DB_DEPTH: case DB_MOTION: return r->gb.dm[s];
-	case DB_NORMAL: case DB_ID: return r->gb.ni[s];
 	case DB_ALBEDO: return r->gb.albedo;
 	case DB_EMISSION: return r->gb.emission;
 	case DB_MOMENTS: return ch->mom[s];
@@ -145,6 +191,18 @@ source(struct renderer *r, uint32_t b, uint32_t c)
 	case DB_FILTERED: return ch->final_ping;
 	default: return r->resolve_in;
 	}
+}
+
+/* Buffer b of channel c into img (w*h*4 floats): the G-buffer's in the
+ * layouts of dump_read_gbuffer (scratch: w*h*4 floats). */
+static int
+read_buffer(struct renderer *r, uint32_t b, uint32_t c, float *img, float *scratch)
+{
+	if (b == DB_DEPTH || b == DB_MOTION)
+		return dump_read_gbuffer(r, img, scratch);
+	if (b == DB_NORMAL || b == DB_ID)
+		return dump_read_gbuffer(r, scratch, img);
+	return dump_read_image(r, source(r, b, c), img);
 }
 
 int
@@ -163,6 +221,7 @@ dump_frame(struct dump *d, struct renderer *r, struct mem *m, uint32_t frame)
 	size_t n = (size_t)r->o.width * r->o.height;
 	arena_temp t = arena_temp_begin(&m->permanent);
 	float *img = arena_push(&m->permanent, float, n * 4);
+	float *scratch = arena_push(&m->permanent, float, n * 4);
 	float *rgb = arena_push(&m->permanent, float, n * 3);
 	int st = 0;
 	bool split = r->sv.channels > 1;
@@ -177,7 +236,7 @@ dump_frame(struct dump *d, struct renderer *r, struct mem *m, uint32_t frame)
 			if (st == 0)
 				memcpy(img, hdr, n * 4 * sizeof(float));
 		} else {
-			st = dump_read_image(r, source(r, b, c), img);
+			st = read_buffer(r, b, c, img, scratch);
 		}
 		if (st != 0)
 			break;
@@ -209,13 +268,13 @@ int
 dump_write_view(struct dump *d, struct renderer *r, struct mem *m, const char *path)
 {
 	size_t n = (size_t)r->o.width * r->o.height;
-	uint32_t s = last_slot(r), image;
+	uint32_t s = last_slot(r), image = UINT32_MAX, gb = DB_N;
 	int c[3] = {0, 1, 2};
 	switch (d->view) {
-	case DUMP_VIEW_MOTION: image = r->gb.dm[s]; c[0] = 2; c[1] = 3; c[2] = -1; break;
-	case DUMP_VIEW_DEPTH: image = r->gb.dm[s]; c[1] = c[2] = 0; break;
-	case DUMP_VIEW_NORMAL: image = r->gb.ni[s]; break;
-	case DUMP_VIEW_ID: image = r->gb.ni[s]; c[0] = c[1] = c[2] = 3; break;
+	case DUMP_VIEW_MOTION: gb = DB_MOTION; c[0] = 2; c[1] = 3; c[2] = -1; break;
+	case DUMP_VIEW_DEPTH: gb = DB_DEPTH; c[1] = c[2] = 0; break;
+	case DUMP_VIEW_NORMAL: gb = DB_NORMAL; break;
+	case DUMP_VIEW_ID: gb = DB_ID; c[0] = c[1] = c[2] = 3; break;
 	case DUMP_VIEW_ALBEDO: image = r->gb.albedo; break;
 	/* --split-lighting: the direct channel's (dump_view_help) */
 	case DUMP_VIEW_VARIANCE: image = r->sv.ch[0].mom[s]; c[0] = c[1] = c[2] = 1; break;
@@ -225,7 +284,13 @@ dump_write_view(struct dump *d, struct renderer *r, struct mem *m, const char *p
 	arena_temp t = arena_temp_begin(&m->permanent);
 	float *img = arena_push(&m->permanent, float, n * 4);
 	float *rgb = arena_push(&m->permanent, float, n * 3);
-	int st = dump_read_image(r, image, img);
+	int st;
+	if (gb != DB_N) {
+		float *scratch = arena_push(&m->permanent, float, n * 4);
+		st = read_buffer(r, gb, 0, img, scratch);
+	} else {
+		st = dump_read_image(r, image, img);
+	}
 	if (st == 0)
 		pick(img, rgb, n, c[0], c[1], c[2]);
 	size_t len = strlen(path);

@@ -55,8 +55,15 @@ int dump_write_view(struct dump *d, struct renderer *r, struct mem *m, const cha
 /* Closes index.json. Returns 0 or FAUST_EXIT_IO. */
 int dump_finish(struct dump *d);
 
-/* Image (a gpumem id, rgba32f or rgba16f, r->o.width x height) of the last
- * frame into out (w*h*4 floats); needs svgf readback or the test hook. */
+/* Image (a gpumem id, r->o.width x height, any of the G-buffer's and the
+ * filter's formats) of the last frame into out (w*h*4 floats: normals
+ * decoded to xyz, ids and one-channel images in x); needs svgf readback or
+ * the test hook. */
 int dump_read_image(struct renderer *r, uint32_t image, float *out);
+/* The last frame's G-buffer in two w*h*4 float images: dm = linear depth,
+ * its fwidth, motion x, y (px); ni = the normal as the filter decoded it
+ * (0 for sky), instance + 1. Needs a temporal or svgf mode with readback
+ * or the test hook. */
+int dump_read_gbuffer(struct renderer *r, float *dm, float *ni);
 
 #endif

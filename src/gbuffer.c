@@ -7,60 +7,92 @@
 
 #include <string.h>
 
-#define GB_COLOR_COUNT 4
+/* The raster pass's colour attachments, in gbuffer.frag's output order. */
+enum { GB_ATT_DEPTH, GB_ATT_NORMAL, GB_ATT_ID, GB_ATT_GM, GB_ATT_ALBEDO, GB_ATT_EMISSION, GB_COLOR_COUNT };
+
+/* What each G-buffer image must hold decides its format (memreport shows why). */
+#define GB_WHY_DEPTH "linear depth: the 1% reprojection test and the 1e-3 a-trous floor at 1000 units need fp32"
+#define GB_WHY_NORMAL "octahedral normal, 2 x 16-bit snorm: 0.0025 deg worst (Cigolle et al. 2014)"
+#define GB_WHY_ID16 "instance + 1: fewer than 65535 instances fit 16 bits"
+#define GB_WHY_ID32 "instance + 1: 65535 instances or more need 32 bits"
+#define GB_WHY_GM "depth gradient and motion (px): half holds 6e-8..65504 at 11 bits, 1/500 px at 4 px"
+#define GB_WHY_ALBEDO "albedo in [0, 1], 8 bits: demodulation and remodulation read the same stored value"
+#define GB_WHY_EMISSION "emitted radiance up to 65504: half (demodulation and remodulation read the same value)"
+
+VkFormat
+gbuffer_id_format(uint32_t instances)
+{
+	return instances < 65535u ? VK_FORMAT_R16_UINT : VK_FORMAT_R32_UINT;
+}
 
 int
-gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, uint32_t w, uint32_t h)
+gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, uint32_t w, uint32_t h,
+	     uint32_t instances)
 {
 	memset(gb, 0, sizeof(*gb));
 	gb->enabled = enabled;
 	gb->traced = enabled && traced;
 	gb->width = w;
 	gb->height = h;
-	const VkImageUsageFlags att = VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_STORAGE_BIT |
-				      VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+	gb->id_format = gbuffer_id_format(instances);
+	/* the raster pass's targets need attachment use; traced, the path tracer stores them */
+	const VkImageUsageFlags use = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
+				      (gb->traced ? 0 : VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
 	uint32_t aw = enabled ? w : 1, ah = enabled ? h : 1;
-	TRY(gpumem_image(m, "G-buffer albedo", GPUMEM_PASS_GBUFFER, VK_FORMAT_R16G16B16A16_SFLOAT, aw, ah, att,
+	TRY(gpumem_image(m, "G-buffer albedo", GPUMEM_PASS_GBUFFER, VK_FORMAT_R8G8B8A8_UNORM, aw, ah, use,
 			 &gb->albedo));
-	TRY(gpumem_image(m, "G-buffer emission", GPUMEM_PASS_GBUFFER, VK_FORMAT_R16G16B16A16_SFLOAT, aw, ah, att,
+	gpumem_why(m, gb->albedo, GB_WHY_ALBEDO);
+	TRY(gpumem_image(m, "G-buffer emission", GPUMEM_PASS_GBUFFER, VK_FORMAT_R16G16B16A16_SFLOAT, aw, ah, use,
 			 &gb->emission));
-	if (!enabled) {
-		/* 1x1 stand-ins keep pt.rgen's B_GB_DM/B_GB_NI bindings valid */
-		TRY(gpumem_image(m, "G-buffer depth/motion", GPUMEM_PASS_GBUFFER, VK_FORMAT_R32G32B32A32_SFLOAT, 1, 1,
-				 att, &gb->dm[0]));
-		TRY(gpumem_image(m, "G-buffer normal/id", GPUMEM_PASS_GBUFFER, VK_FORMAT_R32G32B32A32_SFLOAT, 1, 1,
-				 att, &gb->ni[0]));
-		for (uint32_t f = 1; f < FRAME_LAG; f++) {
-			gb->dm[f] = gb->dm[0];
-			gb->ni[f] = gb->ni[0];
-		}
-		return 0;
-	}
-	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+	gpumem_why(m, gb->emission, GB_WHY_EMISSION);
+	uint32_t n = enabled ? FRAME_LAG : 1, gw = enabled ? w : 1, gh = enabled ? h : 1;
+	for (uint32_t f = 0; f < n; f++) {
+		/* raw mode: 1x1 stand-ins keep pt.rgen's bindings valid */
 		char name[GPUMEM_NAME_MAX];
-		snprintf(name, sizeof(name), "G-buffer depth/motion [%u]", f);
-		TRY(gpumem_image(m, name, GPUMEM_PASS_GBUFFER, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, att, &gb->dm[f]));
-		snprintf(name, sizeof(name), "G-buffer normal/id [%u]", f);
-		TRY(gpumem_image(m, name, GPUMEM_PASS_GBUFFER, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, att, &gb->ni[f]));
+		snprintf(name, sizeof(name), "G-buffer depth [%u]", f);
+		TRY(gpumem_image(m, name, GPUMEM_PASS_GBUFFER, VK_FORMAT_R32_SFLOAT, gw, gh, use, &gb->depth[f]));
+		gpumem_why(m, gb->depth[f], GB_WHY_DEPTH);
+		snprintf(name, sizeof(name), "G-buffer normal [%u]", f);
+		TRY(gpumem_image(m, name, GPUMEM_PASS_GBUFFER, VK_FORMAT_R16G16_SNORM, gw, gh, use, &gb->normal[f]));
+		gpumem_why(m, gb->normal[f], GB_WHY_NORMAL);
+		snprintf(name, sizeof(name), "G-buffer id [%u]", f);
+		TRY(gpumem_image(m, name, GPUMEM_PASS_GBUFFER, gb->id_format, gw, gh, use, &gb->id[f]));
+		gpumem_why(m, gb->id[f], gb->id_format == VK_FORMAT_R16_UINT ? GB_WHY_ID16 : GB_WHY_ID32);
 	}
+	for (uint32_t f = n; f < FRAME_LAG; f++) {
+		gb->depth[f] = gb->depth[0];
+		gb->normal[f] = gb->normal[0];
+		gb->id[f] = gb->id[0];
+	}
+	TRY(gpumem_image(m, "G-buffer gradient/motion", GPUMEM_PASS_GBUFFER, VK_FORMAT_R16G16B16A16_SFLOAT, gw, gh,
+			 use, &gb->gm));
+	gpumem_why(m, gb->gm, GB_WHY_GM);
+	if (!enabled)
+		return 0;
 	/* this frame's surface: written by the raster pass or the path tracer,
-	 * read by demodulation and remodulation */
+	 * read by demodulation and remodulation; depth, normal and id live on
+	 * as the next frame's previous surface, the gradient and motion do not */
 	const uint32_t written = gb->traced ? GPUMEM_AT_TRACE : GPUMEM_AT_GBUFFER;
 	gpumem_use(m, gb->albedo, written, GPUMEM_AT_TRACE | GPUMEM_AT_REMODULATE, false);
 	gpumem_use(m, gb->emission, written, GPUMEM_AT_TRACE | GPUMEM_AT_REMODULATE, false);
+	gpumem_use(m, gb->gm, written, GPUMEM_AT_TEMPORAL | GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS, false);
 	if (gb->traced)
 		return 0; /* pt.rgen writes the images: no raster, no depth buffer */
 	TRY(gpumem_image(m, "G-buffer depth D32", GPUMEM_PASS_GBUFFER, VK_FORMAT_D32_SFLOAT, w, h,
-			 VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, &gb->depth));
-	gpumem_use(m, gb->depth, GPUMEM_AT_GBUFFER, GPUMEM_AT_GBUFFER, false);
+			 VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT, &gb->zbuffer));
+	gpumem_why(m, gb->zbuffer, "the raster pass's depth test");
+	gpumem_use(m, gb->zbuffer, GPUMEM_AT_GBUFFER, GPUMEM_AT_GBUFFER, false);
 	return 0;
 }
 
 static int
 render_pass_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m)
 {
-	const VkFormat formats[GB_COLOR_COUNT] = {VK_FORMAT_R32G32B32A32_SFLOAT, VK_FORMAT_R32G32B32A32_SFLOAT,
-						  VK_FORMAT_R16G16B16A16_SFLOAT, VK_FORMAT_R16G16B16A16_SFLOAT};
+	const VkFormat formats[GB_COLOR_COUNT] = {
+		[GB_ATT_DEPTH] = VK_FORMAT_R32_SFLOAT,           [GB_ATT_NORMAL] = VK_FORMAT_R16G16_SNORM,
+		[GB_ATT_ID] = gb->id_format,                     [GB_ATT_GM] = VK_FORMAT_R16G16B16A16_SFLOAT,
+		[GB_ATT_ALBEDO] = VK_FORMAT_R8G8B8A8_UNORM,      [GB_ATT_EMISSION] = VK_FORMAT_R16G16B16A16_SFLOAT,
+	};
 	VkAttachmentDescription ad[GB_COLOR_COUNT + 1];
 	VkAttachmentReference cref[GB_COLOR_COUNT];
 	for (uint32_t i = 0; i < GB_COLOR_COUNT; i++) {
@@ -117,9 +149,13 @@ render_pass_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m)
 	VK_CHECK(vkCreateRenderPass(g->device, &ci, &g->alloc, &gb->pass));
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
 		VkImageView views[GB_COLOR_COUNT + 1] = {
-			gpumem_get(m, gb->dm[f])->view,     gpumem_get(m, gb->ni[f])->view,
-			gpumem_get(m, gb->albedo)->view,    gpumem_get(m, gb->emission)->view,
-			gpumem_get(m, gb->depth)->view,
+			[GB_ATT_DEPTH] = gpumem_get(m, gb->depth[f])->view,
+			[GB_ATT_NORMAL] = gpumem_get(m, gb->normal[f])->view,
+			[GB_ATT_ID] = gpumem_get(m, gb->id[f])->view,
+			[GB_ATT_GM] = gpumem_get(m, gb->gm)->view,
+			[GB_ATT_ALBEDO] = gpumem_get(m, gb->albedo)->view,
+			[GB_ATT_EMISSION] = gpumem_get(m, gb->emission)->view,
+			[GB_COLOR_COUNT] = gpumem_get(m, gb->zbuffer)->view,
 		};
 		VkFramebufferCreateInfo fci = {VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
 		fci.renderPass = gb->pass;
@@ -276,7 +312,7 @@ gbuffer_record(struct gbuffer *gb, VkCommandBuffer cmd, uint32_t slot, const str
 	if (!gb->enabled || gb->traced)
 		return;
 	VkClearValue clear[GB_COLOR_COUNT + 1];
-	memset(clear, 0, sizeof(clear)); /* depth 0, id 0: background */
+	memset(clear, 0, sizeof(clear)); /* depth 0, id 0: background (uint32 0 for the id) */
 	clear[GB_COLOR_COUNT].depthStencil.depth = 1.0f;
 	VkRenderPassBeginInfo bi = {VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
 	bi.renderPass = gb->pass;

@@ -2,12 +2,13 @@
  *
  * A VkRenderPass (Vulkan 1.2 core) draws every instance by vertex pulling
  * from geom's buffers with the frame's camera matrices (FrameUniforms), so
- * pixel centres meet pt.rgen's primary rays. Per pixel: linear depth and its
- * fwidth plus motion to the previous frame in pixels (dm), world shading
- * normal and instance id + 1 (ni), albedo and front-side emission. dm and ni
- * are ping-ponged by frame parity (the temporal pass reads the previous
- * frame's); albedo and emission are read this frame only (pt.rgen's
- * demodulation, svgf's remodulation).
+ * pixel centres meet pt.rgen's primary rays. Per pixel: linear depth (r32f),
+ * the world shading normal (octahedral, rg16 snorm), instance id + 1 (r16ui,
+ * or r32ui from 65535 instances), the depth's fwidth and the motion to the
+ * previous frame in pixels (gm, rgba16f), albedo (rgba8) and front-side
+ * emission (rgba16f); shaders/gbuffer_pack.glsl has the encodings. Depth,
+ * normal and id are ping-ponged by frame parity (the temporal pass reads
+ * the previous frame's); the rest is read this frame only.
  * Traced (--gbuffer trace): no raster pass; pt.rgen writes the same images
  * from the primary hits of its rays through the pixel centres (SC_GBUFFER),
  * for GPUs whose raster units are few (an H100's) and for lavapipe, where
@@ -30,7 +31,11 @@ struct gbuffer {
 	bool traced; /* the path tracer writes it (no raster pass) */
 	bool moving; /* motion vectors computed; else written as zero */
 	uint32_t width, height;
-	uint32_t dm[FRAME_LAG], ni[FRAME_LAG], albedo, emission, depth; /* gpumem ids */
+	/* gpumem ids: per frame slot (the temporal pass reads the previous
+	 * frame's): depth, normal, id; this frame's only: gm, albedo, emission */
+	uint32_t depth[FRAME_LAG], normal[FRAME_LAG], id[FRAME_LAG], gm, albedo, emission;
+	uint32_t zbuffer;  /* the raster pass's D32 depth (raster only) */
+	VkFormat id_format;
 	VkRenderPass pass;
 	VkFramebuffer fb[FRAME_LAG];
 	VkDescriptorSetLayout set_layout;
@@ -42,8 +47,12 @@ struct gbuffer {
 
 enum gbuffer_source { GBUFFER_RASTER, GBUFFER_TRACE };
 
-/* enabled: SVGF modes; traced: enum gbuffer_source is GBUFFER_TRACE */
-int gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, uint32_t w, uint32_t h);
+/* enabled: SVGF modes; traced: enum gbuffer_source is GBUFFER_TRACE;
+ * instances: the scene's (the id image's width) */
+int gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, uint32_t w, uint32_t h,
+		 uint32_t instances);
+/* R16_UINT below 65535 instances, else R32_UINT */
+VkFormat gbuffer_id_format(uint32_t instances);
 /* uniforms: the renderer's FrameUniforms buffers (gpumem ids) per slot. */
 int gbuffer_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m, const struct geom *geo,
 		   const uint32_t uniforms[FRAME_LAG], bool moving);

@@ -323,6 +323,13 @@ device_usable(VkPhysicalDevice p, uint32_t *family, struct optional_exts *opt, c
 		snprintf(why, cap, "ray tracing pipeline, acceleration structure or buffer device address feature missing");
 		return false;
 	}
+	/* the G-buffer's rg16 snorm and r16ui storage images, and its id image
+	 * declared without a format (r16ui or r32ui, one shader) */
+	if (!f2.features.shaderStorageImageExtendedFormats || !f2.features.shaderStorageImageReadWithoutFormat ||
+	    !f2.features.shaderStorageImageWriteWithoutFormat) {
+		snprintf(why, cap, "storage image extended formats or read/write without format missing");
+		return false;
+	}
 	VkQueueFamilyProperties q[16];
 	uint32_t nq = ARRAY_SIZE(q);
 	vkGetPhysicalDeviceQueueFamilyProperties(p, &nq, q);
@@ -493,6 +500,9 @@ gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
 	VkPhysicalDeviceVulkan12Features v12 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &as};
 	v12.bufferDeviceAddress = VK_TRUE;
 	VkPhysicalDeviceFeatures2 f2 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
+	f2.features.shaderStorageImageExtendedFormats = VK_TRUE;
+	f2.features.shaderStorageImageReadWithoutFormat = VK_TRUE;
+	f2.features.shaderStorageImageWriteWithoutFormat = VK_TRUE;
 
 	const char *exts[ARRAY_SIZE(required_exts) + 5];
 	uint32_t ne = 0;

@@ -54,7 +54,8 @@ plan_create(struct renderer *r)
 				  r->o.svgf_readback, r->o.svgf_snap_iteration, split_lighting(r)};
 	/* the test hook uploads radiance instead of tracing: its G-buffer is the raster's */
 	bool traced = r->o.gbuffer == GBUFFER_TRACE && !r->o.svgf_test_input;
-	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, r->o.width, r->o.height));
+	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, r->o.width, r->o.height,
+			 r->scene->instance_count));
 	TRY(svgf_plan(&r->sv, &r->gm, &so, r->o.width, r->o.height));
 	uint32_t w = r->o.width, h = r->o.height;
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
@@ -226,8 +227,10 @@ descriptors_create(struct renderer *r)
 		[B_GB_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 		[B_LIGHTS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
 		[B_RADIANCE_IND] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-		[B_GB_DM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-		[B_GB_NI] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+		[B_GB_DEPTH] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+		[B_GB_NORMAL] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+		[B_GB_ID] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+		[B_GB_GM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 		[B_RESOLVE_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	};
 	VkDescriptorSetLayoutBinding b[B_COUNT];
@@ -288,7 +291,8 @@ descriptors_create(struct renderer *r)
 			[B_OUTPUT] = r->output, [B_RESOLVED] = r->resolved, [B_STATS] = r->stats[f],
 			[B_GB_ALBEDO] = r->gb.albedo, [B_GB_EMISSION] = r->gb.emission,
 			[B_LIGHTS] = r->geo.lights, [B_RADIANCE_IND] = r->radiance_ind,
-			[B_GB_DM] = r->gb.dm[f], [B_GB_NI] = r->gb.ni[f],
+			[B_GB_DEPTH] = r->gb.depth[f], [B_GB_NORMAL] = r->gb.normal[f],
+			[B_GB_ID] = r->gb.id[f], [B_GB_GM] = r->gb.gm,
 			[B_RESOLVE_IN] = r->resolve_in,
 		};
 		for (uint32_t i = 0; i < B_COUNT; i++) {

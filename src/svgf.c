@@ -104,8 +104,10 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 
 static const VkDescriptorType binding_types[SV_B_COUNT] = {
 	[SV_B_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,     [SV_B_RADIANCE] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[SV_B_GB_DM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,      [SV_B_GB_NI] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[SV_B_GB_DM_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, [SV_B_GB_NI_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_GB_DEPTH] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,      [SV_B_GB_NORMAL] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_GB_DEPTH_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, [SV_B_GB_NORMAL_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_GB_ID] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_GB_ID_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_GB_GM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_HIST_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,  [SV_B_HIST_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_MOM_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,   [SV_B_MOM_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
@@ -148,8 +150,10 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 			step_io(ch, s->remodulated, step, &in, &out);
 			const uint32_t res_of[SV_B_COUNT] = {
 				[SV_B_FRAME] = uniforms[f],     [SV_B_RADIANCE] = ch->radiance,
-				[SV_B_GB_DM] = gb->dm[f],       [SV_B_GB_NI] = gb->ni[f],
-				[SV_B_GB_DM_PREV] = gb->dm[p],  [SV_B_GB_NI_PREV] = gb->ni[p],
+				[SV_B_GB_DEPTH] = gb->depth[f], [SV_B_GB_NORMAL] = gb->normal[f],
+				[SV_B_GB_DEPTH_PREV] = gb->depth[p], [SV_B_GB_NORMAL_PREV] = gb->normal[p],
+				[SV_B_GB_ID] = gb->id[f],       [SV_B_GB_ID_PREV] = gb->id[p],
+				[SV_B_GB_GM] = gb->gm,
 				[SV_B_HIST_PREV] = ch->hist[p], [SV_B_HIST_CUR] = ch->hist[f],
 				[SV_B_MOM_PREV] = ch->mom[p],   [SV_B_MOM_CUR] = ch->mom[f],
 				[SV_B_IN] = in,                 [SV_B_OUT] = out,

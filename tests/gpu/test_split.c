@@ -55,8 +55,9 @@ TEST(furnace_per_channel)
 {
 	enum { W = 32, H = 24, N = W * H };
 	static float direct[N * 4], indirect[N * 4], out[N * 4];
-	/* rho and Le exact in fp16 (the G-buffer's albedo and emission) */
-	const float rhos[2] = {0.5f, 0.75f}, le = 2.0f;
+	/* rho exact in 8 bits (153/255, 204/255: the G-buffer's albedo, which
+	 * the demodulated channels divide by) and Le in fp16 (its emission) */
+	const float rhos[2] = {0.6f, 0.8f}, le = 2.0f;
 	const uint32_t bounces[3] = {0, 1, 4};
 	for (int nee = 0; nee < 2; nee++)
 		for (int i = 0; i < 2; i++)

@@ -121,12 +121,11 @@ check_mean_variance(double base, double spread, uint32_t n, double mean_tol, dou
 		CHECK(renderer_read(&r, NULL, &hdr) == 0, "read");
 	}
 	/* background pixels (instance id 0) keep no history: the path tracer's sky is black */
-	const float *ni_ = NULL;
-	uint32_t slot = (uint32_t)((r.frame - 1) % FRAME_LAG);
-	CHECK(svgf_read(&r.sv, &G, &r.gm, r.cmd_pool, r.gb.ni[slot], &ni_) == 0, "ni");
+	static float ni_[W * H * 4], dm_[W * H * 4];
+	CHECK(dump_read_gbuffer(&r, dm_, ni_) == 0, "ni");
 	bool *sky = calloc(W * H, sizeof(bool));
 	uint32_t surface = 0;
-	for (uint32_t i = 0; ni_ && i < W * H; i++) {
+	for (uint32_t i = 0; i < W * H; i++) {
 		sky[i] = ni_[i * 4 + 3] == 0.0f;
 		surface += !sky[i];
 	}
@@ -245,11 +244,8 @@ TEST(motion_vectors)
 	CHECK(renderer_frame(&r, 0.0, 0.0) == 0, "frame 0");
 	CHECK(renderer_frame(&r, t1, 0.0) == 0, "frame 1");
 	CHECK(renderer_read(&r, NULL, NULL) == 0, "read");
-	const float *dm_ = NULL, *ni_ = NULL;
-	CHECK(svgf_read(&r.sv, &G, &r.gm, r.cmd_pool, r.gb.dm[1], &dm_) == 0, "dm");
-	float *dm = malloc(W * H * 16);
-	memcpy(dm, dm_, W * H * 16);
-	CHECK(svgf_read(&r.sv, &G, &r.gm, r.cmd_pool, r.gb.ni[1], &ni_) == 0, "ni");
+	float *dm = malloc(W * H * 16), *ni_ = malloc(W * H * 16);
+	CHECK(dump_read_gbuffer(&r, dm, ni_) == 0, "dm, ni");
 	double p00 = 1.0 / tan(c->fov_y_deg * M_PI / 360.0) / ((double)W / H);
 	double d = t1; /* distance moved */
 	uint32_t checked = 0;
@@ -275,6 +271,7 @@ TEST(motion_vectors)
 	CHECK(checked > W * H / 4, "only %u interior pixels", checked);
 	CHECK(worst < 0.01, "motion differs from the analytic one by %.3g px", worst);
 	free(dm);
+	free(ni_);
 	renderer_destroy(&r);
 }
 
@@ -310,9 +307,9 @@ TEST(traced_gbuffer_matches_raster)
 		CHECK(renderer_frame(&r, 0.0, 0.0) == 0, "frame 0");
 		CHECK(renderer_frame(&r, 0.05, 0.0) == 0, "frame 1");
 		CHECK(renderer_read(&r, NULL, NULL) == 0, "read");
-		const uint32_t ids[4] = {r.gb.dm[1], r.gb.ni[1], r.gb.albedo, r.gb.emission};
-		for (uint32_t k = 0; k < 4; k++)
-			CHECK(dump_read_image(&r, ids[k], img[src][k]) == 0, "read image %u", k);
+		CHECK(dump_read_gbuffer(&r, img[src][0], img[src][1]) == 0, "read the G-buffer");
+		CHECK(dump_read_image(&r, r.gb.albedo, img[src][2]) == 0 && dump_read_image(&r, r.gb.emission, img[src][3]) == 0,
+		      "read albedo, emission");
 		renderer_destroy(&r);
 	}
 	uint32_t id_mismatch = 0, interior = 0, surface = 0;

@@ -115,6 +115,14 @@ grab(struct renderer *r, uint32_t image, float *out)
 	return 0;
 }
 
+/* the last frame's G-buffer in its rgba32f layouts (dump_read_gbuffer) */
+static int
+grab_gbuffer(struct renderer *r, float *dm, float *ni)
+{
+	static float scratch[N * 4];
+	return dump_read_gbuffer(r, dm ? dm : scratch, ni ? ni : scratch);
+}
+
 static uint32_t
 last_slot(const struct renderer *r)
 {
@@ -297,7 +305,7 @@ moving_box(float dx, float z, float size)
 	fill(&r, 0);
 	for (int f = 0; f < 3; f++) {
 		CHECK(frame_out(&r, t[f], pt[f], NULL, NULL) == 0, "frame");
-		CHECK(grab(&r, r.gb.ni[last_slot(&r)], ni[f]) == 0, "ni");
+		CHECK(grab_gbuffer(&r, NULL, ni[f]) == 0, "ni");
 	}
 	svgf_reset(&r.sv);
 	for (int f = 0; f < 3; f++) {
@@ -386,7 +394,7 @@ TEST(flat_plane)
 				worst = fmax(worst, fabs(out[i * 4 + (uint32_t)k] - 0.7) / 0.7);
 			}
 	}
-	CHECK(grab(&r, r.gb.dm[last_slot(&r)], dm) == 0, "dm");
+	CHECK(grab_gbuffer(&r, dm, NULL) == 0, "dm");
 	double grad = 0;
 	for (uint32_t i = 0; i < N; i++)
 		grad = fmax(grad, fabs(dm[i * 4 + 1]));
@@ -445,14 +453,14 @@ TEST(cpu_temporal)
 		if (f > 0) {
 			uint32_t p = last_slot(&r);
 			CHECK(grab(&r, r.sv.ch[0].hist[p], hist) == 0 && grab(&r, r.sv.ch[0].mom[p], momp) == 0 &&
-				      grab(&r, r.gb.dm[p], dmp) == 0 && grab(&r, r.gb.ni[p], nip) == 0,
+				      grab_gbuffer(&r, dmp, nip) == 0,
 			      "read previous");
 		}
 		fill_random(&r, in);
 		CHECK(renderer_frame(&r, t, pt) == 0, "frame");
 		uint32_t c = last_slot(&r);
 		CHECK(grab(&r, r.sv.ch[0].ping[1], out) == 0 && grab(&r, r.sv.ch[0].mom[c], mom) == 0 &&
-			      grab(&r, r.gb.dm[c], dmc) == 0 && grab(&r, r.gb.ni[c], nic) == 0,
+			      grab_gbuffer(&r, dmc, nic) == 0,
 		      "read");
 		struct svgf_ref_gbuf cur = {dmc, nic}, prev = {dmp, nip};
 		svgf_ref_temporal(W, H, in, cur, prev, hist, momp, f > 0, 0.2f, 0.2f, ref_out, ref_mom);
@@ -491,9 +499,8 @@ TEST(cpu_atrous)
 		for (int f = 0; f < 3; f++) {
 			fill_random(&r, in);
 			CHECK(renderer_frame(&r, 0, 0) == 0, "frame");
-			uint32_t c = last_slot(&r);
 			CHECK(grab(&r, r.sv.ch[0].ping[(k - 1) % 2], a) == 0 && grab(&r, r.sv.ch[0].ping[k % 2], b) == 0 &&
-				      grab(&r, r.gb.dm[c], dm) == 0 && grab(&r, r.gb.ni[c], ni) == 0,
+				      grab_gbuffer(&r, dm, ni) == 0,
 			      "read");
 			struct svgf_ref_gbuf cur = {dm, ni};
 			svgf_ref_atrous(W, H, a, cur, 1 << (k - 1), ref);

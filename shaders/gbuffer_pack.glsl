@@ -1,0 +1,38 @@
+// gbuffer_pack.glsl: the G-buffer's encodings, shared by its writers (the
+// raster pass, the traced G-buffer) and its readers (the SVGF passes).
+// src/pack.c is the same on the host (dump, tests).
+//   normal: octahedral (Cigolle et al. 2014, "A Survey of Efficient
+//           Representations for Independent Unit Vectors"), two 16-bit
+//           snorm channels; worst angle error 0.0025 degrees
+//   id:     instance + 1, 0 = sky, in a 16-bit (or 32-bit) uint image
+//   gm:     x depth gradient, yz motion in pixels, as half floats, so
+//           clamped into half's range
+#ifndef GBUFFER_PACK_GLSL
+#define GBUFFER_PACK_GLSL
+
+float sign_not_zero(float v)
+{
+	return v >= 0.0 ? 1.0 : -1.0;
+}
+
+vec2 oct_encode(vec3 n)
+{
+	vec3 p = n / (abs(n.x) + abs(n.y) + abs(n.z));
+	return p.z >= 0.0 ? p.xy : (1.0 - abs(p.yx)) * vec2(sign_not_zero(p.x), sign_not_zero(p.y));
+}
+
+vec3 oct_decode(vec2 e)
+{
+	vec3 n = vec3(e, 1.0 - abs(e.x) - abs(e.y));
+	if (n.z < 0.0)
+		n.xy = (1.0 - abs(n.yx)) * vec2(sign_not_zero(n.x), sign_not_zero(n.y));
+	return normalize(n);
+}
+
+vec4 gm_pack(float grad, vec2 motion)
+{
+	const float hmax = 65504.0; // largest finite half
+	return vec4(min(grad, hmax), clamp(motion, vec2(-hmax), vec2(hmax)), 0.0);
+}
+
+#endif
