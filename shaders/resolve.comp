@@ -14,7 +14,7 @@ layout(set = 0, binding = B_ACCUM_C, rgba32f) uniform image2D accum_c;
 layout(set = 0, binding = B_OUTPUT, rgba8) uniform writeonly image2D output_ldr;
 layout(set = 0, binding = B_RESOLVED, rgba32f) uniform writeonly image2D resolved;
 
-layout(push_constant) uniform Push { uvec4 mode; }; // x: 1 = accumulate
+layout(push_constant) uniform Push { uvec4 mode; }; // x: 1 = accumulate; y: 1 = write the linear result (readback)
 
 vec3 aces(vec3 x)
 {
@@ -52,7 +52,8 @@ void main()
 		imageStore(accum_c, p, c);
 		mean = (sum.rgb - c.rgb) / float(n + 1u);
 	}
-	imageStore(resolved, p, vec4(mean, 1.0));
+	if (mode.y == 1u)
+		imageStore(resolved, p, vec4(mean, 1.0));
 	vec3 ldr = srgb_encode(aces(mean * exp2(u.params.x)));
 	imageStore(output_ldr, p, vec4(ldr, 1.0));
 }

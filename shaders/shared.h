@@ -132,8 +132,8 @@ F_STRUCT(LightTri) {
 #define SV_B_GB_NORMAL 3    /* rg16_snorm G-buffer, this frame: octahedral world shading normal */
 #define SV_B_GB_DEPTH_PREV 4 /* the same, previous frame */
 #define SV_B_GB_NORMAL_PREV 5
-#define SV_B_HIST_PREV 6    /* rgba32f colour history, previous frame */
-#define SV_B_HIST_CUR 7     /* rgba32f colour history, this frame */
+#define SV_B_HIST_PREV 6    /* rgba32f colour history: the temporal pass reads the previous frame's */
+#define SV_B_HIST_CUR 7     /* the same image: the a-trous iteration history_tap writes this frame's */
 #define SV_B_MOM_PREV 8     /* rgba32f moments: x mean luminance, y EMA variance, z history length */
 #define SV_B_MOM_CUR 9
 #define SV_B_IN 10          /* rgba32f rgb colour, a variance: the pass's input */
@@ -156,7 +156,7 @@ F_STRUCT(LightTri) {
 #define SV_SC_SIGMA_N_PAPER 0 /* specialization constant: sigma_n is SV_SIGMA_N (seven squarings, no pow) */
 /* push constants of the SVGF passes */
 #define SV_FLAG_HISTORY 1u    /* previous frame's history is valid */
-#define SV_FLAG_WRITE_HIST 2u /* this pass also writes the colour history */
+#define SV_FLAG_WRITE_HIST 2u /* a-trous: this iteration also writes the colour history */
 #define SV_FLAG_REMODULATE 4u /* remodulate pass: albedo * c + emission (off: copy, test hook) */
 #define SV_FLAG_SPLIT 8u      /* remodulate pass: c is SV_B_IN + SV_B_IN2 (direct + indirect, --split-lighting) */
 #define SV_FLAG_NO_GEO 16u    /* temporal pass: leave SV_B_GEO alone (the indirect channel: the direct one wrote it) */

@@ -18,7 +18,6 @@ layout(set = 0, binding = SV_B_GB_DEPTH_PREV, r32f) uniform readonly image2D gb_
 layout(set = 0, binding = SV_B_GB_NORMAL_PREV, rg16_snorm) uniform readonly image2D gb_normal_prev;
 layout(set = 0, binding = SV_B_GB_ID_PREV) uniform readonly uimage2D gb_id_prev;
 layout(set = 0, binding = SV_B_HIST_PREV, rgba32f) uniform readonly image2D hist_prev;
-layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform writeonly image2D hist_cur;
 layout(set = 0, binding = SV_B_MOM_PREV, rgba32f) uniform readonly image2D mom_prev;
 layout(set = 0, binding = SV_B_MOM_CUR, rgba32f) uniform writeonly image2D mom_cur;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
@@ -133,6 +132,4 @@ void main()
 	if ((pc.q.x & SV_FLAG_NO_GEO) == 0u)
 		imageStore(geo, pix, id != 0u ? vec4(n, z) : vec4(0.0));
 	imageStore(mom_cur, pix, vec4(m, 0.0));
-	if ((pc.q.x & SV_FLAG_WRITE_HIST) != 0u)
-		imageStore(hist_cur, pix, vec4(c, 0.0));
 }

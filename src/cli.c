@@ -70,6 +70,7 @@ static const struct option options[] = {
 	{"--json", ARG_FLAG, OFF(json), CMD(MEMREPORT) | CMD(RENDER) | CMD(BENCH) | CMD(SELFTEST), 0, 0, NULL, "JSON output (memory report, bench table)"},
 	{"--sizes", ARG_STRING, OFF(sizes), CMD(MEMREPORT), 0, 0, "WxH,WxH,...", "also plan these sizes: table of totals, largest that fits"},
 	{"--svg", ARG_STRING, OFF(svg), CMD(MEMREPORT), 0, 0, "FILE", "write a bar chart of bytes per pass (one bar per --sizes entry)"},
+	{"--readback", ARG_FLAG, OFF(memreport_readback), CMD(MEMREPORT), 0, 0, NULL, "plan as render, selftest, reference and accuracy do: with the readback buffers (default: as run)"},
 	{"--board", ARG_STRING, OFF(board), PLANNING | CMD(SELFTEST), 0, 0, "NAME|PATH", "board profile (board/NAME/board.conf); options given here override it"},
 	{"--present", ARG_PRESENT, OFF(present), CMD(RUN), 0, 0, "auto|kms|vk-display|headless", "where frames go (default auto)"},
 	{"--present-route", ARG_ROUTE, OFF(present_route), CMD(RUN), 0, 0, "auto|copy|import", "kms: copy through the CPU, or import the scanout dma-buf"},

@@ -48,6 +48,7 @@ struct cli {
 	bool json;
 	const char *sizes;
 	const char *svg;
+	bool memreport_readback; /* memreport --readback: plan as render does */
 	/* run: the kiosk */
 	const char *board;
 	uint32_t present;       /* enum present_backend */

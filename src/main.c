@@ -349,6 +349,9 @@ main(int argc, char **argv)
 					 .display = c.command == CLI_CMD_RUN && (c.present == PRESENT_AUTO ||
 										 c.present == PRESENT_VK_DISPLAY)};
 		st = gpu_create(&g, &m.driver, &go);
+		/* only the commands that read frames back plan the buffers for it */
+		c.render.no_readback = c.command == CLI_CMD_RUN || c.command == CLI_CMD_BENCH ||
+				       (c.command == CLI_CMD_MEMREPORT && !c.memreport_readback);
 		if (st == 0)
 			st = c.command == CLI_CMD_MEMREPORT ? cmd_memreport(&c, &m, &g)
 			     : c.command == CLI_CMD_BENCH   ? bench_run(&c, &m, &g)

@@ -72,7 +72,9 @@ plan_create(struct renderer *r)
 				 &r->radiance_ind));
 		gpumem_use(&r->gm, r->radiance_ind, GPUMEM_AT_TRACE, GPUMEM_AT_TEMPORAL, false);
 	}
-	TRY(gpumem_image(&r->gm, "resolved", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, st,
+	/* the linear result is for readback alone; the kiosk presents the rgba8 output */
+	uint32_t lw = r->o.no_readback ? 1 : w, lh = r->o.no_readback ? 1 : h;
+	TRY(gpumem_image(&r->gm, "resolved", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, lw, lh, st,
 			 &r->resolved));
 	TRY(gpumem_image(&r->gm, "output", GPUMEM_PASS_OUTPUT, VK_FORMAT_R8G8B8A8_UNORM, w, h, st, &r->output));
 	gpumem_use(&r->gm, r->resolved, GPUMEM_AT_RESOLVE, GPUMEM_AT_OUTPUT, false);
@@ -84,10 +86,15 @@ plan_create(struct renderer *r)
 	TRY(gpumem_image(&r->gm, "accumulation compensation", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, aw,
 			 ah, st, &r->accum_c));
 	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-	TRY(gpumem_buffer(&r->gm, "readback rgba8", GPUMEM_PASS_OUTPUT, (VkDeviceSize)w * h * 4,
-			  VK_BUFFER_USAGE_TRANSFER_DST_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT, &r->readback_ldr));
-	TRY(gpumem_buffer(&r->gm, "readback rgba32f", GPUMEM_PASS_OUTPUT, (VkDeviceSize)w * h * 16,
-			  VK_BUFFER_USAGE_TRANSFER_DST_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT, &r->readback_hdr));
+	r->readback_ldr = r->readback_hdr = UINT32_MAX;
+	if (!r->o.no_readback) {
+		TRY(gpumem_buffer(&r->gm, "readback rgba8", GPUMEM_PASS_OUTPUT, (VkDeviceSize)w * h * 4,
+				  VK_BUFFER_USAGE_TRANSFER_DST_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT,
+				  &r->readback_ldr));
+		TRY(gpumem_buffer(&r->gm, "readback rgba32f", GPUMEM_PASS_OUTPUT, (VkDeviceSize)w * h * 16,
+				  VK_BUFFER_USAGE_TRANSFER_DST_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT,
+				  &r->readback_hdr));
+	}
 	r->present_copy = UINT32_MAX;
 	/* kms copy route: the CPU copies it into the scanout buffer; vk-display:
 	 * the GPU copies it into the swapchain image, so device-local */
@@ -572,7 +579,7 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	compute_to_compute(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 	vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->resolve_pipeline);
 	vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, r->layout, 0, 1, &r->sets[slot], 0, NULL);
-	uint32_t push[4] = {r->o.accumulate ? 1u : 0u, 0, 0, 0};
+	uint32_t push[4] = {r->o.accumulate ? 1u : 0u, r->o.no_readback ? 0u : 1u, 0, 0};
 	vkCmdPushConstants(cmd, r->layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(push), push);
 	vkCmdDispatch(cmd, (r->o.width + PT_WORKGROUP_X - 1) / PT_WORKGROUP_X,
 		      (r->o.height + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y, 1);
@@ -606,6 +613,8 @@ copy_image(VkCommandBuffer cmd, struct gpumem_res *img, struct gpumem_res *buf)
 static int
 read_images(struct renderer *r, uint32_t ldr_image, uint32_t hdr_image)
 {
+	if (r->o.no_readback)
+		return err_fail(FAUST_EXIT_USAGE, "renderer: this plan has no readback buffers (render_options.no_readback)");
 	for (uint32_t f = 0; f < FRAME_LAG; f++)
 		TRY(wait_slot(r, f));
 	VkCommandBuffer cmd;

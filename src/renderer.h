@@ -44,6 +44,7 @@ struct render_options {
 	bool svgf_readback;     /* --view/--dump: host readback of the SVGF buffers (svgf.h) */
 	uint32_t svgf_snap_iteration; /* --view iteration:K: the a-trous iteration kept */
 	bool split_lighting;    /* --split-lighting: filter direct and indirect apart (temporal, svgf; raw ignores it) */
+	bool no_readback;       /* run, bench: no readback buffers and no linear resolved image (renderer_read fails) */
 };
 
 /* GPU timestamps per pass, in frame order */

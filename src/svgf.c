@@ -14,6 +14,11 @@ struct svgf_push {
 	uint32_t q[4]; /* x SV_FLAG_*, y a-trous step */
 };
 
+/* Colour and variance through the filter: the hard cases (test_svgf_hard)
+ * feed 1e5 and 1e6 fireflies, above half's 65504, and check EMAs and the
+ * a-trous step against fp32 references to 1e-5, below half's 4.9e-4. */
+#define SVGF_WHY_FP32 "colour + variance: 1e6 fireflies and 1e-5 exactness of the hard cases need fp32"
+
 /* Channel c's images; names carry " indirect" for channel 1, so the
  * unsplit plan's names are unchanged. */
 static int
@@ -22,19 +27,29 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	struct svgf_channel *ch = &s->ch[c];
 	const char *suffix = c == SVGF_CHANNEL_INDIRECT ? " indirect" : "";
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-	const VkFormat f32 = VK_FORMAT_R32G32B32A32_SFLOAT; /* 1e5 and 1e6 fireflies exceed fp16 */
+	const VkFormat f32 = VK_FORMAT_R32G32B32A32_SFLOAT;
 	uint32_t w = s->width, h = s->height;
 	char name[GPUMEM_NAME_MAX];
+	/* one colour history: the temporal pass reads it (at reprojected
+	 * pixels) before anything of this frame writes it (the a-trous
+	 * iteration history_tap, or a copy of the temporal output) */
+	snprintf(name, sizeof(name), "colour history%s", suffix);
+	TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+			 &ch->hist[0]));
+	gpumem_why(m, ch->hist[0], SVGF_WHY_FP32);
+	ch->hist[1] = ch->hist[0];
+	/* moments: the temporal pass reads the previous frame's while it writes this one's */
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
-		snprintf(name, sizeof(name), "colour history [%u]%s", f, suffix);
-		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st, &ch->hist[f]));
 		snprintf(name, sizeof(name), "moments history [%u]%s", f, suffix);
 		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st, &ch->mom[f]));
+		gpumem_why(m, ch->mom[f], "mean and variance about it at luminance 1e4 with variance 1, fractional history length: fp32");
 	}
 	snprintf(name, sizeof(name), "SVGF ping%s", suffix);
 	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[0]));
+	gpumem_why(m, ch->ping[0], SVGF_WHY_FP32);
 	snprintf(name, sizeof(name), "SVGF pong%s", suffix);
 	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[1]));
+	gpumem_why(m, ch->ping[1], SVGF_WHY_FP32);
 	/* temporal writes ping[1]; the variance pass ping[0]; a-trous k
 	 * ping[(k+1)%2]; remodulate reads the last one */
 	bool svgf = s->o.mode == SVGF_MODE_SVGF;
@@ -296,7 +311,8 @@ dispatch(struct svgf *s, VkCommandBuffer cmd, VkPipeline pipe, VkDescriptorSet s
 		      (s->height + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y, 1);
 }
 
-/* readback: copies image src to dst between compute passes */
+/* copies image src to dst between compute passes (readback snapshots, the
+ * history from the temporal output) */
 static void
 snapshot(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t src, uint32_t dst)
 {
@@ -335,12 +351,16 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	 * 7 times for the paper's 128, else calls pow) */
 	struct svgf_push p = {{s->o.color_alpha, s->o.moments_alpha, s->o.sigma_z, s->o.sigma_l}, {0, 0, 0, 0}};
 	memcpy(&p.q[2], &s->o.sigma_n, sizeof(float));
-	uint32_t temporal_flags = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) |
-				  (!svgf || s->o.history_tap == 0 ? SV_FLAG_WRITE_HIST : 0);
+	uint32_t temporal_flags = s->filtered > 0 ? SV_FLAG_HISTORY : 0;
 	for (uint32_t c = 0; c < n; c++) {
 		p.q[0] = temporal_flags | (c > 0 ? SV_FLAG_NO_GEO : 0);
 		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p);
 	}
+	/* history from the unfiltered colour: the temporal output, copied
+	 * once the pass that reads the history is done with it */
+	if (!svgf || s->o.history_tap == 0)
+		for (uint32_t c = 0; c < n; c++)
+			snapshot(s, s->gm, cmd, ch[c].ping[1], ch[c].hist[0]);
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_TEMPORAL]);
 	if (svgf) {
 		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_VARIANCE);
