@@ -3,7 +3,7 @@
 // src/pack.c is the same on the host (dump, tests).
 //   normal: octahedral (Cigolle et al. 2014, "A Survey of Efficient
 //           Representations for Independent Unit Vectors"), two 16-bit
-//           snorm channels; worst angle error 0.0025 degrees
+//           snorm channels; worst angle error 6.5e-5 rad (tests/unit/test_pack.c)
 //   id:     instance + 1, 0 = sky, in a 16-bit (or 32-bit) uint image
 //   gm:     x depth gradient, yz motion in pixels, as half floats, so
 //           clamped into half's range

@@ -12,7 +12,7 @@ enum { GB_ATT_DEPTH, GB_ATT_NORMAL, GB_ATT_ID, GB_ATT_GM, GB_ATT_ALBEDO, GB_ATT_
 
 /* What each G-buffer image must hold decides its format (memreport shows why). */
 #define GB_WHY_DEPTH "linear depth: the 1% reprojection test and the 1e-3 a-trous floor at 1000 units need fp32"
-#define GB_WHY_NORMAL "octahedral normal, 2 x 16-bit snorm: 0.0025 deg worst (Cigolle et al. 2014)"
+#define GB_WHY_NORMAL "octahedral normal, 2 x 16-bit snorm: within 6.5e-5 rad (Cigolle et al. 2014)"
 #define GB_WHY_ID16 "instance + 1: fewer than 65535 instances fit 16 bits"
 #define GB_WHY_ID32 "instance + 1: 65535 instances or more need 32 bits"
 #define GB_WHY_GM "depth gradient and motion (px): half holds 6e-8..65504 at 11 bits, 1/500 px at 4 px"

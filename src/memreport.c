@@ -22,6 +22,8 @@
 	X(A2B10G10R10_UNORM_PACK32)           \
 	X(B10G11R11_UFLOAT_PACK32)            \
 	X(R16_SFLOAT)                         \
+	X(R16_UINT)                           \
+	X(R16G16_SNORM)                       \
 	X(R16G16_SFLOAT)                      \
 	X(R16G16B16A16_SFLOAT)                \
 	X(R16G16B16A16_UNORM)                 \
@@ -99,8 +101,10 @@ memreport_totals(const struct gpumem *m, uint32_t width, uint32_t height, struct
 	memset(t, 0, sizeof(*t));
 	t->width = width;
 	t->height = height;
-	for (uint32_t i = 0; i < m->block_count; i++)
+	for (uint32_t i = 0; i < m->block_count; i++) {
 		t->blocks += m->blocks[i].size;
+		t->peak += m->blocks[i].peak;
+	}
 	for (uint32_t i = 0; i < m->count; i++) {
 		const struct gpumem_res *r = &m->res[i];
 		uint32_t p = r->pass < GPUMEM_PASS_COUNT ? r->pass : GPUMEM_PASS_UNIFORM;
@@ -156,7 +160,8 @@ memreport_collect(struct memreport *rep, arena *a, const struct gpumem *m, const
 		t->resources = b->resources;
 		t->size = b->size;
 		t->used = b->used;
-		t->lost = b->size - b->used;
+		t->peak = b->peak;
+		t->lost = b->size - b->peak;
 		t->smallest = b->smallest;
 		t->largest = b->largest;
 		if (t->heap < rep->heap_count)
@@ -177,6 +182,11 @@ memreport_collect(struct memreport *rep, arena *a, const struct gpumem *m, const
 		o->alignment = r->req.alignment;
 		o->offset = r->offset;
 		o->type = r->type;
+		o->frames = r->frames;
+		o->first = r->first;
+		o->last = r->last;
+		o->shared = r->shared;
+		o->why = r->why;
 	}
 	memreport_totals(m, width, height, &rep->total);
 	rep->reservation = mem->size;
@@ -186,6 +196,54 @@ memreport_collect(struct memreport *rep, arena *a, const struct gpumem *m, const
 	rep->frame_cap = mem->frame.cap;
 	rep->frame_peak = mem->frame.peak;
 	rep->driver = mem->driver.stats;
+}
+
+int
+memreport_scale(struct memreport *rep, struct gpu *g, struct mem *m, const struct scene *s,
+		const struct render_options *o)
+{
+	struct memreport_total big;
+	struct render_options o2 = *o;
+	o2.width = 2 * o->width;
+	o2.height = 2 * o->height;
+	arena_temp tmp = arena_temp_begin(&m->permanent);
+	struct renderer r;
+	int st = renderer_plan_only(&r, g, m, s, &o2);
+	if (st == 0)
+		memreport_totals(&r.gm, o2.width, o2.height, &big);
+	renderer_destroy(&r);
+	arena_temp_end(tmp);
+	TRY(st);
+	const struct memreport_total *t = &rep->total;
+	double px = (double)o->width * o->height, dpx = 3.0 * px;
+	struct memreport_scaling *sc = &rep->scaling;
+	sc->plan_per_pixel = ((double)big.blocks - (double)t->blocks) / dpx;
+	sc->fixed = (double)t->blocks - px * sc->plan_per_pixel;
+	sc->sum_per_pixel = ((double)big.used - (double)t->used) / dpx;
+	for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++)
+		sc->pass_per_pixel[p] = ((double)big.pass_bytes[p] - (double)t->pass_bytes[p]) / dpx;
+	rep->has_scaling = true;
+	return 0;
+}
+
+/* "frames" (lives across frames) or "first..last" step, into buf */
+static const char *
+life_text(char *buf, size_t cap, const struct memreport_res *r)
+{
+	if (r->frames)
+		snprintf(buf, cap, "frames");
+	else if (r->first == r->last)
+		snprintf(buf, cap, "%s", gpumem_step_name(r->first));
+	else
+		snprintf(buf, cap, "%s..%s", gpumem_step_name(r->first), gpumem_step_name(r->last));
+	return buf;
+}
+
+/* Do resources a and b of the report occupy common bytes of one block? */
+static bool
+same_memory(const struct memreport_res *a, const struct memreport_res *b)
+{
+	return a != b && a->type == b->type && a->offset < b->offset + b->bytes && b->offset < a->offset + a->bytes;
 }
 
 bool
@@ -225,15 +283,15 @@ memreport_print(FILE *out, const struct memreport *rep)
 		rep->device);
 
 	fprintf(out, "\ndevice memory by type (one block per type)\n");
-	fprintf(out, "  %-4s %-4s %-52s %6s %9s %12s %12s %10s %10s %12s\n", "type", "heap", "flags", "blocks",
-		"resources", "block B", "used B", "align B", "smallest", "largest");
+	fprintf(out, "  %-4s %-4s %-52s %6s %9s %12s %12s %12s %10s %10s %12s\n", "type", "heap", "flags", "blocks",
+		"resources", "block B", "sum B", "peak B", "lost B", "smallest", "largest");
 	for (uint32_t i = 0; i < rep->type_count; i++) {
 		const struct memreport_type *t = &rep->types[i];
 		char fl[128];
 		flags_text(fl, sizeof(fl), t->flags);
-		fprintf(out, "  %-4u %-4u %-52s %6u %9u %12llu %12llu %10llu %10llu %12llu\n", t->type, t->heap, fl,
+		fprintf(out, "  %-4u %-4u %-52s %6u %9u %12llu %12llu %12llu %10llu %10llu %12llu\n", t->type, t->heap, fl,
 			t->blocks, t->resources, (unsigned long long)t->size, (unsigned long long)t->used,
-			(unsigned long long)t->lost, (unsigned long long)t->smallest,
+			(unsigned long long)t->peak, (unsigned long long)t->lost, (unsigned long long)t->smallest,
 			(unsigned long long)t->largest);
 	}
 
@@ -250,22 +308,28 @@ memreport_print(FILE *out, const struct memreport *rep)
 			fprintf(out, ", no budget reported (no VK_EXT_memory_budget)\n");
 	}
 
-	fprintf(out, "\nresources\n");
-	fprintf(out, "  %-32s %-24s %-22s %11s %12s %12s %4s\n", "name", "pass", "format", "extent", "bytes",
-		"offset", "type");
+	fprintf(out, "\nresources (life: the steps of a frame it holds data in, or frames: across frames; "
+		     "shares: the resources at the same bytes)\n");
+	fprintf(out, "  %3s %-32s %-24s %-22s %11s %12s %12s %4s %-22s %-14s %s\n", "#", "name", "pass", "format",
+		"extent", "bytes", "offset", "type", "life", "shares", "format chosen because");
 	for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++) {
 		for (uint32_t i = 0; i < rep->res_count; i++) {
 			const struct memreport_res *r = &rep->res[i];
 			if (r->pass != p)
 				continue;
-			char ext[32];
+			char ext[32], life[48], shares[64] = "-";
 			if (r->is_image)
 				snprintf(ext, sizeof(ext), "%ux%u", r->width, r->height);
 			else
 				snprintf(ext, sizeof(ext), "buffer");
-			fprintf(out, "  %-32s %-24s %-22s %11s %12llu %12llu %4u\n", r->name, gpumem_pass_name(r->pass),
-				r->is_image ? memreport_format_name(r->format) : "-", ext,
-				(unsigned long long)r->bytes, (unsigned long long)r->offset, r->type);
+			size_t at = 0;
+			for (uint32_t k = 0; k < rep->res_count && at + 8 < sizeof(shares); k++)
+				if (same_memory(r, &rep->res[k]))
+					at += (size_t)snprintf(shares + at, sizeof(shares) - at, "%s#%u", at ? "," : "", k);
+			fprintf(out, "  %3u %-32s %-24s %-22s %11s %12llu %12llu %4u %-22s %-14s %s\n", i, r->name,
+				gpumem_pass_name(r->pass), r->is_image ? memreport_format_name(r->format) : "-", ext,
+				(unsigned long long)r->bytes, (unsigned long long)r->offset, r->type,
+				life_text(life, sizeof(life), r), shares, r->why ? r->why : "-");
 		}
 	}
 
@@ -282,9 +346,23 @@ memreport_print(FILE *out, const struct memreport *rep)
 	fprintf(out, "\ntotals\n");
 	fprintf(out, "  %-22s %14u\n", "resources", t->resources);
 	fprintf(out, "  %-22s %14u\n", "blocks", rep->type_count);
+	print_bytes(out, "sum of sizes", t->used);
+	print_bytes(out, "plan peak", t->peak);
 	print_bytes(out, "bytes in blocks", t->blocks);
-	print_bytes(out, "bytes used", t->used);
-	print_bytes(out, "lost to alignment", t->blocks - t->used);
+	print_bytes(out, "saved by sharing", t->used > t->blocks ? t->used - t->blocks : 0);
+	print_bytes(out, "alignment, packing", t->blocks - t->peak);
+	fprintf(out, "  (plan peak: the most bytes live in one step of a frame; bytes in blocks: what is allocated)\n");
+	if (rep->has_scaling) {
+		const struct memreport_scaling *sc = &rep->scaling;
+		fprintf(out, "\nper pixel (this plan and one at %ux%u: blocks = fixed + pixels x plan B/px)\n",
+			2 * rep->width, 2 * rep->height);
+		fprintf(out, "  %-24s %10.2f B/px\n", "plan (sharing included)", sc->plan_per_pixel);
+		fprintf(out, "  %-24s %10.2f MiB\n", "fixed part", sc->fixed / MIB);
+		fprintf(out, "  %-24s %10.2f B/px\n", "sum of sizes", sc->sum_per_pixel);
+		for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++)
+			if (sc->pass_per_pixel[p] != 0.0)
+				fprintf(out, "    %-22s %10.2f B/px\n", gpumem_pass_name(p), sc->pass_per_pixel[p]);
+	}
 
 	fprintf(out, "\nhost memory (one reservation of %.2f MiB, --arena-mib)\n", (double)rep->reservation / MIB);
 	fprintf(out, "  permanent arena        capacity %12zu B, used %12zu B (%.2f MiB)\n", rep->permanent_cap,
@@ -399,9 +477,10 @@ memreport_print_json(FILE *out, const struct memreport *rep, const struct memrep
 		json_string(out, fl);
 		fprintf(out,
 			", \"blocks\": %u, \"allocations\": %u, \"block_bytes\": %llu, \"used_bytes\": %llu, "
-			"\"alignment_bytes\": %llu, \"smallest\": %llu, \"largest\": %llu}",
+			"\"peak_bytes\": %llu, \"alignment_bytes\": %llu, \"smallest\": %llu, \"largest\": %llu}",
 			t->blocks, t->resources, (unsigned long long)t->size, (unsigned long long)t->used,
-			(unsigned long long)t->lost, (unsigned long long)t->smallest, (unsigned long long)t->largest);
+			(unsigned long long)t->peak, (unsigned long long)t->lost, (unsigned long long)t->smallest,
+			(unsigned long long)t->largest);
 	}
 	fprintf(out, "\n  ],\n  \"heaps\": [");
 	for (uint32_t h = 0; h < rep->heap_count; h++) {
@@ -428,9 +507,27 @@ memreport_print_json(FILE *out, const struct memreport *rep, const struct memrep
 		else
 			fprintf(out, "null");
 		fprintf(out, ", \"width\": %u, \"height\": %u, \"bytes\": %llu, \"alignment\": %llu, "
-			     "\"offset\": %llu, \"type\": %u}",
+			     "\"offset\": %llu, \"type\": %u, \"across_frames\": %s, \"first_step\": ",
 			r->width, r->height, (unsigned long long)r->bytes, (unsigned long long)r->alignment,
-			(unsigned long long)r->offset, r->type);
+			(unsigned long long)r->offset, r->type, r->frames ? "true" : "false");
+		if (r->frames)
+			fprintf(out, "null, \"last_step\": null");
+		else
+			fprintf(out, "\"%s\", \"last_step\": \"%s\"", gpumem_step_name(r->first), gpumem_step_name(r->last));
+		fprintf(out, ", \"shares_with\": [");
+		bool any = false;
+		for (uint32_t k = 0; k < rep->res_count; k++)
+			if (same_memory(r, &rep->res[k])) {
+				fprintf(out, "%s", any ? ", " : "");
+				json_string(out, rep->res[k].name);
+				any = true;
+			}
+		fprintf(out, "], \"format_why\": ");
+		if (r->why)
+			json_string(out, r->why);
+		else
+			fprintf(out, "null");
+		fprintf(out, "}");
 	}
 	fprintf(out, "\n  ],\n  \"passes\": [");
 	bool first = true;
@@ -445,9 +542,25 @@ memreport_print_json(FILE *out, const struct memreport *rep, const struct memrep
 	}
 	const struct memreport_total *t = &rep->total;
 	fprintf(out, "\n  ],\n  \"totals\": {\"resources\": %u, \"blocks\": %u, \"block_bytes\": %llu, "
-		     "\"used_bytes\": %llu, \"alignment_bytes\": %llu},\n",
+		     "\"used_bytes\": %llu, \"peak_bytes\": %llu, \"alignment_bytes\": %llu},\n",
 		t->resources, rep->type_count, (unsigned long long)t->blocks, (unsigned long long)t->used,
-		(unsigned long long)(t->blocks - t->used));
+		(unsigned long long)t->peak, (unsigned long long)(t->blocks - t->peak));
+	if (rep->has_scaling) {
+		const struct memreport_scaling *sc = &rep->scaling;
+		fprintf(out, "  \"per_pixel\": {\"plan_bytes_per_pixel\": %.3f, \"fixed_bytes\": %.0f, "
+			     "\"sum_bytes_per_pixel\": %.3f, \"passes\": {",
+			sc->plan_per_pixel, sc->fixed, sc->sum_per_pixel);
+		bool firstp = true;
+		for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++) {
+			if (sc->pass_per_pixel[p] == 0.0)
+				continue;
+			fprintf(out, "%s", firstp ? "" : ", ");
+			json_string(out, gpumem_pass_name(p));
+			fprintf(out, ": %.3f", sc->pass_per_pixel[p]);
+			firstp = false;
+		}
+		fprintf(out, "}},\n");
+	}
 	const struct heap_stats *d = &rep->driver;
 	fprintf(out,
 		"  \"host\": {\"reservation\": %zu, \"permanent\": {\"capacity\": %zu, \"used\": %zu, \"peak\": %zu}, "
@@ -626,6 +739,7 @@ memreport_command(struct gpu *g, struct mem *m, const struct scene *s, const str
 	struct memreport rep;
 	memreport_collect(&rep, &m->permanent, &r.gm, m, "plan", s->name, o->width, o->height, o->device_budget);
 	renderer_destroy(&r);
+	TRY(memreport_scale(&rep, g, m, s, o));
 	for (uint32_t i = 0; i < n; i++) {
 		/* each plan's host tables are scratch: give them back */
 		arena_temp tmp = arena_temp_begin(&m->permanent);
@@ -664,6 +778,7 @@ memreport_renderer(FILE *out, struct renderer *r, bool json)
 	struct memreport rep;
 	memreport_collect(&rep, &r->mem->permanent, &r->gm, r->mem, r->gm.allocated ? "allocated" : "plan",
 			  r->scene->name, r->o.width, r->o.height, r->o.device_budget);
+	TRY(memreport_scale(&rep, r->g, r->mem, r->scene, &r->o));
 	if (json)
 		memreport_print_json(out, &rep, NULL, 0);
 	else

@@ -30,6 +30,7 @@ struct memreport_total {
 	uint32_t width, height;
 	VkDeviceSize blocks;                     /* sum of block sizes: what is allocated */
 	VkDeviceSize used;                       /* sum of resource sizes */
+	VkDeviceSize peak;                       /* sum over blocks of the most bytes live in one step */
 	VkDeviceSize pass_bytes[GPUMEM_PASS_COUNT];
 	uint32_t pass_count[GPUMEM_PASS_COUNT];
 	uint32_t resources;
@@ -40,7 +41,8 @@ struct memreport_type {
 	VkMemoryPropertyFlags flags;
 	uint32_t blocks;                         /* 0 or 1: one block per used type */
 	uint32_t resources;
-	VkDeviceSize size, used, lost, smallest, largest;
+	VkDeviceSize size, used, peak, smallest, largest;
+	VkDeviceSize lost;                       /* size - peak: alignment and packing */
 };
 
 struct memreport_heap {
@@ -62,6 +64,19 @@ struct memreport_res {
 	VkDeviceSize alignment;
 	VkDeviceSize offset;                     /* in its type's block */
 	uint32_t type;
+	bool frames;                             /* lives across frames */
+	uint32_t first, last;                    /* steps, when !frames */
+	bool shared;
+	const char *why;                         /* images: why the format (string literal) */
+};
+
+/* What a board integrator sizes from: the plan at W x H and at 2W x 2H,
+ * the difference per pixel and what is left at zero pixels. */
+struct memreport_scaling {
+	double plan_per_pixel;                   /* block bytes per pixel (the plan, sharing included) */
+	double fixed;                            /* block bytes at zero pixels */
+	double sum_per_pixel;                    /* resource bytes per pixel, before sharing */
+	double pass_per_pixel[GPUMEM_PASS_COUNT];
 };
 
 struct memreport {
@@ -76,6 +91,8 @@ struct memreport {
 	struct memreport_res *res;
 	uint32_t res_count;
 	struct memreport_total total;
+	bool has_scaling;
+	struct memreport_scaling scaling;
 	VkDeviceSize budget;                     /* 0: none */
 	/* host */
 	size_t reservation;
@@ -96,6 +113,9 @@ void memreport_collect(struct memreport *rep, arena *a, const struct gpumem *m, 
 		       VkDeviceSize budget);
 /* Totals of a laid-out plan. */
 void memreport_totals(const struct gpumem *m, uint32_t width, uint32_t height, struct memreport_total *t);
+/* rep->scaling from a second plan of the same options at 2W x 2H (plan only). */
+int memreport_scale(struct memreport *rep, struct gpu *g, struct mem *m, const struct scene *s,
+		    const struct render_options *o);
 bool memreport_over(const struct memreport *rep);
 void memreport_print(FILE *out, const struct memreport *rep);
 /* sizes may be NULL (n = 0). */

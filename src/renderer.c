@@ -62,6 +62,7 @@ plan_create(struct renderer *r)
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 	TRY(gpumem_image(&r->gm, "radiance", GPUMEM_PASS_PT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h,
 			 st | (r->o.svgf_test_input ? VK_IMAGE_USAGE_TRANSFER_DST_BIT : 0), &r->radiance));
+	gpumem_why(&r->gm, r->radiance, "path tracer output: 1e5 and 1e6 fireflies (the hard cases) exceed half");
 	bool filtered = r->o.mode != SVGF_MODE_RAW;
 	r->resolve_in = filtered ? r->sv.remodulated : r->radiance;
 	gpumem_use(&r->gm, r->radiance, GPUMEM_AT_TRACE,
@@ -77,12 +78,15 @@ plan_create(struct renderer *r)
 	TRY(gpumem_image(&r->gm, "resolved", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, lw, lh, st,
 			 &r->resolved));
 	TRY(gpumem_image(&r->gm, "output", GPUMEM_PASS_OUTPUT, VK_FORMAT_R8G8B8A8_UNORM, w, h, st, &r->output));
+	gpumem_why(&r->gm, r->resolved, "linear radiance for .pfm and references: fp32");
+	gpumem_why(&r->gm, r->output, "tonemapped sRGB, 8 bits a channel: what PNG and the display take");
 	gpumem_use(&r->gm, r->resolved, GPUMEM_AT_RESOLVE, GPUMEM_AT_OUTPUT, false);
 	gpumem_use(&r->gm, r->output, GPUMEM_AT_RESOLVE, GPUMEM_AT_OUTPUT, false);
 	/* accumulation only when asked: no resources for disabled passes */
 	uint32_t aw = r->o.accumulate ? w : 1, ah = r->o.accumulate ? h : 1;
 	TRY(gpumem_image(&r->gm, "accumulation sum", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, aw, ah, st,
 			 &r->accum));
+	gpumem_why(&r->gm, r->accum, "sums of up to 2^20 frames (Kahan): fp32 with its compensation");
 	TRY(gpumem_image(&r->gm, "accumulation compensation", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, aw,
 			 ah, st, &r->accum_c));
 	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;

@@ -97,10 +97,12 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 	const VkFormat f32 = VK_FORMAT_R32G32B32A32_SFLOAT;
 	TRY(gpumem_image(m, "SVGF geometry", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->geo));
+	gpumem_why(m, s->geo, "decoded normal + depth for one load a tap: fp32 normals match the CPU reference's to 1e-5");
 	gpumem_use(m, s->geo, GPUMEM_AT_TEMPORAL, GPUMEM_AT_ATROUS, false);
 	/* its own image, not the path tracer's: the radiance is dead after the
 	 * temporal pass, and the plan gives its memory to whatever fits there */
 	TRY(gpumem_image(m, "remodulated", GPUMEM_PASS_OUTPUT, f32, w, h, st, &s->remodulated));
+	gpumem_why(m, s->remodulated, "radiance (emitters up to 65504 and more) for resolve and readback: fp32");
 	gpumem_use(m, s->remodulated, GPUMEM_AT_REMODULATE, GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT, false);
 	if (!o->test_input && !o->readback)
 		return 0;

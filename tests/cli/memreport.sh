@@ -41,7 +41,36 @@ assert d["source"] == "plan" and d["budget"]["status"] == "none"
 assert sum(t["block_bytes"] for t in d["memory_types"]) == d["totals"]["block_bytes"]
 assert sum(p["bytes"] for p in d["passes"]) == d["totals"]["used_bytes"]
 assert len(d["host"]["driver_heap"]["scopes"]) == 6
+# plan as run: no readback buffers; the scaling at 320x240 and 640x480
+assert not [x for x in d["resources"] if x["name"].startswith("readback")]
+pp = d["per_pixel"]
+assert abs(pp["fixed_bytes"] + 320 * 240 * pp["plan_bytes_per_pixel"] - d["totals"]["block_bytes"]) < 1
 ' "$tmp/plan.json"
+
+# SVGF: per-frame images share memory (never live in one step), the G-buffer says why its formats
+"$FAUST" memreport --size 320x240 --mode svgf --gbuffer trace --json >"$tmp/svgf.json" 2>"$tmp/err"; rc=$?
+check svgf_json_exit_0 [ "$rc" -eq 0 ]
+check svgf_sharing python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))
+res = {x["name"]: x for x in d["resources"]}
+steps = ["upload", "tlas", "gbuffer", "trace", "temporal", "variance", "a-trous", "remodulate", "resolve", "output"]
+shared = [x for x in d["resources"] if x["shares_with"]]
+assert len(shared) >= 3, shared
+for x in shared:
+    assert not x["across_frames"], x
+    for o in x["shares_with"]:
+        y = res[o]
+        a = (steps.index(x["first_step"]), steps.index(x["last_step"]))
+        b = (steps.index(y["first_step"]), steps.index(y["last_step"]))
+        assert a[1] < b[0] or b[1] < a[0], (x["name"], y["name"])
+t = d["totals"]
+assert t["peak_bytes"] <= t["block_bytes"] < t["used_bytes"], t
+assert res["G-buffer normal [0]"]["format"] == "R16G16_SNORM" and res["G-buffer normal [0]"]["format_why"]
+assert res["radiance"]["last_step"] == "temporal"
+' "$tmp/svgf.json"
+check text_shows_sharing sh -c "'$FAUST' memreport --size 320x240 --mode svgf | grep -q '^  plan peak' &&
+	'$FAUST' memreport --size 320x240 --mode svgf | grep -Eq 'remodulated .*remodulate..output +#'"
 
 # over the budget: OVER on stdout, the message on stderr, exit 5
 "$FAUST" memreport --size 320x240 --budget-mib 1 >"$tmp/over" 2>"$tmp/err"; rc=$?
@@ -64,8 +93,8 @@ check render_over_exit_5 [ "$rc" -eq 5 ]
 check render_over_message grep -q 'over the budget of 1.00 MiB.*nothing was allocated' "$tmp/err"
 check render_over_no_file [ ! -e "$tmp/x.png" ]
 
-# --sizes: one row per size, and the largest that fits 64 MiB (1920x1080 needs ~111 MiB)
-"$FAUST" memreport --sizes 640x360,1280x720,1920x1080 --budget-mib 64 --svg "$tmp/bars.svg" >"$tmp/sizes" 2>/dev/null
+# --sizes: one row per size, and the largest that fits 32 MiB (1920x1080 needs ~40 MiB)
+"$FAUST" memreport --sizes 640x360,1280x720,1920x1080 --budget-mib 32 --svg "$tmp/bars.svg" >"$tmp/sizes" 2>/dev/null
 check sizes_rows sh -c "grep -Eq '^  640x360 .* OK$' '$tmp/sizes' && grep -Eq '^  1280x720 .* OK$' '$tmp/sizes' &&
 	grep -Eq '^  1920x1080 .* OVER$' '$tmp/sizes'"
 check sizes_largest grep -q '^largest size that fits the budget: 1280x720' "$tmp/sizes"
@@ -78,20 +107,24 @@ for s in ("640x360", "1280x720", "1920x1080", "path tracer", "output", "geometry
     assert s in texts, (s, texts)
 assert len(d.getElementsByTagName("rect")) > 3 * 4
 ' "$tmp/bars.svg"
-"$FAUST" memreport --sizes 640x360,1280x720 --json >"$tmp/sizes.json" 2>/dev/null
-check sizes_json python3 -c '
+# raw: radiance 16 and output 4 bytes a pixel; --readback adds the linear
+# result 16 and the readback buffers 4 + 16 (render, selftest, ...)
+for rb in "" --readback; do
+	"$FAUST" memreport --sizes 640x360,1280x720 --json $rb >"$tmp/sizes.json" 2>/dev/null
+	check "sizes_json$rb" python3 -c '
 import json, sys
 d = json.load(open(sys.argv[1]))
 assert [(s["width"], s["height"]) for s in d["sizes"]] == [(640, 360), (1280, 720)]
 assert d["largest_fitting"] == "1280x720"
 a, b = d["sizes"]
-assert b["used_bytes"] - a["used_bytes"] == (1280 * 720 - 640 * 360) * 56
-' "$tmp/sizes.json"
+assert b["used_bytes"] - a["used_bytes"] == (1280 * 720 - 640 * 360) * int(sys.argv[2]), b["used_bytes"] - a["used_bytes"]
+' "$tmp/sizes.json" "$([ -n "$rb" ] && echo 56 || echo 20)"
+done
 "$FAUST" memreport --sizes 640x --budget-mib 64 >/dev/null 2>&1; rc=$?
 check sizes_bad_exit_2 [ "$rc" -eq 2 ]
 
 # plan == allocation: the report after rendering matches the plan's, byte for byte
-"$FAUST" memreport --size 96x64 --json >"$tmp/p.json" 2>/dev/null
+"$FAUST" memreport --size 96x64 --json --readback >"$tmp/p.json" 2>/dev/null
 "$FAUST" render --size 96x64 --out "$tmp/r.png" --memory-report --json >"$tmp/a.json" 2>"$tmp/err"; rc=$?
 check render_report_exit_0 [ "$rc" -eq 0 ]
 check plan_equals_allocated python3 -c '

@@ -143,7 +143,7 @@ TEST(plan_total_is_affine_in_pixels)
 	CHECK(d2 == (p2 - p1) * 56, "%llu bytes for %llu more pixels", (unsigned long long)d2,
 	      (unsigned long long)(p2 - p1));
 	for (uint32_t i = 0; i < r3.type_count; i++)
-		CHECK(r3.types[i].size >= r3.types[i].used && r3.types[i].lost == r3.types[i].size - r3.types[i].used,
+		CHECK(r3.types[i].size >= r3.types[i].peak && r3.types[i].lost == r3.types[i].size - r3.types[i].peak,
 		      "type %u: size %llu used %llu", r3.types[i].type, (unsigned long long)r3.types[i].size,
 		      (unsigned long long)r3.types[i].used);
 }
@@ -195,6 +195,162 @@ TEST(plan_equals_actual)
 	      (unsigned long long)actual.total.used, (unsigned long long)planned.total.blocks,
 	      (unsigned long long)planned.total.used);
 	renderer_destroy(&r);
+}
+
+/* Walks a laid-out plan: two resources at common bytes of one block are
+ * never live in the same step (and neither lives across frames); the
+ * plan's peak lies between what one step holds and the sum of sizes.
+ * Returns how many resources share memory. */
+static uint32_t
+check_sharing(const struct gpumem *gm, const char *what)
+{
+	uint32_t shared = 0;
+	for (uint32_t i = 0; i < gm->count; i++) {
+		const struct gpumem_res *a = &gm->res[i];
+		bool any = false;
+		for (uint32_t k = 0; k < gm->count; k++) {
+			const struct gpumem_res *b = &gm->res[k];
+			if (k == i || a->type != b->type || a->offset >= b->offset + b->req.size ||
+			    b->offset >= a->offset + a->req.size)
+				continue;
+			any = true;
+			CHECK(!gpumem_overlap(a, b), "%s: '%s' (%s..%s%s) and '%s' (%s..%s%s) share bytes and a step", what,
+			      a->name, gpumem_step_name(a->first), gpumem_step_name(a->last), a->frames ? ", frames" : "",
+			      b->name, gpumem_step_name(b->first), gpumem_step_name(b->last), b->frames ? ", frames" : "");
+		}
+		CHECK(any == a->shared, "%s: '%s' shared flag %d, overlaps %d", what, a->name, a->shared, any);
+		shared += any;
+	}
+	for (uint32_t i = 0; i < gm->block_count; i++) {
+		const struct gpumem_block *b = &gm->blocks[i];
+		CHECK(b->peak <= b->size && b->size <= b->used + 4096u * b->resources,
+		      "%s: block %u peak %llu, size %llu, sum %llu", what, i, (unsigned long long)b->peak,
+		      (unsigned long long)b->size, (unsigned long long)b->used);
+		/* the peak is what the busiest step holds: recount it */
+		VkDeviceSize worst = 0;
+		for (uint32_t s = 0; s < GPUMEM_STEP_COUNT; s++) {
+			VkDeviceSize live = 0;
+			for (uint32_t k = 0; k < gm->count; k++) {
+				const struct gpumem_res *r = &gm->res[k];
+				live += r->type == b->type && (r->frames || (r->first <= s && s <= r->last)) ? r->req.size : 0;
+			}
+			worst = live > worst ? live : worst;
+		}
+		CHECK(worst == b->peak, "%s: block %u peak %llu, recounted %llu", what, i, (unsigned long long)b->peak,
+		      (unsigned long long)worst);
+	}
+	return shared;
+}
+
+static const struct gpumem_res *
+find_res(const struct gpumem *gm, const char *name)
+{
+	for (uint32_t i = 0; i < gm->count; i++)
+		if (strcmp(gm->res[i].name, name) == 0)
+			return &gm->res[i];
+	return NULL;
+}
+
+/* Every mode and G-buffer source, split or not, read back or not. */
+TEST(shared_memory_is_never_live_twice)
+{
+	if (!have_gpu)
+		SKIP("no lavapipe device");
+	for (uint32_t mode = 0; mode < 3; mode++)
+		for (uint32_t gb = 0; gb < 2; gb++)
+			for (uint32_t split = 0; split < 2; split++) {
+				struct render_options o = opts(160, 120);
+				o.mode = mode;
+				o.gbuffer = gb;
+				o.split_lighting = split;
+				o.no_readback = split; /* both ways, without doubling the cases */
+				o.iterations = 5;
+				o.history_tap = 1;
+				char what[64];
+				snprintf(what, sizeof(what), "mode %u gbuffer %u split %u", mode, gb, split);
+				struct renderer r;
+				CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "%s: plan", what);
+				uint32_t shared = check_sharing(&r.gm, what);
+				/* SVGF's per-frame images take over the radiance's memory after the temporal pass */
+				if (mode != SVGF_MODE_RAW)
+					CHECK(shared >= 3, "%s: only %u resources share memory", what, shared);
+				renderer_destroy(&r);
+			}
+}
+
+/* Only what a run uses: no readback buffers for the kiosk (run, bench), a
+ * 1x1 linear result; the traced G-buffer plans no raster depth; unsplit,
+ * no indirect radiance. */
+TEST(per_run_resources)
+{
+	if (!have_gpu)
+		SKIP("no lavapipe device");
+	for (int kiosk = 0; kiosk < 2; kiosk++) {
+		struct render_options o = opts(160, 120);
+		o.mode = SVGF_MODE_SVGF;
+		o.gbuffer = kiosk ? GBUFFER_TRACE : GBUFFER_RASTER;
+		o.no_readback = kiosk;
+		struct renderer r;
+		CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan");
+		const struct gpumem_res *ldr = find_res(&r.gm, "readback rgba8"), *hdr = find_res(&r.gm, "readback rgba32f");
+		const struct gpumem_res *lin = find_res(&r.gm, "resolved"), *z = find_res(&r.gm, "G-buffer depth D32");
+		const struct gpumem_res *alb = find_res(&r.gm, "G-buffer albedo");
+		if (kiosk) {
+			CHECK(!ldr && !hdr, "the kiosk plans readback buffers");
+			CHECK(lin && lin->width == 1 && lin->height == 1, "the kiosk plans a full linear result");
+			CHECK(!z, "the traced G-buffer plans the raster depth");
+			CHECK(alb && alb->width == 160, "albedo");
+		} else {
+			CHECK(ldr && hdr && ldr->size == 160 * 120 * 4 && hdr->size == 160 * 120 * 16, "readback buffers");
+			CHECK(lin && lin->width == 160, "linear result");
+			CHECK(z && z->format == VK_FORMAT_D32_SFLOAT, "the raster G-buffer's depth");
+		}
+		CHECK(!find_res(&r.gm, "radiance indirect"), "unsplit plans the indirect radiance");
+		struct render_options os = o;
+		os.split_lighting = true;
+		renderer_destroy(&r);
+		CHECK(renderer_plan_only(&r, &g, &m, &cornell, &os) == 0, "plan split");
+		CHECK(find_res(&r.gm, "radiance indirect") != NULL, "split plans no indirect radiance");
+		renderer_destroy(&r);
+	}
+	/* a kiosk's renderer refuses to read back, with a message, not a crash */
+	struct render_options o = opts(32, 24);
+	o.no_readback = true;
+	struct renderer r;
+	CHECK(renderer_create(&r, &g, &m, &cornell, &o) == 0, "create");
+	CHECK(renderer_frame(&r, 0, 0) == 0, "frame");
+	const uint8_t *ldr;
+	CHECK(renderer_read(&r, &ldr, NULL) == FAUST_EXIT_USAGE, "read without readback buffers");
+	renderer_destroy(&r);
+}
+
+/* Formats by need: the G-buffer's and what memreport says about them. */
+TEST(gbuffer_formats)
+{
+	if (!have_gpu)
+		SKIP("no lavapipe device");
+	struct render_options o = opts(64, 48);
+	o.mode = SVGF_MODE_SVGF;
+	struct renderer r;
+	CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan");
+	static const struct {
+		const char *name;
+		VkFormat format;
+	} want[] = {
+		{"G-buffer depth [0]", VK_FORMAT_R32_SFLOAT},   {"G-buffer normal [1]", VK_FORMAT_R16G16_SNORM},
+		{"G-buffer id [0]", VK_FORMAT_R16_UINT},        {"G-buffer gradient/motion", VK_FORMAT_R16G16B16A16_SFLOAT},
+		{"G-buffer albedo", VK_FORMAT_R8G8B8A8_UNORM}, {"G-buffer emission", VK_FORMAT_R16G16B16A16_SFLOAT},
+		{"colour history", VK_FORMAT_R32G32B32A32_SFLOAT},
+	};
+	for (size_t i = 0; i < ARRAY_SIZE(want); i++) {
+		const struct gpumem_res *x = find_res(&r.gm, want[i].name);
+		CHECK(x && x->format == want[i].format && x->why && strlen(x->why) > 10, "'%s': format %d, why %s",
+		      want[i].name, x ? (int)x->format : -1, x && x->why ? x->why : "none");
+	}
+	CHECK(find_res(&r.gm, "colour history [1]") == NULL, "two colour histories");
+	renderer_destroy(&r);
+	CHECK(gbuffer_id_format(65534) == VK_FORMAT_R16_UINT && gbuffer_id_format(65535) == VK_FORMAT_R32_UINT,
+	      "id format at 65534/65535 instances");
 }
 
 /* Over budget: the plan says OVER and gpumem_allocate refuses, exit 5. */
@@ -266,6 +422,9 @@ main(void)
 	RUN(plan_total_is_affine_in_pixels);
 	RUN(plan_equals_actual);
 	RUN(over_budget_is_refused);
+	RUN(shared_memory_is_never_live_twice);
+	RUN(per_run_resources);
+	RUN(gbuffer_formats);
 	RUN(no_validation_errors);
 	int rc = test_summary("test_memreport");
 	mem_finish(&m);
