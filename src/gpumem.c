@@ -2,6 +2,7 @@
 #include "gpumem.h"
 
 #include "err.h"
+#include "vkutil.h"
 
 #include <string.h>
 
@@ -281,44 +282,23 @@ gpumem_layout(struct gpumem *m)
 void
 gpumem_acquire(struct gpumem *m, VkCommandBuffer cmd, uint32_t step)
 {
-	VkImageMemoryBarrier ib[32];
-	uint32_t n = 0;
+	/* whatever used this memory before (earlier in this frame, or in the
+	 * last) is done with it; the old contents are garbage, so UNDEFINED */
+	const VkPipelineStageFlags all = VK_PIPELINE_STAGE_ALL_COMMANDS_BIT;
+	const VkAccessFlags rw = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
 	bool buffers = false;
 	for (uint32_t i = 0; i < m->count; i++) {
 		const struct gpumem_res *r = &m->res[i];
 		if (!r->shared || r->enter != step)
 			continue;
-		if (!r->is_image) {
+		if (!r->is_image)
 			buffers = true;
-			continue;
-		}
-		if (r->format == VK_FORMAT_D32_SFLOAT || r->format == VK_FORMAT_D16_UNORM)
-			continue; /* the render pass starts it from UNDEFINED */
-		if (n == ARRAY_SIZE(ib)) {
-			vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0,
-					     0, NULL, 0, NULL, n, ib);
-			n = 0;
-		}
-		VkImageMemoryBarrier *b = &ib[n++];
-		*b = (VkImageMemoryBarrier){VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-		/* whatever used this memory before (this frame or the last) is done
-		 * with it; the old contents are garbage, so UNDEFINED */
-		b->srcAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
-		b->dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
-		b->oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-		b->newLayout = VK_IMAGE_LAYOUT_GENERAL;
-		b->srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-		b->dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-		b->image = r->image;
-		b->subresourceRange = (VkImageSubresourceRange){VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+		else if (r->format != VK_FORMAT_D32_SFLOAT && r->format != VK_FORMAT_D16_UNORM) /* the render pass's */
+			vkutil_image_barrier(cmd, r->image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL, all, rw, all,
+					     rw);
 	}
-	if (n == 0 && !buffers)
-		return;
-	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-	mb.srcAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
-	mb.dstAccessMask = VK_ACCESS_MEMORY_READ_BIT | VK_ACCESS_MEMORY_WRITE_BIT;
-	vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT, 0,
-			     buffers ? 1 : 0, &mb, 0, NULL, n, ib);
+	if (buffers)
+		vkutil_barrier(cmd, all, rw, all, rw);
 }
 
 int
