@@ -202,7 +202,7 @@ int
 memreport_scale(struct memreport *rep, struct gpu *g, struct mem *m, const struct scene *s,
 		const struct render_options *o)
 {
-	struct memreport_total big;
+	struct memreport_total big = {0};
 	struct render_options o2 = *o;
 	o2.width = 2 * o->width;
 	o2.height = 2 * o->height;

@@ -2,7 +2,6 @@
 #include "pack.h"
 
 #include <math.h>
-#include <string.h>
 
 float
 pack_half_to_float(uint16_t h)
@@ -15,8 +14,11 @@ pack_half_to_float(uint16_t h)
 uint16_t
 pack_float_to_half(float f)
 {
-	uint32_t x;
-	memcpy(&x, &f, sizeof(x));
+	union {
+		float f;
+		uint32_t u;
+	} v = {.f = f}; /* C11 6.5.2.3: reading another member reinterprets the bytes */
+	uint32_t x = v.u;
 	uint16_t sign = (uint16_t)((x >> 16) & 0x8000u);
 	uint32_t ax = x & 0x7fffffffu;
 	if (ax >= 0x7f800000u) /* inf, nan */
@@ -24,8 +26,7 @@ pack_float_to_half(float f)
 	if (ax >= 0x477ff000u) /* rounds to 65536 or more */
 		return (uint16_t)(sign | 0x7c00u);
 	if (ax < 0x38800000u) { /* below 2^-14: subnormal half, steps of 2^-24 */
-		float a;
-		memcpy(&a, &ax, sizeof(a));
+		float a = fabsf(f);
 		return (uint16_t)(sign | (uint16_t)lrintf(a * 16777216.0f)); /* rint: nearest even */
 	}
 	/* normal: drop 13 mantissa bits, round to nearest even */
