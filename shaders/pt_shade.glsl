@@ -27,6 +27,7 @@ layout(constant_id = SC_NEE) const bool sc_nee = false;
 layout(constant_id = SC_GBUFFER) const bool sc_gbuffer = false;
 
 layout(set = 0, binding = B_FRAME, std140) uniform Frame { FrameUniforms u; };
+#include "camera.glsl"
 layout(set = 0, binding = B_MATERIALS, std430) readonly buffer Materials { MaterialData materials[]; };
 layout(set = 0, binding = B_RADIANCE, rgba32f) uniform writeonly image2D radiance_out;
 // >>split lighting: the indirect channel (FRAME_FLAG_SPLIT only; otherwise B_RADIANCE's image)
@@ -100,23 +101,15 @@ vec3 sample_light(vec3 x, vec3 ns, vec3 nf, vec3 albedo, inout uint rng, inout u
 	return le * albedo * (0.31830988618 * cos_x / p_light * w);
 }
 
-// The ray through pixel pix's centre (ndc_ray) and the camera: primary
-// rays meet the raster G-buffer's samples exactly.
-vec3 ndc_ray(vec2 pix_pos, uvec2 size)
-{
-	vec2 ndc = pix_pos / vec2(size) * 2.0 - 1.0;
-	vec4 target = u.proj_inv * vec4(ndc, 1.0, 1.0);
-	return (u.view_inv * vec4(normalize(target.xyz / target.w), 0.0)).xyz;
-}
-
 // >>SVGF: what gbuffer.frag writes for this pixel, from the primary hit of
-// the ray through its centre (the raster pass samples the same point).
+// the ray through its centre moved by the frame's jitter (the raster pass
+// samples the same point through its jittered projection).
 // Linear depth's screen gradient, fwidth = |dz/dx| + |dz/dy| there, comes
 // from the hit's plane met by the next pixels' rays: exact for the
 // triangle's plane, as the raster's interpolated depth is.
 float plane_depth(uvec2 pix, uvec2 size, vec3 org, vec3 x, vec3 ng)
 {
-	vec3 d = ndc_ray(vec2(pix) + 0.5, size);
+	vec3 d = camera_ray(vec2(pix) + 0.5 + frame_jitter(), vec2(size));
 	float t = dot(x - org, ng) / dot(d, ng);
 	return -(u.view * vec4(org + t * d, 1.0)).z;
 }
@@ -249,6 +242,8 @@ void trace_sample(uvec2 pix, uvec2 size, vec3 org0, vec3 dir0, uint s, uint pixe
 	p.rng = pcg_hash(pixel_seed ^ pcg_hash(u.frame.x * 65537u + s));
 	p.org = org0;
 	p.dir = dir0;
+	if ((u.size.z & FRAME_FLAG_JITTER_SAMPLE) != 0u) // >>pixel filter (raw): this sample's own point
+		p.dir = normalize(camera_ray(vec2(pix) + 0.5 + filter_offset(vec2(rng_next(p.rng), rng_next(p.rng))), vec2(size)));
 	p.throughput = vec3(1.0);
 	p.radiance = vec3(0.0);
 	p.indirect = vec3(0.0);
@@ -278,7 +273,9 @@ void trace_sample(uvec2 pix, uvec2 size, vec3 org0, vec3 dir0, uint s, uint pixe
 // Pixel pix of a size image: the frame's samples, demodulated for SVGF.
 void pt_shade_pixel(uvec2 pix, uvec2 size)
 {
-	vec3 dir0 = normalize(ndc_ray(vec2(pix) + 0.5, size));
+	// the pixel centre plus this frame's jitter (temporal/svgf): the
+	// G-buffer's sample point, so demodulation divides by what the rays see
+	vec3 dir0 = normalize(camera_ray(vec2(pix) + 0.5 + frame_jitter(), vec2(size)));
 	vec3 org0 = u.camera_pos.xyz;
 	uint spp = max(u.frame.z, 1u);
 	// >>split lighting: sum holds the direct part plus the primary hit's own

@@ -75,7 +75,7 @@ gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, ui
 	const uint32_t written = gb->traced ? GPUMEM_AT_TRACE : GPUMEM_AT_GBUFFER;
 	gpumem_use(m, gb->albedo, written, GPUMEM_AT_TRACE | GPUMEM_AT_REMODULATE, false);
 	gpumem_use(m, gb->emission, written, GPUMEM_AT_TRACE | GPUMEM_AT_REMODULATE, false);
-	gpumem_use(m, gb->gm, written, GPUMEM_AT_TEMPORAL | GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS, false);
+	gpumem_use(m, gb->gm, written, GPUMEM_AT_TEMPORAL | GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS | GPUMEM_AT_TAA, false);
 	if (gb->traced)
 		return 0; /* pt.rgen writes the images: no raster, no depth buffer */
 	TRY(gpumem_image(m, "G-buffer depth D32", GPUMEM_PASS_GBUFFER, VK_FORMAT_D32_SFLOAT, w, h,

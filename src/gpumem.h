@@ -35,6 +35,7 @@
 	X(GBUFFER, "G-buffer")                    \
 	X(TEMPORAL, "temporal history")           \
 	X(ATROUS, "a-trous")                      \
+	X(TAA, "TAA history")                     \
 	X(OUTPUT, "output")                       \
 	X(PRESENT, "present")                     \
 	X(UNIFORM, "uniforms/staging")
@@ -57,6 +58,7 @@ enum gpumem_pass {
 	X(VARIANCE, "variance")       \
 	X(ATROUS, "a-trous")          \
 	X(REMODULATE, "remodulate")   \
+	X(TAA, "taa")                 \
 	X(RESOLVE, "resolve")         \
 	X(OUTPUT, "output")
 

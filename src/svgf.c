@@ -98,7 +98,8 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 	 * temporal pass, and the plan gives its memory to whatever fits there */
 	TRY(gpumem_image(m, "remodulated", GPUMEM_PASS_OUTPUT, f32, w, h, st, &s->remodulated));
 	gpumem_why(m, s->remodulated, "radiance (emitters up to 65504 and more) for resolve and readback: fp32");
-	gpumem_use(m, s->remodulated, GPUMEM_AT_REMODULATE, GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT, false);
+	gpumem_use(m, s->remodulated, GPUMEM_AT_REMODULATE, o->taa ? GPUMEM_AT_TAA : GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT,
+		   false);
 	if (!o->test_input && !o->readback)
 		return 0;
 	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
