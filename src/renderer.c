@@ -558,6 +558,7 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 		taa_record(&r->taa, cmd, slot);
 	}
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, r->queries, q0 + 1 + RENDER_TIMER_TAA);
+	gpumem_acquire(&r->gm, cmd, GPUMEM_STEP_RESOLVE);
 	pass_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 	const struct ResolvePush push = {{r->o.accumulate ? 1u : 0u, r->o.no_readback ? 0u : 1u, 0, 0}};
 	vkutil_dispatch(cmd, r->resolve_pipeline, r->layout, r->sets[slot], &push, sizeof(push), r->o.width,

@@ -54,7 +54,7 @@ check svgf_sharing python3 -c '
 import json, sys
 d = json.load(open(sys.argv[1]))
 res = {x["name"]: x for x in d["resources"]}
-steps = ["upload", "tlas", "gbuffer", "trace", "temporal", "variance", "a-trous", "remodulate", "resolve", "output"]
+steps = ["upload", "tlas", "gbuffer", "trace", "temporal", "variance", "a-trous", "remodulate", "taa", "resolve", "output"]
 shared = [x for x in d["resources"] if x["shares_with"]]
 assert len(shared) >= 3, shared
 for x in shared:
@@ -70,7 +70,7 @@ assert res["G-buffer normal [0]"]["format"] == "R16G16_SNORM" and res["G-buffer 
 assert res["radiance"]["last_step"] == "temporal"
 ' "$tmp/svgf.json"
 check text_shows_sharing sh -c "'$FAUST' memreport --size 320x240 --mode svgf | grep -q '^  plan peak' &&
-	'$FAUST' memreport --size 320x240 --mode svgf | grep -Eq 'remodulated .*remodulate..output +#'"
+	'$FAUST' memreport --size 320x240 --mode svgf | grep -Eq 'remodulated .*remodulate[.][.](taa|output) +#'"
 
 # over the budget: OVER on stdout, the message on stderr, exit 5
 "$FAUST" memreport --size 320x240 --budget-mib 1 >"$tmp/over" 2>"$tmp/err"; rc=$?
