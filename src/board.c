@@ -110,13 +110,13 @@ static int
 load_file(arena *a, const char *path, struct cli *out)
 {
 	FILE *f = fopen(path, "rb");
+	/* an input file: exit 3 whatever is wrong with it (README, exit codes) */
 	if (f == NULL)
-		return err_fail(errno == ENOENT ? FAUST_EXIT_INPUT : FAUST_EXIT_IO,
-				"cannot open board file %s: %s", path, strerror(errno));
+		return err_input(path, 0, "cannot open board file: %s", strerror(errno));
 	struct stat st;
 	if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
 		fclose(f);
-		return err_fail(FAUST_EXIT_IO, "board file %s is not a regular file", path);
+		return err_input(path, 0, "board file is not a regular file");
 	}
 	if (st.st_size > (off_t)BOARD_FILE_MAX) {
 		fclose(f);
@@ -130,7 +130,7 @@ load_file(arena *a, const char *path, struct cli *out)
 	int bad = ferror(f);
 	fclose(f);
 	if (bad)
-		return err_fail(FAUST_EXIT_IO, "cannot read board file %s", path);
+		return err_input(path, 0, "cannot read board file: %s", strerror(errno));
 	return board_parse(a, arena_strndup(a, path, strlen(path)), text, len, out);
 }
 

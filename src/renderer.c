@@ -1,6 +1,7 @@
 /* renderer.c: the frame's passes and their shared resources (see renderer.h). */
 #include "renderer.h"
 
+#include "clock.h"
 #include "err.h"
 #include "shared.h"
 #include "sig.h"
@@ -8,6 +9,8 @@
 
 #include <cglm/cglm.h>
 #include <cglm/clipspace/persp_rh_zo.h>
+#include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 
@@ -290,9 +293,18 @@ descriptors_create(struct renderer *r)
 	const VkShaderStageFlags stages = VK_SHADER_STAGE_RAYGEN_BIT_KHR | VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR |
 					  VK_SHADER_STAGE_MISS_BIT_KHR | VK_SHADER_STAGE_COMPUTE_BIT;
 	TRY(vkutil_set_layout_create(g, binding_types, B_COUNT, stages, &r->set_layout));
-	/* the resolve pass's push constants (pt.rgen has none) */
-	TRY(vkutil_pipeline_layout_create(g, r->set_layout, sizeof(struct ResolvePush), VK_SHADER_STAGE_COMPUTE_BIT,
-					  &r->layout));
+	/* push constants: the resolve pass's, then pt.rgen's tile (disjoint
+	 * ranges, so each stage pushes its own) */
+	const VkPushConstantRange pc[2] = {
+		{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(struct ResolvePush)},
+		{VK_SHADER_STAGE_RAYGEN_BIT_KHR, sizeof(struct ResolvePush), sizeof(struct TracePush)},
+	};
+	VkPipelineLayoutCreateInfo lci = {VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+	lci.setLayoutCount = 1;
+	lci.pSetLayouts = &r->set_layout;
+	lci.pushConstantRangeCount = ARRAY_SIZE(pc);
+	lci.pPushConstantRanges = pc;
+	VK_CHECK(vkCreatePipelineLayout(g->device, &lci, &g->alloc, &r->layout));
 	TRY(vkutil_pool_create(g, binding_types, B_COUNT, FRAME_LAG, &r->pool));
 	TRY(vkutil_sets_allocate(g, r->pool, r->set_layout, FRAME_LAG, r->sets));
 	for (uint32_t f = 0; f < FRAME_LAG; f++)
@@ -353,21 +365,37 @@ svgf_step_destroy(struct renderer *r)
 }
 
 /* Init walks this forwards, teardown backwards. Each step needs the ones
- * above it: accel objects need memory, descriptors need the TLAS handles. */
+ * above it: accel objects need memory, descriptors need the TLAS handles.
+ * A destroy takes a partly made step (it skips null handles), so a step
+ * that fails is undone like the ones before it. fail_code: what a failure
+ * there exits with, for the test hook (renderer.h). */
 static const struct init_step {
 	const char *name;
 	int (*create)(struct renderer *r);
 	void (*destroy)(struct renderer *r);
+	int fail_code;
 } init_steps[] = {
-	{"plan", plan_create, plan_destroy},
-	{"memory", memory_create, NULL},
-	{"acceleration structures", accel_step_create, accel_step_destroy},
-	{"commands", commands_create, commands_destroy},
-	{"upload", upload_create, NULL},
-	{"descriptors", descriptors_create, descriptors_destroy},
-	{"pipelines", pipelines_create, pipelines_destroy},
-	{"svgf", svgf_step_create, svgf_step_destroy},
+	{"plan", plan_create, plan_destroy, FAUST_EXIT_MEMORY},
+	{"memory", memory_create, NULL, FAUST_EXIT_MEMORY},
+	{"acceleration structures", accel_step_create, accel_step_destroy, FAUST_EXIT_VULKAN},
+	{"commands", commands_create, commands_destroy, FAUST_EXIT_VULKAN},
+	{"upload", upload_create, NULL, FAUST_EXIT_VULKAN},
+	{"descriptors", descriptors_create, descriptors_destroy, FAUST_EXIT_VULKAN},
+	{"pipelines", pipelines_create, pipelines_destroy, FAUST_EXIT_VULKAN},
+	{"svgf", svgf_step_create, svgf_step_destroy, FAUST_EXIT_VULKAN},
 };
+
+/* FAUST_TEST_FAIL_INIT=N: init step N (1-based) fails once it has made its
+ * objects, as if its last call had failed */
+static int
+test_fail_init(uint32_t i)
+{
+	const char *env = getenv("FAUST_TEST_FAIL_INIT");
+	if (!env || strtoul(env, NULL, 10) != i + 1)
+		return 0;
+	return err_fail(init_steps[i].fail_code, "init step %u (%s) failed (FAUST_TEST_FAIL_INIT=%s)", i + 1,
+			init_steps[i].name, env);
+}
 
 int
 renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
@@ -379,13 +407,18 @@ renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct
 	r->scene = s;
 	r->o = *o;
 	scene_features_of(s, &r->features);
+	/* what would render nothing, or NaN, is refused before anything exists */
+	TRY(scene_check_fov(s, o->height));
+	TRY(scene_check_motion(s, o->time_end));
 	for (uint32_t i = 0; i < ARRAY_SIZE(init_steps); i++) {
 		int st = init_steps[i].create(r);
+		if (st == 0)
+			st = test_fail_init(i);
+		r->init_done = i + 1; /* a failed step is undone too */
 		if (st != 0) {
 			renderer_destroy(r);
 			return st;
 		}
-		r->init_done = i + 1;
 	}
 	return 0;
 }
@@ -395,8 +428,7 @@ renderer_destroy(struct renderer *r)
 {
 	if (r->g && r->g->device)
 		vkDeviceWaitIdle(r->g->device);
-	/* a step whose create failed may have made part of its objects;
-	 * its destroy is not run, the device teardown reclaims them */
+	/* every child object goes before the device does (gpu_destroy) */
 	for (uint32_t i = r->init_done; i-- > 0;)
 		if (init_steps[i].destroy)
 			init_steps[i].destroy(r);
@@ -433,15 +465,17 @@ write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
 	const struct scene_camera *c = &r->scene->camera;
 	float aspect = (float)r->o.width / (float)r->o.height;
 	mat4 view, proj, vp, pview, pvp, inv;
-	vec3 pos, tgt, up = {c->up[0], c->up[1], c->up[2]};
+	vec3 pos, tgt, up;
 	scene_camera_at(c, t, pos, tgt);
+	scene_camera_up(c, pos, tgt, up);
 	glm_lookat_rh(pos, tgt, up, view);
 	glm_perspective_rh_zo(glm_rad(c->fov_y_deg), aspect, 0.01f, 1000.0f, proj);
 	proj[1][1] = -proj[1][1]; /* Vulkan's clip space has y down */
 	glm_mat4_mul(proj, view, vp);
-	vec3 ppos, ptgt;
+	vec3 ppos, ptgt, pup;
 	scene_camera_at(c, prev_t, ppos, ptgt);
-	glm_lookat_rh(ppos, ptgt, up, pview);
+	scene_camera_up(c, ppos, ptgt, pup);
+	glm_lookat_rh(ppos, ptgt, pup, pview);
 	glm_mat4_mul(proj, pview, pvp);
 	memcpy(u->view, view, sizeof(mat4));
 	memcpy(u->proj, proj, sizeof(mat4));
@@ -506,6 +540,113 @@ wait_slot(struct renderer *r, uint32_t slot)
 	return 0;
 }
 
+/* >>split: a heavy frame's trace goes to the GPU in tiles of at most
+ * RENDER_SUBMIT_S each, one submission a tile, waited for before the next:
+ * a stop request (sig.h) is seen between two, so it waits for one tile, not
+ * for a whole frame (SIGTERM within 2 s at any spp, bounces or size). What
+ * a pixel costs: the last frame's average (its trace timestamps), moved
+ * towards each tile's cost as the frame goes; before any frame, a bound on the segments
+ * (spp x (bounces + 1), x2 with NEE) at a slow device's rate. Pixels vary
+ * about the average and load on a shared machine stretches a tile, hence
+ * a sixteenth of the 2 s. */
+#define RENDER_SUBMIT_S 0.125
+#define RENDER_PRIOR_CPU_S 2e-6   /* per bounded segment: lavapipe on 2 shared cores measured 1.1e-6 */
+#define RENDER_MEASURE_MIN_PX 16
+#define RENDER_PRIOR_GPU_S 1e-8   /* any GPU with ray tracing pipelines is faster than 1e8 a second */
+
+/* FAUST_TEST_SUBMIT_S: another budget a submission (tests compare a frame
+ * traced in tiles with one traced at once) */
+static double
+submit_budget(void)
+{
+	const char *env = getenv("FAUST_TEST_SUBMIT_S");
+	double s = env ? strtod(env, NULL) : 0;
+	return s > 0 ? s : RENDER_SUBMIT_S;
+}
+
+static double
+seconds_per_pixel(const struct renderer *r)
+{
+	if (r->trace_s_per_px > 0)
+		return r->trace_s_per_px;
+	double segments = (double)r->o.spp * (r->o.bounces + 1.0) * (r->o.nee ? 2.0 : 1.0);
+	return segments * (r->g->props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? RENDER_PRIOR_CPU_S
+										: RENDER_PRIOR_GPU_S);
+}
+
+/* The tile of at most px pixels starting at pixel index `at` (row-major):
+ * whole rows where a row fits, else part of one row. */
+static void
+next_tile(const struct renderer *r, uint64_t at, uint64_t px, uint32_t tile[4])
+{
+	uint32_t w = r->o.width, h = r->o.height;
+	uint32_t y = (uint32_t)(at / w), x = (uint32_t)(at % w);
+	if (x == 0 && px >= w) {
+		uint64_t rows = px / w;
+		tile[0] = 0, tile[1] = y, tile[2] = w;
+		tile[3] = (uint32_t)(rows < h - y ? rows : h - y);
+	} else {
+		uint64_t n = px < w - x ? px : w - x;
+		tile[0] = x, tile[1] = y, tile[2] = (uint32_t)(n ? n : 1), tile[3] = 1;
+	}
+}
+
+/* Ends cmd, submits it and waits for it; begins it again. *s_per_px moves
+ * halfway (geometrically) to the tile's cost, one slow or fast tile being
+ * noise on a shared machine; tiles of a few pixels (the end of a row) say
+ * more about the submission's overhead and are left out. Returns
+ * FAUST_EXIT_STOPPED when a stop is asked. */
+static int
+submit_tile(struct renderer *r, uint32_t slot, VkCommandBuffer cmd, const uint32_t tile[4], double *s_per_px)
+{
+	struct gpu *g = r->g;
+	VK_CHECK(vkEndCommandBuffer(cmd));
+	VkSubmitInfo si = {VK_STRUCTURE_TYPE_SUBMIT_INFO};
+	si.commandBufferCount = 1;
+	si.pCommandBuffers = &cmd;
+	double t0 = clock_now_s();
+	VK_CHECK(vkQueueSubmit(g->queue, 1, &si, r->fences[slot]));
+	VK_CHECK(vkWaitForFences(g->device, 1, &r->fences[slot], VK_TRUE, UINT64_MAX));
+	VK_CHECK(vkResetFences(g->device, 1, &r->fences[slot]));
+	double px = (double)tile[2] * tile[3];
+	if (px >= RENDER_MEASURE_MIN_PX)
+		*s_per_px = sqrt(*s_per_px * ((clock_now_s() - t0) / px));
+	r->tiles_submitted++;
+	if (sig_stop())
+		return FAUST_EXIT_STOPPED;
+	VK_CHECK(vkResetCommandBuffer(cmd, 0));
+	VkCommandBufferBeginInfo bi = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+	bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+	VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
+	return 0;
+}
+
+/* The trace of the whole image: one launch, or tiles each in its own
+ * submission (all but the last submitted here; the last stays in cmd). */
+static int
+record_trace(struct renderer *r, uint32_t slot, VkCommandBuffer cmd)
+{
+	uint64_t total = (uint64_t)r->o.width * r->o.height;
+	const double budget = submit_budget();
+	double s_per_px = seconds_per_pixel(r);
+	double budget_px = budget / s_per_px;
+	uint64_t px = budget_px >= (double)total ? total : budget_px < 1 ? 1 : (uint64_t)budget_px;
+	if (px < total) /* the GPU to ourselves: no earlier frame in the way of the timing */
+		for (uint32_t f = 0; f < FRAME_LAG; f++)
+			TRY(wait_slot(r, f));
+	for (uint64_t at = 0;;) {
+		uint32_t tile[4];
+		next_tile(r, at, px, tile);
+		pt_record(&r->pt, r->g, cmd, r->layout, r->sets[slot], tile[0], tile[1], tile[2], tile[3]);
+		at += (uint64_t)tile[2] * tile[3];
+		if (at >= total)
+			return 0;
+		TRY(submit_tile(r, slot, cmd, tile, &s_per_px));
+		double n = budget / s_per_px;
+		px = n >= (double)(total - at) ? total - at : n < 1 ? 1 : (uint64_t)n;
+	}
+}
+
 int
 renderer_frame(struct renderer *r, double t, double prev_t)
 {
@@ -514,6 +655,8 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 		return FAUST_EXIT_STOPPED;
 	uint32_t slot = (uint32_t)(r->frame % FRAME_LAG);
 	TRY(wait_slot(r, slot));
+	if (r->timing_ready && r->last_ms[RENDER_TIMER_TRACE] > 0) /* >>split: what a pixel costs */
+		r->trace_s_per_px = r->last_ms[RENDER_TIMER_TRACE] * 1e-3 / ((double)r->o.width * r->o.height);
 	arena_reset(&r->mem->frame);
 	write_uniforms(r, slot, t, prev_t);
 	memset(gpumem_get(&r->gm, r->stats[slot])->map, 0, 4 * sizeof(uint32_t));
@@ -543,7 +686,7 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	if (r->sv.test_map)
 		svgf_record_test_upload(&r->sv, &r->gm, cmd, r->radiance);
 	else
-		pt_record(&r->pt, g, cmd, r->layout, r->sets[slot], r->o.width, r->o.height);
+		TRY(record_trace(r, slot, cmd));
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR, r->queries,
 			    q0 + 1 + RENDER_TIMER_TRACE);
 
