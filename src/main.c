@@ -322,6 +322,8 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 			break;
 		double t = c->fixed_time ? (double)f * s.time_step : clock_now_s() - start;
 		st = renderer_frame(&r, t, f ? prev_t : t);
+		if (st == FAUST_EXIT_STOPPED)
+			break; /* mid-frame: that frame is dropped */
 		if (st == 0)
 			st = present_frame(&p, &r);
 		prev_t = t;
@@ -455,6 +457,9 @@ faust_main(int argc, char **argv)
 					 .display = c.command == CLI_CMD_RUN && (c.present == PRESENT_AUTO ||
 										 c.present == PRESENT_VK_DISPLAY)};
 		st = gpu_create(&g, &m.driver, &go);
+		/* only the commands that read frames back plan the buffers for it */
+		c.render.no_readback = c.command == CLI_CMD_RUN || c.command == CLI_CMD_BENCH ||
+				       (c.command == CLI_CMD_MEMREPORT && !c.memreport_readback);
 		if (st == 0)
 			st = c.command == CLI_CMD_MEMREPORT ? cmd_memreport(&c, &m, &g)
 			     : c.command == CLI_CMD_BENCH   ? bench_run(&c, &m, &g)

@@ -114,6 +114,8 @@ static const struct setting rows[] = {
 	 .help = "also plan these sizes: table of totals, largest that fits"},
 	{"--svg", NULL, SETTING_STRING, OFF(svg), CMD(MEMREPORT), .arg = "FILE",
 	 .help = "write a bar chart of bytes per pass (one bar per --sizes entry)"},
+	{"--readback", NULL, SETTING_FLAG, OFF(memreport_readback), CMD(MEMREPORT),
+	 .help = "plan as render, selftest, reference and accuracy do: with the readback buffers (default: as run)"},
 	/* >>device and memory */
 	{"--device", "device", SETTING_STRING, OFF(device), PLANNING | CMD(SELFTEST) | REFACC, .max = 63, .none = "auto",
 	 .def = "auto", .arg = "NAME|INDEX", .help = "Vulkan device: an index or a name substring (auto: a GPU with ray tracing, else lavapipe)"},
