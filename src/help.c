@@ -143,6 +143,18 @@ man_option(FILE *out, const struct setting *s)
 	fputs(".\n", out);
 }
 
+/* Every option, the accuracy sweep's lists apart (lists: those alone). */
+static void
+man_options(FILE *out, bool lists)
+{
+	for (uint32_t i = 0; i < settings_count(); i++) {
+		const struct setting *s = settings_at(i);
+		bool list = s->commands == (1u << CLI_CMD_ACCURACY) && strcmp(s->arg ? s->arg : "", "LIST") == 0;
+		if (s->option && list == lists)
+			man_option(out, s);
+	}
+}
+
 void
 help_man(FILE *out)
 {
@@ -171,17 +183,9 @@ help_man(FILE *out)
 	      "also has a \\fB\\-\\-no\\-\\fR form, to turn off what a board turned on. A value out of range is an "
 	      "error (exit 2), never clamped.\n",
 	      out);
-	for (uint32_t i = 0; i < settings_count(); i++) {
-		const struct setting *s = settings_at(i);
-		if (s->option && !(s->commands == (1u << CLI_CMD_ACCURACY) && strcmp(s->arg ? s->arg : "", "LIST") == 0))
-			man_option(out, s);
-	}
+	man_options(out, false);
 	fputs(".SS accuracy\n\\fBfaust accuracy\\fR takes comma lists where the others take one value:\n", out);
-	for (uint32_t i = 0; i < settings_count(); i++) {
-		const struct setting *s = settings_at(i);
-		if (s->option && s->commands == (1u << CLI_CMD_ACCURACY) && strcmp(s->arg ? s->arg : "", "LIST") == 0)
-			man_option(out, s);
-	}
+	man_options(out, true);
 	fputs(".SH BOARD PROFILES\n"
 	      "A board profile, \\fINAME\\fR/board.conf, holds \\fIkey\\fR = \\fIvalue\\fR lines ('#' starts a "
 	      "comment at the start of a line or after a blank). A key left out keeps the default above: a profile "
