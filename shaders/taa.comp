@@ -15,7 +15,7 @@
 layout(local_size_x = PT_WORKGROUP_X, local_size_y = PT_WORKGROUP_Y) in;
 layout(set = 0, binding = TAA_B_FRAME, std140) uniform Frame { FrameUniforms u; };
 layout(set = 0, binding = TAA_B_IN, rgba32f) uniform readonly image2D in_img;
-layout(set = 0, binding = TAA_B_DM, rgba32f) uniform readonly image2D gb_dm;
+layout(set = 0, binding = TAA_B_GM, rgba16f) uniform readonly image2D gb_gm;
 layout(set = 0, binding = TAA_B_HIST_PREV, rgba16f) uniform readonly image2D hist_prev;
 layout(set = 0, binding = TAA_B_HIST_CUR, rgba16f) uniform writeonly image2D hist_cur;
 layout(set = 0, binding = TAA_B_OUT, rgba32f) uniform writeonly image2D out_img; // a: the clip's move, relative
@@ -75,7 +75,7 @@ void main()
 	// texels inside the image
 	vec4 h = vec4(0.0);
 	float wsum = 0.0;
-	vec2 mv = imageLoad(gb_dm, pix).zw;
+	vec2 mv = imageLoad(gb_gm, pix).yz;
 	if ((pc.flags.x & TAA_FLAG_HISTORY) != 0u && !any(isnan(mv)) && !any(isinf(mv))) {
 		vec2 prev = vec2(pix) + mv;
 		ivec2 b = ivec2(floor(prev));

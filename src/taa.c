@@ -22,13 +22,14 @@ taa_plan(struct taa *t, struct gpumem *m, bool enabled, uint32_t w, uint32_t h)
 		/* rgba16f: the history is a display image (clamped to 65504), not a sum */
 		TRY(gpumem_image(m, name, GPUMEM_PASS_TAA, VK_FORMAT_R16G16B16A16_SFLOAT, w, h,
 				 VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, &t->hist[f]));
+		gpumem_why(m, t->hist[f], "antialiased display colour, clamped to 65504, and its length: half");
 	}
 	return 0;
 }
 
 static const VkDescriptorType binding_types[TAA_B_COUNT] = {
 	[TAA_B_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,    [TAA_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[TAA_B_DM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,        [TAA_B_HIST_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[TAA_B_GM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,        [TAA_B_HIST_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[TAA_B_HIST_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,  [TAA_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
@@ -46,7 +47,7 @@ taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer 
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
 		uint32_t p = (f + 1) % FRAME_LAG; /* the previous frame's slot */
 		const uint32_t res_of[TAA_B_COUNT] = {
-			[TAA_B_FRAME] = uniforms[f],    [TAA_B_IN] = input,            [TAA_B_DM] = gb->dm[f],
+			[TAA_B_FRAME] = uniforms[f],    [TAA_B_IN] = input,            [TAA_B_GM] = gb->gm,
 			[TAA_B_HIST_PREV] = t->hist[p], [TAA_B_HIST_CUR] = t->hist[f], [TAA_B_OUT] = output,
 		};
 		vkutil_set_write_res(g, m, t->sets[f], binding_types, TAA_B_COUNT, res_of, VK_NULL_HANDLE);
