@@ -32,8 +32,8 @@ layout(set = 0, binding = B_RADIANCE, rgba32f) uniform writeonly image2D radianc
 // >>split lighting: the indirect channel (FRAME_FLAG_SPLIT only; otherwise B_RADIANCE's image)
 layout(set = 0, binding = B_RADIANCE_IND, rgba32f) uniform writeonly image2D radiance_ind_out;
 layout(set = 0, binding = B_STATS, std430) buffer Stats { uint stats[]; };
-// >>SVGF: the G-buffer's surface at this pixel: raster at the same pixel
-// centre, or (sc_gbuffer) written here from the primary hit
+// >>SVGF: the G-buffer's surface at this pixel: raster at the same
+// (jittered) point, or (sc_gbuffer) written here from the primary hit
 layout(set = 0, binding = B_GB_ALBEDO, rgba16f) uniform image2D gb_albedo;
 layout(set = 0, binding = B_GB_EMISSION, rgba16f) uniform image2D gb_emission;
 layout(set = 0, binding = B_GB_DM, rgba32f) uniform writeonly image2D gb_dm;

@@ -68,7 +68,10 @@ void main()
 	vec3 pm = vec3(0.0); // mean, variance, history length
 	float wsum = 0.0;
 	if ((pc.q.x & SV_FLAG_HISTORY) != 0u && ni.w > 0.0 && finite4(dm)) {
-		vec2 prev = vec2(pix) + 0.5 + dm.zw - 0.5; // previous position, in texel-centre units
+		// previous position, in texel-centre units: the pixel's own moved by
+		// the unjittered motion (the history is the pixel's, whatever the
+		// frame's jitter: README, Antialiasing)
+		vec2 prev = vec2(pix) + 0.5 + dm.zw - 0.5;
 		ivec2 b = ivec2(floor(prev));
 		vec2 f = prev - vec2(b);
 		for (int i = 0; i < 4; i++) {

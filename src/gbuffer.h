@@ -1,15 +1,16 @@
 /* gbuffer.h: the SVGF G-buffer: one raster pass over the path tracer's instances.
  *
  * A VkRenderPass (Vulkan 1.2 core) draws every instance by vertex pulling
- * from geom's buffers with the frame's camera matrices (FrameUniforms), so
- * pixel centres meet pt.rgen's primary rays. Per pixel: linear depth and its
+ * from geom's buffers with the frame's camera matrices (FrameUniforms),
+ * its projection jittered by the frame's sub-pixel offset (camera.glsl), so
+ * each pixel's sample meets pt.rgen's primary rays. Per pixel: linear depth and its
  * fwidth plus motion to the previous frame in pixels (dm), world shading
  * normal and instance id + 1 (ni), albedo and front-side emission. dm and ni
  * are ping-ponged by frame parity (the temporal pass reads the previous
  * frame's); albedo and emission are read this frame only (pt.rgen's
  * demodulation, svgf's remodulation).
  * Traced (--gbuffer trace): no raster pass; pt.rgen writes the same images
- * from the primary hits of its rays through the pixel centres (SC_GBUFFER),
+ * from the primary hits of its first sample's ray (SC_GBUFFER; the same point),
  * for GPUs whose raster units are few (an H100's) and for lavapipe, where
  * vertex processing of a big mesh costs more than tracing it.
  * Does not: own descriptor bindings in the renderer's set (renderer.c binds
