@@ -64,7 +64,7 @@
 /* >>TAA (taa.c, taa.comp) */
 #define TAA_B_FRAME 0       /* FrameUniforms */
 #define TAA_B_IN 1          /* rgba32f: this frame's remodulated radiance */
-#define TAA_B_DM 2          /* rgba32f G-buffer depth/motion, this frame (zw: motion in px) */
+#define TAA_B_GM 2          /* rgba16f G-buffer gradient/motion, this frame (yz: motion in px) */
 #define TAA_B_HIST_PREV 3   /* rgba16f: rgb antialiased colour, a history length; previous frame */
 #define TAA_B_HIST_CUR 4    /* rgba16f: the same, this frame */
 #define TAA_B_OUT 5         /* rgba32f: the renderer's radiance image, which resolve reads */
@@ -92,16 +92,19 @@
 #define B_OUTPUT 10     /* rgba8: tonemapped, sRGB-encoded result */
 #define B_RESOLVED 11   /* rgba32f: linear result (accumulated mean or this frame) */
 #define B_STATS 12      /* uint[4]: x rays traced this frame (with SC_COUNT_RAYS) */
-#define B_GB_ALBEDO 13  /* rgba16f: G-buffer albedo of the visible surface (demodulation) */
+#define B_GB_ALBEDO 13  /* rgba8: G-buffer albedo of the visible surface (demodulation) */
 #define B_GB_EMISSION 14 /* rgba16f: G-buffer emission of the visible surface */
 #define B_LIGHTS 15     /* >>NEE: LightHeader then LightTri[] (a one-entry placeholder without --nee) */
 #define B_RADIANCE_IND 16 /* rgba32f: --split-lighting's indirect channel (unsplit: B_RADIANCE's image again, unwritten) */
-#define B_GB_DM 17      /* rgba32f: with SC_GBUFFER, raygen writes the G-buffer's depth/motion (SV_B_GB_DM) */
-#define B_GB_NI 18      /* rgba32f: with SC_GBUFFER, the normal/instance image (SV_B_GB_NI) */
-#define B_BVH_NODES 19  /* compute tracer: every tree's BvhNode[], then each slot's top level (pipeline: a placeholder) */
-#define B_BVH_TRIS 20   /* compute tracer: BvhTri[] in leaf order (pipeline: a placeholder) */
+#define B_GB_DEPTH 17   /* r32f: with SC_GBUFFER, raygen writes the G-buffer's linear depth (SV_B_GB_DEPTH) */
+#define B_GB_NORMAL 18  /* rg16_snorm: with SC_GBUFFER, the octahedral normal (SV_B_GB_NORMAL) */
+#define B_RESOLVE_IN 19 /* rgba32f: what resolve reads: B_RADIANCE's image (raw), else the remodulated result */
+#define B_GB_ID 20      /* r16ui/r32ui: with SC_GBUFFER, instance + 1 (SV_B_GB_ID) */
+#define B_GB_GM 21      /* rgba16f: with SC_GBUFFER, depth gradient and motion (SV_B_GB_GM) */
+#define B_BVH_NODES 22  /* compute tracer: every tree's BvhNode[], then each slot's top level (pipeline: a placeholder) */
+#define B_BVH_TRIS 23   /* compute tracer: BvhTri[] in leaf order (pipeline: a placeholder) */
 /* new bindings go here, then B_COUNT = the last + 1 */
-#define B_COUNT 21
+#define B_COUNT 24
 
 F_STRUCT(FrameUniforms) {
 	F_MAT4(view);
@@ -174,22 +177,25 @@ F_STRUCT(BvhTri) {
 #define GB_ALBEDO_MIN 0.001   /* demodulation divides by max(albedo, this) */
 
 #define SV_B_FRAME 0        /* FrameUniforms */
-#define SV_B_RADIANCE 1     /* rgba32f: this frame's (demodulated) radiance; remodulate writes it */
-#define SV_B_GB_DM 2        /* rgba32f G-buffer, this frame: x linear depth, y fwidth(depth), zw motion (px) */
-#define SV_B_GB_NI 3        /* rgba32f G-buffer, this frame: xyz world normal, w mesh id + 1 (0 = sky) */
-#define SV_B_GB_DM_PREV 4   /* the same, previous frame */
-#define SV_B_GB_NI_PREV 5
-#define SV_B_HIST_PREV 6    /* rgba32f colour history, previous frame */
-#define SV_B_HIST_CUR 7     /* rgba32f colour history, this frame */
+#define SV_B_RADIANCE 1     /* rgba32f: this frame's (demodulated) radiance, the temporal pass's input */
+#define SV_B_GB_DEPTH 2     /* r32f G-buffer, this frame: linear depth (0 = sky) */
+#define SV_B_GB_NORMAL 3    /* rg16_snorm G-buffer, this frame: octahedral world shading normal */
+#define SV_B_GB_DEPTH_PREV 4 /* the same, previous frame */
+#define SV_B_GB_NORMAL_PREV 5
+#define SV_B_HIST_PREV 6    /* rgba32f colour history: the temporal pass reads the previous frame's */
+#define SV_B_HIST_CUR 7     /* the same image: the a-trous iteration history_tap writes this frame's */
 #define SV_B_MOM_PREV 8     /* rgba32f moments: x mean luminance, y EMA variance, z history length */
 #define SV_B_MOM_CUR 9
 #define SV_B_IN 10          /* rgba32f rgb colour, a variance: the pass's input */
 #define SV_B_OUT 11         /* rgba32f: the pass's output */
-#define SV_B_ALBEDO 12      /* rgba16f G-buffer albedo */
+#define SV_B_ALBEDO 12      /* rgba8 G-buffer albedo */
 #define SV_B_EMISSION 13    /* rgba16f G-buffer emission */
 #define SV_B_GEO 14         /* rgba32f, this frame: xyz world normal, w linear depth; 0 = sky (temporal writes it for a-trous: one load a tap) */
 #define SV_B_IN2 15         /* rgba32f: remodulate with SV_FLAG_SPLIT: the indirect channel's filtered result */
-#define SV_B_COUNT 16
+#define SV_B_GB_ID 16       /* r16ui/r32ui G-buffer, this frame: instance + 1 (0 = sky) */
+#define SV_B_GB_ID_PREV 17  /* the same, previous frame */
+#define SV_B_GB_GM 18       /* rgba16f G-buffer, this frame only: x fwidth(depth), yz motion (px) */
+#define SV_B_COUNT 19
 #define SV_MAX_HISTORY 32.0   /* history length cap: alpha never falls below 1/32 */
 #define SV_SPATIAL_HISTORY 4.0 /* below this many frames, variance is estimated spatially (7x7) */
 #define SV_SIGMA_N 128.0      /* normal edge-stopping exponent (Schied et al. 2017); normal_weight() squares 7 times */
@@ -200,16 +206,15 @@ F_STRUCT(BvhTri) {
 #define SV_SC_SIGMA_N_PAPER 0 /* specialization constant: sigma_n is SV_SIGMA_N (seven squarings, no pow) */
 /* push constants of the SVGF passes */
 #define SV_FLAG_HISTORY 1u    /* previous frame's history is valid */
-#define SV_FLAG_WRITE_HIST 2u /* this pass also writes the colour history */
+#define SV_FLAG_WRITE_HIST 2u /* a-trous: this iteration also writes the colour history */
 #define SV_FLAG_REMODULATE 4u /* remodulate pass: albedo * c + emission (off: copy, test hook) */
 #define SV_FLAG_SPLIT 8u      /* remodulate pass: c is SV_B_IN + SV_B_IN2 (direct + indirect, --split-lighting) */
 #define SV_FLAG_NO_GEO 16u    /* temporal pass: leave SV_B_GEO alone (the indirect channel: the direct one wrote it) */
-#define SV_FLAG_TO_OUT 32u    /* remodulate pass: write SV_B_OUT (the TAA pass's input), not SV_B_RADIANCE */
 
 
 /* >>push constants (one struct a pass; the shader's block holds it as `pc`) */
 F_STRUCT(ResolvePush) {
-	F_UVEC4(mode);       /* x 1 = accumulate (--accumulate), yzw 0 */
+	F_UVEC4(mode);       /* x 1 = accumulate (--accumulate), y 1 = write the linear result (readback), zw 0 */
 };
 
 /* the tracer's, after ResolvePush (offset 16): a heavy frame is traced in

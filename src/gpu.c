@@ -217,6 +217,13 @@ create_instance(struct gpu *g, bool validate, bool display)
 			  VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
 	mci.pfnUserCallback = on_debug_message;
 	mci.pUserData = g;
+	/* synchronization validation too: the memory plan aliases images, and
+	 * a missing barrier between two owners of the same memory is a hazard
+	 * only it reports */
+	static const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+	VkValidationFeaturesEXT vf = {VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT, &mci};
+	vf.enabledValidationFeatureCount = ARRAY_SIZE(enables);
+	vf.pEnabledValidationFeatures = enables;
 
 	VkInstanceCreateInfo ci = {VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
 	ci.pApplicationInfo = &app;
@@ -227,7 +234,7 @@ create_instance(struct gpu *g, bool validate, bool display)
 					"(Debian: vulkan-validationlayers)");
 		ci.enabledLayerCount = 1;
 		ci.ppEnabledLayerNames = layers;
-		ci.pNext = &mci; /* also covers vkCreateInstance itself */
+		ci.pNext = &vf; /* the messenger also covers vkCreateInstance itself */
 	}
 	/* only when presenting could use them: a driver that opens the DRM
 	 * primary node for VK_KHR_display may take DRM master from --present kms */
@@ -323,6 +330,15 @@ device_caps(VkPhysicalDevice p, struct device_caps *c, char *why, size_t cap)
 	if (r < 0) {
 		snprintf(why, cap, "cannot list its extensions (%s%s)", gpu_result_name(r),
 			 r == VK_ERROR_OUT_OF_HOST_MEMORY ? ": raise --arena-mib" : "");
+		return;
+	}
+	/* the G-buffer's rg16 snorm and r16ui storage images, and its id image
+	 * declared without a format (r16ui or r32ui, one shader): both tracers */
+	VkPhysicalDeviceFeatures feat;
+	vkGetPhysicalDeviceFeatures(p, &feat);
+	if (!feat.shaderStorageImageExtendedFormats || !feat.shaderStorageImageReadWithoutFormat ||
+	    !feat.shaderStorageImageWriteWithoutFormat) {
+		snprintf(why, cap, "storage image extended formats or read/write without format missing");
 		return;
 	}
 	VkQueueFamilyProperties q[16];
@@ -550,7 +566,10 @@ gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
 	as.accelerationStructure = VK_TRUE;
 	VkPhysicalDeviceVulkan12Features v12 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &as};
 	v12.bufferDeviceAddress = VK_TRUE;
-	VkPhysicalDeviceFeatures2 f2 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
+	VkPhysicalDeviceFeatures2 f2 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, g->has_rt ? &v12 : NULL};
+	f2.features.shaderStorageImageExtendedFormats = VK_TRUE;
+	f2.features.shaderStorageImageReadWithoutFormat = VK_TRUE;
+	f2.features.shaderStorageImageWriteWithoutFormat = VK_TRUE;
 
 	const char **exts = g->enabled_exts;
 	uint32_t ne = 0;
@@ -566,7 +585,7 @@ gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
 		exts[ne++] = VK_KHR_SWAPCHAIN_EXTENSION_NAME;
 	g->enabled_ext_count = ne;
 
-	VkDeviceCreateInfo dci = {VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, g->has_rt ? &f2 : NULL};
+	VkDeviceCreateInfo dci = {VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, &f2};
 	dci.queueCreateInfoCount = 1;
 	dci.pQueueCreateInfos = &qci;
 	dci.enabledExtensionCount = ne;

@@ -487,6 +487,9 @@ faust_main(int argc, char **argv)
 			return err_fail(FAUST_EXIT_USAGE, "--tracer both: only faust bench runs both tracers");
 		}
 		st = gpu_create(&g, &m.driver, &go);
+		/* only the commands that read frames back plan the buffers for it */
+		c.render.no_readback = c.command == CLI_CMD_RUN || c.command == CLI_CMD_BENCH ||
+				       (c.command == CLI_CMD_MEMREPORT && !c.memreport_readback);
 		if (st == 0)
 			st = c.command == CLI_CMD_MEMREPORT ? cmd_memreport(&c, &m, &g)
 			     : c.command == CLI_CMD_BENCH   ? bench_run(&c, &m, &g)

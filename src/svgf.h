@@ -8,9 +8,8 @@
  *   variance    7x7 bilateral estimate where history < 4 frames (svgf mode)
  *   a-trous     `iterations` edge-avoiding wavelet steps 1, 2, 4, ...
  *               (svgf mode); iteration `history_tap` feeds the next frame
- *   remodulate  albedo * filtered + emission back into the radiance image,
- *               which resolve tonemaps (with o.taa into the ping image the
- *               filter's result is not in, for the TAA pass: taa.h)
+ *   remodulate  albedo * filtered + emission into the remodulated image,
+ *               which resolve tonemaps
  * Raw mode plans nothing and records only its timestamps.
  * Split lighting (o.split, --split-lighting; Schied et al. 2017 filter
  * direct and indirect apart): two channels, each with its own histories,
@@ -52,7 +51,7 @@ struct svgf_options {
 	bool readback;          /* --view/--dump: host readback and the two snapshot images */
 	uint32_t snap_iteration; /* with readback: a-trous iteration (1-based) copied to snap_iter; 0 none */
 	bool split;             /* --split-lighting: filter direct and indirect apart (two channels) */
-	bool taa;               /* a TAA pass follows: remodulate writes s->remodulated, not the radiance image */
+	bool taa;               /* a TAA pass follows: it reads s->remodulated (resolve does otherwise) */
 };
 
 enum { SVGF_TIMER_TEMPORAL, SVGF_TIMER_VARIANCE, SVGF_TIMER_ATROUS, SVGF_TIMER_REMODULATE, SVGF_TIMER_COUNT };
@@ -83,9 +82,9 @@ struct svgf {
 	uint32_t channels;                                 /* 1, or 2 with o.split */
 	struct svgf_channel ch[SVGF_MAX_CHANNELS];
 	uint32_t geo;                                      /* gpumem id: packed normal and depth (SV_B_GEO) */
+	uint32_t remodulated;                              /* gpumem id: remodulate's output, resolve's input */
 	uint32_t test_staging, test_readback;              /* gpumem ids, test hook; readback also with o.readback */
 	uint32_t snap_iter;          /* gpumem id (o.readback): channel 0 after iteration snap_iteration */
-	uint32_t remodulated;        /* gpumem id remodulate writes: radiance[0], or with o.taa channel 0's free ping */
 	struct gpumem *gm;           /* the renderer's, from svgf_create (snapshots) */
 	float *test_map;         /* test hook: host image uploaded each frame, rgba32f */
 	uint64_t filtered;       /* frames filtered: history valid from the second */
@@ -97,7 +96,7 @@ struct svgf {
 
 int svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h);
 /* radiance[c]: the renderer's image channel c reads (gpumem ids);
- * remodulate writes the result into radiance[0]. */
+ * remodulate writes the result into s->remodulated. */
 int svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
 		const uint32_t radiance[SVGF_MAX_CHANNELS], const uint32_t uniforms[FRAME_LAG]);
 /* Test hook: records the upload of test_map into the radiance image, in

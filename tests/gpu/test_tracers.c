@@ -71,8 +71,10 @@ primary_ids(const struct scene *s, uint32_t w, uint32_t h, uint32_t tracer, floa
 		st = renderer_frame(&r, 0, 0);
 	if (st == 0)
 		st = renderer_read(&r, NULL, NULL);
+	float *dm = malloc(sizeof(float) * 4 * w * h);
 	if (st == 0)
-		st = dump_read_image(&r, r.gb.ni[0], ni);
+		st = dump_read_gbuffer(&r, dm, ni);
+	free(dm);
 	if (st == 0 || r.init_done)
 		renderer_destroy(&r);
 	return st;
@@ -195,8 +197,7 @@ TEST(traced_gbuffer_ids_and_depths_agree)
 		CHECK(renderer_frame(&r, 0.0, 0.0) == 0, "frame 0");
 		CHECK(renderer_frame(&r, 0.05, 0.0) == 0, "frame 1");
 		CHECK(renderer_read(&r, NULL, NULL) == 0, "read");
-		CHECK(dump_read_image(&r, r.gb.dm[1], img[t][0]) == 0, "read depth");
-		CHECK(dump_read_image(&r, r.gb.ni[1], img[t][1]) == 0, "read ids");
+		CHECK(dump_read_gbuffer(&r, img[t][0], img[t][1]) == 0, "read the G-buffer");
 		renderer_destroy(&r);
 		arena_temp_end(tmp);
 	}
