@@ -64,7 +64,7 @@ enum board_key {
 
 enum board_present {
 	BOARD_PRESENT_AUTO = 0,   /* vk-display if the device has it, else kms, else headless */
-	BOARD_PRESENT_KMS,        /* libdrm page flips (present_kms.h) */
+	BOARD_PRESENT_KMS,        /* libdrm page flips (kms.h) */
 	BOARD_PRESENT_VK_DISPLAY, /* VK_KHR_display */
 	BOARD_PRESENT_HEADLESS,   /* no display */
 };

@@ -3,7 +3,7 @@
  * Pure functions over plain tables that mirror what libdrm returns
  * (drmModeRes, drmModeConnector, drmModeEncoder, drmModePlane), so the rules
  * are unit-tested against fake tables (tests/unit/test_kms_select.c) and
- * present_kms.c only copies libdrm's answers in.
+ * kms.c only copies libdrm's answers in.
  *
  * Rules:
  *   connector  the one named ("HDMI-A-1", the kernel's naming: type name and

@@ -1,14 +1,14 @@
 /* present.h: where frames go: a KMS display, VK_KHR_display, or nowhere.
  *
  * One small interface, the backend chosen at open:
- *   kms         libdrm/GBM (present_kms.c); frames reach the scanout buffer
+ *   kms         libdrm/GBM (kms.c); frames reach the scanout buffer
  *               either by import (its PRIME dma-buf bound as a Vulkan buffer
  *               that the scale shader writes: zero copy) or by copy (the
  *               shader writes a host-visible buffer of the plan, the CPU
  *               copies it into the mapped scanout buffer)
- *   vk-display  VK_KHR_display (present_vkd.c): a display-plane surface and
+ *   vk-display  VK_KHR_display (vkd.c): a display-plane surface and
  *               a FIFO swapchain; the shader writes a device buffer of
- *               present_vkd's own plan, copied into the swapchain image
+ *               vkd.c's own plan, copied into the swapchain image
  *   headless    offscreen: frames are rendered and dropped (soak, self-test)
  * The rendered image is scaled to the display with its aspect kept, on the
  * GPU (shaders/present.comp). Everything is set up before the first frame:
@@ -19,8 +19,8 @@
 #ifndef FAUST_PRESENT_H
 #define FAUST_PRESENT_H
 
-#include "present_kms.h"
-#include "present_vkd.h"
+#include "kms.h"
+#include "vkd.h"
 #include "renderer.h"
 
 #define PRESENT_CHECK_S 0.5 /* how often the display is checked (kms: always, a hot-unplug fails no flip; vk-display: while lost) */

@@ -6,7 +6,7 @@
  * VkDisplayPlanePropertiesKHR with vkGetDisplayPlaneSupportedDisplaysKHR and
  * VkDisplayPlaneCapabilitiesKHR, VkSurfaceFormatKHR), so the rules are
  * unit-tested against fake tables (tests/unit/test_vkd_select.c) and
- * present_vkd.c only copies the driver's answers in.
+ * vkd.c only copies the driver's answers in.
  *
  * Rules:
  *   display  the one whose displayName is the --connector name, or holds it

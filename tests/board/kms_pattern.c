@@ -21,7 +21,7 @@
  */
 #include "arena.h"
 #include "err.h"
-#include "present_kms.h"
+#include "kms.h"
 
 #include <fcntl.h>
 #include <poll.h>

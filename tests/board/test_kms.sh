@@ -1,8 +1,8 @@
 #!/bin/sh
-# test_kms.sh: the KMS backend (src/present_kms.c) end to end on the virtual
+# test_kms.sh: the KMS backend (src/kms.c) end to end on the virtual
 # board: QEMU with virtio-gpu, then with -vga std (bochs-drm).
 #
-# Builds tests/board/kms_pattern against src/present_kms.c, kms_select.c,
+# Builds tests/board/kms_pattern against src/kms.c, kms_select.c,
 # arena.c, err.c, libdrm and libgbm, and the board image (tools/board-image),
 # boots each GPU once and runs kms_pattern a few ways. Each run is checked:
 #   - the screendump after the last flip equals the pattern of the last
@@ -45,7 +45,7 @@ command -v qemu-system-x86_64 >/dev/null || skip "qemu-system-x86_64 missing (to
 KP=$B/kms_pattern
 # shellcheck disable=SC2046
 if ! cc -std=c11 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L -Wall -Wextra -Werror -O2 -Isrc \
-	$(pkg-config --cflags libdrm gbm) -o "$KP" tests/board/kms_pattern.c src/present_kms.c \
+	$(pkg-config --cflags libdrm gbm) -o "$KP" tests/board/kms_pattern.c src/kms.c \
 	src/kms_select.c src/arena.c src/err.c $(pkg-config --libs libdrm gbm) > "$B/last.out" 2>&1; then
 	bad "build kms_pattern"; finish
 fi

@@ -1,5 +1,5 @@
-/* present_vkd.c: VK_KHR_display presentation (see present_vkd.h). */
-#include "present_vkd.h"
+/* vkd.c: VK_KHR_display presentation (see vkd.h). */
+#include "vkd.h"
 
 #include "err.h"
 #include "gpumem.h"

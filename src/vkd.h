@@ -1,4 +1,4 @@
-/* present_vkd.h: show frames through VK_KHR_display: a display-plane
+/* vkd.h: show frames through VK_KHR_display: a display-plane
  * surface and a FIFO swapchain, no window system and no libdrm page flips.
  *
  *   vkd_open      lists the displays, their modes and planes, picks them
@@ -25,11 +25,11 @@
  * logged once; vkd_check_display rebuilds the surface and swapchain.
  * Lifetime: struct vkd lives in the arena given to vkd_open.
  */
-#ifndef FAUST_PRESENT_VKD_H
-#define FAUST_PRESENT_VKD_H
+#ifndef FAUST_VKD_H
+#define FAUST_VKD_H
 
 #include "gpu.h"
-#include "present_kms.h"
+#include "kms.h"
 
 #define VKD_IMAGES_MAX 8
 /* like KMS_DISPLAY_LOST: not an exit code, the caller keeps rendering */

@@ -1,5 +1,5 @@
-/* present_kms.c: libdrm page-flip presentation (see present_kms.h). */
-#include "present_kms.h"
+/* kms.c: libdrm page-flip presentation (see kms.h). */
+#include "kms.h"
 
 #include "err.h"
 #include "kms_select.h"

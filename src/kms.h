@@ -1,4 +1,4 @@
-/* present_kms.h: show CPU-written frames on a KMS display through libdrm.
+/* kms.h: show CPU-written frames on a KMS display through libdrm.
  *
  * For devices without VK_KHR_display (lavapipe): faust writes each frame
  * into a linear XRGB8888 scanout buffer and flips it onto a CRTC.
@@ -25,8 +25,8 @@
  * drmModeFree* / gbm_*_destroy calls before kms_open returns or in kms_close.
  * The buffers' maps are valid until kms_close.
  */
-#ifndef FAUST_PRESENT_KMS_H
-#define FAUST_PRESENT_KMS_H
+#ifndef FAUST_KMS_H
+#define FAUST_KMS_H
 
 #include "arena.h"
 
