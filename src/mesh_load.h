@@ -18,8 +18,8 @@
  * the arrays down over it. Pointers into the arena taken during a call are
  * therefore stale afterwards. Does not: reorder triangles (mesh_order.h),
  * subdivide (subdivide.h).
- *
- * The small text reader (mesh_text_*) is shared with the scene parser.
+
+ * The text formats read through text.h, the tokenizer the scene parser uses too.
  */
 #ifndef FAUST_MESH_LOAD_H
 #define FAUST_MESH_LOAD_H
@@ -54,6 +54,10 @@ int mesh_finish(arena *a, const char *name, struct scene_mesh *m, bool quiet);
 /* Moves m's arrays down to where t began and releases everything else
  * pushed since then. */
 void mesh_keep(arena_temp t, struct scene_mesh *m);
+/* A parser's last step: with r == 0, mesh_finish (not quiet) then mesh_keep
+ * from tmp; with r != 0, or when finishing fails, everything pushed since tmp
+ * is released and m zeroed. Returns 0 or the exit code. */
+int mesh_parsed(arena *a, arena_temp tmp, const char *name, struct scene_mesh *m, int r);
 /* Growing triangle list for parsers that learn the count as they go: each
  * add pushes 3 indices right after the previous ones (nothing else may be
  * pushed in between). Returns 0 or FAUST_EXIT_MEMORY after a message. */
@@ -65,32 +69,5 @@ struct mesh_tris {
 int mesh_tris_add(struct mesh_tris *tl, const char *name, uint32_t i0, uint32_t i1, uint32_t i2);
 /* Copies the basename of path (without directories) into m->name. */
 void mesh_set_name(struct scene_mesh *m, const char *path);
-
-/* A line-oriented reader over a buffer that need not end in NUL. */
-struct mesh_text {
-	const uint8_t *p, *end;
-	const char *name; /* for messages */
-	int line;         /* of the current token, 1-based */
-	char comment;     /* '#' or 0 */
-};
-
-void mesh_text_init(struct mesh_text *t, const char *name, const uint8_t *data, size_t size,
-		    char comment);
-/* Next token on the current line; false at the end of the line (or file).
- * A token in double quotes may hold spaces (quotes not included). */
-bool mesh_text_token(struct mesh_text *t, const char **tok, size_t *len);
-/* Skips the rest of the line; false when no line is left. */
-bool mesh_text_next_line(struct mesh_text *t);
-/* Whether the current line has another token (not consumed). */
-bool mesh_text_more(struct mesh_text *t);
-/* Parse tokens; on failure print "name:line: <what>: ..." and return
- * FAUST_EXIT_INPUT. Floats must be finite. */
-int mesh_text_float(struct mesh_text *t, const char *what, float *out);
-int mesh_text_uint(struct mesh_text *t, const char *what, uint64_t max, uint64_t *out);
-/* Token to number without messages: 0 on success. */
-int mesh_tok_float(const char *tok, size_t len, double *out);
-int mesh_tok_int(const char *tok, size_t len, int64_t *out);
-/* Whether the token equals the C string s. */
-bool mesh_tok_is(const char *tok, size_t len, const char *s);
 
 #endif

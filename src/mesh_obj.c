@@ -8,6 +8,7 @@
 #include "mesh_load.h"
 
 #include "err.h"
+#include "text.h"
 
 #include <string.h>
 
@@ -20,7 +21,7 @@ ignored(const char *tok, size_t len)
 {
 	static const char *const words[] = {"vt", "o", "g", "s", "usemtl", "mtllib", "l", "p", "vp"};
 	for (size_t i = 0; i < ARRAY_SIZE(words); i++)
-		if (mesh_tok_is(tok, len, words[i]))
+		if (text_tok_is(tok, len, words[i]))
 			return true;
 	return false;
 }
@@ -28,21 +29,21 @@ ignored(const char *tok, size_t len)
 static int
 count_pass(const char *name, const uint8_t *data, size_t size, struct obj_counts *c)
 {
-	struct mesh_text t;
-	mesh_text_init(&t, name, data, size, '#');
+	struct text_reader t;
+	text_init(&t, name, data, size, '#');
 	memset(c, 0, sizeof(*c));
 	do {
 		const char *tok;
 		size_t len;
-		if (!mesh_text_token(&t, &tok, &len))
+		if (!text_token(&t, &tok, &len))
 			continue;
-		if (mesh_tok_is(tok, len, "v")) {
+		if (text_tok_is(tok, len, "v")) {
 			c->v++;
-		} else if (mesh_tok_is(tok, len, "vn")) {
+		} else if (text_tok_is(tok, len, "vn")) {
 			c->vn++;
-		} else if (mesh_tok_is(tok, len, "f")) {
+		} else if (text_tok_is(tok, len, "f")) {
 			uint64_t n = 0;
-			while (mesh_text_token(&t, &tok, &len))
+			while (text_token(&t, &tok, &len))
 				n++;
 			if (n < 3)
 				return err_input(name, t.line, "face with %llu vertices (at least 3)",
@@ -56,7 +57,7 @@ count_pass(const char *name, const uint8_t *data, size_t size, struct obj_counts
 		if (c->v > MESH_MAX_COUNT || c->vn > MESH_MAX_COUNT || c->corners > MESH_MAX_COUNT ||
 		    c->tris > MESH_MAX_COUNT)
 			return err_input(name, t.line, "more than %u vertices or triangles", MESH_MAX_COUNT);
-	} while (mesh_text_next_line(&t));
+	} while (text_next_line(&t));
 	if (c->tris == 0)
 		return err_input(name, 0, "mesh has no triangles");
 	return 0;
@@ -71,7 +72,7 @@ struct pair_table {
 
 /* One "v", "v/vt", "v//vn" or "v/vt/vn" corner. */
 static int
-parse_corner(struct mesh_text *t, const char *tok, size_t len, uint64_t nv, uint64_t nn,
+parse_corner(struct text_reader *t, const char *tok, size_t len, uint64_t nv, uint64_t nn,
 	     uint32_t *vi, uint32_t *ni)
 {
 	const char *parts[3] = {tok, NULL, NULL};
@@ -93,7 +94,7 @@ parse_corner(struct mesh_text *t, const char *tok, size_t len, uint64_t nv, uint
 		if (k == 1 || (k == 2 && plen[k] == 0))
 			continue; /* texture coordinates are not used */
 		int64_t x;
-		if (mesh_tok_int(parts[k], plen[k], &x) != 0)
+		if (text_tok_int(parts[k], plen[k], &x) != 0)
 			return err_input(t->name, t->line, "bad index in face corner '%.*s'",
 					 (int)(len < 40 ? len : 40), tok);
 		int64_t n = (int64_t)counts[k];
@@ -137,29 +138,29 @@ mesh_parse_obj(arena *a, const char *name, const uint8_t *data, size_t size, str
 	}
 	memset(pt.keys, 0xFF, sizeof(uint64_t) * cap);
 
-	struct mesh_text t;
-	mesh_text_init(&t, name, data, size, '#');
+	struct text_reader t;
+	text_init(&t, name, data, size, '#');
 	uint64_t nv = 0, nn = 0;
 	uint32_t nout = 0, ntri = 0;
 	do {
 		const char *tok;
 		size_t len;
-		if (!mesh_text_token(&t, &tok, &len))
+		if (!text_token(&t, &tok, &len))
 			continue;
-		if (mesh_tok_is(tok, len, "v") || mesh_tok_is(tok, len, "vn")) {
+		if (text_tok_is(tok, len, "v") || text_tok_is(tok, len, "vn")) {
 			bool isv = len == 1;
 			float *dst = isv ? &vp[nv * 3] : &vn[nn * 3];
 			for (int k = 0; k < 3 && r == 0; k++)
-				r = mesh_text_float(&t, isv ? "vertex coordinate" : "normal coordinate", &dst[k]);
+				r = text_float(&t, isv ? "vertex coordinate" : "normal coordinate", &dst[k]);
 			if (r)
 				goto fail;
 			if (isv)
 				nv++;
 			else
 				nn++;
-		} else if (mesh_tok_is(tok, len, "f")) {
+		} else if (text_tok_is(tok, len, "f")) {
 			uint32_t first = 0, prev = 0, k = 0;
-			while (mesh_text_token(&t, &tok, &len)) {
+			while (text_token(&t, &tok, &len)) {
 				uint32_t vi = 0, ni = UINT32_MAX;
 				if ((r = parse_corner(&t, tok, len, nv, nn, &vi, &ni)) != 0)
 					goto fail;
@@ -191,15 +192,9 @@ mesh_parse_obj(arena *a, const char *name, const uint8_t *data, size_t size, str
 				k++;
 			}
 		}
-	} while (mesh_text_next_line(&t));
+	} while (text_next_line(&t));
 	out->vertex_count = nout;
 	out->triangle_count = ntri;
-	if ((r = mesh_finish(a, name, out, false)) != 0)
-		goto fail;
-	mesh_keep(tmp, out);
-	return 0;
 fail:
-	arena_temp_end(tmp);
-	memset(out, 0, sizeof(*out));
-	return r;
+	return mesh_parsed(a, tmp, name, out, r);
 }

@@ -48,53 +48,43 @@ apply_order(struct scene_mesh *m, const uint32_t *ord, uint32_t *idx, uint32_t *
 	m->vertex_count = used;
 }
 
-int
-mesh_order_morton(arena *a, struct scene_mesh *m)
+/* apply_order's scratch for m, pushed after whatever the caller pushed. */
+struct order_scratch {
+	uint32_t *idx, *remap;
+	float *attr;
+};
+
+static bool
+scratch_push(arena *a, const struct scene_mesh *m, struct order_scratch *s)
 {
-	uint32_t nt = m->triangle_count, nv = m->vertex_count;
-	if (nt == 0)
-		return 0;
-	arena_temp tmp = arena_temp_begin(a);
-	uint32_t *key = arena_try_push(a, sizeof(uint32_t), nt, 16);
-	uint32_t *key2 = arena_try_push(a, sizeof(uint32_t), nt, 16);
-	uint32_t *ord = arena_try_push(a, sizeof(uint32_t), nt, 16);
-	uint32_t *ord2 = arena_try_push(a, sizeof(uint32_t), nt, 16);
-	uint32_t *idx = arena_try_push(a, sizeof(uint32_t), 3u * (size_t)nt, 16);
-	uint32_t *remap = arena_try_push(a, sizeof(uint32_t), nv, 16);
-	float *attr = arena_try_push(a, sizeof(float), 3u * (size_t)nv, 16);
-	if (!key || !key2 || !ord || !ord2 || !idx || !remap || !attr) {
-		arena_temp_end(tmp);
-		return err_fail(FAUST_EXIT_MEMORY,
-				"mesh '%s': no arena room to reorder %u triangles; raise --arena-mib",
-				m->name, nt);
-	}
-	/* centroid bounds, so the 1024 cells per axis span the mesh */
-	float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-	for (uint32_t t = 0; t < nt; t++)
-		for (uint32_t k = 0; k < 3; k++) {
-			const uint32_t *tri = &m->indices[t * 3u];
-			float c = (m->positions[tri[0] * 3u + k] + m->positions[tri[1] * 3u + k] +
-				   m->positions[tri[2] * 3u + k]) / 3.0f;
-			lo[k] = fminf(lo[k], c);
-			hi[k] = fmaxf(hi[k], c);
-		}
-	for (uint32_t t = 0; t < nt; t++) {
-		const uint32_t *tri = &m->indices[t * 3u];
-		uint32_t code = 0;
-		for (uint32_t k = 0; k < 3; k++) {
-			float c = (m->positions[tri[0] * 3u + k] + m->positions[tri[1] * 3u + k] +
-				   m->positions[tri[2] * 3u + k]) / 3.0f;
-			float ext = hi[k] - lo[k];
-			float f = ext > 0 ? (c - lo[k]) / ext : 0.0f;
-			/* positions are finite (mesh_finish), still clamp: f may be NaN
-			 * only if ext overflowed to inf */
-			uint32_t q = f > 0 ? (f >= 1 ? 1023u : (uint32_t)(f * 1023.0f)) : 0u;
-			code |= mesh_order_spread10(q) << (2 - k);
-		}
-		key[t] = code;
-		ord[t] = t;
-	}
-	/* LSD radix sort, stable, 10 bits a pass */
+	s->idx = arena_try_push(a, sizeof(uint32_t), 3u * (size_t)m->triangle_count, 16);
+	s->remap = arena_try_push(a, sizeof(uint32_t), m->vertex_count, 16);
+	s->attr = arena_try_push(a, sizeof(float), 3u * (size_t)m->vertex_count, 16);
+	return s->idx && s->remap && s->attr;
+}
+
+static int
+no_room(arena_temp tmp, const struct scene_mesh *m)
+{
+	arena_temp_end(tmp);
+	return err_fail(FAUST_EXIT_MEMORY, "mesh '%s': no arena room to reorder %u triangles; raise --arena-mib",
+			m->name, m->triangle_count);
+}
+
+/* Axis k of triangle t's centroid. */
+static float
+centroid(const struct scene_mesh *m, uint32_t t, uint32_t k)
+{
+	const uint32_t *tri = &m->indices[t * 3u];
+	return (m->positions[tri[0] * 3u + k] + m->positions[tri[1] * 3u + k] + m->positions[tri[2] * 3u + k]) /
+	       3.0f;
+}
+
+/* LSD radix sort of ord by 30-bit keys, stable, 10 bits a pass; returns the
+ * sorted order (ord or ord2: the buffers swap each pass). */
+static uint32_t *
+radix_sort(uint32_t nt, uint32_t *key, uint32_t *key2, uint32_t *ord, uint32_t *ord2)
+{
 	uint32_t count[1024];
 	for (uint32_t shift = 0; shift < 30; shift += 10) {
 		memset(count, 0, sizeof(count));
@@ -118,7 +108,45 @@ mesh_order_morton(arena *a, struct scene_mesh *m)
 		ord = ord2;
 		ord2 = x;
 	}
-	apply_order(m, ord, idx, remap, attr);
+	return ord;
+}
+
+int
+mesh_order_morton(arena *a, struct scene_mesh *m)
+{
+	uint32_t nt = m->triangle_count;
+	if (nt == 0)
+		return 0;
+	arena_temp tmp = arena_temp_begin(a);
+	uint32_t *key = arena_try_push(a, sizeof(uint32_t), nt, 16);
+	uint32_t *key2 = arena_try_push(a, sizeof(uint32_t), nt, 16);
+	uint32_t *ord = arena_try_push(a, sizeof(uint32_t), nt, 16);
+	uint32_t *ord2 = arena_try_push(a, sizeof(uint32_t), nt, 16);
+	struct order_scratch sc;
+	if (!key || !key2 || !ord || !ord2 || !scratch_push(a, m, &sc))
+		return no_room(tmp, m);
+	/* centroid bounds, so the 1024 cells per axis span the mesh */
+	float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+	for (uint32_t t = 0; t < nt; t++)
+		for (uint32_t k = 0; k < 3; k++) {
+			float c = centroid(m, t, k);
+			lo[k] = fminf(lo[k], c);
+			hi[k] = fmaxf(hi[k], c);
+		}
+	for (uint32_t t = 0; t < nt; t++) {
+		uint32_t code = 0;
+		for (uint32_t k = 0; k < 3; k++) {
+			float ext = hi[k] - lo[k];
+			float f = ext > 0 ? (centroid(m, t, k) - lo[k]) / ext : 0.0f;
+			/* positions are finite (mesh_finish), still clamp: f may be NaN
+			 * only if ext overflowed to inf */
+			uint32_t q = f > 0 ? (f >= 1 ? 1023u : (uint32_t)(f * 1023.0f)) : 0u;
+			code |= mesh_order_spread10(q) << (2 - k);
+		}
+		key[t] = code;
+		ord[t] = t;
+	}
+	apply_order(m, radix_sort(nt, key, key2, ord, ord2), sc.idx, sc.remap, sc.attr);
 	arena_temp_end(tmp);
 	return 0;
 }
@@ -163,10 +191,110 @@ struct range {
 	uint32_t begin, end;
 };
 
+/* The triangles' boxes and centroids, and their order as the tree splits it. */
+struct sah {
+	const struct aabb *box;
+	const float *cen;
+	uint32_t *ord;
+};
+
+/* A node's centroid bounds on each axis. */
+struct split {
+	float clo[3], ext[3];
+	uint32_t axis, bin; /* the best plane: bins 0..bin to the left */
+	bool found;
+};
+
+/* The bin of triangle t's centroid on axis k: the one formula binning and partitioning share. */
+static uint32_t
+bin_of(const struct sah *s, const struct split *sp, uint32_t t, uint32_t k)
+{
+	float f = (s->cen[t * 3u + k] - sp->clo[k]) / sp->ext[k] * SAH_BINS;
+	return f >= SAH_BINS - 1 ? SAH_BINS - 1 : (uint32_t)f;
+}
+
+/* The cheapest of axis k's SAH_BINS - 1 planes, if cheaper than sp's so far. */
+static void
+best_plane(const struct sah *s, struct range r, uint32_t k, struct split *sp, float *best)
+{
+	struct aabb bb[SAH_BINS];
+	uint32_t cnt[SAH_BINS] = {0};
+	for (int b = 0; b < SAH_BINS; b++)
+		aabb_empty(&bb[b]);
+	for (uint32_t i = r.begin; i < r.end; i++) {
+		uint32_t b = bin_of(s, sp, s->ord[i], k);
+		cnt[b]++;
+		aabb_grow(&bb[b], &s->box[s->ord[i]]);
+	}
+	/* sweep from the right, then evaluate each plane from the left */
+	float right_area[SAH_BINS];
+	uint32_t right_cnt[SAH_BINS];
+	struct aabb acc;
+	aabb_empty(&acc);
+	uint32_t c = 0;
+	for (int b = SAH_BINS - 1; b > 0; b--) {
+		aabb_grow(&acc, &bb[b]);
+		c += cnt[b];
+		right_area[b] = aabb_area(&acc);
+		right_cnt[b] = c;
+	}
+	aabb_empty(&acc);
+	c = 0;
+	for (int b = 0; b < SAH_BINS - 1; b++) {
+		aabb_grow(&acc, &bb[b]);
+		c += cnt[b];
+		if (c == 0 || right_cnt[b + 1] == 0)
+			continue;
+		float cost = aabb_area(&acc) * (float)c + right_area[b + 1] * (float)right_cnt[b + 1];
+		if (cost < *best) {
+			*best = cost;
+			sp->found = true;
+			sp->axis = k;
+			sp->bin = (uint32_t)b;
+		}
+	}
+}
+
+/* Splits r at its best SAH plane (or in the middle of the list when every
+ * centroid falls in one bin); returns the first index of the right child. */
+static uint32_t
+split_range(const struct sah *s, struct range r)
+{
+	uint32_t n = r.end - r.begin;
+	struct split sp = {.found = false};
+	float chi[3] = {-INFINITY, -INFINITY, -INFINITY};
+	for (uint32_t k = 0; k < 3; k++)
+		sp.clo[k] = INFINITY;
+	for (uint32_t i = r.begin; i < r.end; i++)
+		for (uint32_t k = 0; k < 3; k++) {
+			sp.clo[k] = fminf(sp.clo[k], s->cen[s->ord[i] * 3u + k]);
+			chi[k] = fmaxf(chi[k], s->cen[s->ord[i] * 3u + k]);
+		}
+	float best = INFINITY;
+	for (uint32_t k = 0; k < 3; k++) {
+		sp.ext[k] = chi[k] - sp.clo[k];
+		if (sp.ext[k] > 0)
+			best_plane(s, r, k, &sp, &best);
+	}
+	if (!sp.found)
+		return r.begin + n / 2; /* all centroids in one bin: split the list */
+	uint32_t i = r.begin, j = r.end;
+	while (i < j) {
+		if (bin_of(s, &sp, s->ord[i], sp.axis) <= sp.bin) {
+			i++;
+		} else {
+			uint32_t x = s->ord[i];
+			s->ord[i] = s->ord[--j];
+			s->ord[j] = x;
+		}
+	}
+	return i == r.begin || i == r.end ? r.begin + n / 2 : i;
+}
+
 int
 mesh_order_sah(arena *a, struct scene_mesh *m)
 {
-	uint32_t nt = m->triangle_count, nv = m->vertex_count;
+	uint32_t nt = m->triangle_count;
 	if (nt == 0)
 		return 0;
 	arena_temp tmp = arena_temp_begin(a);
@@ -174,15 +302,9 @@ mesh_order_sah(arena *a, struct scene_mesh *m)
 	float *cen = arena_try_push(a, sizeof(float), 3u * (size_t)nt, 16);
 	uint32_t *ord = arena_try_push(a, sizeof(uint32_t), nt, 16);
 	struct range *stack = arena_try_push(a, sizeof(struct range), nt, 16);
-	uint32_t *idx = arena_try_push(a, sizeof(uint32_t), 3u * (size_t)nt, 16);
-	uint32_t *remap = arena_try_push(a, sizeof(uint32_t), nv, 16);
-	float *attr = arena_try_push(a, sizeof(float), 3u * (size_t)nv, 16);
-	if (!box || !cen || !ord || !stack || !idx || !remap || !attr) {
-		arena_temp_end(tmp);
-		return err_fail(FAUST_EXIT_MEMORY,
-				"mesh '%s': no arena room to reorder %u triangles; raise --arena-mib",
-				m->name, nt);
-	}
+	struct order_scratch sc;
+	if (!box || !cen || !ord || !stack || !scratch_push(a, m, &sc))
+		return no_room(tmp, m);
 	for (uint32_t t = 0; t < nt; t++) {
 		aabb_empty(&box[t]);
 		for (uint32_t j = 0; j < 3; j++) {
@@ -194,90 +316,19 @@ mesh_order_sah(arena *a, struct scene_mesh *m)
 			cen[t * 3u + k] = 0.5f * (box[t].lo[k] + box[t].hi[k]);
 		ord[t] = t;
 	}
+	const struct sah s = {box, cen, ord};
 	/* depth first, left child first: leaves come out in tree order */
 	uint32_t sp = 0;
 	stack[sp++] = (struct range){0, nt};
 	while (sp > 0) {
 		struct range r = stack[--sp];
-		uint32_t n = r.end - r.begin;
-		if (n <= SAH_LEAF)
+		if (r.end - r.begin <= SAH_LEAF)
 			continue;
-		float clo[3] = {INFINITY, INFINITY, INFINITY}, chi[3] = {-INFINITY, -INFINITY, -INFINITY};
-		for (uint32_t i = r.begin; i < r.end; i++)
-			for (uint32_t k = 0; k < 3; k++) {
-				clo[k] = fminf(clo[k], cen[ord[i] * 3u + k]);
-				chi[k] = fmaxf(chi[k], cen[ord[i] * 3u + k]);
-			}
-		float best = INFINITY;
-		int best_axis = -1;
-		uint32_t best_bin = 0;
-		for (int k = 0; k < 3; k++) {
-			float ext = chi[k] - clo[k];
-			if (!(ext > 0))
-				continue;
-			struct aabb bb[SAH_BINS];
-			uint32_t cnt[SAH_BINS] = {0};
-			for (int b = 0; b < SAH_BINS; b++)
-				aabb_empty(&bb[b]);
-			for (uint32_t i = r.begin; i < r.end; i++) {
-				float f = (cen[ord[i] * 3u + (uint32_t)k] - clo[k]) / ext * SAH_BINS;
-				uint32_t b = f >= SAH_BINS - 1 ? SAH_BINS - 1 : (uint32_t)f;
-				cnt[b]++;
-				aabb_grow(&bb[b], &box[ord[i]]);
-			}
-			/* sweep from the right, then evaluate each plane from the left */
-			float right_area[SAH_BINS];
-			uint32_t right_cnt[SAH_BINS];
-			struct aabb acc;
-			aabb_empty(&acc);
-			uint32_t c = 0;
-			for (int b = SAH_BINS - 1; b > 0; b--) {
-				aabb_grow(&acc, &bb[b]);
-				c += cnt[b];
-				right_area[b] = aabb_area(&acc);
-				right_cnt[b] = c;
-			}
-			aabb_empty(&acc);
-			c = 0;
-			for (int b = 0; b < SAH_BINS - 1; b++) {
-				aabb_grow(&acc, &bb[b]);
-				c += cnt[b];
-				if (c == 0 || right_cnt[b + 1] == 0)
-					continue;
-				float cost = aabb_area(&acc) * (float)c + right_area[b + 1] * (float)right_cnt[b + 1];
-				if (cost < best) {
-					best = cost;
-					best_axis = k;
-					best_bin = (uint32_t)b;
-				}
-			}
-		}
-		uint32_t mid;
-		if (best_axis < 0) {
-			mid = r.begin + n / 2; /* all centroids in one bin: split the list */
-		} else {
-			uint32_t k = (uint32_t)best_axis;
-			float ext = chi[k] - clo[k];
-			uint32_t i = r.begin, j = r.end;
-			while (i < j) {
-				float f = (cen[ord[i] * 3u + k] - clo[k]) / ext * SAH_BINS;
-				uint32_t b = f >= SAH_BINS - 1 ? SAH_BINS - 1 : (uint32_t)f;
-				if (b <= best_bin) {
-					i++;
-				} else {
-					uint32_t x = ord[i];
-					ord[i] = ord[--j];
-					ord[j] = x;
-				}
-			}
-			mid = i;
-			if (mid == r.begin || mid == r.end)
-				mid = r.begin + n / 2;
-		}
+		uint32_t mid = split_range(&s, r);
 		stack[sp++] = (struct range){mid, r.end};
 		stack[sp++] = (struct range){r.begin, mid};
 	}
-	apply_order(m, ord, idx, remap, attr);
+	apply_order(m, ord, sc.idx, sc.remap, sc.attr);
 	arena_temp_end(tmp);
 	return 0;
 }

@@ -8,6 +8,7 @@
 #include "mesh_load.h"
 
 #include "err.h"
+#include "text.h"
 
 #include <math.h>
 #include <string.h>
@@ -53,7 +54,7 @@ static enum ply_type
 parse_type(const char *tok, size_t len)
 {
 	for (size_t i = 0; i < ARRAY_SIZE(type_names); i++)
-		if (mesh_tok_is(tok, len, type_names[i].name))
+		if (text_tok_is(tok, len, type_names[i].name))
 			return type_names[i].type;
 	return T_NONE;
 }
@@ -67,61 +68,61 @@ copy_name(char dst[32], const char *tok, size_t len)
 }
 
 static int
-parse_header(struct ply *p, struct mesh_text *t)
+parse_header(struct ply *p, struct text_reader *t)
 {
 	const char *tok;
 	size_t len;
-	if (!mesh_text_token(t, &tok, &len) || !mesh_tok_is(tok, len, "ply"))
+	if (!text_token(t, &tok, &len) || !text_tok_is(tok, len, "ply"))
 		return err_input(p->name, t->line, "not a PLY file (first line must be 'ply')");
 	bool have_format = false;
 	for (;;) {
-		if (!mesh_text_next_line(t))
+		if (!text_next_line(t))
 			return err_input(p->name, t->line, "header has no end_header");
-		if (!mesh_text_token(t, &tok, &len))
+		if (!text_token(t, &tok, &len))
 			continue;
-		if (mesh_tok_is(tok, len, "comment") || mesh_tok_is(tok, len, "obj_info"))
+		if (text_tok_is(tok, len, "comment") || text_tok_is(tok, len, "obj_info"))
 			continue;
-		if (mesh_tok_is(tok, len, "end_header"))
+		if (text_tok_is(tok, len, "end_header"))
 			break;
-		if (mesh_tok_is(tok, len, "format")) {
-			mesh_text_token(t, &tok, &len);
-			if (mesh_tok_is(tok, len, "ascii"))
+		if (text_tok_is(tok, len, "format")) {
+			text_token(t, &tok, &len);
+			if (text_tok_is(tok, len, "ascii"))
 				p->binary = false;
-			else if (mesh_tok_is(tok, len, "binary_little_endian"))
+			else if (text_tok_is(tok, len, "binary_little_endian"))
 				p->binary = true;
 			else
 				return err_input(p->name, t->line, "unsupported PLY format '%.*s'",
 						 (int)(len < 40 ? len : 40), tok);
 			have_format = true;
-		} else if (mesh_tok_is(tok, len, "element")) {
+		} else if (text_tok_is(tok, len, "element")) {
 			if (p->element_count == PLY_MAX_ELEMENTS)
 				return err_input(p->name, t->line, "more than %d elements", PLY_MAX_ELEMENTS);
 			struct ply_element *e = &p->elements[p->element_count++];
-			if (!mesh_text_token(t, &tok, &len))
+			if (!text_token(t, &tok, &len))
 				return err_input(p->name, t->line, "element without a name");
 			copy_name(e->name, tok, len);
-			TRY(mesh_text_uint(t, "element count", UINT32_MAX, &e->count));
-		} else if (mesh_tok_is(tok, len, "property")) {
+			TRY(text_uint(t, "element count", UINT32_MAX, &e->count));
+		} else if (text_tok_is(tok, len, "property")) {
 			if (p->element_count == 0)
 				return err_input(p->name, t->line, "property before any element");
 			struct ply_element *e = &p->elements[p->element_count - 1];
 			if (e->prop_count == PLY_MAX_PROPS)
 				return err_input(p->name, t->line, "more than %d properties", PLY_MAX_PROPS);
 			struct ply_prop *pr = &e->props[e->prop_count++];
-			mesh_text_token(t, &tok, &len);
-			if (mesh_tok_is(tok, len, "list")) {
-				mesh_text_token(t, &tok, &len);
+			text_token(t, &tok, &len);
+			if (text_tok_is(tok, len, "list")) {
+				text_token(t, &tok, &len);
 				pr->count_type = parse_type(tok, len);
 				if (pr->count_type == T_NONE || pr->count_type >= T_F32)
 					return err_input(p->name, t->line, "bad list count type '%.*s'",
 							 (int)(len < 40 ? len : 40), tok);
-				mesh_text_token(t, &tok, &len);
+				text_token(t, &tok, &len);
 			}
 			pr->type = parse_type(tok, len);
 			if (pr->type == T_NONE)
 				return err_input(p->name, t->line, "unknown property type '%.*s'",
 						 (int)(len < 40 ? len : 40), tok);
-			if (!mesh_text_token(t, &tok, &len))
+			if (!text_token(t, &tok, &len))
 				return err_input(p->name, t->line, "property without a name");
 			copy_name(pr->name, tok, len);
 		} else {
@@ -163,7 +164,7 @@ read_scalar(const uint8_t *b, enum ply_type ty)
 /* A value reader over either encoding. */
 struct ply_in {
 	struct ply *p;
-	struct mesh_text t; /* ascii */
+	struct text_reader t; /* ascii */
 	const uint8_t *base, *at, *end; /* binary */
 };
 
@@ -181,9 +182,9 @@ in_value(struct ply_in *in, enum ply_type ty, const char *what, double *out)
 	}
 	const char *tok;
 	size_t len;
-	if (!mesh_text_token(&in->t, &tok, &len))
+	if (!text_token(&in->t, &tok, &len))
 		return err_input(in->p->name, in->t.line, "missing %s", what);
-	int r = mesh_tok_float(tok, len, out);
+	int r = text_tok_float(tok, len, out);
 	if (r > 0)
 		return err_input(in->p->name, in->t.line, "%s is not a finite number: '%.*s'", what,
 				 (int)(len < 40 ? len : 40), tok);
@@ -210,10 +211,10 @@ in_begin(struct ply_in *in, const char *what, uint64_t i)
 	if (in->p->binary)
 		return 0;
 	for (;;) {
-		if (!mesh_text_next_line(&in->t))
+		if (!text_next_line(&in->t))
 			return err_input(in->p->name, in->t.line, "file ends at %s %llu", what,
 					 (unsigned long long)i);
-		if (mesh_text_more(&in->t))
+		if (text_more(&in->t))
 			return 0;
 	}
 }
@@ -276,6 +277,112 @@ skip_value(struct ply_in *in, const struct ply_prop *pr)
 	return 0;
 }
 
+/* Where the parser finds what it keeps: the vertex and face elements, the
+ * property index of x y z (and nx ny nz) and of the face's index list. */
+struct ply_layout {
+	const struct ply_element *ve, *fe;
+	int xyz[6]; /* x y z nx ny nz, -1 when absent */
+	bool normals;
+	int indices;
+};
+
+/* Checks the element counts against the bytes left and finds the layout. */
+static int
+find_layout(const struct ply *p, const struct ply_in *in, struct ply_layout *l)
+{
+	const char *name = p->name;
+	uint64_t left = (uint64_t)(in->end - in->at);
+	uint64_t need = 0;
+	memset(l, 0, sizeof(*l));
+	for (uint32_t i = 0; i < p->element_count; i++) {
+		const struct ply_element *e = &p->elements[i];
+		uint64_t m = min_bytes(p, e);
+		if (e->count > left / m || need + e->count * m > left + 1)
+			return err_input(name, in->t.line,
+					 "header claims %llu %s elements but only %llu bytes follow",
+					 (unsigned long long)e->count, e->name, (unsigned long long)left);
+		need += e->count * m;
+		if (strcmp(e->name, "vertex") == 0)
+			l->ve = e;
+		else if (strcmp(e->name, "face") == 0)
+			l->fe = e;
+	}
+	if (!l->ve || !l->fe || l->ve->count == 0 || l->fe->count == 0)
+		return err_input(name, in->t.line, "mesh has no triangles (need vertex and face elements)");
+	static const char *const coords[6] = {"x", "y", "z", "nx", "ny", "nz"};
+	for (int k = 0; k < 6; k++)
+		l->xyz[k] = find_prop(l->ve, coords[k]);
+	if (l->xyz[0] < 0 || l->xyz[1] < 0 || l->xyz[2] < 0)
+		return err_input(name, in->t.line, "vertex element has no x, y and z");
+	l->normals = l->xyz[3] >= 0 && l->xyz[4] >= 0 && l->xyz[5] >= 0;
+	int pf = find_prop(l->fe, "vertex_indices");
+	if (pf < 0)
+		pf = find_prop(l->fe, "vertex_index");
+	if (pf < 0 || l->fe->props[pf].count_type == T_NONE || l->fe->props[pf].type >= T_F32)
+		return err_input(name, in->t.line, "face element has no integer list vertex_indices");
+	l->indices = pf;
+	return 0;
+}
+
+/* Vertex i's coordinate or normal component slot (0..5) from property pr. */
+static int
+read_coord(struct ply_in *in, const struct ply_prop *pr, struct scene_mesh *out, uint64_t i, int slot)
+{
+	double v = 0;
+	TRY(in_value(in, pr->type, pr->name, &v));
+	if (!isfinite(v) || fabs(v) > 3.4028234663852886e38)
+		return PLY_ERR(in, "vertex coordinate is not finite");
+	float *dst = slot < 3 ? out->positions : out->normals;
+	dst[i * 3 + (uint64_t)(slot % 3)] = (float)v;
+	return 0;
+}
+
+/* One face's index list, fanned into triangles. */
+static int
+read_face(struct ply_in *in, const struct ply_prop *pr, uint64_t vertices, struct mesh_tris *tl)
+{
+	double n = 0;
+	TRY(in_value(in, pr->count_type, "face size", &n));
+	if (n < 3)
+		return PLY_ERR(in, "face with fewer than 3 vertices");
+	uint32_t first = 0, prev = 0;
+	for (uint64_t c = 0; c < (uint64_t)n; c++) {
+		double x = 0;
+		TRY(in_value(in, pr->type, "vertex index", &x));
+		if (x < 0 || x >= (double)vertices)
+			return PLY_ERR(in, "vertex index out of range");
+		uint32_t idx = (uint32_t)x;
+		if (c == 0)
+			first = idx;
+		else if (c >= 2)
+			TRY(mesh_tris_add(tl, in->p->name, first, prev, idx));
+		prev = idx;
+	}
+	return 0;
+}
+
+/* Instance i of element e: the properties the layout keeps, the rest skipped. */
+static int
+read_instance(struct ply_in *in, const struct ply_layout *l, const struct ply_element *e, uint64_t i,
+	      struct scene_mesh *out, struct mesh_tris *tl)
+{
+	TRY(in_begin(in, e->name, i));
+	for (uint32_t k = 0; k < e->prop_count; k++) {
+		const struct ply_prop *pr = &e->props[k];
+		int slot = -1;
+		for (int s = 0; e == l->ve && s < (l->normals ? 6 : 3); s++)
+			if (l->xyz[s] == (int)k)
+				slot = s;
+		if (slot >= 0 && pr->count_type == T_NONE)
+			TRY(read_coord(in, pr, out, i, slot));
+		else if (e == l->fe && (int)k == l->indices)
+			TRY(read_face(in, pr, l->ve->count, tl));
+		else
+			TRY(skip_value(in, pr));
+	}
+	return 0;
+}
+
 int
 mesh_parse_ply(arena *a, const char *name, const uint8_t *data, size_t size, struct scene_mesh *out)
 {
@@ -286,7 +393,7 @@ mesh_parse_ply(arena *a, const char *name, const uint8_t *data, size_t size, str
 	memset(&p, 0, sizeof(p));
 	p.name = name;
 	in.p = &p;
-	mesh_text_init(&in.t, name, data, size, 0);
+	text_init(&in.t, name, data, size, 0);
 	TRY(parse_header(&p, &in.t));
 	/* the body starts after the end_header line; the ascii reader stays on
 	 * that line, as in_begin() steps to the next line first */
@@ -298,111 +405,30 @@ mesh_parse_ply(arena *a, const char *name, const uint8_t *data, size_t size, str
 	in.base = data;
 	in.at = body;
 	in.end = data + size;
-
-	uint64_t left = (uint64_t)(in.end - in.at);
-	uint64_t need = 0;
-	const struct ply_element *ve = NULL, *fe = NULL;
-	for (uint32_t i = 0; i < p.element_count; i++) {
-		const struct ply_element *e = &p.elements[i];
-		uint64_t m = min_bytes(&p, e);
-		if (e->count > left / m || need + e->count * m > left + 1)
-			return err_input(name, in.t.line,
-					 "header claims %llu %s elements but only %llu bytes follow",
-					 (unsigned long long)e->count, e->name, (unsigned long long)left);
-		need += e->count * m;
-		if (strcmp(e->name, "vertex") == 0)
-			ve = e;
-		else if (strcmp(e->name, "face") == 0)
-			fe = e;
-	}
-	if (!ve || !fe || ve->count == 0 || fe->count == 0)
-		return err_input(name, in.t.line, "mesh has no triangles (need vertex and face elements)");
-	int px = find_prop(ve, "x"), py = find_prop(ve, "y"), pz = find_prop(ve, "z");
-	int pnx = find_prop(ve, "nx"), pny = find_prop(ve, "ny"), pnz = find_prop(ve, "nz");
-	if (px < 0 || py < 0 || pz < 0)
-		return err_input(name, in.t.line, "vertex element has no x, y and z");
-	bool normals = pnx >= 0 && pny >= 0 && pnz >= 0;
-	int pf = find_prop(fe, "vertex_indices");
-	if (pf < 0)
-		pf = find_prop(fe, "vertex_index");
-	if (pf < 0 || fe->props[pf].count_type == T_NONE || fe->props[pf].type >= T_F32)
-		return err_input(name, in.t.line, "face element has no integer list vertex_indices");
+	struct ply_layout l;
+	TRY(find_layout(&p, &in, &l));
 
 	arena_temp tmp = arena_temp_begin(a);
 	int r = 0;
-	out->vertex_count = (uint32_t)ve->count;
-	out->positions = arena_try_push(a, sizeof(float), 3u * (size_t)ve->count, 16);
-	out->normals = normals ? arena_try_push(a, sizeof(float), 3u * (size_t)ve->count, 16) : NULL;
-	if (!out->positions || (normals && !out->normals)) {
+	out->vertex_count = (uint32_t)l.ve->count;
+	out->positions = arena_try_push(a, sizeof(float), 3u * (size_t)l.ve->count, 16);
+	out->normals = l.normals ? arena_try_push(a, sizeof(float), 3u * (size_t)l.ve->count, 16) : NULL;
+	if (!out->positions || (l.normals && !out->normals)) {
 		err_input(name, 0, "%llu vertices do not fit: arena '%s' has %zu bytes left",
-			  (unsigned long long)ve->count, a->name, arena_left(a));
+			  (unsigned long long)l.ve->count, a->name, arena_left(a));
 		r = FAUST_EXIT_MEMORY;
 		goto fail;
 	}
 	struct mesh_tris tl = {a, NULL, 0};
 	for (uint32_t ei = 0; ei < p.element_count; ei++) {
 		const struct ply_element *e = &p.elements[ei];
-		for (uint64_t i = 0; i < e->count; i++) {
-			if ((r = in_begin(&in, e->name, i)) != 0)
-				goto fail;
-			for (uint32_t k = 0; k < e->prop_count; k++) {
-				const struct ply_prop *pr = &e->props[k];
-				int slot = -1;
-				if (e == ve) {
-					const int ids[6] = {px, py, pz, pnx, pny, pnz};
-					for (int s = 0; s < (normals ? 6 : 3); s++)
-						if (ids[s] == (int)k)
-							slot = s;
-				}
-				if (slot >= 0 && pr->count_type == T_NONE) {
-					double v = 0;
-					if ((r = in_value(&in, pr->type, pr->name, &v)) != 0)
-						goto fail;
-					if (!isfinite(v) || fabs(v) > 3.4028234663852886e38) {
-						r = PLY_ERR(&in, "vertex coordinate is not finite");
-						goto fail;
-					}
-					float *dst = slot < 3 ? out->positions : out->normals;
-					dst[i * 3 + (uint64_t)(slot % 3)] = (float)v;
-				} else if (e == fe && (int)k == pf) {
-					double n = 0;
-					if ((r = in_value(&in, pr->count_type, "face size", &n)) != 0)
-						goto fail;
-					if (n < 3) {
-						r = PLY_ERR(&in, "face with fewer than 3 vertices");
-						goto fail;
-					}
-					uint32_t first = 0, prev = 0;
-					for (uint64_t c = 0; c < (uint64_t)n; c++) {
-						double x = 0;
-						if ((r = in_value(&in, pr->type, "vertex index", &x)) != 0)
-							goto fail;
-						if (x < 0 || x >= (double)ve->count) {
-							r = PLY_ERR(&in, "vertex index out of range");
-							goto fail;
-						}
-						uint32_t idx = (uint32_t)x;
-						if (c == 0)
-							first = idx;
-						else if (c >= 2 &&
-							 (r = mesh_tris_add(&tl, name, first, prev, idx)) != 0)
-							goto fail;
-						prev = idx;
-					}
-				} else if ((r = skip_value(&in, pr)) != 0) {
-					goto fail;
-				}
-			}
-		}
+		for (uint64_t i = 0; i < e->count && r == 0; i++)
+			r = read_instance(&in, &l, e, i, out, &tl);
+		if (r)
+			goto fail;
 	}
 	out->indices = tl.base;
 	out->triangle_count = tl.count;
-	if ((r = mesh_finish(a, name, out, false)) != 0)
-		goto fail;
-	mesh_keep(tmp, out);
-	return 0;
 fail:
-	arena_temp_end(tmp);
-	memset(out, 0, sizeof(*out));
-	return r;
+	return mesh_parsed(a, tmp, name, out, r);
 }

@@ -6,6 +6,9 @@
  * Time is a double in seconds; headless rendering uses frame * time_step.
  *
  * Matrices are column-major float[16] (GLSL's layout), m[col*4 + row].
+ * Where each function is: scene_load and scene_parse in scene_parse.c, the
+ * built-in scenes in scene_cornell.c, scene_open and scene_features_of in
+ * scene.c, motion (scene_instance_matrix, scene_camera_at) in scene_anim.c.
  */
 #ifndef FAUST_SCENE_H
 #define FAUST_SCENE_H
@@ -87,7 +90,7 @@ struct scene {
 };
 
 /* What the scene calls for: pipelines are specialized on this, and per-frame
- * work nobody needs is skipped (see pt.c, frame.c). */
+ * work nobody needs is skipped (see pt.c, renderer.c). */
 struct scene_features {
 	bool mirrors;          /* some instance's material is a mirror */
 	bool emissive;         /* some instance emits */
@@ -115,6 +118,7 @@ void scene_builtin_cornell(arena *a, struct scene *out);
 void scene_builtin_closed_sphere(arena *a, struct scene *out, float rho, float le);
 /* spec: NULL or "builtin:cornell" for the built-in box, else a scene file. */
 int scene_open(arena *a, const char *spec, struct scene *out);
+/* What s calls for (struct scene_features above). */
 void scene_features_of(const struct scene *s, struct scene_features *f);
 
 /* Object-to-world of instance i at time t (base transform then animation). */

@@ -1,5 +1,4 @@
-/* scene_anim.c: instance and camera motion at a time t, and the feature set
- * derived from a scene (see scene.h). */
+/* scene_anim.c: instance and camera motion at a time t (see scene.h). */
 #include "scene.h"
 
 #include <cglm/cglm.h>
@@ -76,25 +75,4 @@ scene_camera_at(const struct scene_camera *c, double t, float pos[3], float targ
 	memcpy(pos, q, sizeof(float) * 3);
 	glm_mat4_mulv(m, g, q);
 	memcpy(target, q, sizeof(float) * 3);
-}
-
-void
-scene_features_of(const struct scene *s, struct scene_features *f)
-{
-	memset(f, 0, sizeof(*f));
-	for (uint32_t i = 0; i < s->mesh_count; i++)
-		f->unique_triangles += s->meshes[i].triangle_count;
-	for (uint32_t i = 0; i < s->instance_count; i++) {
-		const struct scene_instance *in = &s->instances[i];
-		const struct scene_material *mt = &s->materials[in->material];
-		bool emits = mt->emission[0] > 0 || mt->emission[1] > 0 || mt->emission[2] > 0;
-		bool moves = in->anim.kind != SCENE_ANIM_NONE;
-		f->mirrors |= mt->type == SCENE_MAT_MIRROR;
-		f->emissive |= emits;
-		f->instances_moving |= moves;
-		f->lights_moving |= emits && moves;
-		f->triangles += s->meshes[in->mesh].triangle_count;
-	}
-	f->camera_moving = s->camera.anim.kind != SCENE_ANIM_NONE;
-	f->anything_moving = f->instances_moving || f->camera_moving;
 }

@@ -132,13 +132,3 @@ scene_builtin_closed_sphere(arena *a, struct scene *s, float rho, float le)
 	s->camera.up[1] = 1;
 	s->camera.fov_y_deg = 60;
 }
-
-int
-scene_open(arena *a, const char *spec, struct scene *out)
-{
-	if (!spec || strcmp(spec, "builtin:cornell") == 0) {
-		scene_builtin_cornell(a, out);
-		return 0;
-	}
-	return scene_load(a, spec, out);
-}

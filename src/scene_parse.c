@@ -18,6 +18,7 @@
 #include "scene.h"
 #include "subdivide.h"
 #include "teapot.h"
+#include "text.h"
 
 #include <cglm/cglm.h>
 #include <errno.h>
@@ -42,7 +43,7 @@ struct key {
 
 struct parser {
 	arena *a;
-	struct mesh_text t;
+	struct text_reader t;
 	struct scene *s;
 	const char *dir; /* of the scene file, for relative mesh paths */
 	uint32_t cap_mat, cap_mesh, cap_inst, cap_key;
@@ -55,7 +56,7 @@ struct parser {
 static int
 word(struct parser *p, const char *what, const char **tok, size_t *len)
 {
-	if (!mesh_text_token(&p->t, tok, len))
+	if (!text_token(&p->t, tok, len))
 		return err_input(p->t.name, p->t.line, "missing %s", what);
 	return 0;
 }
@@ -64,7 +65,7 @@ static int
 read_vec3(struct parser *p, const char *what, float v[3])
 {
 	for (int k = 0; k < 3; k++)
-		TRY(mesh_text_float(&p->t, what, &v[k]));
+		TRY(text_float(&p->t, what, &v[k]));
 	return 0;
 }
 
@@ -76,7 +77,7 @@ next_is_number(struct parser *p)
 	const char *tok;
 	size_t len;
 	double d;
-	bool r = mesh_text_token(&p->t, &tok, &len) && mesh_tok_float(tok, len, &d) == 0;
+	bool r = text_token(&p->t, &tok, &len) && text_tok_float(tok, len, &d) == 0;
 	p->t.p = save;
 	return r;
 }
@@ -100,7 +101,7 @@ unexpected(struct parser *p, const char *where)
 {
 	const char *tok;
 	size_t len;
-	mesh_text_token(&p->t, &tok, &len);
+	text_token(&p->t, &tok, &len);
 	return err_input(p->t.name, p->t.line, "unknown option '%.*s' for %s", SHOW(len), tok, where);
 }
 
@@ -134,15 +135,15 @@ parse_camera(struct parser *p)
 	struct scene_camera *c = &p->s->camera;
 	const char *tok;
 	size_t len;
-	while (mesh_text_token(&p->t, &tok, &len)) {
-		if (mesh_tok_is(tok, len, "position"))
+	while (text_token(&p->t, &tok, &len)) {
+		if (text_tok_is(tok, len, "position"))
 			TRY(read_vec3(p, "camera position", c->position));
-		else if (mesh_tok_is(tok, len, "target"))
+		else if (text_tok_is(tok, len, "target"))
 			TRY(read_vec3(p, "camera target", c->target));
-		else if (mesh_tok_is(tok, len, "up"))
+		else if (text_tok_is(tok, len, "up"))
 			TRY(unit_axis(p, c->up));
-		else if (mesh_tok_is(tok, len, "fov")) {
-			TRY(mesh_text_float(&p->t, "fov", &c->fov_y_deg));
+		else if (text_tok_is(tok, len, "fov")) {
+			TRY(text_float(&p->t, "fov", &c->fov_y_deg));
 			if (!(c->fov_y_deg > 0 && c->fov_y_deg < 180))
 				return err_input(p->t.name, p->t.line, "fov must be in (0, 180) degrees");
 		} else
@@ -168,9 +169,9 @@ parse_material(struct parser *p)
 	const char *tok;
 	size_t len;
 	TRY(word(p, "material type (diffuse or mirror)", &tok, &len));
-	if (mesh_tok_is(tok, len, "diffuse"))
+	if (text_tok_is(tok, len, "diffuse"))
 		m->type = SCENE_MAT_DIFFUSE;
-	else if (mesh_tok_is(tok, len, "mirror"))
+	else if (text_tok_is(tok, len, "mirror"))
 		m->type = SCENE_MAT_MIRROR;
 	else
 		return err_input(p->t.name, p->t.line, "unknown material type '%.*s' (diffuse or mirror)",
@@ -179,8 +180,8 @@ parse_material(struct parser *p)
 	for (int k = 0; k < 3; k++)
 		if (m->albedo[k] < 0 || m->albedo[k] > 1)
 			return err_input(p->t.name, p->t.line, "albedo must be in [0, 1]");
-	while (mesh_text_token(&p->t, &tok, &len)) {
-		if (!mesh_tok_is(tok, len, "emission"))
+	while (text_token(&p->t, &tok, &len)) {
+		if (!text_tok_is(tok, len, "emission"))
 			return err_input(p->t.name, p->t.line, "unknown option '%.*s' for material",
 					 SHOW(len), tok);
 		TRY(read_vec3(p, "emission", m->emission));
@@ -233,11 +234,11 @@ static int
 load_builtin(struct parser *p, const char *kind, size_t klen, struct scene_mesh *m, uint32_t level)
 {
 	arena *a = p->a;
-	if (mesh_tok_is(kind, klen, "box")) {
+	if (text_tok_is(kind, klen, "box")) {
 		meshgen_box(a, m);
-	} else if (mesh_tok_is(kind, klen, "quad") || mesh_tok_is(kind, klen, "plane")) {
+	} else if (text_tok_is(kind, klen, "quad") || text_tok_is(kind, klen, "plane")) {
 		meshgen_quad(a, m);
-	} else if (mesh_tok_is(kind, klen, "sphere")) {
+	} else if (text_tok_is(kind, klen, "sphere")) {
 		uint64_t tris = 20ull << (2 * level), verts = tris / 2 + 2;
 		uint64_t need = verts * 24 + tris * 12 + (verts * 2 + 1) * 12 + tris * 12 + 1024;
 		if (need > arena_left(a)) {
@@ -279,6 +280,127 @@ normalize_mesh(struct parser *p, struct scene_mesh *m, bool normalize, float sca
 	return 0;
 }
 
+/* Triangle order of a mesh line's "order" option. */
+enum tri_order {
+	TRI_ORDER_MORTON,
+	TRI_ORDER_SAH, /* the default: it traces fastest (README) */
+	TRI_ORDER_FILE,
+};
+
+/* What a mesh line asks for, before anything is loaded. */
+struct mesh_spec {
+	const char *kind;
+	size_t klen;
+	uint32_t level; /* sphere or teapot */
+	bool file, asset;
+	char path[SCENE_PATH_MAX];
+	uint64_t subdivide;
+	enum tri_order order;
+	bool normalize;
+	float scale;
+};
+
+/* The kind and what it takes: a sphere or teapot level, a file's path. */
+static int
+parse_mesh_kind(struct parser *p, struct mesh_spec *ms)
+{
+	const char *tok;
+	size_t len;
+	TRY(word(p, "mesh kind (box, quad, sphere, teapot or file)", &ms->kind, &ms->klen));
+	const char *kind = ms->kind;
+	size_t klen = ms->klen;
+	ms->file = text_tok_is(kind, klen, "file");
+	if (text_tok_is(kind, klen, "sphere") || text_tok_is(kind, klen, "teapot")) {
+		bool sphere = text_tok_is(kind, klen, "sphere");
+		uint64_t lv;
+		TRY(text_uint(&p->t, sphere ? "sphere level" : "teapot level", sphere ? SPHERE_MAX : TEAPOT_MAX_LEVEL,
+			      &lv));
+		if (!sphere && lv == 0)
+			return err_input(p->t.name, p->t.line, "teapot level must be at least 1");
+		ms->level = (uint32_t)lv;
+	} else if (ms->file) {
+		TRY(word(p, "mesh file path", &tok, &len));
+		TRY(resolve_path(p, tok, len, ms->path, &ms->asset));
+	} else if (!text_tok_is(kind, klen, "box") && !text_tok_is(kind, klen, "quad") &&
+		   !text_tok_is(kind, klen, "plane")) {
+		return err_input(p->t.name, p->t.line,
+				 "unknown mesh kind '%.*s' (box, quad, plane, sphere, teapot or file)", SHOW(klen),
+				 kind);
+	}
+	return 0;
+}
+
+/* The options after the kind: subdivide N, order O, normalize, scale S. */
+static int
+parse_mesh_options(struct parser *p, struct mesh_spec *ms)
+{
+	static const char *const orders[] = {
+		[TRI_ORDER_MORTON] = "morton", [TRI_ORDER_SAH] = "sah", [TRI_ORDER_FILE] = "file"};
+	const char *tok;
+	size_t len;
+	while (text_more(&p->t)) {
+		const uint8_t *save = p->t.p;
+		text_token(&p->t, &tok, &len);
+		if (text_tok_is(tok, len, "subdivide")) {
+			TRY(text_uint(&p->t, "subdivide level", SUBDIVIDE_MAX, &ms->subdivide));
+		} else if (text_tok_is(tok, len, "order")) {
+			TRY(word(p, "triangle order (morton, sah or file)", &tok, &len));
+			uint32_t o = 0;
+			while (o < ARRAY_SIZE(orders) && !text_tok_is(tok, len, orders[o]))
+				o++;
+			if (o == ARRAY_SIZE(orders))
+				return err_input(p->t.name, p->t.line,
+						 "unknown triangle order '%.*s' (morton, sah or file)", SHOW(len), tok);
+			ms->order = (enum tri_order)o;
+		} else if (text_tok_is(tok, len, "normalize")) {
+			ms->normalize = true;
+		} else if (text_tok_is(tok, len, "scale")) {
+			TRY(text_float(&p->t, "mesh scale", &ms->scale));
+			if (!(ms->scale > 0))
+				return err_input(p->t.name, p->t.line, "mesh scale must be positive");
+		} else {
+			p->t.p = save;
+			return unexpected(p, "mesh");
+		}
+	}
+	return 0;
+}
+
+/* Loads (or generates) the mesh, then subdivides, normalizes and orders it. */
+static int
+build_mesh(struct parser *p, const struct mesh_spec *ms, const char *name, struct scene_mesh *m)
+{
+	int line = p->t.line;
+	arena_temp tmp = arena_temp_begin(p->a);
+	if (ms->file) {
+		/* named against the scene line; errors inside the file name the file */
+		if (access(ms->path, R_OK) != 0)
+			return err_input(p->t.name, line, "cannot open mesh file '%s': %s%s", ms->path,
+					 strerror(errno),
+					 ms->asset ? " (run tools/fetch-assets or set FAUST_ASSETS)" : "");
+		TRY(mesh_load_file(p->a, ms->path, m));
+	} else {
+		TRY(load_builtin(p, ms->kind, ms->klen, m, ms->level));
+	}
+	if (ms->subdivide > 0) {
+		struct scene_mesh out;
+		int r = subdivide_loop(p->a, name, m, (uint32_t)ms->subdivide, &out);
+		if (r) {
+			arena_temp_end(tmp);
+			return r;
+		}
+		mesh_keep(tmp, &out);
+		*m = out;
+	}
+	if (ms->normalize || ms->scale != 1)
+		TRY(normalize_mesh(p, m, ms->normalize, ms->scale));
+	if (ms->order == TRI_ORDER_MORTON)
+		TRY(mesh_order_morton(p->a, m));
+	else if (ms->order == TRI_ORDER_SAH)
+		TRY(mesh_order_sah(p->a, m));
+	return 0;
+}
+
 static int
 parse_mesh(struct parser *p)
 {
@@ -288,92 +410,10 @@ parse_mesh(struct parser *p)
 	TRY(name_of(p, "mesh name", name));
 	if (find(s->meshes, s->mesh_count, sizeof(*m), name) != s->mesh_count)
 		return err_input(p->t.name, p->t.line, "mesh '%s' defined twice", name);
-	const char *kind, *tok;
-	size_t klen, len;
-	TRY(word(p, "mesh kind (box, quad, sphere, teapot or file)", &kind, &klen));
-	uint32_t level = 0;
-	char path[SCENE_PATH_MAX];
-	bool file = mesh_tok_is(kind, klen, "file"), asset = false;
-	if (mesh_tok_is(kind, klen, "sphere") || mesh_tok_is(kind, klen, "teapot")) {
-		bool sphere = mesh_tok_is(kind, klen, "sphere");
-		uint64_t lv;
-		TRY(mesh_text_uint(&p->t, sphere ? "sphere level" : "teapot level",
-				   sphere ? SPHERE_MAX : TEAPOT_MAX_LEVEL, &lv));
-		if (!sphere && lv == 0)
-			return err_input(p->t.name, p->t.line, "teapot level must be at least 1");
-		level = (uint32_t)lv;
-	} else if (file) {
-		TRY(word(p, "mesh file path", &tok, &len));
-		TRY(resolve_path(p, tok, len, path, &asset));
-	} else if (!mesh_tok_is(kind, klen, "box") && !mesh_tok_is(kind, klen, "quad") &&
-		   !mesh_tok_is(kind, klen, "plane")) {
-		return err_input(p->t.name, p->t.line,
-				 "unknown mesh kind '%.*s' (box, quad, plane, sphere, teapot or file)",
-				 SHOW(klen), kind);
-	}
-	uint64_t sub = 0;
-	int order = 1; /* 0 morton, 1 sah (the default: it traces fastest, README), 2 as in the file */
-	bool normalize = false;
-	float scale = 1;
-	while (mesh_text_more(&p->t)) {
-		const uint8_t *save = p->t.p;
-		mesh_text_token(&p->t, &tok, &len);
-		if (mesh_tok_is(tok, len, "subdivide")) {
-			TRY(mesh_text_uint(&p->t, "subdivide level", SUBDIVIDE_MAX, &sub));
-		} else if (mesh_tok_is(tok, len, "order")) {
-			TRY(word(p, "triangle order (morton, sah or file)", &tok, &len));
-			if (mesh_tok_is(tok, len, "morton"))
-				order = 0;
-			else if (mesh_tok_is(tok, len, "sah"))
-				order = 1;
-			else if (mesh_tok_is(tok, len, "file"))
-				order = 2;
-			else
-				return err_input(p->t.name, p->t.line,
-						 "unknown triangle order '%.*s' (morton, sah or file)", SHOW(len), tok);
-		} else if (mesh_tok_is(tok, len, "normalize")) {
-			normalize = true;
-		} else if (mesh_tok_is(tok, len, "scale")) {
-			TRY(mesh_text_float(&p->t, "mesh scale", &scale));
-			if (!(scale > 0))
-				return err_input(p->t.name, p->t.line, "mesh scale must be positive");
-		} else {
-			p->t.p = save;
-			return unexpected(p, "mesh");
-		}
-	}
-
-	int line = p->t.line;
-	arena_temp tmp = arena_temp_begin(p->a);
-	int r;
-	if (file) {
-		/* named against the scene line; errors inside the file name the file */
-		if (access(path, R_OK) != 0)
-			return err_input(p->t.name, line, "cannot open mesh file '%s': %s%s", path,
-					 strerror(errno),
-					 asset ? " (run tools/fetch-assets or set FAUST_ASSETS)" : "");
-		r = mesh_load_file(p->a, path, m);
-	} else {
-		r = load_builtin(p, kind, klen, m, level);
-	}
-	if (r)
-		return r;
-	if (sub > 0) {
-		struct scene_mesh out;
-		r = subdivide_loop(p->a, name, m, (uint32_t)sub, &out);
-		if (r) {
-			arena_temp_end(tmp);
-			return r;
-		}
-		mesh_keep(tmp, &out);
-		*m = out;
-	}
-	if (normalize || scale != 1)
-		TRY(normalize_mesh(p, m, normalize, scale));
-	if (order == 0)
-		TRY(mesh_order_morton(p->a, m));
-	else if (order == 1)
-		TRY(mesh_order_sah(p->a, m));
+	struct mesh_spec ms = {.order = TRI_ORDER_SAH, .scale = 1};
+	TRY(parse_mesh_kind(p, &ms));
+	TRY(parse_mesh_options(p, &ms));
+	TRY(build_mesh(p, &ms, name, m));
 	memset(m->name, 0, sizeof(m->name));
 	memcpy(m->name, name, sizeof(name));
 	s->mesh_count++;
@@ -406,25 +446,25 @@ parse_instance(struct parser *p)
 	size_t len;
 	/* operations compose left to right (OpenGL's matrix stack): the last
 	 * written is applied to the object first */
-	while (mesh_text_token(&p->t, &tok, &len)) {
-		if (mesh_tok_is(tok, len, "translate")) {
+	while (text_token(&p->t, &tok, &len)) {
+		if (text_tok_is(tok, len, "translate")) {
 			vec3 v = {0, 0, 0};
 			TRY(read_vec3(p, "translation", v));
 			glm_translate(m, v);
-		} else if (mesh_tok_is(tok, len, "rotate")) {
+		} else if (text_tok_is(tok, len, "rotate")) {
 			float deg;
 			vec3 axis = {0, 1, 0};
-			TRY(mesh_text_float(&p->t, "rotation angle", &deg));
+			TRY(text_float(&p->t, "rotation angle", &deg));
 			TRY(unit_axis(p, axis));
 			if (deg != 0)
 				glm_rotate(m, glm_rad(deg), axis);
-		} else if (mesh_tok_is(tok, len, "scale")) {
+		} else if (text_tok_is(tok, len, "scale")) {
 			vec3 v = {0, 0, 0};
-			TRY(mesh_text_float(&p->t, "scale", &v[0]));
+			TRY(text_float(&p->t, "scale", &v[0]));
 			v[1] = v[2] = v[0];
 			if (next_is_number(p)) {
-				TRY(mesh_text_float(&p->t, "scale", &v[1]));
-				TRY(mesh_text_float(&p->t, "scale", &v[2]));
+				TRY(text_float(&p->t, "scale", &v[1]));
+				TRY(text_float(&p->t, "scale", &v[2]));
 			}
 			if (v[0] == 0 || v[1] == 0 || v[2] == 0)
 				return err_input(p->t.name, p->t.line, "scale must not be zero");
@@ -477,19 +517,19 @@ parse_spin_orbit(struct parser *p, bool orbit)
 	const char *tok;
 	size_t len;
 	float v;
-	while (mesh_text_token(&p->t, &tok, &len)) {
-		if (mesh_tok_is(tok, len, "axis")) {
+	while (text_token(&p->t, &tok, &len)) {
+		if (text_tok_is(tok, len, "axis")) {
 			TRY(unit_axis(p, an->axis));
 			axis = true;
-		} else if (mesh_tok_is(tok, len, "center") && orbit) {
+		} else if (text_tok_is(tok, len, "center") && orbit) {
 			TRY(read_vec3(p, "center", an->center));
 			center = true;
-		} else if (mesh_tok_is(tok, len, "speed")) {
-			TRY(mesh_text_float(&p->t, "speed", &v));
+		} else if (text_tok_is(tok, len, "speed")) {
+			TRY(text_float(&p->t, "speed", &v));
 			an->speed = glm_rad(v);
 			speed = true;
-		} else if (mesh_tok_is(tok, len, "phase")) {
-			TRY(mesh_text_float(&p->t, "phase", &v));
+		} else if (text_tok_is(tok, len, "phase")) {
+			TRY(text_float(&p->t, "phase", &v));
 			an->phase = glm_rad(v);
 		} else {
 			return err_input(p->t.name, p->t.line, "unknown option '%.*s' for %s", SHOW(len),
@@ -512,9 +552,9 @@ parse_key(struct parser *p)
 		return FAUST_EXIT_INPUT;
 	if (an->kind != SCENE_ANIM_NONE && an->kind != SCENE_ANIM_PATH)
 		return err_input(p->t.name, p->t.line, "target already has an animation");
-	TRY(mesh_text_float(&p->t, "key time", &k->t));
+	TRY(text_float(&p->t, "key time", &k->t));
 	TRY(read_vec3(p, "key position", k->p));
-	if (mesh_text_more(&p->t))
+	if (text_more(&p->t))
 		return unexpected(p, "key");
 	/* keys of one target must come in time order */
 	for (uint32_t i = p->key_count; i-- > 0;)
@@ -536,39 +576,39 @@ static int
 parse_line(struct parser *p, const char *kw, size_t len)
 {
 	struct scene *s = p->s;
-	if (mesh_tok_is(kw, len, "name")) {
+	if (text_tok_is(kw, len, "name")) {
 		const char *tok;
 		size_t n;
 		TRY(word(p, "scene name", &tok, &n));
 		memset(s->name, 0, sizeof(s->name));
 		memcpy(s->name, tok, n < sizeof(s->name) - 1 ? n : sizeof(s->name) - 1);
-	} else if (mesh_tok_is(kw, len, "time_step")) {
+	} else if (text_tok_is(kw, len, "time_step")) {
 		/* double: 1/30 written out should stay 1/30 */
 		const char *tok;
 		size_t n;
 		double ts;
 		TRY(word(p, "time_step", &tok, &n));
-		if (mesh_tok_float(tok, n, &ts) != 0)
+		if (text_tok_float(tok, n, &ts) != 0)
 			return err_input(p->t.name, p->t.line, "bad number for time_step: '%.*s'", SHOW(n), tok);
 		if (!(ts > 0))
 			return err_input(p->t.name, p->t.line, "time_step must be positive");
 		s->time_step = ts;
-	} else if (mesh_tok_is(kw, len, "camera")) {
+	} else if (text_tok_is(kw, len, "camera")) {
 		return parse_camera(p);
-	} else if (mesh_tok_is(kw, len, "material")) {
+	} else if (text_tok_is(kw, len, "material")) {
 		return parse_material(p);
-	} else if (mesh_tok_is(kw, len, "mesh")) {
+	} else if (text_tok_is(kw, len, "mesh")) {
 		return parse_mesh(p);
-	} else if (mesh_tok_is(kw, len, "instance")) {
+	} else if (text_tok_is(kw, len, "instance")) {
 		return parse_instance(p);
-	} else if (mesh_tok_is(kw, len, "spin") || mesh_tok_is(kw, len, "orbit")) {
+	} else if (text_tok_is(kw, len, "spin") || text_tok_is(kw, len, "orbit")) {
 		return parse_spin_orbit(p, len == 5);
-	} else if (mesh_tok_is(kw, len, "key")) {
+	} else if (text_tok_is(kw, len, "key")) {
 		return parse_key(p);
 	} else {
 		return err_input(p->t.name, p->t.line, "unknown keyword '%.*s'", SHOW(len), kw);
 	}
-	if (mesh_text_more(&p->t))
+	if (text_more(&p->t))
 		return unexpected(p, "this line");
 	return 0;
 }
@@ -607,21 +647,21 @@ scene_parse(arena *a, const char *name, const char *dir, const uint8_t *data, si
 	p.s = out;
 	p.dir = dir;
 	/* pass 1: how many of each */
-	mesh_text_init(&p.t, name, data, size, '#');
+	text_init(&p.t, name, data, size, '#');
 	do {
 		const char *kw;
 		size_t len;
-		if (!mesh_text_token(&p.t, &kw, &len))
+		if (!text_token(&p.t, &kw, &len))
 			continue;
-		if (mesh_tok_is(kw, len, "material"))
+		if (text_tok_is(kw, len, "material"))
 			p.cap_mat++;
-		else if (mesh_tok_is(kw, len, "mesh"))
+		else if (text_tok_is(kw, len, "mesh"))
 			p.cap_mesh++;
-		else if (mesh_tok_is(kw, len, "instance"))
+		else if (text_tok_is(kw, len, "instance"))
 			p.cap_inst++;
-		else if (mesh_tok_is(kw, len, "key"))
+		else if (text_tok_is(kw, len, "key"))
 			p.cap_key++;
-	} while (mesh_text_next_line(&p.t));
+	} while (text_next_line(&p.t));
 	out->materials = arena_try_push(a, sizeof(struct scene_material), p.cap_mat, 16);
 	out->meshes = arena_try_push(a, sizeof(struct scene_mesh), p.cap_mesh, 16);
 	out->instances = arena_try_push(a, sizeof(struct scene_instance), p.cap_inst, 16);
@@ -640,14 +680,14 @@ scene_parse(arena *a, const char *name, const char *dir, const uint8_t *data, si
 	out->camera.fov_y_deg = 40;
 
 	/* pass 2 */
-	mesh_text_init(&p.t, name, data, size, '#');
+	text_init(&p.t, name, data, size, '#');
 	do {
 		const char *kw;
 		size_t len;
-		if (!mesh_text_token(&p.t, &kw, &len))
+		if (!text_token(&p.t, &kw, &len))
 			continue;
 		TRY(parse_line(&p, kw, len));
-	} while (mesh_text_next_line(&p.t));
+	} while (text_next_line(&p.t));
 	if (out->instance_count == 0)
 		return err_input(name, p.t.line, "scene has no instances");
 	gather_keys(&p);

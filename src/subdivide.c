@@ -24,6 +24,102 @@ struct edge {
 	double opp[3]; /* sum of the vertices opposite the edge */
 };
 
+/* One level's scratch: the edge hash table, the edges, each face's three
+ * edges, and per-vertex neighbour sums (all, and crease-only). */
+struct loop_scratch {
+	uint32_t cap; /* hash table slots, a power of two */
+	uint64_t *keys;
+	uint32_t *vals;
+	struct edge *edges;
+	uint32_t ne;
+	uint32_t *fedge;
+	double *sum, *bsum;
+	uint32_t *val, *bval;
+};
+
+/* Every edge once (hashed by its sorted vertex pair), with its face count and
+ * opposite-vertex sum; fedge[3f + j] is face f's edge from corner j. */
+static void
+find_edges(const struct scene_mesh *in, struct loop_scratch *s)
+{
+	const float *p = in->positions;
+	uint32_t cap = s->cap;
+	for (uint32_t f = 0; f < in->triangle_count; f++)
+		for (uint32_t j = 0; j < 3; j++) {
+			uint32_t i0 = in->indices[f * 3u + j], i1 = in->indices[f * 3u + (j + 1) % 3];
+			uint32_t i2 = in->indices[f * 3u + (j + 2) % 3];
+			uint64_t lo = i0 < i1 ? i0 : i1, hi = i0 < i1 ? i1 : i0;
+			uint64_t key = (lo << 32) | hi;
+			uint32_t h = (uint32_t)((key * 0x9E3779B97F4A7C15ull) >> 32) & (cap - 1);
+			while (s->keys[h] != UINT64_MAX && s->keys[h] != key)
+				h = (h + 1) & (cap - 1);
+			if (s->keys[h] == UINT64_MAX) {
+				s->keys[h] = key;
+				s->vals[h] = s->ne;
+				s->edges[s->ne].a = (uint32_t)lo;
+				s->edges[s->ne].b = (uint32_t)hi;
+				s->ne++;
+			}
+			struct edge *e = &s->edges[s->vals[h]];
+			e->faces++;
+			for (uint32_t k = 0; k < 3; k++)
+				e->opp[k] += p[i2 * 3u + k];
+			s->fedge[f * 3u + j] = s->vals[h];
+		}
+}
+
+/* Edge points (after the old vertices in q), and the neighbour sums the
+ * vertex points need. A crease (or boundary) edge is one without two faces. */
+static void
+edge_points(const struct scene_mesh *in, struct loop_scratch *s, float *q)
+{
+	const float *p = in->positions;
+	uint32_t nv = in->vertex_count;
+	for (uint32_t i = 0; i < s->ne; i++) {
+		const struct edge *e = &s->edges[i];
+		bool crease = e->faces != 2;
+		for (uint32_t k = 0; k < 3; k++) {
+			double pa = p[e->a * 3u + k], pb = p[e->b * 3u + k];
+			double x = crease ? 0.5 * (pa + pb) : 0.375 * (pa + pb) + 0.125 * e->opp[k];
+			q[(nv + i) * 3u + k] = (float)x;
+			s->sum[e->a * 3u + k] += pb;
+			s->sum[e->b * 3u + k] += pa;
+			if (crease) {
+				s->bsum[e->a * 3u + k] += pb;
+				s->bsum[e->b * 3u + k] += pa;
+			}
+		}
+		s->val[e->a]++;
+		s->val[e->b]++;
+		if (crease) {
+			s->bval[e->a]++;
+			s->bval[e->b]++;
+		}
+	}
+}
+
+/* The old vertices moved: Loop's beta weights inside, the crease rule where
+ * exactly two crease edges meet; kept where other crease counts meet or
+ * with fewer than three neighbours. */
+static void
+vertex_points(const struct scene_mesh *in, const struct loop_scratch *s, float *q)
+{
+	const float *p = in->positions;
+	for (uint32_t v = 0; v < in->vertex_count; v++) {
+		for (uint32_t k = 0; k < 3; k++) {
+			double x = p[v * 3u + k];
+			if (s->bval[v] == 0 && s->val[v] >= 3) {
+				double n = s->val[v], c = 0.375 + 0.25 * cos(2.0 * M_PI / n);
+				double beta = (0.625 - c * c) / n;
+				x = (1.0 - n * beta) * x + beta * s->sum[v * 3u + k];
+			} else if (s->bval[v] == 2) {
+				x = 0.75 * x + 0.125 * s->bsum[v * 3u + k];
+			}
+			q[v * 3u + k] = (float)x;
+		}
+	}
+}
+
 static int
 one_level(arena *a, const char *name, const struct scene_mesh *in, struct scene_mesh *out)
 {
@@ -36,92 +132,36 @@ one_level(arena *a, const char *name, const struct scene_mesh *in, struct scene_
 			  nt, (unsigned long long)(need >> 20), a->name, arena_left(a) >> 20);
 		return FAUST_EXIT_MEMORY;
 	}
-	uint32_t cap = 16;
-	while (cap < 6ull * nt)
-		cap *= 2;
+	struct loop_scratch s = {.cap = 16};
+	while (s.cap < 6ull * nt)
+		s.cap *= 2;
 	memset(out, 0, sizeof(*out));
 	memcpy(out->name, in->name, sizeof(out->name));
 	/* final arrays first, sized for the most edges a triangle mesh can have */
 	out->positions = arena_push(a, float, 3u * (nv + 3u * nt));
 	out->indices = arena_push(a, uint32_t, 3u * 4u * nt);
 	arena_temp tmp = arena_temp_begin(a);
-	uint64_t *keys = arena_push(a, uint64_t, cap);
-	uint32_t *vals = arena_push(a, uint32_t, cap);
-	struct edge *edges = arena_push(a, struct edge, 3u * nt);
-	uint32_t *fedge = arena_push(a, uint32_t, 3u * nt);
-	double *sum = arena_push(a, double, 3u * nv);
-	double *bsum = arena_push(a, double, 3u * nv);
-	uint32_t *val = arena_push(a, uint32_t, nv);
-	uint32_t *bval = arena_push(a, uint32_t, nv);
-	memset(keys, 0xFF, sizeof(uint64_t) * cap);
-
-	uint32_t ne = 0;
-	const float *p = in->positions;
-	for (uint32_t f = 0; f < nt; f++)
-		for (uint32_t j = 0; j < 3; j++) {
-			uint32_t i0 = in->indices[f * 3u + j], i1 = in->indices[f * 3u + (j + 1) % 3];
-			uint32_t i2 = in->indices[f * 3u + (j + 2) % 3];
-			uint64_t lo = i0 < i1 ? i0 : i1, hi = i0 < i1 ? i1 : i0;
-			uint64_t key = (lo << 32) | hi;
-			uint32_t h = (uint32_t)((key * 0x9E3779B97F4A7C15ull) >> 32) & (cap - 1);
-			while (keys[h] != UINT64_MAX && keys[h] != key)
-				h = (h + 1) & (cap - 1);
-			if (keys[h] == UINT64_MAX) {
-				keys[h] = key;
-				vals[h] = ne;
-				edges[ne].a = (uint32_t)lo;
-				edges[ne].b = (uint32_t)hi;
-				ne++;
-			}
-			struct edge *e = &edges[vals[h]];
-			e->faces++;
-			for (uint32_t k = 0; k < 3; k++)
-				e->opp[k] += p[i2 * 3u + k];
-			fedge[f * 3u + j] = vals[h];
-		}
-	float *q = out->positions;
-	for (uint32_t i = 0; i < ne; i++) {
-		const struct edge *e = &edges[i];
-		bool crease = e->faces != 2;
-		for (uint32_t k = 0; k < 3; k++) {
-			double pa = p[e->a * 3u + k], pb = p[e->b * 3u + k];
-			double x = crease ? 0.5 * (pa + pb) : 0.375 * (pa + pb) + 0.125 * e->opp[k];
-			q[(nv + i) * 3u + k] = (float)x;
-			sum[e->a * 3u + k] += pb;
-			sum[e->b * 3u + k] += pa;
-			if (crease) {
-				bsum[e->a * 3u + k] += pb;
-				bsum[e->b * 3u + k] += pa;
-			}
-		}
-		val[e->a]++;
-		val[e->b]++;
-		if (crease) {
-			bval[e->a]++;
-			bval[e->b]++;
-		}
-	}
-	for (uint32_t v = 0; v < nv; v++) {
-		for (uint32_t k = 0; k < 3; k++) {
-			double x = p[v * 3u + k];
-			if (bval[v] == 0 && val[v] >= 3) {
-				double n = val[v], c = 0.375 + 0.25 * cos(2.0 * M_PI / n);
-				double beta = (0.625 - c * c) / n;
-				x = (1.0 - n * beta) * x + beta * sum[v * 3u + k];
-			} else if (bval[v] == 2) {
-				x = 0.75 * x + 0.125 * bsum[v * 3u + k];
-			}
-			q[v * 3u + k] = (float)x;
-		}
-	}
+	s.keys = arena_push(a, uint64_t, s.cap);
+	s.vals = arena_push(a, uint32_t, s.cap);
+	s.edges = arena_push(a, struct edge, 3u * nt);
+	s.fedge = arena_push(a, uint32_t, 3u * nt);
+	s.sum = arena_push(a, double, 3u * nv);
+	s.bsum = arena_push(a, double, 3u * nv);
+	s.val = arena_push(a, uint32_t, nv);
+	s.bval = arena_push(a, uint32_t, nv);
+	memset(s.keys, 0xFF, sizeof(uint64_t) * s.cap);
+	find_edges(in, &s);
+	edge_points(in, &s, out->positions);
+	vertex_points(in, &s, out->positions);
+	/* each face into four: three corners and the middle */
 	for (uint32_t f = 0; f < nt; f++) {
 		const uint32_t *t = &in->indices[f * 3u];
-		uint32_t ab = nv + fedge[f * 3u], bc = nv + fedge[f * 3u + 1], ca = nv + fedge[f * 3u + 2];
+		uint32_t ab = nv + s.fedge[f * 3u], bc = nv + s.fedge[f * 3u + 1], ca = nv + s.fedge[f * 3u + 2];
 		uint32_t quad[12] = {t[0], ab, ca, t[1], bc, ab, t[2], ca, bc, ab, bc, ca};
 		memcpy(&out->indices[f * 12u], quad, sizeof(quad));
 	}
 	arena_temp_end(tmp);
-	out->vertex_count = nv + ne;
+	out->vertex_count = nv + s.ne;
 	out->triangle_count = 4u * nt;
 	out->normals = NULL;
 	return mesh_finish(a, name, out, true);
