@@ -260,23 +260,13 @@ gbuffer_record(struct gbuffer *gb, VkCommandBuffer cmd, uint32_t slot, const str
 void
 gbuffer_destroy(struct gbuffer *gb, struct gpu *g)
 {
-	if (gb->pipeline)
-		vkDestroyPipeline(g->device, gb->pipeline, &g->alloc);
-	if (gb->pool)
-		vkDestroyDescriptorPool(g->device, gb->pool, &g->alloc);
-	if (gb->layout)
-		vkDestroyPipelineLayout(g->device, gb->layout, &g->alloc);
-	if (gb->set_layout)
-		vkDestroyDescriptorSetLayout(g->device, gb->set_layout, &g->alloc);
+	vkutil_pipeline_destroy(g, &gb->pipeline);
+	vkutil_layouts_destroy(g, &gb->pool, &gb->layout, &gb->set_layout);
 	for (uint32_t f = 0; f < FRAME_LAG; f++)
 		if (gb->fb[f])
 			vkDestroyFramebuffer(g->device, gb->fb[f], &g->alloc);
 	if (gb->pass)
 		vkDestroyRenderPass(g->device, gb->pass, &g->alloc);
-	gb->pipeline = VK_NULL_HANDLE;
-	gb->pool = VK_NULL_HANDLE;
-	gb->layout = VK_NULL_HANDLE;
-	gb->set_layout = VK_NULL_HANDLE;
 	gb->pass = VK_NULL_HANDLE;
 	memset(gb->fb, 0, sizeof(gb->fb));
 }

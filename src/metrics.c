@@ -2,21 +2,29 @@
 #include "metrics.h"
 
 #include <math.h>
+#include <stdbool.h>
 
 #define WIN METRICS_SSIM_WINDOW
 #define HALF 5 /* (WIN - 1) / 2 for the 11-wide window */
 _Static_assert(2 * HALF + 1 == WIN, "SSIM window is 2*HALF+1 wide");
 
-double
-metrics_mse(const float *x, const float *y, uint32_t w, uint32_t h)
+/* Mean over every channel of (x - y)^2, divided by y^2 + METRICS_RELMSE_EPS when relative. */
+static double
+mean_sq_err(const float *x, const float *y, uint32_t w, uint32_t h, bool relative)
 {
 	size_t n = (size_t)w * h * 3;
 	double sum = 0;
 	for (size_t i = 0; i < n; i++) {
 		double d = (double)x[i] - (double)y[i];
-		sum += d * d;
+		sum += relative ? d * d / ((double)y[i] * (double)y[i] + METRICS_RELMSE_EPS) : d * d;
 	}
 	return n ? sum / (double)n : 0.0;
+}
+
+double
+metrics_mse(const float *x, const float *y, uint32_t w, uint32_t h)
+{
+	return mean_sq_err(x, y, w, h, false);
 }
 
 double
@@ -28,13 +36,7 @@ metrics_rmse(const float *x, const float *y, uint32_t w, uint32_t h)
 double
 metrics_relmse(const float *x, const float *y, uint32_t w, uint32_t h)
 {
-	size_t n = (size_t)w * h * 3;
-	double sum = 0;
-	for (size_t i = 0; i < n; i++) {
-		double d = (double)x[i] - (double)y[i];
-		sum += d * d / ((double)y[i] * (double)y[i] + METRICS_RELMSE_EPS);
-	}
-	return n ? sum / (double)n : 0.0;
+	return mean_sq_err(x, y, w, h, true);
 }
 
 double

@@ -303,14 +303,8 @@ present_close(struct present *p)
 		vkDeviceWaitIdle(g->device);
 		if (p->fence)
 			vkDestroyFence(g->device, p->fence, &g->alloc);
-		if (p->pool)
-			vkDestroyDescriptorPool(g->device, p->pool, &g->alloc);
-		if (p->pipeline)
-			vkDestroyPipeline(g->device, p->pipeline, &g->alloc);
-		if (p->layout)
-			vkDestroyPipelineLayout(g->device, p->layout, &g->alloc);
-		if (p->set_layout)
-			vkDestroyDescriptorSetLayout(g->device, p->set_layout, &g->alloc);
+		vkutil_pipeline_destroy(g, &p->pipeline);
+		vkutil_layouts_destroy(g, &p->pool, &p->layout, &p->set_layout);
 		for (uint32_t i = KMS_BUFFERS_MAX; i-- > 0;) {
 			if (p->imported[i])
 				vkDestroyBuffer(g->device, p->imported[i], &g->alloc);

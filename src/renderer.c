@@ -236,10 +236,7 @@ descriptors_create(struct renderer *r)
 static void
 descriptors_destroy(struct renderer *r)
 {
-	struct gpu *g = r->g;
-	vkDestroyDescriptorPool(g->device, r->pool, &g->alloc);
-	vkDestroyPipelineLayout(g->device, r->layout, &g->alloc);
-	vkDestroyDescriptorSetLayout(g->device, r->set_layout, &g->alloc);
+	vkutil_layouts_destroy(r->g, &r->pool, &r->layout, &r->set_layout);
 }
 
 /* >>pipelines, specialized on the scene's features */
@@ -263,7 +260,7 @@ pipelines_create(struct renderer *r)
 static void
 pipelines_destroy(struct renderer *r)
 {
-	vkDestroyPipeline(r->g->device, r->resolve_pipeline, &r->g->alloc);
+	vkutil_pipeline_destroy(r->g, &r->resolve_pipeline);
 	pt_destroy(&r->pt, r->g);
 }
 
@@ -300,9 +297,10 @@ static const struct init_step {
 	{"svgf", svgf_step_create, svgf_step_destroy},
 };
 
-int
-renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
-		const struct render_options *o)
+/* What renderer_create and renderer_plan_only start from. */
+static void
+fields_init(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
+	    const struct render_options *o)
 {
 	memset(r, 0, sizeof(*r));
 	r->g = g;
@@ -310,6 +308,13 @@ renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct
 	r->scene = s;
 	r->o = *o;
 	scene_features_of(s, &r->features);
+}
+
+int
+renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
+		const struct render_options *o)
+{
+	fields_init(r, g, mem, s, o);
 	for (uint32_t i = 0; i < ARRAY_SIZE(init_steps); i++) {
 		int st = init_steps[i].create(r);
 		if (st != 0) {
@@ -339,12 +344,7 @@ int
 renderer_plan_only(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
 		   const struct render_options *o)
 {
-	memset(r, 0, sizeof(*r));
-	r->g = g;
-	r->mem = mem;
-	r->scene = s;
-	r->o = *o;
-	scene_features_of(s, &r->features);
+	fields_init(r, g, mem, s, o);
 	int st = plan_create(r);
 	if (st != 0) {
 		plan_destroy(r); /* gpumem_finish takes a partial plan */

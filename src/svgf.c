@@ -316,18 +316,7 @@ void
 svgf_destroy(struct svgf *s, struct gpu *g)
 {
 	VkPipeline *pipes[] = {&s->temporal, &s->variance, &s->atrous, &s->remodulate};
-	for (uint32_t i = 0; i < ARRAY_SIZE(pipes); i++) {
-		if (*pipes[i])
-			vkDestroyPipeline(g->device, *pipes[i], &g->alloc);
-		*pipes[i] = VK_NULL_HANDLE;
-	}
-	if (s->pool)
-		vkDestroyDescriptorPool(g->device, s->pool, &g->alloc);
-	if (s->layout)
-		vkDestroyPipelineLayout(g->device, s->layout, &g->alloc);
-	if (s->set_layout)
-		vkDestroyDescriptorSetLayout(g->device, s->set_layout, &g->alloc);
-	s->pool = VK_NULL_HANDLE;
-	s->layout = VK_NULL_HANDLE;
-	s->set_layout = VK_NULL_HANDLE;
+	for (uint32_t i = 0; i < ARRAY_SIZE(pipes); i++)
+		vkutil_pipeline_destroy(g, pipes[i]);
+	vkutil_layouts_destroy(g, &s->pool, &s->layout, &s->set_layout);
 }

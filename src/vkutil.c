@@ -25,15 +25,12 @@ vkutil_image_barrier(VkCommandBuffer cmd, VkImage image, VkImageLayout from, VkI
 		     VkPipelineStageFlags src, VkAccessFlags src_access, VkPipelineStageFlags dst,
 		     VkAccessFlags dst_access)
 {
-	VkImageMemoryBarrier b = {VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER};
-	b.srcAccessMask = src_access;
-	b.dstAccessMask = dst_access;
-	b.oldLayout = from;
-	b.newLayout = to;
-	b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-	b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-	b.image = image;
-	b.subresourceRange = COLOR_RANGE;
+	const VkImageMemoryBarrier b = {.sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER,
+					.srcAccessMask = src_access, .dstAccessMask = dst_access,
+					.oldLayout = from, .newLayout = to,
+					.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
+					.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
+					.image = image, .subresourceRange = COLOR_RANGE};
 	vkCmdPipelineBarrier(cmd, src, dst, 0, 0, NULL, 0, NULL, 1, &b);
 }
 
@@ -41,14 +38,11 @@ void
 vkutil_buffer_barrier(VkCommandBuffer cmd, VkBuffer buffer, VkPipelineStageFlags src, VkAccessFlags src_access,
 		      VkPipelineStageFlags dst, VkAccessFlags dst_access)
 {
-	VkBufferMemoryBarrier b = {VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER};
-	b.srcAccessMask = src_access;
-	b.dstAccessMask = dst_access;
-	b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-	b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-	b.buffer = buffer;
-	b.offset = 0;
-	b.size = VK_WHOLE_SIZE;
+	const VkBufferMemoryBarrier b = {.sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER,
+					 .srcAccessMask = src_access, .dstAccessMask = dst_access,
+					 .srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
+					 .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
+					 .buffer = buffer, .offset = 0, .size = VK_WHOLE_SIZE};
 	vkCmdPipelineBarrier(cmd, src, dst, 0, 0, NULL, 1, &b, 0, NULL);
 }
 
@@ -123,6 +117,21 @@ vkutil_sets_allocate(struct gpu *g, VkDescriptorPool pool, VkDescriptorSetLayout
 		done += k;
 	}
 	return 0;
+}
+
+void
+vkutil_layouts_destroy(struct gpu *g, VkDescriptorPool *pool, VkPipelineLayout *layout,
+		       VkDescriptorSetLayout *set_layout)
+{
+	if (*pool)
+		vkDestroyDescriptorPool(g->device, *pool, &g->alloc);
+	if (*layout)
+		vkDestroyPipelineLayout(g->device, *layout, &g->alloc);
+	if (*set_layout)
+		vkDestroyDescriptorSetLayout(g->device, *set_layout, &g->alloc);
+	*pool = VK_NULL_HANDLE;
+	*layout = VK_NULL_HANDLE;
+	*set_layout = VK_NULL_HANDLE;
 }
 
 void
@@ -206,6 +215,14 @@ vkutil_compute_pipeline(struct gpu *g, const char *name, VkPipelineLayout layout
 	vkDestroyShaderModule(g->device, mod, &g->alloc); /* the pipeline keeps what it needs */
 	VK_CHECK(r);
 	return 0;
+}
+
+void
+vkutil_pipeline_destroy(struct gpu *g, VkPipeline *p)
+{
+	if (*p)
+		vkDestroyPipeline(g->device, *p, &g->alloc);
+	*p = VK_NULL_HANDLE;
 }
 
 /* >>commands */

@@ -43,6 +43,11 @@ int vkutil_pool_create(struct gpu *g, const VkDescriptorType *types, uint32_t co
 int vkutil_sets_allocate(struct gpu *g, VkDescriptorPool pool, VkDescriptorSetLayout layout, uint32_t n,
 			 VkDescriptorSet *out);
 
+/* Destroys what the three calls above made, in their mirror order, each one
+ * only if set, and zeroes the handles (sets go with their pool). */
+void vkutil_layouts_destroy(struct gpu *g, VkDescriptorPool *pool, VkPipelineLayout *layout,
+			    VkDescriptorSetLayout *set_layout);
+
 /* What binding i points at, by its type: the TLAS, a buffer (whole), or an image view (GENERAL). */
 struct vkutil_desc {
 	VkAccelerationStructureKHR tlas;
@@ -62,6 +67,9 @@ int vkutil_shader_module(struct gpu *g, const char *name, VkShaderModule *out);
 /* A compute pipeline of a baked-in shader ("resolve_comp") with layout; spec: specialization constants, or NULL. */
 int vkutil_compute_pipeline(struct gpu *g, const char *name, VkPipelineLayout layout,
 			    const VkSpecializationInfo *spec, VkPipeline *out);
+
+/* Destroys *p if set and zeroes it. */
+void vkutil_pipeline_destroy(struct gpu *g, VkPipeline *p);
 
 /* >>commands */
 /* Binds pipe and set 0, pushes size bytes of push, and covers width x height with PT_WORKGROUP tiles. */
