@@ -10,8 +10,9 @@
  * untrusted sizes (mesh headers) uses arena_try_push(), which returns NULL,
  * and reports an input error instead.
  *
- * Debug and test builds (FAUST_POISON) fill memory that is pushed and memory
- * that a temp scope pops with 0xA5 so reads of stale data show up.
+ * Pushed memory is always zeroed. Debug and test builds (FAUST_POISON) fill
+ * memory not yet pushed, and memory that a reset or a temp scope pops, with
+ * 0xA5, so reads of stale data show up.
  */
 #ifndef FAUST_ARENA_H
 #define FAUST_ARENA_H

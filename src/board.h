@@ -63,7 +63,7 @@ enum board_key {
 #define BOARD_BIT(e) (1u << BOARD_KEY_##e)
 
 enum board_present {
-	BOARD_PRESENT_AUTO = 0,   /* vk-display if the device has it, else kms, else headless */
+	BOARD_PRESENT_AUTO = 0,   /* vk-display if the device has it, else kms (never headless: no display is exit 7) */
 	BOARD_PRESENT_KMS,        /* libdrm page flips (kms.h) */
 	BOARD_PRESENT_VK_DISPLAY, /* VK_KHR_display */
 	BOARD_PRESENT_HEADLESS,   /* no display */

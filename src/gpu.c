@@ -269,8 +269,9 @@ has_ext(const VkExtensionProperties *e, uint32_t n, const char *name)
 	return false;
 }
 
-/* Can this device run faust? If not, why (in why). Optional extensions are
- * reported through has_budget/has_calib. */
+/* Can this device run faust? If not, why (in why). The optional extensions
+ * it has go to *opt (struct gpu's has_memory_budget, has_calibrated_timestamps,
+ * has_dmabuf_import, has_swapchain). */
 struct optional_exts {
 	bool budget, calib, dmabuf, swapchain;
 };

@@ -82,7 +82,8 @@ void gpumem_init(struct gpumem *m, struct gpu *g, arena *a, uint32_t max_resourc
 int gpumem_buffer(struct gpumem *m, const char *name, uint32_t pass, VkDeviceSize size,
 		  VkBufferUsageFlags usage, VkMemoryPropertyFlags want, VkMemoryPropertyFlags prefer,
 		  uint32_t *id);
-/* Declares a 2D, single-mip, optimal-tiling, device-local image. */
+/* Declares a 2D, single-mip, optimal-tiling image: device-local memory
+ * preferred, not required (any type the image allows serves otherwise). */
 int gpumem_image(struct gpumem *m, const char *name, uint32_t pass, VkFormat format, uint32_t w,
 		 uint32_t h, VkImageUsageFlags usage, uint32_t *id);
 /* Lays out, checks the budget, allocates, binds, maps, makes views. */
