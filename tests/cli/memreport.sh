@@ -4,34 +4,22 @@
 # (5 when over the budget), the --sizes table, the SVG, and that the report
 # of the plan equals the report of what rendering allocated.
 set -u
-O=${O:-build/release}
-FAUST=$O/faust
+. "$(dirname "$0")/../lib.sh"
 export VK_DRIVER_FILES=${VK_DRIVER_FILES:-/usr/share/vulkan/icd.d/lvp_icd.json}
 export FAUST_VALIDATE=1
-passed=0
-failed=0
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-
-ok() { echo "PASS $1"; passed=$((passed + 1)); }
-bad() { echo "FAIL $1: $2"; failed=$((failed + 1)); }
-check() { # name, condition command...
-	name=$1; shift
-	if "$@"; then ok "$name"; else bad "$name" "$*"; fi
-}
 
 # text report: exit 0, the sections and the named format
-"$FAUST" memreport --size 320x240 >"$tmp/text" 2>"$tmp/err"; rc=$?
+"$F" memreport --size 320x240 >"$T/text" 2>"$T/err"; rc=$?
 check text_exit_0 [ "$rc" -eq 0 ]
-check text_has_sections sh -c "grep -q '^device memory by type' '$tmp/text' && grep -q '^resources' '$tmp/text' &&
-	grep -q '^by pass' '$tmp/text' && grep -q '^host memory' '$tmp/text' && grep -q 'driver heap' '$tmp/text'"
-check text_names_format grep -q 'radiance .*path tracer .*R32G32B32A32_SFLOAT .*320x240 .*1228800' "$tmp/text"
-check text_budget_none grep -q '^budget: none' "$tmp/text"
+check text_has_sections sh -c "grep -q '^device memory by type' '$T/text' && grep -q '^resources' '$T/text' &&
+	grep -q '^by pass' '$T/text' && grep -q '^host memory' '$T/text' && grep -q 'driver heap' '$T/text'"
+check text_names_format grep -q 'radiance .*path tracer .*R32G32B32A32_SFLOAT .*320x240 .*1228800' "$T/text"
+check text_budget_none grep -q '^budget: none' "$T/text"
 
 # JSON: valid, and the radiance image is 320*240*16 bytes
-"$FAUST" memreport --size 320x240 --json >"$tmp/plan.json" 2>"$tmp/err"; rc=$?
+"$F" memreport --size 320x240 --json >"$T/plan.json" 2>"$T/err"; rc=$?
 check json_exit_0 [ "$rc" -eq 0 ]
-check json_valid sh -c "python3 -m json.tool '$tmp/plan.json' >/dev/null"
+check json_valid sh -c "python3 -m json.tool '$T/plan.json' >/dev/null"
 check json_radiance python3 -c '
 import json, sys
 d = json.load(open(sys.argv[1]))
@@ -41,35 +29,35 @@ assert d["source"] == "plan" and d["budget"]["status"] == "none"
 assert sum(t["block_bytes"] for t in d["memory_types"]) == d["totals"]["block_bytes"]
 assert sum(p["bytes"] for p in d["passes"]) == d["totals"]["used_bytes"]
 assert len(d["host"]["driver_heap"]["scopes"]) == 6
-' "$tmp/plan.json"
+' "$T/plan.json"
 
 # over the budget: OVER on stdout, the message on stderr, exit 5
-"$FAUST" memreport --size 320x240 --budget-mib 1 >"$tmp/over" 2>"$tmp/err"; rc=$?
+"$F" memreport --size 320x240 --budget-mib 1 >"$T/over" 2>"$T/err"; rc=$?
 check over_exit_5 [ "$rc" -eq 5 ]
-check over_says_over grep -q '^budget: 1.00 MiB: OVER by' "$tmp/over"
-check over_message grep -q 'OVER the budget of 1.00 MiB' "$tmp/err"
-"$FAUST" memreport --size 320x240 --budget-mib 1 --json >"$tmp/over.json" 2>/dev/null; rc=$?
+check over_says_over grep -q '^budget: 1.00 MiB: OVER by' "$T/over"
+check over_message grep -q 'OVER the budget of 1.00 MiB' "$T/err"
+"$F" memreport --size 320x240 --budget-mib 1 --json >"$T/over.json" 2>/dev/null; rc=$?
 check over_json_exit_5 [ "$rc" -eq 5 ]
 check over_json_status python3 -c '
 import json, sys
 b = json.load(open(sys.argv[1]))["budget"]
 assert b["status"] == "OVER" and b["over_by"] > 0, b
-' "$tmp/over.json"
-"$FAUST" memreport --size 320x240 --budget-mib 64 >"$tmp/fits" 2>&1; rc=$?
-check fits_exit_0 sh -c "[ $rc -eq 0 ] && grep -q '^budget: 64.00 MiB: OK' '$tmp/fits'"
+' "$T/over.json"
+"$F" memreport --size 320x240 --budget-mib 64 >"$T/fits" 2>&1; rc=$?
+check fits_exit_0 sh -c "[ $rc -eq 0 ] && grep -q '^budget: 64.00 MiB: OK' '$T/fits'"
 
 # render refuses the same plan before allocating, exit 5
-"$FAUST" render --size 160x120 --budget-mib 1 --out "$tmp/x.png" >/dev/null 2>"$tmp/err"; rc=$?
+"$F" render --size 160x120 --budget-mib 1 --out "$T/x.png" >/dev/null 2>"$T/err"; rc=$?
 check render_over_exit_5 [ "$rc" -eq 5 ]
-check render_over_message grep -q 'over the budget of 1.00 MiB.*nothing was allocated' "$tmp/err"
-check render_over_no_file [ ! -e "$tmp/x.png" ]
+check render_over_message grep -q 'over the budget of 1.00 MiB.*nothing was allocated' "$T/err"
+check render_over_no_file [ ! -e "$T/x.png" ]
 
 # --sizes: one row per size, and the largest that fits 64 MiB (1920x1080 needs ~111 MiB)
-"$FAUST" memreport --sizes 640x360,1280x720,1920x1080 --budget-mib 64 --svg "$tmp/bars.svg" >"$tmp/sizes" 2>/dev/null
-check sizes_rows sh -c "grep -Eq '^  640x360 .* OK$' '$tmp/sizes' && grep -Eq '^  1280x720 .* OK$' '$tmp/sizes' &&
-	grep -Eq '^  1920x1080 .* OVER$' '$tmp/sizes'"
-check sizes_largest grep -q '^largest size that fits the budget: 1280x720' "$tmp/sizes"
-check svg_well_formed python3 -c 'import xml.dom.minidom,sys; xml.dom.minidom.parse(sys.argv[1])' "$tmp/bars.svg"
+"$F" memreport --sizes 640x360,1280x720,1920x1080 --budget-mib 64 --svg "$T/bars.svg" >"$T/sizes" 2>/dev/null
+check sizes_rows sh -c "grep -Eq '^  640x360 .* OK$' '$T/sizes' && grep -Eq '^  1280x720 .* OK$' '$T/sizes' &&
+	grep -Eq '^  1920x1080 .* OVER$' '$T/sizes'"
+check sizes_largest grep -q '^largest size that fits the budget: 1280x720' "$T/sizes"
+check svg_well_formed python3 -c 'import xml.dom.minidom,sys; xml.dom.minidom.parse(sys.argv[1])' "$T/bars.svg"
 check svg_has_bars python3 -c '
 import xml.dom.minidom, sys
 d = xml.dom.minidom.parse(sys.argv[1])
@@ -77,8 +65,8 @@ texts = [t.firstChild.data for t in d.getElementsByTagName("text") if t.firstChi
 for s in ("640x360", "1280x720", "1920x1080", "path tracer", "output", "geometry"):
     assert s in texts, (s, texts)
 assert len(d.getElementsByTagName("rect")) > 3 * 4
-' "$tmp/bars.svg"
-"$FAUST" memreport --sizes 640x360,1280x720 --json >"$tmp/sizes.json" 2>/dev/null
+' "$T/bars.svg"
+"$F" memreport --sizes 640x360,1280x720 --json >"$T/sizes.json" 2>/dev/null
 check sizes_json python3 -c '
 import json, sys
 d = json.load(open(sys.argv[1]))
@@ -86,13 +74,13 @@ assert [(s["width"], s["height"]) for s in d["sizes"]] == [(640, 360), (1280, 72
 assert d["largest_fitting"] == "1280x720"
 a, b = d["sizes"]
 assert b["used_bytes"] - a["used_bytes"] == (1280 * 720 - 640 * 360) * 56
-' "$tmp/sizes.json"
-"$FAUST" memreport --sizes 640x --budget-mib 64 >/dev/null 2>&1; rc=$?
+' "$T/sizes.json"
+"$F" memreport --sizes 640x --budget-mib 64 >/dev/null 2>&1; rc=$?
 check sizes_bad_exit_2 [ "$rc" -eq 2 ]
 
 # plan == allocation: the report after rendering matches the plan's, byte for byte
-"$FAUST" memreport --size 96x64 --json >"$tmp/p.json" 2>/dev/null
-"$FAUST" render --size 96x64 --out "$tmp/r.png" --memory-report --json >"$tmp/a.json" 2>"$tmp/err"; rc=$?
+"$F" memreport --size 96x64 --json >"$T/p.json" 2>/dev/null
+"$F" render --size 96x64 --out "$T/r.png" --memory-report --json >"$T/a.json" 2>"$T/err"; rc=$?
 check render_report_exit_0 [ "$rc" -eq 0 ]
 check plan_equals_allocated python3 -c '
 import json, sys
@@ -101,7 +89,6 @@ assert p["source"] == "plan" and a["source"] == "allocated"
 assert p["memory_types"] == a["memory_types"], (p["memory_types"], a["memory_types"])
 assert p["resources"] == a["resources"]
 assert p["totals"] == a["totals"]
-' "$tmp/p.json" "$tmp/a.json"
+' "$T/p.json" "$T/a.json"
 
-echo "memreport: $passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+finish memreport

@@ -2,21 +2,7 @@
 # render.sh: faust's command line: usage errors, a missing device, a too-small
 # arena, and a real render, each with its message and documented exit code.
 set -u
-F=${O:-build/release}/faust
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0; fail=0
-
-# expect NAME CODE PATTERN -- command...: exit code CODE and stderr matching PATTERN
-expect() {
-	name=$1 code=$2 pattern=$3; shift 4
-	"$@" >"$T/out" 2>"$T/err"; rc=$?
-	if [ "$rc" -eq "$code" ] && { [ -z "$pattern" ] || grep -qE -- "$pattern" "$T/err" "$T/out"; }; then
-		pass=$((pass + 1)); echo "PASS $name"
-	else
-		fail=$((fail + 1)); echo "FAIL $name: exit $rc (want $code), output:"; head -c 600 "$T/err"; head -c 300 "$T/out"
-	fi
-}
+. "$(dirname "$0")/../lib.sh"
 
 expect no-command-is-the-kiosk 7 'no DRM device .*use --present headless' -- "$F"
 # lavapipe's loader lists no VK_KHR_display; auto falls through to kms (above)
@@ -94,5 +80,4 @@ printf 'mode = svgf\nsplit_lighting = yes\nsize = 16x12\n' >"$T/split.conf"
 expect split-from-board 0 'radiance indirect' -- "$F" memreport --board "$T/split.conf"
 printf 'mode = svgf\nsplit_lighting = maybe\n' >"$T/split2.conf"
 expect split-bad-board-value 3 "split2.conf:2: split_lighting: 'maybe' is not one of no, yes" -- "$F" memreport --board "$T/split2.conf"
-echo "render_cli: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish render_cli

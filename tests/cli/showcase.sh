@@ -3,14 +3,10 @@
 # shows its features, and renders headless in every mode with validation on.
 # Needs the armadillo (tools/fetch-assets; make test fetches it).
 set -u
-F=${O:-build/release}/faust
+. "$(dirname "$0")/../lib.sh"
 S=scenes/showcase.scene
-T=$(mktemp -d); trap 'rm -rf "$T"' EXIT
-pass=0; fail=0
-ok() { pass=$((pass + 1)); echo "PASS $1"; }
-bad() { fail=$((fail + 1)); echo "FAIL $1"; }
 if [ ! -s assets/armadillo.off ] && [ -z "${FAUST_ASSETS:-}" ]; then
-	echo "FAIL assets/armadillo.off missing: run tools/fetch-assets"; echo "showcase: 0 passed, 1 failed"; exit 1
+	bad "assets/armadillo.off missing: run tools/fetch-assets"; finish showcase
 fi
 info=$("$F" info --scene $S 2>&1)
 echo "$info" | grep -q 'instances: 9 (341052 triangles)' && ok "info: 341052 triangles" || { bad "info"; echo "$info"; }
@@ -31,5 +27,4 @@ if "$F" render --validate --scene $S --size 48x36 --spp 1 --bounces 2 --frames 3
 else
 	bad "render --mode svgf --gbuffer trace"; head -5 "$T/log"
 fi
-echo "showcase: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish showcase

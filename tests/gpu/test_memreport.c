@@ -15,7 +15,6 @@
 
 static struct mem m;
 static struct gpu g;
-static bool have_gpu;
 static struct scene cornell;
 
 static struct render_options
@@ -113,23 +112,17 @@ check_scaling(bool accumulate)
 
 TEST(plan_scales_with_pixels)
 {
-	if (!have_gpu)
-		SKIP("no lavapipe device");
 	check_scaling(false);
 }
 
 TEST(plan_scales_with_pixels_accumulating)
 {
-	if (!have_gpu)
-		SKIP("no lavapipe device");
 	check_scaling(true);
 }
 
 /* Used bytes are affine in the pixel count: three sizes on one line. */
 TEST(plan_total_is_affine_in_pixels)
 {
-	if (!have_gpu)
-		SKIP("no lavapipe device");
 	struct memreport r1, r2, r3;
 	CHECK(plan(64, 64, false, &r1) == 0, "plan");
 	CHECK(plan(320, 240, false, &r2) == 0, "plan");
@@ -151,8 +144,6 @@ TEST(plan_total_is_affine_in_pixels)
 /* The plan is what gets allocated: block sizes, types and every offset. */
 TEST(plan_equals_actual)
 {
-	if (!have_gpu)
-		SKIP("no lavapipe device");
 	const uint32_t w = 96, h = 64;
 	struct render_options o = opts(w, h);
 	struct renderer r;
@@ -200,8 +191,6 @@ TEST(plan_equals_actual)
 /* Over budget: the plan says OVER and gpumem_allocate refuses, exit 5. */
 TEST(over_budget_is_refused)
 {
-	if (!have_gpu)
-		SKIP("no lavapipe device");
 	struct render_options o = opts(160, 120);
 	o.device_budget = 1u << 20; /* 160x120 needs 56 B/px = 1.03 MiB for the images and readbacks alone */
 	struct renderer r;
@@ -236,38 +225,19 @@ TEST(names_and_sizes_list)
 	CHECK(memreport_parse_sizes("", t, 4, &n) == FAUST_EXIT_USAGE, "empty");
 }
 
-/* last: destroying the device reports any validation error */
-TEST(no_validation_errors)
-{
-	if (!have_gpu)
-		SKIP("no lavapipe device");
-	have_gpu = false;
-	int st = gpu_destroy(&g);
-	CHECK(st == 0, "gpu_destroy returned %d: %u validation errors", st, g.validation_errors);
-}
-
 int
 main(void)
 {
 	setenv("VK_DRIVER_FILES", "/usr/share/vulkan/icd.d/lvp_icd.json", 0);
-	if (mem_init(&m, 256) != 0)
+	if (test_gpu_open(&m, 256, &g) != 0)
 		return 1;
 	scene_builtin_cornell(&m.permanent, &cornell);
-	struct gpu_options go = {.device = NULL, .validate = true};
-	have_gpu = gpu_create(&g, &m.driver, &go) == 0;
-	/* lavapipe is a dependency: a missing device fails the tests, it does not skip them */
-	if (!have_gpu) {
-		printf("FAIL no Vulkan device with ray tracing pipelines (is mesa-vulkan-drivers >= 24.1 installed?)\n");
-		return 1;
-	}
 	RUN(names_and_sizes_list);
 	RUN(plan_scales_with_pixels);
 	RUN(plan_scales_with_pixels_accumulating);
 	RUN(plan_total_is_affine_in_pixels);
 	RUN(plan_equals_actual);
 	RUN(over_budget_is_refused);
-	RUN(no_validation_errors);
-	int rc = test_summary("test_memreport");
-	mem_finish(&m);
-	return rc;
+	/* gpu_destroy reports any validation error: it fails the binary */
+	return test_gpu_close(&m, &g, "test_memreport");
 }

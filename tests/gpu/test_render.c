@@ -27,8 +27,6 @@
 
 static struct mem mem;
 static struct gpu gpu;
-static int gpu_ok;
-
 static struct render_options
 opts(uint32_t w, uint32_t h, uint32_t spp, uint32_t bounces)
 {
@@ -76,8 +74,6 @@ geometric(double rho, uint32_t bounces)
 
 TEST(closed_sphere_matches_the_geometric_series)
 {
-	if (!gpu_ok)
-		SKIP("no device");
 	enum { W = 32, H = 24 };
 	static float hdr[W * H * 4];
 	const float rhos[2] = {0.5f, 0.8f};
@@ -104,8 +100,6 @@ TEST(closed_sphere_matches_the_geometric_series)
 
 TEST(closed_sphere_with_russian_roulette_is_unbiased)
 {
-	if (!gpu_ok)
-		SKIP("no device");
 	enum { W = 48, H = 32 };
 	static float hdr[W * H * 4];
 	struct scene s;
@@ -132,8 +126,6 @@ region(const float *hdr, uint32_t w, uint32_t x0, uint32_t y0, uint32_t x1, uint
 
 TEST(cornell_is_deterministic_and_not_degenerate)
 {
-	if (!gpu_ok)
-		SKIP("no device");
 	enum { W = 64, H = 48 };
 	static uint8_t a[W * H * 4], b[W * H * 4], c[W * H * 4];
 	static float hdr[W * H * 4];
@@ -206,8 +198,6 @@ block_stats(const float *hdr, uint32_t w, uint32_t x0, uint32_t y0, uint32_t n, 
 
 TEST(cornell_is_the_same_at_any_scale_and_offset)
 {
-	if (!gpu_ok)
-		SKIP("no device");
 	enum { W = 48, H = 36, FRAMES = 12 };
 	static float ref[W * H * 4], img[W * H * 4];
 	struct scene s;
@@ -252,8 +242,6 @@ TEST(cornell_is_the_same_at_any_scale_and_offset)
 
 TEST(mirror_free_variant_renders_like_the_general_one)
 {
-	if (!gpu_ok)
-		SKIP("no device");
 	enum { W = 40, H = 30 };
 	static float a[W * H * 4], b[W * H * 4];
 	struct scene s;
@@ -277,8 +265,6 @@ TEST(mirror_free_variant_renders_like_the_general_one)
 
 TEST(long_accumulation_does_not_drift)
 {
-	if (!gpu_ok)
-		SKIP("no device");
 	/* 2^20 samples per pixel: 4096 frames of 256 */
 	enum { W = 2, H = 2, FRAMES = 4096, SPP = 256 };
 	struct scene s;
@@ -321,7 +307,6 @@ main(void)
 {
 	if (test_gpu_open(&mem, 512, &gpu) != 0)
 		return 1;
-	gpu_ok = true;
 	RUN(closed_sphere_matches_the_geometric_series);
 	RUN(closed_sphere_with_russian_roulette_is_unbiased);
 	RUN(cornell_is_deterministic_and_not_degenerate);

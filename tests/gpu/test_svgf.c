@@ -19,8 +19,6 @@
 
 static struct mem M;
 static struct gpu G;
-static bool have_gpu;
-
 #define W 32
 #define H 24
 
@@ -61,8 +59,6 @@ moments(struct renderer *r)
  * the whole SVGF chain (zero variance must not divide by zero). */
 TEST(constant_unchanged)
 {
-	if (!have_gpu)
-		SKIP("no Vulkan device");
 	static const uint32_t modes[2] = {SVGF_MODE_TEMPORAL, SVGF_MODE_SVGF};
 	for (int mi = 0; mi < 2; mi++) {
 		struct scene s;
@@ -170,16 +166,12 @@ check_mean_variance(double base, double spread, uint32_t n, double mean_tol, dou
 
 TEST(exact_mean_and_variance)
 {
-	if (!have_gpu)
-		SKIP("no Vulkan device");
 	/* fp32 EMA over 8 terms: relative error a few 1e-7 */
 	check_mean_variance(0.5, 0.4, 8, 1e-5, 1e-4);
 }
 
 TEST(bright_and_quiet)
 {
-	if (!have_gpu)
-		SKIP("no Vulkan device");
 	/* 1e4 +- 1: m2 - m1^2 in fp32 would lose everything (ulp of 1e8 is 8);
 	 * the EMA Welford form keeps d = x - mean to ~1e-3 of 1, so 10% is loose */
 	check_mean_variance(1e4, 1.0, 16, 1e-6, 0.10);
@@ -188,8 +180,6 @@ TEST(bright_and_quiet)
 /* Non-finite input never reaches the output. */
 TEST(nan_inf_sanitised)
 {
-	if (!have_gpu)
-		SKIP("no Vulkan device");
 	struct scene s;
 	scene_builtin_cornell(&M.permanent, &s);
 	struct renderer r;
@@ -223,8 +213,6 @@ TEST(nan_inf_sanitised)
  * d * P00 * W / (2 z) pixels (previous minus current), none vertically. */
 TEST(motion_vectors)
 {
-	if (!have_gpu)
-		SKIP("no Vulkan device");
 	struct scene s;
 	scene_builtin_cornell(&M.permanent, &s);
 	struct scene_camera *c = &s.camera;
@@ -289,8 +277,6 @@ TEST(motion_vectors)
  * higher orders of z = 1 / (a + b x). */
 TEST(traced_gbuffer_matches_raster)
 {
-	if (!have_gpu)
-		SKIP("no Vulkan device");
 	enum { GW = 64, GH = 48, N = GW * GH };
 	static float img[2][4][N * 4]; /* source, image (dm, ni, albedo, emission) */
 	for (uint32_t src = 0; src < 2; src++) {
@@ -397,8 +383,6 @@ red_green(const float *img, uint32_t w, uint32_t h, int k, double *edge_out)
  * against a 512-spp reference (64 spp x 8 accumulated frames). */
 TEST(svgf_lowers_rmse)
 {
-	if (!have_gpu)
-		SKIP("no Vulkan device");
 	enum { RW = 48, RH = 36 };
 	static uint8_t ref[RW * RH * 4], raw[RW * RH * 4], den[RW * RH * 4];
 	static float ref_h[RW * RH * 4], den_h[RW * RH * 4];
@@ -458,7 +442,6 @@ main(void)
 {
 	if (test_gpu_open(&M, 384, &G) != 0)
 		return 1;
-	have_gpu = true;
 	RUN(constant_unchanged);
 	RUN(exact_mean_and_variance);
 	RUN(bright_and_quiet);
