@@ -7,7 +7,7 @@
 #   make board-test the virtual-board (QEMU) tests alone
 #   make bench      performance figures (never part of test)
 #   make run        render the built-in Cornell box to faust.png
-#   make lint       cppcheck, clang-tidy, gcc -fanalyzer
+#   make lint       the layer rule (make layers), cppcheck, clang-tidy, gcc -fanalyzer
 #   make fuzz       libFuzzer targets (clang)
 #   make install    PREFIX=/usr/local DESTDIR=
 #   make clean
@@ -56,7 +56,7 @@ GPU_SRCS  := $(sort $(wildcard tests/gpu/test_*.c))
 TEST_BINS := $(UNIT_SRCS:tests/unit/%.c=$(O)/tests/%) $(GPU_SRCS:tests/gpu/%.c=$(O)/tests/%)
 TEST_SUPPORT := $(O)/obj/tests_support.o $(O)/obj/tests_svgf_ref.o
 
-.PHONY: all deps-test debug asan test unit-test board-test bench run lint fuzz install clean help deps shaders
+.PHONY: all deps-test debug asan test unit-test board-test bench run layers lint fuzz install clean help deps shaders
 all: $(O)/faust
 
 help:
@@ -103,18 +103,18 @@ $(SHO)/shaders_all.h: $(SHADER_HDRS) Makefile
 
 shaders: $(SHO)/shaders_all.h
 
-# >>tests
-$(O)/obj/tests_%.o: tests/%.c tests/%.h
+# >>tests (-MMD: a test, or the support code, is rebuilt when a src/ header it includes changes)
+$(O)/obj/tests_%.o: tests/%.c tests/%.h | $(SHO)/shaders_all.h
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) -Itests $(ALL_CFLAGS) -Wno-missing-prototypes -c -o $@ $<
+	$(CC) $(CPPFLAGS) -Itests $(ALL_CFLAGS) -Wno-missing-prototypes -MMD -MP -c -o $@ $<
 
 $(O)/tests/%: tests/unit/%.c $(LIB_OBJS) $(TEST_SUPPORT)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) -Itests $(ALL_CFLAGS) -Wno-missing-prototypes $(LDFLAGS) -o $@ $< $(LIB_OBJS) $(TEST_SUPPORT) $(LIBS)
+	$(CC) $(CPPFLAGS) -Itests $(ALL_CFLAGS) -Wno-missing-prototypes -MMD -MP $(LDFLAGS) -o $@ $< $(LIB_OBJS) $(TEST_SUPPORT) $(LIBS)
 
 $(O)/tests/%: tests/gpu/%.c $(LIB_OBJS) $(TEST_SUPPORT)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) -Itests $(ALL_CFLAGS) -Wno-missing-prototypes $(LDFLAGS) -o $@ $< $(LIB_OBJS) $(TEST_SUPPORT) $(LIBS)
+	$(CC) $(CPPFLAGS) -Itests $(ALL_CFLAGS) -Wno-missing-prototypes -MMD -MP $(LDFLAGS) -o $@ $< $(LIB_OBJS) $(TEST_SUPPORT) $(LIBS)
 
 test: deps-test
 	$(MAKE) lint
@@ -152,7 +152,11 @@ run: deps
 # cppcheck 2.10 reads arrays passed as outputs (memcpy(dst, ...), vec3 out
 # parameters) as uninitialised reads: uninitvar is left to -fanalyzer and
 # clang-analyzer, which track them correctly.
-lint: $(SHO)/shaders_all.h
+# >>layers: what may include what (tools/check-layers, README "Layers")
+layers:
+	tools/check-layers src
+
+lint: layers $(SHO)/shaders_all.h
 	cppcheck --quiet --error-exitcode=1 --std=c11 --enable=warning,performance,portability \
 	  --inline-suppr --suppress=missingIncludeSystem --suppress=uninitvar --suppress=arrayIndexThenCheck -Isrc -Ishaders -I$(SHO) src
 	clang $(CSTD) $(WARN) $(CPPFLAGS) -fsyntax-only $(SRCS)
@@ -183,4 +187,5 @@ clean:
 	rm -rf build faust.png
 
 -include $(OBJS:.o=.d)
+-include $(TEST_SUPPORT:.o=.d) $(TEST_BINS:=.d)
 -include $(wildcard $(SHO)/*.d)
