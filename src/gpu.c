@@ -97,24 +97,29 @@ cb_free(void *user, void *p)
 
 static struct gpu *notify_gpu; /* internal-allocation notifications carry no gpu */
 
+static void
+internal_note(size_t size, bool allocated)
+{
+	if (!notify_gpu)
+		return;
+	if (allocated)
+		notify_gpu->driver_internal_bytes += size;
+	else
+		notify_gpu->driver_internal_bytes -= size;
+}
+
 static void VKAPI_PTR
 cb_internal_alloc(void *user, size_t size, VkInternalAllocationType type, VkSystemAllocationScope scope)
 {
-	(void)user;
-	(void)type;
-	(void)scope;
-	if (notify_gpu)
-		notify_gpu->driver_internal_bytes += size;
+	(void)user, (void)type, (void)scope;
+	internal_note(size, true);
 }
 
 static void VKAPI_PTR
 cb_internal_free(void *user, size_t size, VkInternalAllocationType type, VkSystemAllocationScope scope)
 {
-	(void)user;
-	(void)type;
-	(void)scope;
-	if (notify_gpu)
-		notify_gpu->driver_internal_bytes -= size;
+	(void)user, (void)type, (void)scope;
+	internal_note(size, false);
 }
 
 /* >>validation */

@@ -10,7 +10,6 @@
 #include <cglm/clipspace/persp_rh_zo.h>
 #include <string.h>
 
-
 #define TIMESTAMPS_PER_SLOT (RENDER_TIMER_COUNT + 1)
 
 const char *

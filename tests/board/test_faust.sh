@@ -13,27 +13,23 @@
 # Prints "board_faust: N passed, N failed".
 set -u
 cd "$(dirname "$0")/../.."
-O=${O:-build/release}
-F=$O/faust
+. tests/lib.sh
 B=build/board
 IMG=$B/faust-image
 FRAMES=${FRAMES:-3}
 TOL=${TOL:-2}
-pass=0; fail=0
-ok() { pass=$((pass + 1)); echo "PASS $1"; }
-bad() { fail=$((fail + 1)); echo "FAIL $1"; }
 mkdir -p "$B"
-[ -x "$F" ] || { echo "test_faust: $F missing (make)"; echo "board_faust: 0 passed, 1 failed"; exit 1; }
+[ -x "$F" ] || { bad "test_faust: $F missing (make)"; finish board_faust; }
 cc -O2 -o "$B/screen_compare" tests/board/screen_compare.c $(pkg-config --cflags --libs libpng) ||
-	{ echo "board_faust: 0 passed, 1 failed"; exit 1; }
+	{ bad "screen_compare builds"; finish board_faust; }
 if ! tools/board-image --out "$IMG" "$F" >"$B/faust-image.log" 2>&1; then
-	echo "FAIL board image:"; tail -5 "$B/faust-image.log"; echo "board_faust: 0 passed, 1 failed"; exit 1
+	bad "board image"; tail -5 "$B/faust-image.log"; finish board_faust
 fi
 
 # the frame the board should show, rendered offscreen on the host
 VK_DRIVER_FILES=/usr/share/vulkan/icd.d/lvp_icd.json \
 	"$F" render --board qemu-x86_64 --frames "$FRAMES" --out "$B/expected.png" ||
-	{ echo "board_faust: 0 passed, 1 failed"; exit 1; }
+	{ bad "offscreen frame renders"; finish board_faust; }
 
 # the guest: faust holds its last frame until SIGTERM; board-snap NAME takes
 # the picture. One boot runs several cases (TCG boots and lavapipe's shader
@@ -129,5 +125,4 @@ else
 	bad "hot-unplug: no frames presented after the display came back (lost at '${lost_at:-?}', end '${end_at:-?}')"
 fi
 
-echo "board_faust: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish board_faust

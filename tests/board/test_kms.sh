@@ -20,34 +20,24 @@ set -u
 cd "$(dirname "$0")/../.."
 B=build/board
 mkdir -p "$B"
-pass=0; fail=0
-ok() { pass=$((pass + 1)); echo "PASS $1"; }
-bad() { fail=$((fail + 1)); echo "FAIL $1"; [ -s "$B/last.out" ] && sed 's/^/    /' "$B/last.out"; }
-# check NAME COMMAND...: the command's exit status decides
-check() {
+. tests/lib.sh
+# bad, then the last command's output (check_out and the cases write it to $B/last.out)
+bad_out() { bad "$1"; [ -s "$B/last.out" ] && sed 's/^/    /' "$B/last.out"; return 0; }
+# check_out NAME COMMAND...: the command's exit status decides
+check_out() {
 	n=$1; shift
-	if "$@" > "$B/last.out" 2>&1; then ok "$n"; else bad "$n"; fi
-}
-finish() {
-	echo "board_test: $pass passed, $fail failed"
-	[ "$fail" -eq 0 ]
-	exit $?
-}
-skip() {
-	echo "SKIP: $1"
-	echo "board_test: $pass passed, $fail failed, 1 skipped"
-	exit 0
+	if "$@" > "$B/last.out" 2>&1; then ok "$n"; else bad_out "$n"; fi
 }
 
-command -v qemu-system-x86_64 >/dev/null || skip "qemu-system-x86_64 missing (tools/install-deps --board)"
-[ -x /bin/busybox ] || skip "busybox-static missing (tools/install-deps --board)"
+command -v qemu-system-x86_64 >/dev/null || { skip "qemu-system-x86_64 missing (tools/install-deps --board)"; finish board_test; }
+[ -x /bin/busybox ] || { skip "busybox-static missing (tools/install-deps --board)"; finish board_test; }
 
 KP=$B/kms_pattern
 # shellcheck disable=SC2046
 if ! cc -std=c11 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L -Wall -Wextra -Werror -O2 -Isrc \
 	$(pkg-config --cflags libdrm gbm) -o "$KP" tests/board/kms_pattern.c src/kms.c \
 	src/kms_select.c src/arena.c src/err.c $(pkg-config --libs libdrm gbm) > "$B/last.out" 2>&1; then
-	bad "build kms_pattern"; finish
+	bad_out "build kms_pattern"; finish board_test
 fi
 ok "build kms_pattern"
 
@@ -57,14 +47,14 @@ if ! ls /dev/dri/card* >/dev/null 2>&1; then
 	st=$?
 	want="faust: no DRM device (/dev/dri/card* missing); use --present headless"
 	if [ "$st" -eq 7 ] && grep -qxF "$want" "$B/last.out"; then ok "no /dev/dri: exit 7 and message"
-	else echo "    status $st, want 7 and '$want'" >> "$B/last.out"; bad "no /dev/dri: exit 7 and message"; fi
+	else echo "    status $st, want 7 and '$want'" >> "$B/last.out"; bad_out "no /dev/dri: exit 7 and message"; fi
 fi
 
 if ! tools/board-image "$KP" > "$B/last.out" 2>&1; then
 	if grep -q 'apt-get download\|apt-cache knows no' "$B/last.out"; then
-		skip "no kernel for the board: $(tail -n 1 "$B/last.out")"
+		skip "no kernel for the board: $(tail -n 1 "$B/last.out")"; finish board_test
 	fi
-	bad "tools/board-image"; finish
+	bad_out "tools/board-image"; finish board_test
 fi
 ok "tools/board-image"
 
@@ -78,39 +68,39 @@ run_checks() {
 	line=$(grep "^kms_pattern $t: " "$d/serial.log" | head -n 1)
 	if [ -z "$line" ]; then
 		grep -v '^BOARD_SNAP' "$d/serial.log" > "$B/last.out"
-		bad "$t: kms_pattern ran"; return
+		bad_out "$t: kms_pattern ran"; return
 	fi
 	desc=$(echo "$line" | sed 's/^kms_pattern [^:]*: \(.*\) frames .*/\1/')
 	echo "     $t: $line"
 	: > "$B/last.out"
 	case "$desc" in
 	*"$want"*) ok "$t: $want" ;;
-	*) echo "    got '$desc'" > "$B/last.out"; bad "$t: $want" ;;
+	*) echo "    got '$desc'" > "$B/last.out"; bad_out "$t: $want" ;;
 	esac
 	shown=$(echo "$line" | sed -n 's/.* shown \([0-9]*\) .*/\1/p')
 	if [ "$shown" = "$frames" ]; then ok "$t: $frames of $frames frames shown (flip events)"
-	else echo "    shown '$shown'" > "$B/last.out"; bad "$t: $frames of $frames frames shown (flip events)"; fi
+	else echo "    shown '$shown'" > "$B/last.out"; bad_out "$t: $frames of $frames frames shown (flip events)"; fi
 	size=$(echo "$desc" | awk '{ print $3 }' | sed 's/@.*//')
 	w=${size%x*} h=${size#*x}
 	"$KP" --expect "$w" "$h" $((frames - 1)) "$d/${t}expect.ppm"
-	check "$t: screen equals frame $((frames - 1)) exactly ($size)" \
+	check_out "$t: screen equals frame $((frames - 1)) exactly ($size)" \
 		"$KP" --compare "$d/${t}pattern.ppm" "$d/${t}expect.ppm" 0
-	check "$t: before kms_open the screen shows fbcon's text" "$KP" --nonblack "$d/${t}before.ppm"
+	check_out "$t: before kms_open the screen shows fbcon's text" "$KP" --nonblack "$d/${t}before.ppm"
 	if [ "$restore" = exact ]; then
-		check "$t: after kms_close the screen is as before (restored)" \
+		check_out "$t: after kms_close the screen is as before (restored)" \
 			"$KP" --compare "$d/${t}restored.ppm" "$d/${t}before.ppm" 0
 	else
-		check "$t: after kms_close the mode is as before ($(ppm_size "$d/${t}before.ppm"))" \
+		check_out "$t: after kms_close the mode is as before ($(ppm_size "$d/${t}before.ppm"))" \
 			same_size "$d/${t}restored.ppm" "$d/${t}before.ppm"
 	fi
-	check "$t: after kms_close the pattern is gone" "$KP" --differ "$d/${t}restored.ppm" "$d/${t}pattern.ppm"
+	check_out "$t: after kms_close the pattern is gone" "$KP" --differ "$d/${t}restored.ppm" "$d/${t}pattern.ppm"
 	case "$desc" in
 	*prime*)
 		grep -q "^kms_pattern $t: prime mmap ok" "$d/serial.log" &&
-			ok "$t: the PRIME fd maps and shows the frame" || bad "$t: the PRIME fd maps and shows the frame" ;;
+			ok "$t: the PRIME fd maps and shows the frame" || bad_out "$t: the PRIME fd maps and shows the frame" ;;
 	esac
 	grep -q "^kms_pattern $t: kms_check_display 0" "$d/serial.log" > "$B/last.out" 2>&1 &&
-		ok "$t: kms_check_display says connected" || bad "$t: kms_check_display says connected"
+		ok "$t: kms_check_display says connected" || bad_out "$t: kms_check_display says connected"
 }
 
 fbcon='echo "faust board test: this is fbcon on tty1" > /dev/tty1'
@@ -126,16 +116,16 @@ kms_pattern --tag a- --frames 8
 FAUST_KMS_ALLOC=dumb FAUST_KMS_LEGACY=1 kms_pattern --tag b- --buffers 3 --frames 9" > "$B/last.out" 2>&1
 st=$?
 if [ "$st" -eq 0 ]; then ok "virtio-gpu: board booted, guest exit 0 ($(sed -n 's/.*, \([0-9]*\) s,.*/\1/p' "$B/last.out") s)"
-else cat "$d/serial.log" >> "$B/last.out"; bad "virtio-gpu: board booted, guest exit 0 (status $st)"; fi
+else cat "$d/serial.log" >> "$B/last.out"; bad_out "virtio-gpu: board booted, guest exit 0 (status $st)"; fi
 grep -q 'faust: connector HDMI-A-9 not found on /dev/dri/card0 (it has: Virtual-1, Virtual-2)' "$d/serial.log" &&
 	grep -q 'NEG connector 7' "$d/serial.log" && ok "virtio-gpu: absent connector: exit 7 and message" ||
-	{ grep -A1 'HDMI-A-9' "$d/serial.log" > "$B/last.out"; bad "virtio-gpu: absent connector: exit 7 and message"; }
+	{ grep -A1 'HDMI-A-9' "$d/serial.log" > "$B/last.out"; bad_out "virtio-gpu: absent connector: exit 7 and message"; }
 grep -q 'faust: connector Virtual-2 on /dev/dri/card0 is disconnected; use --present headless' "$d/serial.log" &&
 	grep -q 'NEG disconnected 7' "$d/serial.log" && ok "virtio-gpu: disconnected connector: exit 7 and message" ||
-	{ grep -A1 'Virtual-2' "$d/serial.log" > "$B/last.out"; bad "virtio-gpu: disconnected connector: exit 7 and message"; }
+	{ grep -A1 'Virtual-2' "$d/serial.log" > "$B/last.out"; bad_out "virtio-gpu: disconnected connector: exit 7 and message"; }
 grep -q 'faust: mode 123x45 not offered by Virtual-1 on /dev/dri/card0; it offers 1280x800@75 (preferred), ' "$d/serial.log" &&
 	grep -q 'NEG mode 7' "$d/serial.log" && ok "virtio-gpu: unoffered mode: exit 7 and the list" ||
-	{ grep -A1 '123x45' "$d/serial.log" > "$B/last.out"; bad "virtio-gpu: unoffered mode: exit 7 and the list"; }
+	{ grep -A1 '123x45' "$d/serial.log" > "$B/last.out"; bad_out "virtio-gpu: unoffered mode: exit 7 and the list"; }
 # GBM in the guest needs Mesa's DRI loader (libgl1-mesa-dri); without it dumb buffers
 if [ -f /usr/lib/x86_64-linux-gnu/dri/libdril_dri.so ]; then alloc=gbm
 else alloc=dumb; echo "     no libgl1-mesa-dri: GBM falls back to dumb buffers"; fi
@@ -152,7 +142,7 @@ kms_pattern --tag a- --frames 8
 FAUST_KMS_ALLOC=dumb kms_pattern --tag b- --mode 800x600 --frames 5" > "$B/last.out" 2>&1
 st=$?
 if [ "$st" -eq 0 ]; then ok "bochs-drm: board booted, guest exit 0 ($(sed -n 's/.*, \([0-9]*\) s,.*/\1/p' "$B/last.out") s)"
-else cat "$d/serial.log" >> "$B/last.out"; bad "bochs-drm: board booted, guest exit 0 (status $st)"; fi
+else cat "$d/serial.log" >> "$B/last.out"; bad_out "bochs-drm: board booted, guest exit 0 (status $st)"; fi
 run_checks "$d" a- 8 "x2"
 run_checks "$d" b- 5 "800x600@" size
-finish
+finish board_test
