@@ -129,32 +129,41 @@ struct span {
 	size_t bytes;
 };
 
+/* Orders x and y by address. */
+static void
+span_order(struct span *x, struct span *y)
+{
+	if (*y->ptr < *x->ptr) {
+		struct span t = *x;
+		*x = *y;
+		*y = t;
+	}
+}
+
+/* Moves sp's array to at (rounded up to 16) and returns the end of it. */
+static uintptr_t
+span_move(const struct span *sp, uintptr_t at)
+{
+	at = (at + 15u) & ~(uintptr_t)15u;
+	uint8_t *dst = (uint8_t *)at;
+	if (*sp->ptr != dst)
+		memmove(dst, *sp->ptr, sp->bytes);
+	*sp->ptr = dst;
+	return at + sp->bytes;
+}
+
 void
 mesh_keep(arena_temp t, struct scene_mesh *m)
 {
 	arena *a = t.a;
-	struct span s[3] = {
-		{(uint8_t **)&m->positions, sizeof(float) * 3u * m->vertex_count},
-		{(uint8_t **)&m->normals, sizeof(float) * 3u * m->vertex_count},
-		{(uint8_t **)&m->indices, sizeof(uint32_t) * 3u * m->triangle_count},
-	};
+	struct span p = {(uint8_t **)&m->positions, sizeof(float) * 3u * m->vertex_count};
+	struct span n = {(uint8_t **)&m->normals, sizeof(float) * 3u * m->vertex_count};
+	struct span i = {(uint8_t **)&m->indices, sizeof(uint32_t) * 3u * m->triangle_count};
 	/* move the lowest first: each lands at or below where it was */
-	for (int i = 0; i < 3; i++)
-		for (int j = i + 1; j < 3; j++)
-			if (*s[j].ptr < *s[i].ptr) {
-				struct span x = s[i];
-				s[i] = s[j];
-				s[j] = x;
-			}
-	uintptr_t at = (uintptr_t)a->base + t.pos;
-	for (int i = 0; i < 3; i++) {
-		at = (at + 15u) & ~(uintptr_t)15u;
-		uint8_t *dst = (uint8_t *)at;
-		if (*s[i].ptr != dst)
-			memmove(dst, *s[i].ptr, s[i].bytes);
-		*s[i].ptr = dst;
-		at += s[i].bytes;
-	}
+	span_order(&p, &n);
+	span_order(&n, &i);
+	span_order(&p, &n);
+	uintptr_t at = span_move(&i, span_move(&n, span_move(&p, (uintptr_t)a->base + t.pos)));
 	size_t end = (size_t)(at - (uintptr_t)a->base);
 #ifdef FAUST_POISON
 	if (a->pos > end)

@@ -286,11 +286,10 @@ struct ply_layout {
 	int indices;
 };
 
-/* Checks the element counts against the bytes left and finds the layout. */
+/* Checks the element counts against the bytes left; finds the vertex and face elements. */
 static int
-find_layout(const struct ply *p, const struct ply_in *in, struct ply_layout *l)
+find_elements(const struct ply *p, const struct ply_in *in, struct ply_layout *l)
 {
-	const char *name = p->name;
 	uint64_t left = (uint64_t)(in->end - in->at);
 	uint64_t need = 0;
 	memset(l, 0, sizeof(*l));
@@ -298,7 +297,7 @@ find_layout(const struct ply *p, const struct ply_in *in, struct ply_layout *l)
 		const struct ply_element *e = &p->elements[i];
 		uint64_t m = min_bytes(p, e);
 		if (e->count > left / m || need + e->count * m > left + 1)
-			return err_input(name, in->t.line,
+			return err_input(p->name, in->t.line,
 					 "header claims %llu %s elements but only %llu bytes follow",
 					 (unsigned long long)e->count, e->name, (unsigned long long)left);
 		need += e->count * m;
@@ -307,19 +306,24 @@ find_layout(const struct ply *p, const struct ply_in *in, struct ply_layout *l)
 		else if (strcmp(e->name, "face") == 0)
 			l->fe = e;
 	}
-	if (!l->ve || !l->fe || l->ve->count == 0 || l->fe->count == 0)
-		return err_input(name, in->t.line, "mesh has no triangles (need vertex and face elements)");
+	return 0;
+}
+
+/* The properties the parser keeps, in elements find_elements found. */
+static int
+find_props(const char *name, int line, struct ply_layout *l)
+{
 	static const char *const coords[6] = {"x", "y", "z", "nx", "ny", "nz"};
 	for (int k = 0; k < 6; k++)
 		l->xyz[k] = find_prop(l->ve, coords[k]);
 	if (l->xyz[0] < 0 || l->xyz[1] < 0 || l->xyz[2] < 0)
-		return err_input(name, in->t.line, "vertex element has no x, y and z");
+		return err_input(name, line, "vertex element has no x, y and z");
 	l->normals = l->xyz[3] >= 0 && l->xyz[4] >= 0 && l->xyz[5] >= 0;
 	int pf = find_prop(l->fe, "vertex_indices");
 	if (pf < 0)
 		pf = find_prop(l->fe, "vertex_index");
 	if (pf < 0 || l->fe->props[pf].count_type == T_NONE || l->fe->props[pf].type >= T_F32)
-		return err_input(name, in->t.line, "face element has no integer list vertex_indices");
+		return err_input(name, line, "face element has no integer list vertex_indices");
 	l->indices = pf;
 	return 0;
 }
@@ -406,7 +410,10 @@ mesh_parse_ply(arena *a, const char *name, const uint8_t *data, size_t size, str
 	in.at = body;
 	in.end = data + size;
 	struct ply_layout l;
-	TRY(find_layout(&p, &in, &l));
+	TRY(find_elements(&p, &in, &l));
+	if (!l.ve || !l.fe || l.ve->count == 0 || l.fe->count == 0)
+		return err_input(name, in.t.line, "mesh has no triangles (need vertex and face elements)");
+	TRY(find_props(name, in.t.line, &l));
 
 	arena_temp tmp = arena_temp_begin(a);
 	int r = 0;
