@@ -87,6 +87,7 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 	struct scene s;
 	TRY(scene_open(&m->permanent, c->scene, &s));
 	struct renderer r;
+	c->render.time_end = (double)(c->frames - 1) * s.time_step;
 	TRY(renderer_create(&r, g, m, &s, &c->render));
 	bool each = strchr(c->out, '%') != NULL;
 	bool tty = isatty(STDERR_FILENO);
@@ -220,6 +221,9 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 				     .mode = c->display_mode, .route = c->present_route};
 	TRY(present_open(&p, &m->permanent, g, &po));
 	struct render_options ro = c->render;
+	/* the clock or frame x step; a kiosk without an end is checked for 10^9 s (31 years) */
+	uint32_t frames = c->soak ? c->soak : c->frames;
+	ro.time_end = c->fixed_time && frames ? (double)frames * s.time_step : c->duration_s ? (double)c->duration_s : 1e9;
 	if (p.backend == PRESENT_KMS || p.backend == PRESENT_VK_DISPLAY) {
 		ro.display_width = p.width;
 		ro.display_height = p.height;
@@ -229,7 +233,8 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 	int st = renderer_create(&r, g, m, &s, &ro);
 	if (st == 0)
 		st = present_create(&p, &r);
-	if (st != 0) {
+	if (st != 0) { /* in mirror order, like the end of the run below */
+		present_destroy(&p);
 		if (r.init_done)
 			renderer_destroy(&r);
 		present_close(&p);
@@ -286,6 +291,8 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 		st = 0; /* a signal is how a kiosk stops */
 	fprintf(stderr, "faust: stopped%s%s after %llu frames (%.1f s)\n", sig_stop() ? " by " : "",
 		sig_stop() ? sig_name(sig_stop()) : "", (unsigned long long)f, clock_now_s() - start);
+	/* the mirror of open, renderer_create, present_create */
+	present_destroy(&p);
 	renderer_destroy(&r);
 	present_close(&p); /* restores the CRTC it found */
 	return st;

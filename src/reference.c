@@ -54,6 +54,7 @@ write_sidecar(const char *pfm, const struct gpu *g, const struct render_options 
 	json_kv_uint(&w, "seed", o->seed);
 	json_kv_string(&w, "device", g->props.deviceName);
 	json_kv_string(&w, "date", date);
+	json_kv_string(&w, "pixel_filter", renderer_pixel_filter_names[o->pixel_filter]);
 	json_kv_double(&w, "seconds", seconds, "%.2f");
 	json_finish(&w);
 	return outfile_commit(&of);
@@ -68,6 +69,7 @@ reference_render(struct gpu *g, struct mem *m, const struct scene *s, const stru
 	ropt.accumulate = true;
 	ropt.spp = chunk_of(ro->spp);
 	uint32_t frames = ro->spp / ropt.spp;
+	ropt.time_end = (double)ro->frame * s->time_step;
 	arena_temp t = arena_temp_begin(&m->permanent);
 	struct renderer r;
 	int st = renderer_create(&r, g, m, s, &ropt);

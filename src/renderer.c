@@ -8,6 +8,7 @@
 
 #include <cglm/cglm.h>
 #include <cglm/clipspace/persp_rh_zo.h>
+#include <stdlib.h>
 #include <string.h>
 
 #define TIMESTAMPS_PER_SLOT (RENDER_TIMER_COUNT + 1)
@@ -30,6 +31,36 @@ split_lighting(const struct renderer *r)
 	return r->o.split_lighting && r->o.mode != SVGF_MODE_RAW;
 }
 
+const char *const renderer_pixel_filter_names[] = {
+	[PIXEL_FILTER_BOX] = "box", [PIXEL_FILTER_GAUSSIAN] = "gaussian", [PIXEL_FILTER_NONE] = "none", NULL};
+const char *const renderer_taa_names[] = {[TAA_AUTO] = "auto", [TAA_ON] = "on", [TAA_OFF] = "off", NULL};
+
+/* >>antialiasing: TAA where frames are filtered; auto: where they are jittered too */
+bool
+renderer_taa_enabled(const struct render_options *o)
+{
+	if (o->mode == SVGF_MODE_RAW)
+		return false;
+	return o->taa == TAA_ON || (o->taa == TAA_AUTO && o->pixel_filter != PIXEL_FILTER_NONE);
+}
+
+static bool
+taa_enabled(const struct renderer *r)
+{
+	return renderer_taa_enabled(&r->o);
+}
+
+/* the pixel filter's frame flags: per sample in raw mode, per frame (the
+ * G-buffer's jitter) in the filtered modes */
+static uint32_t
+filter_flags(const struct renderer *r)
+{
+	if (r->o.pixel_filter == PIXEL_FILTER_NONE)
+		return 0;
+	return (r->o.pixel_filter == PIXEL_FILTER_GAUSSIAN ? FRAME_FLAG_GAUSSIAN : 0) |
+	       (r->o.mode == SVGF_MODE_RAW ? FRAME_FLAG_JITTER_SAMPLE : FRAME_FLAG_JITTER_FRAME);
+}
+
 /* >>plan: every buffer and image, before any memory exists */
 static int
 plan_create(struct renderer *r)
@@ -45,11 +76,13 @@ plan_create(struct renderer *r)
 	struct svgf_options so = {r->o.mode,          r->o.iterations,       r->o.history_tap,
 				  r->o.color_alpha,   r->o.moments_alpha,    r->o.sigma_z,
 				  r->o.sigma_n,       r->o.sigma_l,          r->o.svgf_test_input,
-				  r->o.svgf_readback, r->o.svgf_snap_iteration, split_lighting(r)};
+				  r->o.svgf_readback, r->o.svgf_snap_iteration, split_lighting(r),
+				  taa_enabled(r)};
 	/* the test hook uploads radiance instead of tracing: its G-buffer is the raster's */
 	bool traced = r->o.gbuffer == GBUFFER_TRACE && !r->o.svgf_test_input;
 	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, r->o.width, r->o.height));
 	TRY(svgf_plan(&r->sv, &r->gm, &so, r->o.width, r->o.height));
+	TRY(taa_plan(&r->taa, &r->gm, taa_enabled(r), r->o.width, r->o.height));
 	uint32_t w = r->o.width, h = r->o.height;
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 	TRY(gpumem_image(&r->gm, "radiance", GPUMEM_PASS_PT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h,
@@ -269,32 +302,50 @@ svgf_step_create(struct renderer *r)
 {
 	TRY(gbuffer_create(&r->gb, r->g, &r->gm, &r->geo, r->uniforms, r->features.anything_moving));
 	const uint32_t radiance[SVGF_MAX_CHANNELS] = {r->radiance, r->radiance_ind};
-	return svgf_create(&r->sv, r->g, &r->gm, &r->gb, radiance, r->uniforms);
+	TRY(svgf_create(&r->sv, r->g, &r->gm, &r->gb, radiance, r->uniforms));
+	return taa_create(&r->taa, r->g, &r->gm, &r->gb, r->sv.remodulated, r->radiance, r->uniforms);
 }
 
 static void
 svgf_step_destroy(struct renderer *r)
 {
+	taa_destroy(&r->taa, r->g);
 	svgf_destroy(&r->sv, r->g);
 	gbuffer_destroy(&r->gb, r->g);
 }
 
 /* Init walks this forwards, teardown backwards. Each step needs the ones
- * above it: accel objects need memory, descriptors need the TLAS handles. */
+ * above it: accel objects need memory, descriptors need the TLAS handles.
+ * A destroy takes a partly made step (it skips null handles), so a step
+ * that fails is undone like the ones before it. fail_code: what a failure
+ * there exits with, for the test hook (renderer.h). */
 static const struct init_step {
 	const char *name;
 	int (*create)(struct renderer *r);
 	void (*destroy)(struct renderer *r);
+	int fail_code;
 } init_steps[] = {
-	{"plan", plan_create, plan_destroy},
-	{"memory", memory_create, NULL},
-	{"acceleration structures", accel_step_create, accel_step_destroy},
-	{"commands", commands_create, commands_destroy},
-	{"upload", upload_create, NULL},
-	{"descriptors", descriptors_create, descriptors_destroy},
-	{"pipelines", pipelines_create, pipelines_destroy},
-	{"svgf", svgf_step_create, svgf_step_destroy},
+	{"plan", plan_create, plan_destroy, FAUST_EXIT_MEMORY},
+	{"memory", memory_create, NULL, FAUST_EXIT_MEMORY},
+	{"acceleration structures", accel_step_create, accel_step_destroy, FAUST_EXIT_VULKAN},
+	{"commands", commands_create, commands_destroy, FAUST_EXIT_VULKAN},
+	{"upload", upload_create, NULL, FAUST_EXIT_VULKAN},
+	{"descriptors", descriptors_create, descriptors_destroy, FAUST_EXIT_VULKAN},
+	{"pipelines", pipelines_create, pipelines_destroy, FAUST_EXIT_VULKAN},
+	{"svgf", svgf_step_create, svgf_step_destroy, FAUST_EXIT_VULKAN},
 };
+
+/* FAUST_TEST_FAIL_INIT=N: init step N (1-based) fails once it has made its
+ * objects, as if its last call had failed */
+static int
+test_fail_init(uint32_t i)
+{
+	const char *env = getenv("FAUST_TEST_FAIL_INIT");
+	if (!env || strtoul(env, NULL, 10) != i + 1)
+		return 0;
+	return err_fail(init_steps[i].fail_code, "init step %u (%s) failed (FAUST_TEST_FAIL_INIT=%s)", i + 1,
+			init_steps[i].name, env);
+}
 
 /* What renderer_create and renderer_plan_only start from. */
 static void
@@ -314,13 +365,18 @@ renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct
 		const struct render_options *o)
 {
 	fields_init(r, g, mem, s, o);
+	/* what would render nothing, or NaN, is refused before anything exists */
+	TRY(scene_check_fov(s, o->height));
+	TRY(scene_check_motion(s, o->time_end));
 	for (uint32_t i = 0; i < ARRAY_SIZE(init_steps); i++) {
 		int st = init_steps[i].create(r);
+		if (st == 0)
+			st = test_fail_init(i);
+		r->init_done = i + 1; /* a failed step is undone too */
 		if (st != 0) {
 			renderer_destroy(r);
 			return st;
 		}
-		r->init_done = i + 1;
 	}
 	return 0;
 }
@@ -330,8 +386,7 @@ renderer_destroy(struct renderer *r)
 {
 	if (r->g && r->g->device)
 		vkDeviceWaitIdle(r->g->device);
-	/* a step whose create failed may have made part of its objects;
-	 * its destroy is not run, the device teardown reclaims them */
+	/* every child object goes before the device does (gpu_destroy) */
 	for (uint32_t i = r->init_done; i-- > 0;)
 		if (init_steps[i].destroy)
 			init_steps[i].destroy(r);
@@ -363,15 +418,17 @@ write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
 	const struct scene_camera *c = &r->scene->camera;
 	float aspect = (float)r->o.width / (float)r->o.height;
 	mat4 view, proj, vp, pview, pvp, inv;
-	vec3 pos, tgt, up = {c->up[0], c->up[1], c->up[2]};
+	vec3 pos, tgt, up;
 	scene_camera_at(c, t, pos, tgt);
+	scene_camera_up(c, pos, tgt, up);
 	glm_lookat_rh(pos, tgt, up, view);
 	glm_perspective_rh_zo(glm_rad(c->fov_y_deg), aspect, 0.01f, 1000.0f, proj);
 	proj[1][1] = -proj[1][1]; /* Vulkan's clip space has y down */
 	glm_mat4_mul(proj, view, vp);
-	vec3 ppos, ptgt;
+	vec3 ppos, ptgt, pup;
 	scene_camera_at(c, prev_t, ppos, ptgt);
-	glm_lookat_rh(ppos, ptgt, up, pview);
+	scene_camera_up(c, ppos, ptgt, pup);
+	glm_lookat_rh(ppos, ptgt, pup, pview);
 	glm_mat4_mul(proj, pview, pvp);
 	memcpy(u->view, view, sizeof(mat4));
 	memcpy(u->proj, proj, sizeof(mat4));
@@ -392,7 +449,7 @@ write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
 	u->size[2] = (r->accumulated == 0 ? FRAME_FLAG_ACCUM_RESET : 0) |
 		     (r->o.accumulate_naive ? FRAME_FLAG_ACCUM_NAIVE : 0) |
 		     (r->o.mode != SVGF_MODE_RAW ? FRAME_FLAG_DEMODULATE : 0) |
-		     (split_lighting(r) ? FRAME_FLAG_SPLIT : 0);
+		     (split_lighting(r) ? FRAME_FLAG_SPLIT : 0) | filter_flags(r);
 	u->size[3] = r->accumulated;
 	u->params[0] = r->o.exposure;
 }
@@ -479,6 +536,11 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	const uint32_t sv_ts[SVGF_TIMER_COUNT] = {q0 + 1 + RENDER_TIMER_TEMPORAL, q0 + 1 + RENDER_TIMER_VARIANCE,
 						  q0 + 1 + RENDER_TIMER_ATROUS, q0 + 1 + RENDER_TIMER_REMODULATE};
 	svgf_record(&r->sv, cmd, slot, r->queries, sv_ts);
+	if (r->taa.enabled) {
+		pass_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+		taa_record(&r->taa, cmd, slot);
+	}
+	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, r->queries, q0 + 1 + RENDER_TIMER_TAA);
 	pass_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 	const struct ResolvePush push = {{r->o.accumulate ? 1u : 0u, 0, 0, 0}};
 	vkutil_dispatch(cmd, r->resolve_pipeline, r->layout, r->sets[slot], &push, sizeof(push), r->o.width,

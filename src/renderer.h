@@ -2,7 +2,7 @@
  *
  * A frame: update instance data and the TLAS (only when something moves),
  * trace (pt.c), then resolve (accumulate, tonemap) into the output image; the
- * SVGF passes slot in between trace and resolve. Init and teardown walk one
+ * SVGF passes and TAA slot in between trace and resolve. Init and teardown walk one
  * ordered table forwards and backwards (renderer.c, init_steps[]).
  * Per-frame objects live in [FRAME_LAG] arrays indexed by frame % FRAME_LAG.
  * Does not: present (present_*.c) or parse options (cli.c).
@@ -17,6 +17,7 @@
 #include "pt.h"
 #include "scene.h"
 #include "svgf.h"
+#include "taa.h"
 
 struct render_options {
 	uint32_t width, height;
@@ -30,6 +31,7 @@ struct render_options {
 	bool count_rays;        /* faust bench: rays traced per frame (last_rays) */
 	bool nee;               /* next event estimation with MIS (scenes with emitters) */
 	uint32_t tlas_update;   /* enum accel_tlas_update */
+	double time_end;        /* the last scene time the run reaches: motion is checked finite up to it */
 	VkDeviceSize device_budget; /* bytes, 0 = none */
 	uint32_t display_width, display_height; /* presenting: plan the display-sized copy buffer */
 	bool display_device_copy; /* vk-display: that buffer is device-local, a transfer source */
@@ -44,6 +46,9 @@ struct render_options {
 	bool svgf_readback;     /* --view/--dump: host readback of the SVGF buffers (svgf.h) */
 	uint32_t svgf_snap_iteration; /* --view iteration:K: the a-trous iteration kept */
 	bool split_lighting;    /* --split-lighting: filter direct and indirect apart (temporal, svgf; raw ignores it) */
+	/* >>antialiasing (camera.glsl, taa.h) */
+	uint32_t pixel_filter;  /* PIXEL_FILTER_* (shared.h); 0 = box */
+	uint32_t taa;           /* enum taa_setting; 0 = auto: on in temporal and svgf modes */
 };
 
 /* GPU timestamps per pass, in frame order */
@@ -55,6 +60,7 @@ struct render_options {
 	X(VARIANCE, "variance") \
 	X(ATROUS, "atrous")  \
 	X(REMODULATE, "remodulate") \
+	X(TAA, "taa")        \
 	X(RESOLVE, "resolve")
 
 enum render_timer {
@@ -76,6 +82,7 @@ struct renderer {
 	struct pt pt;
 	struct gbuffer gb;
 	struct svgf sv;
+	struct taa taa;
 
 	/* images and buffers (gpumem ids) */
 	uint32_t radiance, accum, accum_c, resolved, output;
@@ -104,6 +111,10 @@ struct renderer {
 	bool timing_ready;        /* last_ms/last_rays hold a completed frame */
 };
 
+/* Walks init_steps[]; on a failure undoes every step made so far, the
+ * failed one included, and returns its code. Test hook: the environment
+ * variable FAUST_TEST_FAIL_INIT=N makes step N (1-based) fail after it made
+ * its objects (tests/cli/teardown.sh runs every N under --validate). */
 int renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
 		    const struct render_options *o);
 /* Records and submits frame r->frame at time t; waits for the slot first.
@@ -124,5 +135,11 @@ void renderer_destroy(struct renderer *r);
 int renderer_plan_only(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
 		       const struct render_options *o);
 const char *renderer_timer_name(uint32_t i);
+/* >>antialiasing: the names of PIXEL_FILTER_* and enum taa_setting, by
+ * value, NULL-terminated (options, labels) */
+extern const char *const renderer_pixel_filter_names[];
+extern const char *const renderer_taa_names[];
+/* Does o run the TAA pass? (--taa on, or auto with a jittering filter; not raw) */
+bool renderer_taa_enabled(const struct render_options *o);
 
 #endif
