@@ -73,16 +73,6 @@ taa_reset(struct taa *t)
 void
 taa_destroy(struct taa *t, struct gpu *g)
 {
-	if (t->pipeline)
-		vkDestroyPipeline(g->device, t->pipeline, &g->alloc);
-	if (t->pool)
-		vkDestroyDescriptorPool(g->device, t->pool, &g->alloc);
-	if (t->layout)
-		vkDestroyPipelineLayout(g->device, t->layout, &g->alloc);
-	if (t->set_layout)
-		vkDestroyDescriptorSetLayout(g->device, t->set_layout, &g->alloc);
-	t->pipeline = VK_NULL_HANDLE;
-	t->pool = VK_NULL_HANDLE;
-	t->layout = VK_NULL_HANDLE;
-	t->set_layout = VK_NULL_HANDLE;
+	vkutil_pipeline_destroy(g, &t->pipeline);
+	vkutil_layouts_destroy(g, &t->pool, &t->layout, &t->set_layout);
 }
