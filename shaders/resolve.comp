@@ -8,7 +8,7 @@
 
 layout(local_size_x = PT_WORKGROUP_X, local_size_y = PT_WORKGROUP_Y) in;
 layout(set = 0, binding = B_FRAME, std140) uniform Frame { FrameUniforms u; };
-layout(set = 0, binding = B_RADIANCE, rgba32f) uniform readonly image2D radiance_in;
+layout(set = 0, binding = B_RESOLVE_IN, rgba32f) uniform readonly image2D radiance_in;
 layout(set = 0, binding = B_ACCUM, rgba32f) uniform image2D accum;
 layout(set = 0, binding = B_ACCUM_C, rgba32f) uniform image2D accum_c;
 layout(set = 0, binding = B_OUTPUT, rgba8) uniform writeonly image2D output_ldr;
@@ -52,7 +52,8 @@ void main()
 		imageStore(accum_c, p, c);
 		mean = (sum.rgb - c.rgb) / float(n + 1u);
 	}
-	imageStore(resolved, p, vec4(mean, 1.0));
+	if (pc.mode.y == 1u)
+		imageStore(resolved, p, vec4(mean, 1.0));
 	vec3 ldr = srgb_encode(aces(mean * exp2(u.params.x)));
 	imageStore(output_ldr, p, vec4(ldr, 1.0));
 }

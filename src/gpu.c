@@ -222,6 +222,13 @@ create_instance(struct gpu *g, bool validate, bool display)
 			  VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT;
 	mci.pfnUserCallback = on_debug_message;
 	mci.pUserData = g;
+	/* synchronization validation too: the memory plan aliases images, and
+	 * a missing barrier between two owners of the same memory is a hazard
+	 * only it reports */
+	static const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+	VkValidationFeaturesEXT vf = {VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT, &mci};
+	vf.enabledValidationFeatureCount = ARRAY_SIZE(enables);
+	vf.pEnabledValidationFeatures = enables;
 
 	VkInstanceCreateInfo ci = {VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
 	ci.pApplicationInfo = &app;
@@ -232,7 +239,7 @@ create_instance(struct gpu *g, bool validate, bool display)
 					"(Debian: vulkan-validationlayers)");
 		ci.enabledLayerCount = 1;
 		ci.ppEnabledLayerNames = layers;
-		ci.pNext = &mci; /* also covers vkCreateInstance itself */
+		ci.pNext = &vf; /* the messenger also covers vkCreateInstance itself */
 	}
 	/* only when presenting could use them: a driver that opens the DRM
 	 * primary node for VK_KHR_display may take DRM master from --present kms */
@@ -320,6 +327,13 @@ device_usable(VkPhysicalDevice p, uint32_t *family, struct optional_exts *opt, c
 	vkGetPhysicalDeviceFeatures2(p, &f2);
 	if (!rt.rayTracingPipeline || !as.accelerationStructure || !v12.bufferDeviceAddress) {
 		snprintf(why, cap, "ray tracing pipeline, acceleration structure or buffer device address feature missing");
+		return false;
+	}
+	/* the G-buffer's rg16 snorm and r16ui storage images, and its id image
+	 * declared without a format (r16ui or r32ui, one shader) */
+	if (!f2.features.shaderStorageImageExtendedFormats || !f2.features.shaderStorageImageReadWithoutFormat ||
+	    !f2.features.shaderStorageImageWriteWithoutFormat) {
+		snprintf(why, cap, "storage image extended formats or read/write without format missing");
 		return false;
 	}
 	VkQueueFamilyProperties q[16];
@@ -498,6 +512,9 @@ gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
 	VkPhysicalDeviceVulkan12Features v12 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_2_FEATURES, &as};
 	v12.bufferDeviceAddress = VK_TRUE;
 	VkPhysicalDeviceFeatures2 f2 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2, &v12};
+	f2.features.shaderStorageImageExtendedFormats = VK_TRUE;
+	f2.features.shaderStorageImageReadWithoutFormat = VK_TRUE;
+	f2.features.shaderStorageImageWriteWithoutFormat = VK_TRUE;
 
 	const char *exts[ARRAY_SIZE(required_exts) + 5];
 	uint32_t ne = 0;

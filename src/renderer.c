@@ -1,6 +1,7 @@
 /* renderer.c: the frame's passes and their shared resources (see renderer.h). */
 #include "renderer.h"
 
+#include "clock.h"
 #include "err.h"
 #include "shared.h"
 #include "sig.h"
@@ -8,6 +9,7 @@
 
 #include <cglm/cglm.h>
 #include <cglm/clipspace/persp_rh_zo.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -69,6 +71,8 @@ plan_create(struct renderer *r)
 	arena *a = &r->mem->permanent;
 	gpumem_init(&r->gm, g, a, 256);
 	r->gm.budget = r->o.device_budget;
+	/* the test hook and --view/--dump read the filter's images after the frame */
+	r->gm.no_sharing = r->o.svgf_test_input || r->o.svgf_readback;
 	TRY(geom_plan(&r->geo, &r->gm, a, r->scene, r->o.nee && r->features.emissive));
 	TRY(accel_plan(&r->ac, g, &r->gm, a, &r->geo, r->features.anything_moving, r->o.tlas_update));
 	TRY(pt_plan(&r->pt, g, &r->gm));
@@ -80,31 +84,58 @@ plan_create(struct renderer *r)
 				  taa_enabled(r)};
 	/* the test hook uploads radiance instead of tracing: its G-buffer is the raster's */
 	bool traced = r->o.gbuffer == GBUFFER_TRACE && !r->o.svgf_test_input;
-	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, r->o.width, r->o.height));
+	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, r->o.width, r->o.height,
+			 r->scene->instance_count));
 	TRY(svgf_plan(&r->sv, &r->gm, &so, r->o.width, r->o.height));
 	TRY(taa_plan(&r->taa, &r->gm, taa_enabled(r), r->o.width, r->o.height));
 	uint32_t w = r->o.width, h = r->o.height;
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 	TRY(gpumem_image(&r->gm, "radiance", GPUMEM_PASS_PT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h,
 			 st | (r->o.svgf_test_input ? VK_IMAGE_USAGE_TRANSFER_DST_BIT : 0), &r->radiance));
+	gpumem_why(&r->gm, r->radiance, "path tracer output: 1e5 and 1e6 fireflies (the hard cases) exceed half");
+	bool filtered = r->o.mode != SVGF_MODE_RAW;
+	r->resolve_in = filtered ? r->sv.remodulated : r->radiance;
+	if (taa_enabled(r)) {
+		/* TAA reads the remodulated image's 3x3 neighbourhood: its own output */
+		TRY(gpumem_image(&r->gm, "antialiased", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, st,
+				 &r->resolve_in));
+		gpumem_why(&r->gm, r->resolve_in, "radiance for resolve and readback, a: TAA's clip distance: fp32");
+		gpumem_use(&r->gm, r->resolve_in, GPUMEM_AT_TAA, GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT, false);
+	}
+	gpumem_use(&r->gm, r->radiance, GPUMEM_AT_TRACE,
+		   filtered ? GPUMEM_AT_TEMPORAL : GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT, false);
 	r->radiance_ind = r->radiance;
-	if (split_lighting(r))
+	if (split_lighting(r)) {
 		TRY(gpumem_image(&r->gm, "radiance indirect", GPUMEM_PASS_PT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, st,
 				 &r->radiance_ind));
-	TRY(gpumem_image(&r->gm, "resolved", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, st,
+		gpumem_use(&r->gm, r->radiance_ind, GPUMEM_AT_TRACE, GPUMEM_AT_TEMPORAL, false);
+	}
+	/* the linear result is for readback alone; the kiosk presents the rgba8 output */
+	uint32_t lw = r->o.no_readback ? 1 : w, lh = r->o.no_readback ? 1 : h;
+	TRY(gpumem_image(&r->gm, "resolved", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, lw, lh, st,
 			 &r->resolved));
 	TRY(gpumem_image(&r->gm, "output", GPUMEM_PASS_OUTPUT, VK_FORMAT_R8G8B8A8_UNORM, w, h, st, &r->output));
+	gpumem_why(&r->gm, r->resolved, "linear radiance for .pfm and references: fp32");
+	gpumem_why(&r->gm, r->output, "tonemapped sRGB, 8 bits a channel: what PNG and the display take");
+	gpumem_use(&r->gm, r->resolved, GPUMEM_AT_RESOLVE, GPUMEM_AT_OUTPUT, false);
+	gpumem_use(&r->gm, r->output, GPUMEM_AT_RESOLVE, GPUMEM_AT_OUTPUT, false);
 	/* accumulation only when asked: no resources for disabled passes */
 	uint32_t aw = r->o.accumulate ? w : 1, ah = r->o.accumulate ? h : 1;
 	TRY(gpumem_image(&r->gm, "accumulation sum", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, aw, ah, st,
 			 &r->accum));
+	gpumem_why(&r->gm, r->accum, "sums of up to 2^20 frames (Kahan): fp32 with its compensation");
 	TRY(gpumem_image(&r->gm, "accumulation compensation", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, aw,
 			 ah, st, &r->accum_c));
 	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
-	TRY(gpumem_buffer(&r->gm, "readback rgba8", GPUMEM_PASS_OUTPUT, (VkDeviceSize)w * h * 4,
-			  VK_BUFFER_USAGE_TRANSFER_DST_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT, &r->readback_ldr));
-	TRY(gpumem_buffer(&r->gm, "readback rgba32f", GPUMEM_PASS_OUTPUT, (VkDeviceSize)w * h * 16,
-			  VK_BUFFER_USAGE_TRANSFER_DST_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT, &r->readback_hdr));
+	r->readback_ldr = r->readback_hdr = UINT32_MAX;
+	if (!r->o.no_readback) {
+		TRY(gpumem_buffer(&r->gm, "readback rgba8", GPUMEM_PASS_OUTPUT, (VkDeviceSize)w * h * 4,
+				  VK_BUFFER_USAGE_TRANSFER_DST_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT,
+				  &r->readback_ldr));
+		TRY(gpumem_buffer(&r->gm, "readback rgba32f", GPUMEM_PASS_OUTPUT, (VkDeviceSize)w * h * 16,
+				  VK_BUFFER_USAGE_TRANSFER_DST_BIT, hv, VK_MEMORY_PROPERTY_HOST_CACHED_BIT,
+				  &r->readback_hdr));
+	}
 	r->present_copy = UINT32_MAX;
 	/* kms copy route: the CPU copies it into the scanout buffer; vk-display:
 	 * the GPU copies it into the swapchain image, so device-local */
@@ -199,7 +230,8 @@ upload_create(struct renderer *r)
 	accel_build_blas(&r->ac, r->g, &r->gm, &r->geo, cmd);
 	for (uint32_t i = 0; i < r->gm.count; i++) {
 		struct gpumem_res *res = gpumem_get(&r->gm, i);
-		if (res->is_image && res->format != VK_FORMAT_D32_SFLOAT) /* depth: the render pass's */
+		/* depth: the render pass's; shared images: gpumem_acquire's, every frame */
+		if (res->is_image && res->format != VK_FORMAT_D32_SFLOAT && !res->shared)
 			vkutil_image_barrier(cmd, res->image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL,
 					     VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
 					     VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
@@ -226,8 +258,11 @@ static const VkDescriptorType binding_types[B_COUNT] = {
 	[B_GB_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[B_LIGHTS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
 	[B_RADIANCE_IND] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[B_GB_DM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[B_GB_NI] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_GB_DEPTH] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_GB_NORMAL] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_RESOLVE_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_GB_ID] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_GB_GM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
 /* Slot f's set: what each binding points at. */
@@ -243,7 +278,9 @@ set_write(struct renderer *r, uint32_t f)
 		[B_RESOLVED] = r->resolved,       [B_STATS] = r->stats[f],
 		[B_GB_ALBEDO] = r->gb.albedo,     [B_GB_EMISSION] = r->gb.emission,
 		[B_LIGHTS] = r->geo.lights,       [B_RADIANCE_IND] = r->radiance_ind,
-		[B_GB_DM] = r->gb.dm[f],          [B_GB_NI] = r->gb.ni[f],
+		[B_GB_DEPTH] = r->gb.depth[f],    [B_GB_NORMAL] = r->gb.normal[f],
+		[B_GB_ID] = r->gb.id[f],          [B_GB_GM] = r->gb.gm,
+		[B_RESOLVE_IN] = r->resolve_in,
 	};
 	vkutil_set_write_res(r->g, &r->gm, r->sets[f], binding_types, B_COUNT, res_of, r->ac.tlas[f]);
 }
@@ -255,9 +292,18 @@ descriptors_create(struct renderer *r)
 	const VkShaderStageFlags stages = VK_SHADER_STAGE_RAYGEN_BIT_KHR | VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR |
 					  VK_SHADER_STAGE_MISS_BIT_KHR | VK_SHADER_STAGE_COMPUTE_BIT;
 	TRY(vkutil_set_layout_create(g, binding_types, B_COUNT, stages, &r->set_layout));
-	/* the resolve pass's push constants (pt.rgen has none) */
-	TRY(vkutil_pipeline_layout_create(g, r->set_layout, sizeof(struct ResolvePush), VK_SHADER_STAGE_COMPUTE_BIT,
-					  &r->layout));
+	/* push constants: the resolve pass's, then pt.rgen's tile (disjoint
+	 * ranges, so each stage pushes its own) */
+	const VkPushConstantRange pc[2] = {
+		{VK_SHADER_STAGE_COMPUTE_BIT, 0, sizeof(struct ResolvePush)},
+		{VK_SHADER_STAGE_RAYGEN_BIT_KHR, sizeof(struct ResolvePush), sizeof(struct TracePush)},
+	};
+	VkPipelineLayoutCreateInfo lci = {VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+	lci.setLayoutCount = 1;
+	lci.pSetLayouts = &r->set_layout;
+	lci.pushConstantRangeCount = ARRAY_SIZE(pc);
+	lci.pPushConstantRanges = pc;
+	VK_CHECK(vkCreatePipelineLayout(g->device, &lci, &g->alloc, &r->layout));
 	TRY(vkutil_pool_create(g, binding_types, B_COUNT, FRAME_LAG, &r->pool));
 	TRY(vkutil_sets_allocate(g, r->pool, r->set_layout, FRAME_LAG, r->sets));
 	for (uint32_t f = 0; f < FRAME_LAG; f++)
@@ -303,7 +349,7 @@ svgf_step_create(struct renderer *r)
 	TRY(gbuffer_create(&r->gb, r->g, &r->gm, &r->geo, r->uniforms, r->features.anything_moving));
 	const uint32_t radiance[SVGF_MAX_CHANNELS] = {r->radiance, r->radiance_ind};
 	TRY(svgf_create(&r->sv, r->g, &r->gm, &r->gb, radiance, r->uniforms));
-	return taa_create(&r->taa, r->g, &r->gm, &r->gb, r->sv.remodulated, r->radiance, r->uniforms);
+	return taa_create(&r->taa, r->g, &r->gm, &r->gb, r->sv.remodulated, r->resolve_in, r->uniforms);
 }
 
 static void
@@ -493,6 +539,113 @@ wait_slot(struct renderer *r, uint32_t slot)
 	return 0;
 }
 
+/* >>split: a heavy frame's trace goes to the GPU in tiles of at most
+ * RENDER_SUBMIT_S each, one submission a tile, waited for before the next:
+ * a stop request (sig.h) is seen between two, so it waits for one tile, not
+ * for a whole frame (SIGTERM within 2 s at any spp, bounces or size). What
+ * a pixel costs: the last frame's average (its trace timestamps), moved
+ * towards each tile's cost as the frame goes; before any frame, a bound on the segments
+ * (spp x (bounces + 1), x2 with NEE) at a slow device's rate. Pixels vary
+ * about the average and load on a shared machine stretches a tile, hence
+ * a sixteenth of the 2 s. */
+#define RENDER_SUBMIT_S 0.125
+#define RENDER_PRIOR_CPU_S 2e-6   /* per bounded segment: lavapipe on 2 shared cores measured 1.1e-6 */
+#define RENDER_MEASURE_MIN_PX 16
+#define RENDER_PRIOR_GPU_S 1e-8   /* any GPU with ray tracing pipelines is faster than 1e8 a second */
+
+/* FAUST_TEST_SUBMIT_S: another budget a submission (tests compare a frame
+ * traced in tiles with one traced at once) */
+static double
+submit_budget(void)
+{
+	const char *env = getenv("FAUST_TEST_SUBMIT_S");
+	double s = env ? strtod(env, NULL) : 0;
+	return s > 0 ? s : RENDER_SUBMIT_S;
+}
+
+static double
+seconds_per_pixel(const struct renderer *r)
+{
+	if (r->trace_s_per_px > 0)
+		return r->trace_s_per_px;
+	double segments = (double)r->o.spp * (r->o.bounces + 1.0) * (r->o.nee ? 2.0 : 1.0);
+	return segments * (r->g->props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? RENDER_PRIOR_CPU_S
+										: RENDER_PRIOR_GPU_S);
+}
+
+/* The tile of at most px pixels starting at pixel index `at` (row-major):
+ * whole rows where a row fits, else part of one row. */
+static void
+next_tile(const struct renderer *r, uint64_t at, uint64_t px, uint32_t tile[4])
+{
+	uint32_t w = r->o.width, h = r->o.height;
+	uint32_t y = (uint32_t)(at / w), x = (uint32_t)(at % w);
+	if (x == 0 && px >= w) {
+		uint64_t rows = px / w;
+		tile[0] = 0, tile[1] = y, tile[2] = w;
+		tile[3] = (uint32_t)(rows < h - y ? rows : h - y);
+	} else {
+		uint64_t n = px < w - x ? px : w - x;
+		tile[0] = x, tile[1] = y, tile[2] = (uint32_t)(n ? n : 1), tile[3] = 1;
+	}
+}
+
+/* Ends cmd, submits it and waits for it; begins it again. *s_per_px moves
+ * halfway (geometrically) to the tile's cost, one slow or fast tile being
+ * noise on a shared machine; tiles of a few pixels (the end of a row) say
+ * more about the submission's overhead and are left out. Returns
+ * FAUST_EXIT_STOPPED when a stop is asked. */
+static int
+submit_tile(struct renderer *r, uint32_t slot, VkCommandBuffer cmd, const uint32_t tile[4], double *s_per_px)
+{
+	struct gpu *g = r->g;
+	VK_CHECK(vkEndCommandBuffer(cmd));
+	VkSubmitInfo si = {VK_STRUCTURE_TYPE_SUBMIT_INFO};
+	si.commandBufferCount = 1;
+	si.pCommandBuffers = &cmd;
+	double t0 = clock_now_s();
+	VK_CHECK(vkQueueSubmit(g->queue, 1, &si, r->fences[slot]));
+	VK_CHECK(vkWaitForFences(g->device, 1, &r->fences[slot], VK_TRUE, UINT64_MAX));
+	VK_CHECK(vkResetFences(g->device, 1, &r->fences[slot]));
+	double px = (double)tile[2] * tile[3];
+	if (px >= RENDER_MEASURE_MIN_PX)
+		*s_per_px = sqrt(*s_per_px * ((clock_now_s() - t0) / px));
+	r->tiles_submitted++;
+	if (sig_stop())
+		return FAUST_EXIT_STOPPED;
+	VK_CHECK(vkResetCommandBuffer(cmd, 0));
+	VkCommandBufferBeginInfo bi = {VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+	bi.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+	VK_CHECK(vkBeginCommandBuffer(cmd, &bi));
+	return 0;
+}
+
+/* The trace of the whole image: one launch, or tiles each in its own
+ * submission (all but the last submitted here; the last stays in cmd). */
+static int
+record_trace(struct renderer *r, uint32_t slot, VkCommandBuffer cmd)
+{
+	uint64_t total = (uint64_t)r->o.width * r->o.height;
+	const double budget = submit_budget();
+	double s_per_px = seconds_per_pixel(r);
+	double budget_px = budget / s_per_px;
+	uint64_t px = budget_px >= (double)total ? total : budget_px < 1 ? 1 : (uint64_t)budget_px;
+	if (px < total) /* the GPU to ourselves: no earlier frame in the way of the timing */
+		for (uint32_t f = 0; f < FRAME_LAG; f++)
+			TRY(wait_slot(r, f));
+	for (uint64_t at = 0;;) {
+		uint32_t tile[4];
+		next_tile(r, at, px, tile);
+		pt_record(&r->pt, r->g, cmd, r->layout, r->sets[slot], tile[0], tile[1], tile[2], tile[3]);
+		at += (uint64_t)tile[2] * tile[3];
+		if (at >= total)
+			return 0;
+		TRY(submit_tile(r, slot, cmd, tile, &s_per_px));
+		double n = budget / s_per_px;
+		px = n >= (double)(total - at) ? total - at : n < 1 ? 1 : (uint64_t)n;
+	}
+}
+
 int
 renderer_frame(struct renderer *r, double t, double prev_t)
 {
@@ -501,6 +654,8 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 		return FAUST_EXIT_STOPPED;
 	uint32_t slot = (uint32_t)(r->frame % FRAME_LAG);
 	TRY(wait_slot(r, slot));
+	if (r->timing_ready && r->last_ms[RENDER_TIMER_TRACE] > 0) /* >>split: what a pixel costs */
+		r->trace_s_per_px = r->last_ms[RENDER_TIMER_TRACE] * 1e-3 / ((double)r->o.width * r->o.height);
 	arena_reset(&r->mem->frame);
 	write_uniforms(r, slot, t, prev_t);
 	memset(gpumem_get(&r->gm, r->stats[slot])->map, 0, 4 * sizeof(uint32_t));
@@ -515,19 +670,22 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	vkCmdResetQueryPool(cmd, r->queries, q0, TIMESTAMPS_PER_SLOT);
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, r->queries, q0);
 
+	gpumem_acquire(&r->gm, cmd, GPUMEM_STEP_TLAS);
 	accel_record_tlas(&r->ac, g, &r->gm, &r->geo, slot, t, cmd);
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR, r->queries,
 			    q0 + 1 + RENDER_TIMER_TLAS);
 
+	gpumem_acquire(&r->gm, cmd, GPUMEM_STEP_GBUFFER);
 	gbuffer_record(&r->gb, cmd, slot, r->scene); /* >>SVGF */
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_ALL_GRAPHICS_BIT, r->queries, q0 + 1 + RENDER_TIMER_GBUFFER);
 
 	/* the previous frame's resolve may still read the radiance image */
 	pass_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR);
+	gpumem_acquire(&r->gm, cmd, GPUMEM_STEP_TRACE);
 	if (r->sv.test_map)
 		svgf_record_test_upload(&r->sv, &r->gm, cmd, r->radiance);
 	else
-		pt_record(&r->pt, g, cmd, r->layout, r->sets[slot], r->o.width, r->o.height);
+		TRY(record_trace(r, slot, cmd));
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR, r->queries,
 			    q0 + 1 + RENDER_TIMER_TRACE);
 
@@ -537,12 +695,14 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 						  q0 + 1 + RENDER_TIMER_ATROUS, q0 + 1 + RENDER_TIMER_REMODULATE};
 	svgf_record(&r->sv, cmd, slot, r->queries, sv_ts);
 	if (r->taa.enabled) {
+		gpumem_acquire(&r->gm, cmd, GPUMEM_STEP_TAA);
 		pass_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 		taa_record(&r->taa, cmd, slot);
 	}
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, r->queries, q0 + 1 + RENDER_TIMER_TAA);
+	gpumem_acquire(&r->gm, cmd, GPUMEM_STEP_RESOLVE);
 	pass_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
-	const struct ResolvePush push = {{r->o.accumulate ? 1u : 0u, 0, 0, 0}};
+	const struct ResolvePush push = {{r->o.accumulate ? 1u : 0u, r->o.no_readback ? 0u : 1u, 0, 0}};
 	vkutil_dispatch(cmd, r->resolve_pipeline, r->layout, r->sets[slot], &push, sizeof(push), r->o.width,
 			r->o.height);
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, r->queries, q0 + 1 + RENDER_TIMER_RESOLVE);
@@ -574,6 +734,8 @@ copy_image(VkCommandBuffer cmd, struct gpumem_res *img, struct gpumem_res *buf)
 static int
 read_images(struct renderer *r, uint32_t ldr_image, uint32_t hdr_image)
 {
+	if (r->o.no_readback)
+		return err_fail(FAUST_EXIT_USAGE, "renderer: this plan has no readback buffers (render_options.no_readback)");
 	for (uint32_t f = 0; f < FRAME_LAG; f++)
 		TRY(wait_slot(r, f));
 	VkCommandBuffer cmd;
@@ -600,7 +762,7 @@ renderer_read(struct renderer *r, const uint8_t **ldr, const float **hdr)
 int
 renderer_read_radiance(struct renderer *r, const float **hdr)
 {
-	TRY(read_images(r, UINT32_MAX, r->radiance));
+	TRY(read_images(r, UINT32_MAX, r->resolve_in));
 	*hdr = gpumem_get(&r->gm, r->readback_hdr)->map;
 	return 0;
 }

@@ -46,6 +46,7 @@ struct render_options {
 	bool svgf_readback;     /* --view/--dump: host readback of the SVGF buffers (svgf.h) */
 	uint32_t svgf_snap_iteration; /* --view iteration:K: the a-trous iteration kept */
 	bool split_lighting;    /* --split-lighting: filter direct and indirect apart (temporal, svgf; raw ignores it) */
+	bool no_readback;       /* run, bench: no readback buffers and no linear resolved image (renderer_read fails) */
 	/* >>antialiasing (camera.glsl, taa.h) */
 	uint32_t pixel_filter;  /* PIXEL_FILTER_* (shared.h); 0 = box */
 	uint32_t taa;           /* enum taa_setting; 0 = auto: on in temporal and svgf modes */
@@ -87,6 +88,7 @@ struct renderer {
 	/* images and buffers (gpumem ids) */
 	uint32_t radiance, accum, accum_c, resolved, output;
 	uint32_t radiance_ind;    /* --split-lighting's indirect channel; unsplit: radiance (bound, never written) */
+	uint32_t resolve_in;      /* what resolve reads: radiance (raw), the remodulated ping (SVGF modes) */
 	uint32_t readback_ldr, readback_hdr;
 	uint32_t present_copy;    /* display-sized XRGB8888 words; UINT32_MAX when not presenting */
 	uint32_t uniforms[FRAME_LAG];
@@ -109,6 +111,8 @@ struct renderer {
 	double last_ms[RENDER_TIMER_COUNT]; /* GPU ms of the last completed frame */
 	uint64_t last_rays;       /* rays the last completed frame traced (count_rays) */
 	bool timing_ready;        /* last_ms/last_rays hold a completed frame */
+	double trace_s_per_px;    /* what a pixel's trace costs (renderer.c, >>split); 0: not measured yet */
+	uint64_t tiles_submitted; /* trace tiles submitted on their own (heavy frames) */
 };
 
 /* Walks init_steps[]; on a failure undoes every step made so far, the
@@ -119,13 +123,16 @@ int renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const st
 		    const struct render_options *o);
 /* Records and submits frame r->frame at time t; waits for the slot first.
  * Returns FAUST_EXIT_STOPPED, submitting nothing, once a stop was
- * requested (sig.h): every command's frame loop stops there. */
+ * requested (sig.h): every command's frame loop stops there. A heavy
+ * frame's trace is split into submissions of about 0.25 s each and a stop
+ * is seen between them too (the frame is then dropped). */
 int renderer_frame(struct renderer *r, double t, double prev_t);
 /* Waits for all frames, copies the output to host memory: rgba8 (w*h*4)
  * and/or linear rgba32f (w*h*4 floats). Either may be NULL. */
 int renderer_read(struct renderer *r, const uint8_t **ldr, const float **hdr);
-/* The path tracer's own output of the last frame (rgba32f), before any
- * accumulation or filtering: tests and references sum it on the host. */
+/* The last frame's radiance before accumulation (rgba32f): raw, the path
+ * tracer's own output; SVGF modes, the remodulated filter output. Tests
+ * and references sum it on the host. */
 int renderer_read_radiance(struct renderer *r, const float **hdr);
 void renderer_destroy(struct renderer *r);
 /* memreport: the plan step alone. Declares every resource (buffers and

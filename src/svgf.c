@@ -9,6 +9,11 @@
 
 _Static_assert(SVGF_STEP_COUNT == SVGF_STEP_ATROUS0 + SV_MAX_ITERATIONS, "one set per a-trous iteration");
 
+/* Colour and variance through the filter: the hard cases (test_svgf_hard)
+ * feed 1e5 and 1e6 fireflies, above half's 65504, and check EMAs and the
+ * a-trous step against fp32 references to 1e-5, below half's 4.9e-4. */
+#define SVGF_WHY_FP32 "colour + variance: 1e6 fireflies and 1e-5 exactness of the hard cases need fp32"
+
 /* Channel c's images; names carry " indirect" for channel 1, so the
  * unsplit plan's names are unchanged. */
 static int
@@ -17,19 +22,40 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	struct svgf_channel *ch = &s->ch[c];
 	const char *suffix = c == SVGF_CHANNEL_INDIRECT ? " indirect" : "";
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-	const VkFormat f32 = VK_FORMAT_R32G32B32A32_SFLOAT; /* 1e5 and 1e6 fireflies exceed fp16 */
+	const VkFormat f32 = VK_FORMAT_R32G32B32A32_SFLOAT;
 	uint32_t w = s->width, h = s->height;
 	char name[GPUMEM_NAME_MAX];
+	/* one colour history: the temporal pass reads it (at reprojected
+	 * pixels) before anything of this frame writes it (the a-trous
+	 * iteration history_tap, or a copy of the temporal output) */
+	snprintf(name, sizeof(name), "colour history%s", suffix);
+	TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+			 &ch->hist[0]));
+	gpumem_why(m, ch->hist[0], SVGF_WHY_FP32);
+	ch->hist[1] = ch->hist[0];
+	/* moments: the temporal pass reads the previous frame's while it writes this one's */
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
-		snprintf(name, sizeof(name), "colour history [%u]%s", f, suffix);
-		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st, &ch->hist[f]));
 		snprintf(name, sizeof(name), "moments history [%u]%s", f, suffix);
 		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st, &ch->mom[f]));
+		gpumem_why(m, ch->mom[f], "mean and variance about it at luminance 1e4 with variance 1, fractional history length: fp32");
 	}
 	snprintf(name, sizeof(name), "SVGF ping%s", suffix);
 	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[0]));
+	gpumem_why(m, ch->ping[0], SVGF_WHY_FP32);
 	snprintf(name, sizeof(name), "SVGF pong%s", suffix);
 	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[1]));
+	gpumem_why(m, ch->ping[1], SVGF_WHY_FP32);
+	/* temporal writes ping[1]; the variance pass ping[0]; a-trous k
+	 * ping[(k+1)%2]; remodulate reads the last one */
+	bool svgf = s->o.mode == SVGF_MODE_SVGF;
+	uint32_t fin = svgf ? s->o.iterations % 2 : 1;
+	ch->final_ping = ch->ping[fin];
+	uint32_t wr[2] = {svgf ? GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS : 0,
+			  GPUMEM_AT_TEMPORAL | (svgf ? GPUMEM_AT_ATROUS : 0)};
+	uint32_t rd[2] = {svgf ? GPUMEM_AT_ATROUS : 0, svgf ? GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS : 0};
+	rd[fin] |= GPUMEM_AT_REMODULATE;
+	for (uint32_t k = 0; k < 2; k++)
+		gpumem_use(m, ch->ping[k], wr[k], rd[k], false);
 	if (s->o.readback) {
 		snprintf(name, sizeof(name), "SVGF input copy%s", suffix);
 		TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
@@ -66,6 +92,14 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 	const VkFormat f32 = VK_FORMAT_R32G32B32A32_SFLOAT;
 	TRY(gpumem_image(m, "SVGF geometry", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->geo));
+	gpumem_why(m, s->geo, "decoded normal + depth for one load a tap: fp32 normals match the CPU reference's to 1e-5");
+	gpumem_use(m, s->geo, GPUMEM_AT_TEMPORAL, GPUMEM_AT_ATROUS, false);
+	/* its own image, not the path tracer's: the radiance is dead after the
+	 * temporal pass, and the plan gives its memory to whatever fits there */
+	TRY(gpumem_image(m, "remodulated", GPUMEM_PASS_OUTPUT, f32, w, h, st, &s->remodulated));
+	gpumem_why(m, s->remodulated, "radiance (emitters up to 65504 and more) for resolve and readback: fp32");
+	gpumem_use(m, s->remodulated, GPUMEM_AT_REMODULATE, o->taa ? GPUMEM_AT_TAA : GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT,
+		   false);
 	if (!o->test_input && !o->readback)
 		return 0;
 	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
@@ -83,8 +117,10 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 
 static const VkDescriptorType binding_types[SV_B_COUNT] = {
 	[SV_B_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,     [SV_B_RADIANCE] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[SV_B_GB_DM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,      [SV_B_GB_NI] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[SV_B_GB_DM_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, [SV_B_GB_NI_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_GB_DEPTH] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,      [SV_B_GB_NORMAL] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_GB_DEPTH_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, [SV_B_GB_NORMAL_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_GB_ID] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_GB_ID_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_GB_GM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_HIST_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,  [SV_B_HIST_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_MOM_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,   [SV_B_MOM_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
@@ -94,7 +130,7 @@ static const VkDescriptorType binding_types[SV_B_COUNT] = {
 
 /* What each step of a channel reads as SV_B_IN and writes as SV_B_OUT. */
 static void
-step_io(const struct svgf_channel *ch, uint32_t step, uint32_t *in, uint32_t *out)
+step_io(const struct svgf_channel *ch, uint32_t remodulated, uint32_t step, uint32_t *in, uint32_t *out)
 {
 	if (step == SVGF_STEP_TEMPORAL) {
 		*in = ch->ping[0];
@@ -103,8 +139,8 @@ step_io(const struct svgf_channel *ch, uint32_t step, uint32_t *in, uint32_t *ou
 		*in = ch->ping[1];
 		*out = ch->ping[0];
 	} else if (step == SVGF_STEP_REMODULATE) {
-		*in = ch->final_ping; /* out: where it writes with SV_FLAG_TO_OUT (o.taa) */
-		*out = ch->final_ping == ch->ping[0] ? ch->ping[1] : ch->ping[0];
+		*in = ch->final_ping;
+		*out = remodulated;
 	} else {
 		uint32_t k = step - SVGF_STEP_ATROUS0;
 		*in = ch->ping[k % 2];
@@ -124,11 +160,13 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 		uint32_t p = (f + 1) % FRAME_LAG; /* the previous frame's slot */
 		for (uint32_t step = 0; step < SVGF_STEP_COUNT; step++) {
 			uint32_t in, out;
-			step_io(ch, step, &in, &out);
+			step_io(ch, s->remodulated, step, &in, &out);
 			const uint32_t res_of[SV_B_COUNT] = {
 				[SV_B_FRAME] = uniforms[f],     [SV_B_RADIANCE] = ch->radiance,
-				[SV_B_GB_DM] = gb->dm[f],       [SV_B_GB_NI] = gb->ni[f],
-				[SV_B_GB_DM_PREV] = gb->dm[p],  [SV_B_GB_NI_PREV] = gb->ni[p],
+				[SV_B_GB_DEPTH] = gb->depth[f], [SV_B_GB_NORMAL] = gb->normal[f],
+				[SV_B_GB_DEPTH_PREV] = gb->depth[p], [SV_B_GB_NORMAL_PREV] = gb->normal[p],
+				[SV_B_GB_ID] = gb->id[f],       [SV_B_GB_ID_PREV] = gb->id[p],
+				[SV_B_GB_GM] = gb->gm,
 				[SV_B_HIST_PREV] = ch->hist[p], [SV_B_HIST_CUR] = ch->hist[f],
 				[SV_B_MOM_PREV] = ch->mom[p],   [SV_B_MOM_CUR] = ch->mom[f],
 				[SV_B_IN] = in,                 [SV_B_OUT] = out,
@@ -162,19 +200,8 @@ svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffe
 {
 	if (s->o.mode == SVGF_MODE_RAW)
 		return 0;
-	/* every channel's final image first: channel 0's sets bind channel 1's (SV_B_IN2) */
-	for (uint32_t c = 0; c < s->channels; c++) {
-		struct svgf_channel *ch = &s->ch[c];
-		/* temporal writes ping[1]; the variance pass ping[0]; a-trous k ping[(k+1)%2] */
-		if (s->o.mode == SVGF_MODE_TEMPORAL)
-			ch->final_ping = ch->ping[1];
-		else
-			ch->final_ping = ch->ping[s->o.iterations % 2];
-		ch->radiance = radiance[c];
-	}
-	uint32_t in, out;
-	step_io(&s->ch[0], SVGF_STEP_REMODULATE, &in, &out);
-	s->remodulated = s->o.taa ? out : radiance[0];
+	for (uint32_t c = 0; c < s->channels; c++)
+		s->ch[c].radiance = radiance[c];
 	if (s->o.test_input)
 		s->test_map = gpumem_get(m, s->test_staging)->map;
 	s->gm = m;
@@ -220,7 +247,8 @@ dispatch(struct svgf *s, VkCommandBuffer cmd, VkPipeline pipe, VkDescriptorSet s
 	vkutil_dispatch(cmd, pipe, s->layout, set, p, sizeof(*p), s->width, s->height);
 }
 
-/* readback: copies image src to dst between compute passes */
+/* copies image src to dst between compute passes (readback snapshots, the
+ * history from the temporal output) */
 static void
 snapshot(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t src, uint32_t dst)
 {
@@ -252,26 +280,34 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	uint32_t n = s->channels;
 	for (uint32_t c = 0; s->o.readback && c < n; c++)
 		snapshot(s, s->gm, cmd, ch[c].radiance, ch[c].snap_in);
+	gpumem_acquire(s->gm, cmd, GPUMEM_STEP_TEMPORAL);
 	/* each pass once per channel, channels between one pair of barriers
 	 * (they share only the read-only G-buffer; channel 0 writes SV_B_GEO).
 	 * p.z, p.w: sigma_z, sigma_l; q.z: sigma_n's bits (the shader squares
 	 * 7 times for the paper's 128, else calls pow) */
 	struct SvgfPush p = {{s->o.color_alpha, s->o.moments_alpha, s->o.sigma_z, s->o.sigma_l}, {0, 0, 0, 0}};
 	memcpy(&p.q[2], &s->o.sigma_n, sizeof(float));
-	uint32_t temporal_flags = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) |
-				  (!svgf || s->o.history_tap == 0 ? SV_FLAG_WRITE_HIST : 0);
+	uint32_t temporal_flags = s->filtered > 0 ? SV_FLAG_HISTORY : 0;
 	for (uint32_t c = 0; c < n; c++) {
 		p.q[0] = temporal_flags | (c > 0 ? SV_FLAG_NO_GEO : 0);
 		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p);
 	}
+	/* history from the unfiltered colour: the temporal output, copied
+	 * once the pass that reads the history is done with it */
+	if (!svgf || s->o.history_tap == 0)
+		for (uint32_t c = 0; c < n; c++)
+			snapshot(s, s->gm, cmd, ch[c].ping[1], ch[c].hist[0]);
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_TEMPORAL]);
 	if (svgf) {
+		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_VARIANCE);
 		compute_barrier(cmd);
 		p.q[0] = 0;
 		for (uint32_t c = 0; c < n; c++)
 			dispatch(s, cmd, s->variance, ch[c].sets[slot][SVGF_STEP_VARIANCE], &p);
 	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_VARIANCE]);
+	if (svgf)
+		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_ATROUS);
 	for (uint32_t k = 0; svgf && k < s->o.iterations; k++) {
 		compute_barrier(cmd);
 		p.q[0] = k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0;
@@ -282,9 +318,9 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 			snapshot(s, s->gm, cmd, ch[0].ping[(k + 1) % 2], s->snap_iter);
 	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_ATROUS]);
+	gpumem_acquire(s->gm, cmd, GPUMEM_STEP_REMODULATE);
 	compute_barrier(cmd);
-	p.q[0] = (s->o.test_input ? 0 : SV_FLAG_REMODULATE) | (n > 1 ? SV_FLAG_SPLIT : 0) |
-		 (s->o.taa ? SV_FLAG_TO_OUT : 0);
+	p.q[0] = (s->o.test_input ? 0 : SV_FLAG_REMODULATE) | (n > 1 ? SV_FLAG_SPLIT : 0);
 	p.q[1] = 0;
 	dispatch(s, cmd, s->remodulate, ch[0].sets[slot][SVGF_STEP_REMODULATE], &p);
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_REMODULATE]);
