@@ -57,8 +57,8 @@ assert t["peak_bytes"] <= t["block_bytes"] < t["used_bytes"], t
 assert res["G-buffer normal [0]"]["format"] == "R16G16_SNORM" and res["G-buffer normal [0]"]["format_why"]
 assert res["radiance"]["last_step"] == "temporal"
 ' "$T/svgf.json"
-check text_shows_sharing sh -c "'$FAUST' memreport --size 320x240 --mode svgf | grep -q '^  plan peak' &&
-	'$FAUST' memreport --size 320x240 --mode svgf | grep -Eq 'remodulated .*remodulate[.][.](taa|output) +#'"
+check text_shows_sharing sh -c "'$F' memreport --size 320x240 --mode svgf | grep -q '^  plan peak' &&
+	'$F' memreport --size 320x240 --mode svgf | grep -Eq 'remodulated .*remodulate[.][.](taa|output) +#'"
 
 # over the budget: OVER on stdout, the message on stderr, exit 5
 "$F" memreport --size 320x240 --budget-mib 1 >"$T/over" 2>"$T/err"; rc=$?
