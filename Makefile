@@ -7,7 +7,7 @@
 #   make board-test the virtual-board (QEMU) tests alone
 #   make bench      performance figures (never part of test)
 #   make run        render the showcase through SVGF to faust.png
-#   make lint       cppcheck, clang-tidy, gcc -fanalyzer
+#   make lint       the layer rule (make layers), cppcheck, clang-tidy, gcc -fanalyzer
 #   make fuzz       libFuzzer targets (clang)
 #   make fuzz-long  each fuzz target for 10^6 executions
 #   make install    PREFIX=/usr/local DESTDIR= (make uninstall: the same files removed)
@@ -61,7 +61,7 @@ GPU_SRCS  := $(sort $(wildcard tests/gpu/test_*.c))
 TEST_BINS := $(UNIT_SRCS:tests/unit/%.c=$(O)/tests/%) $(GPU_SRCS:tests/gpu/%.c=$(O)/tests/%)
 TEST_SUPPORT := $(O)/obj/tests_support.o $(O)/obj/tests_svgf_ref.o
 
-.PHONY: fuzz-long lint-tools all deps-test debug asan test unit-test board-test bench run lint fuzz install uninstall deb deb-test clean help deps shaders docs man
+.PHONY: fuzz-long lint-tools all deps-test debug asan test unit-test board-test bench run layers lint fuzz install uninstall deb deb-test clean help deps shaders docs man
 all: $(O)/faust $(O)/faust.1
 
 help:
@@ -130,18 +130,18 @@ $(SHO)/shaders_all.h: $(SHADER_HDRS) Makefile
 
 shaders: $(SHO)/shaders_all.h
 
-# >>tests
-$(O)/obj/tests_%.o: tests/%.c tests/%.h
+# >>tests (-MMD: a test, or the support code, is rebuilt when a src/ header it includes changes)
+$(O)/obj/tests_%.o: tests/%.c tests/%.h | $(SHO)/shaders_all.h
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) -Itests $(ALL_CFLAGS) -Wno-missing-prototypes -c -o $@ $<
+	$(CC) $(CPPFLAGS) -Itests $(ALL_CFLAGS) -Wno-missing-prototypes -MMD -MP -c -o $@ $<
 
 $(O)/tests/%: tests/unit/%.c $(LIB_OBJS) $(TEST_SUPPORT)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) -Itests $(ALL_CFLAGS) -Wno-missing-prototypes $(LDFLAGS) -o $@ $< $(LIB_OBJS) $(TEST_SUPPORT) $(LIBS)
+	$(CC) $(CPPFLAGS) -Itests $(ALL_CFLAGS) -Wno-missing-prototypes -MMD -MP $(LDFLAGS) -o $@ $< $(LIB_OBJS) $(TEST_SUPPORT) $(LIBS)
 
 $(O)/tests/%: tests/gpu/%.c $(LIB_OBJS) $(TEST_SUPPORT)
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) -Itests $(ALL_CFLAGS) -Wno-missing-prototypes $(LDFLAGS) -o $@ $< $(LIB_OBJS) $(TEST_SUPPORT) $(LIBS)
+	$(CC) $(CPPFLAGS) -Itests $(ALL_CFLAGS) -Wno-missing-prototypes -MMD -MP $(LDFLAGS) -o $@ $< $(LIB_OBJS) $(TEST_SUPPORT) $(LIBS)
 
 test: deps-test
 	$(MAKE) lint
@@ -183,10 +183,14 @@ run: deps
 # cppcheck 2.10 reads arrays passed as outputs (memcpy(dst, ...), vec3 out
 # parameters) as uninitialised reads: uninitvar is left to -fanalyzer and
 # clang-analyzer, which track them correctly.
+# >>layers: what may include what (tools/check-layers, README "Layers")
+layers:
+	tools/check-layers src
+
 CPPCHECK   ?= cppcheck
 CLANG_TIDY ?= clang-tidy
 LINT_TOOLS  = $(CPPCHECK) clang $(CLANG_TIDY) gcc
-lint: $(SHO)/shaders_all.h build/version.h lint-tools
+lint: layers $(SHO)/shaders_all.h build/version.h lint-tools
 	$(CPPCHECK) --quiet --error-exitcode=1 --std=c11 --enable=warning,performance,portability \
 	  --inline-suppr --suppress=missingIncludeSystem --suppress=uninitvar --suppress=arrayIndexThenCheck -Isrc -Ishaders -I$(SHO) src
 	clang $(CSTD) $(WARN) $(CPPFLAGS) -fsyntax-only $(SRCS)
@@ -243,4 +247,5 @@ clean:
 	rm -rf build faust.png
 
 -include $(OBJS:.o=.d)
+-include $(TEST_SUPPORT:.o=.d) $(TEST_BINS:=.d)
 -include $(wildcard $(SHO)/*.d)

@@ -13,7 +13,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-
 #define TIMESTAMPS_PER_SLOT (RENDER_TIMER_COUNT + 1)
 
 const char *
@@ -346,10 +345,7 @@ descriptors_create(struct renderer *r)
 static void
 descriptors_destroy(struct renderer *r)
 {
-	struct gpu *g = r->g;
-	vkDestroyDescriptorPool(g->device, r->pool, &g->alloc);
-	vkDestroyPipelineLayout(g->device, r->layout, &g->alloc);
-	vkDestroyDescriptorSetLayout(g->device, r->set_layout, &g->alloc);
+	vkutil_layouts_destroy(r->g, &r->pool, &r->layout, &r->set_layout);
 }
 
 /* >>pipelines, specialized on the scene's features */
@@ -376,7 +372,7 @@ pipelines_create(struct renderer *r)
 static void
 pipelines_destroy(struct renderer *r)
 {
-	vkDestroyPipeline(r->g->device, r->resolve_pipeline, &r->g->alloc);
+	vkutil_pipeline_destroy(r->g, &r->resolve_pipeline);
 	pt_destroy(&r->pt, r->g);
 }
 
@@ -431,9 +427,10 @@ test_fail_init(uint32_t i)
 			init_steps[i].name, env);
 }
 
-int
-renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
-		const struct render_options *o)
+/* What renderer_create and renderer_plan_only start from. */
+static void
+fields_init(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
+	    const struct render_options *o)
 {
 	memset(r, 0, sizeof(*r));
 	r->g = g;
@@ -441,6 +438,13 @@ renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct
 	r->scene = s;
 	r->o = *o;
 	scene_features_of(s, &r->features);
+}
+
+int
+renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
+		const struct render_options *o)
+{
+	fields_init(r, g, mem, s, o);
 	/* what would render nothing, or NaN, is refused before anything exists */
 	TRY(scene_check_fov(s, o->height));
 	TRY(scene_check_motion(s, o->time_end));
@@ -474,12 +478,7 @@ int
 renderer_plan_only(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
 		   const struct render_options *o)
 {
-	memset(r, 0, sizeof(*r));
-	r->g = g;
-	r->mem = mem;
-	r->scene = s;
-	r->o = *o;
-	scene_features_of(s, &r->features);
+	fields_init(r, g, mem, s, o);
 	int st = plan_create(r);
 	if (st != 0) {
 		plan_destroy(r); /* gpumem_finish takes a partial plan */
