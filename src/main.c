@@ -274,6 +274,33 @@ open_display(struct present *p, struct mem *m, struct gpu *g, const struct prese
 	}
 }
 
+/* run's stats line, every --stats-every seconds, and the same to systemd */
+static void
+print_stats(const struct renderer *r, const struct present *p, uint64_t f, uint64_t frames, double el)
+{
+	fprintf(stderr, "faust: %llu frames, %.1f fps, %.1f ms/frame (GPU trace %.1f ms), %llu presented%s\n",
+		(unsigned long long)f, frames / el, 1000.0 * el / frames, r->last_ms[RENDER_TIMER_TRACE],
+		(unsigned long long)p->frames, p->display_lost ? ", display lost" : "");
+	notify_status("%.1f fps, %llu frames presented%s", frames / el, (unsigned long long)p->frames,
+		      p->display_lost ? ", display lost" : "");
+}
+
+/* --hold: keep the last frame on screen until a stop signal (or SIGHUP) */
+static int
+hold_frame(struct present *p, uint64_t f)
+{
+	int st = 0;
+	if (p->kms)
+		st = kms_wait(p->kms); /* the board test takes its screendump now */
+	fprintf(stderr, "faust: holding frame %llu on screen\n", (unsigned long long)f);
+	while (!sig_stop() && st == 0) {
+		sig_sleep(1.0);
+		if (sig_take_hup())
+			st = reload_requested();
+	}
+	return st;
+}
+
 static int
 cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 {
@@ -339,13 +366,7 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 			sleep_until(start + (double)f / c->fps_cap);
 		double now = clock_now_s();
 		if (now - last_stats >= c->stats_every_s) {
-			double el = now - last_stats;
-			fprintf(stderr, "faust: %llu frames, %.1f fps, %.1f ms/frame (GPU trace %.1f ms), %llu presented%s\n",
-				(unsigned long long)f, stats_frames / el, 1000.0 * el / stats_frames,
-				r.last_ms[RENDER_TIMER_TRACE], (unsigned long long)p.frames,
-				p.display_lost ? ", display lost" : "");
-			notify_status("%.1f fps, %llu frames presented%s", stats_frames / el, (unsigned long long)p.frames,
-				      p.display_lost ? ", display lost" : "");
+			print_stats(&r, &p, f, stats_frames, now - last_stats);
 			last_stats = now;
 			stats_frames = 0;
 		}
@@ -357,17 +378,8 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 		if (st == 0 && !soak_report(&soak_start, &soak_end, f))
 			st = FAUST_EXIT_FAIL;
 	}
-	if (st == 0 && c->hold) {
-		/* the board test takes its screendump now */
-		if (p.kms)
-			st = kms_wait(p.kms);
-		fprintf(stderr, "faust: holding frame %llu on screen\n", (unsigned long long)f);
-		while (!sig_stop() && st == 0) {
-			sig_sleep(1.0);
-			if (sig_take_hup())
-				st = reload_requested();
-		}
-	}
+	if (st == 0 && c->hold)
+		st = hold_frame(&p, f);
 	if (st == FAUST_EXIT_STOPPED)
 		st = 0; /* a signal is how a kiosk stops */
 	if (st != RUN_RELOAD)

@@ -275,14 +275,10 @@ print_budget(FILE *out, VkDeviceSize total, VkDeviceSize budget)
 			(unsigned long long)(budget - total), (double)(budget - total) / MIB);
 }
 
-void
-memreport_print(FILE *out, const struct memreport *rep)
+/* memreport_print: memory types and heaps */
+static void
+print_types(FILE *out, const struct memreport *rep)
 {
-	fprintf(out, "memory report: scene %s, %ux%u, %s, device %s\n", rep->scene, rep->width, rep->height,
-		strcmp(rep->source, "plan") == 0 ? "plan (no device memory allocated)"
-						 : "allocated (measured after rendering)",
-		rep->device);
-
 	fprintf(out, "\ndevice memory by type (one block per type)\n");
 	fprintf(out, "  %-4s %-4s %-52s %6s %9s %12s %12s %12s %10s %10s %12s\n", "type", "heap", "flags", "blocks",
 		"resources", "block B", "sum B", "peak B", "lost B", "smallest", "largest");
@@ -308,7 +304,12 @@ memreport_print(FILE *out, const struct memreport *rep)
 		else
 			fprintf(out, ", no budget reported (no VK_EXT_memory_budget)\n");
 	}
+}
 
+/* memreport_print: the resource table, by pass */
+static void
+print_resources(FILE *out, const struct memreport *rep)
+{
 	fprintf(out, "\nresources (life: the steps of a frame it holds data in, or frames: across frames; "
 		     "shares: the resources at the same bytes)\n");
 	fprintf(out, "  %3s %-32s %-24s %-22s %11s %12s %12s %4s %-22s %-14s %s\n", "#", "name", "pass", "format",
@@ -333,9 +334,14 @@ memreport_print(FILE *out, const struct memreport *rep)
 				life_text(life, sizeof(life), r), shares, r->why ? r->why : "-");
 		}
 	}
+}
 
-	fprintf(out, "\nby pass\n");
+/* memreport_print: bytes by pass, the totals and the per-pixel scaling */
+static void
+print_totals(FILE *out, const struct memreport *rep)
+{
 	const struct memreport_total *t = &rep->total;
+	fprintf(out, "\nby pass\n");
 	for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++) {
 		if (!t->pass_count[p])
 			continue;
@@ -364,7 +370,12 @@ memreport_print(FILE *out, const struct memreport *rep)
 			if (sc->pass_per_pixel[p] != 0.0)
 				fprintf(out, "    %-22s %10.2f B/px\n", gpumem_pass_name(p), sc->pass_per_pixel[p]);
 	}
+}
 
+/* memreport_print: the host reservation and its parts */
+static void
+print_host(FILE *out, const struct memreport *rep)
+{
 	fprintf(out, "\nhost memory (one reservation of %.2f MiB, --arena-mib)\n", (double)rep->reservation / MIB);
 	fprintf(out, "  permanent arena        capacity %12zu B, used %12zu B (%.2f MiB)\n", rep->permanent_cap,
 		rep->permanent_used, (double)rep->permanent_used / MIB);
@@ -376,8 +387,22 @@ memreport_print(FILE *out, const struct memreport *rep)
 	for (uint32_t s = 0; s < HEAP_SCOPES; s++)
 		fprintf(out, "    %-18s %12zu %12zu %10llu\n", memreport_scope_name(s), d->scope_current[s],
 			d->scope_peak[s], (unsigned long long)d->scope_allocs[s]);
+}
+
+void
+memreport_print(FILE *out, const struct memreport *rep)
+{
+	fprintf(out, "memory report: scene %s, %ux%u, %s, device %s\n", rep->scene, rep->width, rep->height,
+		strcmp(rep->source, "plan") == 0 ? "plan (no device memory allocated)"
+						 : "allocated (measured after rendering)",
+		rep->device);
+
+	print_types(out, rep);
+	print_resources(out, rep);
+	print_totals(out, rep);
+	print_host(out, rep);
 	fprintf(out, "\n");
-	print_budget(out, t->blocks, rep->budget);
+	print_budget(out, rep->total.blocks, rep->budget);
 }
 
 /* Index of the largest (by pixels) total that fits; -1 if none does. */
