@@ -21,8 +21,8 @@ fmax_(float a, float b)
 	return a > b ? a : b;
 }
 
-static void
-box_empty(struct bvh_box *b)
+void
+bvh_box_empty(struct bvh_box *b)
 {
 	for (int k = 0; k < 3; k++) {
 		b->lo[k] = INFINITY;
@@ -30,8 +30,8 @@ box_empty(struct bvh_box *b)
 	}
 }
 
-static void
-box_grow(struct bvh_box *b, const struct bvh_box *x)
+void
+bvh_box_grow(struct bvh_box *b, const struct bvh_box *x)
 {
 	for (int k = 0; k < 3; k++) {
 		b->lo[k] = fmin_(b->lo[k], x->lo[k]);
@@ -39,9 +39,8 @@ box_grow(struct bvh_box *b, const struct bvh_box *x)
 	}
 }
 
-/* half the surface area: SAH costs only compare */
-static float
-box_area(const struct bvh_box *b)
+float
+bvh_box_area(const struct bvh_box *b)
 {
 	float d[3];
 	for (int k = 0; k < 3; k++)
@@ -126,9 +125,9 @@ struct split {
 static void
 range_box(const struct builder *bd, uint32_t begin, uint32_t end, struct bvh_box *out)
 {
-	box_empty(out);
+	bvh_box_empty(out);
 	for (uint32_t i = begin; i < end; i++)
-		box_grow(out, &bd->box[bd->ord[i]]);
+		bvh_box_grow(out, &bd->box[bd->ord[i]]);
 }
 
 static uint32_t
@@ -159,14 +158,14 @@ sah_split(struct builder *bd, uint32_t begin, uint32_t end, struct split *sp)
 		float ext = chi[k] - clo[k];
 		scale[k] = ext > 0 ? (float)BVH_BINS / ext : 0.0f;
 		for (int b = 0; b < BVH_BINS; b++)
-			box_empty(&bins[k][b]);
+			bvh_box_empty(&bins[k][b]);
 	}
 	for (uint32_t i = begin; i < end; i++) {
 		uint32_t p = bd->ord[i];
 		for (int k = 0; k < 3; k++) {
 			uint32_t b = bin_of(bd->cen[p * 3u + (uint32_t)k], clo[k], scale[k]);
 			cnt[k][b]++;
-			box_grow(&bins[k][b], &bd->box[p]);
+			bvh_box_grow(&bins[k][b], &bd->box[p]);
 		}
 	}
 	int best_axis = -1;
@@ -178,21 +177,21 @@ sah_split(struct builder *bd, uint32_t begin, uint32_t end, struct split *sp)
 		/* right sweep, then each plane from the left */
 		struct bvh_box racc[BVH_BINS], acc;
 		uint32_t rcnt[BVH_BINS], c = 0;
-		box_empty(&acc);
+		bvh_box_empty(&acc);
 		for (int b = BVH_BINS - 1; b > 0; b--) {
-			box_grow(&acc, &bins[k][b]);
+			bvh_box_grow(&acc, &bins[k][b]);
 			c += cnt[k][b];
 			racc[b] = acc;
 			rcnt[b] = c;
 		}
-		box_empty(&acc);
+		bvh_box_empty(&acc);
 		c = 0;
 		for (int b = 0; b < BVH_BINS - 1; b++) {
-			box_grow(&acc, &bins[k][b]);
+			bvh_box_grow(&acc, &bins[k][b]);
 			c += cnt[k][b];
 			if (c == 0 || rcnt[b + 1] == 0)
 				continue;
-			float cost = box_area(&acc) * (float)c + box_area(&racc[b + 1]) * (float)rcnt[b + 1];
+			float cost = bvh_box_area(&acc) * (float)c + bvh_box_area(&racc[b + 1]) * (float)rcnt[b + 1];
 			if (cost < sp->cost) {
 				sp->cost = cost;
 				sp->l = acc;
@@ -262,7 +261,7 @@ median_split(struct builder *bd, uint32_t begin, uint32_t end, struct split *sp)
 	sp->mid = mid;
 	range_box(bd, begin, mid, &sp->l);
 	range_box(bd, mid, end, &sp->r);
-	sp->cost = box_area(&sp->l) * (float)(mid - begin) + box_area(&sp->r) * (float)(end - mid);
+	sp->cost = bvh_box_area(&sp->l) * (float)(mid - begin) + bvh_box_area(&sp->r) * (float)(end - mid);
 }
 
 /* Writes a leaf of [begin, end) into its parent's side (a root leaf gets a
@@ -284,7 +283,7 @@ emit_leaf(struct builder *bd, const struct task *t)
 		bd->depth = 1;
 	}
 	node_set(&bd->nodes[parent], (int)side, &t->box, child, count);
-	bd->sah += (double)box_area(&t->box) * (double)(t->end - t->begin);
+	bd->sah += (double)bvh_box_area(&t->box) * (double)(t->end - t->begin);
 }
 
 /* Depth first, left child first: the left child lands right after its parent. */
@@ -311,7 +310,7 @@ build_tree(struct builder *bd, uint32_t n, struct task *stack)
 		/* SAH: a leaf costs count tests over the node's area; a split one
 		 * node visit plus its children's tests */
 		if (ok && count <= bd->leaf_max &&
-		    s.cost + BVH_COST_NODE * box_area(&t.box) >= (float)count * box_area(&t.box))
+		    s.cost + BVH_COST_NODE * bvh_box_area(&t.box) >= (float)count * bvh_box_area(&t.box))
 			ok = false;
 		if (!ok) {
 			emit_leaf(bd, &t);
@@ -322,7 +321,7 @@ build_tree(struct builder *bd, uint32_t n, struct task *stack)
 			node_set(&bd->nodes[t.parent], (int)t.side, &t.box, k, 0);
 		if (t.depth > bd->depth)
 			bd->depth = t.depth;
-		bd->sah += (double)BVH_COST_NODE * (double)box_area(&t.box);
+		bd->sah += (double)BVH_COST_NODE * (double)bvh_box_area(&t.box);
 		node_set(&bd->nodes[k], 0, &s.l, 0, 0);
 		node_set(&bd->nodes[k], 1, &s.r, 0, 0);
 		stack[sp++] = (struct task){s.mid, t.end, k, 1, t.depth + 1, s.r};
@@ -336,10 +335,10 @@ static void
 tri_prim(const float *p0, const float *p1, const float *p2, struct bvh_box *box, float *cen)
 {
 	const float *p[3] = {p0, p1, p2};
-	box_empty(box);
+	bvh_box_empty(box);
 	for (int j = 0; j < 3; j++) {
 		struct bvh_box pt = {{p[j][0], p[j][1], p[j][2]}, {p[j][0], p[j][1], p[j][2]}};
-		box_grow(box, &pt);
+		bvh_box_grow(box, &pt);
 	}
 	for (int k = 0; k < 3; k++)
 		cen[k] = 0.5f * (box->lo[k] + box->hi[k]);
@@ -416,7 +415,7 @@ build_source(const struct tri_source *src, struct bvh_box *box, float *cen, uint
 		}
 		struct bvh_box root;
 		range_box(&bd, 0, src->count, &root);
-		float ra = box_area(&root);
+		float ra = bvh_box_area(&root);
 		out->sah = ra > 0 ? (float)(bd.sah / (double)ra) : 0.0f;
 		out->box = root;
 	}
@@ -592,7 +591,7 @@ bvh_top_depth(uint32_t n)
 void
 bvh_instance_box(const struct scene_mesh *m, const float model[16], struct bvh_box *out)
 {
-	box_empty(out);
+	bvh_box_empty(out);
 	for (int c = 0; c < 8; c++) {
 		float p[3] = {(c & 1) ? m->bounds_max[0] : m->bounds_min[0], (c & 2) ? m->bounds_max[1] : m->bounds_min[1],
 			      (c & 4) ? m->bounds_max[2] : m->bounds_min[2]};
@@ -601,7 +600,7 @@ bvh_instance_box(const struct scene_mesh *m, const float model[16], struct bvh_b
 			w.lo[r] = model[12 + r] + model[r] * p[0] + model[4 + r] * p[1] + model[8 + r] * p[2];
 			w.hi[r] = w.lo[r];
 		}
-		box_grow(out, &w);
+		bvh_box_grow(out, &w);
 	}
 }
 

@@ -41,6 +41,13 @@ struct bvh_box {
 	float lo[3], hi[3];
 };
 
+/* Boxes for the SAH builds (this one and mesh_order's triangle order):
+ * empty (lo +inf, hi -inf), grown by another box, half the surface area
+ * (SAH costs only compare). Inputs are finite. */
+void bvh_box_empty(struct bvh_box *b);
+void bvh_box_grow(struct bvh_box *b, const struct bvh_box *x);
+float bvh_box_area(const struct bvh_box *b);
+
 struct bvh_mesh {
 	uint32_t root;       /* its root in bvh.nodes; BVH_NO_TREE: none built */
 	uint32_t node_count;

@@ -2,6 +2,8 @@
  * (see mesh_order.h). */
 #include "mesh_order.h"
 
+#include "bvh.h"
+
 #include "err.h"
 
 #include <math.h>
@@ -156,44 +158,13 @@ mesh_order_morton(arena *a, struct scene_mesh *m)
 #define SAH_BINS 16
 #define SAH_LEAF 4
 
-struct aabb {
-	float lo[3], hi[3];
-};
-
-static void
-aabb_empty(struct aabb *b)
-{
-	for (int k = 0; k < 3; k++) {
-		b->lo[k] = INFINITY;
-		b->hi[k] = -INFINITY;
-	}
-}
-
-static void
-aabb_grow(struct aabb *b, const struct aabb *x)
-{
-	for (int k = 0; k < 3; k++) {
-		b->lo[k] = fminf(b->lo[k], x->lo[k]);
-		b->hi[k] = fmaxf(b->hi[k], x->hi[k]);
-	}
-}
-
-static float
-aabb_area(const struct aabb *b)
-{
-	float d[3];
-	for (int k = 0; k < 3; k++)
-		d[k] = fmaxf(b->hi[k] - b->lo[k], 0.0f);
-	return d[0] * d[1] + d[1] * d[2] + d[2] * d[0];
-}
-
 struct range {
 	uint32_t begin, end;
 };
 
 /* The triangles' boxes and centroids, and their order as the tree splits it. */
 struct sah {
-	const struct aabb *box;
+	const struct bvh_box *box;
 	const float *cen;
 	uint32_t *ord;
 };
@@ -217,35 +188,35 @@ bin_of(const struct sah *s, const struct split *sp, uint32_t t, uint32_t k)
 static void
 best_plane(const struct sah *s, struct range r, uint32_t k, struct split *sp, float *best)
 {
-	struct aabb bb[SAH_BINS];
+	struct bvh_box bb[SAH_BINS];
 	uint32_t cnt[SAH_BINS] = {0};
 	for (int b = 0; b < SAH_BINS; b++)
-		aabb_empty(&bb[b]);
+		bvh_box_empty(&bb[b]);
 	for (uint32_t i = r.begin; i < r.end; i++) {
 		uint32_t b = bin_of(s, sp, s->ord[i], k);
 		cnt[b]++;
-		aabb_grow(&bb[b], &s->box[s->ord[i]]);
+		bvh_box_grow(&bb[b], &s->box[s->ord[i]]);
 	}
 	/* sweep from the right, then evaluate each plane from the left */
 	float right_area[SAH_BINS];
 	uint32_t right_cnt[SAH_BINS];
-	struct aabb acc;
-	aabb_empty(&acc);
+	struct bvh_box acc;
+	bvh_box_empty(&acc);
 	uint32_t c = 0;
 	for (int b = SAH_BINS - 1; b > 0; b--) {
-		aabb_grow(&acc, &bb[b]);
+		bvh_box_grow(&acc, &bb[b]);
 		c += cnt[b];
-		right_area[b] = aabb_area(&acc);
+		right_area[b] = bvh_box_area(&acc);
 		right_cnt[b] = c;
 	}
-	aabb_empty(&acc);
+	bvh_box_empty(&acc);
 	c = 0;
 	for (int b = 0; b < SAH_BINS - 1; b++) {
-		aabb_grow(&acc, &bb[b]);
+		bvh_box_grow(&acc, &bb[b]);
 		c += cnt[b];
 		if (c == 0 || right_cnt[b + 1] == 0)
 			continue;
-		float cost = aabb_area(&acc) * (float)c + right_area[b + 1] * (float)right_cnt[b + 1];
+		float cost = bvh_box_area(&acc) * (float)c + right_area[b + 1] * (float)right_cnt[b + 1];
 		if (cost < *best) {
 			*best = cost;
 			sp->found = true;
@@ -298,7 +269,7 @@ mesh_order_sah(arena *a, struct scene_mesh *m)
 	if (nt == 0)
 		return 0;
 	arena_temp tmp = arena_temp_begin(a);
-	struct aabb *box = arena_try_push(a, sizeof(struct aabb), nt, 16);
+	struct bvh_box *box = arena_try_push(a, sizeof(struct bvh_box), nt, 16);
 	float *cen = arena_try_push(a, sizeof(float), 3u * (size_t)nt, 16);
 	uint32_t *ord = arena_try_push(a, sizeof(uint32_t), nt, 16);
 	struct range *stack = arena_try_push(a, sizeof(struct range), nt, 16);
@@ -306,11 +277,11 @@ mesh_order_sah(arena *a, struct scene_mesh *m)
 	if (!box || !cen || !ord || !stack || !scratch_push(a, m, &sc))
 		return no_room(tmp, m);
 	for (uint32_t t = 0; t < nt; t++) {
-		aabb_empty(&box[t]);
+		bvh_box_empty(&box[t]);
 		for (uint32_t j = 0; j < 3; j++) {
 			const float *p = &m->positions[m->indices[t * 3u + j] * 3u];
-			struct aabb pt = {{p[0], p[1], p[2]}, {p[0], p[1], p[2]}};
-			aabb_grow(&box[t], &pt);
+			struct bvh_box pt = {{p[0], p[1], p[2]}, {p[0], p[1], p[2]}};
+			bvh_box_grow(&box[t], &pt);
 		}
 		for (uint32_t k = 0; k < 3; k++)
 			cen[t * 3u + k] = 0.5f * (box[t].lo[k] + box[t].hi[k]);
