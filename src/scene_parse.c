@@ -218,15 +218,26 @@ parse_camera(struct parser *p)
 	return 0;
 }
 
+/* A new object's name ("material", "mesh", "instance"): read, and refused
+ * if one of its kind already has it. */
+static int
+new_name(struct parser *p, const char *kind, const struct names *n, uint32_t count, char out[SCENE_NAME_MAX])
+{
+	char what[32];
+	snprintf(what, sizeof(what), "%s name", kind);
+	TRY(name_of(p, what, out));
+	if (find(n, count, out) != count)
+		return err_input(p->t.name, p->t.line, "%s '%s' defined twice", kind, out);
+	return 0;
+}
+
 static int
 parse_material(struct parser *p)
 {
 	struct scene *s = p->s;
 	struct scene_material *m = &s->materials[s->material_count];
 	memset(m, 0, sizeof(*m));
-	TRY(name_of(p, "material name", m->name));
-	if (find(&p->mat_names, s->material_count, m->name) != s->material_count)
-		return err_input(p->t.name, p->t.line, "material '%s' defined twice", m->name);
+	TRY(new_name(p, "material", &p->mat_names, s->material_count, m->name));
 	const char *tok;
 	size_t len;
 	TRY(word(p, "material type (diffuse or mirror)", &tok, &len));
@@ -468,9 +479,7 @@ parse_mesh(struct parser *p)
 	struct scene *s = p->s;
 	struct scene_mesh *m = &s->meshes[s->mesh_count];
 	char name[SCENE_NAME_MAX];
-	TRY(name_of(p, "mesh name", name));
-	if (find(&p->mesh_names, s->mesh_count, name) != s->mesh_count)
-		return err_input(p->t.name, p->t.line, "mesh '%s' defined twice", name);
+	TRY(new_name(p, "mesh", &p->mesh_names, s->mesh_count, name));
 	struct mesh_spec ms = {.order = TRI_ORDER_SAH, .scale = 1};
 	TRY(parse_mesh_kind(p, &ms));
 	TRY(parse_mesh_options(p, &ms));
@@ -487,11 +496,9 @@ parse_instance(struct parser *p)
 	struct scene *s = p->s;
 	struct scene_instance *in = &s->instances[s->instance_count];
 	memset(in, 0, sizeof(*in));
-	TRY(name_of(p, "instance name", in->name));
-	if (strcmp(in->name, "camera") == 0)
+	TRY(new_name(p, "instance", &p->inst_names, s->instance_count, in->name));
+	if (strcmp(in->name, "camera") == 0) /* never in inst_names: refused here the first time */
 		return err_input(p->t.name, p->t.line, "'camera' is reserved, not an instance name");
-	if (find(&p->inst_names, s->instance_count, in->name) != s->instance_count)
-		return err_input(p->t.name, p->t.line, "instance '%s' defined twice", in->name);
 	char ref[SCENE_NAME_MAX];
 	TRY(name_of(p, "mesh name", ref));
 	in->mesh = find(&p->mesh_names, s->mesh_count, ref);
