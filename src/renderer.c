@@ -660,7 +660,7 @@ static int
 record_trace(struct renderer *r, uint32_t slot, VkCommandBuffer cmd)
 {
 	uint64_t total = (uint64_t)r->o.width * r->o.height;
-	const double budget = submit_budget();
+	const double budget = r->o.trace_whole ? INFINITY : submit_budget();
 	double s_per_px = seconds_per_pixel(r);
 	double budget_px = budget / s_per_px;
 	uint64_t px = budget_px >= (double)total ? total : budget_px < 1 ? 1 : (uint64_t)budget_px;

@@ -26,6 +26,7 @@ struct render_options {
 	uint32_t seed;
 	float exposure;         /* stops */
 	bool accumulate;        /* average frames (static scenes, references) */
+	bool trace_whole;       /* never split the trace into tiles (selftest's steady-state count) */
 	bool accumulate_naive;  /* plain fp32 sums (drift test only) */
 	bool russian_roulette;
 	bool force_general;     /* build the general pipeline variant whatever the scene */

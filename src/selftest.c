@@ -30,7 +30,7 @@
  * each slot's command buffer keeps its pool's memory after its first use, and
  * frame 1's recording holds 16 more allocations until slot 1 is re-recorded
  * at frame 3; from frame 3 on the heap is constant. */
-#define WARMUP_FRAMES (2u * FRAME_LAG)
+#define WARMUP_FRAMES (3u * FRAME_LAG)
 #define SETTLE_SAME 3     /* baseline: samples 1 ms apart that must agree */
 #define SETTLE_MAX_MS 100 /* a transient comes back well within this, a leak never */
 #define STEADY_FRAMES 20u /* frames that must add nothing */
@@ -299,7 +299,12 @@ case_no_alloc(struct st_ctx *x, struct st_result *r)
 	scene_builtin_cornell(&x->m->permanent, &s);
 	arena_temp t = arena_temp_begin(&x->m->permanent);
 	struct renderer rd;
-	int st = renderer_create(&rd, x->g, x->m, &s, &x->c->render);
+	/* whole frames: on a slow device (the virtual board) the trace is split
+	 * into tiles once its timing is known, after warm-up, and lavapipe's live
+	 * allocations follow the submission pattern */
+	struct render_options o = x->c->render;
+	o.trace_whole = true;
+	int st = renderer_create(&rd, x->g, x->m, &s, &o);
 	struct alloc_snapshot w = {0}, a = {0}, q = {0};
 	uint32_t settles = 0, changed = 0, f = 0;
 	size_t live_lo = SIZE_MAX, live_hi = 0, cur_lo = SIZE_MAX, cur_hi = 0;
