@@ -9,7 +9,7 @@ FUZZ_CC  ?= clang
 FO       := build/fuzz
 SAN      := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
 FCFLAGS  := -std=c11 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L -g -O1 $(SAN) -Isrc -Ishaders
-FUZZ_SRCS := arena err text mesh_load mesh_off mesh_obj mesh_ply mesh_order meshgen subdivide teapot \
+FUZZ_SRCS := arena err text bvh mesh_load mesh_off mesh_obj mesh_ply mesh_order meshgen subdivide teapot \
              scene_parse scene_anim
 FUZZ_OBJS := $(FUZZ_SRCS:%=$(FO)/obj/%.o)
 # the board profile parser and the settings table it reads (no Vulkan)
