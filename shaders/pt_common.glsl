@@ -7,6 +7,7 @@ struct HitPayload {
 	vec4 pos_t;   // xyz world position, w = hit distance or PT_MISS_T
 	vec4 ng_mat;  // xyz geometric normal (front side = counter-clockwise), w = material index bits
 	vec4 ns;      // xyz shading normal (interpolated), w instance index bits (the traced G-buffer)
+	vec4 tri;     // x mesh-local triangle bits, yz barycentrics (of vertices 1, 2): the surface sample temporal gradients re-shade
 };
 
 // PCG hash (Jarzynski & Olano 2020): a good 32-bit mix in 6 ops.

@@ -177,7 +177,7 @@ HitPayload trace_closest(vec3 org, vec3 dir)
 	Hit h = Hit(1e38, ~0u, 0u, vec2(0.0));
 	top_trace(org, dir, false, h);
 	if (h.inst == ~0u)
-		return HitPayload(vec4(0.0, 0.0, 0.0, PT_MISS_T), vec4(0.0), vec4(0.0));
+		return HitPayload(vec4(0.0, 0.0, 0.0, PT_MISS_T), vec4(0.0), vec4(0.0), vec4(0.0));
 	return surface_at(h.inst, h.prim, h.uv, h.t, mat4x3(instances[h.inst].model));
 }
 

@@ -18,6 +18,7 @@
 
 #include "pt_surface.glsl"
 #include "gbuffer_pack.glsl"
+#include "grad_common.glsl"
 
 layout(constant_id = SC_MIRRORS) const bool sc_mirrors = true;
 layout(constant_id = SC_EMISSIVE) const bool sc_emissive = true;
@@ -25,6 +26,7 @@ layout(constant_id = SC_RUSSIAN_ROULETTE) const bool sc_rr = false;
 layout(constant_id = SC_COUNT_RAYS) const bool sc_count_rays = false;
 layout(constant_id = SC_NEE) const bool sc_nee = false;
 layout(constant_id = SC_GBUFFER) const bool sc_gbuffer = false;
+layout(constant_id = SC_GRADIENTS) const bool sc_gradients = false;
 
 layout(set = 0, binding = B_FRAME, std140) uniform Frame { FrameUniforms u; };
 #include "camera.glsl"
@@ -43,6 +45,13 @@ layout(set = 0, binding = B_GB_ID) uniform writeonly uimage2D gb_id; // r16ui or
 layout(set = 0, binding = B_GB_GM, rgba16f) uniform writeonly image2D gb_gm;
 // >>NEE: light sampling reads the emissive triangles in world space
 layout(set = 0, binding = B_LIGHTS, std430) readonly buffer Lights { LightHeader light_header; LightTri lights[]; };
+// >>temporal gradients (sc_gradients; grad.h): the stratum grid's samples
+layout(set = 0, binding = B_GRAD_SAMPLES, r32ui) uniform readonly uimage2D grad_samples;
+layout(set = 0, binding = B_GRAD_SRC, rgba32ui) uniform writeonly uimage2D grad_src;
+layout(set = 0, binding = B_GRAD_SRC_PREV, rgba32ui) uniform readonly uimage2D grad_src_prev;
+layout(set = 0, binding = B_GRAD_SEED, rg32ui) uniform writeonly uimage2D grad_seed;
+layout(set = 0, binding = B_GRAD_SEED_PREV, rg32ui) uniform readonly uimage2D grad_seed_prev;
+layout(set = 0, binding = B_GRAD, rg32f) uniform writeonly image2D grad_out;
 
 HitPayload trace_closest(vec3 org, vec3 dir);
 bool trace_occluded(vec3 org, vec3 dir, float tmax);
@@ -64,6 +73,8 @@ vec3 sample_light(vec3 x, vec3 ns, vec3 nf, vec3 albedo, inout uint rng, inout u
 {
 	uint n = light_header.count.x;
 	float r0 = rng_next(rng), r1 = rng_next(rng), r2 = rng_next(rng);
+	if (!(light_header.total.x > 0.0))
+		return vec3(0.0); // >>keyframed emission: every light is off now
 	// first triangle whose CDF exceeds r0
 	uint lo = 0u, hi = n - 1u;
 	while (lo < hi) {
@@ -87,9 +98,9 @@ vec3 sample_light(vec3 x, vec3 ns, vec3 nf, vec3 albedo, inout uint rng, inout u
 	vec3 wi = d / dist;
 	float cos_x = dot(ns, wi), cos_y = -dot(ny, wi);
 	// one-sided emission; the light must lie above the geometric plane too
-	if (cos_x <= 0.0 || cos_y <= 0.0 || dot(nf, wi) <= 0.0 || d2 <= 0.0)
-		return vec3(0.0);
 	vec3 le = materials[L.info.w].emission.rgb;
+	if (cos_x <= 0.0 || cos_y <= 0.0 || dot(nf, wi) <= 0.0 || d2 <= 0.0 || !(luminance(le) > 0.0))
+		return vec3(0.0);
 	float p_light = luminance(le) / light_header.total.x * d2 / cos_y; // solid angle
 	float p_bsdf = cos_x * 0.31830988618;
 	vec3 org = offset_ray(x, nf);
@@ -171,7 +182,7 @@ struct Path {
 void collect_emission(inout Path p, HitPayload hit, MaterialData m, uint depth, bool split)
 {
 	float w = 1.0;
-	if (sc_nee && p.prev_pdf > 0.0) {
+	if (sc_nee && p.prev_pdf > 0.0 && light_header.total.x > 0.0) {
 		// >>NEE: this emitter could also have been light-sampled
 		float cos_y = -dot(p.dir, hit.ng_mat.xyz);
 		float t = hit.pos_t.w;
@@ -232,14 +243,17 @@ bool scatter(inout Path p, HitPayload hit, MaterialData m, bool front, uint dept
 	return true;
 }
 
-// Sample s of pixel pix: its radiance and (split) indirect part, zeroed if
-// not finite (a NaN would poison every later frame's average).
-void trace_sample(uvec2 pix, uvec2 size, vec3 org0, vec3 dir0, uint s, uint pixel_seed, bool split,
-		  inout uint rays, out vec3 radiance, out vec3 indirect)
+// Sample s of pixel pix from RNG state rng: its radiance and (split)
+// indirect part, zeroed if not finite (a NaN would poison every later
+// frame's average), and its primary hit. reshade: the primary hit is
+// `first` (a surface sample of the last frame, temporal gradients) instead
+// of the camera ray's.
+void trace_sample(uvec2 pix, uvec2 size, vec3 org0, vec3 dir0, uint s, uint rng, bool reshade, HitPayload first,
+		  bool split, inout uint rays, out vec3 radiance, out vec3 indirect, out HitPayload primary)
 {
 	uint bounces = min(u.frame.w, uint(PT_MAX_BOUNCES));
 	Path p;
-	p.rng = pcg_hash(pixel_seed ^ pcg_hash(u.frame.x * 65537u + s));
+	p.rng = rng;
 	p.org = org0;
 	p.dir = dir0;
 	if ((u.size.z & FRAME_FLAG_JITTER_SAMPLE) != 0u) // >>pixel filter (raw): this sample's own point
@@ -248,10 +262,22 @@ void trace_sample(uvec2 pix, uvec2 size, vec3 org0, vec3 dir0, uint s, uint pixe
 	p.radiance = vec3(0.0);
 	p.indirect = vec3(0.0);
 	p.prev_pdf = 0.0;
+	primary = HitPayload(vec4(0.0, 0.0, 0.0, PT_MISS_T), vec4(0.0), vec4(0.0), vec4(0.0));
 	for (uint depth = 0u; depth <= bounces; depth++) {
-		HitPayload hit = trace_closest(p.org, p.dir);
-		rays++;
-		if (sc_gbuffer && s == 0u && depth == 0u)
+		HitPayload hit;
+		if (reshade && depth == 0u) {
+			// >>temporal gradients: the camera's ray to the kept surface point
+			hit = first;
+			vec3 d = hit.pos_t.xyz - p.org;
+			hit.pos_t.w = length(d);
+			p.dir = d / hit.pos_t.w;
+		} else {
+			hit = trace_closest(p.org, p.dir);
+			rays++;
+		}
+		if (depth == 0u)
+			primary = hit;
+		if (sc_gbuffer && s == 0u && depth == 0u && !reshade)
 			write_gbuffer(pix, size, p.org, p.dir, hit);
 		if (hit.pos_t.w < 0.0)
 			break; // black background
@@ -270,7 +296,33 @@ void trace_sample(uvec2 pix, uvec2 size, vec3 org0, vec3 dir0, uint s, uint pixe
 	}
 }
 
+// >>temporal gradients: is pix where this frame re-shades a sample of the
+// last (grad_project.comp chose it)? Then that sample's surface now, its
+// seed and its luminance then.
+bool gradient_sample(uvec2 pix, uvec2 size, out HitPayload first, out uint seed, out float lum_old)
+{
+	first = HitPayload(vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0));
+	seed = 0u;
+	lum_old = 0.0;
+	uint key = imageLoad(grad_samples, ivec2(pix / GRAD_STRATUM)).x;
+	if (key == 0u || (key & 15u) != grad_place(pix))
+		return false;
+	uint gw = grad_grid(size).x, qi = (key >> 4) - 1u;
+	ivec2 q = ivec2(qi % gw, qi / gw);
+	uvec4 src = imageLoad(grad_src_prev, q);
+	uvec2 sd = imageLoad(grad_seed_prev, q).xy;
+	uint inst = src.x - 1u;
+	first = surface_at(inst, src.y, vec2(uintBitsToFloat(src.z), uintBitsToFloat(src.w)), 0.0,
+			   mat4x3(instances[inst].model));
+	seed = sd.x;
+	lum_old = uintBitsToFloat(sd.y);
+	return true;
+}
+
 // Pixel pix of a size image: the frame's samples, demodulated for SVGF.
+// >>temporal gradients: where gradient_sample() says so, sample 0 is the
+// re-shaded one (A-SVGF: the gradient costs no extra path), and the
+// stratum's chosen pixel keeps its sample 0 for the next frame.
 void pt_shade_pixel(uvec2 pix, uvec2 size)
 {
 	// the pixel centre plus this frame's jitter (temporal/svgf): the
@@ -284,11 +336,42 @@ void pt_shade_pixel(uvec2 pix, uvec2 size)
 	vec3 sum = vec3(0.0), sum_ind = vec3(0.0);
 	uint rays = 0u;
 	uint pixel_seed = pcg_hash(pix.x + pix.y * size.x + pcg_hash(u.frame.y));
+	HitPayload first;
+	uint seed0 = pcg_hash(pixel_seed ^ pcg_hash(u.frame.x * 65537u)), kept_seed;
+	float lum_old, lum0 = 0.0;
+	bool reshade = sc_gradients && gradient_sample(pix, size, first, kept_seed, lum_old);
+	if (reshade) {
+		seed0 = kept_seed;
+		if (sc_gbuffer) { // the G-buffer is still this pixel's own primary hit
+			write_gbuffer(pix, size, org0, dir0, trace_closest(org0, dir0));
+			rays++;
+		}
+	}
+	HitPayload primary0;
 	for (uint s = 0u; s < spp; s++) {
 		vec3 radiance, indirect;
-		trace_sample(pix, size, org0, dir0, s, pixel_seed, split, rays, radiance, indirect);
+		HitPayload primary;
+		uint rng = s == 0u ? seed0 : pcg_hash(pixel_seed ^ pcg_hash(u.frame.x * 65537u + s));
+		trace_sample(pix, size, org0, dir0, s, rng, reshade && s == 0u, first, split, rays, radiance, indirect,
+			     primary);
+		if (s == 0u) {
+			primary0 = primary;
+			lum0 = luminance(radiance + indirect);
+		}
 		sum += radiance;
 		sum_ind += indirect;
+	}
+	if (sc_gradients) {
+		uvec2 st = pix / GRAD_STRATUM;
+		if (reshade)
+			imageStore(grad_out, ivec2(st), vec4(lum0, lum_old, 0.0, 0.0));
+		if (all(equal(pix, grad_source_pixel(st, u.frame.x, u.frame.y, size)))) {
+			bool hit = primary0.pos_t.w >= 0.0;
+			uvec4 src = uvec4(floatBitsToUint(primary0.ns.w) + 1u, floatBitsToUint(primary0.tri.x),
+					  floatBitsToUint(primary0.tri.y), floatBitsToUint(primary0.tri.z));
+			imageStore(grad_src, ivec2(st), hit ? src : uvec4(0u));
+			imageStore(grad_seed, ivec2(st), uvec4(seed0, floatBitsToUint(lum0), 0u, 0u));
+		}
 	}
 	vec3 result = sum / float(spp);
 	if ((u.size.z & FRAME_FLAG_DEMODULATE) != 0u) {

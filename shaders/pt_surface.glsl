@@ -43,6 +43,7 @@ HitPayload surface_at(uint inst_id, uint prim, vec2 bary, float t, mat4x3 o2w)
 	h.pos_t = vec4(pos, t);
 	h.ng_mat = vec4(ng, uintBitsToFloat(inst.info.x));
 	h.ns = vec4(ns, uintBitsToFloat(inst_id));
+	h.tri = vec4(uintBitsToFloat(prim), bary, 0.0);
 	return h;
 }
 

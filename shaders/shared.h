@@ -43,6 +43,7 @@
 #define SC_NEE 4              /* --nee: next event estimation with MIS (scene has emitters) */
 #define SC_GBUFFER 5          /* --gbuffer trace: raygen writes the SVGF G-buffer from its primary hits */
 #define SC_STACK 6            /* compute tracer: traversal stack entries (the deeper of the top level's bound and the deepest tree) */
+#define SC_GRADIENTS 7        /* --temporal-gradients: re-shade last frame's gradient samples, keep this frame's (grad.h) */
 
 /* >>frame flags (FrameUniforms.size.z) */
 #define FRAME_FLAG_ACCUM_RESET 1u   /* accumulation restarts this frame */
@@ -103,8 +104,25 @@
 #define B_GB_GM 21      /* rgba16f: with SC_GBUFFER, depth gradient and motion (SV_B_GB_GM) */
 #define B_BVH_NODES 22  /* compute tracer: every tree's BvhNode[], then each slot's top level (pipeline: a placeholder) */
 #define B_BVH_TRIS 23   /* compute tracer: BvhTri[] in leaf order (pipeline: a placeholder) */
+/* >>temporal gradients (grad.h): images of the stratum grid, ceil(w/3) x ceil(h/3); 1x1 when off */
+#define B_GRAD_SAMPLES 24 /* r32ui, this frame: the forward-projected sample of each stratum (GRAD_KEY), 0 = none */
+#define B_GRAD_SRC 25     /* rgba32ui, this frame: each stratum's chosen sample: instance + 1, triangle, barycentrics' bits */
+#define B_GRAD_SRC_PREV 26 /* the same, previous frame: what this frame re-shades */
+#define B_GRAD_SEED 27    /* rg32ui, this frame: that sample's RNG seed, its luminance's bits */
+#define B_GRAD_SEED_PREV 28 /* the same, previous frame */
+#define B_GRAD 29         /* rg32f, this frame: re-shaded luminance, the previous frame's; 0, 0 = no sample */
+#define B_GRAD_PING 30    /* rg32f: the a-trous steps on (|difference|, max), ping */
+#define B_GRAD_PONG 31    /* the same, pong */
+#define B_GRAD_ALPHA 32   /* r16f: the per-pixel temporal alpha lambda in [0, 1] (SV_B_GRAD_ALPHA reads it) */
 /* new bindings go here, then B_COUNT = the last + 1 */
-#define B_COUNT 24
+#define B_COUNT 33
+
+/* >>temporal gradients (A-SVGF, Schied et al. 2018; grad.c) */
+#define GRAD_STRATUM 3u       /* one gradient sample per 3x3 pixels, as in the paper */
+#define GRAD_ITERATIONS 4     /* a-trous steps 1, 2, 4, 8 strata on the gradient: 15 strata (45 px) of radius */
+#define GRAD_HISTORY_POW 10.0 /* history length n -> n (1 - lambda)^10 + 1 (Q2RTX's antilag) */
+#define GRAD_MIN_LUM 1e-3     /* lambda = |dL| / max(L, this): black stays black without a 0/0 */
+#define GRAD_FLAG_HISTORY 1u  /* GradPush: the previous frame's samples are valid */
 
 F_STRUCT(FrameUniforms) {
 	F_MAT4(view);
@@ -195,7 +213,8 @@ F_STRUCT(BvhTri) {
 #define SV_B_GB_ID 16       /* r16ui/r32ui G-buffer, this frame: instance + 1 (0 = sky) */
 #define SV_B_GB_ID_PREV 17  /* the same, previous frame */
 #define SV_B_GB_GM 18       /* rgba16f G-buffer, this frame only: x fwidth(depth), yz motion (px) */
-#define SV_B_COUNT 19
+#define SV_B_GRAD_ALPHA 19  /* r16f, stratum grid: --temporal-gradients' lambda (grad.h); 1x1 when off */
+#define SV_B_COUNT 20
 #define SV_MAX_HISTORY 32.0   /* history length cap: alpha never falls below 1/32 */
 #define SV_SPATIAL_HISTORY 4.0 /* below this many frames, variance is estimated spatially (7x7) */
 #define SV_SIGMA_N 128.0      /* normal edge-stopping exponent (Schied et al. 2017); normal_weight() squares 7 times */
@@ -210,6 +229,7 @@ F_STRUCT(BvhTri) {
 #define SV_FLAG_REMODULATE 4u /* remodulate pass: albedo * c + emission (off: copy, test hook) */
 #define SV_FLAG_SPLIT 8u      /* remodulate pass: c is SV_B_IN + SV_B_IN2 (direct + indirect, --split-lighting) */
 #define SV_FLAG_NO_GEO 16u    /* temporal pass: leave SV_B_GEO alone (the indirect channel: the direct one wrote it) */
+#define SV_FLAG_GRADIENTS 32u /* temporal pass: shorten the history by lambda (SV_B_GRAD_ALPHA) */
 
 
 /* >>push constants (one struct a pass; the shader's block holds it as `pc`) */
@@ -227,6 +247,11 @@ F_STRUCT(TracePush) {
 F_STRUCT(SvgfPush) {
 	F_VEC4(p);           /* x colour alpha, y moments alpha, z sigma_z, w sigma_l */
 	F_UVEC4(q);          /* x SV_FLAG_*, y a-trous step, z sigma_n's float bits, w 0 */
+};
+
+/* >>temporal gradients: the projection and filter passes (renderer's layout, bytes 0-15) */
+F_STRUCT(GradPush) {
+	F_UVEC4(q);          /* x GRAD_FLAG_*, y a-trous iteration, z its step in strata, w 1 on the last */
 };
 
 F_STRUCT(TaaPush) {
@@ -252,6 +277,7 @@ F_STRUCT(PresentPush) {
 #define SHARED_TRACE_PUSH_SIZE 32
 #define SHARED_PRESENT_PUSH_SIZE 48
 #define SHARED_TAA_PUSH_SIZE 16
+#define SHARED_GRAD_PUSH_SIZE 16
 /* the GLSL layouts (std140/std430, all vec4s) are these sizes: a C struct that differs has padding or a typo */
 _Static_assert(sizeof(struct FrameUniforms) == SHARED_FRAME_UNIFORMS_SIZE, "FrameUniforms layout");
 _Static_assert(sizeof(struct InstanceData) == SHARED_INSTANCE_DATA_SIZE, "InstanceData layout");
@@ -265,6 +291,8 @@ _Static_assert(sizeof(struct SvgfPush) == SHARED_SVGF_PUSH_SIZE, "SvgfPush layou
 _Static_assert(sizeof(struct TracePush) == SHARED_TRACE_PUSH_SIZE, "TracePush layout");
 _Static_assert(sizeof(struct PresentPush) == SHARED_PRESENT_PUSH_SIZE, "PresentPush layout");
 _Static_assert(sizeof(struct TaaPush) == SHARED_TAA_PUSH_SIZE, "TaaPush layout");
+_Static_assert(sizeof(struct GradPush) == SHARED_GRAD_PUSH_SIZE && SHARED_GRAD_PUSH_SIZE <= SHARED_RESOLVE_PUSH_SIZE,
+	       "GradPush layout: within the renderer layout's compute range before TracePush");
 /* Vulkan guarantees maxPushConstantsSize >= 128 */
 _Static_assert(SHARED_PRESENT_PUSH_SIZE <= 128 && SHARED_SVGF_PUSH_SIZE <= 128, "push constants fit everywhere");
 #endif

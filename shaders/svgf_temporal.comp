@@ -22,6 +22,7 @@ layout(set = 0, binding = SV_B_MOM_PREV, rgba32f) uniform readonly image2D mom_p
 layout(set = 0, binding = SV_B_MOM_CUR, rgba32f) uniform writeonly image2D mom_cur;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
 layout(set = 0, binding = SV_B_GEO, rgba32f) uniform writeonly image2D geo;
+layout(set = 0, binding = SV_B_GRAD_ALPHA, r16f) uniform readonly image2D grad_alpha;
 
 vec3 load_radiance(ivec2 q)
 {
@@ -119,7 +120,15 @@ void main()
 	if (wsum > 0.0) {
 		pc_ /= wsum;
 		pm /= wsum;
-		float n = min(pm.z + 1.0, SV_MAX_HISTORY);
+		float hist = pm.z;
+		if ((pc.q.x & SV_FLAG_GRADIENTS) != 0u) {
+			// >>temporal gradients (A-SVGF): where the shading changed by a
+			// fraction lambda, the history counts for n (1 - lambda)^10
+			// frames; lambda 1 restarts it (and its moments) from this frame
+			float lambda = clamp(imageLoad(grad_alpha, pix / int(GRAD_STRATUM)).x, 0.0, 1.0);
+			hist *= pow(1.0 - lambda, GRAD_HISTORY_POW);
+		}
+		float n = min(hist + 1.0, SV_MAX_HISTORY);
 		float ac = max(pc.p.x, 1.0 / n);
 		float am = max(pc.p.y, 1.0 / n);
 		// (1 - a) h + a x, not h + a (x - h): alpha = 1 gives exactly x

@@ -186,7 +186,7 @@ descriptors_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m, const st
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
 		const uint32_t res_of[GB_B_COUNT] = {
 			[GB_B_FRAME] = uniforms[f],        [GB_B_INSTANCES] = geo->instances[f],
-			[GB_B_MATERIALS] = geo->materials, [GB_B_POSITIONS] = geo->positions,
+			[GB_B_MATERIALS] = geo->materials[f], [GB_B_POSITIONS] = geo->positions,
 			[GB_B_NORMALS] = geo->normals,     [GB_B_INDICES] = geo->indices,
 		};
 		vkutil_set_write_res(g, m, gb->sets[f], binding_types, GB_B_COUNT, res_of, VK_NULL_HANDLE);

@@ -7,29 +7,26 @@
 #include <cglm/cglm.h>
 #include <string.h>
 
-/* >>NEE: the CDF over emissive triangles, weight = world area x luminance.
- * Areas at t = 0: animations are rigid, so they hold at every time. */
+/* >>NEE: the emissive triangles (of every instance whose material emits at
+ * some time) and their world areas at t = 0: animations are rigid, so the
+ * areas hold at every time; the CDF's weights come later (lights_weigh). */
 static int
 lights_build(struct geom *g, arena *a, const struct scene *s)
 {
 	uint64_t n = 0;
-	for (uint32_t i = 0; i < s->instance_count; i++) {
-		const float *e = s->materials[s->instances[i].material].emission;
-		if (e[0] > 0 || e[1] > 0 || e[2] > 0)
+	for (uint32_t i = 0; i < s->instance_count; i++)
+		if (scene_material_emits(&s->materials[s->instances[i].material]))
 			n += s->meshes[s->instances[i].mesh].triangle_count;
-	}
 	if (n > (1u << 24))
 		return err_fail(FAUST_EXIT_INPUT, "--nee: %llu emissive triangles (at most 2^24)", (unsigned long long)n);
 	g->light_count = (uint32_t)n;
 	g->light_tris = arena_push(a, struct LightTri, n ? n : 1);
-	double total = 0;
+	g->light_area = arena_push(a, float, n ? n : 1);
 	uint32_t k = 0;
 	for (uint32_t i = 0; i < s->instance_count; i++) {
 		const struct scene_instance *in = &s->instances[i];
-		const float *e = s->materials[in->material].emission;
-		if (!(e[0] > 0 || e[1] > 0 || e[2] > 0))
+		if (!scene_material_emits(&s->materials[in->material]))
 			continue;
-		double lum = 0.2126 * e[0] + 0.7152 * e[1] + 0.0722 * e[2];
 		mat4 mm = GLM_MAT4_IDENTITY_INIT;
 		scene_instance_matrix(in, 0.0, (float *)mm);
 		const struct scene_mesh *me = &s->meshes[in->mesh];
@@ -43,26 +40,65 @@ lights_build(struct geom *g, arena *a, const struct scene *s)
 			glm_vec3_sub(p[1], p[0], e1);
 			glm_vec3_sub(p[2], p[0], e2);
 			glm_vec3_cross(e1, e2, cr);
-			double w = 0.5 * (double)glm_vec3_norm(cr) * lum;
+			g->light_area[k] = 0.5f * glm_vec3_norm(cr);
 			struct LightTri *L = &g->light_tris[k++];
 			memset(L, 0, sizeof(*L));
 			L->info[0] = i;
 			L->info[1] = g->first_index[in->mesh] + 3 * t;
 			L->info[2] = g->first_vertex[in->mesh];
 			L->info[3] = in->material;
-			L->cdf[1] = (float)w;
-			total += w;
-			L->cdf[0] = (float)total; /* normalised below */
 		}
 	}
-	for (uint32_t i = 0; i < k; i++) {
-		g->light_tris[i].cdf[0] = (float)(g->light_tris[i].cdf[0] / total);
-		g->light_tris[i].cdf[1] = (float)(g->light_tris[i].cdf[1] / total);
-	}
-	if (k)
-		g->light_tris[k - 1].cdf[0] = 1.0f; /* r in [0, 1) always lands */
-	g->light_total = total;
 	return 0;
+}
+
+/* The light list at time t into out (LightHeader, then LightTri[]): the
+ * CDF over area x luminance of each triangle's emission then. A light
+ * switched off has zero weight: its entries repeat the CDF before them,
+ * so the search (first CDF above r) never stops there; from the last
+ * weighted entry on, every CDF is exactly 1 (r in [0, 1) always lands on
+ * a weighted one). All dark: total 0, which the shader reads as no light. */
+static void
+lights_weigh(const struct geom *g, double t, uint8_t *out)
+{
+	const struct scene *s = g->scene;
+	struct LightTri *tris = (struct LightTri *)(out + sizeof(struct LightHeader));
+	double total = 0;
+	uint32_t last = 0;
+	for (uint32_t k = 0; k < g->light_count; k++) {
+		float e[3];
+		tris[k] = g->light_tris[k];
+		scene_material_emission(&s->materials[tris[k].info[3]], t, e);
+		double w = (0.2126 * e[0] + 0.7152 * e[1] + 0.0722 * e[2]) * g->light_area[k];
+		tris[k].cdf[1] = (float)w;
+		total += w;
+		tris[k].cdf[0] = (float)total; /* normalised below */
+		if (w > 0)
+			last = k;
+	}
+	for (uint32_t k = 0; k < g->light_count && total > 0; k++) {
+		tris[k].cdf[0] = k >= last ? 1.0f : (float)(tris[k].cdf[0] / total);
+		tris[k].cdf[1] = (float)(tris[k].cdf[1] / total);
+	}
+	if (g->light_count == 0)
+		memset(tris, 0, sizeof(struct LightTri));
+	struct LightHeader lh;
+	memset(&lh, 0, sizeof(lh));
+	lh.count[0] = g->light_count;
+	lh.total[0] = (float)total;
+	memcpy(out, &lh, sizeof(lh));
+}
+
+/* Material table at time t into md. */
+static void
+materials_write(const struct scene *s, double t, struct MaterialData *md)
+{
+	for (uint32_t i = 0; i < s->material_count; i++) {
+		memset(&md[i], 0, sizeof(md[i]));
+		memcpy(md[i].albedo, s->materials[i].albedo, sizeof(float) * 3);
+		scene_material_emission(&s->materials[i], t, md[i].emission);
+		md[i].info[0] = s->materials[i].type;
+	}
 }
 
 int
@@ -94,9 +130,17 @@ geom_plan(struct geom *g, struct gpumem *m, arena *a, const struct scene *s, boo
 	TRY(gpumem_buffer(m, "positions", GPUMEM_PASS_GEOMETRY, vbytes, geo_use, 0, dl, &g->positions));
 	TRY(gpumem_buffer(m, "normals", GPUMEM_PASS_GEOMETRY, vbytes, geo_use, 0, dl, &g->normals));
 	TRY(gpumem_buffer(m, "indices", GPUMEM_PASS_GEOMETRY, ibytes, geo_use, 0, dl, &g->indices));
-	TRY(gpumem_buffer(m, "materials", GPUMEM_PASS_GEOMETRY, mbytes,
-			  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT, 0, dl,
-			  &g->materials));
+	struct scene_features feat;
+	scene_features_of(s, &feat);
+	g->emission_keyed = feat.emission_keyed;
+	for (uint32_t k = 0; k < (g->emission_keyed ? FRAME_LAG : 1); k++) {
+		char name[GPUMEM_NAME_MAX];
+		snprintf(name, sizeof(name), g->emission_keyed ? "materials [%u]" : "materials", k);
+		TRY(gpumem_buffer(m, name, GPUMEM_PASS_GEOMETRY, mbytes,
+				  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+				  g->emission_keyed ? hv : 0, g->emission_keyed ? 0 : dl, &g->materials[k]));
+		g->materials[FRAME_LAG - 1] = g->materials[k];
+	}
 	TRY(gpumem_buffer(m, "geometry staging", GPUMEM_PASS_UNIFORM, 2 * vbytes + ibytes + mbytes,
 			  VK_BUFFER_USAGE_TRANSFER_SRC_BIT, hv, 0, &g->staging));
 	/* uploads end before the first frame: its memory serves the frames' images */
@@ -105,8 +149,13 @@ geom_plan(struct geom *g, struct gpumem *m, arena *a, const struct scene *s, boo
 	if (nee)
 		TRY(lights_build(g, a, s));
 	VkDeviceSize lbytes = sizeof(struct LightHeader) + sizeof(struct LightTri) * (g->light_count ? g->light_count : 1);
-	TRY(gpumem_buffer(m, "emissive triangles", GPUMEM_PASS_GEOMETRY, lbytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, hv,
-			  0, &g->lights));
+	for (uint32_t k = 0; k < (g->emission_keyed ? FRAME_LAG : 1); k++) {
+		char name[GPUMEM_NAME_MAX];
+		snprintf(name, sizeof(name), g->emission_keyed ? "emissive triangles [%u]" : "emissive triangles", k);
+		TRY(gpumem_buffer(m, name, GPUMEM_PASS_GEOMETRY, lbytes, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, hv, 0,
+				  &g->lights[k]));
+		g->lights[FRAME_LAG - 1] = g->lights[k];
+	}
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
 		char name[GPUMEM_NAME_MAX];
 		snprintf(name, sizeof(name), "instance data [%u]", f);
@@ -132,24 +181,9 @@ geom_upload(struct geom *g, struct gpumem *m, VkCommandBuffer cmd)
 		memcpy(st + 2 * vbytes + (size_t)g->first_index[i] * 4, me->indices,
 		       (size_t)me->triangle_count * 3 * sizeof(uint32_t));
 	}
-	struct MaterialData *md = (struct MaterialData *)(st + 2 * vbytes + ibytes);
-	for (uint32_t i = 0; i < s->material_count; i++) {
-		memset(&md[i], 0, sizeof(md[i]));
-		memcpy(md[i].albedo, s->materials[i].albedo, sizeof(float) * 3);
-		memcpy(md[i].emission, s->materials[i].emission, sizeof(float) * 3);
-		md[i].info[0] = s->materials[i].type;
-	}
-	/* >>NEE: the light list (host-visible, written once) */
-	uint8_t *lm = gpumem_get(m, g->lights)->map;
-	struct LightHeader lh;
-	memset(&lh, 0, sizeof(lh));
-	lh.count[0] = g->light_count;
-	lh.total[0] = (float)g->light_total;
-	memcpy(lm, &lh, sizeof(lh));
-	if (g->light_count)
-		memcpy(lm + sizeof(lh), g->light_tris, sizeof(struct LightTri) * g->light_count);
-	else
-		memset(lm + sizeof(lh), 0, sizeof(struct LightTri));
+	materials_write(s, 0.0, (struct MaterialData *)(st + 2 * vbytes + ibytes));
+	/* >>NEE: the light list (host-visible; keyed emission rewrites it per frame) */
+	lights_weigh(g, 0.0, gpumem_get(m, g->lights[0])->map);
 	VkBuffer src = gpumem_get(m, g->staging)->buffer;
 	VkBufferCopy c = {0, 0, vbytes};
 	vkCmdCopyBuffer(cmd, src, gpumem_get(m, g->positions)->buffer, 1, &c);
@@ -160,7 +194,8 @@ geom_upload(struct geom *g, struct gpumem *m, VkCommandBuffer cmd)
 	vkCmdCopyBuffer(cmd, src, gpumem_get(m, g->indices)->buffer, 1, &c);
 	c.srcOffset = 2 * vbytes + ibytes;
 	c.size = (VkDeviceSize)s->material_count * sizeof(struct MaterialData);
-	vkCmdCopyBuffer(cmd, src, gpumem_get(m, g->materials)->buffer, 1, &c);
+	if (!g->emission_keyed) /* else geom_write_emission writes each slot's */
+		vkCmdCopyBuffer(cmd, src, gpumem_get(m, g->materials[0])->buffer, 1, &c);
 	bool rt = m->g->has_rt; /* the BLAS builds read these too */
 	vkutil_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT,
 		       m->g->trace_stages | VK_PIPELINE_STAGE_VERTEX_SHADER_BIT |
@@ -187,4 +222,13 @@ geom_write_instances(struct geom *g, struct gpumem *m, uint32_t slot, double t, 
 		d[i].info[2] = g->first_vertex[in->mesh];
 		d[i].info[3] = i;
 	}
+}
+
+void
+geom_write_emission(struct geom *g, struct gpumem *m, uint32_t slot, double t)
+{
+	if (!g->emission_keyed)
+		return;
+	materials_write(g->scene, t, gpumem_get(m, g->materials[slot])->map);
+	lights_weigh(g, t, gpumem_get(m, g->lights[slot])->map);
 }

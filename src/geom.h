@@ -8,7 +8,12 @@
  * With nee, also the emissive triangles with a CDF over area x luminance
  * (built on the host; positions stay object-space, the shader applies the
  * instance matrix each frame so moving lights work).
- * Lifetime: geom_plan (before gpumem_allocate), geom_upload, geom_write_instances per frame.
+ * Keyframed emission (scene_features.emission_keyed): materials and the
+ * light list are host-visible, one copy per frame slot, rewritten each
+ * frame from the emission at its time (geom_write_emission); otherwise
+ * both slots name one buffer, written once.
+ * Lifetime: geom_plan (before gpumem_allocate), geom_upload, geom_write_instances
+ * and geom_write_emission per frame.
  */
 #ifndef FAUST_GEOM_H
 #define FAUST_GEOM_H
@@ -24,14 +29,16 @@ struct geom {
 	uint32_t *first_vertex; /* per mesh */
 	uint32_t *first_index;  /* per mesh */
 	uint64_t vertex_count, index_count;
-	uint32_t positions, normals, indices, materials, staging; /* gpumem ids */
+	uint32_t positions, normals, indices, staging; /* gpumem ids */
+	uint32_t materials[FRAME_LAG];  /* MaterialData[]; one id twice unless emission is keyed */
+	bool emission_keyed;            /* materials and lights are rewritten per frame */
 	uint32_t instances[FRAME_LAG]; /* InstanceData[], host-visible */
 	/* >>NEE: emissive triangles (LightHeader + LightTri[]), host-visible,
 	 * written once at upload; a one-entry placeholder unless nee and the
 	 * scene emits. light_count 0: NEE cannot run. */
-	uint32_t lights;
+	uint32_t lights[FRAME_LAG];     /* one id twice unless emission is keyed */
 	uint32_t light_count;
-	double light_total;
+	float *light_area;           /* light_count world areas (t = 0: motion is rigid) */
 	struct LightTri *light_tris; /* light_count, in the permanent arena */
 };
 
@@ -41,5 +48,7 @@ int geom_plan(struct geom *g, struct gpumem *m, arena *a, const struct scene *s,
 void geom_upload(struct geom *g, struct gpumem *m, VkCommandBuffer cmd);
 /* Instance data for time t (and t - dt for previous matrices). */
 void geom_write_instances(struct geom *g, struct gpumem *m, uint32_t slot, double t, double prev_t);
+/* Keyframed emission: slot's materials and light CDF at time t (no-op otherwise). */
+void geom_write_emission(struct geom *g, struct gpumem *m, uint32_t slot, double t);
 
 #endif

@@ -33,6 +33,7 @@
 	X(SCRATCH, "scratch")                     \
 	X(PT, "path tracer")                      \
 	X(GBUFFER, "G-buffer")                    \
+	X(GRADIENT, "temporal gradients")         \
 	X(TEMPORAL, "temporal history")           \
 	X(ATROUS, "a-trous")                      \
 	X(TAA, "TAA history")                     \
@@ -53,7 +54,9 @@ enum gpumem_pass {
 	X(UPLOAD, "upload")           \
 	X(TLAS, "tlas")               \
 	X(GBUFFER, "gbuffer")         \
+	X(GRADPROJ, "gradproj")       \
 	X(TRACE, "trace")             \
+	X(GRADIENT, "gradient")       \
 	X(TEMPORAL, "temporal")       \
 	X(VARIANCE, "variance")       \
 	X(ATROUS, "a-trous")          \

@@ -682,9 +682,9 @@ memreport_print_json(FILE *out, const struct memreport *rep, const struct memrep
 /* >>svg */
 static const char *const pass_colors[GPUMEM_PASS_COUNT + 1] = {
 	"#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f", "#edc948",
-	"#b07aa1", "#ff9da7", "#9c755f", "#bab0ac", "#86bcb6", "#d3d3d3", /* last: alignment */
+	"#b07aa1", "#ff9da7", "#9c755f", "#bab0ac", "#86bcb6", "#8cd17d", "#d3d3d3", /* last: alignment */
 };
-_Static_assert(GPUMEM_PASS_COUNT + 1 <= 12, "one colour per pass, plus alignment");
+_Static_assert(GPUMEM_PASS_COUNT + 1 <= 13, "one colour per pass, plus alignment");
 
 static void
 xml_text(FILE *out, const char *s)

@@ -33,20 +33,22 @@ pt_plan(struct pt *p, struct gpu *g, struct gpumem *m, uint32_t tracer)
 			     VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, 0, &p->sbt);
 }
 
+#define PT_SPEC_COUNT 8 /* SC_* the tracer takes; SC_STACK last */
+
 /* The variant's specialization constants (shared.h's SC_*): data holds them. */
 static VkSpecializationInfo
-variant_spec(const struct pt_variant *v, uint32_t data[7], VkSpecializationMapEntry entries[7])
+variant_spec(const struct pt_variant *v, uint32_t data[PT_SPEC_COUNT], VkSpecializationMapEntry entries[PT_SPEC_COUNT])
 {
-	const uint32_t values[7] = {v->mirrors, v->emissive, v->russian_roulette, v->count_rays,
-				    v->nee,     v->gbuffer,  v->stack};
-	static const uint32_t ids[7] = {SC_MIRRORS, SC_EMISSIVE, SC_RUSSIAN_ROULETTE, SC_COUNT_RAYS,
-					SC_NEE,     SC_GBUFFER,  SC_STACK};
-	for (uint32_t i = 0; i < 7; i++) {
+	const uint32_t values[PT_SPEC_COUNT] = {v->mirrors, v->emissive, v->russian_roulette, v->count_rays,
+						v->nee,     v->gbuffer,  v->gradients,        v->stack};
+	static const uint32_t ids[PT_SPEC_COUNT] = {SC_MIRRORS, SC_EMISSIVE, SC_RUSSIAN_ROULETTE, SC_COUNT_RAYS,
+						    SC_NEE,     SC_GBUFFER,  SC_GRADIENTS,        SC_STACK};
+	for (uint32_t i = 0; i < PT_SPEC_COUNT; i++) {
 		data[i] = values[i]; /* VkBool32 and uint32_t alike */
 		entries[i] = (VkSpecializationMapEntry){ids[i], i * 4u, 4};
 	}
-	/* the pipeline's raygen has no stack */
-	uint32_t n = v->tracer == GPU_TRACER_COMPUTE ? 7 : 6;
+	/* the pipeline's raygen has no stack (the last entry) */
+	uint32_t n = v->tracer == GPU_TRACER_COMPUTE ? PT_SPEC_COUNT : PT_SPEC_COUNT - 1;
 	return (VkSpecializationInfo){n, entries, n * 4u, data};
 }
 
@@ -58,8 +60,8 @@ rt_pipeline_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayo
 		VK_SHADER_STAGE_RAYGEN_BIT_KHR, VK_SHADER_STAGE_MISS_BIT_KHR, VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR};
 	VkShaderModule mods[STAGE_COUNT] = {0};
 	VkPipelineShaderStageCreateInfo st[STAGE_COUNT];
-	uint32_t spec_data[7];
-	VkSpecializationMapEntry entries[7];
+	uint32_t spec_data[PT_SPEC_COUNT];
+	VkSpecializationMapEntry entries[PT_SPEC_COUNT];
 	VkSpecializationInfo spec = variant_spec(v, spec_data, entries);
 	int status = 0;
 	for (uint32_t i = 0; i < STAGE_COUNT && status == 0; i++) {
@@ -130,8 +132,8 @@ pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout
 	p->variant = *v;
 	if (v->tracer == GPU_TRACER_PIPELINE)
 		return rt_pipeline_create(p, g, m, layout, v);
-	uint32_t spec_data[7];
-	VkSpecializationMapEntry entries[7];
+	uint32_t spec_data[PT_SPEC_COUNT];
+	VkSpecializationMapEntry entries[PT_SPEC_COUNT];
 	VkSpecializationInfo spec = variant_spec(v, spec_data, entries);
 	return vkutil_compute_pipeline(g, "pt_compute_comp", layout, &spec, &p->pipeline);
 }

@@ -20,6 +20,7 @@ struct pt_variant {
 	bool count_rays;
 	bool nee; /* next event estimation (needs emitters and the light buffer) */
 	bool gbuffer; /* >>SVGF: raygen writes the G-buffer (gbuffer.h, traced) */
+	bool gradients; /* >>temporal gradients: re-shade and keep gradient samples (grad.h) */
 	uint32_t tracer; /* enum gpu_tracer: PIPELINE or COMPUTE */
 	uint32_t stack; /* compute: entries of each traversal stack (the top level's and the trees' depth bounds) */
 };

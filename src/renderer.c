@@ -93,6 +93,9 @@ plan_create(struct renderer *r)
 	bool traced = r->o.gbuffer == GBUFFER_TRACE && !r->o.svgf_test_input;
 	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, r->o.width, r->o.height,
 			 r->scene->instance_count));
+	/* >>temporal gradients: where frames are filtered and traced (not the test hook's uploads) */
+	so.gradients = r->o.temporal_gradients && r->o.mode != SVGF_MODE_RAW && !r->o.svgf_test_input;
+	TRY(grad_plan(&r->ag, &r->gm, so.gradients, r->o.width, r->o.height));
 	TRY(svgf_plan(&r->sv, &r->gm, &so, r->o.width, r->o.height));
 	TRY(taa_plan(&r->taa, &r->gm, taa_enabled(r), r->o.width, r->o.height));
 	uint32_t w = r->o.width, h = r->o.height;
@@ -275,6 +278,15 @@ static const VkDescriptorType binding_types[B_COUNT] = {
 	[B_GB_GM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[B_BVH_NODES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
 	[B_BVH_TRIS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_GRAD_SAMPLES] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_GRAD_SRC] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_GRAD_SRC_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_GRAD_SEED] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_GRAD_SEED_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_GRAD] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_GRAD_PING] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_GRAD_PONG] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_GRAD_ALPHA] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
 /* The table for r's tracer: the compute tracer's top level is a buffer. */
@@ -290,20 +302,26 @@ tracer_types(const struct renderer *r, VkDescriptorType out[B_COUNT])
 static void
 set_write(struct renderer *r, uint32_t f)
 {
+	uint32_t p = (f + 1) % FRAME_LAG; /* the previous frame's slot */
 	const uint32_t res_of[B_COUNT] = {
 		[B_FRAME] = r->uniforms[f],       [B_INSTANCES] = r->geo.instances[f],
-		[B_MATERIALS] = r->geo.materials, [B_POSITIONS] = r->geo.positions,
+		[B_MATERIALS] = r->geo.materials[f], [B_POSITIONS] = r->geo.positions,
 		[B_NORMALS] = r->geo.normals,     [B_INDICES] = r->geo.indices,
 		[B_RADIANCE] = r->radiance,       [B_ACCUM] = r->accum,
 		[B_ACCUM_C] = r->accum_c,         [B_OUTPUT] = r->output,
 		[B_RESOLVED] = r->resolved,       [B_STATS] = r->stats[f],
 		[B_GB_ALBEDO] = r->gb.albedo,     [B_GB_EMISSION] = r->gb.emission,
-		[B_LIGHTS] = r->geo.lights,       [B_RADIANCE_IND] = r->radiance_ind,
+		[B_LIGHTS] = r->geo.lights[f],      [B_RADIANCE_IND] = r->radiance_ind,
 		[B_GB_DEPTH] = r->gb.depth[f],    [B_GB_NORMAL] = r->gb.normal[f],
 		[B_GB_ID] = r->gb.id[f],          [B_GB_GM] = r->gb.gm,
 		[B_RESOLVE_IN] = r->resolve_in,
 		[B_TLAS] = r->bv.top[f],          [B_BVH_NODES] = r->bv.nodes,
 		[B_BVH_TRIS] = r->bv.tris,
+		[B_GRAD_SAMPLES] = r->ag.samples, [B_GRAD] = r->ag.raw,
+		[B_GRAD_SRC] = r->ag.src[f],      [B_GRAD_SRC_PREV] = r->ag.src[p],
+		[B_GRAD_SEED] = r->ag.seed[f],    [B_GRAD_SEED_PREV] = r->ag.seed[p],
+		[B_GRAD_PING] = r->ag.ping[0],    [B_GRAD_PONG] = r->ag.ping[1],
+		[B_GRAD_ALPHA] = r->ag.alpha,
 	};
 	VkDescriptorType types[B_COUNT];
 	tracer_types(r, types);
@@ -360,18 +378,20 @@ pipelines_create(struct renderer *r)
 		.count_rays = r->o.count_rays,
 		.nee = r->o.nee && r->geo.light_count > 0,
 		.gbuffer = r->gb.traced,
+		.gradients = r->ag.enabled,
 		.tracer = r->tracer,
 		/* one stack for the top level, one for the tree of the instance entered */
 		.stack = r->bv.top_depth > r->bv.bvh.depth ? r->bv.top_depth : r->bv.bvh.depth,
 	};
 	TRY(pt_create(&r->pt, g, &r->gm, r->layout, &v));
 	TRY(vkutil_compute_pipeline(g, "resolve_comp", r->layout, NULL, &r->resolve_pipeline));
-	return 0;
+	return grad_create(&r->ag, g, r->layout);
 }
 
 static void
 pipelines_destroy(struct renderer *r)
 {
+	grad_destroy(&r->ag, r->g);
 	vkutil_pipeline_destroy(r->g, &r->resolve_pipeline);
 	pt_destroy(&r->pt, r->g);
 }
@@ -382,7 +402,7 @@ svgf_step_create(struct renderer *r)
 {
 	TRY(gbuffer_create(&r->gb, r->g, &r->gm, &r->geo, r->uniforms, r->features.anything_moving));
 	const uint32_t radiance[SVGF_MAX_CHANNELS] = {r->radiance, r->radiance_ind};
-	TRY(svgf_create(&r->sv, r->g, &r->gm, &r->gb, radiance, r->uniforms));
+	TRY(svgf_create(&r->sv, r->g, &r->gm, &r->gb, radiance, r->ag.alpha, r->uniforms));
 	return taa_create(&r->taa, r->g, &r->gm, &r->gb, r->sv.remodulated, r->resolve_in, r->uniforms);
 }
 
@@ -695,6 +715,7 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	write_uniforms(r, slot, t, prev_t);
 	memset(gpumem_get(&r->gm, r->stats[slot])->map, 0, 4 * sizeof(uint32_t));
 	geom_write_instances(&r->geo, &r->gm, slot, t, prev_t);
+	geom_write_emission(&r->geo, &r->gm, slot, t);
 
 	VkCommandBuffer cmd = r->cmds[slot];
 	VK_CHECK(vkResetCommandBuffer(cmd, 0));
@@ -719,6 +740,13 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	gbuffer_record(&r->gb, cmd, slot, r->scene); /* >>SVGF */
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_ALL_GRAPHICS_BIT, r->queries, q0 + 1 + RENDER_TIMER_GBUFFER);
 
+	/* >>temporal gradients: the last frame's samples, projected into this G-buffer */
+	gpumem_acquire(&r->gm, cmd, GPUMEM_STEP_GRADPROJ);
+	if (r->ag.enabled)
+		pass_barrier(cmd, VK_PIPELINE_STAGE_ALL_GRAPHICS_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+	grad_record_project(&r->ag, &r->gm, cmd, r->layout, r->sets[slot]);
+	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, r->queries, q0 + 1 + RENDER_TIMER_GRADPROJ);
+
 	/* the previous frame's resolve may still read the radiance image */
 	const VkPipelineStageFlags trace = rt ? VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR
 					      : VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
@@ -732,6 +760,11 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 			    q0 + 1 + RENDER_TIMER_TRACE);
 
 	pass_barrier(cmd, trace, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+	gpumem_acquire(&r->gm, cmd, GPUMEM_STEP_GRADIENT);
+	grad_record_filter(&r->ag, cmd, r->layout, r->sets[slot]); /* >>temporal gradients: lambda */
+	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, r->queries, q0 + 1 + RENDER_TIMER_GRADIENT);
+	if (r->ag.enabled)
+		pass_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 	/* >>SVGF: temporal, variance, a-trous, remodulate (timestamps only in raw mode) */
 	const uint32_t sv_ts[SVGF_TIMER_COUNT] = {q0 + 1 + RENDER_TIMER_TEMPORAL, q0 + 1 + RENDER_TIMER_VARIANCE,
 						  q0 + 1 + RENDER_TIMER_ATROUS, q0 + 1 + RENDER_TIMER_REMODULATE};

@@ -14,6 +14,7 @@
 #include "bvhaccel.h"
 #include "geom.h"
 #include "gpumem.h"
+#include "grad.h"
 #include "mem.h"
 #include "pt.h"
 #include "scene.h"
@@ -49,6 +50,7 @@ struct render_options {
 	bool svgf_readback;     /* --view/--dump: host readback of the SVGF buffers (svgf.h) */
 	uint32_t svgf_snap_iteration; /* --view iteration:K: the a-trous iteration kept */
 	bool split_lighting;    /* --split-lighting: filter direct and indirect apart (temporal, svgf; raw ignores it) */
+	bool temporal_gradients; /* --temporal-gradients: A-SVGF's per-pixel alpha (grad.h; temporal, svgf; raw ignores it) */
 	bool no_readback;       /* run, bench: no readback buffers and no linear resolved image (renderer_read fails) */
 	/* >>antialiasing (camera.glsl, taa.h) */
 	uint32_t pixel_filter;  /* PIXEL_FILTER_* (shared.h); 0 = box */
@@ -59,7 +61,9 @@ struct render_options {
 #define RENDER_TIMER_LIST(X) \
 	X(TLAS, "tlas")      \
 	X(GBUFFER, "gbuffer") \
+	X(GRADPROJ, "gradproj") \
 	X(TRACE, "trace")    \
+	X(GRADIENT, "gradient") \
 	X(TEMPORAL, "temporal") \
 	X(VARIANCE, "variance") \
 	X(ATROUS, "atrous")  \
@@ -87,6 +91,7 @@ struct renderer {
 	struct bvhaccel bv;
 	struct pt pt;
 	struct gbuffer gb;
+	struct grad ag;           /* >>temporal gradients */
 	struct svgf sv;
 	struct taa taa;
 

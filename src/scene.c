@@ -22,12 +22,13 @@ scene_features_of(const struct scene *s, struct scene_features *f)
 	for (uint32_t i = 0; i < s->instance_count; i++) {
 		const struct scene_instance *in = &s->instances[i];
 		const struct scene_material *mt = &s->materials[in->material];
-		bool emits = mt->emission[0] > 0 || mt->emission[1] > 0 || mt->emission[2] > 0;
+		bool emits = scene_material_emits(mt);
 		bool moves = in->anim.kind != SCENE_ANIM_NONE;
 		f->mirrors |= mt->type == SCENE_MAT_MIRROR;
 		f->emissive |= emits;
 		f->instances_moving |= moves;
 		f->lights_moving |= emits && moves;
+		f->emission_keyed |= emits && mt->emit_key_count > 0;
 		f->triangles += s->meshes[in->mesh].triangle_count;
 	}
 	f->camera_moving = s->camera.anim.kind != SCENE_ANIM_NONE;

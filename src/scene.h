@@ -8,7 +8,8 @@
  * Matrices are column-major float[16] (GLSL's layout), m[col*4 + row].
  * Where each function is: scene_load and scene_parse in scene_parse.c, the
  * built-in scenes in scene_cornell.c, scene_open and scene_features_of in
- * scene.c, motion and its checks (scene_instance_matrix, scene_camera_at,
+ * scene.c, motion and its checks (scene_instance_matrix, scene_material_emission,
+ * scene_material_emits, scene_camera_at,
  * scene_camera_up, scene_check_motion, scene_check_fov) in scene_anim.c.
  */
 #ifndef FAUST_SCENE_H
@@ -31,6 +32,12 @@ struct scene_material {
 	uint32_t type; /* enum scene_material_type */
 	float albedo[3];
 	float emission[3]; /* radiance emitted (W sr^-1 m^-2, linear RGB); any type */
+	/* >>keyframed emission (`emit` lines): when emit_key_count > 0 the keys
+	 * replace `emission` (scene_material_emission) */
+	uint32_t emit_key_count;
+	float *emit_times;   /* emit_key_count, strictly increasing */
+	float *emit_values;  /* 3 per key: the emission at that time */
+	uint8_t *emit_step;  /* per key: 1 = the value jumps at its time (held from the key before) */
 };
 
 struct scene_mesh {
@@ -60,6 +67,7 @@ struct scene_anim {
 	uint32_t key_count;
 	float *key_times;  /* key_count, strictly increasing */
 	float *key_pos;    /* 3 per key: translation added to the base transform */
+	uint8_t *key_step; /* NULL or per key: 1 = the translation jumps at its time (held from the key before) */
 };
 
 struct scene_instance {
@@ -97,6 +105,7 @@ struct scene_features {
 	bool emissive;         /* some instance emits */
 	bool instances_moving; /* some instance is animated */
 	bool lights_moving;    /* some emissive instance is animated */
+	bool emission_keyed;   /* some material's emission has keys (geom rewrites materials and lights per frame) */
 	bool camera_moving;
 	bool anything_moving;  /* instances_moving || camera_moving */
 	uint64_t triangles;    /* sum over instances */
@@ -124,6 +133,12 @@ void scene_features_of(const struct scene *s, struct scene_features *f);
 
 /* Object-to-world of instance i at time t (base transform then animation). */
 void scene_instance_matrix(const struct scene_instance *inst, double t, float out[16]);
+/* Material m's emission at time t: its keys (linear, or a jump at a
+ * `step` key; the first key's before it, the last's after it), else
+ * m->emission. */
+void scene_material_emission(const struct scene_material *m, double t, float out[3]);
+/* Does m emit at any time (its emission or any key above zero)? */
+bool scene_material_emits(const struct scene_material *m);
 /* Camera position and target at time t. */
 void scene_camera_at(const struct scene_camera *c, double t, float pos[3], float target[3]);
 /* The up vector for a view from pos to target: the camera's up, unless the

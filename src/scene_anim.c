@@ -7,6 +7,51 @@
 #include <math.h>
 #include <string.h>
 
+/* The value of n keys (times, 3 values each) at time t: linear between
+ * two keys, or the earlier key's until a step key's time; clamped to the
+ * first and last key outside them. step may be NULL (all linear). */
+static void
+keys_eval(const float *times, const float *vals, const uint8_t *step, uint32_t n, double t, float out[3])
+{
+	uint32_t k = 0;
+	if (t <= times[0]) {
+		memcpy(out, &vals[0], sizeof(float) * 3);
+		return;
+	}
+	if (t >= times[n - 1]) {
+		memcpy(out, &vals[(n - 1) * 3], sizeof(float) * 3);
+		return;
+	}
+	while (k + 1 < n && t >= times[k + 1])
+		k++;
+	double t0 = times[k], t1 = times[k + 1];
+	float f = step && step[k + 1] ? 0.0f : (float)((t - t0) / (t1 - t0));
+	for (uint32_t i = 0; i < 3; i++)
+		out[i] = vals[k * 3 + i] * (1 - f) + vals[(k + 1) * 3 + i] * f;
+}
+
+void
+scene_material_emission(const struct scene_material *m, double t, float out[3])
+{
+	if (m->emit_key_count == 0) {
+		memcpy(out, m->emission, sizeof(float) * 3);
+		return;
+	}
+	keys_eval(m->emit_times, m->emit_values, m->emit_step, m->emit_key_count, t, out);
+}
+
+bool
+scene_material_emits(const struct scene_material *m)
+{
+	const float *e = m->emission;
+	if (m->emit_key_count == 0)
+		return e[0] > 0 || e[1] > 0 || e[2] > 0;
+	for (uint32_t k = 0; k < 3 * m->emit_key_count; k++)
+		if (m->emit_values[k] > 0)
+			return true;
+	return false;
+}
+
 /* 4x4 affine motion of an animation at time t (identity for NONE).
  * origin: the point a SPIN turns about (the instance's own origin). */
 static void
@@ -29,23 +74,8 @@ anim_matrix(const struct scene_anim *an, double t, const float origin[3], mat4 o
 	}
 	case SCENE_ANIM_PATH: {
 		vec3 p = {0, 0, 0};
-		uint32_t n = an->key_count;
-		if (n == 0)
-			break;
-		if (t <= an->key_times[0]) {
-			memcpy(p, &an->key_pos[0], sizeof(vec3));
-		} else if (t >= an->key_times[n - 1]) {
-			memcpy(p, &an->key_pos[(n - 1) * 3], sizeof(vec3));
-		} else {
-			uint32_t k = 0;
-			while (k + 1 < n && t >= an->key_times[k + 1])
-				k++;
-			double t0 = an->key_times[k], t1 = an->key_times[k + 1];
-			float f = (float)((t - t0) / (t1 - t0));
-			for (int i = 0; i < 3; i++)
-				p[i] = an->key_pos[k * 3 + (uint32_t)i] * (1 - f) +
-				       an->key_pos[(k + 1) * 3 + (uint32_t)i] * f;
-		}
+		if (an->key_count > 0)
+			keys_eval(an->key_times, an->key_pos, an->key_step, an->key_count, t, p);
 		glm_translate(out, p);
 		break;
 	}

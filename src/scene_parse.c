@@ -35,9 +35,11 @@
 #define KEY_CAMERA UINT32_MAX
 
 struct key {
-	uint32_t target; /* instance, or KEY_CAMERA */
+	uint32_t target; /* instance, or KEY_CAMERA; `emit`: the material */
 	float t;
-	float p[3];
+	float p[3];      /* translation, or emission */
+	bool step;       /* the value jumps at t */
+	bool emit;       /* an `emit` line (a material's emission), else a `key` line */
 	int line;
 };
 
@@ -61,6 +63,7 @@ struct parser {
 	uint32_t key_count;
 	struct names mat_names, mesh_names, inst_names;
 	float *last_key_t; /* per instance, then the camera: the last key's time */
+	float *last_emit_t; /* per material: the last `emit` key's time */
 };
 
 #define SHOW(len) ((int)((len) < 40 ? (len) : 40))
@@ -613,10 +616,59 @@ parse_spin_orbit(struct parser *p, bool orbit)
 	return 0;
 }
 
+/* The optional `step` at the end of a `key` or `emit` line. */
+static int
+step_option(struct parser *p, const char *where, bool *step)
+{
+	const uint8_t *save = p->t.p;
+	const char *tok;
+	size_t len;
+	*step = false;
+	if (text_token(&p->t, &tok, &len) && text_tok_is(tok, len, "step"))
+		*step = true;
+	else
+		p->t.p = save;
+	if (text_more(&p->t))
+		return unexpected(p, where);
+	return 0;
+}
+
+/* `emit MATERIAL TIME R G B [step]`: a key of the material's emission. */
+static int
+parse_emit(struct parser *p)
+{
+	struct scene *s = p->s;
+	struct key *k = &p->keys[p->key_count];
+	memset(k, 0, sizeof(*k));
+	char name[SCENE_NAME_MAX];
+	TRY(name_of(p, "material", name));
+	k->target = find(&p->mat_names, s->material_count, name);
+	if (k->target == s->material_count)
+		return err_input(p->t.name, p->t.line, "undefined material '%s'", name);
+	TRY(text_float(&p->t, "emit time", &k->t));
+	TRY(read_vec3(p, "emission", k->p));
+	for (int c = 0; c < 3; c++)
+		if (k->p[c] < 0)
+			return err_input(p->t.name, p->t.line, "emission must not be negative");
+	TRY(step_option(p, "emit", &k->step));
+	struct scene_material *m = &s->materials[k->target];
+	float *last = &p->last_emit_t[k->target];
+	if (m->emit_key_count > 0 && !(k->t > *last))
+		return err_input(p->t.name, p->t.line, "emit time %g is not after the previous key's %g", (double)k->t,
+				 (double)*last);
+	*last = k->t;
+	k->emit = true;
+	k->line = p->t.line;
+	m->emit_key_count++;
+	p->key_count++;
+	return 0;
+}
+
 static int
 parse_key(struct parser *p)
 {
 	struct key *k = &p->keys[p->key_count];
+	memset(k, 0, sizeof(*k));
 	struct scene_anim *an = anim_target(p, &k->target);
 	if (!an)
 		return FAUST_EXIT_INPUT;
@@ -624,8 +676,7 @@ parse_key(struct parser *p)
 		return err_input(p->t.name, p->t.line, "target already has an animation");
 	TRY(text_float(&p->t, "key time", &k->t));
 	TRY(read_vec3(p, "key position", k->p));
-	if (text_more(&p->t))
-		return unexpected(p, "key");
+	TRY(step_option(p, "key", &k->step));
 	/* keys of one target must come in time order */
 	float *last = &p->last_key_t[k->target == KEY_CAMERA ? p->s->instance_count : k->target];
 	if (an->key_count > 0 && !(k->t > *last))
@@ -672,6 +723,8 @@ parse_line(struct parser *p, const char *kw, size_t len)
 		return parse_spin_orbit(p, len == 5);
 	} else if (text_tok_is(kw, len, "key")) {
 		return parse_key(p);
+	} else if (text_tok_is(kw, len, "emit")) {
+		return parse_emit(p);
 	} else {
 		return err_input(p->t.name, p->t.line, "unknown keyword '%.*s'", SHOW(len), kw);
 	}
@@ -680,7 +733,8 @@ parse_line(struct parser *p, const char *kw, size_t len)
 	return 0;
 }
 
-/* Hands each target its keys as contiguous arrays, in one pass over them. */
+/* Hands each target its keys as contiguous arrays, in one pass over them:
+ * `key` lines to instances and the camera, `emit` lines to materials. */
 static void
 gather_keys(struct parser *p)
 {
@@ -691,13 +745,31 @@ gather_keys(struct parser *p)
 			continue;
 		an->key_times = arena_push(p->a, float, an->key_count);
 		an->key_pos = arena_push(p->a, float, 3u * an->key_count);
+		an->key_step = arena_push(p->a, uint8_t, an->key_count);
 		an->key_count = 0; /* refilled below */
+	}
+	for (uint32_t i = 0; i < s->material_count; i++) {
+		struct scene_material *m = &s->materials[i];
+		if (m->emit_key_count == 0)
+			continue;
+		m->emit_times = arena_push(p->a, float, m->emit_key_count);
+		m->emit_values = arena_push(p->a, float, 3u * m->emit_key_count);
+		m->emit_step = arena_push(p->a, uint8_t, m->emit_key_count);
+		m->emit_key_count = 0;
 	}
 	for (uint32_t i = 0; i < p->key_count; i++) {
 		const struct key *k = &p->keys[i];
+		if (k->emit) {
+			struct scene_material *m = &s->materials[k->target];
+			m->emit_times[m->emit_key_count] = k->t;
+			memcpy(&m->emit_values[m->emit_key_count * 3u], k->p, sizeof(float) * 3);
+			m->emit_step[m->emit_key_count++] = k->step;
+			continue;
+		}
 		struct scene_anim *an = k->target == KEY_CAMERA ? &s->camera.anim : &s->instances[k->target].anim;
 		an->key_times[an->key_count] = k->t;
 		memcpy(&an->key_pos[an->key_count * 3u], k->p, sizeof(float) * 3);
+		an->key_step[an->key_count] = k->step;
 		an->key_count++;
 	}
 }
@@ -726,7 +798,7 @@ scene_parse(arena *a, const char *name, const char *dir, const uint8_t *data, si
 			p.cap_mesh++;
 		else if (text_tok_is(kw, len, "instance"))
 			p.cap_inst++;
-		else if (text_tok_is(kw, len, "key"))
+		else if (text_tok_is(kw, len, "key") || text_tok_is(kw, len, "emit"))
 			p.cap_key++;
 	} while (text_next_line(&p.t));
 	out->materials = arena_try_push(a, sizeof(struct scene_material), p.cap_mat, 16);
@@ -734,7 +806,8 @@ scene_parse(arena *a, const char *name, const char *dir, const uint8_t *data, si
 	out->instances = arena_try_push(a, sizeof(struct scene_instance), p.cap_inst, 16);
 	p.keys = arena_try_push(a, sizeof(struct key), p.cap_key, 16);
 	p.last_key_t = arena_try_push(a, sizeof(float), p.cap_inst + 1u, 16);
-	if (!out->materials || !out->meshes || !out->instances || !p.keys || !p.last_key_t ||
+	p.last_emit_t = arena_try_push(a, sizeof(float), p.cap_mat + 1u, 16);
+	if (!out->materials || !out->meshes || !out->instances || !p.keys || !p.last_key_t || !p.last_emit_t ||
 	    !names_init(&p.mat_names, a, out->materials, sizeof(struct scene_material), p.cap_mat) ||
 	    !names_init(&p.mesh_names, a, out->meshes, sizeof(struct scene_mesh), p.cap_mesh) ||
 	    !names_init(&p.inst_names, a, out->instances, sizeof(struct scene_instance), p.cap_inst)) {

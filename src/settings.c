@@ -95,6 +95,8 @@ static const struct setting rows[] = {
 	 .help = "SVGF luminance edge-stopping scale"},
 	{"--split-lighting", "split_lighting", SETTING_FLAG, OFF(render.split_lighting), PLANNING,
 	 .help = "temporal/svgf: filter direct and indirect light apart (raw: no effect)"},
+	{"--temporal-gradients", "temporal_gradients", SETTING_FLAG, OFF(render.temporal_gradients), PLANNING,
+	 .help = "temporal/svgf: A-SVGF temporal gradients, the history let go where shading changed (raw: no effect)"},
 	/* >>antialiasing (README, Antialiasing) */
 	{"--pixel-filter", "pixel_filter", SETTING_ENUM, OFF(render.pixel_filter), PLANNING | CMD(REFERENCE),
 	 .names = renderer_pixel_filter_names, .def = "box", .arg = "FILTER",

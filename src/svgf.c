@@ -126,6 +126,7 @@ static const VkDescriptorType binding_types[SV_B_COUNT] = {
 	[SV_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,     [SV_B_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_GEO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,        [SV_B_IN2] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_GRAD_ALPHA] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
 /* What each step of a channel reads as SV_B_IN and writes as SV_B_OUT. */
@@ -172,6 +173,7 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 				[SV_B_IN] = in,                 [SV_B_OUT] = out,
 				[SV_B_ALBEDO] = gb->albedo,     [SV_B_EMISSION] = gb->emission,
 				[SV_B_GEO] = s->geo,            [SV_B_IN2] = in2,
+				[SV_B_GRAD_ALPHA] = s->grad_alpha,
 			};
 			vkutil_set_write_res(g, m, ch->sets[f][step], binding_types, SV_B_COUNT, res_of, VK_NULL_HANDLE);
 		}
@@ -196,10 +198,11 @@ descriptors_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 
 int
 svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
-	    const uint32_t radiance[SVGF_MAX_CHANNELS], const uint32_t uniforms[FRAME_LAG])
+	    const uint32_t radiance[SVGF_MAX_CHANNELS], uint32_t grad_alpha, const uint32_t uniforms[FRAME_LAG])
 {
 	if (s->o.mode == SVGF_MODE_RAW)
 		return 0;
+	s->grad_alpha = grad_alpha;
 	for (uint32_t c = 0; c < s->channels; c++)
 		s->ch[c].radiance = radiance[c];
 	if (s->o.test_input)
@@ -285,7 +288,7 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	 * 7 times for the paper's 128, else calls pow) */
 	struct SvgfPush p = {{s->o.color_alpha, s->o.moments_alpha, s->o.sigma_z, s->o.sigma_l}, {0, 0, 0, 0}};
 	memcpy(&p.q[2], &s->o.sigma_n, sizeof(float));
-	uint32_t temporal_flags = s->filtered > 0 ? SV_FLAG_HISTORY : 0;
+	uint32_t temporal_flags = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) | (s->o.gradients ? SV_FLAG_GRADIENTS : 0);
 	for (uint32_t c = 0; c < n; c++) {
 		p.q[0] = temporal_flags | (c > 0 ? SV_FLAG_NO_GEO : 0);
 		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p);

@@ -16,7 +16,7 @@
 
 #include "gpumem.h"
 
-#define VKUTIL_BINDINGS_MAX 32 /* bindings of one set (shared.h's B_COUNT is the largest) */
+#define VKUTIL_BINDINGS_MAX 40 /* bindings of one set (shared.h's B_COUNT is the largest) */
 
 /* >>barriers */
 /* One global memory barrier: src stages' src_access before dst stages' dst_access. */
