@@ -6,6 +6,7 @@
 #include "outfile.h"
 #include "sig.h"
 #include "image.h"
+#include "lag.h"
 #include "metrics.h"
 #include "reference.h"
 #include "svgf.h"
@@ -516,6 +517,8 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 {
 	if (!cli_given(c, "--out"))
 		c->out = "accuracy";
+	if (c->lag)
+		return lag_run(c, m, g); /* >>lag scenario */
 	uint32_t frames = c->frames ? c->frames : ACCURACY_DEFAULT_FRAMES;
 	struct list spp, bounces, nee, mode, iters, tap, alpha, split, filter, taa;
 	TRY(parse_list("--spp", c->acc_spp, "1,4", NULL, 1, 65536, &spp));

@@ -70,6 +70,8 @@ struct cli {
 	/* >>accuracy: reference and sweep (accuracy.h, reference.h) */
 	uint32_t ref_frame;     /* reference --frame K */
 	const char *ref;        /* accuracy --ref F.pfm */
+	const char *lag;        /* accuracy --lag SCENE: the lag scenario (lag.h) instead of the sweep */
+	uint32_t lag_change;    /* accuracy --lag-change K: the frame of the abrupt change; 0: continuous */
 	const char *acc_spp, *acc_bounces, *acc_nee, *acc_mode; /* comma lists */
 	const char *acc_iterations, *acc_history_tap, *acc_color_alpha, *acc_split;
 	const char *acc_pixel_filter, *acc_taa; /* accuracy: lists of --pixel-filter and --taa values */

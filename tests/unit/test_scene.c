@@ -1,10 +1,12 @@
 /* test_scene.c: the scene text format: scenes/cornell.scene equals the
  * built-in box, every bad input gives its exact message, paths and assets
- * resolve, the showcase scene has the stated triangle count. */
+ * resolve, keyframed emission and step keys take the values the format
+ * states at each time, the showcase scene has the stated triangle count. */
 #include "err.h"
 #include "scene.h"
 #include "support.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -187,6 +189,53 @@ TEST(paths_and_assets)
 	      "rc %d '%s'", r, msg);
 }
 
+TEST(keyframed_emission)
+{
+	const char *text = "material l diffuse 0.5 0.5 0.5 emission 9 9 9\n"
+			   "material d diffuse 0.5 0.5 0.5\n"
+			   "emit l 1 4 2 0\n"
+			   "emit l 2 0 0 0 step\n"
+			   "emit l 3 8 4 2\n"
+			   "mesh q quad\n"
+			   "instance a q l\n"
+			   "instance b q d\n"
+			   "key b 0 0 0 0\n"
+			   "key b 1 2 0 0 step\n";
+	arena *a = test_arena(8 << 20);
+	struct scene s;
+	CHECK(scene_parse(a, "e.scene", NULL, (const uint8_t *)text, strlen(text), &s) == 0, "parse");
+	const struct scene_material *l = &s.materials[0];
+	CHECK(l->emit_key_count == 3 && l->emit_step[1] == 1 && l->emit_step[2] == 0, "keys");
+	/* the keys replace `emission`; held before the first, linear up to a
+	 * plain key, held then switched at a step key */
+	const double t[6] = {0, 1, 1.5, 1.999, 2, 2.5};
+	const float want[6] = {4, 4, 4, 4, 0, 4}; /* red; green is half of it */
+	for (int i = 0; i < 6; i++) {
+		float e[3];
+		scene_material_emission(l, t[i], e);
+		CHECK(fabsf(e[0] - want[i]) <= 1e-5f && fabsf(e[1] - want[i] / 2) <= 1e-5f,
+		      "emission at %g s: %g %g, expected %g %g", t[i], (double)e[0], (double)e[1], (double)want[i],
+		      (double)want[i] / 2);
+	}
+	float m[16];
+	scene_instance_matrix(&s.instances[1], 0.999, m);
+	CHECK_NEAR(m[12], 0, 0); /* a step key: no slide towards it */
+	scene_instance_matrix(&s.instances[1], 1.0, m);
+	CHECK_NEAR(m[12], 2, 0);
+	struct scene_features f;
+	scene_features_of(&s, &f);
+	CHECK(f.emissive && f.emission_keyed && scene_material_emits(l) && !scene_material_emits(&s.materials[1]),
+	      "features");
+	free(a->base);
+	free(a);
+	EXPECT_ERR("emit x 0 1 1 1\n", "t.scene:3: undefined material 'x'");
+	EXPECT_ERR("emit m 0 1 -1 1\n", "t.scene:3: emission must not be negative");
+	EXPECT_ERR("emit m 1 1 1 1\nemit m 1 0 0 0\n", "t.scene:4: emit time 1 is not after the previous key's 1");
+	EXPECT_ERR("emit m 0 1 1 1 fade\n", "t.scene:3: unknown option 'fade' for emit");
+	EXPECT_ERR("emit m 0 1 1\n", "t.scene:3: missing emission");
+	EXPECT_ERR("instance i q m\nkey i 0 1 1 1 jump\n", "t.scene:4: unknown option 'jump' for key");
+}
+
 TEST(options_and_defaults)
 {
 	const char *text = "# comment line\n"
@@ -270,6 +319,7 @@ main(void)
 	RUN(bad_inputs);
 	RUN(paths_and_assets);
 	RUN(options_and_defaults);
+	RUN(keyframed_emission);
 	RUN(showcase);
 	return test_summary("test_scene");
 }
