@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 int test_failed_now;
@@ -27,23 +28,34 @@ test_fail_at(const char *file, int line, const char *fmt, ...)
 	test_failed_now = 1;
 }
 
+static double
+seconds_of(clockid_t clock)
+{
+	struct timespec t;
+	clock_gettime(clock, &t);
+	return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
+}
+
+/* Each result line ends with the test's wall and CPU time (lavapipe's
+ * threads included): what to trim when make test runs long. */
 void
 test_run(const char *name, void (*fn)(void))
 {
 	test_failed_now = 0;
 	test_skipped_now = 0;
 	fflush(stdout);
+	double wall = seconds_of(CLOCK_MONOTONIC), cpu = seconds_of(CLOCK_PROCESS_CPUTIME_ID);
 	fn();
-	if (test_failed_now) {
-		printf("FAIL %s\n", name);
+	wall = seconds_of(CLOCK_MONOTONIC) - wall;
+	cpu = seconds_of(CLOCK_PROCESS_CPUTIME_ID) - cpu;
+	const char *result = test_failed_now ? "FAIL" : test_skipped_now ? "SKIP" : "PASS";
+	if (test_failed_now)
 		failed++;
-	} else if (test_skipped_now) {
-		printf("SKIP %s\n", name);
+	else if (test_skipped_now)
 		skipped++;
-	} else {
-		printf("PASS %s\n", name);
+	else
 		passed++;
-	}
+	printf("%s %s (%.1f s, %.1f s CPU)\n", result, name, wall, cpu);
 	fflush(stdout);
 }
 

@@ -3,7 +3,8 @@
  *   TEST(name) { CHECK(x == 1, "x is %d", x); CHECK_NEAR(a, b, tol); }
  *   int main(void) { RUN(name); ...; return test_summary("file"); }
  *
- * Each binary prints "PASS name" / "FAIL name: file:line: reason" lines and
+ * Each binary prints "PASS name (wall s, CPU s)" or a failure's file:line: reason
+ * lines then "FAIL name (...)", and
  * ends with "<binary>: N passed, N failed" (tests/run-all adds them up).
  * A test that cannot run calls SKIP("reason"), which prints a skip line.
  */

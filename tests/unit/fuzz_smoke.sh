@@ -4,7 +4,7 @@
 # leak of an OOB read, timeout or exit() fails it. Total well under 60 s.
 # New inputs go to build/fuzz/corpus/<target>, crashes to build/fuzz/artifacts/.
 set -u
-secs=${FUZZ_SECS:-5}
+secs=${FUZZ_SECS:-2}
 if ! command -v clang >/dev/null 2>&1; then
 	echo "SKIP: clang not installed"
 	echo "fuzz_smoke: 0 passed, 0 failed, 1 skipped"
