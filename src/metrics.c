@@ -1,4 +1,5 @@
-/* metrics.c: RMSE, relMSE, PSNR, SSIM, temporal stability (see metrics.h). */
+/* metrics.c: RMSE, relMSE, PSNR, SSIM, temporal stability, tiles, the tonemap,
+ * intervals (see metrics.h). */
 #include "metrics.h"
 
 #include <math.h>
@@ -154,4 +155,65 @@ metrics_temporal(const float *const *frames, uint32_t count, uint32_t w, uint32_
 	for (uint32_t i = 1; i < count; i++)
 		sum += metrics_temporal_pair(frames[i - 1], frames[i], w, h);
 	return sum / (double)(count - 1);
+}
+
+void
+metrics_tile_luminance(const float *x, uint32_t w, uint32_t h, uint32_t tx, uint32_t ty, double *out)
+{
+	for (uint32_t j = 0; j < ty; j++)
+		for (uint32_t i = 0; i < tx; i++) {
+			uint32_t x0 = i * w / tx, x1 = (i + 1) * w / tx, y0 = j * h / ty, y1 = (j + 1) * h / ty;
+			double sum = 0;
+			for (uint32_t y = y0; y < y1; y++)
+				for (uint32_t xx = x0; xx < x1; xx++)
+					sum += metrics_luminance(x + ((size_t)y * w + xx) * 3);
+			size_t n = (size_t)(x1 - x0) * (y1 - y0);
+			out[j * tx + i] = n ? sum / (double)n : NAN;
+		}
+}
+
+/* resolve.comp's aces() and srgb_encode(), in double */
+static double
+display(double v)
+{
+	double a = (v * (2.51 * v + 0.03)) / (v * (2.43 * v + 0.59) + 0.14);
+	a = a < 0 ? 0 : a > 1 ? 1 : a;
+	return a > 0.0031308 ? 1.055 * pow(a, 1.0 / 2.4) - 0.055 : a * 12.92;
+}
+
+void
+metrics_tonemap(const float *x, float *out, size_t n)
+{
+	for (size_t i = 0; i < n; i++)
+		out[i] = (float)display((double)x[i]);
+}
+
+double
+metrics_t975(uint32_t df)
+{
+	static const double t[31] = {NAN,   12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228,
+				     2.201, 2.179,  2.160, 2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080,
+				     2.074, 2.069,  2.064, 2.060, 2.056, 2.052, 2.048, 2.045, 2.042};
+	if (df < 31)
+		return t[df];
+	/* Cornish-Fisher's expansion in 1/df, to its second term */
+	const double z = 1.959964, z3 = z * z * z, z5 = z3 * z * z, d = df;
+	return z + (z3 + z) / (4.0 * d) + (5 * z5 + 16 * z3 + 3 * z) / (96.0 * d * d);
+}
+
+void
+metrics_interval(const double *x, uint32_t n, struct metrics_interval *out)
+{
+	/* two passes: the mean first, then squares about it (no cancellation) */
+	double sum = 0, ss = 0;
+	for (uint32_t i = 0; i < n; i++)
+		sum += x[i];
+	double mean = n ? sum / n : NAN;
+	for (uint32_t i = 0; i < n; i++)
+		ss += (x[i] - mean) * (x[i] - mean);
+	out->n = n;
+	out->mean = mean;
+	out->half = n >= 2 ? metrics_t975(n - 1) * sqrt(ss / (n - 1) / n) : NAN;
+	out->lo = mean - out->half;
+	out->hi = mean + out->half;
 }

@@ -21,12 +21,19 @@
  *            if w or h < 11.
  *   temporal = mean |Y_t(p) - Y_{t-1}(p)| over pixels and consecutive
  *            frame pairs: how much a sequence flickers (0 for a still one).
+ *   tonemap  = what resolve.comp shows at exposure 0: the ACES fit of
+ *            Narkowicz (2015), clamped to [0,1], then sRGB encoding; SSIM on
+ *            tonemapped values is SSIM of what a viewer sees (L = 1).
+ *   interval = mean of n independent measurements and its 95% confidence
+ *            interval, mean +- t(0.975, n-1) s / sqrt(n) (Student's t, s the
+ *            sample standard deviation): for errors over n seeds.
  */
 #ifndef FAUST_METRICS_H
 #define FAUST_METRICS_H
 
 #include "arena.h"
 
+#include <stddef.h>
 #include <stdint.h>
 
 #define METRICS_RELMSE_EPS 1e-2
@@ -49,5 +56,22 @@ double metrics_luminance(const float *rgb);
 double metrics_temporal_pair(const float *a, const float *b, uint32_t w, uint32_t h);
 /* Mean of metrics_temporal_pair over frames[i-1], frames[i]; NaN if count < 2. */
 double metrics_temporal(const float *const *frames, uint32_t count, uint32_t w, uint32_t h);
+/* Mean luminance of the w*h image's tiles: a tx by ty grid (tile i, j
+ * covers columns [i w / tx, (i + 1) w / tx)), row-major into out[tx*ty]. */
+void metrics_tile_luminance(const float *x, uint32_t w, uint32_t h, uint32_t tx, uint32_t ty, double *out);
+/* out = the display transform of x (linear RGB, n floats; may be x). */
+void metrics_tonemap(const float *x, float *out, size_t n);
+
+/* >>intervals */
+struct metrics_interval {
+	double mean, half; /* the interval is [mean - half, mean + half] */
+	double lo, hi;
+	uint32_t n;
+};
+/* t(0.975, df): the 97.5% quantile of Student's t with df degrees of
+ * freedom (exact to 3 decimals up to 30, then Cornish-Fisher in 1/df). */
+double metrics_t975(uint32_t df);
+/* The 95% interval of x[0..n); half is NaN when n < 2. */
+void metrics_interval(const double *x, uint32_t n, struct metrics_interval *out);
 
 #endif

@@ -172,6 +172,87 @@ TEST(temporal_stability)
 	free(f2);
 }
 
+/* A standard normal draw (Box-Muller on frand's 24-bit uniforms). */
+static double
+gauss(void)
+{
+	double u = ((double)frand() + 0x1p-25), v = (double)frand();
+	return sqrt(-2.0 * log(u)) * cos(6.283185307179586 * v);
+}
+
+TEST(interval_by_hand)
+{
+	struct metrics_interval iv;
+	const double x[3] = {1, 2, 3}; /* mean 2, s 1 */
+	metrics_interval(x, 3, &iv);
+	CHECK_NEAR(iv.mean, 2.0, 1e-15);
+	CHECK_NEAR(iv.half, 4.303 / sqrt(3.0), 1e-12);
+	CHECK_NEAR(iv.lo, 2.0 - 4.303 / sqrt(3.0), 1e-12);
+	metrics_interval(x, 1, &iv);
+	CHECK(iv.mean == 1.0 && isnan(iv.half), "one value: mean %g, no interval (%g)", iv.mean, iv.half);
+	CHECK_NEAR(metrics_t975(7), 2.365, 1e-12);
+	/* past the table: t(0.975, 60) = 2.0003, t(0.975, 1000) = 1.9623 */
+	CHECK_NEAR(metrics_t975(60), 2.0003, 2e-4);
+	CHECK_NEAR(metrics_t975(1000), 1.9623, 1e-4);
+}
+
+/* The sweep's RMSE interval (accuracy.c): the interval of the MSE over K
+ * seeds, square-rooted. On images with known noise (the reference plus a
+ * bias b plus Gaussian noise of sigma, or uniform noise of the same sigma)
+ * the true RMSE is sqrt(b^2 + sigma^2); over 1000 repetitions of 8 seeds
+ * the interval must hold it 95% of the time: within 3 binomial standard
+ * deviations (0.0069), [0.929, 0.971]. */
+TEST(interval_covers_true_rmse)
+{
+	enum { W = 24, H = 24, K = 8, TRIALS = 1000 };
+	const double b = 0.05, sigma = 0.1, truth = sqrt(b * b + sigma * sigma);
+	float *ref = image(W, H), *x = image(W, H);
+	for (size_t i = 0; i < (size_t)W * H * 3; i++)
+		ref[i] = (float)(i % 97) / 97.0f;
+	for (int uniform = 0; uniform <= 1; uniform++) {
+		uint32_t covered = 0;
+		for (int t = 0; t < TRIALS; t++) {
+			double mse[K];
+			for (int k = 0; k < K; k++) {
+				for (size_t i = 0; i < (size_t)W * H * 3; i++) {
+					double e = uniform ? ((double)frand() * 2 - 1) * sigma * sqrt(3.0) : gauss() * sigma;
+					x[i] = (float)((double)ref[i] + b + e);
+				}
+				mse[k] = metrics_mse(x, ref, W, H);
+			}
+			struct metrics_interval iv;
+			metrics_interval(mse, K, &iv);
+			covered += sqrt(fmax(iv.lo, 0)) <= truth && truth <= sqrt(iv.hi);
+		}
+		double rate = (double)covered / TRIALS;
+		CHECK(rate >= 0.929 && rate <= 0.971, "%s noise: the 95%% interval held the true RMSE %.4f in %.3f of %d runs",
+		      uniform ? "uniform" : "Gaussian", truth, rate, TRIALS);
+	}
+	free(ref);
+	free(x);
+}
+
+TEST(tiles_and_tonemap)
+{
+	/* 4x2, 2x1 tiles: the left half luminance 1 (white), the right 0.5 grey */
+	float *p = image(4, 2);
+	for (uint32_t y = 0; y < 2; y++)
+		for (uint32_t x = 0; x < 4; x++)
+			for (int c = 0; c < 3; c++)
+				p[(y * 4 + x) * 3 + (uint32_t)c] = x < 2 ? 1.0f : 0.5f;
+	double t[2];
+	metrics_tile_luminance(p, 4, 2, 2, 1, t);
+	CHECK_NEAR(t[0], 1.0, 1e-6);
+	CHECK_NEAR(t[1], 0.5, 1e-6);
+	/* resolve.comp's transform: aces(1) = 2.54 / 3.16, then sRGB */
+	float v[3] = {0.0f, 1.0f, 1e6f};
+	metrics_tonemap(v, v, 3);
+	CHECK_NEAR(v[0], 0.0, 0);
+	CHECK_NEAR(v[1], 1.055 * pow(2.54 / 3.16, 1 / 2.4) - 0.055, 1e-6);
+	CHECK_NEAR(v[2], 1.0, 1e-6);
+	free(p);
+}
+
 int
 main(void)
 {
@@ -182,5 +263,8 @@ main(void)
 	RUN(ssim_flat_offset_closed_form);
 	RUN(ssim_matches_direct_formula);
 	RUN(temporal_stability);
+	RUN(interval_by_hand);
+	RUN(interval_covers_true_rmse);
+	RUN(tiles_and_tonemap);
 	return test_summary("test_metrics");
 }
