@@ -12,6 +12,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,32 +21,100 @@
 #include <unistd.h>
 
 #define LIST_MAX 16
+#define MODE_BIT(m) (1u << (m))
+#define ALL_MODES (MODE_BIT(SVGF_MODE_RAW) | MODE_BIT(SVGF_MODE_TEMPORAL) | MODE_BIT(SVGF_MODE_SVGF))
+#define FILTERED_MODES (MODE_BIT(SVGF_MODE_TEMPORAL) | MODE_BIT(SVGF_MODE_SVGF))
+#define CLI_LIST(f) offsetof(struct cli, f)
+#define RO(f) offsetof(struct render_options, f)
+#define TILES (ACCURACY_TILES_X * ACCURACY_TILES_Y)
+
+/* >>dimensions: every setting the sweep varies, one row each. A row is
+ * the option's list (its text in struct cli; the settings table has the
+ * option), how a value is read, which modes use it (the others take
+ * `unused`, NAN meaning the list's first value, and leave it out of the
+ * label), where it goes in render_options, and how the label and the
+ * CSV/JSON column show it. The grid runs every combination, the last
+ * row turning fastest; a new dimension is a new row (and its list's
+ * field in struct cli and row in settings.c). */
+enum field_type { F_U32, F_FLOAT, F_BOOL };
+
+struct dim {
+	const char *opt;          /* --spp */
+	const char *column;       /* CSV and JSON */
+	size_t list;              /* CLI_LIST(acc_*): the comma list's text */
+	const char *const *names; /* value i is names[i] (NULL-terminated); NULL: numbers */
+	double lo, hi;            /* allowed values */
+	uint32_t modes;           /* MODE_BITs of the modes that use it */
+	double unused;            /* the other modes' value; NAN: the list's first */
+	size_t field;             /* RO(...) */
+	enum field_type type;
+	const char *pre, *post;   /* label: pre, the value, post; or with tags, tags[value] */
+	const char *const *tags;
+};
+
+static const char *const mode_names[] = {"raw", "temporal", "svgf", NULL};
+static const char *const nee_tags[] = {"", " nee"};
+static const char *const split_tags[] = {"", " split"};
+/* >>antialiasing: the defaults (box, TAA in the filtered modes) unnamed */
+static const char *const filter_tags[] = {[PIXEL_FILTER_BOX] = "", [PIXEL_FILTER_GAUSSIAN] = " gaussian",
+					  [PIXEL_FILTER_NONE] = " none"};
+static const char *const taa_tags[] = {[TAA_AUTO] = "", [TAA_ON] = "", [TAA_OFF] = " noTAA"};
+
+enum { D_MODE, D_SPP, D_BOUNCES, D_NEE, D_ITERS, D_TAP, D_ALPHA, D_SPLIT, D_FILTER, D_TAA, D_COUNT };
+
+static const struct dim dims[D_COUNT] = {
+	[D_MODE] = {"--mode", "mode", CLI_LIST(acc_mode), mode_names, SVGF_MODE_RAW, SVGF_MODE_SVGF, ALL_MODES, NAN,
+		    RO(mode), F_U32, NULL, NULL, mode_names},
+	[D_SPP] = {"--spp", "spp", CLI_LIST(acc_spp), NULL, 1, 65536, ALL_MODES, NAN, RO(spp), F_U32, " ", "spp", NULL},
+	[D_BOUNCES] = {"--bounces", "bounces", CLI_LIST(acc_bounces), NULL, 0, PT_MAX_BOUNCES, ALL_MODES, NAN,
+		       RO(bounces), F_U32, " b", "", NULL},
+	[D_NEE] = {"--nee", "nee", CLI_LIST(acc_nee), NULL, 0, 1, ALL_MODES, NAN, RO(nee), F_BOOL, NULL, NULL, nee_tags},
+	[D_ITERS] = {"--iterations", "iterations", CLI_LIST(acc_iterations), NULL, 0, SV_MAX_ITERATIONS,
+		     MODE_BIT(SVGF_MODE_SVGF), NAN, RO(iterations), F_U32, " i", "", NULL},
+	[D_TAP] = {"--history-tap", "history_tap", CLI_LIST(acc_history_tap), NULL, 0, SV_MAX_ITERATIONS,
+		   MODE_BIT(SVGF_MODE_SVGF), NAN, RO(history_tap), F_U32, " t", "", NULL},
+	[D_ALPHA] = {"--color-alpha", "color_alpha", CLI_LIST(acc_color_alpha), NULL, 0, 1, FILTERED_MODES, NAN,
+		     RO(color_alpha), F_FLOAT, " a", "", NULL},
+	/* raw has nothing to split and no TAA */
+	[D_SPLIT] = {"--split-lighting", "split_lighting", CLI_LIST(acc_split), NULL, 0, 1, FILTERED_MODES, 0,
+		     RO(split_lighting), F_BOOL, NULL, NULL, split_tags},
+	[D_FILTER] = {"--pixel-filter", "pixel_filter", CLI_LIST(acc_pixel_filter), renderer_pixel_filter_names,
+		      PIXEL_FILTER_BOX, PIXEL_FILTER_NONE, ALL_MODES, NAN, RO(pixel_filter), F_U32, NULL, NULL, filter_tags},
+	[D_TAA] = {"--taa", "taa", CLI_LIST(acc_taa), renderer_taa_names, TAA_ON, TAA_OFF, FILTERED_MODES, TAA_OFF,
+		   RO(taa), F_U32, NULL, NULL, taa_tags},
+};
 
 struct list {
 	uint32_t n;
 	double v[LIST_MAX];
 };
 
+/* >>metrics: what each seed's last frame gives (RMSE is reported as the
+ * root of the MSE's mean and interval) */
+enum { M_MSE, M_RELMSE, M_SSIM, M_SSIM_TM, M_BRIGHT, M_COUNT };
+
 struct config {
-	uint32_t mode, spp, bounces, nee, iterations, history_tap, split;
-	uint32_t filter, taa; /* PIXEL_FILTER_*, enum taa_setting (the grid: on or off) */
-	float color_alpha;
-	char label[64];
-	double ms, rmse, relmse, ssim;
-	double *rmse_frame; /* frames */
+	uint32_t mode;
+	double v[D_COUNT]; /* the value of each dimension */
+	char label[96];
+	double *seed[M_COUNT];    /* per seed */
+	double *tile;             /* per seed, TILES ratios of tile brightness to the reference's */
+	double *mse_frame;        /* frames: MSE per frame since the cut, mean over seeds */
+	double ms;                /* median GPU ms over the timed frames of every seed */
+	uint32_t timed;           /* how many */
+	struct metrics_interval iv[M_COUNT], tile_iv[TILES];
+	double rmse, rmse_lo, rmse_hi;
+	double tile_lo, tile_hi;  /* the darkest and brightest tile's mean ratio */
+	double bias_rmse, noise_rmse;
 	bool pareto;
 };
 
-static const char *const mode_names[] = {"raw", "temporal", "svgf", NULL};
-
-/* "1,4,16", or with names (NULL-terminated) "raw,svgf" as indices, into l;
- * def when s is NULL. */
+/* "1,4,16", or with names (NULL-terminated) "raw,svgf" as indices, into l */
 static int
-parse_list(const char *opt, const char *s, const char *def, const char *const *names, double lo, double hi,
-	   struct list *l)
+parse_list(const char *opt, const char *s, const char *const *names, double lo, double hi, struct list *l)
 {
 	l->n = 0;
-	const char *p = s ? s : def;
+	const char *p = s ? s : "";
 	while (*p) {
 		const char *e = strchr(p, ',');
 		size_t len = e ? (size_t)(e - p) : strlen(p);
@@ -81,6 +150,48 @@ parse_list(const char *opt, const char *s, const char *def, const char *const *n
 	return 0;
 }
 
+static bool
+uses(const struct config *q, uint32_t d)
+{
+	return (dims[d].modes & MODE_BIT(q->mode)) != 0;
+}
+
+/* the configuration's values into render options */
+static void
+apply(const struct config *q, struct render_options *o)
+{
+	for (uint32_t d = 0; d < D_COUNT; d++) {
+		char *f = (char *)o + dims[d].field;
+		if (dims[d].type == F_U32)
+			*(uint32_t *)(void *)f = (uint32_t)q->v[d];
+		else if (dims[d].type == F_FLOAT)
+			*(float *)(void *)f = (float)q->v[d];
+		else
+			*(bool *)(void *)f = q->v[d] != 0;
+	}
+}
+
+/* "svgf 1spp b4 nee i5 t1 a0.2 split": the dimensions the mode uses */
+static void
+config_label(struct config *q)
+{
+	size_t cap = sizeof(q->label), len = 0;
+	q->label[0] = '\0';
+	for (uint32_t d = 0; d < D_COUNT && len < cap; d++) {
+		if (!uses(q, d))
+			continue;
+		const struct dim *x = &dims[d];
+		char num[24];
+		if (x->type == F_FLOAT)
+			snprintf(num, sizeof(num), "%.2g", q->v[d]);
+		else
+			snprintf(num, sizeof(num), "%u", (uint32_t)q->v[d]);
+		int w = x->tags ? snprintf(q->label + len, cap - len, "%s", x->tags[(uint32_t)q->v[d]])
+				: snprintf(q->label + len, cap - len, "%s%s%s", x->pre, num, x->post);
+		len += w > 0 ? (size_t)w : 0;
+	}
+}
+
 static int
 cmp_double(const void *a, const void *b)
 {
@@ -96,67 +207,122 @@ rgba_to_rgb(const float *rgba, float *rgb, size_t pixels)
 			rgb[i * 3 + (size_t)c] = rgba[i * 4 + (size_t)c];
 }
 
+/* >>run: one renderer per configuration; each seed starts at a camera cut
+ * (renderer_restart), so only the first seed's first frames warm up */
+struct target {
+	const float *ref, *ref_tm; /* the reference, linear and tonemapped */
+	double ref_mean;           /* its mean luminance */
+	double ref_tile[TILES];
+};
+
 static int
 run_config(struct mem *m, struct gpu *g, const struct scene *s, const struct render_options *base,
-	   uint32_t frames, const float *ref, struct config *k)
+	   uint32_t frames, uint32_t seeds, const struct target *ref, struct config *k)
 {
 	struct render_options o = *base;
-	o.mode = k->mode;
-	o.spp = k->spp;
-	o.bounces = k->bounces;
-	o.nee = k->nee != 0;
-	o.iterations = k->iterations;
-	o.history_tap = k->history_tap;
-	o.color_alpha = k->color_alpha;
-	o.split_lighting = k->split != 0;
-	o.pixel_filter = k->filter;
-	o.taa = k->taa;
+	apply(k, &o);
 	o.accumulate = false;
-	size_t px = (size_t)o.width * o.height;
-	k->rmse_frame = arena_push(&m->permanent, double, frames);
-	float *rgb = arena_push(&m->permanent, float, px * 3);
+	uint32_t w = o.width, h = o.height;
+	size_t px = (size_t)w * h;
+	for (uint32_t i = 0; i < M_COUNT; i++)
+		k->seed[i] = arena_push(&m->permanent, double, seeds);
+	k->tile = arena_push(&m->permanent, double, (size_t)seeds * TILES);
+	k->mse_frame = arena_push(&m->permanent, double, frames);
 	arena_temp t = arena_temp_begin(&m->permanent);
-	double *ms = arena_push(&m->permanent, double, frames);
+	float *rgb = arena_push(&m->permanent, float, px * 3);
+	float *tm = arena_push(&m->permanent, float, px * 3);
+	/* Welford over seeds per sample of the last frame: bias apart from noise */
+	double *mean = arena_push(&m->permanent, double, px * 3);
+	double *m2 = arena_push(&m->permanent, double, px * 3);
+	double *ms = arena_push(&m->permanent, double, (size_t)frames * seeds);
+	memset(mean, 0, px * 3 * sizeof(double));
+	memset(m2, 0, px * 3 * sizeof(double));
+	memset(k->mse_frame, 0, frames * sizeof(double));
+	o.seed = base->seed;
 	struct renderer r;
 	TRY(renderer_create(&r, g, m, s, &o));
 	int st = 0;
-	uint32_t got = 0;
-	for (uint32_t f = 0; f < frames && st == 0; f++) {
-		st = renderer_frame(&r, 0.0, 0.0);
-		const float *hdr;
-		if (st == 0)
-			st = renderer_read(&r, NULL, &hdr);
+	uint32_t got = 0, done = 0;
+	for (uint32_t sd = 0; sd < seeds && st == 0; sd++) {
+		if (sd > 0)
+			renderer_restart(&r, base->seed + sd);
+		for (uint32_t f = 0; f < frames && st == 0; f++, done++) {
+			const float *hdr;
+			st = renderer_frame(&r, 0.0, 0.0);
+			if (st == 0)
+				st = renderer_read(&r, NULL, &hdr);
+			if (st != 0)
+				break;
+			rgba_to_rgb(hdr, rgb, px);
+			k->mse_frame[f] += metrics_mse(rgb, ref->ref, w, h) / seeds;
+			/* renderer_read waited for this frame: its timestamps */
+			double total = 0;
+			for (uint32_t i = 0; i < RENDER_TIMER_COUNT; i++)
+				total += r.last_ms[i];
+			if (done >= ACCURACY_WARMUP && r.timing_ready)
+				ms[got++] = total;
+		}
 		if (st != 0)
 			break;
-		rgba_to_rgb(hdr, rgb, px);
-		k->rmse_frame[f] = metrics_rmse(rgb, ref, o.width, o.height);
-		/* renderer_read waited for this frame: its timestamps */
-		double total = 0;
-		for (uint32_t i = 0; i < RENDER_TIMER_COUNT; i++)
-			total += r.last_ms[i];
-		uint32_t warm = frames > ACCURACY_WARMUP ? ACCURACY_WARMUP : 0;
-		if (f >= warm && r.timing_ready)
-			ms[got++] = total;
+		k->seed[M_MSE][sd] = metrics_mse(rgb, ref->ref, w, h);
+		k->seed[M_RELMSE][sd] = metrics_relmse(rgb, ref->ref, w, h);
+		k->seed[M_SSIM][sd] = metrics_ssim(&m->frame, rgb, ref->ref, w, h, 1.0);
+		double tiles[TILES];
+		metrics_tile_luminance(rgb, w, h, 1, 1, tiles);
+		k->seed[M_BRIGHT][sd] = tiles[0] / ref->ref_mean;
+		metrics_tile_luminance(rgb, w, h, ACCURACY_TILES_X, ACCURACY_TILES_Y, tiles);
+		for (uint32_t i = 0; i < TILES; i++)
+			k->tile[(size_t)sd * TILES + i] = tiles[i] / ref->ref_tile[i];
+		metrics_tonemap(rgb, tm, px * 3);
+		k->seed[M_SSIM_TM][sd] = metrics_ssim(&m->frame, tm, ref->ref_tm, w, h, 1.0);
+		for (size_t i = 0; i < px * 3; i++) {
+			double d = (double)rgb[i] - mean[i];
+			mean[i] += d / (sd + 1);
+			m2[i] += d * ((double)rgb[i] - mean[i]);
+		}
 	}
+	renderer_destroy(&r);
 	if (st == 0) {
 		qsort(ms, got, sizeof(double), cmp_double);
 		k->ms = got ? ms[got / 2] : NAN;
-		k->rmse = metrics_rmse(rgb, ref, o.width, o.height);
-		k->relmse = metrics_relmse(rgb, ref, o.width, o.height);
-		k->ssim = metrics_ssim(&m->frame, rgb, ref, o.width, o.height, 1.0);
+		k->timed = got;
+		for (uint32_t i = 0; i < M_COUNT; i++)
+			metrics_interval(k->seed[i], seeds, &k->iv[i]);
+		k->rmse = sqrt(k->iv[M_MSE].mean);
+		k->rmse_lo = sqrt(fmax(k->iv[M_MSE].lo, 0.0));
+		k->rmse_hi = sqrt(k->iv[M_MSE].hi);
+		k->tile_lo = INFINITY, k->tile_hi = -INFINITY;
+		double col[ACCURACY_MAX_SEEDS];
+		for (uint32_t i = 0; i < TILES; i++) {
+			for (uint32_t sd = 0; sd < seeds; sd++)
+				col[sd] = k->tile[(size_t)sd * TILES + i];
+			metrics_interval(col, seeds, &k->tile_iv[i]);
+			k->tile_lo = fmin(k->tile_lo, k->tile_iv[i].mean);
+			k->tile_hi = fmax(k->tile_hi, k->tile_iv[i].mean);
+		}
+		/* E|mean - ref|^2 = bias^2 + var / K, and s^2 estimates var */
+		double e2 = 0, var = 0;
+		for (size_t i = 0; i < px * 3; i++) {
+			double d = mean[i] - (double)ref->ref[i];
+			e2 += d * d;
+			var += m2[i] / (seeds - 1);
+		}
+		e2 /= (double)(px * 3);
+		var /= (double)(px * 3);
+		k->noise_rmse = sqrt(var);
+		k->bias_rmse = sqrt(fmax(e2 - var / seeds, 0.0));
 	}
-	renderer_destroy(&r);
 	arena_temp_end(t);
 	return st;
 }
 
 /* >>reference: --ref, or DIR/reference.pfm cached, or rendered now */
 /* Whether pfm's JSON sidecar says it is the reference this sweep needs:
- * the same scene, frame 0, the sweep's size, at least its bounces and the
- * default spp. A sidecar that is not strict JSON is reported and ignored. */
+ * the same scene, frame 0, the sweep's size, the reference's bounces and
+ * at least --ref-spp samples. A sidecar that is not strict JSON is reported and ignored. */
 static bool
 sidecar_matches(arena *a, const char *pfm, const char *scene_name, const struct render_options *o,
-		uint32_t bounces)
+		uint32_t bounces, uint32_t min_spp)
 {
 	char path[OUTFILE_PATH_MAX + 8];
 	snprintf(path, sizeof(path), "%s.json", pfm);
@@ -179,7 +345,7 @@ sidecar_matches(arena *a, const char *pfm, const char *scene_name, const struct 
 	/* box-filtered: a reference from before the pixel filter has none (centres) */
 	ok = ok && json_get_string(v, "pixel_filter", &filter) && strcmp(filter, "box") == 0;
 	bool match = ok && strcmp(scene, scene_name) == 0 && frame == 0 && w == o->width && h == o->height &&
-		     b >= bounces && spp >= REFERENCE_DEFAULT_SPP;
+		     b == bounces && spp >= min_spp;
 	if (!match)
 		fprintf(stderr, "faust: accuracy: %s is not the reference for %s at %ux%u, %u bounces: rendering it again\n",
 			path, scene_name, o->width, o->height, bounces);
@@ -199,9 +365,15 @@ get_reference(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s
 	} else {
 		snprintf(path, sizeof(path), "%s/reference.pfm", c->out);
 		struct stat sb;
-		uint32_t ref_bounces = max_bounces > PT_DEFAULT_BOUNCES ? max_bounces : PT_DEFAULT_BOUNCES;
+		/* --ref-bounces, else max(32, the sweep's): truncation is part of the error */
+		uint32_t ref_bounces = c->acc_ref_bounces ? c->acc_ref_bounces
+				       : max_bounces > PT_DEFAULT_BOUNCES ? max_bounces
+									  : PT_DEFAULT_BOUNCES;
+		if (ref_bounces < max_bounces)
+			return err_fail(FAUST_EXIT_USAGE, "--ref-bounces %u: below the sweep's %u bounces", ref_bounces,
+					max_bounces);
 		bool cached = stat(path, &sb) == 0 &&
-			      sidecar_matches(&m->permanent, path, scene_name, &c->render, ref_bounces);
+			      sidecar_matches(&m->permanent, path, scene_name, &c->render, ref_bounces, c->acc_ref_spp);
 		if (cached) {
 			arena_temp t = arena_temp_begin(&m->permanent);
 			float *tmp;
@@ -216,10 +388,12 @@ get_reference(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s
 			o.nee = true;
 			o.pixel_filter = PIXEL_FILTER_BOX; /* the converged image, whatever the sweep's filters */
 			o.bounces = ref_bounces;
-			o.seed = c->render.seed ^ 0x9e3779b9u; /* samples independent of the sweep's */
-			struct reference_options ro = {scene_name, 0, REFERENCE_DEFAULT_SPP, path, isatty(STDERR_FILENO) != 0};
-			fprintf(stderr, "faust: accuracy: rendering the reference %s (%u spp, %u bounces, nee)\n", path,
-				ro.spp, o.bounces);
+			o.seed = c->render.seed ^ 0x9e3779b9u; /* samples independent of the sweep's seeds */
+			/* unbiased, and at 32 bounces several times cheaper a sample */
+			o.russian_roulette = true;
+			struct reference_options ro = {scene_name, 0, c->acc_ref_spp, path, isatty(STDERR_FILENO) != 0};
+			fprintf(stderr, "faust: accuracy: rendering the reference %s (%u spp, %u bounces, nee, russian roulette)\n",
+				path, ro.spp, o.bounces);
 			TRY(reference_render(g, m, s, &o, &ro));
 		}
 	}
@@ -239,38 +413,80 @@ open_out(const char *dir, const char *name, struct outfile *of)
 	return outfile_open(of, path);
 }
 
+/* j dominates i when it is at most as slow and either clearly better (its
+ * RMSE interval entirely below i's) or faster and not clearly worse (the
+ * intervals overlap: what i's time buys is not measurable). The front is
+ * what nothing dominates. */
 static void
 mark_pareto(struct config *k, uint32_t n)
 {
 	for (uint32_t i = 0; i < n; i++) {
 		k[i].pareto = isfinite(k[i].ms) && isfinite(k[i].rmse);
-		for (uint32_t j = 0; j < n && k[i].pareto; j++)
-			if (j != i && k[j].ms <= k[i].ms && k[j].rmse <= k[i].rmse &&
-			    (k[j].ms < k[i].ms || k[j].rmse < k[i].rmse))
+		for (uint32_t j = 0; j < n && k[i].pareto; j++) {
+			if (j == i || !isfinite(k[j].ms) || !isfinite(k[j].rmse) || k[j].ms > k[i].ms)
+				continue;
+			bool better = k[j].rmse_hi < k[i].rmse_lo;
+			bool not_worse = k[j].rmse_lo <= k[i].rmse_hi;
+			if (better || (k[j].ms < k[i].ms && not_worse))
 				k[i].pareto = false;
+		}
 	}
 }
 
+static void
+csv_value(FILE *f, const struct dim *d, double v)
+{
+	if (d->names)
+		fprintf(f, "%s", d->names[(uint32_t)v]);
+	else
+		fprintf(f, "%.3g", v);
+}
+
 static int
-write_csv(const char *dir, const struct config *k, uint32_t n, uint32_t frames)
+write_csv(const char *dir, const struct config *k, uint32_t n, uint32_t frames, uint32_t seeds)
 {
 	struct outfile of;
 	TRY(open_out(dir, "accuracy.csv", &of));
 	FILE *f = of.fp;
-	fprintf(f, "label,mode,spp,bounces,nee,iterations,history_tap,color_alpha,split_lighting,pixel_filter,taa,frames,"
-		   "gpu_ms,rmse,relmse,ssim,pareto\n");
-	for (uint32_t i = 0; i < n; i++)
-		fprintf(f, "%s,%s,%u,%u,%u,%u,%u,%.3g,%u,%s,%u,%u,%.4f,%.6g,%.6g,%.6g,%d\n", k[i].label,
-			mode_names[k[i].mode], k[i].spp, k[i].bounces, k[i].nee, k[i].iterations, k[i].history_tap,
-			k[i].color_alpha, k[i].split, renderer_pixel_filter_names[k[i].filter], k[i].taa == TAA_ON, frames,
-			k[i].ms, k[i].rmse, k[i].relmse, k[i].ssim, k[i].pareto);
+	fprintf(f, "label");
+	for (uint32_t d = 0; d < D_COUNT; d++)
+		fprintf(f, ",%s", dims[d].column);
+	fprintf(f, ",frames,seeds,gpu_ms,timed_frames,rmse,rmse_lo,rmse_hi,relmse,relmse_lo,relmse_hi,ssim,ssim_lo,ssim_hi,"
+		   "ssim_tonemapped,ssim_tonemapped_lo,ssim_tonemapped_hi,brightness,brightness_lo,brightness_hi,"
+		   "tile_brightness_min,tile_brightness_max,bias_rmse,noise_rmse,pareto\n");
+	for (uint32_t i = 0; i < n; i++) {
+		const struct config *q = &k[i];
+		fprintf(f, "%s", q->label);
+		for (uint32_t d = 0; d < D_COUNT; d++) {
+			fputc(',', f);
+			csv_value(f, &dims[d], q->v[d]);
+		}
+		fprintf(f, ",%u,%u,%.4f,%u,%.6g,%.6g,%.6g", frames, seeds, q->ms, q->timed, q->rmse, q->rmse_lo, q->rmse_hi);
+		for (uint32_t m = M_RELMSE; m < M_COUNT; m++)
+			fprintf(f, ",%.6g,%.6g,%.6g", q->iv[m].mean, q->iv[m].lo, q->iv[m].hi);
+		fprintf(f, ",%.6g,%.6g,%.6g,%.6g,%d\n", q->tile_lo, q->tile_hi, q->bias_rmse, q->noise_rmse, q->pareto);
+	}
 	return outfile_commit(&of);
+}
+
+static void
+json_interval(struct json_writer *w, const char *key, double mean, double lo, double hi)
+{
+	json_kv_double(w, key, mean, "%.6g");
+	char k2[48];
+	snprintf(k2, sizeof(k2), "%s_ci95", key);
+	json_key(w, k2);
+	json_array(w, 0);
+	json_double(w, lo, "%.6g");
+	json_double(w, hi, "%.6g");
+	json_end(w);
 }
 
 static int
 write_json(const char *dir, const struct cli *c, const struct gpu *g, const struct config *k, uint32_t n,
-	   uint32_t frames, const char *date)
+	   uint32_t frames, uint32_t seeds, const char *date)
 {
+	static const char *const keys[M_COUNT] = {"mse", "relmse", "ssim", "ssim_tonemapped", "brightness"};
 	struct outfile of;
 	TRY(open_out(dir, "accuracy.json", &of));
 	struct json_writer w;
@@ -280,32 +496,43 @@ write_json(const char *dir, const struct cli *c, const struct gpu *g, const stru
 	json_kv_uint(&w, "width", c->render.width);
 	json_kv_uint(&w, "height", c->render.height);
 	json_kv_uint(&w, "frames", frames);
+	json_kv_uint(&w, "seeds", seeds);
+	json_kv_uint(&w, "warmup_frames", ACCURACY_WARMUP);
+	json_kv_uint(&w, "tiles_x", ACCURACY_TILES_X);
+	json_kv_uint(&w, "tiles_y", ACCURACY_TILES_Y);
 	json_kv_string(&w, "device", g->props.deviceName);
 	json_kv_string(&w, "date", date);
 	json_key(&w, "configs");
 	json_array(&w, JSON_LINES);
 	for (uint32_t i = 0; i < n; i++) {
+		const struct config *q = &k[i];
 		json_object(&w, 0);
-		json_kv_string(&w, "label", k[i].label);
-		json_kv_string(&w, "mode", mode_names[k[i].mode]);
-		json_kv_uint(&w, "spp", k[i].spp);
-		json_kv_uint(&w, "bounces", k[i].bounces);
-		json_kv_bool(&w, "nee", k[i].nee);
-		json_kv_uint(&w, "iterations", k[i].iterations);
-		json_kv_uint(&w, "history_tap", k[i].history_tap);
-		json_kv_double(&w, "color_alpha", k[i].color_alpha, "%.3g");
-		json_kv_bool(&w, "split_lighting", k[i].split);
-		json_kv_string(&w, "pixel_filter", renderer_pixel_filter_names[k[i].filter]);
-		json_kv_bool(&w, "taa", k[i].taa == TAA_ON);
-		json_kv_double(&w, "gpu_ms", k[i].ms, "%.6g");
-		json_kv_double(&w, "rmse", k[i].rmse, "%.6g");
-		json_kv_double(&w, "relmse", k[i].relmse, "%.6g");
-		json_kv_double(&w, "ssim", k[i].ssim, "%.6g");
-		json_kv_bool(&w, "pareto", k[i].pareto);
+		json_kv_string(&w, "label", q->label);
+		for (uint32_t d = 0; d < D_COUNT; d++) {
+			if (dims[d].names)
+				json_kv_string(&w, dims[d].column, dims[d].names[(uint32_t)q->v[d]]);
+			else if (dims[d].type == F_BOOL)
+				json_kv_bool(&w, dims[d].column, q->v[d] != 0);
+			else
+				json_kv_double(&w, dims[d].column, q->v[d], "%.3g");
+		}
+		json_kv_double(&w, "gpu_ms", q->ms, "%.6g");
+		json_kv_uint(&w, "timed_frames", q->timed);
+		json_interval(&w, "rmse", q->rmse, q->rmse_lo, q->rmse_hi);
+		for (uint32_t m = M_MSE; m < M_COUNT; m++)
+			json_interval(&w, keys[m], q->iv[m].mean, q->iv[m].lo, q->iv[m].hi);
+		json_key(&w, "tile_brightness");
+		json_array(&w, 0);
+		for (uint32_t t = 0; t < TILES; t++)
+			json_double(&w, q->tile_iv[t].mean, "%.4g");
+		json_end(&w);
+		json_kv_double(&w, "bias_rmse", q->bias_rmse, "%.6g");
+		json_kv_double(&w, "noise_rmse", q->noise_rmse, "%.6g");
+		json_kv_bool(&w, "pareto", q->pareto);
 		json_key(&w, "rmse_per_frame");
 		json_array(&w, 0);
 		for (uint32_t fr = 0; fr < frames; fr++)
-			json_double(&w, k[i].rmse_frame[fr], "%.6g");
+			json_double(&w, sqrt(q->mse_frame[fr]), "%.6g");
 		json_end(&w);
 		json_end(&w);
 	}
@@ -315,19 +542,31 @@ write_json(const char *dir, const struct cli *c, const struct gpu *g, const stru
 
 static int
 write_md(const char *dir, const struct cli *c, const struct gpu *g, const struct config *k, uint32_t n,
-	 uint32_t frames, const char *date)
+	 uint32_t frames, uint32_t seeds, const char *date)
 {
 	struct outfile of;
 	TRY(open_out(dir, "accuracy.md", &of));
 	FILE *f = of.fp;
-	fprintf(f, "# faust accuracy: %s, %ux%u, %u frames, %s, %s\n\n", c->scene ? c->scene : "builtin:cornell",
-		c->render.width, c->render.height, frames, g->props.deviceName, date);
-	fprintf(f, "| configuration | pixel filter | TAA | GPU ms/frame | RMSE | relMSE | SSIM | Pareto |\n"
-		   "| --- | --- | --- | ---: | ---: | ---: | ---: | :---: |\n");
-	for (uint32_t i = 0; i < n; i++)
-		fprintf(f, "| %s | %s | %s | %.2f | %.4g | %.4g | %.4f | %s |\n", k[i].label,
-			renderer_pixel_filter_names[k[i].filter], k[i].taa == TAA_ON ? "on" : "off", k[i].ms, k[i].rmse,
-			k[i].relmse, k[i].ssim, k[i].pareto ? "yes" : "");
+	fprintf(f, "# faust accuracy: %s, %ux%u, %u frames, %u seeds, %s, %s\n\n", c->scene ? c->scene : "builtin:cornell",
+		c->render.width, c->render.height, frames, seeds, g->props.deviceName, date);
+	fprintf(f, "| configuration | pixel filter | TAA | GPU ms/frame | RMSE | relMSE | SSIM | SSIM tonemapped | "
+		   "brightness | tiles | bias RMSE | noise RMSE | Pareto |\n"
+		   "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | :---: |\n");
+	for (uint32_t i = 0; i < n; i++) {
+		const struct config *q = &k[i];
+		fprintf(f, "| %s | %s | %s | %.2f | %.4g ± %.2g | %.4g ± %.2g | %.4f ± %.2g | %.4f ± %.2g | %.3f ± %.3f | "
+			   "%.2f-%.2f | %.3g | %.3g | %s |\n",
+			q->label, renderer_pixel_filter_names[(uint32_t)q->v[D_FILTER]],
+			q->mode != SVGF_MODE_RAW && q->v[D_TAA] == TAA_ON ? "on" : "off", q->ms, q->rmse,
+			(q->rmse_hi - q->rmse_lo) / 2, q->iv[M_RELMSE].mean, q->iv[M_RELMSE].half, q->iv[M_SSIM].mean,
+			q->iv[M_SSIM].half, q->iv[M_SSIM_TM].mean, q->iv[M_SSIM_TM].half, q->iv[M_BRIGHT].mean,
+			q->iv[M_BRIGHT].half, q->tile_lo, q->tile_hi, q->bias_rmse, q->noise_rmse, q->pareto ? "yes" : "");
+	}
+	fprintf(f, "\nMeans over %u seeds, ± the 95%% interval's half-width (RMSE: the root of the MSE's interval). "
+		   "Brightness: mean luminance over the reference's; tiles: the darkest and brightest of %dx%d tiles. "
+		   "Bias and noise RMSE: the error of the seeds' mean image and the seeds' spread about it. "
+		   "GPU ms: median over the timed frames, after %d warm-up frames.\n",
+		seeds, ACCURACY_TILES_X, ACCURACY_TILES_Y, ACCURACY_WARMUP);
 	return outfile_commit(&of);
 }
 
@@ -388,7 +627,7 @@ svg_axes(FILE *f, const struct axis *x, const struct axis *y, const char *xl, co
 }
 
 static int
-write_scatter(const char *dir, const struct config *k, uint32_t n, uint32_t frames)
+write_scatter(const char *dir, const struct config *k, uint32_t n, uint32_t frames, uint32_t seeds)
 {
 	struct outfile of;
 	TRY(open_out(dir, "accuracy.svg", &of));
@@ -398,7 +637,7 @@ write_scatter(const char *dir, const struct config *k, uint32_t n, uint32_t fram
 		if (!isfinite(k[i].ms) || !isfinite(k[i].rmse))
 			continue;
 		xl = fmin(xl, k[i].ms), xh = fmax(xh, k[i].ms);
-		yl = fmin(yl, k[i].rmse), yh = fmax(yh, k[i].rmse);
+		yl = fmin(yl, k[i].rmse_lo > 0 ? k[i].rmse_lo : k[i].rmse), yh = fmax(yh, k[i].rmse_hi);
 	}
 	if (!(xl <= xh)) {
 		xl = yl = 1;
@@ -407,8 +646,10 @@ write_scatter(const char *dir, const struct config *k, uint32_t n, uint32_t fram
 	struct axis ax, ay;
 	ax_fit(&ax, xl, xh, true, ML, SVG_W - MR);
 	ax_fit(&ay, yl, yh, true, SVG_H - MB, MT);
-	char title[128];
-	snprintf(title, sizeof(title), "RMSE after %u frames vs GPU time per frame (Pareto front in red)", frames);
+	char title[160];
+	snprintf(title, sizeof(title),
+		 "RMSE after %u frames (mean of %u seeds, 95%% interval) vs GPU time per frame (Pareto front in red)", frames,
+		 seeds);
 	svg_axes(f, &ax, &ay, "GPU ms per frame (log)", "RMSE vs reference (log)", title);
 	/* a 33 ms budget line when it is in range */
 	double b = log10(33.0);
@@ -435,13 +676,18 @@ write_scatter(const char *dir, const struct config *k, uint32_t n, uint32_t fram
 	for (uint32_t i = 0; i < n; i++) {
 		if (!isfinite(k[i].ms) || !isfinite(k[i].rmse))
 			continue;
+		const char *col = k[i].pareto ? "#c00" : "#666";
 		double px = ax_map(&ax, k[i].ms), py = ax_map(&ay, k[i].rmse);
+		/* the error bar: the 95% interval, capped */
+		double y0 = ax_map(&ay, k[i].rmse_lo > 0 ? k[i].rmse_lo : k[i].rmse), y1 = ax_map(&ay, k[i].rmse_hi);
+		fprintf(f, "<path d=\"M%.1f %.1fV%.1fM%.1f %.1fh6M%.1f %.1fh6\" stroke=\"%s\" fill=\"none\"/>\n", px, y0, y1,
+			px - 3, y0, px - 3, y1, col);
 		if (k[i].pareto)
 			fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"4\" fill=\"#c00\"/>\n<text x=\"%.1f\" y=\"%.1f\" "
 				   "fill=\"#c00\">%s</text>\n",
 				px, py, px + 6, py - 4, k[i].label);
 		else
-			fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3.5\" fill=\"none\" stroke=\"#666\"><title>%s</title></circle>\n",
+			fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"3.5\" fill=\"white\" stroke=\"#666\"><title>%s</title></circle>\n",
 				px, py, k[i].label);
 	}
 	fprintf(f, "</svg>\n");
@@ -449,7 +695,7 @@ write_scatter(const char *dir, const struct config *k, uint32_t n, uint32_t fram
 }
 
 static int
-write_recovery(const char *dir, const struct config *k, uint32_t n, uint32_t frames)
+write_recovery(const char *dir, const struct config *k, uint32_t n, uint32_t frames, uint32_t seeds)
 {
 	static const char *const palette[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd",
 					      "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
@@ -459,23 +705,25 @@ write_recovery(const char *dir, const struct config *k, uint32_t n, uint32_t fra
 	double yl = INFINITY, yh = -INFINITY;
 	for (uint32_t i = 0; i < n; i++)
 		for (uint32_t fr = 0; fr < frames; fr++)
-			if (isfinite(k[i].rmse_frame[fr]) && k[i].rmse_frame[fr] > 0) {
-				yl = fmin(yl, k[i].rmse_frame[fr]);
-				yh = fmax(yh, k[i].rmse_frame[fr]);
+			if (isfinite(k[i].mse_frame[fr]) && k[i].mse_frame[fr] > 0) {
+				yl = fmin(yl, sqrt(k[i].mse_frame[fr]));
+				yh = fmax(yh, sqrt(k[i].mse_frame[fr]));
 			}
 	if (!(yl <= yh))
 		yl = 1, yh = 10;
 	struct axis ax, ay;
 	ax_fit(&ax, 0, frames > 1 ? frames - 1 : 1, false, ML, SVG_W - MR);
 	ax_fit(&ay, yl, yh, true, SVG_H - MB, MT);
-	svg_axes(f, &ax, &ay, "frames since the cut (history reset at frame 0)", "RMSE vs reference (log)",
-		 "Recovery after a camera cut: RMSE per frame");
+	char title[128];
+	snprintf(title, sizeof(title), "Recovery after a camera cut: RMSE per frame (root of the mean MSE of %u seeds)",
+		 seeds);
+	svg_axes(f, &ax, &ay, "frames since the cut (history reset at frame 0)", "RMSE vs reference (log)", title);
 	for (uint32_t i = 0; i < n; i++) {
 		const char *col = palette[i % ARRAY_SIZE(palette)];
 		fprintf(f, "<polyline fill=\"none\" stroke=\"%s\" stroke-width=\"1.5\" points=\"", col);
 		for (uint32_t fr = 0; fr < frames; fr++)
-			if (isfinite(k[i].rmse_frame[fr]) && k[i].rmse_frame[fr] > 0)
-				fprintf(f, "%.1f,%.1f ", ax_map(&ax, fr), ax_map(&ay, k[i].rmse_frame[fr]));
+			if (isfinite(k[i].mse_frame[fr]) && k[i].mse_frame[fr] > 0)
+				fprintf(f, "%.1f,%.1f ", ax_map(&ax, fr), ax_map(&ay, sqrt(k[i].mse_frame[fr])));
 		fprintf(f, "\"/>\n");
 		if (i < 24)
 			fprintf(f, "<line x1=\"%d\" y1=\"%u\" x2=\"%d\" y2=\"%u\" stroke=\"%s\" stroke-width=\"2\"/>"
@@ -487,28 +735,52 @@ write_recovery(const char *dir, const struct config *k, uint32_t n, uint32_t fra
 	return outfile_commit(&of);
 }
 
-/* "svgf 1spp b4 nee i5 t1 a0.2 split": what differs between configurations */
-static void
-config_label(struct config *q)
+/* >>grid: every combination of the lists, per mode; dimensions a mode does
+ * not use take their unused value */
+static int
+build_grid(const struct cli *c, struct config *k, uint32_t *count, uint32_t *max_bounces)
 {
-	size_t cap = sizeof(q->label);
-	int len = snprintf(q->label, cap, "%s %uspp b%u%s", mode_names[q->mode], q->spp, q->bounces,
-			   q->nee ? " nee" : "");
-	size_t L = (size_t)(len > 0 ? len : 0);
-	if (q->mode == SVGF_MODE_SVGF && L < cap)
-		len = snprintf(q->label + L, cap - L, " i%u t%u a%.2g", q->iterations, q->history_tap, q->color_alpha);
-	else if (q->mode == SVGF_MODE_TEMPORAL && L < cap)
-		len = snprintf(q->label + L, cap - L, " a%.2g", q->color_alpha);
-	else
-		len = 0;
-	L += (size_t)(len > 0 ? len : 0);
-	if (q->split && L < cap)
-		L += (size_t)snprintf(q->label + L, cap - L, " split");
-	/* >>antialiasing: the defaults (box, TAA in the filtered modes) unnamed */
-	if (q->filter != PIXEL_FILTER_BOX && L < cap)
-		L += (size_t)snprintf(q->label + L, cap - L, " %s", renderer_pixel_filter_names[q->filter]);
-	if (q->mode != SVGF_MODE_RAW && q->taa != TAA_ON && L < cap)
-		snprintf(q->label + L, cap - L, " noTAA");
+	struct list l[D_COUNT];
+	for (uint32_t d = 0; d < D_COUNT; d++)
+		TRY(parse_list(dims[d].opt, *(const char *const *)(const void *)((const char *)c + dims[d].list),
+			       dims[d].names, dims[d].lo, dims[d].hi, &l[d]));
+	/* svgf runs every pair of the two lists: a tap past an iteration count
+	 * is refused, as the settings table refuses one (never clamped) */
+	for (uint32_t a = 0; a < l[D_MODE].n; a++)
+		for (uint32_t i = 0; l[D_MODE].v[a] == SVGF_MODE_SVGF && i < l[D_ITERS].n; i++)
+			for (uint32_t t = 0; t < l[D_TAP].n; t++)
+				if (l[D_TAP].v[t] > l[D_ITERS].v[i])
+					return err_fail(FAUST_EXIT_USAGE,
+							"--history-tap %g must be at most --iterations %g (svgf runs every pair)",
+							l[D_TAP].v[t], l[D_ITERS].v[i]);
+	uint32_t n = 0;
+	*max_bounces = 0;
+	for (uint32_t a = 0; a < l[D_MODE].n; a++) {
+		struct config proto = {.mode = (uint32_t)l[D_MODE].v[a]};
+		uint32_t at[D_COUNT] = {0}, turns[D_COUNT];
+		for (uint32_t d = 0; d < D_COUNT; d++)
+			turns[d] = d == D_MODE || !uses(&proto, d) ? 1 : l[d].n;
+		for (;;) {
+			if (n == ACCURACY_MAX_CONFIGS)
+				return err_fail(FAUST_EXIT_USAGE, "accuracy: more than %d configurations", ACCURACY_MAX_CONFIGS);
+			struct config *q = &k[n++];
+			*q = proto;
+			for (uint32_t d = 0; d < D_COUNT; d++)
+				q->v[d] = d == D_MODE ? proto.mode
+					  : uses(q, d) || isnan(dims[d].unused) ? l[d].v[at[d]]
+										: dims[d].unused;
+			if (q->v[D_BOUNCES] > *max_bounces)
+				*max_bounces = (uint32_t)q->v[D_BOUNCES];
+			config_label(q);
+			uint32_t d = D_COUNT;
+			while (d-- > 0 && ++at[d] == turns[d])
+				at[d] = 0;
+			if (d == UINT32_MAX)
+				break; /* every digit wrapped */
+		}
+	}
+	*count = n;
+	return 0;
 }
 
 int
@@ -517,83 +789,40 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 	if (!cli_given(c, "--out"))
 		c->out = "accuracy";
 	uint32_t frames = c->frames ? c->frames : ACCURACY_DEFAULT_FRAMES;
-	struct list spp, bounces, nee, mode, iters, tap, alpha, split, filter, taa;
-	TRY(parse_list("--spp", c->acc_spp, "1,4", NULL, 1, 65536, &spp));
-	TRY(parse_list("--bounces", c->acc_bounces, "4", NULL, 0, PT_MAX_BOUNCES, &bounces));
-	TRY(parse_list("--nee", c->acc_nee, "0,1", NULL, 0, 1, &nee));
-	TRY(parse_list("--mode", c->acc_mode, "raw,svgf", mode_names, 0, 2, &mode));
-	TRY(parse_list("--iterations", c->acc_iterations, "5", NULL, 0, SV_MAX_ITERATIONS, &iters));
-	TRY(parse_list("--history-tap", c->acc_history_tap, "1", NULL, 0, SV_MAX_ITERATIONS, &tap));
-	TRY(parse_list("--color-alpha", c->acc_color_alpha, "0.2", NULL, 0, 1, &alpha));
-	TRY(parse_list("--split-lighting", c->acc_split, "0,1", NULL, 0, 1, &split));
-	TRY(parse_list("--pixel-filter", c->acc_pixel_filter, "box", renderer_pixel_filter_names, PIXEL_FILTER_BOX,
-		       PIXEL_FILTER_NONE, &filter));
-	TRY(parse_list("--taa", c->acc_taa, "on", renderer_taa_names, TAA_ON, TAA_OFF, &taa));
-	/* svgf runs every pair of the two lists: a tap past an iteration count
-	 * is refused, as the settings table refuses one (never clamped) */
-	for (uint32_t a = 0; a < mode.n; a++)
-		for (uint32_t i = 0; mode.v[a] == SVGF_MODE_SVGF && i < iters.n; i++)
-			for (uint32_t t = 0; t < tap.n; t++)
-				if (tap.v[t] > iters.v[i])
-					return err_fail(FAUST_EXIT_USAGE,
-							"--history-tap %g must be at most --iterations %g (svgf runs every pair)",
-							tap.v[t], iters.v[i]);
-	/* the grid, one odometer per mode (the last dimension turns fastest):
-	 * options a mode does not use take their first value only; raw has
-	 * nothing to split and no TAA */
-	enum { D_BOUNCES, D_NEE, D_SPP, D_ITERS, D_TAP, D_ALPHA, D_SPLIT, D_FILTER, D_TAA, D_COUNT };
-	const struct list *dim[D_COUNT] = {&bounces, &nee, &spp, &iters, &tap, &alpha, &split, &filter, &taa};
+	uint32_t seeds = c->acc_seeds;
+	if (seeds > ACCURACY_MAX_SEEDS)
+		return err_fail(FAUST_EXIT_USAGE, "--seeds %u: at most %d", seeds, ACCURACY_MAX_SEEDS);
 	struct config *k = arena_push(&m->permanent, struct config, ACCURACY_MAX_CONFIGS);
-	uint32_t n = 0;
-	uint32_t max_b = 0;
-	for (uint32_t a = 0; a < mode.n; a++) {
-		uint32_t md = (uint32_t)mode.v[a];
-		uint32_t count[D_COUNT], at[D_COUNT] = {0};
-		for (uint32_t d = 0; d < D_COUNT; d++)
-			count[d] = dim[d]->n;
-		if (md != SVGF_MODE_SVGF)
-			count[D_ITERS] = count[D_TAP] = 1;
-		if (md == SVGF_MODE_RAW)
-			count[D_ALPHA] = count[D_SPLIT] = count[D_TAA] = 1;
-		for (;;) {
-			if (n == ACCURACY_MAX_CONFIGS)
-				return err_fail(FAUST_EXIT_USAGE, "accuracy: more than %d configurations", ACCURACY_MAX_CONFIGS);
-			struct config *q = &k[n++];
-			memset(q, 0, sizeof(*q));
-			q->mode = md;
-			q->spp = (uint32_t)spp.v[at[D_SPP]];
-			q->bounces = (uint32_t)bounces.v[at[D_BOUNCES]];
-			q->nee = (uint32_t)nee.v[at[D_NEE]];
-			q->iterations = (uint32_t)iters.v[at[D_ITERS]];
-			q->history_tap = (uint32_t)tap.v[at[D_TAP]];
-			q->color_alpha = (float)alpha.v[at[D_ALPHA]];
-			q->split = md == SVGF_MODE_RAW ? 0 : (uint32_t)split.v[at[D_SPLIT]];
-			q->filter = (uint32_t)filter.v[at[D_FILTER]];
-			q->taa = md == SVGF_MODE_RAW ? TAA_OFF : (uint32_t)taa.v[at[D_TAA]];
-			if (q->bounces > max_b)
-				max_b = q->bounces;
-			config_label(q);
-			uint32_t d = D_COUNT;
-			while (d-- > 0 && ++at[d] == count[d])
-				at[d] = 0;
-			if (d == UINT32_MAX)
-				break; /* every digit wrapped */
-		}
-	}
+	uint32_t n = 0, max_b = 0;
+	TRY(build_grid(c, k, &n, &max_b));
+	if ((uint64_t)frames * seeds <= ACCURACY_WARMUP)
+		fprintf(stderr,
+			"faust: accuracy: warning: --frames %u x --seeds %u leaves no timed frame after the %d warm-up "
+			"frames: GPU ms will be NaN\n",
+			frames, seeds, ACCURACY_WARMUP);
 	if (mkdir(c->out, 0755) != 0 && errno != EEXIST)
 		return err_fail(FAUST_EXIT_IO, "%s: %s", c->out, strerror(errno));
 	struct scene s;
 	TRY(scene_open(&m->permanent, c->scene, &s));
-	float *ref;
+	float *ref = NULL;
 	TRY(get_reference(c, m, g, &s, max_b, &ref));
+	size_t px = (size_t)c->render.width * c->render.height;
+	float *ref_tm = arena_push(&m->permanent, float, px * 3);
+	metrics_tonemap(ref, ref_tm, px * 3);
+	struct target tg = {ref, ref_tm, 0, {0}};
+	metrics_tile_luminance(ref, c->render.width, c->render.height, 1, 1, &tg.ref_mean);
+	metrics_tile_luminance(ref, c->render.width, c->render.height, ACCURACY_TILES_X, ACCURACY_TILES_Y, tg.ref_tile);
 	for (uint32_t i = 0; i < n; i++) {
-		int st = run_config(m, g, &s, &c->render, frames, ref, &k[i]);
+		int st = run_config(m, g, &s, &c->render, frames, seeds, &tg, &k[i]);
 		if (st == FAUST_EXIT_STOPPED)
 			fprintf(stderr, "faust: accuracy: stopped by %s in configuration %u of %u; no table written\n",
 				sig_name(sig_stop()), i + 1, n);
 		TRY(st);
-		fprintf(stderr, "faust: accuracy [%u/%u] %-32s %8.2f ms  RMSE %.4g  relMSE %.4g  SSIM %.4f\n", i + 1, n,
-			k[i].label, k[i].ms, k[i].rmse, k[i].relmse, k[i].ssim);
+		fprintf(stderr,
+			"faust: accuracy [%u/%u] %-32s %8.2f ms  RMSE %.4g [%.4g, %.4g]  SSIM %.4f  brightness %.3f  bias %.3g "
+			"noise %.3g\n",
+			i + 1, n, k[i].label, k[i].ms, k[i].rmse, k[i].rmse_lo, k[i].rmse_hi, k[i].iv[M_SSIM].mean,
+			k[i].iv[M_BRIGHT].mean, k[i].bias_rmse, k[i].noise_rmse);
 	}
 	mark_pareto(k, n);
 	char date[32];
@@ -601,12 +830,12 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 	struct tm tm;
 	gmtime_r(&now, &tm);
 	strftime(date, sizeof(date), "%Y-%m-%dT%H:%M:%SZ", &tm);
-	TRY(write_csv(c->out, k, n, frames));
-	TRY(write_json(c->out, c, g, k, n, frames, date));
-	TRY(write_md(c->out, c, g, k, n, frames, date));
-	TRY(write_scatter(c->out, k, n, frames));
-	TRY(write_recovery(c->out, k, n, frames));
-	fprintf(stderr, "faust: accuracy: %u configurations; %s/accuracy.{csv,json,md,svg}, %s/recovery.svg\n", n,
-		c->out, c->out);
+	TRY(write_csv(c->out, k, n, frames, seeds));
+	TRY(write_json(c->out, c, g, k, n, frames, seeds, date));
+	TRY(write_md(c->out, c, g, k, n, frames, seeds, date));
+	TRY(write_scatter(c->out, k, n, frames, seeds));
+	TRY(write_recovery(c->out, k, n, frames, seeds));
+	fprintf(stderr, "faust: accuracy: %u configurations x %u seeds; %s/accuracy.{csv,json,md,svg}, %s/recovery.svg\n",
+		n, seeds, c->out, c->out);
 	return 0;
 }

@@ -462,6 +462,15 @@ renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct
 }
 
 void
+renderer_restart(struct renderer *r, uint32_t seed)
+{
+	r->o.seed = seed;
+	r->accumulated = 0;
+	svgf_reset(&r->sv);
+	taa_reset(&r->taa);
+}
+
+void
 renderer_destroy(struct renderer *r)
 {
 	if (r->g && r->g->device)

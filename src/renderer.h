@@ -139,6 +139,9 @@ int renderer_read(struct renderer *r, const uint8_t **ldr, const float **hdr);
  * tracer's own output; SVGF modes, the remodulated filter output. Tests
  * and references sum it on the host. */
 int renderer_read_radiance(struct renderer *r, const float **hdr);
+/* A camera cut to another seed: the next frame starts with no history
+ * (SVGF, TAA, accumulation) and draws its samples from seed. */
+void renderer_restart(struct renderer *r, uint32_t seed);
 void renderer_destroy(struct renderer *r);
 /* memreport: the plan step alone. Declares every resource (buffers and
  * images are created, their requirements queried) and lays them out with

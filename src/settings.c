@@ -2,12 +2,14 @@
 #include "settings.h"
 
 #include "accel.h"
+#include "accuracy.h"
 #include "cli.h"
 #include "err.h"
 #include "gbuffer.h"
 #include "kms_select.h"
 #include "mem.h"
 #include "present.h"
+#include "reference.h"
 #include "shared.h"
 #include "svgf.h"
 
@@ -175,6 +177,12 @@ static const struct setting rows[] = {
 	 .help = "0 and/or 1, temporal and svgf only"},
 	{"--pixel-filter", NULL, SETTING_STRING, OFF(acc_pixel_filter), CMD(ACCURACY), .def = "box", .arg = "LIST",
 	 .help = "box, gaussian, none (the reference is box-filtered)"},
+	{"--seeds", NULL, SETTING_U32, OFF(acc_seeds), CMD(ACCURACY), 2, 1000, .def = STR(ACCURACY_DEFAULT_SEEDS),
+	 .arg = "K", .help = "independent seeds per configuration: means and 95% intervals over them"},
+	{"--ref-spp", NULL, SETTING_U32, OFF(acc_ref_spp), CMD(ACCURACY), 64, 1u << 20,
+	 .def = "1024", .arg = "N", .help = "samples per pixel of the reference the sweep renders"},
+	{"--ref-bounces", NULL, SETTING_U32, OFF(acc_ref_bounces), CMD(ACCURACY), 0, PT_MAX_BOUNCES, .def = "0",
+	 .arg = "N", .help = "bounces of the reference the sweep renders (0: max(32, the sweep's))"},
 	{"--taa", NULL, SETTING_STRING, OFF(acc_taa), CMD(ACCURACY), .def = "on", .arg = "LIST",
 	 .help = "on and/or off, temporal and svgf only"},
 	/* >>help */
@@ -184,6 +192,7 @@ static const struct setting rows[] = {
 	{"--version", NULL, SETTING_FLAG, OFF(version), ALL, .help = "print the version and exit"},
 	{"--help", NULL, SETTING_FLAG, OFF(help), ALL, .help = "help for the command (also -h)"},
 };
+_Static_assert(REFERENCE_DEFAULT_SPP == 1024, "--ref-spp's default is the reference's");
 _Static_assert(ARRAY_SIZE(rows) <= SETTINGS_MAX, "struct cli keeps an origin per row");
 
 uint32_t

@@ -4,7 +4,9 @@
 # values), JSON (json.tool), SVGs (minidom), the cached reference reused, a
 # bad list refused with exit 2; the split-lighting dimension: svgf rows with
 # split 0 and 1 (finite, labelled), raw rows only split 0; the pixel
-# filter and TAA dimensions (rows, labels, the Markdown table's columns).
+# filter and TAA dimensions (rows, labels, the Markdown table's columns);
+# the seeds: every row's mean inside its 95% interval, brightness and bias
+# columns finite; the warning when no frame is left to time.
 set -u
 . "$(dirname "$0")/../lib.sh"
 
@@ -14,7 +16,7 @@ import json,sys; d=json.load(open('$T/ref.pfm.json'))
 assert d['spp']==64 and d['width']==16 and d['height']==12 and d['nee'] is True and d['bounces']==4, d" 2>>"$T/err"
 then ok reference-pfm-and-sidecar; else bad_log reference-pfm-and-sidecar "$T/err"; fi
 
-if "$F" accuracy --size 16x12 --spp 1 --bounces 4 --nee 0,1 --mode raw --frames 4 --out "$T/sw" 2>"$T/err"; then
+if "$F" accuracy --size 16x12 --spp 1 --bounces 4 --nee 0,1 --mode raw --frames 4 --seeds 3 --out "$T/sw" 2>"$T/err"; then
 	ok sweep-runs
 else
 	bad_log sweep-runs "$T/err"
@@ -26,8 +28,12 @@ assert len(rows) == 2, rows
 assert sorted(r['nee'] for r in rows) == ['0', '1']
 assert all(r['split_lighting'] == '0' for r in rows), 'raw has nothing to split'
 for r in rows:
-    for k in ('gpu_ms', 'rmse', 'relmse', 'ssim'):
+    for k in ('gpu_ms', 'rmse', 'relmse', 'ssim', 'brightness', 'bias_rmse', 'noise_rmse', 'tile_brightness_min'):
         assert math.isfinite(float(r[k])) and float(r[k]) >= 0, (k, r)
+    assert r['seeds'] == '3' and int(r['timed_frames']) == 3 * 4 - 3, r
+    for k in ('rmse', 'relmse', 'ssim', 'ssim_tonemapped', 'brightness'):
+        assert float(r[k + '_lo']) <= float(r[k]) <= float(r[k + '_hi']), (k, r)
+    assert float(r['tile_brightness_min']) * 0.9999 <= float(r['brightness']) <= float(r['tile_brightness_max']) * 1.0001, r
 # NEE at equal spp must be more accurate
 by = {r['nee']: float(r['rmse']) for r in rows}
 assert by['1'] < by['0'], by
@@ -37,7 +43,7 @@ if python3 -m json.tool "$T/sw/accuracy.json" >/dev/null 2>"$T/err"; then ok jso
 if python3 -c "import xml.dom.minidom as m; m.parse('$T/sw/accuracy.svg'); m.parse('$T/sw/recovery.svg')" 2>"$T/err"
 then ok svg-parses; else bad_log svg-parses "$T/err"; fi
 if [ -s "$T/sw/accuracy.md" ] && grep -q '| raw 1spp b4 nee |' "$T/sw/accuracy.md"; then ok md-table; else bad_log md-table "$T/err"; fi
-if "$F" accuracy --size 16x12 --spp 1 --bounces 4 --nee 1 --mode svgf --frames 3 --out "$T/sw" 2>"$T/err" &&
+if "$F" accuracy --size 16x12 --spp 1 --bounces 4 --nee 1 --mode svgf --frames 3 --seeds 2 --out "$T/sw" 2>"$T/err" &&
 	grep -q 'reusing' "$T/err"; then ok reference-cached; else bad_log reference-cached "$T/err"; fi
 if python3 - "$T/sw/accuracy.csv" "$T/sw/accuracy.json" <<'PY' 2>"$T/err"
 import csv, json, math, sys
@@ -55,21 +61,23 @@ then ok split-rows-finite; else bad_log split-rows-finite "$T/err"; fi
 # the antialiasing dimensions: raw takes each filter once (no TAA), svgf
 # each filter with TAA on and off, labelled and in the table's columns
 if "$F" accuracy --size 16x12 --spp 1 --bounces 2 --nee 1 --mode raw,svgf --split-lighting 0 \
-	--pixel-filter box,none --taa on,off --frames 3 --out "$T/aa" 2>"$T/err" &&
+	--pixel-filter box,none --taa on,off --frames 3 --seeds 2 --out "$T/aa" 2>"$T/err" &&
 	python3 - "$T/aa/accuracy.csv" "$T/aa/accuracy.md" <<'PY' 2>>"$T/err"
 import csv, math, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
 got = sorted((r['mode'], r['pixel_filter'], r['taa']) for r in rows)
-assert got == [('raw', 'box', '0'), ('raw', 'none', '0'), ('svgf', 'box', '0'), ('svgf', 'box', '1'),
-               ('svgf', 'none', '0'), ('svgf', 'none', '1')], got
+assert got == [('raw', 'box', 'off'), ('raw', 'none', 'off'), ('svgf', 'box', 'off'), ('svgf', 'box', 'on'),
+               ('svgf', 'none', 'off'), ('svgf', 'none', 'on')], got
 for r in rows:
     assert math.isfinite(float(r['gpu_ms'])) and math.isfinite(float(r['rmse'])), r
     assert r['label'].endswith(' none') == (r['pixel_filter'] == 'none') or 'noTAA' in r['label'], r['label']
-    assert ('noTAA' in r['label']) == (r['mode'] == 'svgf' and r['taa'] == '0'), r['label']
+    assert ('noTAA' in r['label']) == (r['mode'] == 'svgf' and r['taa'] == 'off'), r['label']
 md = open(sys.argv[2]).read()
 assert '| configuration | pixel filter | TAA |' in md and '| svgf 1spp b2 nee i5 t1 a0.2 none noTAA | none | off |' in md, md
 PY
 then ok aa-dimensions; else bad_log aa-dimensions "$T/err"; fi
+expect frames-warning 0 'no timed frame after the 3 warm-up' -- \
+	"$F" accuracy --size 16x12 --spp 1 --bounces 1 --nee 1 --mode raw --frames 1 --seeds 2 --out "$T/sw"
 "$F" accuracy --size 16x12 --pixel-filter box,tent --out "$T/x" 2>"$T/err"; rc=$?
 if [ "$rc" -eq 2 ] && grep -q "'tent' is not one of box, gaussian, none" "$T/err"; then ok bad-filter-refused; else bad_log bad-filter-refused "$T/err"; fi
 "$F" accuracy --size 16x12 --mode svgf --split-lighting 0,2 --out "$T/x" 2>"$T/err"; rc=$?
