@@ -190,12 +190,11 @@ F_STRUCT(BvhTri) {
 #define SV_B_OUT 11         /* rgba32f: the pass's output */
 #define SV_B_ALBEDO 12      /* rgba8 G-buffer albedo */
 #define SV_B_EMISSION 13    /* rgba16f G-buffer emission */
-#define SV_B_GEO 14         /* rgba32f, this frame: xyz world normal, w linear depth; 0 = sky (temporal writes it for a-trous: one load a tap) */
 #define SV_B_IN2 15         /* rgba32f: remodulate with SV_FLAG_SPLIT: the indirect channel's filtered result */
 #define SV_B_GB_ID 16       /* r16ui/r32ui G-buffer, this frame: instance + 1 (0 = sky) */
 #define SV_B_GB_ID_PREV 17  /* the same, previous frame */
-#define SV_B_GB_GM 18       /* rgba16f G-buffer, this frame only: x fwidth(depth), yz motion (px) */
-#define SV_B_COUNT 19
+#define SV_B_GB_GM 14       /* rgba16f G-buffer, this frame only: x fwidth(depth), yz motion (px) */
+#define SV_B_COUNT 18
 #define SV_MAX_HISTORY 32.0   /* history length cap: alpha never falls below 1/32 */
 #define SV_SPATIAL_HISTORY 4.0 /* below this many frames, variance is estimated spatially (7x7) */
 #define SV_SIGMA_N 128.0      /* normal edge-stopping exponent (Schied et al. 2017); normal_weight() squares 7 times */
@@ -209,7 +208,6 @@ F_STRUCT(BvhTri) {
 #define SV_FLAG_WRITE_HIST 2u /* a-trous: this iteration also writes the colour history */
 #define SV_FLAG_REMODULATE 4u /* remodulate pass: albedo * c + emission (off: copy, test hook) */
 #define SV_FLAG_SPLIT 8u      /* remodulate pass: c is SV_B_IN + SV_B_IN2 (direct + indirect, --split-lighting) */
-#define SV_FLAG_NO_GEO 16u    /* temporal pass: leave SV_B_GEO alone (the indirect channel: the direct one wrote it) */
 
 
 /* >>push constants (one struct a pass; the shader's block holds it as `pc`) */

@@ -14,7 +14,8 @@
 #include "svgf_common.glsl"
 
 layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
-layout(set = 0, binding = SV_B_GEO, rgba32f) uniform readonly image2D geo;
+#include "svgf_geo.glsl"
+
 layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
 layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform writeonly image2D hist_cur;
@@ -31,7 +32,7 @@ void main()
 	if (!inside(pix))
 		return;
 	vec4 c = load_in(pix);
-	vec4 ni = imageLoad(geo, pix); // xyz normal, w depth; 0: sky
+	vec4 ni = load_geo(pix); // xyz normal, w depth; 0: sky
 	vec4 o = c;
 	if (ni != vec4(0.0)) {
 		float grad = imageLoad(gb_gm, pix).x;
@@ -68,7 +69,7 @@ void main()
 				ivec2 q = pix + ivec2(xx, yy) * step;
 				if (inside(q)) {
 					vec4 cq = load_in(q);
-					vec4 nq = imageLoad(geo, q);
+					vec4 nq = load_geo(q);
 					int ri = xx * xx + yy * yy; // 1 2 4 5 8 -> radius index 1..5
 					int r = ri == 1 ? 1 : ri == 2 ? 2 : ri == 4 ? 3 : ri == 5 ? 4 : 5;
 					float e = abs(ni.w - nq.w) * inv_z[r] + abs(lc - luminance(cq.rgb)) * inv_l;

@@ -21,7 +21,6 @@ layout(set = 0, binding = SV_B_HIST_PREV, rgba32f) uniform readonly image2D hist
 layout(set = 0, binding = SV_B_MOM_PREV, rgba32f) uniform readonly image2D mom_prev;
 layout(set = 0, binding = SV_B_MOM_CUR, rgba32f) uniform writeonly image2D mom_cur;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
-layout(set = 0, binding = SV_B_GEO, rgba32f) uniform writeonly image2D geo;
 
 vec3 load_radiance(ivec2 q)
 {
@@ -132,7 +131,5 @@ void main()
 		m = vec3(lum, 0.0, 1.0);
 	}
 	imageStore(out_img, pix, vec4(c, m.y));
-	if ((pc.q.x & SV_FLAG_NO_GEO) == 0u)
-		imageStore(geo, pix, id != 0u ? vec4(n, z) : vec4(0.0));
 	imageStore(mom_cur, pix, vec4(m, 0.0));
 }

@@ -8,8 +8,8 @@
 #include "shared.h"
 #include "svgf_common.glsl"
 
-// the temporal pass's decoded G-buffer: xyz normal, w depth; 0 = sky
-layout(set = 0, binding = SV_B_GEO, rgba32f) uniform readonly image2D geo;
+#include "svgf_geo.glsl"
+
 layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
 layout(set = 0, binding = SV_B_MOM_CUR, rgba32f) uniform readonly image2D mom;
 layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
@@ -22,7 +22,7 @@ void main()
 		return;
 	vec4 c = imageLoad(in_img, pix);
 	vec4 m = imageLoad(mom, pix);
-	vec4 ni = imageLoad(geo, pix);
+	vec4 ni = load_geo(pix);
 	if (m.z >= SV_SPATIAL_HISTORY || ni == vec4(0.0)) {
 		imageStore(out_img, pix, finite4(c) ? c : vec4(0.0));
 		return;
@@ -35,7 +35,7 @@ void main()
 			ivec2 q = pix + ivec2(dx, dy);
 			if (!inside(q))
 				continue;
-			vec4 nq = imageLoad(geo, q);
+			vec4 nq = load_geo(q);
 			float zq = nq.w;
 			vec4 cq = imageLoad(in_img, q);
 			vec4 mq = imageLoad(mom, q);

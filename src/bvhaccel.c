@@ -59,6 +59,8 @@ bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct scene
 	TRY(gpumem_buffer(m, "BVH triangles", GPUMEM_PASS_ACCEL, tbytes, use, 0, dl, &b->tris));
 	TRY(gpumem_buffer(m, "BVH staging", GPUMEM_PASS_UNIFORM, nbytes + tbytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, hv,
 			  0, &b->staging));
+	/* read by the upload's copies only: frame resources take its memory after */
+	gpumem_use(m, b->staging, GPUMEM_AT_UPLOAD, GPUMEM_AT_UPLOAD, false);
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
 		char name[GPUMEM_NAME_MAX];
 		snprintf(name, sizeof(name), "BVH top level [%u]", f);

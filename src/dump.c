@@ -126,11 +126,15 @@ dump_read_gbuffer(struct renderer *r, float *dm, float *ni)
 		memcpy(&dm[i * 4 + 1], &a[i * 4], 3 * sizeof(float));
 	if (st == 0)
 		st = dump_read_image(r, r->gb.id[s], a);
-	/* the normals as the filter decoded them (exactly what it weighs with) */
+	/* the normals decoded as the filter decodes them (pack.c is
+	 * gbuffer_pack.glsl), 0 on the sky as the filter's load_geo gives */
 	if (st == 0)
-		st = dump_read_image(r, r->sv.geo, ni);
-	for (size_t i = 0; st == 0 && i < n; i++)
+		st = dump_read_image(r, r->gb.normal[s], ni);
+	for (size_t i = 0; st == 0 && i < n; i++) {
 		ni[i * 4 + 3] = a[i * 4];
+		if (a[i * 4] == 0.0f)
+			memset(&ni[i * 4], 0, 3 * sizeof(float));
+	}
 	arena_temp_end(t);
 	return st;
 }

@@ -91,9 +91,6 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 		TRY(channel_plan(s, m, c));
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 	const VkFormat f32 = VK_FORMAT_R32G32B32A32_SFLOAT;
-	TRY(gpumem_image(m, "SVGF geometry", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->geo));
-	gpumem_why(m, s->geo, "decoded normal + depth for one load a tap: fp32 normals match the CPU reference's to 1e-5");
-	gpumem_use(m, s->geo, GPUMEM_AT_TEMPORAL, GPUMEM_AT_ATROUS, false);
 	/* its own image, not the path tracer's: the radiance is dead after the
 	 * temporal pass, and the plan gives its memory to whatever fits there */
 	TRY(gpumem_image(m, "remodulated", GPUMEM_PASS_OUTPUT, f32, w, h, st, &s->remodulated));
@@ -125,7 +122,7 @@ static const VkDescriptorType binding_types[SV_B_COUNT] = {
 	[SV_B_MOM_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,   [SV_B_MOM_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,     [SV_B_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[SV_B_GEO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,        [SV_B_IN2] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_IN2] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
 /* What each step of a channel reads as SV_B_IN and writes as SV_B_OUT. */
@@ -171,7 +168,7 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 				[SV_B_MOM_PREV] = ch->mom[p],   [SV_B_MOM_CUR] = ch->mom[f],
 				[SV_B_IN] = in,                 [SV_B_OUT] = out,
 				[SV_B_ALBEDO] = gb->albedo,     [SV_B_EMISSION] = gb->emission,
-				[SV_B_GEO] = s->geo,            [SV_B_IN2] = in2,
+				[SV_B_IN2] = in2,
 			};
 			vkutil_set_write_res(g, m, ch->sets[f][step], binding_types, SV_B_COUNT, res_of, VK_NULL_HANDLE);
 		}
@@ -280,16 +277,14 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 		snapshot(s, s->gm, cmd, ch[c].radiance, ch[c].snap_in);
 	gpumem_acquire(s->gm, cmd, GPUMEM_STEP_TEMPORAL);
 	/* each pass once per channel, channels between one pair of barriers
-	 * (they share only the read-only G-buffer; channel 0 writes SV_B_GEO).
+	 * (they share only the read-only G-buffer).
 	 * p.z, p.w: sigma_z, sigma_l; q.z: sigma_n's bits (the shader squares
 	 * 7 times for the paper's 128, else calls pow) */
 	struct SvgfPush p = {{s->o.color_alpha, s->o.moments_alpha, s->o.sigma_z, s->o.sigma_l}, {0, 0, 0, 0}};
 	memcpy(&p.q[2], &s->o.sigma_n, sizeof(float));
-	uint32_t temporal_flags = s->filtered > 0 ? SV_FLAG_HISTORY : 0;
-	for (uint32_t c = 0; c < n; c++) {
-		p.q[0] = temporal_flags | (c > 0 ? SV_FLAG_NO_GEO : 0);
+	p.q[0] = s->filtered > 0 ? SV_FLAG_HISTORY : 0;
+	for (uint32_t c = 0; c < n; c++)
 		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p);
-	}
 	/* history from the unfiltered colour: the temporal output, copied
 	 * once the pass that reads the history is done with it */
 	if (!svgf || s->o.history_tap == 0)

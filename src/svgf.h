@@ -81,7 +81,6 @@ struct svgf {
 	uint32_t width, height;
 	uint32_t channels;                                 /* 1, or 2 with o.split */
 	struct svgf_channel ch[SVGF_MAX_CHANNELS];
-	uint32_t geo;                                      /* gpumem id: packed normal and depth (SV_B_GEO) */
 	uint32_t remodulated;                              /* gpumem id: remodulate's output, resolve's input */
 	uint32_t test_staging, test_readback;              /* gpumem ids, test hook; readback also with o.readback */
 	uint32_t snap_iter;          /* gpumem id (o.readback): channel 0 after iteration snap_iteration */
