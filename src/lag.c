@@ -27,6 +27,7 @@ struct lag_config {
 	double ms;          /* GPU ms per frame, median */
 	double static_level; /* mean RMSE over the last LAG_STATIC_FRAMES of a still run at the last frame's time */
 	double after;       /* mean RMSE from the change on (or after the warm-up) */
+	double before;      /* mean RMSE over the LAG_STATIC_FRAMES before the change: the scene still so far */
 	int32_t lag;        /* frames from the change until under the threshold; -1: never */
 };
 
@@ -146,6 +147,7 @@ lags(struct lag_config *k, uint32_t frames, uint32_t change, double size)
 {
 	for (uint32_t i = 0; i < LAG_CONFIGS; i++) {
 		k[i].after = mean(k[i].rmse, change ? change : frames > LAG_WARMUP ? LAG_WARMUP : 0, frames);
+		k[i].before = mean(k[i].rmse, change > LAG_STATIC_FRAMES ? change - LAG_STATIC_FRAMES : 0, change);
 		k[i].lag = -1;
 	}
 	if (change == 0)
@@ -212,6 +214,7 @@ write_json(const char *dir, const struct cli *c, const struct gpu *g, const stru
 		json_kv_double(&w, change ? "rmse_from_change" : "rmse_after_warmup", k[i].after, "%.6g");
 		if (change) {
 			json_kv_double(&w, "static_rmse", k[i].static_level, "%.6g");
+			json_kv_double(&w, "rmse_before_change", k[i].before, "%.6g");
 			json_key(&w, "lag_frames");
 			if (k[i].lag >= 0)
 				json_int(&w, k[i].lag);
@@ -245,9 +248,11 @@ write_md(const char *dir, const struct cli *c, const struct gpu *g, const struct
 			"Change at frame %u, of RMSE %.4g between the references before and after it; threshold %.4g "
 			"(%.2f x plain svgf's static RMSE + %.2f x the change)\n\n",
 			change, size, threshold, LAG_SLACK, LAG_FLOOR);
-		fprintf(f, "| configuration | lag (frames) | static RMSE after the change | mean RMSE from frame %u | GPU ms/frame |\n",
-			change);
-		fprintf(f, "| --- | ---: | ---: | ---: | ---: |\n");
+		fprintf(f,
+			"| configuration | lag (frames) | RMSE frames %u-%u (still) | static RMSE after the change | "
+			"mean RMSE from frame %u | GPU ms/frame |\n",
+			change > LAG_STATIC_FRAMES ? change - LAG_STATIC_FRAMES : 0, change - 1, change);
+		fprintf(f, "| --- | ---: | ---: | ---: | ---: | ---: |\n");
 	} else {
 		fprintf(f, "| configuration | mean RMSE after frame %u | GPU ms/frame |\n", LAG_WARMUP);
 		fprintf(f, "| --- | ---: | ---: |\n");
@@ -256,8 +261,8 @@ write_md(const char *dir, const struct cli *c, const struct gpu *g, const struct
 		char lag[16];
 		snprintf(lag, sizeof(lag), k[i].lag >= 0 ? "%d" : "> %u", k[i].lag >= 0 ? k[i].lag : (int)(frames - change));
 		if (change)
-			fprintf(f, "| %s | %s | %.4g | %.4g | %.2f |\n", k[i].label, lag, k[i].static_level, k[i].after,
-				k[i].ms);
+			fprintf(f, "| %s | %s | %.4g | %.4g | %.4g | %.2f |\n", k[i].label, lag, k[i].before,
+				k[i].static_level, k[i].after, k[i].ms);
 		else
 			fprintf(f, "| %s | %.4g | %.2f |\n", k[i].label, k[i].after, k[i].ms);
 	}

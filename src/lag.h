@@ -21,8 +21,9 @@
  * switched off has a static level of 0; the same threshold for both) and
  * the lag: frames from K until the RMSE is under the threshold and stays
  * there (counting K itself: 1 = the change's own frame is already there),
- * besides the mean RMSE from K on; without a change, the mean RMSE after
- * LAG_WARMUP frames. GPU ms per frame: the median of the per-pass
+ * besides the mean RMSE from K on and over the LAG_STATIC_FRAMES before it
+ * (the scene still until then: gradients must not cost accuracy there);
+ * without a change, the mean RMSE after LAG_WARMUP frames. GPU ms per frame: the median of the per-pass
  * timestamps' sum after ACCURACY_WARMUP frames, both runs in one process.
  * Writes DIR/lag.md, lag.json and lag.csv (RMSE per frame).
  * Does not: move the camera for the comparison's sake, or keep references
