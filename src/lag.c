@@ -164,18 +164,10 @@ lags(struct lag_config *k, uint32_t frames, uint32_t change, double size)
 }
 
 static int
-open_out(const char *dir, const char *name, struct outfile *of)
-{
-	char path[OUTFILE_PATH_MAX];
-	snprintf(path, sizeof(path), "%s/%s", dir, name);
-	return outfile_open(of, path);
-}
-
-static int
 write_csv(const char *dir, const struct lag_config *k, uint32_t frames)
 {
 	struct outfile of;
-	TRY(open_out(dir, "lag.csv", &of));
+	TRY(outfile_open_in(&of, dir, "lag.csv"));
 	fprintf(of.fp, "frame,rmse_svgf,rmse_svgf_gradients\n");
 	for (uint32_t f = 0; f < frames; f++)
 		fprintf(of.fp, "%u,%.6g,%.6g\n", f, k[LAG_PLAIN].rmse[f], k[LAG_GRADIENTS].rmse[f]);
@@ -187,7 +179,7 @@ write_json(const char *dir, const struct cli *c, const struct gpu *g, const stru
 	   const struct lag_config *k, uint32_t frames, uint32_t change, double threshold, double size, const char *date)
 {
 	struct outfile of;
-	TRY(open_out(dir, "lag.json", &of));
+	TRY(outfile_open_in(&of, dir, "lag.json"));
 	struct json_writer w;
 	json_init(&w, of.fp);
 	json_object(&w, 0);
@@ -238,7 +230,7 @@ write_md(const char *dir, const struct cli *c, const struct gpu *g, const struct
 	 const struct lag_config *k, uint32_t frames, uint32_t change, double threshold, double size, const char *date)
 {
 	struct outfile of;
-	TRY(open_out(dir, "lag.md", &of));
+	TRY(outfile_open_in(&of, dir, "lag.md"));
 	FILE *f = of.fp;
 	fprintf(f, "Lag: %s, %ux%u, %u spp, %u bounces, NEE %s, %u frames; per-frame references of %u spp; %s, %s\n\n",
 		c->lag, o->width, o->height, o->spp, o->bounces, o->nee ? "on" : "off", frames, LAG_REF_SPP,
@@ -254,12 +246,12 @@ write_md(const char *dir, const struct cli *c, const struct gpu *g, const struct
 			change > LAG_STATIC_FRAMES ? change - LAG_STATIC_FRAMES : 0, change - 1, change);
 		fprintf(f, "| --- | ---: | ---: | ---: | ---: | ---: |\n");
 	} else {
-		fprintf(f, "| configuration | mean RMSE after frame %u | GPU ms/frame |\n", LAG_WARMUP);
+		fprintf(f, "| configuration | mean RMSE after frame %d | GPU ms/frame |\n", LAG_WARMUP);
 		fprintf(f, "| --- | ---: | ---: |\n");
 	}
 	for (uint32_t i = 0; i < LAG_CONFIGS; i++) {
 		char lag[16];
-		snprintf(lag, sizeof(lag), k[i].lag >= 0 ? "%d" : "> %u", k[i].lag >= 0 ? k[i].lag : (int)(frames - change));
+		snprintf(lag, sizeof(lag), k[i].lag >= 0 ? "%d" : "> %d", k[i].lag >= 0 ? k[i].lag : (int)(frames - change));
 		if (change)
 			fprintf(f, "| %s | %s | %.4g | %.4g | %.4g | %.2f |\n", k[i].label, lag, k[i].before,
 				k[i].static_level, k[i].after, k[i].ms);

@@ -107,6 +107,14 @@ sync_dir(const struct outfile *o)
 }
 
 int
+outfile_open_in(struct outfile *o, const char *dir, const char *name)
+{
+	char path[OUTFILE_PATH_MAX];
+	snprintf(path, sizeof(path), "%s/%s", dir, name);
+	return outfile_open(o, path);
+}
+
+int
 outfile_commit(struct outfile *o)
 {
 	if (!o->fp)

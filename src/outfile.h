@@ -31,6 +31,8 @@ struct outfile {
 
 /* Creates the temporary file for path; o->fp is open for writing. */
 int outfile_open(struct outfile *o, const char *path);
+/* The same for dir/name (a command's files in its --out folder). */
+int outfile_open_in(struct outfile *o, const char *dir, const char *name);
 /* Makes the written bytes the target's content, or (any failure) leaves the
  * target as it was. The temporary file is gone either way. */
 int outfile_commit(struct outfile *o);
