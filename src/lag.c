@@ -80,6 +80,7 @@ references(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s, c
 		TRY(reference_render(g, m, s, &ro, &rop));
 		uint32_t w, h;
 		TRY(image_read_pfm(&m->permanent, path, &ref[f], &w, &h));
+		metrics_tonemap(ref[f], ref[f], (size_t)w * h * 3); /* compared as the display shows it */
 		(*rendered)++;
 	}
 	return 0;
@@ -115,6 +116,7 @@ run(struct mem *m, struct gpu *g, const struct scene *s, const struct render_opt
 			break;
 		for (size_t i = 0; i < px; i++)
 			memcpy(&rgb[i * 3], &hdr[i * 4], sizeof(float) * 3);
+		metrics_tonemap(rgb, rgb, px * 3);
 		rmse[f] = metrics_rmse(rgb, still >= 0 ? ref[0] : ref[f], o->width, o->height);
 		double total = 0;
 		for (uint32_t i = 0; i < RENDER_TIMER_COUNT; i++)

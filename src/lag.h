@@ -8,10 +8,12 @@
  * f x time_step) through svgf without and then with --temporal-gradients,
  * with the first value of each of accuracy's --spp, --bounces, --nee,
  * --iterations, --history-tap, --color-alpha and --taa lists; every frame
- * is compared (RMSE, linear) with that frame's converged reference (NEE,
- * the runs' bounces, LAG_REF_SPP spp; rendered once per distinct scene
- * state: a frame whose matrices, emissions and camera equal the last
- * frame's reuses its reference).
+ * is compared with that frame's converged reference (NEE, the runs'
+ * bounces, LAG_REF_SPP spp; rendered once per distinct scene state: a
+ * frame whose matrices, emissions and camera equal the last frame's reuses
+ * its reference) by the RMSE of the tonemapped images (metrics_tonemap:
+ * what the display shows; a linear RMSE is the directly seen emitter's
+ * edges, radiance 17 and more, wherever a light moves).
  * Per configuration: RMSE per frame; with a change, the static level (the
  * mean RMSE over the last LAG_STATIC_FRAMES of LAG_STILL_FRAMES frames
  * rendered at the last frame's time from the start: the error the filter
