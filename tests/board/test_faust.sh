@@ -68,12 +68,19 @@ selftest=""
 if "$F" help | grep -q selftest; then
 	selftest="faust selftest --board qemu-x86_64 --size 32x24 >/tmp/selftest.log 2>&1; echo SELFTEST_STATUS \$?; cat /tmp/selftest.log"
 fi
+# lavapipe's shader cache goes from boot 1 to boot 2 on a small raw disk, as
+# a board keeps it on its storage: under TCG the first frame's shader
+# compilation takes about two minutes, and boot 1 has already shown it works
+# from an empty cache.
+disk=$B/shader-cache.disk
+rm -f "$disk"; dd if=/dev/zero of="$disk" bs=1M count=0 seek=128 2>/dev/null
 dir=$B/faust-virtio
-tests/board/run-board --gpu virtio --image "$IMG" --dir "$dir" --timeout 400 \
+tests/board/run-board --gpu virtio --image "$IMG" --dir "$dir" --timeout 900 --disk "$disk" \
 	"export MESA_SHADER_CACHE_DIR=/tmp/cache
 $(guest_case virtio-import "")
 $(guest_case virtio-copy "--present-route copy")
-$selftest" >"$dir.out" 2>&1
+$selftest
+tar -cf /dev/vda -C /tmp cache; echo \"CACHE_SAVED \$? \$(du -sk /tmp/cache | cut -f1) KiB\"" >"$dir.out" 2>&1
 check_case "$dir" virtio-import "import (zero-copy)"
 check_case "$dir" virtio-copy copy
 if [ -n "$selftest" ]; then
@@ -123,10 +130,13 @@ echo "FAUST_STATUS wait $st"'
 # boot 2, bochs-drm (-vga std): no PRIME, so the copy route by itself; then
 # no display at start, then the hot-unplug
 dir=$B/faust-bochs
-tests/board/run-board --gpu std --image "$IMG" --dir "$dir" --timeout 420 "$(guest_case bochs "")
+tests/board/run-board --gpu std --image "$IMG" --dir "$dir" --timeout 900 --disk "$disk" "export MESA_SHADER_CACHE_DIR=/tmp/cache
+tar -xf /dev/vda -C /tmp; echo \"CACHE_RESTORED \$?\"
+$(guest_case bochs "")
 $wait_case
 $hotplug_case" >"$dir.out" 2>&1
 check_case "$dir" bochs copy
+echo "    shader cache: $(grep -h '^CACHE_' "$B/faust-virtio/serial.log" "$dir/serial.log" | tr '\n' ' ')"
 wl=$(grep '^\[wait\]' "$dir/serial.log")
 if grep -q "FAUST_STATUS wait 0" "$dir/serial.log" && echo "$wl" | grep -q "no display yet (try 1)" &&
 	echo "$wl" | grep -q "no display yet (try 2)" && echo "$wl" | grep -q '^\[wait\] faust: run: .*present: kms' &&
