@@ -16,8 +16,24 @@
 layout(local_size_x = PT_WORKGROUP_X, local_size_y = PT_WORKGROUP_Y) in;
 layout(constant_id = SC_STACK) const uint sc_stack = 80u;
 
-layout(set = 0, binding = B_BVH_NODES, std430) readonly buffer Nodes { BvhNode nodes[]; };
-layout(set = 0, binding = B_BVH_TRIS, std430) readonly buffer Tris { BvhTri tris[]; };
+// uvec4 texels: lavapipe fetches a texel with one load a lane, where a
+// storage buffer costs a bounds-checked load per lane and word
+layout(set = 0, binding = B_BVH_NODES) uniform usamplerBuffer node_texels;
+layout(set = 0, binding = B_BVH_TRIS) uniform usamplerBuffer tri_texels;
+
+BvhNode node_at(uint i)
+{
+	int k = int(4u * i);
+	return BvhNode(uintBitsToFloat(texelFetch(node_texels, k)), uintBitsToFloat(texelFetch(node_texels, k + 1)),
+		       uintBitsToFloat(texelFetch(node_texels, k + 2)), uintBitsToFloat(texelFetch(node_texels, k + 3)));
+}
+
+BvhTri tri_at(uint i)
+{
+	int k = int(3u * i);
+	return BvhTri(uintBitsToFloat(texelFetch(tri_texels, k)), uintBitsToFloat(texelFetch(tri_texels, k + 1)),
+		      uintBitsToFloat(texelFetch(tri_texels, k + 2)));
+}
 // the tile this launch covers (renderer.c splits heavy frames) and the top
 // level's root; the resolve pass's ResolvePush holds bytes 0-15
 layout(push_constant) uniform Push { layout(offset = 16) TracePush pc; };
@@ -52,7 +68,7 @@ float box_near(vec3 lo, vec3 hi, vec3 o, vec3 inv, float tmax)
 bool leaf_test(uint first, uint count, uint inst, vec3 o, vec3 d, bool any_hit, inout Hit h)
 {
 	for (uint i = first; i < first + count; i++) {
-		BvhTri tr = tris[i];
+		BvhTri tr = tri_at(i);
 		vec3 pv = cross(d, tr.e2.xyz);
 		float inv_det = 1.0 / dot(tr.e1.xyz, pv);
 		vec3 tv = o - tr.v0.xyz;
@@ -81,7 +97,7 @@ bool blas_trace(uint root, uint inst, vec3 o, vec3 d, bool any_hit, inout Hit h)
 	uint stack[sc_stack];
 	uint sp = 0u, node = root;
 	for (;;) {
-		BvhNode n = nodes[node];
+		BvhNode n = node_at(node);
 		float tl = box_near(n.lo_l.xyz, n.hi_l.xyz, o, inv, h.t);
 		float tr = box_near(n.lo_r.xyz, n.hi_r.xyz, o, inv, h.t);
 		uint cl = floatBitsToUint(n.lo_l.w), kl = floatBitsToUint(n.hi_l.w);
@@ -136,7 +152,7 @@ void top_trace(vec3 o, vec3 d, bool any_hit, inout Hit h)
 	uint stack[sc_stack];
 	uint sp = 0u, node = 0u;
 	for (;;) {
-		BvhNode n = nodes[pc.top.x + node];
+		BvhNode n = node_at(pc.top.x + node);
 		float tl = box_near(n.lo_l.xyz, n.hi_l.xyz, o, inv, h.t);
 		float tr = box_near(n.lo_r.xyz, n.hi_r.xyz, o, inv, h.t);
 		uint cl = floatBitsToUint(n.lo_l.w), kl = floatBitsToUint(n.hi_l.w);

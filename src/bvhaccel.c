@@ -55,8 +55,19 @@ bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct scene
 	VkDeviceSize nbytes = (VkDeviceSize)b->bvh.node_count * sizeof(struct BvhNode);
 	VkDeviceSize tbytes = (VkDeviceSize)(b->bvh.tri_count ? b->bvh.tri_count : 1) * sizeof(struct BvhTri);
 	VkDeviceSize topbytes = (VkDeviceSize)b->top_count * sizeof(struct BvhNode);
-	TRY(gpumem_buffer(m, "BVH nodes", GPUMEM_PASS_ACCEL, nbytes + FRAME_LAG * topbytes, use, 0, dl, &b->nodes));
-	TRY(gpumem_buffer(m, "BVH triangles", GPUMEM_PASS_ACCEL, tbytes, use, 0, dl, &b->tris));
+	/* the shader fetches both as texel buffers (uvec4 texels): lavapipe
+	 * gathers a texel in one load a lane, a storage buffer a word at a time */
+	uint64_t max_texels = m->g->props.limits.maxTexelBufferElements;
+	uint64_t texels = (nbytes + FRAME_LAG * topbytes) / 16u > tbytes / 16u ? (nbytes + FRAME_LAG * topbytes) / 16u
+									     : tbytes / 16u;
+	if (texels > max_texels)
+		return err_fail(FAUST_EXIT_NO_DEVICE,
+				"compute tracer: the BVH needs %llu texels in one texel buffer; the device takes %llu "
+				"(maxTexelBufferElements)",
+				(unsigned long long)texels, (unsigned long long)max_texels);
+	const VkBufferUsageFlags tx = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+	TRY(gpumem_buffer(m, "BVH nodes", GPUMEM_PASS_ACCEL, nbytes + FRAME_LAG * topbytes, tx, 0, dl, &b->nodes));
+	TRY(gpumem_buffer(m, "BVH triangles", GPUMEM_PASS_ACCEL, tbytes, tx, 0, dl, &b->tris));
 	TRY(gpumem_buffer(m, "BVH staging", GPUMEM_PASS_UNIFORM, nbytes + tbytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, hv,
 			  0, &b->staging));
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
@@ -66,6 +77,34 @@ bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct scene
 				  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT, hv, 0, &b->top[f]));
 	}
 	return 0;
+}
+
+static int
+view_create(struct gpu *g, struct gpumem *m, uint32_t res, VkBufferView *out)
+{
+	VkBufferViewCreateInfo ci = {VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+	ci.buffer = gpumem_get(m, res)->buffer;
+	ci.format = VK_FORMAT_R32G32B32A32_UINT;
+	ci.range = VK_WHOLE_SIZE;
+	VK_CHECK(vkCreateBufferView(g->device, &ci, &g->alloc, out));
+	return 0;
+}
+
+int
+bvhaccel_create(struct bvhaccel *b, struct gpu *g, struct gpumem *m)
+{
+	if (!b->enabled)
+		return 0;
+	TRY(view_create(g, m, b->nodes, &b->node_view));
+	return view_create(g, m, b->tris, &b->tri_view);
+}
+
+void
+bvhaccel_destroy(struct bvhaccel *b, struct gpu *g)
+{
+	vkDestroyBufferView(g->device, b->tri_view, &g->alloc);
+	vkDestroyBufferView(g->device, b->node_view, &g->alloc);
+	b->tri_view = b->node_view = VK_NULL_HANDLE;
 }
 
 void

@@ -10,7 +10,8 @@
  * B_BVH_NODES and B_BVH_TRIS (shaders/pt_compute.comp).
  * Disabled (the pipeline tracer): 64-byte placeholders keep the descriptor
  * set valid; nothing is built.
- * Lifetime: bvhaccel_plan (before gpumem_allocate), bvhaccel_upload once,
+ * Lifetime: bvhaccel_plan (before gpumem_allocate), bvhaccel_create
+ * (after it), bvhaccel_upload once,
  * bvhaccel_record_top per frame.
  */
 #ifndef FAUST_BVHACCEL_H
@@ -25,6 +26,7 @@ struct bvhaccel {
 	struct bvh bvh;
 	double build_ms;          /* host build of every mesh tree, wall clock (clock.h) */
 	uint32_t nodes, tris;     /* gpumem ids */
+	VkBufferView node_view, tri_view; /* what the shader binds: uvec4 texels (bvhaccel_create) */
 	uint32_t staging;         /* gpumem id; UINT32_MAX when disabled */
 	uint32_t top[FRAME_LAG];  /* BvhNode[top_count], host-visible: copied into nodes */
 	uint32_t top_count;       /* nodes of a top level */
@@ -42,6 +44,10 @@ struct bvhaccel {
 /* enabled: the compute tracer; dynamic and update_mode as accel_plan's. */
 int bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct scene *s, bool enabled, bool dynamic,
 		  uint32_t update_mode);
+/* The buffers' texel views, once memory is bound (nothing when disabled);
+ * destroy takes a partial create. */
+int bvhaccel_create(struct bvhaccel *b, struct gpu *g, struct gpumem *m);
+void bvhaccel_destroy(struct bvhaccel *b, struct gpu *g);
 /* Fills the staging buffer and records its copies (nothing when disabled). */
 void bvhaccel_upload(struct bvhaccel *b, struct gpumem *m, VkCommandBuffer cmd);
 /* Slot's top level for time t, built on the host and its copy into the

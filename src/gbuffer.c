@@ -189,7 +189,7 @@ descriptors_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m, const st
 			[GB_B_MATERIALS] = geo->materials, [GB_B_POSITIONS] = geo->positions,
 			[GB_B_NORMALS] = geo->normals,     [GB_B_INDICES] = geo->indices,
 		};
-		vkutil_set_write_res(g, m, gb->sets[f], binding_types, GB_B_COUNT, res_of, VK_NULL_HANDLE);
+		vkutil_set_write_res(g, m, gb->sets[f], binding_types, GB_B_COUNT, res_of, VK_NULL_HANDLE, NULL);
 	}
 	return 0;
 }

@@ -183,7 +183,9 @@ memory_create(struct renderer *r)
 static int
 accel_step_create(struct renderer *r)
 {
-	return r->tracer == GPU_TRACER_PIPELINE ? accel_create(&r->ac, r->g, &r->gm) : 0;
+	if (r->tracer == GPU_TRACER_PIPELINE)
+		return accel_create(&r->ac, r->g, &r->gm);
+	return bvhaccel_create(&r->bv, r->g, &r->gm);
 }
 
 static void
@@ -191,6 +193,8 @@ accel_step_destroy(struct renderer *r)
 {
 	if (r->tracer == GPU_TRACER_PIPELINE)
 		accel_destroy(&r->ac, r->g);
+	else
+		bvhaccel_destroy(&r->bv, r->g);
 }
 
 /* >>commands */
@@ -282,8 +286,11 @@ static void
 tracer_types(const struct renderer *r, VkDescriptorType out[B_COUNT])
 {
 	memcpy(out, binding_types, sizeof(binding_types));
-	if (r->tracer == GPU_TRACER_COMPUTE)
+	if (r->tracer == GPU_TRACER_COMPUTE) {
 		out[B_TLAS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+		out[B_BVH_NODES] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+		out[B_BVH_TRIS] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+	}
 }
 
 /* Slot f's set: what each binding points at. */
@@ -308,7 +315,9 @@ set_write(struct renderer *r, uint32_t f)
 	VkDescriptorType types[B_COUNT];
 	tracer_types(r, types);
 	bool rt = r->tracer == GPU_TRACER_PIPELINE;
-	vkutil_set_write_res(r->g, &r->gm, r->sets[f], types, B_COUNT, res_of, rt ? r->ac.tlas[f] : VK_NULL_HANDLE);
+	VkBufferView texel[B_COUNT] = {[B_BVH_NODES] = r->bv.node_view, [B_BVH_TRIS] = r->bv.tri_view};
+	vkutil_set_write_res(r->g, &r->gm, r->sets[f], types, B_COUNT, res_of, rt ? r->ac.tlas[f] : VK_NULL_HANDLE,
+			     texel);
 }
 
 static int

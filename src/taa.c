@@ -50,7 +50,7 @@ taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer 
 			[TAA_B_FRAME] = uniforms[f],    [TAA_B_IN] = input,            [TAA_B_GM] = gb->gm,
 			[TAA_B_HIST_PREV] = t->hist[p], [TAA_B_HIST_CUR] = t->hist[f], [TAA_B_OUT] = output,
 		};
-		vkutil_set_write_res(g, m, t->sets[f], binding_types, TAA_B_COUNT, res_of, VK_NULL_HANDLE);
+		vkutil_set_write_res(g, m, t->sets[f], binding_types, TAA_B_COUNT, res_of, VK_NULL_HANDLE, NULL);
 	}
 	return vkutil_compute_pipeline(g, "taa_comp", t->layout, NULL, &t->pipeline);
 }

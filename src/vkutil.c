@@ -159,6 +159,8 @@ vkutil_set_write(struct gpu *g, VkDescriptorSet set, const VkDescriptorType *typ
 		} else if (types[i] == VK_DESCRIPTOR_TYPE_STORAGE_IMAGE) {
 			ii[i] = (VkDescriptorImageInfo){VK_NULL_HANDLE, d[i].view, VK_IMAGE_LAYOUT_GENERAL};
 			w[i].pImageInfo = &ii[i];
+		} else if (types[i] == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER) {
+			w[i].pTexelBufferView = &d[i].texel;
 		} else {
 			bi[i] = (VkDescriptorBufferInfo){d[i].buffer, 0, VK_WHOLE_SIZE};
 			w[i].pBufferInfo = &bi[i];
@@ -169,7 +171,7 @@ vkutil_set_write(struct gpu *g, VkDescriptorSet set, const VkDescriptorType *typ
 
 void
 vkutil_set_write_res(struct gpu *g, struct gpumem *m, VkDescriptorSet set, const VkDescriptorType *types,
-		     uint32_t count, const uint32_t *res, VkAccelerationStructureKHR tlas)
+		     uint32_t count, const uint32_t *res, VkAccelerationStructureKHR tlas, const VkBufferView *texel)
 {
 	struct vkutil_desc d[VKUTIL_BINDINGS_MAX] = {0};
 	for (uint32_t i = 0; i < count && i < VKUTIL_BINDINGS_MAX; i++) {
@@ -180,6 +182,7 @@ vkutil_set_write_res(struct gpu *g, struct gpumem *m, VkDescriptorSet set, const
 		const struct gpumem_res *r = gpumem_get(m, res[i]);
 		d[i].buffer = r->buffer;
 		d[i].view = r->view;
+		d[i].texel = texel ? texel[i] : VK_NULL_HANDLE;
 	}
 	vkutil_set_write(g, set, types, count, d);
 }

@@ -48,18 +48,22 @@ int vkutil_sets_allocate(struct gpu *g, VkDescriptorPool pool, VkDescriptorSetLa
 void vkutil_layouts_destroy(struct gpu *g, VkDescriptorPool *pool, VkPipelineLayout *layout,
 			    VkDescriptorSetLayout *set_layout);
 
-/* What binding i points at, by its type: the TLAS, a buffer (whole), or an image view (GENERAL). */
+/* What binding i points at, by its type: the TLAS, a buffer (whole), an
+ * image view (GENERAL) or a texel buffer view. */
 struct vkutil_desc {
 	VkAccelerationStructureKHR tlas;
 	VkBuffer buffer;
 	VkImageView view;
+	VkBufferView texel;
 };
 /* Writes every binding of set from d[i]. */
 void vkutil_set_write(struct gpu *g, VkDescriptorSet set, const VkDescriptorType *types, uint32_t count,
 		      const struct vkutil_desc *d);
-/* The same from the memory plan: res[i] is binding i's buffer or image id; tlas for a TLAS binding. */
+/* The same from the memory plan: res[i] is binding i's buffer or image id;
+ * tlas for a TLAS binding; texel[i] for a texel buffer binding (texel may
+ * be NULL where there is none). */
 void vkutil_set_write_res(struct gpu *g, struct gpumem *m, VkDescriptorSet set, const VkDescriptorType *types,
-			  uint32_t count, const uint32_t *res, VkAccelerationStructureKHR tlas);
+			  uint32_t count, const uint32_t *res, VkAccelerationStructureKHR tlas, const VkBufferView *texel);
 
 /* >>pipelines */
 /* Shader module from the baked-in table; fails if name is unknown. */
