@@ -15,6 +15,7 @@
 
 layout(local_size_x = PT_WORKGROUP_X, local_size_y = PT_WORKGROUP_Y) in;
 layout(constant_id = SC_STACK) const uint sc_stack = 80u;
+layout(constant_id = SC_WORLD_ROOT) const uint sc_world_root = ~0u;
 
 // uvec4 texels: lavapipe fetches a texel with one load a lane, where a
 // storage buffer costs a bounds-checked load per lane and word
@@ -191,7 +192,10 @@ void top_trace(vec3 o, vec3 d, bool any_hit, inout Hit h)
 HitPayload trace_closest(vec3 org, vec3 dir)
 {
 	Hit h = Hit(1e38, ~0u, 0u, vec2(0.0));
-	top_trace(org, dir, false, h);
+	if (sc_world_root != ~0u)
+		blas_trace(sc_world_root, ~0u, org, dir, false, h);
+	else
+		top_trace(org, dir, false, h);
 	if (h.inst == ~0u)
 		return HitPayload(vec4(0.0, 0.0, 0.0, PT_MISS_T), vec4(0.0), vec4(0.0));
 	return surface_at(h.inst, h.prim, h.uv, h.t, mat4x3(instances[h.inst].model));
@@ -200,7 +204,10 @@ HitPayload trace_closest(vec3 org, vec3 dir)
 bool trace_occluded(vec3 org, vec3 dir, float tmax)
 {
 	Hit h = Hit(tmax, ~0u, 0u, vec2(0.0));
-	top_trace(org, dir, true, h);
+	if (sc_world_root != ~0u)
+		blas_trace(sc_world_root, ~0u, org, dir, true, h);
+	else
+		top_trace(org, dir, true, h);
 	return h.inst != ~0u;
 }
 

@@ -43,6 +43,7 @@
 #define SC_NEE 4              /* --nee: next event estimation with MIS (scene has emitters) */
 #define SC_GBUFFER 5          /* --gbuffer trace: raygen writes the SVGF G-buffer from its primary hits */
 #define SC_STACK 6            /* compute tracer: traversal stack entries (the deeper of the top level's bound and the deepest tree) */
+#define SC_WORLD_ROOT 7       /* compute tracer: the world tree's root when nothing moves (no top level to walk); else ~0 */
 
 /* >>frame flags (FrameUniforms.size.z) */
 #define FRAME_FLAG_ACCUM_RESET 1u   /* accumulation restarts this frame */

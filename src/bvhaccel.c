@@ -132,6 +132,13 @@ bvhaccel_upload(struct bvhaccel *b, struct gpumem *m, VkCommandBuffer cmd)
 }
 
 uint32_t
+bvhaccel_world_root(const struct bvhaccel *b)
+{
+	bool alone = b->enabled && b->leaves == 1 && b->leaf_ids[0] == BVH_ANY_INSTANCE;
+	return alone ? b->bvh.world.root : UINT32_MAX;
+}
+
+uint32_t
 bvhaccel_top_root(const struct bvhaccel *b, uint32_t slot)
 {
 	return b->bvh.node_count + slot * b->top_count;

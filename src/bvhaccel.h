@@ -55,6 +55,9 @@ void bvhaccel_upload(struct bvhaccel *b, struct gpumem *m, VkCommandBuffer cmd);
  * static and built). */
 void bvhaccel_record_top(struct bvhaccel *b, struct gpumem *m, const struct scene *s, uint32_t slot, double t,
 			 arena *scratch, VkCommandBuffer cmd);
+/* The world tree's root when it is all there is (nothing moves: the
+ * shader skips the top level, SC_WORLD_ROOT); else UINT32_MAX. */
+uint32_t bvhaccel_world_root(const struct bvhaccel *b);
 /* Where slot's top-level root sits in the node buffer (TracePush.top.x). */
 uint32_t bvhaccel_top_root(const struct bvhaccel *b, uint32_t slot);
 

@@ -8,6 +8,8 @@
 
 #include <string.h>
 
+#define SPEC_COUNT 8 /* shared.h's SC_*: every one the compute tracer takes */
+
 enum { STAGE_RGEN, STAGE_MISS, STAGE_CHIT, STAGE_COUNT };
 enum { GROUP_RGEN, GROUP_MISS, GROUP_HIT, GROUP_COUNT };
 
@@ -35,18 +37,18 @@ pt_plan(struct pt *p, struct gpu *g, struct gpumem *m, uint32_t tracer)
 
 /* The variant's specialization constants (shared.h's SC_*): data holds them. */
 static VkSpecializationInfo
-variant_spec(const struct pt_variant *v, uint32_t data[7], VkSpecializationMapEntry entries[7])
+variant_spec(const struct pt_variant *v, uint32_t data[SPEC_COUNT], VkSpecializationMapEntry entries[SPEC_COUNT])
 {
-	const uint32_t values[7] = {v->mirrors, v->emissive, v->russian_roulette, v->count_rays,
-				    v->nee,     v->gbuffer,  v->stack};
-	static const uint32_t ids[7] = {SC_MIRRORS, SC_EMISSIVE, SC_RUSSIAN_ROULETTE, SC_COUNT_RAYS,
-					SC_NEE,     SC_GBUFFER,  SC_STACK};
-	for (uint32_t i = 0; i < 7; i++) {
+	const uint32_t values[SPEC_COUNT] = {v->mirrors, v->emissive, v->russian_roulette, v->count_rays,
+					     v->nee,     v->gbuffer,  v->stack,            v->world_root};
+	static const uint32_t ids[SPEC_COUNT] = {SC_MIRRORS, SC_EMISSIVE, SC_RUSSIAN_ROULETTE, SC_COUNT_RAYS,
+						 SC_NEE,     SC_GBUFFER,  SC_STACK,            SC_WORLD_ROOT};
+	for (uint32_t i = 0; i < SPEC_COUNT; i++) {
 		data[i] = values[i]; /* VkBool32 and uint32_t alike */
 		entries[i] = (VkSpecializationMapEntry){ids[i], i * 4u, 4};
 	}
-	/* the pipeline's raygen has no stack */
-	uint32_t n = v->tracer == GPU_TRACER_COMPUTE ? 7 : 6;
+	/* the pipeline's raygen has no traversal: the last two are the compute tracer's */
+	uint32_t n = v->tracer == GPU_TRACER_COMPUTE ? SPEC_COUNT : SPEC_COUNT - 2;
 	return (VkSpecializationInfo){n, entries, n * 4u, data};
 }
 
@@ -58,8 +60,8 @@ rt_pipeline_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayo
 		VK_SHADER_STAGE_RAYGEN_BIT_KHR, VK_SHADER_STAGE_MISS_BIT_KHR, VK_SHADER_STAGE_CLOSEST_HIT_BIT_KHR};
 	VkShaderModule mods[STAGE_COUNT] = {0};
 	VkPipelineShaderStageCreateInfo st[STAGE_COUNT];
-	uint32_t spec_data[7];
-	VkSpecializationMapEntry entries[7];
+	uint32_t spec_data[SPEC_COUNT];
+	VkSpecializationMapEntry entries[SPEC_COUNT];
 	VkSpecializationInfo spec = variant_spec(v, spec_data, entries);
 	int status = 0;
 	for (uint32_t i = 0; i < STAGE_COUNT && status == 0; i++) {
@@ -130,8 +132,8 @@ pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout
 	p->variant = *v;
 	if (v->tracer == GPU_TRACER_PIPELINE)
 		return rt_pipeline_create(p, g, m, layout, v);
-	uint32_t spec_data[7];
-	VkSpecializationMapEntry entries[7];
+	uint32_t spec_data[SPEC_COUNT];
+	VkSpecializationMapEntry entries[SPEC_COUNT];
 	VkSpecializationInfo spec = variant_spec(v, spec_data, entries);
 	return vkutil_compute_pipeline(g, "pt_compute_comp", layout, &spec, &p->pipeline);
 }

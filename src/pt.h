@@ -22,6 +22,7 @@ struct pt_variant {
 	bool gbuffer; /* >>SVGF: raygen writes the G-buffer (gbuffer.h, traced) */
 	uint32_t tracer; /* enum gpu_tracer: PIPELINE or COMPUTE */
 	uint32_t stack; /* compute: entries of each traversal stack (the top level's and the trees' depth bounds) */
+	uint32_t world_root; /* compute: the static world tree's root when nothing moves (no top level); else ~0 */
 };
 
 struct pt {

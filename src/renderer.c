@@ -372,6 +372,7 @@ pipelines_create(struct renderer *r)
 		.tracer = r->tracer,
 		/* one stack for the top level, one for the tree of the instance entered */
 		.stack = r->bv.top_depth > r->bv.bvh.depth ? r->bv.top_depth : r->bv.bvh.depth,
+		.world_root = bvhaccel_world_root(&r->bv),
 	};
 	TRY(pt_create(&r->pt, g, &r->gm, r->layout, &v));
 	TRY(vkutil_compute_pipeline(g, "resolve_comp", r->layout, NULL, &r->resolve_pipeline));
