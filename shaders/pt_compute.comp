@@ -10,6 +10,7 @@
 // is visited first and the farther one stacked. Triangles: Moeller-Trumbore
 // with PT_TRI_EPS of barycentric slack. Shadow rays stop at the first hit.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_samplerless_texture_functions : require
 #include "shared.h"
 #include "pt_shade.glsl"
 
@@ -19,8 +20,8 @@ layout(constant_id = SC_WORLD_ROOT) const uint sc_world_root = ~0u;
 
 // uvec4 texels: lavapipe fetches a texel with one load a lane, where a
 // storage buffer costs a bounds-checked load per lane and word
-layout(set = 0, binding = B_BVH_NODES) uniform usamplerBuffer node_texels;
-layout(set = 0, binding = B_BVH_TRIS) uniform usamplerBuffer tri_texels;
+layout(set = 0, binding = B_BVH_NODES) uniform utextureBuffer node_texels;
+layout(set = 0, binding = B_BVH_TRIS) uniform utextureBuffer tri_texels;
 
 BvhNode node_at(uint i)
 {
