@@ -9,9 +9,14 @@ FUZZ_CC  ?= clang
 FO       := build/fuzz
 SAN      := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
 FCFLAGS  := -std=c11 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L -g -O1 $(SAN) -Isrc -Ishaders
-FUZZ_SRCS := arena err text bvh mesh_load mesh_off mesh_obj mesh_ply mesh_order meshgen subdivide teapot \
-             scene_parse scene_anim
-FUZZ_OBJS := $(FUZZ_SRCS:%=$(FO)/obj/%.o)
+FUZZ_SRCS := arena err text mesh_load mesh_off mesh_obj mesh_ply scene_parse scene_anim
+# what the scene parser builds once it has read a mesh (generators, Loop
+# subdivision, the triangle order): sanitizers on, no coverage feedback,
+# -O2. It is not parsing, and instrumented it took 3/4 of the scene target's
+# time (SAH binning), for branches no input steers.
+BUILD_SRCS := bvh mesh_order meshgen subdivide teapot
+BUILD_OBJS := $(BUILD_SRCS:%=$(FO)/build/%.o)
+FUZZ_OBJS := $(FUZZ_SRCS:%=$(FO)/obj/%.o) $(BUILD_OBJS)
 # the board profile parser and the settings table it reads (no Vulkan)
 BOARD_SRCS := arena err board settings cli kms_select
 BOARD_OBJS := $(BOARD_SRCS:%=$(FO)/obj/%.o)
@@ -20,15 +25,19 @@ TARGETS  := scene off obj ply board
 .PHONY: all
 all: $(TARGETS:%=$(FO)/fuzz_%)
 
-$(FO)/obj/%.o: src/%.c
+$(FO)/obj/%.o: src/%.c tests/fuzz/fuzz.mk
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FCFLAGS) -fsanitize=fuzzer-no-link -c -o $@ $<
 
-$(FO)/fuzz_board: tests/fuzz/fuzz_board.c $(BOARD_OBJS)
+$(BUILD_OBJS): $(FO)/build/%.o: src/%.c tests/fuzz/fuzz.mk
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) $(FCFLAGS) -O2 -c -o $@ $<
+
+$(FO)/fuzz_board: tests/fuzz/fuzz_board.c tests/fuzz/fuzz_arena.h $(BOARD_OBJS)
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FCFLAGS) -fsanitize=fuzzer -o $@ $< $(BOARD_OBJS) -lm
 
-$(FO)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_mesh.h $(FUZZ_OBJS)
+$(FO)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_mesh.h tests/fuzz/fuzz_arena.h $(FUZZ_OBJS)
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FCFLAGS) -fsanitize=fuzzer -o $@ $< $(FUZZ_OBJS) -lm
 .SECONDARY: $(FUZZ_OBJS) $(BOARD_OBJS)
