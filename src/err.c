@@ -14,15 +14,19 @@ put_line(const char *prefix, const char *fmt, va_list ap)
 	char buf[8192];
 	int n = vsnprintf(buf, sizeof(buf), fmt, ap);
 	size_t len = n < 0 ? 0 : (size_t)n < sizeof(buf) ? (size_t)n : sizeof(buf) - 1;
-	fputs(prefix, stderr);
+	char out[4 * sizeof(buf)]; /* every byte at most "\\xHH" */
+	size_t o = 0;
 	for (size_t i = 0; i < len; i++) {
 		unsigned char c = (unsigned char)buf[i];
 		if (c < 0x20 || c == 0x7f)
-			fprintf(stderr, "\\x%02x", c);
+			o += (size_t)snprintf(out + o, sizeof(out) - o, "\\x%02x", c);
 		else
-			fputc(c, stderr);
+			out[o++] = (char)c;
 	}
-	fputc('\n', stderr);
+	/* one call, so one write on the unbuffered stderr: a line is never
+	 * interleaved with another process's (the journal, the board's log),
+	 * and is not a system call per byte */
+	fprintf(stderr, "%s%.*s\n", prefix, (int)o, out);
 }
 
 int
