@@ -9,7 +9,8 @@
 #   ok NAME                     a passed check
 #   bad NAME [WHY]              a failed one, with why when given
 #   bad_log NAME FILE           a failed one, then the first 600 bytes of FILE
-#   check NAME COMMAND...       ok when COMMAND exits 0, else bad with the command
+#   check NAME COMMAND...       ok when COMMAND exits 0, else bad with the
+#                               command and the first 1500 bytes of its output
 #   expect NAME CODE PATTERN -- COMMAND...
 #                               ok when COMMAND exits CODE and its stderr or
 #                               stdout matches the ERE PATTERN (empty: any);
@@ -33,7 +34,9 @@ bad() {
 bad_log() { bad "$1"; [ -f "$2" ] && head -c 600 "$2"; return 0; }
 check() {
 	name=$1; shift
-	if "$@"; then ok "$name"; else bad "$name" "$*"; fi
+	if "$@" >"$T/check.out" 2>&1; then ok "$name"; else
+		bad "$name" "$*"; head -c 1500 "$T/check.out" | sed 's/^/    /'
+	fi
 }
 expect() {
 	name=$1 code=$2 pattern=$3; shift 4

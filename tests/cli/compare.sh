@@ -3,12 +3,7 @@
 # panel exactly what `faust render --mode M` writes with the same settings,
 # a label bar above, black gaps; bad lists refused with --mode's message.
 set -u
-F=${O:-build/release}/faust
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0; fail=0
-ok() { pass=$((pass + 1)); echo "PASS $1"; }
-bad() { fail=$((fail + 1)); echo "FAIL $1"; }
+. "$(dirname "$0")/../lib.sh"
 A="--size 32x24 --spp 1 --bounces 2 --nee --frames 3"
 
 "$F" render $A --compare raw,svgf --out "$T/cmp.pfm" 2>"$T/err" && "$F" render $A --mode raw --out "$T/raw.pfm" 2>>"$T/err" &&
@@ -47,5 +42,4 @@ if [ "$rc" = 2 ] && grep -q "^faust: --compare: 'fancy' is not one of raw, tempo
 	bad "bad list: exit $rc $(cat "$T/err")"; fi
 "$F" render --compare raw --out "$T/f%d.png" >/dev/null 2>"$T/err"; rc=$?
 [ "$rc" = 2 ] && ok "one image only" || bad "--compare with %d: exit $rc"
-echo "compare_cli: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish compare_cli

@@ -7,19 +7,10 @@
 # default up renders light (the fallback up), a fov too small for a pixel
 # and motion that overflows where the run reaches it exit 3.
 set -u
-F=$(cd "$(dirname "${O:-build/release}/faust")" && pwd)/faust
-T=$(mktemp -d)
+. "$(dirname "$0")/../lib.sh"
+# absolute, and $T open to all: some runs are as nobody
+F=$(cd "$(dirname "$F")" && pwd)/faust
 chmod 755 "$T"
-trap 'rm -rf "$T"' EXIT
-pass=0; fail=0; skip=0
-ok() { pass=$((pass + 1)); echo "PASS $1"; }
-no() { fail=$((fail + 1)); echo "FAIL $1: $2"; }
-expect() { # name code pattern -- command...
-	name=$1 code=$2 pattern=$3; shift 4
-	"$@" >"$T/out" 2>"$T/err"; rc=$?
-	if [ $rc -eq "$code" ] && { [ -z "$pattern" ] || grep -qE -- "$pattern" "$T/err"; }; then ok "$name"; else
-		no "$name" "exit $rc (want $code): $(head -c 400 "$T/err")"; fi
-}
 # a file this user cannot read: as root, run faust as nobody
 if [ "$(id -u)" = 0 ]; then
 	if command -v setpriv >/dev/null 2>&1; then AS="setpriv --reuid=65534 --regid=65534 --clear-groups"; else AS=""; fi
@@ -48,7 +39,10 @@ for kind in missing dir unread bad; do
 	esac
 	runner=""
 	if [ $kind = unread ]; then
-		if [ -z "$AS" ]; then echo "SKIP: unreadable files: running as root without setpriv"; skip=$((skip + 3)); continue; fi
+		if [ -z "$AS" ]; then
+			for what in scene mesh board; do skip "$what-unread: running as root without setpriv"; done
+			continue
+		fi
 		runner=$AS
 	fi
 	expect "scene-$kind-exit-3" 3 "^$sp(:[0-9]+)?: " -- $runner "$F" info --scene "$sp"
@@ -69,7 +63,7 @@ if [ $rc -eq 0 ] && python3 -c "
 import array, sys
 d = open(sys.argv[1], 'rb').read(); a = array.array('f'); a.frombytes(d[d.index(b'-1.0\n') + 5:])
 assert sum(a) / len(a) > 0.01, sum(a) / len(a)" "$T/top.pfm" 2>>"$T/err"; then ok top-down-renders-light; else
-	no top-down-renders-light "exit $rc: $(cat "$T/err")"; fi
+	bad top-down-renders-light "exit $rc: $(cat "$T/err")"; fi
 sed 's/fov 37/fov 0.00001/' "$B" >"$T/fov.scene"
 expect tiny-fov-exit-3 3 'camera fov 1e-05 degrees over 18 rows' -- "$F" render --scene "$T/fov.scene" --size 24x18 --out "$T/x.png"
 { sed 's/^instance box .*/instance box box white translate 3e38 0.6 -0.3 scale 0.5/' "$B"; echo 'key box 0 0 0 0'; echo 'key box 1 3e38 0 0'; } >"$T/far.scene"
@@ -77,5 +71,4 @@ expect overflow-at-frame-60-exit-3 3 "instance 'box': its transform is not finit
 	"$F" render --scene "$T/far.scene" --size 24x18 --spp 1 --bounces 1 --frames 61 --out "$T/x.png"
 expect overflow-not-reached-exit-0 0 '' -- "$F" render --scene "$T/far.scene" --size 24x18 --spp 1 --bounces 1 --frames 2 --out "$T/x.png"
 
-echo "inputs: $pass passed, $fail failed, $skip skipped"
-[ "$fail" -eq 0 ]
+finish inputs

@@ -6,16 +6,7 @@
 # nothing, and the .deb holds the same files (lintian-clean where lintian is
 # installed).
 set -u
-O=${O:-build/release}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0; fail=0
-ok() { pass=$((pass + 1)); echo "PASS $1"; }
-bad() { fail=$((fail + 1)); echo "FAIL $1"; }
-check() { # name command...
-	name=$1; shift
-	if "$@" >"$T/check.out" 2>&1; then ok "$name"; else bad "$name"; head -c 1500 "$T/check.out" | sed 's/^/    /'; fi
-}
+. "$(dirname "$0")/../lib.sh"
 M="make --no-print-directory -s O=$O"
 
 D=$T/root
@@ -55,7 +46,7 @@ if command -v systemd-analyze >/dev/null; then
 	if [ "$rc" = 0 ] && [ ! -s "$T/verify" ]; then ok "systemd-analyze verify: clean"; else
 		bad "systemd-analyze verify (exit $rc)"; sed 's/^/    /' "$T/verify"; fi
 else
-	echo "SKIP: systemd-analyze missing (systemd): the unit is not verified"
+	skip "systemd-analyze missing (systemd): the unit is not verified"
 fi
 
 check uninstall $M uninstall DESTDIR="$D" PREFIX=/usr
@@ -84,14 +75,13 @@ if command -v dpkg-deb >/dev/null && command -v dpkg-shlibdeps >/dev/null; then
 			if [ "$rc" = 0 ] && ! grep -qE '^[EW]:' "$T/lintian"; then ok "lintian: no error or warning"; else
 				bad "lintian (exit $rc)"; sed 's/^/    /' "$T/lintian" | head -20; fi
 		else
-			echo "SKIP: lintian missing (tools/install-deps --board installs it): the package is not linted"
+			skip "lintian missing (tools/install-deps --board installs it): the package is not linted"
 		fi
 	else
 		bad "make-deb"; sed 's/^/    /' "$T/deb.err"
 	fi
 else
-	echo "SKIP: dpkg-deb or dpkg-shlibdeps missing (dpkg-dev): no package built"
+	skip "dpkg-deb or dpkg-shlibdeps missing (dpkg-dev): no package built"
 fi
 
-echo "install_cli: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish install_cli

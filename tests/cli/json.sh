@@ -7,12 +7,7 @@
 # mangled. accuracy reads the sidecar strictly: a malformed one is named
 # with file:line and the reference is rendered again, not reused.
 set -u
-F=${O:-build/release}/faust
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0; fail=0
-ok() { pass=$((pass + 1)); echo "PASS $1"; }
-no() { fail=$((fail + 1)); echo "FAIL $1: $2"; }
+. "$(dirname "$0")/../lib.sh"
 
 S="$T/we\"ird.scene"
 { printf 'name "back\\slash\ttab\377"\n'; grep -v '^name' scenes/cornell.scene; } >"$S"
@@ -25,7 +20,7 @@ check_json() { # name file expression [argv[2]]
 import json, sys
 d = json.load(open(sys.argv[1], encoding='utf-8'))
 assert $3, d
-" "$2" "${4:-}" 2>"$T/py"; then ok "$1"; else no "$1" "$(tail -n 2 "$T/py")"; fi
+" "$2" "${4:-}" 2>"$T/py"; then ok "$1"; else bad "$1" "$(tail -n 2 "$T/py")"; fi
 }
 
 "$F" bench --scene "$S" --json --size $Q --spp 1 --bounces 1 --frames 2 --mode raw >"$T/bench.json" 2>"$T/err"
@@ -45,12 +40,11 @@ mkdir -p "$T/sw"
 printf '{"scene": "builtin:cornell",\n "frame": 0,\n}\n' >"$T/sw/reference.pfm.json"
 "$F" accuracy --size 8x6 --spp 1 --bounces 2 --nee 0 --mode raw --frames 2 --out "$T/sw" 2>"$T/err"; rc=$?
 if [ $rc -eq 0 ] && grep -q "reference.pfm.json:3: a trailing comma" "$T/err" && grep -q 'rendering it again' "$T/err" &&
-	! grep -q reusing "$T/err"; then ok malformed-sidecar-refused; else no malformed-sidecar-refused "exit $rc: $(cat "$T/err")"; fi
+	! grep -q reusing "$T/err"; then ok malformed-sidecar-refused; else bad malformed-sidecar-refused "exit $rc: $(cat "$T/err")"; fi
 check_json accuracy-json "$T/sw/accuracy.json" "len(d['configs']) == 1 and d['configs'][0]['mode'] == 'raw'"
 check_json rewritten-sidecar "$T/sw/reference.pfm.json" "d['frame'] == 0 and d['spp'] == 1024"
 # the sidecar this run wrote is reused next time
 "$F" accuracy --size 8x6 --spp 1 --bounces 2 --nee 0 --mode raw --frames 2 --out "$T/sw" 2>"$T/err"
-if grep -q reusing "$T/err"; then ok good-sidecar-reused; else no good-sidecar-reused "$(cat "$T/err")"; fi
+if grep -q reusing "$T/err"; then ok good-sidecar-reused; else bad good-sidecar-reused "$(cat "$T/err")"; fi
 
-echo "json: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish json

@@ -5,12 +5,7 @@
 # not parse is logged and the running one kept); sd_notify readiness and
 # watchdog pings reach $NOTIFY_SOCKET.
 set -u
-F=${O:-build/release}/faust
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0; fail=0
-ok() { pass=$((pass + 1)); echo "PASS $1"; }
-bad() { fail=$((fail + 1)); echo "FAIL $1"; }
+. "$(dirname "$0")/../lib.sh"
 # wait_for FILE PATTERN [COUNT]: until FILE holds COUNT lines matching (60 s at most)
 wait_for() {
 	n=0
@@ -35,7 +30,7 @@ if [ ! -e /dev/dri/card0 ]; then
 	"$F" run --present kms >/dev/null 2>&1; rc=$?
 	if [ "$rc" = 7 ]; then ok "without --wait-display: exit 7 at once"; else bad "no display, no wait: exit $rc"; fi
 else
-	echo "SKIP: this machine has a DRM card: the no-display wait is tested on the virtual board"
+	skip "this machine has a DRM card: the no-display wait is tested on the virtual board"
 fi
 
 # >>reload: SIGHUP with a changed profile, then with a broken one
@@ -91,8 +86,7 @@ assert p.returncode == 0 and ready and "STATUS=presenting" in ready[0] and len(d
 EOF
 	if [ $? = 0 ]; then ok "sd_notify: $(cat "$T/notify.out")"; else bad "sd_notify"; sed 's/^/    /' "$T/notify.out" | tail -5; fi
 else
-	echo "SKIP: python3 missing: sd_notify not checked"
+	skip "python3 missing: sd_notify not checked"
 fi
 
-echo "kiosk_cli: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish kiosk_cli

@@ -10,18 +10,14 @@
 #    single-file render stopped before its last frame leaves the old file.
 #  - SIGINT likewise; `run` (the kiosk) exits 0 on SIGTERM and says so.
 set -u
-F=${O:-build/release}/faust
-T=$(mktemp -d)
+. "$(dirname "$0")/../lib.sh"
 M=$T/full
 mounted=0
 cleanup() {
 	[ "$mounted" = 1 ] && umount "$M"
-	rm -rf "$T"
+	lib_cleanup
 }
 trap cleanup EXIT
-pass=0; fail=0; skip=0
-ok() { pass=$((pass + 1)); echo "PASS $1"; }
-bad() { fail=$((fail + 1)); echo "FAIL $1: $2"; }
 # no .NAME.PID.N.tmp left in DIR
 no_temp() { ! ls -A "$1" | grep -q '\.tmp$'; }
 # png_complete FILE: non-empty and ends in the IEND chunk
@@ -57,8 +53,7 @@ if mount -t tmpfs -o size=256k tmpfs "$M" 2>"$T/mount.err"; then
 	if [ $rc -eq 0 ] && ! cmp -s "$T/old.png" "$M/a.png" && no_temp "$M"; then ok replaced-when-room; else
 		bad replaced-when-room "exit $rc"; fi
 else
-	skip=$((skip + 1))
-	echo "SKIP: full file system: cannot mount a tmpfs here ($(cat "$T/mount.err"))"
+	skip "full file system: cannot mount a tmpfs here ($(cat "$T/mount.err"))"
 fi
 
 # a link keeps pointing where it did; a directory is refused
@@ -117,5 +112,4 @@ sleep 3; kill -TERM $pid; wait $pid; rc=$?
 if [ $rc -eq 0 ] && grep -q 'stopped by SIGTERM after [0-9]* frames' "$T/err"; then ok run-sigterm-exit-0; else
 	bad run-sigterm-exit-0 "exit $rc: $(cat "$T/err")"; fi
 
-echo "outputs: $pass passed, $fail failed, $skip skipped"
-[ "$fail" -eq 0 ]
+finish outputs

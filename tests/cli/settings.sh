@@ -4,16 +4,7 @@
 # documented defaults, a bad value gets the same message from a board and
 # from the command line, help, --version and the manual page.
 set -u
-F=${O:-build/release}/faust
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0; fail=0
-ok() { pass=$((pass + 1)); echo "PASS $1"; }
-bad() { fail=$((fail + 1)); echo "FAIL $1"; }
-check() { # name command...: passes when the command succeeds
-	name=$1; shift
-	if "$@" >"$T/check.out" 2>&1; then ok "$name"; else bad "$name"; head -c 1500 "$T/check.out" | sed 's/^/    /'; fi
-}
+. "$(dirname "$0")/../lib.sh"
 
 # board/README.md's table is current (make docs regenerates it)
 sed -n '/<!-- settings table: begin -->/,/<!-- settings table: end -->/p' board/README.md | sed '1d;$d' >"$T/readme.md"
@@ -89,7 +80,7 @@ if command -v groff >/dev/null; then
 	groff -man -Tutf8 -ww -z "$T/faust.1" >"$T/groff.err" 2>&1
 	if [ ! -s "$T/groff.err" ]; then ok "man page: groff warns of nothing"; else bad "man page warnings"; head "$T/groff.err"; fi
 else
-	echo "SKIP: groff missing: the man page is not formatted"
+	skip "groff missing: the man page is not formatted"
 fi
 # every option and board key of the table is in the man page
 missing=""
@@ -99,5 +90,4 @@ for o in $("$F" help --board-keys | sed -n 's/^| `\([a-z_]*\)` .*/\1/p') $(for c
 done
 if [ -z "$missing" ]; then ok "man page has every option and key"; else bad "man page lacks:$missing"; fi
 
-echo "settings_cli: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish settings_cli

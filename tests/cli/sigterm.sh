@@ -8,12 +8,7 @@
 # validation layer (its own teardown checks are not the product's stop
 # time); the tile identity runs below are validated.
 set -u
-F=${O:-build/release}/faust
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0; fail=0
-ok() { pass=$((pass + 1)); echo "PASS $1"; }
-no() { fail=$((fail + 1)); echo "FAIL $1: $2"; }
+. "$(dirname "$0")/../lib.sh"
 now() { date +%s.%N; }
 # latency NAME WANT_CODE command...: signal 3 s in (into the first frame)
 latency() {
@@ -26,12 +21,12 @@ latency() {
 	wait $pid; rc=$?
 	dt=$(echo "$(now) - $t0" | bc)
 	if [ $rc -eq "$want" ] && [ "$(echo "$dt <= 2.0" | bc)" = 1 ]; then ok "$name (${dt} s, exit $rc)"; else
-		no "$name" "exit $rc (want $want) after ${dt} s: $(tail -n 3 "$T/err")"; fi
+		bad "$name" "exit $rc (want $want) after ${dt} s: $(tail -n 3 "$T/err")"; fi
 }
 HEAVY="--size 320x240 --spp 64 --bounces 32"
 latency render-heavy 10 "$F" render $HEAVY --frames 2 --out "$T/heavy.png"
 if [ ! -e "$T/heavy.png" ] && ! ls -A "$T" | grep -q '\.tmp$'; then ok render-heavy-nothing-written; else
-	no render-heavy-nothing-written "$(ls -A "$T")"; fi
+	bad render-heavy-nothing-written "$(ls -A "$T")"; fi
 latency run-heavy 0 "$F" run --present headless $HEAVY --mode svgf
 # tiles change nothing: the same frames traced one pixel-run at a time
 # (FAUST_TEST_SUBMIT_S: a budget of 30 us a submission) are bit-identical
@@ -39,7 +34,6 @@ for m in "raw --nee" "svgf --gbuffer trace --split-lighting --nee"; do
 	FAUST_TEST_SUBMIT_S=1e9 "$F" render --validate --mode $m --size 24x18 --spp 2 --bounces 3 --frames 2 --out "$T/one.pfm" 2>"$T/err"
 	FAUST_TEST_SUBMIT_S=3e-5 "$F" render --validate --mode $m --size 24x18 --spp 2 --bounces 3 --frames 2 --out "$T/tiles.pfm" 2>>"$T/err"
 	if cmp -s "$T/one.pfm" "$T/tiles.pfm" && [ -s "$T/one.pfm" ]; then ok "tiles-identical ($m)"; else
-		no "tiles-identical ($m)" "$(head -c 300 "$T/err")"; fi
+		bad "tiles-identical ($m)" "$(head -c 300 "$T/err")"; fi
 done
-echo "sigterm: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish sigterm

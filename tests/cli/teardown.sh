@@ -8,12 +8,7 @@
 # headless, presentation made after the renderer) fails its last step and
 # runs to the end, both torn down in mirror order. Tiny: 16x12, 1 spp.
 set -u
-F=${O:-build/release}/faust
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0; fail=0
-ok() { pass=$((pass + 1)); echo "PASS $1"; }
-no() { fail=$((fail + 1)); echo "FAIL $1: $2"; }
+. "$(dirname "$0")/../lib.sh"
 # the table in src/renderer.c (init_steps[]): name and exit code per step
 STEPS="plan:5 memory:5 acceleration_structures:4 commands:4 upload:4 descriptors:4 pipelines:4 svgf:4"
 sweep() { # label, steps, command...
@@ -26,15 +21,14 @@ sweep() { # label, steps, command...
 		if [ $rc -eq "$code" ] && grep -q "init step $n ($name) failed" "$T/err" && ! grep -qi 'validation' "$T/err"; then
 			ok "$label-step-$n-$(echo "$name" | tr ' ' _)"
 		else
-			no "$label-step-$n" "exit $rc (want $code): $(grep -v '^$' "$T/err" | head -c 700)"
+			bad "$label-step-$n" "exit $rc (want $code): $(grep -v '^$' "$T/err" | head -c 700)"
 		fi
 	done
 	# past the table: the run succeeds, so the hook is what failed above
 	FAUST_TEST_FAIL_INIT=9 "$@" >"$T/out" 2>"$T/err"; rc=$?
 	if [ $rc -eq 0 ] && ! grep -qi 'validation' "$T/err"; then ok "$label-no-failure"; else
-		no "$label-no-failure" "exit $rc: $(head -c 400 "$T/err")"; fi
+		bad "$label-no-failure" "exit $rc: $(head -c 400 "$T/err")"; fi
 }
 sweep render "1 2 3 4 5 6 7 8" "$F" render --validate --mode svgf --size 16x12 --spp 1 --bounces 1 --out "$T/x.png"
 sweep run "8" "$F" run --validate --present headless --mode svgf --size 16x12 --spp 1 --bounces 1 --frames 2
-echo "teardown: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish teardown

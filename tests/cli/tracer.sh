@@ -4,19 +4,7 @@
 # board key sets it, bench runs both side by side, and wrong uses fail with
 # one line and exit 2.
 set -u
-F=${O:-build/release}/faust
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-pass=0; fail=0
-expect() { # name code pattern -- command...
-	name=$1 code=$2 pattern=$3; shift 4
-	"$@" >"$T/out" 2>"$T/err"; rc=$?
-	if [ "$rc" -eq "$code" ] && { [ -z "$pattern" ] || grep -qE -- "$pattern" "$T/err" "$T/out"; }; then
-		pass=$((pass + 1)); echo "PASS $name"
-	else
-		fail=$((fail + 1)); echo "FAIL $name: exit $rc (want $code), output:"; head -c 600 "$T/err"; head -c 300 "$T/out"
-	fi
-}
+. "$(dirname "$0")/../lib.sh"
 R="--size 16x12 --frames 1 --spp 1 --bounces 2"
 
 expect devices-lists-tracers 0 'llvmpipe.* pipeline, compute +compute$' -- "$F" devices
@@ -32,5 +20,4 @@ expect bad-value 2 "--tracer: 'warp' is not one of auto, pipeline, compute, both
 expect both-only-in-bench 2 '^faust: --tracer both: only faust bench runs both tracers$' -- "$F" render $R --tracer both
 expect bench-both 0 'compute vs pipeline, interleaved frames' -- "$F" bench --size 16x12 --spp 1 --bounces 1 --frames 2 --mode raw --tracer both
 expect info-bvh 0 'compute tracer BVH .* built in [0-9]+ ms' -- "$F" info
-echo "tracer_cli: $pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+finish tracer_cli
