@@ -43,7 +43,8 @@
 #define SC_NEE 4              /* --nee: next event estimation with MIS (scene has emitters) */
 #define SC_GBUFFER 5          /* --gbuffer trace: raygen writes the SVGF G-buffer from its primary hits */
 #define SC_STACK 6            /* compute tracer: traversal stack entries (the deeper of the top level's bound and the deepest tree) */
-#define SC_GRADIENTS 7        /* --temporal-gradients: re-shade last frame's gradient samples, keep this frame's (grad.h) */
+#define SC_WORLD_ROOT 7       /* compute tracer: the world tree's root when nothing moves (no top level to walk); else ~0 */
+#define SC_GRADIENTS 8        /* --temporal-gradients: re-shade last frame's gradient samples, keep this frame's (grad.h) */
 
 /* >>frame flags (FrameUniforms.size.z) */
 #define FRAME_FLAG_ACCUM_RESET 1u   /* accumulation restarts this frame */
@@ -105,7 +106,7 @@
 #define B_BVH_NODES 22  /* compute tracer: every tree's BvhNode[], then each slot's top level (pipeline: a placeholder) */
 #define B_BVH_TRIS 23   /* compute tracer: BvhTri[] in leaf order (pipeline: a placeholder) */
 /* >>temporal gradients (grad.h): images of the stratum grid, ceil(w/3) x ceil(h/3); 1x1 when off */
-#define B_GRAD_SAMPLES 24 /* r32ui, this frame: the forward-projected sample of each stratum (GRAD_KEY), 0 = none */
+#define B_GRAD_SAMPLES 24 /* r32ui, this frame: the forward-projected sample of each stratum (grad_key), 0 = none */
 #define B_GRAD_SRC 25     /* rgba32ui, this frame: each stratum's chosen sample: instance + 1, triangle, barycentrics' bits */
 #define B_GRAD_SRC_PREV 26 /* the same, previous frame: what this frame re-shades */
 #define B_GRAD_SEED 27    /* rg32ui, this frame: that sample's RNG seed, its luminance's bits */

@@ -186,7 +186,9 @@ memory_create(struct renderer *r)
 static int
 accel_step_create(struct renderer *r)
 {
-	return r->tracer == GPU_TRACER_PIPELINE ? accel_create(&r->ac, r->g, &r->gm) : 0;
+	if (r->tracer == GPU_TRACER_PIPELINE)
+		return accel_create(&r->ac, r->g, &r->gm);
+	return bvhaccel_create(&r->bv, r->g, &r->gm);
 }
 
 static void
@@ -194,6 +196,8 @@ accel_step_destroy(struct renderer *r)
 {
 	if (r->tracer == GPU_TRACER_PIPELINE)
 		accel_destroy(&r->ac, r->g);
+	else
+		bvhaccel_destroy(&r->bv, r->g);
 }
 
 /* >>commands */
@@ -294,8 +298,11 @@ static void
 tracer_types(const struct renderer *r, VkDescriptorType out[B_COUNT])
 {
 	memcpy(out, binding_types, sizeof(binding_types));
-	if (r->tracer == GPU_TRACER_COMPUTE)
+	if (r->tracer == GPU_TRACER_COMPUTE) {
 		out[B_TLAS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+		out[B_BVH_NODES] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+		out[B_BVH_TRIS] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+	}
 }
 
 /* Slot f's set: what each binding points at. */
@@ -326,7 +333,9 @@ set_write(struct renderer *r, uint32_t f)
 	VkDescriptorType types[B_COUNT];
 	tracer_types(r, types);
 	bool rt = r->tracer == GPU_TRACER_PIPELINE;
-	vkutil_set_write_res(r->g, &r->gm, r->sets[f], types, B_COUNT, res_of, rt ? r->ac.tlas[f] : VK_NULL_HANDLE);
+	VkBufferView texel[B_COUNT] = {[B_BVH_NODES] = r->bv.node_view, [B_BVH_TRIS] = r->bv.tri_view};
+	vkutil_set_write_res(r->g, &r->gm, r->sets[f], types, B_COUNT, res_of, rt ? r->ac.tlas[f] : VK_NULL_HANDLE,
+			     texel);
 }
 
 static int
@@ -382,6 +391,7 @@ pipelines_create(struct renderer *r)
 		.tracer = r->tracer,
 		/* one stack for the top level, one for the tree of the instance entered */
 		.stack = r->bv.top_depth > r->bv.bvh.depth ? r->bv.top_depth : r->bv.bvh.depth,
+		.world_root = bvhaccel_world_root(&r->bv),
 	};
 	TRY(pt_create(&r->pt, g, &r->gm, r->layout, &v));
 	TRY(vkutil_compute_pipeline(g, "resolve_comp", r->layout, NULL, &r->resolve_pipeline));
