@@ -15,6 +15,7 @@ struct bench_result {
 	uint32_t mode;
 	uint32_t tracer;   /* enum gpu_tracer */
 	bool taa;           /* the TAA pass ran (--taa, on by default in temporal and svgf) */
+	bool gradients;     /* the temporal-gradient passes ran (--temporal-gradients) */
 	uint32_t frames;
 	double med[COLS], lo[COLS], hi[COLS]; /* per pass, then the whole frame */
 	double rays_per_frame;
@@ -66,6 +67,7 @@ summarize(struct run *u, uint32_t n, uint32_t mode, uint32_t tracer, struct benc
 	out->mode = mode;
 	out->tracer = tracer;
 	out->taa = u->r.taa.enabled;
+	out->gradients = u->r.ag.enabled;
 	out->frames = u->got;
 	for (uint32_t k = 0; k < COLS; k++) {
 		double *v = u->ms + (size_t)k * n;
@@ -139,6 +141,9 @@ pass_runs(const struct bench_result *b, uint32_t k)
 	switch (k) {
 	case RENDER_TIMER_TAA:
 		return b->taa;
+	case RENDER_TIMER_GRADPROJ:
+	case RENDER_TIMER_GRADIENT:
+		return b->gradients;
 	case RENDER_TIMER_GBUFFER:
 	case RENDER_TIMER_TEMPORAL:
 	case RENDER_TIMER_REMODULATE:
