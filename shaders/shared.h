@@ -200,7 +200,7 @@ F_STRUCT(BvhTri) {
 #define SV_SIGMA_N 128.0      /* normal edge-stopping exponent (Schied et al. 2017); normal_weight() squares 7 times */
 #define SV_SIGMA_L 4.0        /* luminance edge-stopping scale (default of --sigma-l) */
 #define SV_SIGMA_Z 1.0        /* depth edge-stopping scale (default of --sigma-z) */
-#define SV_FIREFLY_K 32.0     /* temporal: a sample is clamped to this times its brightest neighbour */
+#define SV_FIREFLY_K 32.0     /* temporal: a sample is clamped to this times its brightest neighbour (default of --firefly-clamp) */
 #define SV_MAX_ITERATIONS 8   /* a-trous iterations: steps 1..128 */
 #define SV_SC_SIGMA_N_PAPER 0 /* specialization constant: sigma_n is SV_SIGMA_N (seven squarings, no pow) */
 /* push constants of the SVGF passes */
@@ -224,7 +224,7 @@ F_STRUCT(TracePush) {
 
 F_STRUCT(SvgfPush) {
 	F_VEC4(p);           /* x colour alpha, y moments alpha, z sigma_z, w sigma_l */
-	F_UVEC4(q);          /* x SV_FLAG_*, y a-trous step, z sigma_n's float bits, w 0 */
+	F_UVEC4(q);          /* x SV_FLAG_*, y a-trous step, z sigma_n's float bits, w the firefly clamp's K (float bits) */
 };
 
 F_STRUCT(TaaPush) {

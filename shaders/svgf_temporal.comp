@@ -48,7 +48,7 @@ void main()
 	if (!inside(pix))
 		return;
 	vec3 x = load_radiance(pix);
-	// Firefly clamp: a sample over SV_FIREFLY_K times the brightest of its 8
+	// Firefly clamp: a sample over K (--firefly-clamp) times the brightest of its 8
 	// neighbours is scaled down to that. Unclamped, one 1e6 sample inflates
 	// the 7x7 variance estimate of every neighbour and the a-trous steps then
 	// spread it over the whole image. No clamp when all neighbours are black
@@ -61,8 +61,9 @@ void main()
 				nmax = max(nmax, luminance(load_radiance(q)));
 		}
 	float lx = luminance(x);
-	if (nmax > 0.0 && lx > SV_FIREFLY_K * nmax)
-		x *= SV_FIREFLY_K * nmax / lx;
+	float fk = uintBitsToFloat(pc.q.w);
+	if (nmax > 0.0 && lx > fk * nmax)
+		x *= fk * nmax / lx;
 	float z = imageLoad(gb_depth, pix).x;
 	vec4 gm = imageLoad(gb_gm, pix); // x depth gradient, yz motion
 	uint id = imageLoad(gb_id, pix).x;

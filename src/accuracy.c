@@ -50,6 +50,7 @@ struct dim {
 	enum field_type type;
 	const char *pre, *post;   /* label: pre, the value, post; or with tags, tags[value] */
 	const char *const *tags;
+	double quiet;             /* a value the label leaves out (the default; 0: none) */
 };
 
 static const char *const mode_names[] = {"raw", "temporal", "svgf", NULL};
@@ -60,7 +61,7 @@ static const char *const filter_tags[] = {[PIXEL_FILTER_BOX] = "", [PIXEL_FILTER
 					  [PIXEL_FILTER_NONE] = " none"};
 static const char *const taa_tags[] = {[TAA_AUTO] = "", [TAA_ON] = "", [TAA_OFF] = " noTAA"};
 
-enum { D_MODE, D_SPP, D_BOUNCES, D_NEE, D_ITERS, D_TAP, D_ALPHA, D_SPLIT, D_FILTER, D_TAA, D_COUNT };
+enum { D_MODE, D_SPP, D_BOUNCES, D_NEE, D_ITERS, D_TAP, D_ALPHA, D_MALPHA, D_SIGMA_L, D_FIREFLY, D_SPLIT, D_FILTER, D_TAA, D_COUNT };
 
 static const struct dim dims[D_COUNT] = {
 	[D_MODE] = {"--mode", "mode", CLI_LIST(acc_mode), mode_names, SVGF_MODE_RAW, SVGF_MODE_SVGF, ALL_MODES, NAN,
@@ -75,6 +76,12 @@ static const struct dim dims[D_COUNT] = {
 		   MODE_BIT(SVGF_MODE_SVGF), NAN, RO(history_tap), F_U32, " t", "", NULL},
 	[D_ALPHA] = {"--color-alpha", "color_alpha", CLI_LIST(acc_color_alpha), NULL, 0, 1, FILTERED_MODES, NAN,
 		     RO(color_alpha), F_FLOAT, " a", "", NULL},
+	[D_MALPHA] = {"--moments-alpha", "moments_alpha", CLI_LIST(acc_moments_alpha), NULL, 0, 1, FILTERED_MODES, NAN,
+		      RO(moments_alpha), F_FLOAT, " m", "", NULL, 0.2},
+	[D_SIGMA_L] = {"--sigma-l", "sigma_l", CLI_LIST(acc_sigma_l), NULL, 0, 1e6, MODE_BIT(SVGF_MODE_SVGF), NAN,
+		       RO(sigma_l), F_FLOAT, " l", "", NULL, SV_SIGMA_L},
+	[D_FIREFLY] = {"--firefly-clamp", "firefly_clamp", CLI_LIST(acc_firefly), NULL, 1, 1e6, FILTERED_MODES, NAN,
+		       RO(firefly_k), F_FLOAT, " f", "", NULL, SV_FIREFLY_K},
 	/* raw has nothing to split and no TAA */
 	[D_SPLIT] = {"--split-lighting", "split_lighting", CLI_LIST(acc_split), NULL, 0, 1, FILTERED_MODES, 0,
 		     RO(split_lighting), F_BOOL, NULL, NULL, split_tags},
@@ -178,9 +185,9 @@ config_label(struct config *q)
 	size_t cap = sizeof(q->label), len = 0;
 	q->label[0] = '\0';
 	for (uint32_t d = 0; d < D_COUNT && len < cap; d++) {
-		if (!uses(q, d))
-			continue;
 		const struct dim *x = &dims[d];
+		if (!uses(q, d) || (!x->tags && x->quiet != 0 && q->v[d] == x->quiet))
+			continue;
 		char num[24];
 		if (x->type == F_FLOAT)
 			snprintf(num, sizeof(num), "%.2g", q->v[d]);

@@ -45,6 +45,7 @@ struct render_options {
 	uint32_t history_tap;   /* colour history after this iteration (0: unfiltered) */
 	float color_alpha, moments_alpha; /* temporal EMA weights */
 	float sigma_z, sigma_n, sigma_l;  /* a-trous edge-stopping (Schied et al.: 1, 128, 4) */
+	float firefly_k;        /* temporal: a sample is clamped to K x its brightest neighbour (0: SV_FIREFLY_K) */
 	bool svgf_test_input;   /* test hook: upload r->sv.test_map instead of tracing */
 	bool svgf_readback;     /* --view/--dump: host readback of the SVGF buffers (svgf.h) */
 	uint32_t svgf_snap_iteration; /* --view iteration:K: the a-trous iteration kept */

@@ -76,6 +76,8 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 		s->o.sigma_n = SV_SIGMA_N;
 	if (s->o.sigma_l == 0)
 		s->o.sigma_l = SV_SIGMA_L;
+	if (s->o.firefly_k == 0)
+		s->o.firefly_k = SV_FIREFLY_K;
 	if (s->o.iterations > SV_MAX_ITERATIONS)
 		s->o.iterations = SV_MAX_ITERATIONS;
 	if (s->o.history_tap > s->o.iterations)
@@ -279,9 +281,10 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	/* each pass once per channel, channels between one pair of barriers
 	 * (they share only the read-only G-buffer).
 	 * p.z, p.w: sigma_z, sigma_l; q.z: sigma_n's bits (the shader squares
-	 * 7 times for the paper's 128, else calls pow) */
+	 * 7 times for the paper's 128, else calls pow); q.w: the firefly K's */
 	struct SvgfPush p = {{s->o.color_alpha, s->o.moments_alpha, s->o.sigma_z, s->o.sigma_l}, {0, 0, 0, 0}};
 	memcpy(&p.q[2], &s->o.sigma_n, sizeof(float));
+	memcpy(&p.q[3], &s->o.firefly_k, sizeof(float)); /* the temporal pass's; the others ignore it */
 	p.q[0] = s->filtered > 0 ? SV_FLAG_HISTORY : 0;
 	for (uint32_t c = 0; c < n; c++)
 		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p);

@@ -52,6 +52,7 @@ struct svgf_options {
 	uint32_t snap_iteration; /* with readback: a-trous iteration (1-based) copied to snap_iter; 0 none */
 	bool split;             /* --split-lighting: filter direct and indirect apart (two channels) */
 	bool taa;               /* a TAA pass follows: it reads s->remodulated (resolve does otherwise) */
+	float firefly_k;        /* temporal: clamp a sample to K x its brightest neighbour (0: SV_FIREFLY_K) */
 };
 
 enum { SVGF_TIMER_TEMPORAL, SVGF_TIMER_VARIANCE, SVGF_TIMER_ATROUS, SVGF_TIMER_REMODULATE, SVGF_TIMER_COUNT };
