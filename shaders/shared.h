@@ -71,7 +71,7 @@
 #define TAA_B_COUNT 6
 #define TAA_ALPHA 0.1         /* weight of the new frame once the history is full (Karis 2014) */
 #define TAA_MAX_HISTORY 16.0  /* alpha = max(TAA_ALPHA, 1/n): a restarted history converges as a plain mean first; n (capped) is what --view taa shows */
-#define TAA_GAMMA 1.0         /* variance clipping: the box is mean +- gamma sigma of the 3x3 (Salvi 2016) */
+#define TAA_GAMMA 2.0         /* variance clipping: the box is mean +- gamma sigma of the 3x3 (Salvi 2016; default of --taa-gamma); 1 darkened noisy input (docs/accuracy.md, Bias) */
 #define TAA_FLAG_HISTORY 1u   /* push constant: the previous frame's history is valid */
 
 /* >>material types (scene.h's enum, repeated for GLSL) */
@@ -208,6 +208,7 @@ F_STRUCT(BvhTri) {
 #define SV_FLAG_WRITE_HIST 2u /* a-trous: this iteration also writes the colour history */
 #define SV_FLAG_REMODULATE 4u /* remodulate pass: albedo * c + emission (off: copy, test hook) */
 #define SV_FLAG_SPLIT 8u      /* remodulate pass: c is SV_B_IN + SV_B_IN2 (direct + indirect, --split-lighting) */
+#define SV_FLAG_LUM_CENTRE 32u /* a-trous: the luminance scale from the centre's variance alone (the paper; --sigma-l-variance centre) */
 
 
 /* >>push constants (one struct a pass; the shader's block holds it as `pc`) */
@@ -228,7 +229,7 @@ F_STRUCT(SvgfPush) {
 };
 
 F_STRUCT(TaaPush) {
-	F_UVEC4(flags);      /* x TAA_FLAG_*, yzw 0 */
+	F_UVEC4(flags);      /* x TAA_FLAG_*, y the clip's gamma (float bits), zw 0 */
 };
 
 F_STRUCT(PresentPush) {

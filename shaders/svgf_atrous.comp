@@ -49,7 +49,10 @@ void main()
 			}
 		// exp(-x) as exp2(-x log2(e)): fold log2(e) into the reciprocals
 		const float LOG2E = 1.4426950408889634;
-		float inv_l = LOG2E / (pc.p.w * sqrt(max(vf / vw, 0.0)) + 1e-10);
+		vf = max(vf / vw, 0.0);
+		float inv_l2 = 1.4142135623730951 * LOG2E / pc.p.w; // sqrt(2): the two variances' mean below
+		bool centre = (pc.q.x & SV_FLAG_LUM_CENTRE) != 0u;
+		float inv_lc = LOG2E / (pc.p.w * sqrt(vf) + 1e-10);
 		float lc = luminance(c.rgb);
 		int step = int(pc.q.y);
 		// depth_sigma(z, grad, step * r) = a r + b for the taps' radii r
@@ -72,7 +75,12 @@ void main()
 					vec4 nq = load_geo(q);
 					int ri = xx * xx + yy * yy; // 1 2 4 5 8 -> radius index 1..5
 					int r = ri == 1 ? 1 : ri == 2 ? 2 : ri == 4 ? 3 : ri == 5 ? 4 : 5;
-					float e = abs(ni.w - nq.w) * inv_z[r] + abs(lc - luminance(cq.rgb)) * inv_l;
+					// the luminance scale from both ends' variance, their mean (symmetric): a bright
+					// sample's own variance lets its dim neighbours take it in,
+					// where the centre's alone made them refuse it and its
+					// energy was lost (docs/accuracy.md, Bias)
+					float il = centre ? inv_lc : inv_l2 * inversesqrt(vf + cq.a + 1e-20);
+					float e = abs(ni.w - nq.w) * inv_z[r] + abs(lc - luminance(cq.rgb)) * il;
 					float w = h[abs(xx)] * h[abs(yy)] * normal_weight(ni.xyz, nq.xyz) * exp2(-e);
 					sc += w * cq.rgb;
 					sv += w * w * cq.a;

@@ -7,7 +7,7 @@
 // a static pixel reads its own history exactly (adding this frame's jitter
 // minus the last one's would resample a still image by a new sub-pixel
 // offset every frame and blur it). Ghosts: the history is clipped, in YCoCg,
-// to the box mean +- TAA_GAMMA sigma of this frame's 3x3 neighbourhood
+// to the box mean +- gamma sigma of this frame's 3x3 neighbourhood
 // (within its min/max), so what the current frame cannot show leaves it.
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
@@ -69,7 +69,8 @@ void main()
 		}
 	m1 /= 9.0;
 	vec3 sigma = sqrt(max(m2 / 9.0 - m1 * m1, vec3(0.0)));
-	vec3 blo = max(lo, m1 - TAA_GAMMA * sigma), bhi = min(hi, m1 + TAA_GAMMA * sigma);
+	float gamma = uintBitsToFloat(pc.flags.y); // --taa-gamma
+	vec3 blo = max(lo, m1 - gamma * sigma), bhi = min(hi, m1 + gamma * sigma);
 
 	// the history at the pixel centre moved by the motion, bilinear over the
 	// texels inside the image

@@ -60,8 +60,12 @@ static const char *const split_tags[] = {"", " split"};
 static const char *const filter_tags[] = {[PIXEL_FILTER_BOX] = "", [PIXEL_FILTER_GAUSSIAN] = " gaussian",
 					  [PIXEL_FILTER_NONE] = " none"};
 static const char *const taa_tags[] = {[TAA_AUTO] = "", [TAA_ON] = "", [TAA_OFF] = " noTAA"};
+static const char *const lvar_tags[] = {[SIGMA_L_BOTH] = "", [SIGMA_L_CENTRE] = " lcentre"};
 
-enum { D_MODE, D_SPP, D_BOUNCES, D_NEE, D_ITERS, D_TAP, D_ALPHA, D_MALPHA, D_SIGMA_L, D_FIREFLY, D_SPLIT, D_FILTER, D_TAA, D_COUNT };
+enum {
+	D_MODE, D_SPP, D_BOUNCES, D_NEE, D_ITERS, D_TAP, D_ALPHA, D_MALPHA, D_SIGMA_L, D_LVAR, D_FIREFLY, D_SPLIT, D_FILTER,
+	D_TAA, D_GAMMA, D_COUNT
+};
 
 static const struct dim dims[D_COUNT] = {
 	[D_MODE] = {"--mode", "mode", CLI_LIST(acc_mode), mode_names, SVGF_MODE_RAW, SVGF_MODE_SVGF, ALL_MODES, NAN,
@@ -80,6 +84,8 @@ static const struct dim dims[D_COUNT] = {
 		      RO(moments_alpha), F_FLOAT, " m", "", NULL, 0.2},
 	[D_SIGMA_L] = {"--sigma-l", "sigma_l", CLI_LIST(acc_sigma_l), NULL, 0, 1e6, MODE_BIT(SVGF_MODE_SVGF), NAN,
 		       RO(sigma_l), F_FLOAT, " l", "", NULL, SV_SIGMA_L},
+	[D_LVAR] = {"--sigma-l-variance", "sigma_l_variance", CLI_LIST(acc_lvar), svgf_sigma_l_variance_names, SIGMA_L_BOTH,
+		    SIGMA_L_CENTRE, MODE_BIT(SVGF_MODE_SVGF), NAN, RO(sigma_l_variance), F_U32, NULL, NULL, lvar_tags, 0},
 	[D_FIREFLY] = {"--firefly-clamp", "firefly_clamp", CLI_LIST(acc_firefly), NULL, 1, 1e6, FILTERED_MODES, NAN,
 		       RO(firefly_k), F_FLOAT, " f", "", NULL, SV_FIREFLY_K},
 	/* raw has nothing to split and no TAA */
@@ -89,6 +95,8 @@ static const struct dim dims[D_COUNT] = {
 		      PIXEL_FILTER_BOX, PIXEL_FILTER_NONE, ALL_MODES, NAN, RO(pixel_filter), F_U32, NULL, NULL, filter_tags},
 	[D_TAA] = {"--taa", "taa", CLI_LIST(acc_taa), renderer_taa_names, TAA_ON, TAA_OFF, FILTERED_MODES, TAA_OFF,
 		   RO(taa), F_U32, NULL, NULL, taa_tags},
+	[D_GAMMA] = {"--taa-gamma", "taa_gamma", CLI_LIST(acc_taa_gamma), NULL, 0.25, 100, FILTERED_MODES, NAN,
+		     RO(taa_gamma), F_FLOAT, " g", "", NULL, TAA_GAMMA},
 };
 
 struct list {

@@ -5,6 +5,7 @@
 #include "json.h"
 #include "svgf.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -21,6 +22,10 @@ struct bench_result {
 	double mrays_per_s; /* trace pass only */
 	double fps;         /* from the median whole-frame GPU time */
 	double cpu_ms;      /* median process CPU time of a frame, every thread (lavapipe: its work) */
+	uint32_t rounds;
+	double round_ms[BENCH_MAX_ROUNDS]; /* each round's median whole-frame ms */
+	double round_lo, round_hi;         /* their range: the spread across rounds */
+	double vs_raw, vs_raw_lo, vs_raw_hi; /* median and range of the rounds' raw ms / this ms */
 };
 
 static const char *const mode_names[] = {"raw", "temporal", "svgf"};
@@ -33,20 +38,23 @@ cmp_double(const void *a, const void *b)
 	return (x > y) - (x < y);
 }
 
-/* One renderer's samples: --frames frames of per-pass times. */
+/* One renderer's samples: its timed frames' per-pass times, over every round. */
 struct run {
 	struct renderer r;
-	double *ms; /* COLS x frames */
-	double *cpu; /* frames: process CPU ms of each */
+	uint32_t mode;
+	double *ms;  /* COLS x n */
+	double *cpu; /* n: process CPU ms of each */
 	double ray_sum;
 	uint32_t got;
+	uint64_t f;  /* frames this renderer has rendered: its own clock */
+	double round_ms[BENCH_MAX_ROUNDS]; /* median whole-frame ms of each round's block */
 };
 
-/* Takes r's last completed frame (after warm-up) into its samples. */
+/* Takes r's last completed frame into its samples (and the round's). */
 static void
-take_sample(struct run *u, uint32_t f, uint32_t n, double cpu_ms)
+take_sample(struct run *u, uint32_t n, double cpu_ms, double *block, uint32_t *nb)
 {
-	if (f < WARMUP + FRAME_LAG || !u->r.timing_ready || u->got >= n)
+	if (!u->r.timing_ready || u->got >= n)
 		return;
 	u->cpu[u->got] = cpu_ms;
 	double total = 0;
@@ -55,18 +63,27 @@ take_sample(struct run *u, uint32_t f, uint32_t n, double cpu_ms)
 		total += u->r.last_ms[k];
 	}
 	u->ms[(size_t)RENDER_TIMER_COUNT * n + u->got] = total;
+	block[(*nb)++] = total;
 	u->ray_sum += (double)u->r.last_rays;
 	u->got++;
 }
 
+static double
+median(double *v, uint32_t n)
+{
+	qsort(v, n, sizeof(double), cmp_double);
+	return n ? (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2])) : NAN;
+}
+
 static void
-summarize(struct run *u, uint32_t n, uint32_t mode, uint32_t tracer, struct bench_result *out)
+summarize(struct run *u, uint32_t n, uint32_t tracer, uint32_t rounds, struct bench_result *out)
 {
 	memset(out, 0, sizeof(*out));
-	out->mode = mode;
+	out->mode = u->mode;
 	out->tracer = tracer;
 	out->taa = u->r.taa.enabled;
 	out->frames = u->got;
+	out->rounds = rounds;
 	for (uint32_t k = 0; k < COLS; k++) {
 		double *v = u->ms + (size_t)k * n;
 		qsort(v, u->got, sizeof(double), cmp_double);
@@ -74,6 +91,14 @@ summarize(struct run *u, uint32_t n, uint32_t mode, uint32_t tracer, struct benc
 		out->lo[k] = v[0];
 		out->hi[k] = v[u->got - 1];
 	}
+	double r[BENCH_MAX_ROUNDS];
+	memcpy(r, u->round_ms, rounds * sizeof(double));
+	memcpy(out->round_ms, u->round_ms, rounds * sizeof(double));
+	/* the whole frame: the median of the rounds' medians, so every round
+	 * counts alike however the machine's load moved between them */
+	out->med[RENDER_TIMER_COUNT] = median(r, rounds);
+	out->round_lo = r[0];
+	out->round_hi = r[rounds - 1];
 	out->rays_per_frame = u->ray_sum / u->got;
 	out->mrays_per_s = out->rays_per_frame / (out->med[RENDER_TIMER_TRACE] * 1e-3) / 1e6;
 	out->fps = 1000.0 / out->med[RENDER_TIMER_COUNT];
@@ -89,44 +114,71 @@ cpu_now_ms(void)
 	return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
 }
 
-/* mode with each of tracers[nt] side by side: one renderer each, their
- * frames interleaved (A, B, A, B, ...) so a shared machine's load falls on
- * both alike. */
+/* One frame of u, alone on the queue: its CPU time is its own (on lavapipe
+ * the work itself, whatever else the machine runs). Returns its CPU ms. */
 static int
-bench_mode(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s, uint32_t mode,
-	   const uint32_t *tracers, uint32_t nt, struct bench_result *out)
+step(struct gpu *g, const struct scene *s, struct run *u, double *cpu_ms)
 {
+	double c0 = cpu_now_ms();
+	double t = (double)u->f * s->time_step;
+	TRY(renderer_frame(&u->r, t, u->f ? t - s->time_step : 0));
+	VkResult w = vkQueueWaitIdle(g->queue);
+	if (w != VK_SUCCESS)
+		return gpu_fail(w, "vkQueueWaitIdle", __FILE__, __LINE__);
+	u->f++;
+	*cpu_ms = cpu_now_ms() - c0;
+	return 0;
+}
+
+/* Every mode x tracer at once, one renderer each (each keeps its own
+ * history), in alternating rounds: a block of frames of each in turn,
+ * --rounds times, so a shared machine's load falls on all alike. */
+static int
+bench_rounds(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s, const uint32_t *modes,
+	     uint32_t nm, const uint32_t *tracers, uint32_t nt, struct bench_result *out)
+{
+	uint32_t nr = nm * nt, rounds = c->bench_rounds;
+	uint32_t per = (c->frames + rounds - 1) / rounds, n = per * rounds;
 	arena_temp t = arena_temp_begin(&m->permanent);
-	struct run *runs = arena_push(&m->permanent, struct run, nt);
-	uint32_t n = c->frames, made = 0;
+	struct run *runs = arena_push(&m->permanent, struct run, nr);
+	double *block = arena_push(&m->permanent, double, per);
+	uint32_t made = 0;
 	int st = 0;
-	for (; made < nt && st == 0; made++) {
+	for (; made < nr && st == 0; made++) {
+		struct run *u = &runs[made];
+		memset(u, 0, sizeof(*u));
 		struct render_options o = c->render;
-		o.mode = mode;
-		o.tracer = tracers[made];
-		o.time_end = (double)(c->frames + WARMUP + FRAME_LAG) * s->time_step; /* what the loop below reaches */
-		runs[made].ms = arena_push(&m->permanent, double, (size_t)n * COLS);
-		runs[made].cpu = arena_push(&m->permanent, double, n);
-		st = renderer_create(&runs[made].r, g, m, s, &o);
+		u->mode = o.mode = modes[made / nt];
+		o.tracer = tracers[made % nt];
+		/* what the loop below reaches */
+		o.time_end = (double)(WARMUP + FRAME_LAG + (uint64_t)rounds * (per + FRAME_LAG)) * s->time_step;
+		u->ms = arena_push(&m->permanent, double, (size_t)n * COLS);
+		u->cpu = arena_push(&m->permanent, double, n);
+		st = renderer_create(&u->r, g, m, s, &o);
 		if (st != 0)
 			break;
 	}
-	for (uint32_t f = 0; st == 0 && runs[nt - 1].got < n; f++)
-		for (uint32_t i = 0; i < nt && st == 0; i++) {
-			/* each frame alone on the queue: its CPU time is its own (on
-			 * lavapipe the work itself, whatever else the machine runs) */
-			double c0 = cpu_now_ms();
-			st = renderer_frame(&runs[i].r, f * s->time_step, f ? (f - 1) * s->time_step : 0);
-			VkResult w = st == 0 ? vkQueueWaitIdle(g->queue) : VK_SUCCESS;
-			if (w != VK_SUCCESS)
-				st = gpu_fail(w, "vkQueueWaitIdle", __FILE__, __LINE__);
-			/* renderer_frame waited for the frame FRAME_LAG back: its timings */
-			take_sample(&runs[i], f, n, cpu_now_ms() - c0);
+	double cpu;
+	/* warm-up (lavapipe compiles on first use), interleaved too */
+	for (uint32_t f = 0; st == 0 && f < WARMUP + FRAME_LAG; f++)
+		for (uint32_t i = 0; i < nr && st == 0; i++)
+			st = step(g, s, &runs[i], &cpu);
+	for (uint32_t rd = 0; st == 0 && rd < rounds; rd++)
+		for (uint32_t i = 0; i < nr && st == 0; i++) {
+			/* renderer_frame reads the timestamps of the frame FRAME_LAG
+			 * back: the block's own frames from its FRAME_LAG-th on */
+			uint32_t nb = 0;
+			for (uint32_t j = 0; j < per + FRAME_LAG && st == 0; j++) {
+				st = step(g, s, &runs[i], &cpu);
+				if (st == 0 && j >= FRAME_LAG)
+					take_sample(&runs[i], n, cpu, block, &nb);
+			}
+			runs[i].round_ms[rd] = median(block, nb);
 		}
 	for (uint32_t i = made; i-- > 0;)
 		renderer_destroy(&runs[i].r);
-	for (uint32_t i = 0; st == 0 && i < nt; i++)
-		summarize(&runs[i], n, mode, runs[i].r.tracer, &out[i]);
+	for (uint32_t i = 0; st == 0 && i < nr; i++)
+		summarize(&runs[i], n, runs[i].r.tracer, rounds, &out[i]);
 	arena_temp_end(t);
 	return st;
 }
@@ -154,8 +206,8 @@ pass_runs(const struct bench_result *b, uint32_t k)
 static void
 print_table(const struct bench_result *b)
 {
-	printf("\nmode %s, %s tracer: %u frames after %u warm-up\n", mode_names[b->mode], tracer_names[b->tracer],
-	       b->frames, (unsigned)WARMUP);
+	printf("\nmode %s, %s tracer: %u frames in %u rounds, after %u warm-up\n", mode_names[b->mode],
+	       tracer_names[b->tracer], b->frames, b->rounds, (unsigned)WARMUP);
 	printf("  %-11s %10s %10s %10s\n", "pass", "median ms", "min ms", "max ms");
 	for (uint32_t k = 0; k < COLS; k++) {
 		if (k < RENDER_TIMER_COUNT && !pass_runs(b, k))
@@ -163,6 +215,10 @@ print_table(const struct bench_result *b)
 		printf("  %-11s %10.3f %10.3f %10.3f\n", k < RENDER_TIMER_COUNT ? renderer_timer_name(k) : "frame",
 		       b->med[k], b->lo[k], b->hi[k]);
 	}
+	printf("  frame ms per round:");
+	for (uint32_t k = 0; k < b->rounds; k++)
+		printf(" %.3f", b->round_ms[k]);
+	printf(" (the frame row's median: theirs)\n");
 	printf("  %.2f fps, %.0f rays/frame, %.3f Mrays/s in the trace pass; %.1f ms CPU a frame\n", b->fps,
 	       b->rays_per_frame, b->mrays_per_s, b->cpu_ms);
 }
@@ -202,6 +258,14 @@ print_json(const struct cli *c, const struct gpu *g, const struct scene *s, cons
 		}
 		json_end(&w);
 		json_kv_double(&w, "frame_ms", b[i].med[RENDER_TIMER_COUNT], "%.4f");
+		json_key(&w, "round_frame_ms");
+		json_array(&w, 0);
+		for (uint32_t k = 0; k < b[i].rounds; k++)
+			json_double(&w, b[i].round_ms[k], "%.4f");
+		json_end(&w);
+		json_kv_double(&w, "vs_raw", b[i].vs_raw, "%.4f");
+		json_kv_double(&w, "vs_raw_lo", b[i].vs_raw_lo, "%.4f");
+		json_kv_double(&w, "vs_raw_hi", b[i].vs_raw_hi, "%.4f");
 		json_kv_double(&w, "fps", b[i].fps, "%.3f");
 		json_kv_double(&w, "rays_per_frame", b[i].rays_per_frame, "%.0f");
 		json_kv_double(&w, "mrays_per_s", b[i].mrays_per_s, "%.4f");
@@ -209,6 +273,22 @@ print_json(const struct cli *c, const struct gpu *g, const struct scene *s, cons
 		json_end(&w);
 	}
 	json_finish(&w);
+}
+
+/* vs raw, per round: raw's ms over this one's in the same round (same
+ * tracer); NaN without a raw run */
+static void
+vs_raw(struct bench_result *res, uint32_t n, uint32_t nt)
+{
+	for (uint32_t i = 0; i < n; i++) {
+		const struct bench_result *raw = res[i % nt].mode == SVGF_MODE_RAW ? &res[i % nt] : NULL;
+		double r[BENCH_MAX_ROUNDS];
+		for (uint32_t k = 0; k < res[i].rounds; k++)
+			r[k] = raw ? raw->round_ms[k] / res[i].round_ms[k] : NAN;
+		res[i].vs_raw = median(r, res[i].rounds);
+		res[i].vs_raw_lo = r[0];
+		res[i].vs_raw_hi = r[res[i].rounds - 1];
+	}
 }
 
 int
@@ -220,28 +300,30 @@ bench_run(struct cli *c, struct mem *m, struct gpu *g)
 	const uint32_t both[2] = {GPU_TRACER_PIPELINE, GPU_TRACER_COMPUTE};
 	uint32_t one[1] = {c->render.tracer}, nt = c->render.tracer == GPU_TRACER_BOTH ? 2 : 1;
 	const uint32_t *tracers = nt == 2 ? both : one;
+	uint32_t modes[3], nm = 0;
+	for (uint32_t mode = SVGF_MODE_RAW; mode <= SVGF_MODE_SVGF; mode++)
+		if (!cli_given(c, "--mode") || mode == c->render.mode)
+			modes[nm++] = mode;
 	struct bench_result res[3 * 2];
-	uint32_t n = 0;
-	for (uint32_t mode = SVGF_MODE_RAW; mode <= SVGF_MODE_SVGF; mode++) {
-		if (cli_given(c, "--mode") && mode != c->render.mode)
-			continue;
-		TRY(bench_mode(c, m, g, &s, mode, tracers, nt, &res[n]));
-		n += nt;
-	}
+	uint32_t n = nm * nt;
+	TRY(bench_rounds(c, m, g, &s, modes, nm, tracers, nt, res));
+	vs_raw(res, n, nt);
 	if (c->json) {
 		print_json(c, g, &s, res, n);
 		return 0;
 	}
-	printf("faust bench: %s, %s, %ux%u, %u spp, %u bounces, %s G-buffer\n", g->props.deviceName, s.name,
-	       c->render.width, c->render.height, c->render.spp, c->render.bounces,
-	       c->render.gbuffer == GBUFFER_TRACE ? "traced" : "raster");
+	printf("faust bench: %s, %s, %ux%u, %u spp, %u bounces, %s G-buffer; %u alternating rounds\n",
+	       g->props.deviceName, s.name, c->render.width, c->render.height, c->render.spp, c->render.bounces,
+	       c->render.gbuffer == GBUFFER_TRACE ? "traced" : "raster", c->bench_rounds);
 	for (uint32_t i = 0; i < n; i++)
 		print_table(&res[i]);
-	/* the reference renderer's table, per tracer */
-	printf("\n  %-10s %-9s %10s %10s %12s\n", "mode", "tracer", "fps", "frame ms", "vs raw");
+	/* the reference renderer's table, per tracer: the medians of the rounds */
+	printf("\n  %-10s %-9s %10s %10s %17s %8s %15s\n", "mode", "tracer", "fps", "frame ms", "rounds' range", "vs raw",
+	       "rounds' range");
 	for (uint32_t i = n; i-- > 0;)
-		printf("  %-10s %-9s %10.2f %10.3f %11.2fx\n", mode_names[res[i].mode], tracer_names[res[i].tracer],
-		       res[i].fps, res[i].med[RENDER_TIMER_COUNT], res[i].fps / res[i % nt].fps);
+		printf("  %-10s %-9s %10.2f %10.3f %8.3f-%-8.3f %7.2fx %7.2f-%-7.2f\n", mode_names[res[i].mode],
+		       tracer_names[res[i].tracer], res[i].fps, res[i].med[RENDER_TIMER_COUNT], res[i].round_lo,
+		       res[i].round_hi, res[i].vs_raw, res[i].vs_raw_lo, res[i].vs_raw_hi);
 	if (nt == 2) {
 		printf("\n  compute vs pipeline, interleaved frames: trace pass rays/s");
 		for (uint32_t i = 0; i < n; i += 2)

@@ -72,8 +72,9 @@ struct cli {
 	const char *ref;        /* accuracy --ref F.pfm */
 	const char *acc_spp, *acc_bounces, *acc_nee, *acc_mode; /* comma lists */
 	const char *acc_iterations, *acc_history_tap, *acc_color_alpha, *acc_split;
-	const char *acc_moments_alpha, *acc_sigma_l, *acc_firefly;
+	const char *acc_moments_alpha, *acc_sigma_l, *acc_firefly, *acc_lvar, *acc_taa_gamma;
 	const char *acc_pixel_filter, *acc_taa; /* accuracy: lists of --pixel-filter and --taa values */
+	uint32_t bench_rounds;  /* bench --rounds R: alternating rounds of every mode */
 	uint32_t acc_seeds;     /* accuracy --seeds K: independent runs per configuration */
 	uint32_t acc_ref_spp;   /* accuracy --ref-spp N: the rendered reference's samples per pixel */
 	uint32_t acc_ref_bounces; /* accuracy --ref-bounces N; 0: max(32, the sweep's) */

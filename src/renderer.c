@@ -88,13 +88,14 @@ plan_create(struct renderer *r)
 				  r->o.color_alpha,   r->o.moments_alpha,    r->o.sigma_z,
 				  r->o.sigma_n,       r->o.sigma_l,          r->o.svgf_test_input,
 				  r->o.svgf_readback, r->o.svgf_snap_iteration, split_lighting(r),
-				  taa_enabled(r),     r->o.firefly_k};
+				  taa_enabled(r),     r->o.firefly_k,        r->o.sigma_l_variance == SIGMA_L_CENTRE};
 	/* the test hook uploads radiance instead of tracing: its G-buffer is the raster's */
 	bool traced = r->o.gbuffer == GBUFFER_TRACE && !r->o.svgf_test_input;
 	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, r->o.width, r->o.height,
 			 r->scene->instance_count));
 	TRY(svgf_plan(&r->sv, &r->gm, &so, r->o.width, r->o.height));
 	TRY(taa_plan(&r->taa, &r->gm, taa_enabled(r), r->o.width, r->o.height));
+	r->taa.gamma = r->o.taa_gamma;
 	uint32_t w = r->o.width, h = r->o.height;
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 	TRY(gpumem_image(&r->gm, "radiance", GPUMEM_PASS_PT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h,

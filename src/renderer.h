@@ -46,6 +46,7 @@ struct render_options {
 	float color_alpha, moments_alpha; /* temporal EMA weights */
 	float sigma_z, sigma_n, sigma_l;  /* a-trous edge-stopping (Schied et al.: 1, 128, 4) */
 	float firefly_k;        /* temporal: a sample is clamped to K x its brightest neighbour (0: SV_FIREFLY_K) */
+	uint32_t sigma_l_variance; /* enum sigma_l_variance: the luminance scale from both ends of a tap, or the centre */
 	bool svgf_test_input;   /* test hook: upload r->sv.test_map instead of tracing */
 	bool svgf_readback;     /* --view/--dump: host readback of the SVGF buffers (svgf.h) */
 	uint32_t svgf_snap_iteration; /* --view iteration:K: the a-trous iteration kept */
@@ -54,6 +55,7 @@ struct render_options {
 	/* >>antialiasing (camera.glsl, taa.h) */
 	uint32_t pixel_filter;  /* PIXEL_FILTER_* (shared.h); 0 = box */
 	uint32_t taa;           /* enum taa_setting; 0 = auto: on in temporal and svgf modes */
+	float taa_gamma;        /* TAA's variance clipping: mean +- gamma sigma (0: TAA_GAMMA) */
 };
 
 /* GPU timestamps per pass, in frame order */

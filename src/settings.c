@@ -3,6 +3,7 @@
 
 #include "accel.h"
 #include "accuracy.h"
+#include "bench.h"
 #include "cli.h"
 #include "err.h"
 #include "gbuffer.h"
@@ -95,6 +96,9 @@ static const struct setting rows[] = {
 	 .help = "SVGF normal edge-stopping exponent"},
 	{"--sigma-l", "sigma_l", SETTING_FLOAT, OFF(render.sigma_l), RENDERING, 0, 1e6, true, .def = "4", .arg = "S",
 	 .help = "SVGF luminance edge-stopping scale"},
+	{"--sigma-l-variance", "sigma_l_variance", SETTING_ENUM, OFF(render.sigma_l_variance), RENDERING,
+	 .names = svgf_sigma_l_variance_names, .def = "both", .arg = "both|centre",
+	 .help = "svgf: the luminance scale from the mean variance of a tap's two ends, or the centre's alone (the paper's; darker)"},
 	{"--firefly-clamp", "firefly_clamp", SETTING_FLOAT, OFF(render.firefly_k), RENDERING, 1, 1e6,
 	 .def = STR(SV_FIREFLY_K), .arg = "K",
 	 .help = "temporal/svgf: a sample above K times its brightest neighbour is scaled down to that (1e6: in effect off)"},
@@ -106,6 +110,8 @@ static const struct setting rows[] = {
 	 .help = "primary rays through the pixel: box (uniform), gaussian (sigma 0.5 px, cut at 1.5), none (its centre)"},
 	{"--taa", "taa", SETTING_ENUM, OFF(render.taa), PLANNING, .names = renderer_taa_names, .def = "auto",
 	 .arg = "on|off", .help = "temporal antialiasing after SVGF (auto: on in temporal and svgf modes, unless --pixel-filter none)"},
+	{"--taa-gamma", "taa_gamma", SETTING_FLOAT, OFF(render.taa_gamma), RENDERING, 0.25, 100, .def = STR(TAA_GAMMA),
+	 .arg = "G", .help = "TAA clips its history to this frame's 3x3 mean +- G standard deviations"},
 	/* >>output */
 	{"--out", NULL, SETTING_STRING, OFF(out), CMD(RENDER) | REFACC, .def = "faust.png", .arg = "PATH",
 	 .help = "output .png or .pfm; a %d writes every frame"},
@@ -117,6 +123,8 @@ static const struct setting rows[] = {
 	 .help = "render each mode of a list (raw,temporal,svgf) with the same settings, side by side, labelled (frames: 16)"},
 	{"--memory-report", NULL, SETTING_FLAG, OFF(memory_report), CMD(RENDER),
 	 .help = "print the memory report of the allocated plan after rendering"},
+	{"--rounds", NULL, SETTING_U32, OFF(bench_rounds), CMD(BENCH), 3, BENCH_MAX_ROUNDS, .def = STR(BENCH_DEFAULT_ROUNDS),
+	 .arg = "R", .help = "alternating rounds: a block of every mode's frames in turn, R times (--frames split over them)"},
 	{"--json", NULL, SETTING_FLAG, OFF(json), CMD(MEMREPORT) | CMD(RENDER) | CMD(BENCH) | CMD(SELFTEST),
 	 .help = "JSON output (memory report, bench table)"},
 	{"--sizes", NULL, SETTING_STRING, OFF(sizes), CMD(MEMREPORT), .arg = "WxH,WxH,...",
@@ -180,6 +188,10 @@ static const struct setting rows[] = {
 	 .help = "temporal moments blend weight"},
 	{"--sigma-l", NULL, SETTING_STRING, OFF(acc_sigma_l), CMD(ACCURACY), .def = "4", .arg = "LIST",
 	 .help = "svgf luminance edge-stopping scale"},
+	{"--sigma-l-variance", NULL, SETTING_STRING, OFF(acc_lvar), CMD(ACCURACY), .def = "both", .arg = "LIST",
+	 .help = "svgf luminance scale: both, centre"},
+	{"--taa-gamma", NULL, SETTING_STRING, OFF(acc_taa_gamma), CMD(ACCURACY), .def = STR(TAA_GAMMA), .arg = "LIST",
+	 .help = "TAA clip gamma"},
 	{"--firefly-clamp", NULL, SETTING_STRING, OFF(acc_firefly), CMD(ACCURACY), .def = STR(SV_FIREFLY_K),
 	 .arg = "LIST", .help = "temporal/svgf firefly clamp K"},
 	{"--split-lighting", NULL, SETTING_STRING, OFF(acc_split), CMD(ACCURACY), .def = "0,1", .arg = "LIST",

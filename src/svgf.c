@@ -64,6 +64,8 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	return 0;
 }
 
+const char *const svgf_sigma_l_variance_names[] = {[SIGMA_L_BOTH] = "both", [SIGMA_L_CENTRE] = "centre", NULL};
+
 int
 svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h)
 {
@@ -306,7 +308,7 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_ATROUS);
 	for (uint32_t k = 0; svgf && k < s->o.iterations; k++) {
 		compute_barrier(cmd);
-		p.q[0] = k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0;
+		p.q[0] = (k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0) | (s->o.lum_centre ? SV_FLAG_LUM_CENTRE : 0);
 		p.q[1] = 1u << k;
 		for (uint32_t c = 0; c < n; c++)
 			dispatch(s, cmd, s->atrous, ch[c].sets[slot][SVGF_STEP_ATROUS0 + k], &p);

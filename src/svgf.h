@@ -53,7 +53,12 @@ struct svgf_options {
 	bool split;             /* --split-lighting: filter direct and indirect apart (two channels) */
 	bool taa;               /* a TAA pass follows: it reads s->remodulated (resolve does otherwise) */
 	float firefly_k;        /* temporal: clamp a sample to K x its brightest neighbour (0: SV_FIREFLY_K) */
+	bool lum_centre;        /* a-trous: luminance scale from the centre's variance (the paper), not both ends' */
 };
+
+/* --sigma-l-variance: whose variance scales a tap's luminance difference */
+enum sigma_l_variance { SIGMA_L_BOTH, SIGMA_L_CENTRE };
+extern const char *const svgf_sigma_l_variance_names[];
 
 enum { SVGF_TIMER_TEMPORAL, SVGF_TIMER_VARIANCE, SVGF_TIMER_ATROUS, SVGF_TIMER_REMODULATE, SVGF_TIMER_COUNT };
 

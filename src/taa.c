@@ -60,7 +60,9 @@ taa_record(struct taa *t, VkCommandBuffer cmd, uint32_t slot)
 {
 	if (!t->enabled)
 		return;
-	const struct TaaPush push = {{t->filtered > 0 ? TAA_FLAG_HISTORY : 0, 0, 0, 0}};
+	struct TaaPush push = {{t->filtered > 0 ? TAA_FLAG_HISTORY : 0, 0, 0, 0}};
+	float gamma = t->gamma > 0 ? t->gamma : TAA_GAMMA;
+	memcpy(&push.flags[1], &gamma, sizeof(float));
 	vkutil_dispatch(cmd, t->pipeline, t->layout, t->sets[slot], &push, sizeof(push), t->width, t->height);
 	t->filtered++;
 }

@@ -26,6 +26,7 @@ struct taa {
 	uint32_t width, height;
 	uint32_t hist[FRAME_LAG];    /* gpumem ids */
 	uint64_t filtered;           /* frames: the history is valid from the second */
+	float gamma;                 /* variance clipping: mean +- gamma sigma (0: TAA_GAMMA); set after taa_plan */
 	VkDescriptorSetLayout set_layout;
 	VkPipelineLayout layout;
 	VkDescriptorPool pool;

@@ -198,8 +198,7 @@ svgf_ref_atrous(uint32_t w, uint32_t h, const float *in, struct svgf_ref_gbuf cu
 						vf += k * q[3];
 						vw += k;
 					}
-				vf /= vw;
-				float phi_l = (float)SV_SIGMA_L * sqrtf(fmaxf(vf, 0.0f)) + 1e-10f;
+				vf = fmaxf(vf / vw, 0.0f);
 				float lc = lumf(c);
 				float sc[3] = {0, 0, 0}, sv = 0, sw = 0;
 				for (int yy = -2; yy <= 2; yy++)
@@ -215,6 +214,8 @@ svgf_ref_atrous(uint32_t w, uint32_t h, const float *in, struct svgf_ref_gbuf cu
 							float zq = at(cur.dm, im, qx, qy)[0];
 							float dist = (float)step * sqrtf((float)(xx * xx + yy * yy));
 							float wz = fabsf(dm[0] - zq) / depth_sigma(dm[0], dm[1], dist);
+							/* the luminance scale from the mean of both ends' variances */
+							float phi_l = (float)SV_SIGMA_L * sqrtf(0.5f * (vf + cq[3]) + 5e-21f);
 							float wl = fabsf(lc - lumf(cq)) / phi_l;
 							float dn = fmaxf(ni[0] * nq[0] + ni[1] * nq[1] + ni[2] * nq[2], 0.0f);
 							float wn = dn; /* dn^128: seven squarings, as the shader */
