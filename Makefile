@@ -6,6 +6,7 @@
 #   make test       lint, unit, lavapipe GPU (validation on), CLI and virtual-board tests
 #   make board-test the virtual-board (QEMU) tests alone
 #   make bench      performance figures (never part of test)
+#   make accuracy-docs  every table and plot of docs/accuracy.md (never part of test)
 #   make run        render the showcase through SVGF to faust.png
 #   make lint       the layer rule (make layers), cppcheck, clang-tidy, gcc -fanalyzer
 #   make fuzz       libFuzzer targets (clang)
@@ -61,7 +62,7 @@ GPU_SRCS  := $(sort $(wildcard tests/gpu/test_*.c))
 TEST_BINS := $(UNIT_SRCS:tests/unit/%.c=$(O)/tests/%) $(GPU_SRCS:tests/gpu/%.c=$(O)/tests/%)
 TEST_SUPPORT := $(O)/obj/tests_support.o $(O)/obj/tests_svgf_ref.o
 
-.PHONY: fuzz-long lint-tools all deps-test debug asan test unit-test board-test bench run layers lint fuzz install uninstall deb deb-test clean help deps shaders docs man
+.PHONY: fuzz-long lint-tools all deps-test debug asan test unit-test board-test bench accuracy-docs run layers lint fuzz install uninstall deb deb-test clean help deps shaders docs man
 all: $(O)/faust $(O)/faust.1
 
 help:
@@ -168,6 +169,11 @@ debug:
 bench: deps
 	$(MAKE) $(O)/faust
 	O=$(O) tools/bench
+
+# every table and plot of docs/accuracy.md (tens of minutes on lavapipe; not in make test)
+accuracy-docs: deps
+	$(MAKE) $(O)/faust
+	O=$(O) tools/accuracy-docs
 
 # the showcase (its armadillo from Debian: tools/fetch-assets) through SVGF:
 # 24 frames of the moving scene, 2 spp, 3 bounces, light sampling
