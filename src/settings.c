@@ -100,7 +100,7 @@ static const struct setting rows[] = {
 	 .names = svgf_sigma_l_variance_names, .def = "both", .arg = "both|centre",
 	 .help = "svgf: the luminance scale from the mean variance of a tap's two ends, or the centre's alone (the paper's; darker)"},
 	{"--firefly-clamp", "firefly_clamp", SETTING_FLOAT, OFF(render.firefly_k), RENDERING, 1, 1e6,
-	 .def = STR(SV_FIREFLY_K), .arg = "K",
+	 .def = "32", .arg = "K",
 	 .help = "temporal/svgf: a sample above K times its brightest neighbour is scaled down to that (1e6: in effect off)"},
 	{"--split-lighting", "split_lighting", SETTING_FLAG, OFF(render.split_lighting), PLANNING,
 	 .help = "temporal/svgf: filter direct and indirect light apart (raw: no effect)"},
@@ -110,7 +110,7 @@ static const struct setting rows[] = {
 	 .help = "primary rays through the pixel: box (uniform), gaussian (sigma 0.5 px, cut at 1.5), none (its centre)"},
 	{"--taa", "taa", SETTING_ENUM, OFF(render.taa), PLANNING, .names = renderer_taa_names, .def = "auto",
 	 .arg = "on|off", .help = "temporal antialiasing after SVGF (auto: on in temporal and svgf modes, unless --pixel-filter none)"},
-	{"--taa-gamma", "taa_gamma", SETTING_FLOAT, OFF(render.taa_gamma), RENDERING, 0.25, 100, .def = STR(TAA_GAMMA),
+	{"--taa-gamma", "taa_gamma", SETTING_FLOAT, OFF(render.taa_gamma), RENDERING, 0.25, 100, .def = "2",
 	 .arg = "G", .help = "TAA clips its history to this frame's 3x3 mean +- G standard deviations"},
 	/* >>output */
 	{"--out", NULL, SETTING_STRING, OFF(out), CMD(RENDER) | REFACC, .def = "faust.png", .arg = "PATH",
@@ -190,9 +190,9 @@ static const struct setting rows[] = {
 	 .help = "svgf luminance edge-stopping scale"},
 	{"--sigma-l-variance", NULL, SETTING_STRING, OFF(acc_lvar), CMD(ACCURACY), .def = "both", .arg = "LIST",
 	 .help = "svgf luminance scale: both, centre"},
-	{"--taa-gamma", NULL, SETTING_STRING, OFF(acc_taa_gamma), CMD(ACCURACY), .def = STR(TAA_GAMMA), .arg = "LIST",
+	{"--taa-gamma", NULL, SETTING_STRING, OFF(acc_taa_gamma), CMD(ACCURACY), .def = "2", .arg = "LIST",
 	 .help = "TAA clip gamma"},
-	{"--firefly-clamp", NULL, SETTING_STRING, OFF(acc_firefly), CMD(ACCURACY), .def = STR(SV_FIREFLY_K),
+	{"--firefly-clamp", NULL, SETTING_STRING, OFF(acc_firefly), CMD(ACCURACY), .def = "32",
 	 .arg = "LIST", .help = "temporal/svgf firefly clamp K"},
 	{"--split-lighting", NULL, SETTING_STRING, OFF(acc_split), CMD(ACCURACY), .def = "0,1", .arg = "LIST",
 	 .help = "0 and/or 1, temporal and svgf only"},
@@ -214,6 +214,7 @@ static const struct setting rows[] = {
 	{"--help", NULL, SETTING_FLAG, OFF(help), ALL, .help = "help for the command (also -h)"},
 };
 _Static_assert(REFERENCE_DEFAULT_SPP == 1024, "--ref-spp's default is the reference's");
+_Static_assert((int)SV_FIREFLY_K == 32 && (int)(TAA_GAMMA * 4) == 8, "--firefly-clamp's and --taa-gamma's defaults");
 _Static_assert(ARRAY_SIZE(rows) <= SETTINGS_MAX, "struct cli keeps an origin per row");
 
 uint32_t
