@@ -197,7 +197,7 @@ source(struct renderer *r, uint32_t b, uint32_t c)
 	case DB_MOMENTS: return ch->mom[s];
 	case DB_HISTORY: return ch->hist[s];
 	case DB_FILTERED: return ch->final_ping;
-	case DB_TAA_HISTORY: return r->taa.hist[s];
+	case DB_TAA_HISTORY: return r->taa.hist;
 	default: return r->resolve_in;
 	}
 }

@@ -739,7 +739,7 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	if (r->taa.enabled) {
 		gpumem_acquire(&r->gm, cmd, GPUMEM_STEP_TAA);
 		pass_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
-		taa_record(&r->taa, cmd, slot);
+		taa_record(&r->taa, &r->gm, cmd, slot);
 	}
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, r->queries, q0 + 1 + RENDER_TIMER_TAA);
 	gpumem_acquire(&r->gm, cmd, GPUMEM_STEP_RESOLVE);

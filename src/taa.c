@@ -16,14 +16,16 @@ taa_plan(struct taa *t, struct gpumem *m, bool enabled, uint32_t w, uint32_t h)
 	t->height = h;
 	if (!enabled)
 		return 0;
-	for (uint32_t f = 0; f < FRAME_LAG; f++) {
-		char name[GPUMEM_NAME_MAX];
-		snprintf(name, sizeof(name), "TAA history [%u]", f);
-		/* rgba16f: the history is a display image (clamped to 65504), not a sum */
-		TRY(gpumem_image(m, name, GPUMEM_PASS_TAA, VK_FORMAT_R16G16B16A16_SFLOAT, w, h,
-				 VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, &t->hist[f]));
-		gpumem_why(m, t->hist[f], "antialiased display colour, clamped to 65504, and its length: half");
-	}
+	/* rgba16f: the history is a display image (clamped to 65504), not a sum */
+	const VkImageUsageFlags use =
+		VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+	TRY(gpumem_image(m, "TAA history", GPUMEM_PASS_TAA, VK_FORMAT_R16G16B16A16_SFLOAT, w, h, use, &t->hist));
+	gpumem_why(m, t->hist, "antialiased display colour, clamped to 65504, and its length: half");
+	gpumem_use(m, t->hist, GPUMEM_AT_TAA, GPUMEM_AT_TAA, true);
+	TRY(gpumem_image(m, "TAA history (this frame)", GPUMEM_PASS_TAA, VK_FORMAT_R16G16B16A16_SFLOAT, w, h, use,
+			 &t->hist_new));
+	gpumem_why(m, t->hist_new, "the history's new value until it is copied over it: as the history");
+	gpumem_use(m, t->hist_new, GPUMEM_AT_TAA, GPUMEM_AT_TAA, false);
 	return 0;
 }
 
@@ -45,10 +47,9 @@ taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer 
 	TRY(vkutil_pool_create(g, binding_types, TAA_B_COUNT, FRAME_LAG, &t->pool));
 	TRY(vkutil_sets_allocate(g, t->pool, t->set_layout, FRAME_LAG, t->sets));
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
-		uint32_t p = (f + 1) % FRAME_LAG; /* the previous frame's slot */
 		const uint32_t res_of[TAA_B_COUNT] = {
-			[TAA_B_FRAME] = uniforms[f],    [TAA_B_IN] = input,            [TAA_B_GM] = gb->gm,
-			[TAA_B_HIST_PREV] = t->hist[p], [TAA_B_HIST_CUR] = t->hist[f], [TAA_B_OUT] = output,
+			[TAA_B_FRAME] = uniforms[f],  [TAA_B_IN] = input,               [TAA_B_GM] = gb->gm,
+			[TAA_B_HIST_PREV] = t->hist,  [TAA_B_HIST_CUR] = t->hist_new,   [TAA_B_OUT] = output,
 		};
 		vkutil_set_write_res(g, m, t->sets[f], binding_types, TAA_B_COUNT, res_of, VK_NULL_HANDLE);
 	}
@@ -56,12 +57,19 @@ taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer 
 }
 
 void
-taa_record(struct taa *t, VkCommandBuffer cmd, uint32_t slot)
+taa_record(struct taa *t, struct gpumem *m, VkCommandBuffer cmd, uint32_t slot)
 {
 	if (!t->enabled)
 		return;
 	const struct TaaPush push = {{t->filtered > 0 ? TAA_FLAG_HISTORY : 0, 0, 0, 0}};
 	vkutil_dispatch(cmd, t->pipeline, t->layout, t->sets[slot], &push, sizeof(push), t->width, t->height);
+	/* the pass has read the old history and written the new one */
+	const VkPipelineStageFlags cs = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, tr = VK_PIPELINE_STAGE_TRANSFER_BIT;
+	vkutil_barrier(cmd, cs, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT, tr,
+		       VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT);
+	vkutil_copy_image(cmd, gpumem_get(m, t->hist_new)->image, gpumem_get(m, t->hist)->image, t->width, t->height);
+	vkutil_barrier(cmd, tr, VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, cs | tr,
+		       VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_READ_BIT);
 	t->filtered++;
 }
 

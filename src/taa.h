@@ -6,8 +6,10 @@
  * the result goes into the renderer's antialiased image, which resolve reads;
  * its alpha is how far the clip moved the history (YCoCg distance over the
  * history's luminance, at most 1: --view taa).
- * The history is two rgba16f images (rgb colour, a history length),
- * ping-ponged by frame slot like SVGF's: 16 bytes a pixel.
+ * The history is one rgba16f image (rgb colour, a history length), 8 bytes
+ * a pixel across frames: the pass reads it at reprojected pixels, so it
+ * writes this frame's into a per-frame image (memory the plan shares with
+ * what is dead at this step), copied over the history right after.
  * Disabled (raw mode, --taa off): nothing is planned and nothing recorded.
  * Does not: jitter (camera.glsl, the renderer's frame flags) or own its
  * input and output images (svgf.c's, renderer.c's).
@@ -24,7 +26,8 @@ enum taa_setting { TAA_AUTO, TAA_ON, TAA_OFF }; /* auto: on in temporal and svgf
 struct taa {
 	bool enabled;
 	uint32_t width, height;
-	uint32_t hist[FRAME_LAG];    /* gpumem ids */
+	uint32_t hist;               /* gpumem id: the history (across frames) */
+	uint32_t hist_new;           /* gpumem id: this frame's, copied over hist */
 	uint64_t filtered;           /* frames: the history is valid from the second */
 	VkDescriptorSetLayout set_layout;
 	VkPipelineLayout layout;
@@ -37,8 +40,8 @@ int taa_plan(struct taa *t, struct gpumem *m, bool enabled, uint32_t w, uint32_t
 /* input: the remodulated image, output: the radiance image (gpumem ids) */
 int taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t input,
 	       uint32_t output, const uint32_t uniforms[FRAME_LAG]);
-/* Records slot's pass; a no-op when disabled. */
-void taa_record(struct taa *t, VkCommandBuffer cmd, uint32_t slot);
+/* Records slot's pass and the history copy; a no-op when disabled. */
+void taa_record(struct taa *t, struct gpumem *m, VkCommandBuffer cmd, uint32_t slot);
 /* Restarts the history (the next frame has no previous one). */
 void taa_reset(struct taa *t);
 void taa_destroy(struct taa *t, struct gpu *g);

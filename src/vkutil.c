@@ -238,6 +238,16 @@ vkutil_dispatch(VkCommandBuffer cmd, VkPipeline pipe, VkPipelineLayout layout, V
 }
 
 void
+vkutil_copy_image(VkCommandBuffer cmd, VkImage src, VkImage dst, uint32_t width, uint32_t height)
+{
+	VkImageCopy c = {0};
+	c.srcSubresource = COLOR_LAYERS;
+	c.dstSubresource = COLOR_LAYERS;
+	c.extent = (VkExtent3D){width, height, 1};
+	vkCmdCopyImage(cmd, src, VK_IMAGE_LAYOUT_GENERAL, dst, VK_IMAGE_LAYOUT_GENERAL, 1, &c);
+}
+
+void
 vkutil_copy_image_to_buffer(VkCommandBuffer cmd, VkImage image, VkBuffer buffer, uint32_t width, uint32_t height)
 {
 	VkBufferImageCopy c = {0};

@@ -75,6 +75,8 @@ void vkutil_pipeline_destroy(struct gpu *g, VkPipeline *p);
 /* Binds pipe and set 0, pushes size bytes of push, and covers width x height with PT_WORKGROUP tiles. */
 void vkutil_dispatch(VkCommandBuffer cmd, VkPipeline pipe, VkPipelineLayout layout, VkDescriptorSet set,
 		     const void *push, uint32_t size, uint32_t width, uint32_t height);
+/* A whole width x height colour image (GENERAL) to another of the same format. */
+void vkutil_copy_image(VkCommandBuffer cmd, VkImage src, VkImage dst, uint32_t width, uint32_t height);
 /* A whole width x height colour image (GENERAL) to a tightly packed buffer, and back. */
 void vkutil_copy_image_to_buffer(VkCommandBuffer cmd, VkImage image, VkBuffer buffer, uint32_t width,
 				 uint32_t height);
