@@ -184,7 +184,7 @@ F_STRUCT(BvhTri) {
 #define SV_B_GB_NORMAL_PREV 5
 #define SV_B_HIST_PREV 6    /* rgba32f colour history: the temporal pass reads the previous frame's */
 #define SV_B_HIST_CUR 7     /* the same image: the a-trous iteration history_tap writes this frame's */
-#define SV_B_MOM_PREV 8     /* rgba32f moments: x mean luminance, y EMA variance, z history length */
+#define SV_B_MOM_PREV 8     /* rg32f moments: x mean luminance, y EMA variance (the temporal pass reads the previous frame's) */
 #define SV_B_MOM_CUR 9
 #define SV_B_IN 10          /* rgba32f rgb colour, a variance: the pass's input */
 #define SV_B_OUT 11         /* rgba32f: the pass's output */
@@ -194,7 +194,9 @@ F_STRUCT(BvhTri) {
 #define SV_B_GB_ID 16       /* r16ui/r32ui G-buffer, this frame: instance + 1 (0 = sky) */
 #define SV_B_GB_ID_PREV 17  /* the same, previous frame */
 #define SV_B_GB_GM 14       /* rgba16f G-buffer, this frame only: x fwidth(depth), yz motion (px) */
-#define SV_B_COUNT 18
+#define SV_B_LEN_PREV 18    /* r32f history length (frames, fractional: bilinear taps), previous frame */
+#define SV_B_LEN_CUR 19
+#define SV_B_COUNT 20
 #define SV_MAX_HISTORY 32.0   /* history length cap: alpha never falls below 1/32 */
 #define SV_SPATIAL_HISTORY 4.0 /* below this many frames, variance is estimated spatially (7x7) */
 #define SV_SIGMA_N 128.0      /* normal edge-stopping exponent (Schied et al. 2017); normal_weight() squares 7 times */

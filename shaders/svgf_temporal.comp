@@ -18,14 +18,22 @@ layout(set = 0, binding = SV_B_GB_DEPTH_PREV, r32f) uniform readonly image2D gb_
 layout(set = 0, binding = SV_B_GB_NORMAL_PREV, rg16_snorm) uniform readonly image2D gb_normal_prev;
 layout(set = 0, binding = SV_B_GB_ID_PREV) uniform readonly uimage2D gb_id_prev;
 layout(set = 0, binding = SV_B_HIST_PREV, rgba32f) uniform readonly image2D hist_prev;
-layout(set = 0, binding = SV_B_MOM_PREV, rgba32f) uniform readonly image2D mom_prev;
-layout(set = 0, binding = SV_B_MOM_CUR, rgba32f) uniform writeonly image2D mom_cur;
+layout(set = 0, binding = SV_B_MOM_PREV, rg32f) uniform readonly image2D mom_prev;
+layout(set = 0, binding = SV_B_MOM_CUR, rg32f) uniform writeonly image2D mom_cur;
+layout(set = 0, binding = SV_B_LEN_PREV, r32f) uniform readonly image2D len_prev;
+layout(set = 0, binding = SV_B_LEN_CUR, r32f) uniform writeonly image2D len_cur;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
 
 vec3 load_radiance(ivec2 q)
 {
 	vec3 x = imageLoad(radiance, q).rgb;
 	return finite3(x) ? x : vec3(0.0); // a NaN or Inf sample would stay in the history forever
+}
+
+// The previous frame's mean, variance and history length at t
+vec3 load_moments(ivec2 t)
+{
+	return vec3(imageLoad(mom_prev, t).xy, imageLoad(len_prev, t).x);
 }
 
 // Is the previous frame's pixel t the same surface as this pixel (depth z,
@@ -85,7 +93,7 @@ void main()
 			if (w <= 0.0 || !consistent(b + o, z, gm.x, n, id))
 				continue;
 			vec3 hc = imageLoad(hist_prev, b + o).rgb;
-			vec3 hm = imageLoad(mom_prev, b + o).xyz;
+			vec3 hm = load_moments(b + o);
 			if (!finite3(hc) || !finite3(hm))
 				continue;
 			pc_ += w * hc;
@@ -104,7 +112,7 @@ void main()
 					if (!consistent(t, z, gm.x, n, id))
 						continue;
 					vec3 hc = imageLoad(hist_prev, t).rgb;
-					vec3 hm = imageLoad(mom_prev, t).xyz;
+					vec3 hm = load_moments(t);
 					if (!finite3(hc) || !finite3(hm))
 						continue;
 					pc_ += hc;
@@ -131,5 +139,6 @@ void main()
 		m = vec3(lum, 0.0, 1.0);
 	}
 	imageStore(out_img, pix, vec4(c, m.y));
-	imageStore(mom_cur, pix, vec4(m, 0.0));
+	imageStore(mom_cur, pix, vec4(m.xy, 0.0, 0.0));
+	imageStore(len_cur, pix, vec4(m.z));
 }

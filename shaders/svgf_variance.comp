@@ -11,7 +11,8 @@
 #include "svgf_geo.glsl"
 
 layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
-layout(set = 0, binding = SV_B_MOM_CUR, rgba32f) uniform readonly image2D mom;
+layout(set = 0, binding = SV_B_MOM_CUR, rg32f) uniform readonly image2D mom; // mean, variance
+layout(set = 0, binding = SV_B_LEN_CUR, r32f) uniform readonly image2D len;   // history length
 layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
 
@@ -21,7 +22,7 @@ void main()
 	if (!inside(pix))
 		return;
 	vec4 c = imageLoad(in_img, pix);
-	vec4 m = imageLoad(mom, pix);
+	vec4 m = vec4(imageLoad(mom, pix).xy, imageLoad(len, pix).x, 0.0);
 	vec4 ni = load_geo(pix);
 	if (m.z >= SV_SPATIAL_HISTORY || ni == vec4(0.0)) {
 		imageStore(out_img, pix, finite4(c) ? c : vec4(0.0));

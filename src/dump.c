@@ -86,6 +86,11 @@ dump_read_image(struct renderer *r, uint32_t image, float *out)
 			o[0] = p[i];
 			o[1] = o[2] = o[3] = 0.0f;
 			break;
+		case VK_FORMAT_R32G32_SFLOAT:
+			o[0] = p[i * 2];
+			o[1] = p[i * 2 + 1];
+			o[2] = o[3] = 0.0f;
+			break;
 		case VK_FORMAT_R16G16_SNORM: {
 			const float e[2] = {pack_snorm16_to_float(sn[i * 2]), pack_snorm16_to_float(sn[i * 2 + 1])};
 			pack_oct_decode(e, o);
@@ -145,6 +150,22 @@ last_slot(const struct renderer *r)
 	return (uint32_t)((r->frame - 1) % FRAME_LAG);
 }
 
+int
+dump_read_moments(struct renderer *r, uint32_t c, float *out)
+{
+	uint32_t s = last_slot(r);
+	size_t n = (size_t)r->o.width * r->o.height;
+	arena_temp t = arena_temp_begin(&r->mem->permanent);
+	float *len = arena_push(&r->mem->permanent, float, n * 4);
+	int st = dump_read_image(r, r->sv.ch[c].mom[s], out);
+	if (st == 0)
+		st = dump_read_image(r, r->sv.ch[c].len[s], len);
+	for (size_t i = 0; st == 0 && i < n; i++)
+		out[i * 4 + 2] = len[i * 4];
+	arena_temp_end(t);
+	return st;
+}
+
 /* out = channels (c0, c1, c2) of in; -1 gives 0 */
 static void
 pick(const float *in, float *out, size_t n, int c0, int c1, int c2)
@@ -194,7 +215,6 @@ source(struct renderer *r, uint32_t b, uint32_t c)
 	case DB_INPUT: return ch->snap_in;
 	case DB_ALBEDO: return r->gb.albedo;
 	case DB_EMISSION: return r->gb.emission;
-	case DB_MOMENTS: return ch->mom[s];
 	case DB_HISTORY: return ch->hist[s];
 	case DB_FILTERED: return ch->final_ping;
 	case DB_TAA_HISTORY: return r->taa.hist;
@@ -211,6 +231,8 @@ read_buffer(struct renderer *r, uint32_t b, uint32_t c, float *img, float *scrat
 		return dump_read_gbuffer(r, img, scratch);
 	if (b == DB_NORMAL || b == DB_ID)
 		return dump_read_gbuffer(r, scratch, img);
+	if (b == DB_MOMENTS)
+		return dump_read_moments(r, c, img);
 	return dump_read_image(r, source(r, b, c), img);
 }
 
@@ -282,7 +304,7 @@ int
 dump_write_view(struct dump *d, struct renderer *r, struct mem *m, const char *path)
 {
 	size_t n = (size_t)r->o.width * r->o.height;
-	uint32_t s = last_slot(r), image = UINT32_MAX, gb = DB_N;
+	uint32_t image = UINT32_MAX, gb = DB_N;
 	int c[3] = {0, 1, 2};
 	switch (d->view) {
 	case DUMP_VIEW_MOTION: gb = DB_MOTION; c[0] = 2; c[1] = 3; c[2] = -1; break;
@@ -291,8 +313,8 @@ dump_write_view(struct dump *d, struct renderer *r, struct mem *m, const char *p
 	case DUMP_VIEW_ID: gb = DB_ID; c[0] = c[1] = c[2] = 3; break;
 	case DUMP_VIEW_ALBEDO: image = r->gb.albedo; break;
 	/* --split-lighting: the direct channel's (dump_view_help) */
-	case DUMP_VIEW_VARIANCE: image = r->sv.ch[0].mom[s]; c[0] = c[1] = c[2] = 1; break;
-	case DUMP_VIEW_HISTORY: image = r->sv.ch[0].mom[s]; c[0] = c[1] = c[2] = 2; break;
+	case DUMP_VIEW_VARIANCE: gb = DB_MOMENTS; c[0] = c[1] = c[2] = 1; break;
+	case DUMP_VIEW_HISTORY: gb = DB_MOMENTS; c[0] = c[1] = c[2] = 2; break;
 	case DUMP_VIEW_TAA: image = r->radiance; c[0] = c[1] = c[2] = 3; break;
 	default: image = r->sv.snap_iter; break;
 	}

@@ -70,5 +70,9 @@ int dump_read_image(struct renderer *r, uint32_t image, float *out);
  * (0 for sky), instance + 1. Needs a temporal or svgf mode with readback
  * or the test hook. */
 int dump_read_gbuffer(struct renderer *r, float *dm, float *ni);
+/* The last frame's moments of channel c in one w*h*4 float image: mean
+ * luminance, its variance, history length (the rg32f and r32f images), 0.
+ * Needs what dump_read_gbuffer needs. */
+int dump_read_moments(struct renderer *r, uint32_t c, float *out);
 
 #endif

@@ -33,11 +33,16 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 			 &ch->hist[0]));
 	gpumem_why(m, ch->hist[0], SVGF_WHY_FP32);
 	ch->hist[1] = ch->hist[0];
-	/* moments: the temporal pass reads the previous frame's while it writes this one's */
+	/* moments and history length: the temporal pass reads the previous
+	 * frame's (at reprojected pixels) while it writes this one's; three
+	 * fp32 values, and no three-channel storage format: rg32f + r32f */
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
 		snprintf(name, sizeof(name), "moments history [%u]%s", f, suffix);
-		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st, &ch->mom[f]));
-		gpumem_why(m, ch->mom[f], "mean and variance about it at luminance 1e4 with variance 1, fractional history length: fp32");
+		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32G32_SFLOAT, w, h, st, &ch->mom[f]));
+		gpumem_why(m, ch->mom[f], "mean and variance about it: luminance 1e4 with variance 1 and the 1e-5 EMA test need fp32");
+		snprintf(name, sizeof(name), "history length [%u]%s", f, suffix);
+		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32_SFLOAT, w, h, st, &ch->len[f]));
+		gpumem_why(m, ch->len[f], "frames, fractional (bilinear taps), checked to 1e-5 against the CPU reference: fp32");
 	}
 	snprintf(name, sizeof(name), "SVGF ping%s", suffix);
 	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[0]));
@@ -123,6 +128,7 @@ static const VkDescriptorType binding_types[SV_B_COUNT] = {
 	[SV_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,     [SV_B_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_IN2] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_LEN_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,   [SV_B_LEN_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
 /* What each step of a channel reads as SV_B_IN and writes as SV_B_OUT. */
@@ -169,6 +175,7 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 				[SV_B_IN] = in,                 [SV_B_OUT] = out,
 				[SV_B_ALBEDO] = gb->albedo,     [SV_B_EMISSION] = gb->emission,
 				[SV_B_IN2] = in2,
+				[SV_B_LEN_PREV] = ch->len[p],   [SV_B_LEN_CUR] = ch->len[f],
 			};
 			vkutil_set_write_res(g, m, ch->sets[f][step], binding_types, SV_B_COUNT, res_of, VK_NULL_HANDLE);
 		}
@@ -251,12 +258,7 @@ snapshot(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t src, ui
 	const VkPipelineStageFlags sh = m->g->trace_stages | VK_PIPELINE_STAGE_TRANSFER_BIT;
 	vkutil_barrier(cmd, sh, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
 		VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT);
-	VkImageCopy c = {0};
-	c.srcSubresource = (VkImageSubresourceLayers){VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-	c.dstSubresource = c.srcSubresource;
-	c.extent = (VkExtent3D){s->width, s->height, 1};
-	vkCmdCopyImage(cmd, gpumem_get(m, src)->image, VK_IMAGE_LAYOUT_GENERAL, gpumem_get(m, dst)->image,
-		       VK_IMAGE_LAYOUT_GENERAL, 1, &c);
+	vkutil_copy_image(cmd, gpumem_get(m, src)->image, gpumem_get(m, dst)->image, s->width, s->height);
 	vkutil_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
 		VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
 }

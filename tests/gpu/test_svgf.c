@@ -48,14 +48,12 @@ rnd(void)
 	return (double)(rng_state >> 8) / 16777216.0;
 }
 
+/* the last frame's mean, variance and history length (dump_read_moments) */
 static const float *
 moments(struct renderer *r)
 {
-	const float *out = NULL;
-	uint32_t slot = (uint32_t)((r->frame - 1) % FRAME_LAG);
-	if (svgf_read(&r->sv, r->g, &r->gm, r->cmd_pool, r->sv.ch[0].mom[slot], &out) != 0)
-		return NULL;
-	return out;
+	static float out[W * H * 4];
+	return dump_read_moments(r, 0, out) == 0 ? out : NULL;
 }
 
 /* A constant image comes out unchanged, through temporal only and through

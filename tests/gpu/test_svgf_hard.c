@@ -7,7 +7,7 @@
  * sits at the origin looking down -z, 60 degrees vertical field of view, so
  * at depth 5 one unit is 12 / (5 tan 30deg) = 4.16 px at 32x24.
  * Inputs come through the renderer's test hook (render_options
- * .svgf_test_input); history lengths are read from the moments image (z).
+ * .svgf_test_input); history lengths are read with the moments (z, dump_read_moments).
  */
 #include "dump.h"
 #include "err.h"
@@ -141,7 +141,7 @@ frame_out(struct renderer *r, double t, double pt, float *out, float *mom)
 	if (out)
 		memcpy(out, h, sizeof(float) * 4 * N);
 	if (mom)
-		TRY(grab(r, r->sv.ch[0].mom[last_slot(r)], mom));
+		TRY(dump_read_moments(r, 0, mom));
 	return 0;
 }
 
@@ -455,14 +455,13 @@ TEST(cpu_temporal)
 		double t = f * 0.25, pt = f ? (f - 1) * 0.25 : 0;
 		if (f > 0) {
 			uint32_t p = last_slot(&r);
-			CHECK(grab(&r, r.sv.ch[0].hist[p], hist) == 0 && grab(&r, r.sv.ch[0].mom[p], momp) == 0 &&
+			CHECK(grab(&r, r.sv.ch[0].hist[p], hist) == 0 && dump_read_moments(&r, 0, momp) == 0 &&
 				      grab_gbuffer(&r, dmp, nip) == 0,
 			      "read previous");
 		}
 		fill_random(&r, in);
 		CHECK(renderer_frame(&r, t, pt) == 0, "frame");
-		uint32_t c = last_slot(&r);
-		CHECK(grab(&r, r.sv.ch[0].ping[1], out) == 0 && grab(&r, r.sv.ch[0].mom[c], mom) == 0 &&
+		CHECK(grab(&r, r.sv.ch[0].ping[1], out) == 0 && dump_read_moments(&r, 0, mom) == 0 &&
 			      grab_gbuffer(&r, dmc, nic) == 0,
 		      "read");
 		struct svgf_ref_gbuf cur = {dmc, nic}, prev = {dmp, nip};
