@@ -50,5 +50,5 @@ void main()
 	o_gm = gm_pack(fwidth(v_depth), mv);
 	MaterialData m = materials[instances[v_inst].info.x];
 	o_albedo = vec4(m.albedo.rgb, 1.0);
-	o_emission = vec4(front ? min(m.emission.rgb, vec3(65504.0)) : vec3(0.0), 1.0);
+	o_emission = vec4(front ? min(m.emission.rgb, vec3(GB_EMISSION_MAX)) : vec3(0.0), 1.0);
 }

@@ -36,7 +36,7 @@ layout(set = 0, binding = B_STATS, std430) buffer Stats { uint stats[]; };
 // >>SVGF: the G-buffer's surface at this pixel: raster at the same
 // (jittered) point, or (sc_gbuffer) written here from the primary hit
 layout(set = 0, binding = B_GB_ALBEDO, rgba8) uniform image2D gb_albedo;
-layout(set = 0, binding = B_GB_EMISSION, rgba16f) uniform image2D gb_emission;
+layout(set = 0, binding = B_GB_EMISSION, r11f_g11f_b10f) uniform image2D gb_emission;
 layout(set = 0, binding = B_GB_DEPTH, r32f) uniform writeonly image2D gb_depth;
 layout(set = 0, binding = B_GB_NORMAL, rg16_snorm) uniform writeonly image2D gb_normal;
 layout(set = 0, binding = B_GB_ID) uniform writeonly uimage2D gb_id; // r16ui or r32ui (gbuffer.h)
@@ -152,7 +152,7 @@ void write_gbuffer(uvec2 pix, uvec2 size, vec3 org, vec3 dir, HitPayload hit)
 	imageStore(gb_id, q, uvec4(id + 1u));
 	imageStore(gb_gm, q, gm_pack(grad, mv));
 	imageStore(gb_albedo, q, vec4(m.albedo.rgb, 1.0));
-	imageStore(gb_emission, q, vec4(front ? min(m.emission.rgb, vec3(65504.0)) : vec3(0.0), 1.0));
+	imageStore(gb_emission, q, vec4(front ? min(m.emission.rgb, vec3(GB_EMISSION_MAX)) : vec3(0.0), 1.0));
 }
 
 // One path's state between bounces.

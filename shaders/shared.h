@@ -93,7 +93,7 @@
 #define B_RESOLVED 11   /* rgba32f: linear result (accumulated mean or this frame) */
 #define B_STATS 12      /* uint[4]: x rays traced this frame (with SC_COUNT_RAYS) */
 #define B_GB_ALBEDO 13  /* rgba8: G-buffer albedo of the visible surface (demodulation) */
-#define B_GB_EMISSION 14 /* rgba16f: G-buffer emission of the visible surface */
+#define B_GB_EMISSION 14 /* b10g11r11 ufloat: G-buffer emission of the visible surface */
 #define B_LIGHTS 15     /* >>NEE: LightHeader then LightTri[] (a one-entry placeholder without --nee) */
 #define B_RADIANCE_IND 16 /* rgba32f: --split-lighting's indirect channel (unsplit: B_RADIANCE's image again, unwritten) */
 #define B_GB_DEPTH 17   /* r32f: with SC_GBUFFER, raygen writes the G-buffer's linear depth (SV_B_GB_DEPTH) */
@@ -175,6 +175,7 @@ F_STRUCT(BvhTri) {
 #define GB_B_INDICES 5
 #define GB_B_COUNT 6
 #define GB_ALBEDO_MIN 0.001   /* demodulation divides by max(albedo, this) */
+#define GB_EMISSION_MAX 64512.0 /* the G-buffer's emission is clamped here: the largest finite value of B10G11R11's 10-bit blue */
 
 #define SV_B_FRAME 0        /* FrameUniforms */
 #define SV_B_RADIANCE 1     /* rgba32f: this frame's (demodulated) radiance, the temporal pass's input */
@@ -189,7 +190,7 @@ F_STRUCT(BvhTri) {
 #define SV_B_IN 10          /* rgba32f rgb colour, a variance: the pass's input */
 #define SV_B_OUT 11         /* rgba32f: the pass's output */
 #define SV_B_ALBEDO 12      /* rgba8 G-buffer albedo */
-#define SV_B_EMISSION 13    /* rgba16f G-buffer emission */
+#define SV_B_EMISSION 13    /* b10g11r11 ufloat G-buffer emission */
 #define SV_B_IN2 15         /* rgba32f: remodulate with SV_FLAG_SPLIT: the indirect channel's filtered result */
 #define SV_B_GB_ID 16       /* r16ui/r32ui G-buffer, this frame: instance + 1 (0 = sky) */
 #define SV_B_GB_ID_PREV 17  /* the same, previous frame */

@@ -11,7 +11,7 @@
 layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
 layout(set = 0, binding = SV_B_IN2, rgba32f) uniform readonly image2D in2_img;
 layout(set = 0, binding = SV_B_ALBEDO, rgba8) uniform readonly image2D albedo;
-layout(set = 0, binding = SV_B_EMISSION, rgba16f) uniform readonly image2D emission;
+layout(set = 0, binding = SV_B_EMISSION, r11f_g11f_b10f) uniform readonly image2D emission;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
 
 void main()

@@ -86,6 +86,10 @@ dump_read_image(struct renderer *r, uint32_t image, float *out)
 			o[0] = p[i];
 			o[1] = o[2] = o[3] = 0.0f;
 			break;
+		case VK_FORMAT_B10G11R11_UFLOAT_PACK32:
+			pack_b10g11r11_to_float(u32[i], o);
+			o[3] = 1.0f;
+			break;
 		case VK_FORMAT_R32G32_SFLOAT:
 			o[0] = p[i * 2];
 			o[1] = p[i * 2 + 1];

@@ -17,7 +17,7 @@ enum { GB_ATT_DEPTH, GB_ATT_NORMAL, GB_ATT_ID, GB_ATT_GM, GB_ATT_ALBEDO, GB_ATT_
 #define GB_WHY_ID32 "instance + 1: 65535 instances or more need 32 bits"
 #define GB_WHY_GM "depth gradient and motion (px): half holds 6e-8..65504 at 11 bits, 1/500 px at 4 px"
 #define GB_WHY_ALBEDO "albedo in [0, 1], 8 bits: demodulation and remodulation read the same stored value"
-#define GB_WHY_EMISSION "emitted radiance up to 65504: half (demodulation and remodulation read the same value)"
+#define GB_WHY_EMISSION "emitted radiance up to 64512, 11/11/10-bit floats: demodulation subtracts and remodulation adds the same stored value"
 
 VkFormat
 gbuffer_id_format(uint32_t instances)
@@ -39,10 +39,18 @@ gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, ui
 	const VkImageUsageFlags use = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
 				      (gb->traced ? 0 : VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
 	uint32_t aw = enabled ? w : 1, ah = enabled ? h : 1;
+	/* B10G11R11 storage comes with shaderStorageImageExtendedFormats (gpu.c
+	 * requires it); as a colour attachment it is optional */
+	VkFormatProperties fp;
+	vkGetPhysicalDeviceFormatProperties(m->g->phys, VK_FORMAT_B10G11R11_UFLOAT_PACK32, &fp);
+	if (enabled && !gb->traced && !(fp.optimalTilingFeatures & VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT))
+		return err_fail(FAUST_EXIT_NO_DEVICE,
+				"--gbuffer raster: this device cannot render to B10G11R11_UFLOAT_PACK32 (the G-buffer's "
+				"emission); use --gbuffer trace");
 	TRY(gpumem_image(m, "G-buffer albedo", GPUMEM_PASS_GBUFFER, VK_FORMAT_R8G8B8A8_UNORM, aw, ah, use,
 			 &gb->albedo));
 	gpumem_why(m, gb->albedo, GB_WHY_ALBEDO);
-	TRY(gpumem_image(m, "G-buffer emission", GPUMEM_PASS_GBUFFER, VK_FORMAT_R16G16B16A16_SFLOAT, aw, ah, use,
+	TRY(gpumem_image(m, "G-buffer emission", GPUMEM_PASS_GBUFFER, VK_FORMAT_B10G11R11_UFLOAT_PACK32, aw, ah, use,
 			 &gb->emission));
 	gpumem_why(m, gb->emission, GB_WHY_EMISSION);
 	uint32_t n = enabled ? FRAME_LAG : 1, gw = enabled ? w : 1, gh = enabled ? h : 1;
@@ -91,7 +99,7 @@ render_pass_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m)
 	const VkFormat formats[GB_COLOR_COUNT] = {
 		[GB_ATT_DEPTH] = VK_FORMAT_R32_SFLOAT,           [GB_ATT_NORMAL] = VK_FORMAT_R16G16_SNORM,
 		[GB_ATT_ID] = gb->id_format,                     [GB_ATT_GM] = VK_FORMAT_R16G16B16A16_SFLOAT,
-		[GB_ATT_ALBEDO] = VK_FORMAT_R8G8B8A8_UNORM,      [GB_ATT_EMISSION] = VK_FORMAT_R16G16B16A16_SFLOAT,
+		[GB_ATT_ALBEDO] = VK_FORMAT_R8G8B8A8_UNORM,      [GB_ATT_EMISSION] = VK_FORMAT_B10G11R11_UFLOAT_PACK32,
 	};
 	VkAttachmentDescription ad[GB_COLOR_COUNT + 1];
 	VkAttachmentReference cref[GB_COLOR_COUNT];

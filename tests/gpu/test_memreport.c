@@ -324,7 +324,7 @@ TEST(gbuffer_formats)
 	} want[] = {
 		{"G-buffer depth [0]", VK_FORMAT_R32_SFLOAT},   {"G-buffer normal [1]", VK_FORMAT_R16G16_SNORM},
 		{"G-buffer id [0]", VK_FORMAT_R16_UINT},        {"G-buffer gradient/motion", VK_FORMAT_R16G16B16A16_SFLOAT},
-		{"G-buffer albedo", VK_FORMAT_R8G8B8A8_UNORM}, {"G-buffer emission", VK_FORMAT_R16G16B16A16_SFLOAT},
+		{"G-buffer albedo", VK_FORMAT_R8G8B8A8_UNORM}, {"G-buffer emission", VK_FORMAT_B10G11R11_UFLOAT_PACK32},
 		{"colour history", VK_FORMAT_R32G32B32A32_SFLOAT},
 	};
 	for (size_t i = 0; i < ARRAY_SIZE(want); i++) {
