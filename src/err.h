@@ -56,4 +56,11 @@ const char *err_exit_text(int code);
 
 #define ARRAY_SIZE(a) (sizeof(a) / sizeof((a)[0]))
 
+/* A name table from an X-macro list X(id, text) whose enum counts from 0 in
+ * the list's order, and the lookup every such table shares ("?" past the end):
+ *   static const char *const names[] = {GPUMEM_PASS_LIST(X_NAME)};
+ *   return NAME_AT(names, pass); */
+#define X_NAME(id, text) text,
+#define NAME_AT(names, i) ((size_t)(i) < ARRAY_SIZE(names) ? (names)[i] : "?")
+
 #endif

@@ -9,23 +9,15 @@
 const char *
 gpumem_pass_name(uint32_t pass)
 {
-	static const char *const names[] = {
-#define X(id, text) [GPUMEM_PASS_##id] = text,
-		GPUMEM_PASS_LIST(X)
-#undef X
-	};
-	return pass < ARRAY_SIZE(names) ? names[pass] : "?";
+	static const char *const names[] = {GPUMEM_PASS_LIST(X_NAME)};
+	return NAME_AT(names, pass);
 }
 
 const char *
 gpumem_step_name(uint32_t step)
 {
-	static const char *const names[] = {
-#define X(id, text) [GPUMEM_STEP_##id] = text,
-		GPUMEM_STEP_LIST(X)
-#undef X
-	};
-	return step < ARRAY_SIZE(names) ? names[step] : "?";
+	static const char *const names[] = {GPUMEM_STEP_LIST(X_NAME)};
+	return NAME_AT(names, step);
 }
 
 void

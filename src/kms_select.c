@@ -78,6 +78,25 @@ kms_parse_mode(const char *s, uint32_t *w, uint32_t *h, uint32_t *hz)
 	return 0;
 }
 
+void
+kms_list_add(char *buf, size_t cap, size_t *used, const char *item)
+{
+	if (*used >= cap)
+		return; /* cut already */
+	if (*used == 0)
+		buf[0] = '\0';
+	int n = snprintf(buf + *used, cap - *used, "%s%s", *used ? ", " : "", item);
+	if (n >= 0 && (size_t)n < cap - *used) {
+		*used += (size_t)n;
+		return;
+	}
+	buf[*used] = '\0';
+	const char *cut = *used ? ", ..." : "...";
+	if (cap - *used > strlen(cut))
+		snprintf(buf + *used, cap - *used, "%s", cut);
+	*used = cap;
+}
+
 static void
 list_modes(const struct kms_connector_info *c, char *buf, size_t cap)
 {
@@ -85,15 +104,10 @@ list_modes(const struct kms_connector_info *c, char *buf, size_t cap)
 	buf[0] = '\0';
 	for (uint32_t i = 0; i < c->mode_count; i++) {
 		const struct kms_mode_info *m = &c->modes[i];
-		int n = snprintf(buf + used, cap - used, "%s%ux%u@%u%s", i ? ", " : "", m->width,
-				 m->height, m->refresh, m->preferred ? " (preferred)" : "");
-		if (n < 0 || (size_t)n >= cap - used) {
-			/* cut at the last whole entry */
-			if (cap - used > 4 && used + 5 <= cap)
-				snprintf(buf + used, cap - used, ", ...");
-			return;
-		}
-		used += (size_t)n;
+		char text[48];
+		snprintf(text, sizeof(text), "%ux%u@%u%s", m->width, m->height, m->refresh,
+			 m->preferred ? " (preferred)" : "");
+		kms_list_add(buf, cap, &used, text);
 	}
 }
 
@@ -221,9 +235,7 @@ kms_select(const struct kms_tables *t, const char *card, const char *connector,
 			char n[48];
 			kms_connector_name(t->connectors[i].type, t->connectors[i].type_id, n,
 					   sizeof(n));
-			int k = snprintf(names + used, sizeof(names) - used, "%s%s", i ? ", " : "", n);
-			if (k > 0 && (size_t)k < sizeof(names) - used)
-				used += (size_t)k;
+			kms_list_add(names, sizeof(names), &used, n);
 		}
 		return err_fail(FAUST_EXIT_DISPLAY, "connector %s not found on %s (it has: %s)",
 				connector, card, t->connector_count ? names : "none");

@@ -105,6 +105,12 @@ uint32_t kms_find_connector(const struct kms_tables *t, const char *name);
  * vk-display reads --display-mode with it too. */
 int kms_parse_mode(const char *s, uint32_t *w, uint32_t *h, uint32_t *hz);
 
+/* Appends item to the list "a, b, c" in buf (used: its length, 0 for an
+ * empty buf). One that does not fit ends the list with ", ..." ("..."
+ * first) where that fits, and every later one is dropped: the list is cut at its last whole
+ * entry. The lists in kms_select's and vkd_select's messages. */
+void kms_list_add(char *buf, size_t cap, size_t *used, const char *item);
+
 /* Applies all the rules. card names the device in messages ("card0").
  * connector, mode: NULL or "auto"/"preferred" for the defaults. Returns 0, or
  * prints one line (err_fail) and returns FAUST_EXIT_DISPLAY (no connected

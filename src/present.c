@@ -15,7 +15,7 @@ present_backend_name(uint32_t backend)
 	static const char *const names[] = {
 		[PRESENT_AUTO] = "auto", [PRESENT_KMS] = "kms", [PRESENT_VK_DISPLAY] = "vk-display",
 		[PRESENT_HEADLESS] = "headless"};
-	return backend < ARRAY_SIZE(names) ? names[backend] : "?";
+	return NAME_AT(names, backend);
 }
 
 void

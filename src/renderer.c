@@ -18,12 +18,8 @@
 const char *
 renderer_timer_name(uint32_t i)
 {
-	static const char *const names[] = {
-#define X(id, name) [RENDER_TIMER_##id] = name,
-		RENDER_TIMER_LIST(X)
-#undef X
-	};
-	return i < ARRAY_SIZE(names) ? names[i] : "?";
+	static const char *const names[] = {RENDER_TIMER_LIST(X_NAME)};
+	return NAME_AT(names, i);
 }
 
 /* >>split lighting: only where there is a filter to split (raw ignores it) */

@@ -99,25 +99,13 @@ pick_mode(const struct vkd_display_info *d, uint32_t w, uint32_t h, uint32_t hz)
 	return best;
 }
 
-/* "a, b, c" into buf, cut at the last whole entry */
-static void
-append(char *buf, size_t cap, size_t *used, const char *item)
-{
-	int n = snprintf(buf + *used, cap - *used, "%s%s", *used ? ", " : "", item);
-	if (n < 0 || (size_t)n >= cap - *used) {
-		buf[*used] = '\0';
-		return;
-	}
-	*used += (size_t)n;
-}
-
 static void
 list_displays(const struct vkd_tables *t, char *buf, size_t cap)
 {
 	size_t used = 0;
 	buf[0] = '\0';
 	for (uint32_t i = 0; i < t->display_count; i++)
-		append(buf, cap, &used, t->displays[i].name ? t->displays[i].name : "(unnamed)");
+		kms_list_add(buf, cap, &used, t->displays[i].name ? t->displays[i].name : "(unnamed)");
 }
 
 static void
@@ -129,7 +117,7 @@ list_modes(const struct vkd_display_info *d, char *buf, size_t cap)
 		char m[48];
 		snprintf(m, sizeof(m), "%ux%u@%u.%03u", d->modes[i].width, d->modes[i].height,
 			 d->modes[i].refresh_mhz / 1000u, d->modes[i].refresh_mhz % 1000u);
-		append(buf, cap, &used, m);
+		kms_list_add(buf, cap, &used, m);
 	}
 }
 

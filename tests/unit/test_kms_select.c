@@ -179,6 +179,27 @@ TEST(errors)
 	      "no crtc: %d '%s'", st, msg);
 }
 
+/* the lists in the messages are cut at their last whole entry, then ", ..." */
+TEST(list_cut_at_whole_entry)
+{
+	char buf[24];
+	size_t used = 0;
+	buf[0] = '\0';
+	const char *items[] = {"VGA-1", "HDMI-A-1", "DisplayPort-1", "DP-1"};
+	for (size_t i = 0; i < ARRAY_SIZE(items); i++)
+		kms_list_add(buf, sizeof(buf), &used, items[i]);
+	CHECK(strcmp(buf, "VGA-1, HDMI-A-1, ...") == 0, "got '%s'", buf);
+	char small[8];
+	used = 0;
+	kms_list_add(small, sizeof(small), &used, "1920x1080@60");
+	CHECK(strcmp(small, "...") == 0, "first entry too long: '%s'", small);
+	char tight[18]; /* "VGA-1, HDMI-A-1" and no room left for ", ..." */
+	used = 0;
+	for (size_t i = 0; i < ARRAY_SIZE(items); i++)
+		kms_list_add(tight, sizeof(tight), &used, items[i]);
+	CHECK(strcmp(tight, "VGA-1, HDMI-A-1") == 0, "got '%s'", tight);
+}
+
 TEST(no_planes_is_legacy)
 {
 	struct kms_tables t = board();
@@ -200,6 +221,7 @@ main(void)
 	RUN(prefers_current_route);
 	RUN(modes);
 	RUN(errors);
+	RUN(list_cut_at_whole_entry);
 	RUN(no_planes_is_legacy);
 	return test_summary("test_kms_select");
 }
