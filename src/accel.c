@@ -2,6 +2,7 @@
 #include "accel.h"
 
 #include "err.h"
+#include "vkutil.h"
 
 #include <string.h>
 
@@ -176,17 +177,11 @@ scratch_address(struct accel *ac, struct gpu *g, struct gpumem *m)
 static void
 as_barrier(VkCommandBuffer cmd)
 {
-	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-	mb.srcAccessMask = VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR | VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR |
-			   VK_ACCESS_SHADER_READ_BIT;
-	mb.dstAccessMask = VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR |
-			   VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR | VK_ACCESS_SHADER_READ_BIT;
-	vkCmdPipelineBarrier(cmd,
-			     VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR |
-				     VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR,
-			     VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR |
-				     VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR,
-			     0, 1, &mb, 0, NULL, 0, NULL);
+	const VkPipelineStageFlags stages =
+		VK_PIPELINE_STAGE_ACCELERATION_STRUCTURE_BUILD_BIT_KHR | VK_PIPELINE_STAGE_RAY_TRACING_SHADER_BIT_KHR;
+	const VkAccessFlags access = VK_ACCESS_ACCELERATION_STRUCTURE_WRITE_BIT_KHR |
+				     VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR | VK_ACCESS_SHADER_READ_BIT;
+	vkutil_barrier(cmd, stages, access, stages, access);
 }
 
 void

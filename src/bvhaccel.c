@@ -87,11 +87,8 @@ bvhaccel_upload(struct bvhaccel *b, struct gpumem *m, VkCommandBuffer cmd)
 		c = (VkBufferCopy){nbytes, 0, tbytes};
 		vkCmdCopyBuffer(cmd, st->buffer, gpumem_get(m, b->tris)->buffer, 1, &c);
 	}
-	VkMemoryBarrier mb = {VK_STRUCTURE_TYPE_MEMORY_BARRIER};
-	mb.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-	mb.dstAccessMask = VK_ACCESS_SHADER_READ_BIT;
-	vkCmdPipelineBarrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &mb, 0,
-			     NULL, 0, NULL);
+	vkutil_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+		       VK_ACCESS_SHADER_READ_BIT);
 }
 
 uint32_t

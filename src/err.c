@@ -2,7 +2,7 @@
 #include "err.h"
 
 #include <stdio.h>
-
+#include <stdlib.h>
 #include <string.h>
 
 /* One line on stderr, control bytes (from input files) as \xNN. */
@@ -80,4 +80,14 @@ err_exit_text(int code)
 #undef X
 	default: return "unknown";
 	}
+}
+
+int
+err_init_step(const char *name, int code)
+{
+	static unsigned long steps; /* init steps made so far, this process */
+	const char *env = getenv("FAUST_TEST_FAIL_INIT");
+	if (!env || strtoul(env, NULL, 10) != ++steps)
+		return 0;
+	return err_fail(code, "init step %lu (%s) failed (FAUST_TEST_FAIL_INIT=%s)", steps, name, env);
 }

@@ -45,6 +45,14 @@ int err_input(const char *file, int line, const char *fmt, ...)
 int err_text_nul(const char *name, const uint8_t *data, size_t size);
 /* The table's text for an exit code, for --help. */
 const char *err_exit_text(int code);
+/* Test hook, called by every init step once it has made its objects, with
+ * its name and the code a failure there exits with. With the environment
+ * variable FAUST_TEST_FAIL_INIT=N the Nth call of the process (1-based, in
+ * init order: gpu_create's steps, presentation's open, the renderer's
+ * init_steps[], presentation's create) says "init step N (name) failed"
+ * and returns code, as if the step's last call had failed; every other
+ * call returns 0. tests/cli/teardown.sh runs every N under --validate. */
+int err_init_step(const char *name, int code);
 
 /* Propagate a non-zero status. */
 #define TRY(expr)                                                            \

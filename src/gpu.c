@@ -533,14 +533,23 @@ gpu_list_devices(FILE *out, heap *driver_heap)
 }
 
 /* >>device */
-int
-gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
+static int
+instance_step(struct gpu *g, const struct gpu_options *o)
 {
-	memset(g, 0, sizeof(*g));
-	setup_callbacks(g, driver_heap);
-	TRY(create_instance(g, o->validate, o->display));
-	TRY(select_device(g, o->device, o->tracer));
+	return create_instance(g, o->validate, o->display);
+}
 
+static int
+select_step(struct gpu *g, const struct gpu_options *o)
+{
+	return select_device(g, o->device, o->tracer);
+}
+
+/* The logical device, its queue and the functions the loader does not export. */
+static int
+device_step(struct gpu *g, const struct gpu_options *o)
+{
+	(void)o;
 	VkPhysicalDeviceProperties2 p2 = {VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
 	if (g->has_rt) {
 		g->rt_props.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_RAY_TRACING_PIPELINE_PROPERTIES_KHR;
@@ -610,6 +619,31 @@ gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
 		g->vkGetMemoryFdPropertiesKHR =
 			(PFN_vkGetMemoryFdPropertiesKHR)vkGetDeviceProcAddr(g->device, "vkGetMemoryFdPropertiesKHR");
 	g->has_dmabuf_import = g->vkGetMemoryFdPropertiesKHR != NULL;
+	return 0;
+}
+
+/* gpu_create walks this forwards; gpu_destroy is its mirror (device, then
+ * messenger and instance), and takes a partly made gpu, so the caller
+ * destroys after a failure too. fail_code: for the test hook (err.h). */
+static const struct gpu_step {
+	const char *name;
+	int (*create)(struct gpu *g, const struct gpu_options *o);
+	int fail_code;
+} gpu_steps[] = {
+	{"instance", instance_step, FAUST_EXIT_VULKAN},
+	{"device selection", select_step, FAUST_EXIT_NO_DEVICE},
+	{"device", device_step, FAUST_EXIT_VULKAN},
+};
+
+int
+gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o)
+{
+	memset(g, 0, sizeof(*g));
+	setup_callbacks(g, driver_heap);
+	for (uint32_t i = 0; i < ARRAY_SIZE(gpu_steps); i++) {
+		TRY(gpu_steps[i].create(g, o));
+		TRY(err_init_step(gpu_steps[i].name, gpu_steps[i].fail_code));
+	}
 	return 0;
 }
 

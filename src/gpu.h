@@ -97,10 +97,13 @@ const char *gpu_result_name(VkResult r);
 			return gpu_fail(vk_check_r_, #call, __FILE__, __LINE__); \
 	} while (0)
 
-/* driver_heap: the TLSF heap for the driver's host allocations. */
+/* Instance (and messenger), device selection, device: three init steps
+ * (err_init_step). driver_heap: the TLSF heap for the driver's host
+ * allocations. On a failure, call gpu_destroy all the same. */
 int gpu_create(struct gpu *g, heap *driver_heap, const struct gpu_options *o);
-/* Waits for the device to go idle, destroys it. Returns 0, or
- * FAUST_EXIT_VALIDATION when the validation layer reported errors. */
+/* Waits for the device to go idle, destroys it, then the messenger and the
+ * instance; takes a partly made gpu. Returns 0, or FAUST_EXIT_VALIDATION
+ * when the validation layer reported errors. */
 int gpu_destroy(struct gpu *g);
 /* --tracer auto: compute on CPU devices (lavapipe: faster there, measured in
  * the README) and where there are no ray tracing pipelines, else pipeline. */

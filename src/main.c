@@ -312,6 +312,8 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 	struct present_options po = {.backend = c->present, .card = c->card, .connector = c->connector,
 				     .mode = c->display_mode, .route = c->present_route};
 	int ds = open_display(&p, m, g, &po, c->wait_display);
+	if (ds != 0)
+		present_close(&p); /* a failed open may have made part of it */
 	if (ds == FAUST_EXIT_STOPPED)
 		return 0; /* stopped while waiting: a kiosk's clean stop */
 	if (ds != 0)

@@ -18,8 +18,10 @@
  * the arrays down over it. Pointers into the arena taken during a call are
  * therefore stale afterwards. Does not: reorder triangles (mesh_order.h),
  * subdivide (subdivide.h).
-
- * The text formats read through text.h, the tokenizer the scene parser uses too.
+ *
+ * Where each function is: mesh_parse_off, mesh_parse_obj and mesh_parse_ply
+ * in mesh_off.c, mesh_obj.c and mesh_ply.c, the rest in mesh_load.c. The
+ * text formats read through text.h, the tokenizer the scene parser uses too.
  */
 #ifndef FAUST_MESH_LOAD_H
 #define FAUST_MESH_LOAD_H

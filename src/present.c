@@ -33,8 +33,8 @@ present_fit(uint32_t src_w, uint32_t src_h, uint32_t dst_w, uint32_t dst_h, uint
 	rect[3] = (uint32_t)h;
 }
 
-int
-present_open(struct present *p, arena *a, struct gpu *g, const struct present_options *o)
+static int
+open_backend(struct present *p, arena *a, struct gpu *g, const struct present_options *o)
 {
 	memset(p, 0, sizeof(*p));
 	p->g = g;
@@ -70,6 +70,13 @@ present_open(struct present *p, arena *a, struct gpu *g, const struct present_op
 				!prime ? "the display driver cannot export its buffers (no PRIME)"
 				       : "the Vulkan driver cannot import dma-bufs");
 	return 0;
+}
+
+int
+present_open(struct present *p, arena *a, struct gpu *g, const struct present_options *o)
+{
+	TRY(open_backend(p, a, g, o));
+	return err_init_step("display", FAUST_EXIT_DISPLAY);
 }
 
 /* Binds a scanout buffer's dma-buf as a Vulkan storage buffer. The memory is
@@ -116,8 +123,8 @@ import_buffer(struct present *p, uint32_t i)
 /* present.comp's set: the rendered image, the words it writes */
 static const VkDescriptorType binding_types[] = {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER};
 
-int
-present_create(struct present *p, struct renderer *r)
+static int
+create_backend(struct present *p, struct renderer *r)
 {
 	struct gpu *g = p->g;
 	if (p->backend != PRESENT_KMS && p->backend != PRESENT_VK_DISPLAY)
@@ -153,6 +160,13 @@ present_create(struct present *p, struct renderer *r)
 	VkFenceCreateInfo fci = {VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
 	VK_CHECK(vkCreateFence(g->device, &fci, &g->alloc, &p->fence));
 	return 0;
+}
+
+int
+present_create(struct present *p, struct renderer *r)
+{
+	TRY(create_backend(p, r));
+	return err_init_step("presentation", FAUST_EXIT_VULKAN);
 }
 
 /* Begins p->cmd with the scale shader writing set i's buffer. */
@@ -302,6 +316,7 @@ present_destroy(struct present *p)
 	if (!g || !g->device)
 		return;
 	vkDeviceWaitIdle(g->device);
+	vkd_destroy(p->vkd); /* what vkd_create made, before the renderer goes */
 	if (p->fence)
 		vkDestroyFence(g->device, p->fence, &g->alloc);
 	vkutil_pipeline_destroy(g, &p->pipeline);

@@ -13,8 +13,12 @@
  * The rendered image is scaled to the display with its aspect kept, on the
  * GPU (shaders/present.comp). Everything is set up before the first frame:
  * the copy buffer is part of the memory plan, imports happen at create.
- * Lifetime: present_open (before the renderer: the plan needs the display
- * size), present_create (after it), present_frame per frame, present_close.
+ * Lifetime, in mirror order around the renderer: present_open (before it:
+ * the plan needs the display size), present_create (after it),
+ * present_frame per frame, present_destroy (before renderer_destroy: what
+ * create made, which uses the renderer's buffers and command pool),
+ * present_close (after it: what open made). Open and create are init steps
+ * ("display", "presentation") for the test hook err_init_step.
  */
 #ifndef FAUST_PRESENT_H
 #define FAUST_PRESENT_H
@@ -83,8 +87,9 @@ int present_frame(struct present *p, struct renderer *r);
 /* "kms card0 Virtual-1 1280x800@75 gbm x2 prime atomic, import route" */
 void present_describe(const struct present *p, char *buf, size_t cap);
 /* Undoes present_create (its pipeline, descriptors, fence, imported
- * buffers); the swapchain stays with the display until present_close.
- * Safe on a partly made or already destroyed p. */
+ * buffers, vkd_destroy); the swapchain was made with the display, before
+ * the renderer, and stays with it until present_close. Safe on a partly
+ * made or already destroyed p. */
 void present_destroy(struct present *p);
 /* present_destroy, then the display: swapchain, surface, KMS (the CRTC
  * found at start is restored). */

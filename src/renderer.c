@@ -394,7 +394,7 @@ svgf_step_destroy(struct renderer *r)
  * above it: accel objects need memory, descriptors need the TLAS handles.
  * A destroy takes a partly made step (it skips null handles), so a step
  * that fails is undone like the ones before it. fail_code: what a failure
- * there exits with, for the test hook (renderer.h). */
+ * there exits with, for the test hook (err_init_step). */
 static const struct init_step {
 	const char *name;
 	int (*create)(struct renderer *r);
@@ -410,18 +410,6 @@ static const struct init_step {
 	{"pipelines", pipelines_create, pipelines_destroy, FAUST_EXIT_VULKAN},
 	{"svgf", svgf_step_create, svgf_step_destroy, FAUST_EXIT_VULKAN},
 };
-
-/* FAUST_TEST_FAIL_INIT=N: init step N (1-based) fails once it has made its
- * objects, as if its last call had failed */
-static int
-test_fail_init(uint32_t i)
-{
-	const char *env = getenv("FAUST_TEST_FAIL_INIT");
-	if (!env || strtoul(env, NULL, 10) != i + 1)
-		return 0;
-	return err_fail(init_steps[i].fail_code, "init step %u (%s) failed (FAUST_TEST_FAIL_INIT=%s)", i + 1,
-			init_steps[i].name, env);
-}
 
 /* What renderer_create and renderer_plan_only start from. */
 static void
@@ -447,7 +435,7 @@ renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct
 	for (uint32_t i = 0; i < ARRAY_SIZE(init_steps); i++) {
 		int st = init_steps[i].create(r);
 		if (st == 0)
-			st = test_fail_init(i);
+			st = err_init_step(init_steps[i].name, init_steps[i].fail_code);
 		r->init_done = i + 1; /* a failed step is undone too */
 		if (st != 0) {
 			renderer_destroy(r);

@@ -121,9 +121,8 @@ struct renderer {
 };
 
 /* Walks init_steps[]; on a failure undoes every step made so far, the
- * failed one included, and returns its code. Test hook: the environment
- * variable FAUST_TEST_FAIL_INIT=N makes step N (1-based) fail after it made
- * its objects (tests/cli/teardown.sh runs every N under --validate). */
+ * failed one included, and returns its code. Each step passes the test
+ * hook err_init_step (FAUST_TEST_FAIL_INIT) once it has made its objects. */
 int renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
 		    const struct render_options *o);
 /* Records and submits frame r->frame at time t; waits for the slot first.

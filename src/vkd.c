@@ -753,7 +753,7 @@ vkd_describe(const struct vkd *v, char *buf, size_t cap)
 }
 
 void
-vkd_close(struct vkd *v)
+vkd_destroy(struct vkd *v)
 {
 	if (v == NULL)
 		return;
@@ -763,9 +763,18 @@ vkd_close(struct vkd *v)
 	if (v->acquired_sem)
 		vkDestroySemaphore(g->device, v->acquired_sem, &g->alloc);
 	v->acquired_sem = VK_NULL_HANDLE;
+	v->words = VK_NULL_HANDLE; /* the renderer's, and it goes next */
+}
+
+void
+vkd_close(struct vkd *v)
+{
+	if (v == NULL)
+		return;
+	vkd_destroy(v); /* a close without a destroy (a failed open or create) */
 	surface_destroy(v);
 	if (v->acquired && v->release_display) {
-		VkResult r = v->release_display(g->phys, v->display);
+		VkResult r = v->release_display(v->g->phys, v->display);
 		if (r != VK_SUCCESS)
 			gpu_fail(r, "vkReleaseDisplayEXT", __FILE__, __LINE__);
 	}

@@ -16,8 +16,12 @@
  *                 TRANSFER_DST usage; creates the semaphores
  *   vkd_acquire, vkd_record_copy, vkd_submit_present: one frame, waited
  *                 for with the caller's fence
- *   vkd_close     destroys the swapchain and surface, releases an acquired
- *                 display, closes the fd
+ *   vkd_destroy   the mirror of vkd_create, before the renderer goes: the
+ *                 semaphore, and forgets the renderer's buffer
+ *   vkd_close     the mirror of vkd_open, after the renderer: destroys the
+ *                 swapchain (recreated in place while running, never
+ *                 resized) and surface, releases an acquired display,
+ *                 closes the fd
  * Out of date or suboptimal: the swapchain is recreated (vkDeviceWaitIdle,
  * oldSwapchain) at the same size, into the same plan: nothing faust owns is
  * allocated; the driver's host allocations go to the arena's heap. A lost
@@ -57,6 +61,8 @@ void vkd_word_format(const struct vkd *v, uint32_t *swap_rb, uint32_t *or_mask);
 /* words: the buffer present.comp writes (display width x height words,
  * TRANSFER_SRC), from the renderer's plan. */
 int vkd_create(struct vkd *v, VkBuffer words);
+/* Undoes vkd_create (waits for the device first); NULL or not created: nothing. */
+void vkd_destroy(struct vkd *v);
 /* Next swapchain image into *image. 0, VKD_DISPLAY_LOST or a failure. */
 int vkd_acquire(struct vkd *v, uint32_t *image);
 /* After the scale dispatch in cmd: buffer -> image, layout for present. */
