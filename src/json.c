@@ -542,32 +542,37 @@ json_get(const struct json_value *o, const char *key)
 	return NULL;
 }
 
+/* o's member key if it is of type t, else NULL: what the typed getters share */
+static const struct json_value *
+get_typed(const struct json_value *o, const char *key, enum json_type t)
+{
+	const struct json_value *v = json_get(o, key);
+	return v && v->type == t ? v : NULL;
+}
+
 bool
 json_get_string(const struct json_value *o, const char *key, const char **s)
 {
-	const struct json_value *v = json_get(o, key);
-	if (!v || v->type != JSON_STRING)
-		return false;
-	*s = v->str;
-	return true;
+	const struct json_value *v = get_typed(o, key, JSON_STRING);
+	if (v)
+		*s = v->str;
+	return v != NULL;
 }
 
 bool
-json_get_number(const struct json_value *o, const char *key, double *v)
+json_get_number(const struct json_value *o, const char *key, double *n)
 {
-	const struct json_value *e = json_get(o, key);
-	if (!e || e->type != JSON_NUMBER)
-		return false;
-	*v = e->num;
-	return true;
+	const struct json_value *v = get_typed(o, key, JSON_NUMBER);
+	if (v)
+		*n = v->num;
+	return v != NULL;
 }
 
 bool
-json_get_bool(const struct json_value *o, const char *key, bool *v)
+json_get_bool(const struct json_value *o, const char *key, bool *b)
 {
-	const struct json_value *e = json_get(o, key);
-	if (!e || e->type != JSON_BOOL)
-		return false;
-	*v = e->b;
-	return true;
+	const struct json_value *v = get_typed(o, key, JSON_BOOL);
+	if (v)
+		*b = v->b;
+	return v != NULL;
 }
