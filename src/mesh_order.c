@@ -65,12 +65,25 @@ scratch_push(arena *a, const struct scene_mesh *m, struct order_scratch *s)
 	return s->idx && s->remap && s->attr;
 }
 
+/* What both orders share: apply_order's scratch and the method's own in one
+ * temp scope, the triangle order from order() (NULL: its scratch does not
+ * fit), then the mesh rewritten in that order. */
 static int
-no_room(arena_temp tmp, const struct scene_mesh *m)
+reorder(arena *a, struct scene_mesh *m, const uint32_t *(*order)(arena *a, const struct scene_mesh *m))
 {
+	if (m->triangle_count == 0)
+		return 0;
+	arena_temp tmp = arena_temp_begin(a);
+	struct order_scratch sc;
+	const uint32_t *ord = scratch_push(a, m, &sc) ? order(a, m) : NULL;
+	if (!ord) {
+		arena_temp_end(tmp);
+		return err_fail(FAUST_EXIT_MEMORY, "mesh '%s': no arena room to reorder %u triangles; raise --arena-mib",
+				m->name, m->triangle_count);
+	}
+	apply_order(m, ord, sc.idx, sc.remap, sc.attr);
 	arena_temp_end(tmp);
-	return err_fail(FAUST_EXIT_MEMORY, "mesh '%s': no arena room to reorder %u triangles; raise --arena-mib",
-			m->name, m->triangle_count);
+	return 0;
 }
 
 /* Axis k of triangle t's centroid. */
@@ -113,20 +126,17 @@ radix_sort(uint32_t nt, uint32_t *key, uint32_t *key2, uint32_t *ord, uint32_t *
 	return ord;
 }
 
-int
-mesh_order_morton(arena *a, struct scene_mesh *m)
+/* Triangles by the Morton code of their centroid. */
+static const uint32_t *
+morton_order(arena *a, const struct scene_mesh *m)
 {
 	uint32_t nt = m->triangle_count;
-	if (nt == 0)
-		return 0;
-	arena_temp tmp = arena_temp_begin(a);
 	uint32_t *key = arena_try_push(a, sizeof(uint32_t), nt, 16);
 	uint32_t *key2 = arena_try_push(a, sizeof(uint32_t), nt, 16);
 	uint32_t *ord = arena_try_push(a, sizeof(uint32_t), nt, 16);
 	uint32_t *ord2 = arena_try_push(a, sizeof(uint32_t), nt, 16);
-	struct order_scratch sc;
-	if (!key || !key2 || !ord || !ord2 || !scratch_push(a, m, &sc))
-		return no_room(tmp, m);
+	if (!key || !key2 || !ord || !ord2)
+		return NULL;
 	/* centroid bounds, so the 1024 cells per axis span the mesh */
 	float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
 	for (uint32_t t = 0; t < nt; t++)
@@ -148,9 +158,13 @@ mesh_order_morton(arena *a, struct scene_mesh *m)
 		key[t] = code;
 		ord[t] = t;
 	}
-	apply_order(m, radix_sort(nt, key, key2, ord, ord2), sc.idx, sc.remap, sc.attr);
-	arena_temp_end(tmp);
-	return 0;
+	return radix_sort(nt, key, key2, ord, ord2);
+}
+
+int
+mesh_order_morton(arena *a, struct scene_mesh *m)
+{
+	return reorder(a, m, morton_order);
 }
 
 /* ---- leaf order of a binned SAH BVH ---- */
@@ -262,20 +276,17 @@ split_range(const struct sah *s, struct range r)
 	return i == r.begin || i == r.end ? r.begin + n / 2 : i;
 }
 
-int
-mesh_order_sah(arena *a, struct scene_mesh *m)
+/* Triangles in the leaf order of a binned SAH tree. */
+static const uint32_t *
+sah_order(arena *a, const struct scene_mesh *m)
 {
 	uint32_t nt = m->triangle_count;
-	if (nt == 0)
-		return 0;
-	arena_temp tmp = arena_temp_begin(a);
 	struct bvh_box *box = arena_try_push(a, sizeof(struct bvh_box), nt, 16);
 	float *cen = arena_try_push(a, sizeof(float), 3u * (size_t)nt, 16);
 	uint32_t *ord = arena_try_push(a, sizeof(uint32_t), nt, 16);
 	struct range *stack = arena_try_push(a, sizeof(struct range), nt, 16);
-	struct order_scratch sc;
-	if (!box || !cen || !ord || !stack || !scratch_push(a, m, &sc))
-		return no_room(tmp, m);
+	if (!box || !cen || !ord || !stack)
+		return NULL;
 	for (uint32_t t = 0; t < nt; t++) {
 		bvh_box_empty(&box[t]);
 		for (uint32_t j = 0; j < 3; j++) {
@@ -299,7 +310,11 @@ mesh_order_sah(arena *a, struct scene_mesh *m)
 		stack[sp++] = (struct range){mid, r.end};
 		stack[sp++] = (struct range){r.begin, mid};
 	}
-	apply_order(m, ord, sc.idx, sc.remap, sc.attr);
-	arena_temp_end(tmp);
-	return 0;
+	return ord;
+}
+
+int
+mesh_order_sah(arena *a, struct scene_mesh *m)
+{
+	return reorder(a, m, sah_order);
 }
