@@ -94,7 +94,7 @@
 #define B_RESOLVED 11   /* rgba32f: linear result (accumulated mean or this frame) */
 #define B_STATS 12      /* uint[4]: x rays traced this frame (with SC_COUNT_RAYS) */
 #define B_GB_ALBEDO 13  /* rgba8: G-buffer albedo of the visible surface (demodulation) */
-#define B_GB_EMISSION 14 /* rgba16f: G-buffer emission of the visible surface */
+#define B_GB_EMISSION 14 /* b10g11r11 ufloat: G-buffer emission of the visible surface */
 #define B_LIGHTS 15     /* >>NEE: LightHeader then LightTri[] (a one-entry placeholder without --nee) */
 #define B_RADIANCE_IND 16 /* rgba32f: --split-lighting's indirect channel (unsplit: B_RADIANCE's image again, unwritten) */
 #define B_GB_DEPTH 17   /* r32f: with SC_GBUFFER, raygen writes the G-buffer's linear depth (SV_B_GB_DEPTH) */
@@ -176,6 +176,7 @@ F_STRUCT(BvhTri) {
 #define GB_B_INDICES 5
 #define GB_B_COUNT 6
 #define GB_ALBEDO_MIN 0.001   /* demodulation divides by max(albedo, this) */
+#define GB_EMISSION_MAX 64512.0 /* the G-buffer's emission is clamped here: the largest finite value of B10G11R11's 10-bit blue */
 
 #define SV_B_FRAME 0        /* FrameUniforms */
 #define SV_B_RADIANCE 1     /* rgba32f: this frame's (demodulated) radiance, the temporal pass's input */
@@ -185,17 +186,19 @@ F_STRUCT(BvhTri) {
 #define SV_B_GB_NORMAL_PREV 5
 #define SV_B_HIST_PREV 6    /* rgba32f colour history: the temporal pass reads the previous frame's */
 #define SV_B_HIST_CUR 7     /* the same image: the a-trous iteration history_tap writes this frame's */
-#define SV_B_MOM_PREV 8     /* rgba32f moments: x mean luminance, y EMA variance, z history length */
+#define SV_B_MOM_PREV 8     /* rg32f moments: x mean luminance, y EMA variance (the temporal pass reads the previous frame's) */
 #define SV_B_MOM_CUR 9
 #define SV_B_IN 10          /* rgba32f rgb colour, a variance: the pass's input */
 #define SV_B_OUT 11         /* rgba32f: the pass's output */
 #define SV_B_ALBEDO 12      /* rgba8 G-buffer albedo */
-#define SV_B_EMISSION 13    /* rgba16f G-buffer emission */
+#define SV_B_EMISSION 13    /* b10g11r11 ufloat G-buffer emission */
 #define SV_B_IN2 15         /* rgba32f: remodulate with SV_FLAG_SPLIT: the indirect channel's filtered result */
 #define SV_B_GB_ID 16       /* r16ui/r32ui G-buffer, this frame: instance + 1 (0 = sky) */
 #define SV_B_GB_ID_PREV 17  /* the same, previous frame */
 #define SV_B_GB_GM 14       /* rgba16f G-buffer, this frame only: x fwidth(depth), yz motion (px) */
-#define SV_B_COUNT 18
+#define SV_B_LEN_PREV 18    /* r32f history length (frames, fractional: bilinear taps), previous frame */
+#define SV_B_LEN_CUR 19
+#define SV_B_COUNT 20
 #define SV_MAX_HISTORY 32.0   /* history length cap: alpha never falls below 1/32 */
 #define SV_SPATIAL_HISTORY 4.0 /* below this many frames, variance is estimated spatially (7x7) */
 #define SV_SIGMA_N 128.0      /* normal edge-stopping exponent (Schied et al. 2017); normal_weight() squares 7 times */
