@@ -293,6 +293,20 @@ TEST(per_run_resources)
 			CHECK(z && z->format == VK_FORMAT_D32_SFLOAT, "the raster G-buffer's depth");
 		}
 		CHECK(!find_res(&r.gm, "radiance indirect"), "unsplit plans the indirect radiance");
+		/* the upload's staging buffers (both tracers') live in the upload only */
+		for (uint32_t t = GPU_TRACER_PIPELINE; kiosk && t <= GPU_TRACER_COMPUTE; t++) {
+			struct render_options ot = o;
+			ot.tracer = t;
+			struct renderer rt;
+			CHECK(renderer_plan_only(&rt, &g, &m, &cornell, &ot) == 0, "plan tracer %u", t);
+			const char *names[2] = {"geometry staging", t == GPU_TRACER_COMPUTE ? "BVH staging" : "AS build scratch"};
+			for (int k = 0; k < 2; k++) {
+				const struct gpumem_res *x = find_res(&rt.gm, names[k]);
+				CHECK(x && !x->frames && x->first == GPUMEM_STEP_UPLOAD && x->last <= GPUMEM_STEP_TLAS,
+				      "tracer %u: '%s' lives beyond the upload", t, names[k]);
+			}
+			renderer_destroy(&rt);
+		}
 		struct render_options os = o;
 		os.split_lighting = true;
 		renderer_destroy(&r);
@@ -326,6 +340,8 @@ TEST(gbuffer_formats)
 		{"G-buffer id [0]", VK_FORMAT_R16_UINT},        {"G-buffer gradient/motion", VK_FORMAT_R16G16B16A16_SFLOAT},
 		{"G-buffer albedo", VK_FORMAT_R8G8B8A8_UNORM}, {"G-buffer emission", VK_FORMAT_B10G11R11_UFLOAT_PACK32},
 		{"colour history", VK_FORMAT_R32G32B32A32_SFLOAT},
+		{"moments history [1]", VK_FORMAT_R32G32_SFLOAT},        {"history length [0]", VK_FORMAT_R32_SFLOAT},
+		{"SVGF ping", VK_FORMAT_R32G32B32A32_SFLOAT},
 	};
 	for (size_t i = 0; i < ARRAY_SIZE(want); i++) {
 		const struct gpumem_res *x = find_res(&r.gm, want[i].name);
@@ -333,6 +349,14 @@ TEST(gbuffer_formats)
 		      want[i].name, x ? (int)x->format : -1, x && x->why ? x->why : "none");
 	}
 	CHECK(find_res(&r.gm, "colour history [1]") == NULL, "two colour histories");
+	/* the filter reads the G-buffer itself, not a decoded copy */
+	CHECK(find_res(&r.gm, "SVGF geometry") == NULL, "a decoded geometry image");
+	renderer_destroy(&r);
+	o.taa = TAA_ON;
+	CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan with TAA");
+	const struct gpumem_res *th = find_res(&r.gm, "TAA history"), *tn = find_res(&r.gm, "TAA history (this frame)");
+	CHECK(th && th->frames && tn && !tn->frames && tn->first == GPUMEM_STEP_TAA && tn->last == GPUMEM_STEP_TAA,
+	      "one TAA history across frames, this frame's for the TAA step only");
 	renderer_destroy(&r);
 	CHECK(gbuffer_id_format(65534) == VK_FORMAT_R16_UINT && gbuffer_id_format(65535) == VK_FORMAT_R32_UINT,
 	      "id format at 65534/65535 instances");
