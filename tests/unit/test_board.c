@@ -82,11 +82,14 @@ TEST(parses_every_key)
 		       "sigma_z = 2\n"
 		       "sigma_n = 64\n"
 		       "sigma_l = 8\n"
+		       "sigma_l_variance = centre\n"
+		       "firefly_clamp = 16\n"
 		       "iterations = 4\n"
 		       "history_tap = 3\n"
 		       "split_lighting = yes\n"
 		       "pixel_filter = gaussian\n"
 		       "taa = off\n"
+		       "taa_gamma = 1.5\n"
 		       "scene = scenes/a#b.scene\n"
 		       "arena_mib = 16\n"
 		       "device_budget_mib = 256\n"
@@ -111,6 +114,9 @@ TEST(parses_every_key)
 	CHECK(c.render.color_alpha == 0.25f && c.render.moments_alpha == 1.0f, "alphas %g %g",
 	      (double)c.render.color_alpha, (double)c.render.moments_alpha);
 	CHECK(c.render.sigma_z == 2.0f && c.render.sigma_n == 64.0f && c.render.sigma_l == 8.0f, "sigmas");
+	CHECK(c.render.sigma_l_variance == SIGMA_L_CENTRE && c.render.firefly_k == 16.0f && c.render.taa_gamma == 1.5f,
+	      "sigma_l_variance %u firefly %g taa_gamma %g", c.render.sigma_l_variance, (double)c.render.firefly_k,
+	      (double)c.render.taa_gamma);
 	CHECK(c.render.iterations == 4 && c.render.history_tap == 3, "iterations %u tap %u", c.render.iterations,
 	      c.render.history_tap);
 	CHECK(c.render.split_lighting, "split_lighting = yes not taken");
@@ -331,8 +337,9 @@ TEST(lookup)
 		CHECK(board_load(A, "board/pc-lavapipe/board.conf", &c) == 0 && settings_check(&c) == 0 &&
 			      c.render.width == 320 && c.present == 0,
 		      "pc-lavapipe profile");
-		/* both follow the paper: SVGF, history from the first iteration; NEE on the box's light */
-		CHECK(c.render.mode == 2 && c.render.history_tap == 1 && c.render.nee, "pc-lavapipe: mode %u tap %u nee %d",
+		/* chosen from the sweep's front (docs/accuracy.md, Defaults): temporal with NEE; the
+		 * default history tap, 0, for whoever sets mode = svgf */
+		CHECK(c.render.mode == 1 && c.render.history_tap == 0 && c.render.nee, "pc-lavapipe: mode %u tap %u nee %d",
 		      c.render.mode, c.render.history_tap, c.render.nee);
 	}
 	unlink(path);
