@@ -73,7 +73,7 @@ for r in rows:
     assert r['label'].endswith(' none') == (r['pixel_filter'] == 'none') or 'noTAA' in r['label'], r['label']
     assert ('noTAA' in r['label']) == (r['mode'] == 'svgf' and r['taa'] == 'off'), r['label']
 md = open(sys.argv[2]).read()
-assert '| configuration | pixel filter | TAA |' in md and '| svgf 1spp b2 nee i5 t1 a0.2 none noTAA | none | off |' in md, md
+assert '| configuration | pixel filter | TAA |' in md and '| svgf 1spp b2 nee i5 t0 a0.2 none noTAA | none | off |' in md, md
 PY
 then ok aa-dimensions; else bad_log aa-dimensions "$T/err"; fi
 expect frames-warning 0 'no timed frame after the 3 warm-up' -- \

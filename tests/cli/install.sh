@@ -21,7 +21,7 @@ grep -q '^ExecStart=/usr/bin/faust run --board ${FAUST_BOARD} --wait-display$' "
 
 # the installed binary, run from elsewhere (no ./board), no FAUST_BOARD_DIR
 (cd "$T" && env -u FAUST_BOARD_DIR "$D/usr/bin/faust" settings --board pc-lavapipe) >"$T/settings" 2>&1
-if grep -q "^mode = svgf .*# $D/usr/share/faust/board/pc-lavapipe/board.conf:" "$T/settings"; then
+if grep -q "^mode = temporal .*# $D/usr/share/faust/board/pc-lavapipe/board.conf:" "$T/settings"; then
 	ok "installed faust finds --board pc-lavapipe beside itself"
 else
 	bad "--board pc-lavapipe after install"; head -5 "$T/settings" | sed 's/^/    /'

@@ -25,7 +25,7 @@ if [ "$n" -ge 25 ] && [ "$others" = 0 ]; then ok "$n keys, all from the defaults
 
 # every value a profile gives is marked with its line; the output reads back as a profile
 "$F" settings --board pc-lavapipe >"$T/pc.conf"
-if grep -q '^mode = svgf .*# .*pc-lavapipe/board.conf:[0-9]' "$T/pc.conf" && grep -q '^history_tap = 1 .*# default' "$T/pc.conf"; then
+if grep -q '^mode = temporal .*# .*pc-lavapipe/board.conf:[0-9]' "$T/pc.conf" && grep -q '^history_tap = 0 .*# default' "$T/pc.conf"; then
 	ok "settings names where each value came from"
 else
 	bad "settings origins"; head -20 "$T/pc.conf" | sed 's/^/    /'

@@ -6,9 +6,10 @@
  * Bias): SEEDS runs from a camera cut each; the mean luminance of frames
  * 16 to 23 of every run, over that of a raw accumulation with NEE at the
  * same bounces (unbiased, 256 spp: its own noise is 0.3%), must be within
- * 3%. The same runs with the filter as it was (the luminance scale from the
- * centre's variance alone, TAA's clip at 1 sigma) must come out below 0.93:
- * the check tells the two apart.
+ * 3% with the defaults. The same runs with the filter as it was (the
+ * luminance scale from the centre's variance alone, TAA's clip at 1 sigma,
+ * the colour history from iteration 1) must come out below 0.93: the check
+ * tells the two apart.
  */
 #include "support.h"
 
@@ -71,7 +72,9 @@ TEST(svgf_brightness_without_nee)
 	CHECK(scene_open(&M.permanent, NULL, &s) == 0, "the built-in box");
 	struct render_options v = {.width = W, .height = H, .spp = 1, .bounces = 4, .seed = 7};
 	test_svgf_set(&v, SVGF_MODE_SVGF, 0.2f, 5);
+	v.history_tap = 0; /* the default */
 	double now = svgf_mean(&s, &v) / want;
+	v.history_tap = 1;
 	v.sigma_l_variance = SIGMA_L_CENTRE;
 	v.taa_gamma = 1.0f;
 	double before = svgf_mean(&s, &v) / want;
