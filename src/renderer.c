@@ -18,12 +18,8 @@
 const char *
 renderer_timer_name(uint32_t i)
 {
-	static const char *const names[] = {
-#define X(id, name) [RENDER_TIMER_##id] = name,
-		RENDER_TIMER_LIST(X)
-#undef X
-	};
-	return i < ARRAY_SIZE(names) ? names[i] : "?";
+	static const char *const names[] = {RENDER_TIMER_LIST(X_NAME)};
+	return NAME_AT(names, i);
 }
 
 /* >>split lighting: only where there is a filter to split (raw ignores it) */
@@ -88,7 +84,7 @@ plan_create(struct renderer *r)
 				  r->o.color_alpha,   r->o.moments_alpha,    r->o.sigma_z,
 				  r->o.sigma_n,       r->o.sigma_l,          r->o.svgf_test_input,
 				  r->o.svgf_readback, r->o.svgf_snap_iteration, split_lighting(r),
-				  taa_enabled(r)};
+				  taa_enabled(r),     r->o.firefly_k,        r->o.sigma_l_variance == SIGMA_L_CENTRE};
 	/* the test hook uploads radiance instead of tracing: its G-buffer is the raster's */
 	bool traced = r->o.gbuffer == GBUFFER_TRACE && !r->o.svgf_test_input;
 	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, r->o.width, r->o.height,
@@ -98,6 +94,7 @@ plan_create(struct renderer *r)
 	TRY(grad_plan(&r->ag, &r->gm, so.gradients, r->o.width, r->o.height));
 	TRY(svgf_plan(&r->sv, &r->gm, &so, r->o.width, r->o.height));
 	TRY(taa_plan(&r->taa, &r->gm, taa_enabled(r), r->o.width, r->o.height));
+	r->taa.gamma = r->o.taa_gamma;
 	uint32_t w = r->o.width, h = r->o.height;
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 	TRY(gpumem_image(&r->gm, "radiance", GPUMEM_PASS_PT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h,
@@ -428,7 +425,7 @@ svgf_step_destroy(struct renderer *r)
  * above it: accel objects need memory, descriptors need the TLAS handles.
  * A destroy takes a partly made step (it skips null handles), so a step
  * that fails is undone like the ones before it. fail_code: what a failure
- * there exits with, for the test hook (renderer.h). */
+ * there exits with, for the test hook (err_init_step). */
 static const struct init_step {
 	const char *name;
 	int (*create)(struct renderer *r);
@@ -444,18 +441,6 @@ static const struct init_step {
 	{"pipelines", pipelines_create, pipelines_destroy, FAUST_EXIT_VULKAN},
 	{"svgf", svgf_step_create, svgf_step_destroy, FAUST_EXIT_VULKAN},
 };
-
-/* FAUST_TEST_FAIL_INIT=N: init step N (1-based) fails once it has made its
- * objects, as if its last call had failed */
-static int
-test_fail_init(uint32_t i)
-{
-	const char *env = getenv("FAUST_TEST_FAIL_INIT");
-	if (!env || strtoul(env, NULL, 10) != i + 1)
-		return 0;
-	return err_fail(init_steps[i].fail_code, "init step %u (%s) failed (FAUST_TEST_FAIL_INIT=%s)", i + 1,
-			init_steps[i].name, env);
-}
 
 /* What renderer_create and renderer_plan_only start from. */
 static void
@@ -481,7 +466,7 @@ renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct
 	for (uint32_t i = 0; i < ARRAY_SIZE(init_steps); i++) {
 		int st = init_steps[i].create(r);
 		if (st == 0)
-			st = test_fail_init(i);
+			st = err_init_step(init_steps[i].name, init_steps[i].fail_code);
 		r->init_done = i + 1; /* a failed step is undone too */
 		if (st != 0) {
 			renderer_destroy(r);
@@ -791,7 +776,7 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	if (r->taa.enabled) {
 		gpumem_acquire(&r->gm, cmd, GPUMEM_STEP_TAA);
 		pass_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
-		taa_record(&r->taa, cmd, slot);
+		taa_record(&r->taa, &r->gm, cmd, slot);
 	}
 	vkCmdWriteTimestamp(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, r->queries, q0 + 1 + RENDER_TIMER_TAA);
 	gpumem_acquire(&r->gm, cmd, GPUMEM_STEP_RESOLVE);

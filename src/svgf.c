@@ -33,11 +33,16 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 			 &ch->hist[0]));
 	gpumem_why(m, ch->hist[0], SVGF_WHY_FP32);
 	ch->hist[1] = ch->hist[0];
-	/* moments: the temporal pass reads the previous frame's while it writes this one's */
+	/* moments and history length: the temporal pass reads the previous
+	 * frame's (at reprojected pixels) while it writes this one's; three
+	 * fp32 values, and no three-channel storage format: rg32f + r32f */
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
 		snprintf(name, sizeof(name), "moments history [%u]%s", f, suffix);
-		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st, &ch->mom[f]));
-		gpumem_why(m, ch->mom[f], "mean and variance about it at luminance 1e4 with variance 1, fractional history length: fp32");
+		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32G32_SFLOAT, w, h, st, &ch->mom[f]));
+		gpumem_why(m, ch->mom[f], "mean and variance about it: luminance 1e4 with variance 1 and the 1e-5 EMA test need fp32");
+		snprintf(name, sizeof(name), "history length [%u]%s", f, suffix);
+		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32_SFLOAT, w, h, st, &ch->len[f]));
+		gpumem_why(m, ch->len[f], "frames, fractional (bilinear taps), checked to 1e-5 against the CPU reference: fp32");
 	}
 	snprintf(name, sizeof(name), "SVGF ping%s", suffix);
 	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[0]));
@@ -64,6 +69,8 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	return 0;
 }
 
+const char *const svgf_sigma_l_variance_names[] = {[SIGMA_L_BOTH] = "both", [SIGMA_L_CENTRE] = "centre", NULL};
+
 int
 svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h)
 {
@@ -76,6 +83,8 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 		s->o.sigma_n = SV_SIGMA_N;
 	if (s->o.sigma_l == 0)
 		s->o.sigma_l = SV_SIGMA_L;
+	if (s->o.firefly_k == 0)
+		s->o.firefly_k = SV_FIREFLY_K;
 	if (s->o.iterations > SV_MAX_ITERATIONS)
 		s->o.iterations = SV_MAX_ITERATIONS;
 	if (s->o.history_tap > s->o.iterations)
@@ -123,6 +132,7 @@ static const VkDescriptorType binding_types[SV_B_COUNT] = {
 	[SV_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,     [SV_B_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_IN2] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,        [SV_B_GRAD_ALPHA] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_LEN_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,   [SV_B_LEN_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
 /* What each step of a channel reads as SV_B_IN and writes as SV_B_OUT. */
@@ -169,6 +179,7 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 				[SV_B_IN] = in,                 [SV_B_OUT] = out,
 				[SV_B_ALBEDO] = gb->albedo,     [SV_B_EMISSION] = gb->emission,
 				[SV_B_IN2] = in2,               [SV_B_GRAD_ALPHA] = s->grad_alpha,
+				[SV_B_LEN_PREV] = ch->len[p],   [SV_B_LEN_CUR] = ch->len[f],
 			};
 			vkutil_set_write_res(g, m, ch->sets[f][step], binding_types, SV_B_COUNT, res_of, VK_NULL_HANDLE, NULL);
 		}
@@ -252,12 +263,7 @@ snapshot(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t src, ui
 	const VkPipelineStageFlags sh = m->g->trace_stages | VK_PIPELINE_STAGE_TRANSFER_BIT;
 	vkutil_barrier(cmd, sh, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
 		VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT);
-	VkImageCopy c = {0};
-	c.srcSubresource = (VkImageSubresourceLayers){VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
-	c.dstSubresource = c.srcSubresource;
-	c.extent = (VkExtent3D){s->width, s->height, 1};
-	vkCmdCopyImage(cmd, gpumem_get(m, src)->image, VK_IMAGE_LAYOUT_GENERAL, gpumem_get(m, dst)->image,
-		       VK_IMAGE_LAYOUT_GENERAL, 1, &c);
+	vkutil_copy_image(cmd, gpumem_get(m, src)->image, gpumem_get(m, dst)->image, s->width, s->height);
 	vkutil_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
 		VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
 }
@@ -280,9 +286,10 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	/* each pass once per channel, channels between one pair of barriers
 	 * (they share only the read-only G-buffer).
 	 * p.z, p.w: sigma_z, sigma_l; q.z: sigma_n's bits (the shader squares
-	 * 7 times for the paper's 128, else calls pow) */
+	 * 7 times for the paper's 128, else calls pow); q.w: the firefly K's */
 	struct SvgfPush p = {{s->o.color_alpha, s->o.moments_alpha, s->o.sigma_z, s->o.sigma_l}, {0, 0, 0, 0}};
 	memcpy(&p.q[2], &s->o.sigma_n, sizeof(float));
+	memcpy(&p.q[3], &s->o.firefly_k, sizeof(float)); /* the temporal pass's; the others ignore it */
 	p.q[0] = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) | (s->o.gradients ? SV_FLAG_GRADIENTS : 0);
 	for (uint32_t c = 0; c < n; c++)
 		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p);
@@ -304,7 +311,7 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_ATROUS);
 	for (uint32_t k = 0; svgf && k < s->o.iterations; k++) {
 		compute_barrier(cmd);
-		p.q[0] = k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0;
+		p.q[0] = (k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0) | (s->o.lum_centre ? SV_FLAG_LUM_CENTRE : 0);
 		p.q[1] = 1u << k;
 		for (uint32_t c = 0; c < n; c++)
 			dispatch(s, cmd, s->atrous, ch[c].sets[slot][SVGF_STEP_ATROUS0 + k], &p);
