@@ -96,42 +96,44 @@ bool leaf_test(uint first, uint count, uint inst, vec3 o, vec3 d, bool any_hit, 
 bool blas_trace(uint root, uint inst, vec3 o, vec3 d, bool any_hit, inout Hit h)
 {
 	vec3 inv = safe_inv(d);
+	// each step visits one node or tests one leaf: lavapipe runs every
+	// branch some lane takes, so a step with two leaf tests costs both for
+	// all 8 lanes; stack entries are a child and its count (0: a node)
 	uint stack[sc_stack];
-	uint sp = 0u, node = root;
+	uint sp = 0u, cur = root, count = 0u;
 	for (;;) {
-		BvhNode n = node_at(node);
-		float tl = box_near(n.lo_l.xyz, n.hi_l.xyz, o, inv, h.t);
-		float tr = box_near(n.lo_r.xyz, n.hi_r.xyz, o, inv, h.t);
-		uint cl = floatBitsToUint(n.lo_l.w), kl = floatBitsToUint(n.hi_l.w);
-		uint cr = floatBitsToUint(n.lo_r.w), kr = floatBitsToUint(n.hi_r.w);
-		if (tr < tl) { // nearer child first
-			float tt = tl; tl = tr; tr = tt;
-			uint c = cl; cl = cr; cr = c;
-			uint k = kl; kl = kr; kr = k;
-		}
-		if (tl < FAR && kl != 0u) {
-			if (leaf_test(cl, kl, inst, o, d, any_hit, h))
+		if (count != 0u) {
+			if (leaf_test(cur, count, inst, o, d, any_hit, h))
 				return true;
-			tl = FAR;
-		}
-		if (tr < h.t && kr != 0u) {
-			if (leaf_test(cr, kr, inst, o, d, any_hit, h))
-				return true;
-			tr = FAR;
-		}
-		if (tr >= h.t)
-			tr = FAR; // a leaf came nearer than the far child
-		if (tl < FAR) {
-			if (tr < FAR)
-				stack[sp++] = cr;
-			node = cl;
-		} else if (tr < FAR) {
-			node = cr;
-		} else if (sp > 0u) {
-			node = stack[--sp];
 		} else {
-			return false;
+			BvhNode n = node_at(cur);
+			float tl = box_near(n.lo_l.xyz, n.hi_l.xyz, o, inv, h.t);
+			float tr = box_near(n.lo_r.xyz, n.hi_r.xyz, o, inv, h.t);
+			uint cl = floatBitsToUint(n.lo_l.w), kl = floatBitsToUint(n.hi_l.w);
+			uint cr = floatBitsToUint(n.lo_r.w), kr = floatBitsToUint(n.hi_r.w);
+			if (tr < tl) { // nearer child first
+				float tt = tl; tl = tr; tr = tt;
+				uint c = cl; cl = cr; cr = c;
+				uint k = kl; kl = kr; kr = k;
+			}
+			if (tl < FAR) {
+				if (tr < FAR)
+					stack[sp++] = cr | kr << BVH_STACK_COUNT_SHIFT;
+				cur = cl;
+				count = kl;
+				continue;
+			}
+			if (tr < FAR) {
+				cur = cr;
+				count = kr;
+				continue;
+			}
 		}
+		if (sp == 0u)
+			return false;
+		uint e = stack[--sp];
+		cur = e & ((1u << BVH_STACK_COUNT_SHIFT) - 1u);
+		count = e >> BVH_STACK_COUNT_SHIFT;
 	}
 }
 

@@ -520,8 +520,9 @@ bvh_build(struct bvh *b, arena *a, const struct scene *s)
 		cap += n > 1 ? n - 1 : 1; /* inner nodes of a tree whose leaves hold >= 1 triangle */
 		largest = n > largest ? n : largest;
 	}
-	if (total > (1u << 31))
-		return err_fail(FAUST_EXIT_INPUT, "scene has %llu triangles: the compute tracer's BVH takes 2^31",
+	/* the traversal stack keeps a leaf's count in a child index's top bits */
+	if (total >= (1u << BVH_STACK_COUNT_SHIFT))
+		return err_fail(FAUST_EXIT_INPUT, "scene has %llu triangles: the compute tracer's BVH takes under 2^29",
 				(unsigned long long)total);
 	size_t l = largest ? largest : 1;
 	b->tris = arena_try_push(a, sizeof(struct BvhTri), total ? total : 1, 16);

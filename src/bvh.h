@@ -29,13 +29,15 @@
 #include "shared.h"
 
 #define BVH_BINS 16        /* SAH candidate planes per axis: 15; more bought nothing on the armadillo */
-#define BVH_LEAF_MAX 4     /* triangles a leaf holds at most */
+#define BVH_LEAF_MAX 4     /* triangles a leaf holds at most (< 8: the traversal stack's count bits) */
 #define BVH_COST_NODE 1.0f /* SAH: visiting a node (two box tests), in triangle tests */
 #define BVH_SAH_DEPTH 40   /* deeper nodes split at the object median: bounds the depth */
 #define BVH_TOP_SAH_DEPTH 8 /* the same for the top level, rebuilt every frame */
 #define BVH_FLATTEN_SHARED_MAX 4096 /* a static mesh instanced more than once goes into the world tree up to this size */
 #define BVH_NO_TREE UINT32_MAX      /* bvh_mesh.root of a mesh no instance traverses */
 #define BVH_ANY_INSTANCE UINT32_MAX /* BvhTri e1.w of a mesh tree: the instance being traversed; top leaf: the world tree */
+
+_Static_assert(BVH_LEAF_MAX < (1u << (32u - BVH_STACK_COUNT_SHIFT)), "a leaf's count fits a stack entry's top bits");
 
 struct bvh_box {
 	float lo[3], hi[3];
@@ -68,7 +70,7 @@ struct bvh {
 };
 
 /* Every mesh's tree. 0, or FAUST_EXIT_MEMORY (raise --arena-mib) or
- * FAUST_EXIT_INPUT (over 2^31 triangles) after a message. */
+ * FAUST_EXIT_INPUT (2^29 triangles or more) after a message. */
 int bvh_build(struct bvh *b, arena *a, const struct scene *s);
 
 /* Top level over n leaves: the nodes it needs and the inner-node levels it
