@@ -137,22 +137,15 @@ bool blas_trace(uint root, uint inst, vec3 o, vec3 d, bool any_hit, inout Hit h)
 	}
 }
 
-// Row r of instance inst's transforms (bvhaccel.h): rows 0-2 object to
-// world, 3-5 world to object.
-vec4 xform_row(uint inst, uint r)
-{
-	return uintBitsToFloat(texelFetch(node_texels, int(pc.top.y + BVH_XFORM_TEXELS * inst + r)));
-}
-
 // Enters instance inst (mesh tree at root): the ray into object space; the
 // world tree (inst ~0u) is in world space already.
 bool instance_trace(uint inst, uint root, vec3 o, vec3 d, bool any_hit, inout Hit h)
 {
 	if (inst == ~0u)
 		return blas_trace(root, inst, o, d, any_hit, h);
-	vec4 r0 = xform_row(inst, 3u), r1 = xform_row(inst, 4u), r2 = xform_row(inst, 5u);
-	vec3 oo = vec3(dot(r0, vec4(o, 1.0)), dot(r1, vec4(o, 1.0)), dot(r2, vec4(o, 1.0)));
-	vec3 od = vec3(dot(r0.xyz, d), dot(r1.xyz, d), dot(r2.xyz, d));
+	// normal_model = transpose(inverse(model)): v * normal_model = inverse(model) * v
+	mat4 nm = instances[inst].normal_model;
+	vec3 oo = (vec4(o, 1.0) * nm).xyz, od = (vec4(d, 0.0) * nm).xyz;
 	return blas_trace(root, inst, oo, od, any_hit, h);
 }
 
@@ -208,9 +201,7 @@ HitPayload trace_closest(vec3 org, vec3 dir)
 		top_trace(org, dir, false, h);
 	if (h.inst == ~0u)
 		return HitPayload(vec4(0.0, 0.0, 0.0, PT_MISS_T), vec4(0.0), vec4(0.0));
-	vec4 a = xform_row(h.inst, 0u), b = xform_row(h.inst, 1u), c = xform_row(h.inst, 2u);
-	mat4x3 o2w = mat4x3(vec3(a.x, b.x, c.x), vec3(a.y, b.y, c.y), vec3(a.z, b.z, c.z), vec3(a.w, b.w, c.w));
-	return surface_at(h.inst, h.prim, h.uv, h.t, o2w);
+	return surface_at(h.inst, h.prim, h.uv, h.t, mat4x3(instances[h.inst].model));
 }
 
 bool trace_occluded(vec3 org, vec3 dir, float tmax)

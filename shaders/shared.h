@@ -161,7 +161,6 @@ F_STRUCT(BvhNode) {
 	F_VEC4(hi_r);
 };
 
-#define BVH_XFORM_TEXELS 6u /* compute tracer, per instance: object to world rows 0-2, world to object rows 0-2 (B_BVH_NODES texels) */
 #define BVH_STACK_COUNT_SHIFT 29u /* compute traversal stack entry: child | count << 29 (counts <= 4, children < 2^29) */
 
 F_STRUCT(BvhTri) {
@@ -223,7 +222,7 @@ F_STRUCT(ResolvePush) {
  * tiles, one GPU submission each (renderer.c, >>split) */
 F_STRUCT(TracePush) {
 	F_UVEC4(tile);       /* xy the tile's first pixel, zw its size */
-	F_UVEC4(top);        /* compute tracer: x this slot's top-level root in B_BVH_NODES, y its instances' transforms (texel), zw 0 */
+	F_UVEC4(top);        /* compute tracer: x this slot's top-level root in B_BVH_NODES, yzw 0 */
 };
 
 F_STRUCT(SvgfPush) {

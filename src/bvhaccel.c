@@ -7,7 +7,6 @@
 #include "err.h"
 #include "vkutil.h"
 
-#include <cglm/cglm.h>
 #include <string.h>
 
 int
@@ -55,9 +54,7 @@ bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct scene
 	/* one node buffer: the trees, then each slot's top level (copied in per frame) */
 	VkDeviceSize nbytes = (VkDeviceSize)b->bvh.node_count * sizeof(struct BvhNode);
 	VkDeviceSize tbytes = (VkDeviceSize)(b->bvh.tri_count ? b->bvh.tri_count : 1) * sizeof(struct BvhTri);
-	/* a slot's region: its top level, then every instance's transforms */
-	VkDeviceSize topbytes = (VkDeviceSize)b->top_count * sizeof(struct BvhNode) +
-				(VkDeviceSize)s->instance_count * BVH_XFORM_TEXELS * 16u;
+	VkDeviceSize topbytes = (VkDeviceSize)b->top_count * sizeof(struct BvhNode);
 	/* the shader fetches both as texel buffers (uvec4 texels): lavapipe
 	 * gathers a texel in one load a lane, a storage buffer a word at a time */
 	uint64_t max_texels = m->g->props.limits.maxTexelBufferElements;
@@ -149,30 +146,6 @@ bvhaccel_top_root(const struct bvhaccel *b, uint32_t slot)
 	return b->bvh.node_count + slot * b->top_count;
 }
 
-uint32_t
-bvhaccel_xform_texel(const struct bvhaccel *b, uint32_t slot)
-{
-	return (bvhaccel_top_root(b, slot) + b->top_count) * 4u;
-}
-
-/* Instance i's rows of object to world, then of world to object, as
- * geom_write_instances computes them (the same matrix, the same inverse). */
-static void
-write_xforms(const struct scene *s, double t, float *out)
-{
-	for (uint32_t i = 0; i < s->instance_count; i++) {
-		mat4 mm, inv;
-		scene_instance_matrix(&s->instances[i], t, (float *)mm);
-		glm_mat4_inv(mm, inv);
-		float *o = &out[(size_t)i * BVH_XFORM_TEXELS * 4u];
-		for (int r = 0; r < 3; r++)
-			for (int c = 0; c < 4; c++) {
-				o[r * 4 + c] = mm[c][r];
-				o[12 + r * 4 + c] = inv[c][r];
-			}
-	}
-}
-
 void
 bvhaccel_record_top(struct bvhaccel *b, struct gpumem *m, const struct scene *s, uint32_t slot, double t,
 		    arena *scratch, VkCommandBuffer cmd)
@@ -193,12 +166,12 @@ bvhaccel_record_top(struct bvhaccel *b, struct gpumem *m, const struct scene *s,
 		bvh_top_refit(top->map, b->leaves, b->inst_boxes, &b->bvh.world.box);
 	else
 		bvh_top_build(top->map, b->leaf_boxes, b->leaf_roots, b->leaf_ids, b->leaves, scratch);
-	write_xforms(s, t, (float *)((struct BvhNode *)top->map + b->top_count));
 	b->top_built[slot] = true;
 	/* this slot's region: the frame FRAME_LAG back may still read it */
 	vkutil_barrier(cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
 		       VK_ACCESS_TRANSFER_WRITE_BIT);
-	VkBufferCopy c = {0, (VkDeviceSize)bvhaccel_top_root(b, slot) * sizeof(struct BvhNode), top->size};
+	VkBufferCopy c = {0, (VkDeviceSize)bvhaccel_top_root(b, slot) * sizeof(struct BvhNode),
+			  (VkDeviceSize)b->top_count * sizeof(struct BvhNode)};
 	vkCmdCopyBuffer(cmd, top->buffer, gpumem_get(m, b->nodes)->buffer, 1, &c);
 	vkutil_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
 		       VK_ACCESS_SHADER_READ_BIT);

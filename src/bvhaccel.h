@@ -28,7 +28,7 @@ struct bvhaccel {
 	uint32_t nodes, tris;     /* gpumem ids */
 	VkBufferView node_view, tri_view; /* what the shader binds: uvec4 texels (bvhaccel_create) */
 	uint32_t staging;         /* gpumem id; UINT32_MAX when disabled */
-	uint32_t top[FRAME_LAG];  /* BvhNode[top_count], then the instances' transforms (BVH_XFORM_TEXELS each), host-visible: copied into nodes */
+	uint32_t top[FRAME_LAG];  /* BvhNode[top_count], host-visible: copied into nodes */
 	uint32_t top_count;       /* nodes of a top level */
 	uint32_t top_depth;       /* its traversal stack bound */
 	uint32_t leaves;          /* top-level leaves: the moving instances and the world tree */
@@ -58,9 +58,6 @@ void bvhaccel_record_top(struct bvhaccel *b, struct gpumem *m, const struct scen
 /* The world tree's root when it is all there is (nothing moves: the
  * shader skips the top level, SC_WORLD_ROOT); else UINT32_MAX. */
 uint32_t bvhaccel_world_root(const struct bvhaccel *b);
-/* Where slot's instance transforms start (TracePush.top.y), in texels:
- * BVH_XFORM_TEXELS an instance. */
-uint32_t bvhaccel_xform_texel(const struct bvhaccel *b, uint32_t slot);
 /* Where slot's top-level root sits in the node buffer (TracePush.top.x). */
 uint32_t bvhaccel_top_root(const struct bvhaccel *b, uint32_t slot);
 

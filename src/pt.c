@@ -140,9 +140,9 @@ pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout
 
 void
 pt_record(struct pt *p, struct gpu *g, VkCommandBuffer cmd, VkPipelineLayout layout, VkDescriptorSet set,
-	  uint32_t x, uint32_t y, uint32_t w, uint32_t h, uint32_t top_root, uint32_t xforms)
+	  uint32_t x, uint32_t y, uint32_t w, uint32_t h, uint32_t top_root)
 {
-	const struct TracePush push = {{x, y, w, h}, {top_root, xforms, 0, 0}};
+	const struct TracePush push = {{x, y, w, h}, {top_root, 0, 0, 0}};
 	if (p->variant.tracer == GPU_TRACER_COMPUTE) {
 		vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
 		vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &set, 0, NULL);

@@ -37,11 +37,10 @@ struct pt {
 int pt_plan(struct pt *p, struct gpu *g, struct gpumem *m, uint32_t tracer);
 int pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout,
 	      const struct pt_variant *v);
-/* Traces the tile of w x h pixels at (x, y) (TracePush, shared.h); top_root
- * and xforms: the compute tracer's top-level root node and instance
- * transforms (bvhaccel_top_root, bvhaccel_xform_texel) */
+/* Traces the tile of w x h pixels at (x, y) (TracePush, shared.h); top_root:
+ * the compute tracer's top-level root node (bvhaccel_top_root) */
 void pt_record(struct pt *p, struct gpu *g, VkCommandBuffer cmd, VkPipelineLayout layout, VkDescriptorSet set,
-	       uint32_t x, uint32_t y, uint32_t w, uint32_t h, uint32_t top_root, uint32_t xforms);
+	       uint32_t x, uint32_t y, uint32_t w, uint32_t h, uint32_t top_root);
 void pt_destroy(struct pt *p, struct gpu *g);
 
 #endif

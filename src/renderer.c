@@ -690,8 +690,7 @@ record_trace(struct renderer *r, uint32_t slot, VkCommandBuffer cmd)
 		uint32_t tile[4];
 		next_tile(r, at, px, tile);
 		pt_record(&r->pt, r->g, cmd, r->layout, r->sets[slot], tile[0], tile[1], tile[2], tile[3],
-			  r->bv.enabled ? bvhaccel_top_root(&r->bv, slot) : 0,
-			  r->bv.enabled ? bvhaccel_xform_texel(&r->bv, slot) : 0);
+			  r->bv.enabled ? bvhaccel_top_root(&r->bv, slot) : 0);
 		at += (uint64_t)tile[2] * tile[3];
 		if (at >= total)
 			return 0;
