@@ -3,6 +3,7 @@
 
 #include "accel.h"
 #include "accuracy.h"
+#include "bench.h"
 #include "cli.h"
 #include "err.h"
 #include "gbuffer.h"
@@ -83,7 +84,7 @@ static const struct setting rows[] = {
 	{"--iterations", "iterations", SETTING_U32, OFF(render.iterations), PLANNING, 0, SV_MAX_ITERATIONS, .def = "5",
 	 .arg = "N", .help = "SVGF a-trous iterations"},
 	{"--history-tap", "history_tap", SETTING_U32, OFF(render.history_tap), RENDERING, 0, SV_MAX_ITERATIONS,
-	 .def = "1", .arg = "K",
+	 .def = "0", .arg = "K",
 	 .help = "colour history after a-trous iteration K (at most the iterations; 0: unfiltered)"},
 	{"--color-alpha", "color_alpha", SETTING_FLOAT, OFF(render.color_alpha), RENDERING, 0, 1, .def = "0.2",
 	 .arg = "A", .help = "temporal colour blend weight of the new frame"},
@@ -95,6 +96,12 @@ static const struct setting rows[] = {
 	 .help = "SVGF normal edge-stopping exponent"},
 	{"--sigma-l", "sigma_l", SETTING_FLOAT, OFF(render.sigma_l), RENDERING, 0, 1e6, true, .def = "4", .arg = "S",
 	 .help = "SVGF luminance edge-stopping scale"},
+	{"--sigma-l-variance", "sigma_l_variance", SETTING_ENUM, OFF(render.sigma_l_variance), RENDERING,
+	 .names = svgf_sigma_l_variance_names, .def = "both", .arg = "both|centre",
+	 .help = "svgf: the luminance scale from the mean variance of a tap's two ends, or the centre's alone (the paper's; darker)"},
+	{"--firefly-clamp", "firefly_clamp", SETTING_FLOAT, OFF(render.firefly_k), RENDERING, 1, 1e6,
+	 .def = "32", .arg = "K",
+	 .help = "temporal/svgf: a sample above K times its brightest neighbour is scaled down to that (1e6: in effect off)"},
 	{"--split-lighting", "split_lighting", SETTING_FLAG, OFF(render.split_lighting), PLANNING,
 	 .help = "temporal/svgf: filter direct and indirect light apart (raw: no effect)"},
 	/* >>antialiasing (README, Antialiasing) */
@@ -103,6 +110,8 @@ static const struct setting rows[] = {
 	 .help = "primary rays through the pixel: box (uniform), gaussian (sigma 0.5 px, cut at 1.5), none (its centre)"},
 	{"--taa", "taa", SETTING_ENUM, OFF(render.taa), PLANNING, .names = renderer_taa_names, .def = "auto",
 	 .arg = "on|off", .help = "temporal antialiasing after SVGF (auto: on in temporal and svgf modes, unless --pixel-filter none)"},
+	{"--taa-gamma", "taa_gamma", SETTING_FLOAT, OFF(render.taa_gamma), RENDERING, 0.25, 100, .def = "2",
+	 .arg = "G", .help = "TAA clips its history to this frame's 3x3 mean +- G standard deviations"},
 	/* >>output */
 	{"--out", NULL, SETTING_STRING, OFF(out), CMD(RENDER) | REFACC, .def = "faust.png", .arg = "PATH",
 	 .help = "output .png or .pfm; a %d writes every frame"},
@@ -114,6 +123,8 @@ static const struct setting rows[] = {
 	 .help = "render each mode of a list (raw,temporal,svgf) with the same settings, side by side, labelled (frames: 16)"},
 	{"--memory-report", NULL, SETTING_FLAG, OFF(memory_report), CMD(RENDER),
 	 .help = "print the memory report of the allocated plan after rendering"},
+	{"--rounds", NULL, SETTING_U32, OFF(bench_rounds), CMD(BENCH), 3, BENCH_MAX_ROUNDS, .def = STR(BENCH_DEFAULT_ROUNDS),
+	 .arg = "R", .help = "alternating rounds: a block of every mode's frames in turn, R times (--frames split over them)"},
 	{"--json", NULL, SETTING_FLAG, OFF(json), CMD(MEMREPORT) | CMD(RENDER) | CMD(BENCH) | CMD(SELFTEST),
 	 .help = "JSON output (memory report, bench table)"},
 	{"--sizes", NULL, SETTING_STRING, OFF(sizes), CMD(MEMREPORT), .arg = "WxH,WxH,...",
@@ -169,10 +180,20 @@ static const struct setting rows[] = {
 	 .help = "raw, temporal, svgf"},
 	{"--iterations", NULL, SETTING_STRING, OFF(acc_iterations), CMD(ACCURACY), .def = "5", .arg = "LIST",
 	 .help = "a-trous iterations, svgf only"},
-	{"--history-tap", NULL, SETTING_STRING, OFF(acc_history_tap), CMD(ACCURACY), .def = "1", .arg = "LIST",
+	{"--history-tap", NULL, SETTING_STRING, OFF(acc_history_tap), CMD(ACCURACY), .def = "0", .arg = "LIST",
 	 .help = "svgf history tap"},
 	{"--color-alpha", NULL, SETTING_STRING, OFF(acc_color_alpha), CMD(ACCURACY), .def = "0.2", .arg = "LIST",
 	 .help = "temporal colour blend weight"},
+	{"--moments-alpha", NULL, SETTING_STRING, OFF(acc_moments_alpha), CMD(ACCURACY), .def = "0.2", .arg = "LIST",
+	 .help = "temporal moments blend weight"},
+	{"--sigma-l", NULL, SETTING_STRING, OFF(acc_sigma_l), CMD(ACCURACY), .def = "4", .arg = "LIST",
+	 .help = "svgf luminance edge-stopping scale"},
+	{"--sigma-l-variance", NULL, SETTING_STRING, OFF(acc_lvar), CMD(ACCURACY), .def = "both", .arg = "LIST",
+	 .help = "svgf luminance scale: both, centre"},
+	{"--taa-gamma", NULL, SETTING_STRING, OFF(acc_taa_gamma), CMD(ACCURACY), .def = "2", .arg = "LIST",
+	 .help = "TAA clip gamma"},
+	{"--firefly-clamp", NULL, SETTING_STRING, OFF(acc_firefly), CMD(ACCURACY), .def = "32",
+	 .arg = "LIST", .help = "temporal/svgf firefly clamp K"},
 	{"--split-lighting", NULL, SETTING_STRING, OFF(acc_split), CMD(ACCURACY), .def = "0,1", .arg = "LIST",
 	 .help = "0 and/or 1, temporal and svgf only"},
 	{"--pixel-filter", NULL, SETTING_STRING, OFF(acc_pixel_filter), CMD(ACCURACY), .def = "box", .arg = "LIST",
@@ -193,6 +214,7 @@ static const struct setting rows[] = {
 	{"--help", NULL, SETTING_FLAG, OFF(help), ALL, .help = "help for the command (also -h)"},
 };
 _Static_assert(REFERENCE_DEFAULT_SPP == 1024, "--ref-spp's default is the reference's");
+_Static_assert((int)SV_FIREFLY_K == 32 && (int)(TAA_GAMMA * 4) == 8, "--firefly-clamp's and --taa-gamma's defaults");
 _Static_assert(ARRAY_SIZE(rows) <= SETTINGS_MAX, "struct cli keeps an origin per row");
 
 uint32_t

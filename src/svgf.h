@@ -52,7 +52,13 @@ struct svgf_options {
 	uint32_t snap_iteration; /* with readback: a-trous iteration (1-based) copied to snap_iter; 0 none */
 	bool split;             /* --split-lighting: filter direct and indirect apart (two channels) */
 	bool taa;               /* a TAA pass follows: it reads s->remodulated (resolve does otherwise) */
+	float firefly_k;        /* temporal: clamp a sample to K x its brightest neighbour (0: SV_FIREFLY_K) */
+	bool lum_centre;        /* a-trous: luminance scale from the centre's variance (the paper), not both ends' */
 };
+
+/* --sigma-l-variance: whose variance scales a tap's luminance difference */
+enum sigma_l_variance { SIGMA_L_BOTH, SIGMA_L_CENTRE };
+extern const char *const svgf_sigma_l_variance_names[];
 
 enum { SVGF_TIMER_TEMPORAL, SVGF_TIMER_VARIANCE, SVGF_TIMER_ATROUS, SVGF_TIMER_REMODULATE, SVGF_TIMER_COUNT };
 
@@ -69,7 +75,8 @@ enum { SVGF_CHANNEL_DIRECT, SVGF_CHANNEL_INDIRECT, SVGF_MAX_CHANNELS };
 /* One filtered signal: all of the illumination, or with o.split the direct
  * (channel 0) or the indirect (channel 1) part. */
 struct svgf_channel {
-	uint32_t hist[FRAME_LAG], mom[FRAME_LAG], ping[2]; /* gpumem ids */
+	uint32_t hist[FRAME_LAG], mom[FRAME_LAG], ping[2]; /* gpumem ids; mom: rg32f mean, variance */
+	uint32_t len[FRAME_LAG];                           /* gpumem ids: r32f history length */
 	uint32_t snap_in;        /* gpumem id (o.readback): this frame's filter input */
 	uint32_t radiance;       /* gpumem id of the renderer's image the channel reads (SV_B_RADIANCE) */
 	uint32_t final_ping;     /* ping image remodulate reads */
