@@ -214,7 +214,7 @@ static const struct setting rows[] = {
 	{"--help", NULL, SETTING_FLAG, OFF(help), ALL, .help = "help for the command (also -h)"},
 };
 _Static_assert(REFERENCE_DEFAULT_SPP == 1024, "--ref-spp's default is the reference's");
-_Static_assert((int)SV_FIREFLY_K == 32 && (int)(TAA_GAMMA * 4) == 8, "--firefly-clamp's and --taa-gamma's defaults");
+_Static_assert((int)SV_FIREFLY_K == 32 && (int)TAA_GAMMA == 2, "--firefly-clamp's and --taa-gamma's defaults");
 _Static_assert(ARRAY_SIZE(rows) <= SETTINGS_MAX, "struct cli keeps an origin per row");
 
 uint32_t
