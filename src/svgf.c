@@ -69,6 +69,8 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	return 0;
 }
 
+const char *const svgf_sigma_l_variance_names[] = {[SIGMA_L_BOTH] = "both", [SIGMA_L_CENTRE] = "centre", NULL};
+
 int
 svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h)
 {
@@ -81,6 +83,8 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 		s->o.sigma_n = SV_SIGMA_N;
 	if (s->o.sigma_l == 0)
 		s->o.sigma_l = SV_SIGMA_L;
+	if (s->o.firefly_k == 0)
+		s->o.firefly_k = SV_FIREFLY_K;
 	if (s->o.iterations > SV_MAX_ITERATIONS)
 		s->o.iterations = SV_MAX_ITERATIONS;
 	if (s->o.history_tap > s->o.iterations)
@@ -281,9 +285,10 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	/* each pass once per channel, channels between one pair of barriers
 	 * (they share only the read-only G-buffer).
 	 * p.z, p.w: sigma_z, sigma_l; q.z: sigma_n's bits (the shader squares
-	 * 7 times for the paper's 128, else calls pow) */
+	 * 7 times for the paper's 128, else calls pow); q.w: the firefly K's */
 	struct SvgfPush p = {{s->o.color_alpha, s->o.moments_alpha, s->o.sigma_z, s->o.sigma_l}, {0, 0, 0, 0}};
 	memcpy(&p.q[2], &s->o.sigma_n, sizeof(float));
+	memcpy(&p.q[3], &s->o.firefly_k, sizeof(float)); /* the temporal pass's; the others ignore it */
 	p.q[0] = s->filtered > 0 ? SV_FLAG_HISTORY : 0;
 	for (uint32_t c = 0; c < n; c++)
 		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p);
@@ -305,7 +310,7 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_ATROUS);
 	for (uint32_t k = 0; svgf && k < s->o.iterations; k++) {
 		compute_barrier(cmd);
-		p.q[0] = k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0;
+		p.q[0] = (k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0) | (s->o.lum_centre ? SV_FLAG_LUM_CENTRE : 0);
 		p.q[1] = 1u << k;
 		for (uint32_t c = 0; c < n; c++)
 			dispatch(s, cmd, s->atrous, ch[c].sets[slot][SVGF_STEP_ATROUS0 + k], &p);

@@ -29,6 +29,7 @@ struct taa {
 	uint32_t hist;               /* gpumem id: the history (across frames) */
 	uint32_t hist_new;           /* gpumem id: this frame's, copied over hist */
 	uint64_t filtered;           /* frames: the history is valid from the second */
+	float gamma;                 /* variance clipping: mean +- gamma sigma (0: TAA_GAMMA); set after taa_plan */
 	VkDescriptorSetLayout set_layout;
 	VkPipelineLayout layout;
 	VkDescriptorPool pool;
