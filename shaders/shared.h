@@ -184,11 +184,11 @@ F_STRUCT(BvhTri) {
 #define SV_B_GB_NORMAL 3    /* rg16_snorm G-buffer, this frame: octahedral world shading normal */
 #define SV_B_GB_DEPTH_PREV 4 /* the same, previous frame */
 #define SV_B_GB_NORMAL_PREV 5
-#define SV_B_HIST_PREV 6    /* rgba32f colour history: the temporal pass reads the previous frame's */
+#define SV_B_HIST_PREV 6    /* rgba32f colour history, a: history length (frames, fractional): the temporal pass reads the previous frame's */
 #define SV_B_HIST_CUR 7     /* the same image: the a-trous iteration history_tap writes this frame's */
 #define SV_B_MOM_PREV 8     /* rg32f moments: x mean luminance, y EMA variance (the temporal pass reads the previous frame's) */
 #define SV_B_MOM_CUR 9
-#define SV_B_IN 10          /* rgba32f rgb colour, a variance: the pass's input */
+#define SV_B_IN 10          /* rgba32f rgb colour, a variance (the temporal output's a: history length): the pass's input */
 #define SV_B_OUT 11         /* rgba32f: the pass's output */
 #define SV_B_ALBEDO 12      /* rgba8 G-buffer albedo */
 #define SV_B_EMISSION 13    /* b10g11r11 ufloat G-buffer emission */
@@ -196,9 +196,7 @@ F_STRUCT(BvhTri) {
 #define SV_B_GB_ID 16       /* r16ui/r32ui G-buffer, this frame: instance + 1 (0 = sky) */
 #define SV_B_GB_ID_PREV 17  /* the same, previous frame */
 #define SV_B_GB_GM 14       /* rgba16f G-buffer, this frame only: x fwidth(depth), yz motion (px) */
-#define SV_B_LEN_PREV 18    /* r32f history length (frames, fractional: bilinear taps), previous frame */
-#define SV_B_LEN_CUR 19
-#define SV_B_COUNT 20
+#define SV_B_COUNT 18
 #define SV_MAX_HISTORY 32.0   /* history length cap: alpha never falls below 1/32 */
 #define SV_SPATIAL_HISTORY 4.0 /* below this many frames, variance is estimated spatially (7x7) */
 #define SV_SIGMA_N 128.0      /* normal edge-stopping exponent (Schied et al. 2017); normal_weight() squares 7 times */
@@ -209,7 +207,7 @@ F_STRUCT(BvhTri) {
 #define SV_SC_SIGMA_N_PAPER 0 /* specialization constant: sigma_n is SV_SIGMA_N (seven squarings, no pow) */
 /* push constants of the SVGF passes */
 #define SV_FLAG_HISTORY 1u    /* previous frame's history is valid */
-#define SV_FLAG_WRITE_HIST 2u /* a-trous: this iteration also writes the colour history */
+#define SV_FLAG_WRITE_HIST 2u /* a-trous: this iteration also writes the colour history (keeping its alpha); variance: store the history length there first */
 #define SV_FLAG_REMODULATE 4u /* remodulate pass: albedo * c + emission (off: copy, test hook) */
 #define SV_FLAG_SPLIT 8u      /* remodulate pass: c is SV_B_IN + SV_B_IN2 (direct + indirect, --split-lighting) */
 #define SV_FLAG_LUM_CENTRE 32u /* a-trous: the luminance scale from the centre's variance alone (the paper; --sigma-l-variance centre) */

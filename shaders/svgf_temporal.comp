@@ -20,8 +20,6 @@ layout(set = 0, binding = SV_B_GB_ID_PREV) uniform readonly uimage2D gb_id_prev;
 layout(set = 0, binding = SV_B_HIST_PREV, rgba32f) uniform readonly image2D hist_prev;
 layout(set = 0, binding = SV_B_MOM_PREV, rg32f) uniform readonly image2D mom_prev;
 layout(set = 0, binding = SV_B_MOM_CUR, rg32f) uniform writeonly image2D mom_cur;
-layout(set = 0, binding = SV_B_LEN_PREV, r32f) uniform readonly image2D len_prev;
-layout(set = 0, binding = SV_B_LEN_CUR, r32f) uniform writeonly image2D len_cur;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
 
 vec3 load_radiance(ivec2 q)
@@ -30,10 +28,13 @@ vec3 load_radiance(ivec2 q)
 	return finite3(x) ? x : vec3(0.0); // a NaN or Inf sample would stay in the history forever
 }
 
-// The previous frame's mean, variance and history length at t
-vec3 load_moments(ivec2 t)
+// The previous frame's colour and its mean, variance and history length
+// at t (the length rides in the colour history's alpha)
+void load_history(ivec2 t, out vec3 hc, out vec3 hm)
 {
-	return vec3(imageLoad(mom_prev, t).xy, imageLoad(len_prev, t).x);
+	vec4 h = imageLoad(hist_prev, t);
+	hc = h.rgb;
+	hm = vec3(imageLoad(mom_prev, t).xy, h.a);
 }
 
 // Is the previous frame's pixel t the same surface as this pixel (depth z,
@@ -93,8 +94,8 @@ void main()
 			float w = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
 			if (w <= 0.0 || !consistent(b + o, z, gm.x, n, id))
 				continue;
-			vec3 hc = imageLoad(hist_prev, b + o).rgb;
-			vec3 hm = load_moments(b + o);
+			vec3 hc, hm;
+			load_history(b + o, hc, hm);
 			if (!finite3(hc) || !finite3(hm))
 				continue;
 			pc_ += w * hc;
@@ -112,8 +113,8 @@ void main()
 					ivec2 t = c + ivec2(dx, dy);
 					if (!consistent(t, z, gm.x, n, id))
 						continue;
-					vec3 hc = imageLoad(hist_prev, t).rgb;
-					vec3 hm = load_moments(t);
+					vec3 hc, hm;
+					load_history(t, hc, hm);
 					if (!finite3(hc) || !finite3(hm))
 						continue;
 					pc_ += hc;
@@ -139,7 +140,8 @@ void main()
 		c = x; // disocclusion, first frame or background: history restarts
 		m = vec3(lum, 0.0, 1.0);
 	}
-	imageStore(out_img, pix, vec4(c, m.y));
+	// a: the history length, for the variance pass and the colour history
+	// (the variance is in the moments)
+	imageStore(out_img, pix, vec4(c, m.z));
 	imageStore(mom_cur, pix, vec4(m.xy, 0.0, 0.0));
-	imageStore(len_cur, pix, vec4(m.z));
 }

@@ -12,8 +12,8 @@
 
 layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
 layout(set = 0, binding = SV_B_MOM_CUR, rg32f) uniform readonly image2D mom; // mean, variance
-layout(set = 0, binding = SV_B_LEN_CUR, r32f) uniform readonly image2D len;   // history length
-layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
+layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img; // colour, history length
+layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform writeonly image2D hist_cur;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
 
 void main()
@@ -22,10 +22,14 @@ void main()
 	if (!inside(pix))
 		return;
 	vec4 c = imageLoad(in_img, pix);
-	vec4 m = vec4(imageLoad(mom, pix).xy, imageLoad(len, pix).x, 0.0);
+	vec4 m = vec4(imageLoad(mom, pix).xy, c.a, 0.0);
+	// the a-trous iteration that writes the colour history keeps this alpha
+	if ((pc.q.x & SV_FLAG_WRITE_HIST) != 0u)
+		imageStore(hist_cur, pix, vec4(0.0, 0.0, 0.0, m.z));
 	vec4 ni = load_geo(pix);
 	if (m.z >= SV_SPATIAL_HISTORY || ni == vec4(0.0)) {
-		imageStore(out_img, pix, finite4(c) ? c : vec4(0.0));
+		vec4 o = vec4(c.rgb, m.y);
+		imageStore(out_img, pix, finite4(o) ? o : vec4(0.0));
 		return;
 	}
 	float z = ni.w, grad = imageLoad(gb_gm, pix).x;

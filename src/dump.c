@@ -160,12 +160,12 @@ dump_read_moments(struct renderer *r, uint32_t c, float *out)
 	uint32_t s = last_slot(r);
 	size_t n = (size_t)r->o.width * r->o.height;
 	arena_temp t = arena_temp_begin(&r->mem->permanent);
-	float *len = arena_push(&r->mem->permanent, float, n * 4);
+	float *hist = arena_push(&r->mem->permanent, float, n * 4);
 	int st = dump_read_image(r, r->sv.ch[c].mom[s], out);
 	if (st == 0)
-		st = dump_read_image(r, r->sv.ch[c].len[s], len);
+		st = dump_read_image(r, r->sv.ch[c].hist[s], hist);
 	for (size_t i = 0; st == 0 && i < n; i++)
-		out[i * 4 + 2] = len[i * 4];
+		out[i * 4 + 2] = hist[i * 4 + 3];
 	arena_temp_end(t);
 	return st;
 }

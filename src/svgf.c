@@ -31,18 +31,15 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	snprintf(name, sizeof(name), "colour history%s", suffix);
 	TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
 			 &ch->hist[0]));
-	gpumem_why(m, ch->hist[0], SVGF_WHY_FP32);
+	gpumem_why(m, ch->hist[0], "colour, a: history length (fractional frames): the 1e-5 EMA and CPU-reference tests need fp32");
 	ch->hist[1] = ch->hist[0];
-	/* moments and history length: the temporal pass reads the previous
-	 * frame's (at reprojected pixels) while it writes this one's; three
-	 * fp32 values, and no three-channel storage format: rg32f + r32f */
+	/* moments: the temporal pass reads the previous frame's (at reprojected
+	 * pixels) while it writes this one's; the history length rides in the
+	 * colour history's alpha and, this frame, in the temporal output's */
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
 		snprintf(name, sizeof(name), "moments history [%u]%s", f, suffix);
 		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32G32_SFLOAT, w, h, st, &ch->mom[f]));
 		gpumem_why(m, ch->mom[f], "mean and variance about it: luminance 1e4 with variance 1 and the 1e-5 EMA test need fp32");
-		snprintf(name, sizeof(name), "history length [%u]%s", f, suffix);
-		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32_SFLOAT, w, h, st, &ch->len[f]));
-		gpumem_why(m, ch->len[f], "frames, fractional (bilinear taps), checked to 1e-5 against the CPU reference: fp32");
 	}
 	snprintf(name, sizeof(name), "SVGF ping%s", suffix);
 	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[0]));
@@ -132,7 +129,6 @@ static const VkDescriptorType binding_types[SV_B_COUNT] = {
 	[SV_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,     [SV_B_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_IN2] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[SV_B_LEN_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,   [SV_B_LEN_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
 /* What each step of a channel reads as SV_B_IN and writes as SV_B_OUT. */
@@ -179,7 +175,6 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 				[SV_B_IN] = in,                 [SV_B_OUT] = out,
 				[SV_B_ALBEDO] = gb->albedo,     [SV_B_EMISSION] = gb->emission,
 				[SV_B_IN2] = in2,
-				[SV_B_LEN_PREV] = ch->len[p],   [SV_B_LEN_CUR] = ch->len[f],
 			};
 			vkutil_set_write_res(g, m, ch->sets[f][step], binding_types, SV_B_COUNT, res_of, VK_NULL_HANDLE, NULL);
 		}
@@ -301,7 +296,8 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	if (svgf) {
 		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_VARIANCE);
 		compute_barrier(cmd);
-		p.q[0] = 0;
+		/* an a-trous iteration writes the colour: the history length goes first */
+		p.q[0] = s->o.history_tap > 0 ? SV_FLAG_WRITE_HIST : 0;
 		for (uint32_t c = 0; c < n; c++)
 			dispatch(s, cmd, s->variance, ch[c].sets[slot][SVGF_STEP_VARIANCE], &p);
 	}

@@ -75,8 +75,7 @@ enum { SVGF_CHANNEL_DIRECT, SVGF_CHANNEL_INDIRECT, SVGF_MAX_CHANNELS };
 /* One filtered signal: all of the illumination, or with o.split the direct
  * (channel 0) or the indirect (channel 1) part. */
 struct svgf_channel {
-	uint32_t hist[FRAME_LAG], mom[FRAME_LAG], ping[2]; /* gpumem ids; mom: rg32f mean, variance */
-	uint32_t len[FRAME_LAG];                           /* gpumem ids: r32f history length */
+	uint32_t hist[FRAME_LAG], mom[FRAME_LAG], ping[2]; /* gpumem ids; hist: colour, history length; mom: mean, variance */
 	uint32_t snap_in;        /* gpumem id (o.readback): this frame's filter input */
 	uint32_t radiance;       /* gpumem id of the renderer's image the channel reads (SV_B_RADIANCE) */
 	uint32_t final_ping;     /* ping image remodulate reads */

@@ -325,7 +325,7 @@ TEST(per_run_resources)
 	renderer_destroy(&r);
 }
 
-/* Formats by need: the G-buffer's and what memreport says about them. */
+/* Formats by need: the G-buffer's, the filter's, and what memreport says about them. */
 TEST(gbuffer_formats)
 {
 	struct render_options o = opts(64, 48);
@@ -340,7 +340,7 @@ TEST(gbuffer_formats)
 		{"G-buffer id [0]", VK_FORMAT_R16_UINT},        {"G-buffer gradient/motion", VK_FORMAT_R16G16B16A16_SFLOAT},
 		{"G-buffer albedo", VK_FORMAT_R8G8B8A8_UNORM}, {"G-buffer emission", VK_FORMAT_B10G11R11_UFLOAT_PACK32},
 		{"colour history", VK_FORMAT_R32G32B32A32_SFLOAT},
-		{"moments history [1]", VK_FORMAT_R32G32_SFLOAT},        {"history length [0]", VK_FORMAT_R32_SFLOAT},
+		{"moments history [1]", VK_FORMAT_R32G32_SFLOAT},
 		{"SVGF ping", VK_FORMAT_R32G32B32A32_SFLOAT},
 	};
 	for (size_t i = 0; i < ARRAY_SIZE(want); i++) {
@@ -351,6 +351,8 @@ TEST(gbuffer_formats)
 	CHECK(find_res(&r.gm, "colour history [1]") == NULL, "two colour histories");
 	/* the filter reads the G-buffer itself, not a decoded copy */
 	CHECK(find_res(&r.gm, "SVGF geometry") == NULL, "a decoded geometry image");
+	/* the history length rides in the colour history's alpha */
+	CHECK(find_res(&r.gm, "history length [0]") == NULL, "a history length image");
 	renderer_destroy(&r);
 	o.taa = TAA_ON;
 	CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan with TAA");
