@@ -6,6 +6,7 @@
 #include "outfile.h"
 #include "sig.h"
 #include "image.h"
+#include "lag.h"
 #include "metrics.h"
 #include "reference.h"
 #include "svgf.h"
@@ -803,6 +804,8 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 {
 	if (!cli_given(c, "--out"))
 		c->out = "accuracy";
+	if (c->lag)
+		return lag_run(c, m, g); /* >>lag scenario */
 	uint32_t frames = c->frames ? c->frames : ACCURACY_DEFAULT_FRAMES;
 	uint32_t seeds = c->acc_seeds;
 	if (seeds > ACCURACY_MAX_SEEDS)

@@ -84,7 +84,7 @@ static const struct setting rows[] = {
 	{"--iterations", "iterations", SETTING_U32, OFF(render.iterations), PLANNING, 0, SV_MAX_ITERATIONS, .def = "5",
 	 .arg = "N", .help = "SVGF a-trous iterations"},
 	{"--history-tap", "history_tap", SETTING_U32, OFF(render.history_tap), RENDERING, 0, SV_MAX_ITERATIONS,
-	 .def = "1", .arg = "K",
+	 .def = "0", .arg = "K",
 	 .help = "colour history after a-trous iteration K (at most the iterations; 0: unfiltered)"},
 	{"--color-alpha", "color_alpha", SETTING_FLOAT, OFF(render.color_alpha), RENDERING, 0, 1, .def = "0.2",
 	 .arg = "A", .help = "temporal colour blend weight of the new frame"},
@@ -104,6 +104,8 @@ static const struct setting rows[] = {
 	 .help = "temporal/svgf: a sample above K times its brightest neighbour is scaled down to that (1e6: in effect off)"},
 	{"--split-lighting", "split_lighting", SETTING_FLAG, OFF(render.split_lighting), PLANNING,
 	 .help = "temporal/svgf: filter direct and indirect light apart (raw: no effect)"},
+	{"--temporal-gradients", "temporal_gradients", SETTING_FLAG, OFF(render.temporal_gradients), PLANNING,
+	 .help = "temporal/svgf: A-SVGF temporal gradients, the history let go where shading changed (raw: no effect)"},
 	/* >>antialiasing (README, Antialiasing) */
 	{"--pixel-filter", "pixel_filter", SETTING_ENUM, OFF(render.pixel_filter), PLANNING | CMD(REFERENCE),
 	 .names = renderer_pixel_filter_names, .def = "box", .arg = "FILTER",
@@ -172,6 +174,10 @@ static const struct setting rows[] = {
 	 .help = "the frame whose time the reference shows"},
 	{"--ref", NULL, SETTING_STRING, OFF(ref), CMD(ACCURACY), .arg = "F.pfm",
 	 .help = "reference image (default: render one, 1024 spp, cached in --out)"},
+	{"--lag", NULL, SETTING_STRING, OFF(lag), CMD(ACCURACY), .arg = "SCENE",
+	 .help = "the lag scenario on SCENE (svgf with and without --temporal-gradients; docs/accuracy.md) instead of the sweep"},
+	{"--lag-change", NULL, SETTING_U32, OFF(lag_change), CMD(ACCURACY), 0, 100000000, .def = "0", .arg = "K",
+	 .help = "--lag: the frame of the abrupt change (0: continuous, e.g. the showcase's moving light)"},
 	{"--spp", NULL, SETTING_STRING, OFF(acc_spp), CMD(ACCURACY), .def = "1,4", .arg = "LIST",
 	 .help = "samples per pixel per frame, comma list"},
 	{"--bounces", NULL, SETTING_STRING, OFF(acc_bounces), CMD(ACCURACY), .def = "4", .arg = "LIST", .help = "bounces"},
@@ -180,7 +186,7 @@ static const struct setting rows[] = {
 	 .help = "raw, temporal, svgf"},
 	{"--iterations", NULL, SETTING_STRING, OFF(acc_iterations), CMD(ACCURACY), .def = "5", .arg = "LIST",
 	 .help = "a-trous iterations, svgf only"},
-	{"--history-tap", NULL, SETTING_STRING, OFF(acc_history_tap), CMD(ACCURACY), .def = "1", .arg = "LIST",
+	{"--history-tap", NULL, SETTING_STRING, OFF(acc_history_tap), CMD(ACCURACY), .def = "0", .arg = "LIST",
 	 .help = "svgf history tap"},
 	{"--color-alpha", NULL, SETTING_STRING, OFF(acc_color_alpha), CMD(ACCURACY), .def = "0.2", .arg = "LIST",
 	 .help = "temporal colour blend weight"},
@@ -214,7 +220,7 @@ static const struct setting rows[] = {
 	{"--help", NULL, SETTING_FLAG, OFF(help), ALL, .help = "help for the command (also -h)"},
 };
 _Static_assert(REFERENCE_DEFAULT_SPP == 1024, "--ref-spp's default is the reference's");
-_Static_assert((int)SV_FIREFLY_K == 32 && (int)(TAA_GAMMA * 4) == 8, "--firefly-clamp's and --taa-gamma's defaults");
+_Static_assert((int)SV_FIREFLY_K == 32 && (int)TAA_GAMMA == 2, "--firefly-clamp's and --taa-gamma's defaults");
 _Static_assert(ARRAY_SIZE(rows) <= SETTINGS_MAX, "struct cli keeps an origin per row");
 
 uint32_t
