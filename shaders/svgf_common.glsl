@@ -52,4 +52,16 @@ float depth_sigma(float z, float grad, float dist)
 	return pc.p.z * grad * dist + 1e-3 * abs(z) + 1e-20;
 }
 
+#ifdef ATROUS_RADIUS
+// a-trous kernels (svgf_atrous*.glsl): B-spline weights per axis, centre out
+#if ATROUS_RADIUS == 2
+const float atrous_h[3] = float[3](0.375, 0.25, 0.0625); // the paper's B3 spline
+#elif ATROUS_RADIUS == 1
+const float atrous_h[2] = float[2](0.5, 0.25); // linear spline (Q2RTX's A-SVGF)
+#else
+#error "ATROUS_RADIUS: 1 or 2"
+#endif
+#define ATROUS_H00 (atrous_h[0] * atrous_h[0])
+#endif
+
 #endif

@@ -498,6 +498,10 @@ faust_main(int argc, char **argv)
 			mem_finish(&m);
 			return err_fail(FAUST_EXIT_USAGE, "--tracer both: only faust bench runs both tracers");
 		}
+		if (c.render.atrous_kernel == SVGF_KERNEL_ALL && c.command != CLI_CMD_BENCH) {
+			mem_finish(&m);
+			return err_fail(FAUST_EXIT_USAGE, "--atrous-kernel all: only faust bench runs every kernel");
+		}
 		st = gpu_create(&g, &m.driver, &go);
 		/* only the commands that read frames back plan the buffers for it */
 		c.render.no_readback = c.command == CLI_CMD_RUN || c.command == CLI_CMD_BENCH ||

@@ -88,7 +88,9 @@ plan_create(struct renderer *r)
 				  r->o.color_alpha,   r->o.moments_alpha,    r->o.sigma_z,
 				  r->o.sigma_n,       r->o.sigma_l,          r->o.svgf_test_input,
 				  r->o.svgf_readback, r->o.svgf_snap_iteration, split_lighting(r),
-				  taa_enabled(r)};
+				  taa_enabled(r),      r->o.atrous_kernel};
+	if (so.kernel == SVGF_KERNEL_AUTO)
+		so.kernel = svgf_kernel_auto(g->props.deviceType);
 	/* the test hook uploads radiance instead of tracing: its G-buffer is the raster's */
 	bool traced = r->o.gbuffer == GBUFFER_TRACE && !r->o.svgf_test_input;
 	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, r->o.width, r->o.height,

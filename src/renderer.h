@@ -43,6 +43,7 @@ struct render_options {
 	uint32_t gbuffer;       /* enum gbuffer_source: raster pass, or the path tracer's primary hits */
 	uint32_t iterations;    /* a-trous iterations (svgf mode) */
 	uint32_t history_tap;   /* colour history after this iteration (0: unfiltered) */
+	uint32_t atrous_kernel; /* enum svgf_kernel; AUTO = the device class's (svgf_kernel_auto) */
 	float color_alpha, moments_alpha; /* temporal EMA weights */
 	float sigma_z, sigma_n, sigma_l;  /* a-trous edge-stopping (Schied et al.: 1, 128, 4) */
 	bool svgf_test_input;   /* test hook: upload r->sv.test_map instead of tracing */

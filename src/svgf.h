@@ -41,6 +41,20 @@ enum svgf_mode {
 	SVGF_MODE_SVGF = 2,     /* temporal, variance estimate, a-trous */
 };
 
+/* --atrous-kernel: the a-trous step's tap pattern (shaders/svgf_atrous.glsl).
+ * AUTO is the device class's (svgf_kernel_auto); ALL only in faust bench,
+ * every kernel side by side. */
+enum svgf_kernel {
+	SVGF_KERNEL_AUTO = 0,
+	SVGF_KERNEL_5X5,  /* the paper's 5x5 B3 spline, 25 taps */
+	SVGF_KERNEL_3X3,  /* 3x3 linear spline, 9 taps (Q2RTX's A-SVGF) */
+	SVGF_KERNEL_3X3_TILED, /* 3x3, texels once a workgroup, variance prefilter at step 1 */
+	SVGF_KERNEL_5X5_TILED, /* 5x5, the same */
+	SVGF_KERNEL_ALL,
+};
+#define SVGF_KERNEL_FIRST SVGF_KERNEL_5X5
+#define SVGF_KERNEL_LAST SVGF_KERNEL_5X5_TILED
+
 struct svgf_options {
 	uint32_t mode;        /* enum svgf_mode */
 	uint32_t iterations;  /* a-trous iterations, <= SV_MAX_ITERATIONS */
@@ -52,6 +66,7 @@ struct svgf_options {
 	uint32_t snap_iteration; /* with readback: a-trous iteration (1-based) copied to snap_iter; 0 none */
 	bool split;             /* --split-lighting: filter direct and indirect apart (two channels) */
 	bool taa;               /* a TAA pass follows: it reads s->remodulated (resolve does otherwise) */
+	uint32_t kernel;        /* enum svgf_kernel, FIRST..LAST (resolved: not AUTO) */
 };
 
 enum { SVGF_TIMER_TEMPORAL, SVGF_TIMER_VARIANCE, SVGF_TIMER_ATROUS, SVGF_TIMER_REMODULATE, SVGF_TIMER_COUNT };
@@ -94,6 +109,19 @@ struct svgf {
 	VkPipeline temporal, variance, atrous, remodulate;
 };
 
+/* What a kernel's shader does (tests/svgf_ref.c mirrors it from here). */
+struct svgf_kernel_desc {
+	const char *shader;  /* shaders.c's name */
+	uint32_t radius;     /* taps: (2 radius + 1)^2 at the step's spacing */
+	bool var_once;       /* variance prefilter at step 1 only, the centre's variance after */
+	bool tiled;          /* a workgroup a 16x16 block of the step's sub-lattice (svgf_atrous_tiled.glsl) */
+};
+/* enum svgf_kernel's names, "auto" to "all", NULL-terminated */
+extern const char *const svgf_kernel_names[];
+/* indexed by enum svgf_kernel, FIRST..LAST */
+extern const struct svgf_kernel_desc svgf_kernels[];
+/* The kernel AUTO stands for on a device of this type (README, Performance). */
+uint32_t svgf_kernel_auto(VkPhysicalDeviceType type);
 int svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h);
 /* radiance[c]: the renderer's image channel c reads (gpumem ids);
  * remodulate writes the result into s->remodulated. */

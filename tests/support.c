@@ -63,6 +63,20 @@ test_run_tracers(const char *name, void (*fn)(void))
 	test_tracer = GPU_TRACER_AUTO;
 }
 
+uint32_t test_kernel;
+
+void
+test_run_kernels(const char *name, void (*fn)(void))
+{
+	for (uint32_t k = SVGF_KERNEL_FIRST; k <= SVGF_KERNEL_LAST; k++) {
+		char full[160];
+		snprintf(full, sizeof(full), "%s [%s]", name, svgf_kernel_names[k]);
+		test_kernel = k;
+		test_run(full, fn);
+	}
+	test_kernel = SVGF_KERNEL_AUTO;
+}
+
 int
 test_summary(const char *binary)
 {
@@ -227,6 +241,7 @@ void
 test_svgf_set(struct render_options *o, uint32_t mode, float alpha, uint32_t iterations)
 {
 	o->mode = mode;
+	o->atrous_kernel = test_kernel;
 	o->iterations = iterations;
 	o->history_tap = iterations ? 1 : 0;
 	o->color_alpha = alpha;

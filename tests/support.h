@@ -32,6 +32,11 @@ int test_summary(const char *binary);
 #define RUN_TRACERS(name) test_run_tracers(#name, name)
 extern uint32_t test_tracer; /* enum gpu_tracer: GPU_TRACER_AUTO (the device's) outside RUN_TRACERS */
 void test_run_tracers(const char *name, void (*fn)(void));
+/* Runs the test once per a-trous kernel (svgf.h), test_kernel set to each
+ * (test_svgf_set puts it in render_options.atrous_kernel). */
+#define RUN_KERNELS(name) test_run_kernels(#name, name)
+extern uint32_t test_kernel; /* enum svgf_kernel: SVGF_KERNEL_AUTO (the device's) outside RUN_KERNELS */
+void test_run_kernels(const char *name, void (*fn)(void));
 #define CHECK(cond, ...)                                                     \
 	do {                                                                 \
 		if (!(cond))                                                 \

@@ -175,11 +175,15 @@ load_in(const float *in, struct img im, int x, int y, float o[4])
 	o[3] = fmaxf(o[3], 0.0f);
 }
 
+/* mirrors shaders/svgf_atrous.glsl for kernel k (svgf_kernels[]) */
 void
-svgf_ref_atrous(uint32_t w, uint32_t h, const float *in, struct svgf_ref_gbuf cur, int step, float *out)
+svgf_ref_atrous(uint32_t w, uint32_t h, const float *in, struct svgf_ref_gbuf cur, int step,
+		const struct svgf_kernel_desc *k, float *out)
 {
 	struct img im = {w, h};
-	static const float hk[3] = {0.375f, 0.25f, 0.0625f};
+	static const float h5[3] = {0.375f, 0.25f, 0.0625f}, h3[2] = {0.5f, 0.25f};
+	const float *hk = k->radius == 2 ? h5 : h3;
+	const int R = (int)k->radius;
 	for (int y = 0; y < (int)h; y++)
 		for (int x = 0; x < (int)w; x++) {
 			float c[4], o[4];
@@ -188,22 +192,24 @@ svgf_ref_atrous(uint32_t w, uint32_t h, const float *in, struct svgf_ref_gbuf cu
 			const float *ni = at(cur.ni, im, x, y), *dm = at(cur.dm, im, x, y);
 			if (ni[3] != 0.0f) {
 				float vf = 0, vw = 0;
-				for (int dy = -1; dy <= 1; dy++)
-					for (int dx = -1; dx <= 1; dx++) {
+				/* the 3x3 prefilter; a var_once kernel only at step 1 */
+				int pr = k->var_once && step > 1 ? 0 : 1;
+				for (int dy = -pr; dy <= pr; dy++)
+					for (int dx = -pr; dx <= pr; dx++) {
 						if (!inside(im, x + dx, y + dy))
 							continue;
 						float q[4];
 						load_in(in, im, x + dx, y + dy, q);
-						float k = (dx == 0 ? 0.5f : 0.25f) * (dy == 0 ? 0.5f : 0.25f);
-						vf += k * q[3];
-						vw += k;
+						float kw = (dx == 0 ? 0.5f : 0.25f) * (dy == 0 ? 0.5f : 0.25f);
+						vf += kw * q[3];
+						vw += kw;
 					}
 				vf /= vw;
 				float phi_l = (float)SV_SIGMA_L * sqrtf(fmaxf(vf, 0.0f)) + 1e-10f;
 				float lc = lumf(c);
 				float sc[3] = {0, 0, 0}, sv = 0, sw = 0;
-				for (int yy = -2; yy <= 2; yy++)
-					for (int xx = -2; xx <= 2; xx++) {
+				for (int yy = -R; yy <= R; yy++)
+					for (int xx = -R; xx <= R; xx++) {
 						int qx = x + xx * step, qy = y + yy * step;
 						if (!inside(im, qx, qy))
 							continue;
@@ -222,13 +228,13 @@ svgf_ref_atrous(uint32_t w, uint32_t h, const float *in, struct svgf_ref_gbuf cu
 								wn *= wn;
 							wt = wt * wn * expf(-wz - wl);
 						}
-						for (int k = 0; k < 3; k++)
-							sc[k] += wt * cq[k];
+						for (int j = 0; j < 3; j++)
+							sc[j] += wt * cq[j];
 						sv += wt * wt * cq[3];
 						sw += wt;
 					}
-				for (int k = 0; k < 3; k++)
-					o[k] = sc[k] / sw;
+				for (int j = 0; j < 3; j++)
+					o[j] = sc[j] / sw;
 				o[3] = sv / (sw * sw);
 				if (!finite_n(o, 4))
 					memcpy(o, c, sizeof(o));

@@ -2,11 +2,13 @@
  * a-trous step, in fp32 like the shaders, for tests that feed the GPU
  * passes random inputs (svgf_temporal.comp, svgf_atrous.comp mirrored line
  * by line; the constants come from shared.h).
- * Images are w*h rgba floats, row-major. Does not: the variance pass or
+ * Images are w*h rgba floats, row-major; one a-trous reference a kernel. Does not: the variance pass or
  * remodulation. Tests only (libc allowed).
  */
 #ifndef FAUST_SVGF_REF_H
 #define FAUST_SVGF_REF_H
+
+#include "svgf.h"
 
 #include <stdbool.h>
 #include <stdint.h>
@@ -20,7 +22,9 @@ struct svgf_ref_gbuf {
 void svgf_ref_temporal(uint32_t w, uint32_t h, const float *radiance, struct svgf_ref_gbuf cur,
 		       struct svgf_ref_gbuf prev, const float *hist_prev, const float *mom_prev, bool history,
 		       float color_alpha, float moments_alpha, float *out, float *mom);
-/* One a-trous iteration at tap spacing step: in (rgb, a variance) to out. */
-void svgf_ref_atrous(uint32_t w, uint32_t h, const float *in, struct svgf_ref_gbuf cur, int step, float *out);
+/* One a-trous iteration of kernel k (svgf.h's svgf_kernels[]) at tap
+ * spacing step: in (rgb, a variance) to out. */
+void svgf_ref_atrous(uint32_t w, uint32_t h, const float *in, struct svgf_ref_gbuf cur, int step,
+		     const struct svgf_kernel_desc *k, float *out);
 
 #endif

@@ -487,8 +487,9 @@ TEST(cpu_temporal)
 }
 
 /* The last a-trous step (iterations k: step 2^(k-1), ping[(k-1)%2] to
- * ping[k%2]) on random input against svgf_ref_atrous. The Cornell box's
- * G-buffer: walls at 90 degrees, a sphere, box edges. */
+ * ping[k%2]) of the kernel under test on random input against
+ * svgf_ref_atrous. The Cornell box's G-buffer: walls at 90 degrees, a
+ * sphere, box edges. */
 TEST(cpu_atrous)
 {
 	for (uint32_t k = 1; k <= 3; k++) {
@@ -497,6 +498,7 @@ TEST(cpu_atrous)
 		struct renderer r;
 		struct render_options o = opts(SVGF_MODE_SVGF, 0.2f, k);
 		CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+		CHECK(r.sv.o.kernel == test_kernel, "kernel %u ran, not %u", r.sv.o.kernel, test_kernel);
 		static float in[N * 4], a[N * 4], b[N * 4], dm[N * 4], ni[N * 4], ref[N * 4];
 		double worst = 0;
 		for (int f = 0; f < 3; f++) {
@@ -506,10 +508,11 @@ TEST(cpu_atrous)
 				      grab_gbuffer(&r, dm, ni) == 0,
 			      "read");
 			struct svgf_ref_gbuf cur = {dm, ni};
-			svgf_ref_atrous(W, H, a, cur, 1 << (k - 1), ref);
+			svgf_ref_atrous(W, H, a, cur, 1 << (k - 1), &svgf_kernels[r.sv.o.kernel], ref);
 			worst = fmax(worst, worst_rel(b, ref, 4, 1e-2));
 		}
-		printf("    a-trous step %u vs CPU: worst %.2g relative\n", 1u << (k - 1), worst);
+		printf("    %s a-trous step %u vs CPU: worst %.2g relative\n", svgf_kernel_names[r.sv.o.kernel],
+		       1u << (k - 1), worst);
 		/* weights through exp (a few ulps on the GPU) and seven squarings
 		 * (exact order on both sides); normalised sums of 25 taps: 1e-5 */
 		CHECK(worst < 1e-5, "a-trous step %u differs from the CPU reference by %.3g relative", 1u << (k - 1),
@@ -605,16 +608,16 @@ main(void)
 {
 	if (test_gpu_open(&M, 384, &G) != 0)
 		return 1;
-	RUN(firefly_1e6);
-	RUN(firefly_1e5);
+	RUN_KERNELS(firefly_1e6);
+	RUN_KERNELS(firefly_1e5);
 	RUN(alpha_one);
 	RUN(alpha_small);
 	RUN(camera_cut);
 	RUN(moving_object);
 	RUN(fast_object);
-	RUN(flat_plane);
+	RUN_KERNELS(flat_plane);
 	RUN(cpu_temporal);
-	RUN(cpu_atrous);
-	RUN(dump_and_view);
+	RUN_KERNELS(cpu_atrous);
+	RUN_KERNELS(dump_and_view);
 	return test_gpu_close(&M, &G, "test_svgf_hard");
 }

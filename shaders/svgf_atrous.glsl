@@ -1,0 +1,87 @@
+// svgf_atrous.glsl: one edge-avoiding a-trous iteration (Schied et al. 2017,
+// section 4.3; Dammertz et al. 2010), each tap loaded where it is used:
+// (2 ATROUS_RADIUS + 1)^2 B-spline taps at pc.q.y pixel spacing, weighted
+// by depth, normal and luminance (scaled by the 3x3 Gaussian-prefiltered
+// standard deviation). Variance is carried with the squared weights.
+// The including .comp defines ATROUS_RADIUS (svgf_common.glsl).
+//
+// Written for lavapipe's SIMD code generator as much as for GPUs: the taps
+// are unrolled (constant kernel weights and distances), and every per-tap
+// division is a per-pixel reciprocal. svgf_atrous_tiled.glsl is the same
+// filter with each texel loaded once a workgroup.
+#extension GL_EXT_control_flow_attributes : require
+#include "shared.h"
+#include "svgf_common.glsl"
+
+layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
+layout(set = 0, binding = SV_B_GEO, rgba32f) uniform readonly image2D geo;
+layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
+layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
+layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform writeonly image2D hist_cur;
+
+vec4 load_in(ivec2 q)
+{
+	vec4 v = imageLoad(in_img, q);
+	return finite4(v) ? vec4(v.rgb, max(v.a, 0.0)) : vec4(0.0);
+}
+
+void main()
+{
+	ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
+	if (!inside(pix))
+		return;
+	vec4 c = load_in(pix);
+	vec4 ni = imageLoad(geo, pix); // xyz normal, w depth; 0: sky
+	vec4 o = c;
+	if (ni != vec4(0.0)) {
+		float grad = imageLoad(gb_gm, pix).x;
+		// 3x3 Gaussian (1/4, 1/8, 1/16) of the variance
+		float vf = 0.0, vw = 0.0;
+		[[unroll]] for (int dy = -1; dy <= 1; dy++)
+			[[unroll]] for (int dx = -1; dx <= 1; dx++) {
+				ivec2 q = pix + ivec2(dx, dy);
+				if (inside(q)) {
+					float k = (dx == 0 ? 0.5 : 0.25) * (dy == 0 ? 0.5 : 0.25);
+					vf += k * load_in(q).a;
+					vw += k;
+				}
+			}
+		// exp(-x) as exp2(-x log2(e)): fold log2(e) into the reciprocals
+		const float LOG2E = 1.4426950408889634;
+		float inv_l = LOG2E / (pc.p.w * sqrt(max(vf / vw, 0.0)) + 1e-10);
+		float lc = luminance(c.rgb);
+		int step = int(pc.q.y);
+		// depth_sigma(z, grad, step * r) = a r + b for the taps' radii r
+		float za = pc.p.z * grad * float(step), zb = 1e-3 * abs(ni.w) + 1e-20;
+		const float radius[6] = float[6](0.0, 1.0, 1.4142135623730951, 2.0, 2.23606797749979, 2.8284271247461903);
+		float inv_z[6];
+		[[unroll]] for (int r = 1; r < 6; r++)
+			inv_z[r] = LOG2E / (za * radius[r] + zb);
+		// the centre: weight h0^2 >= the sum's floor
+		vec3 sc = ATROUS_H00 * c.rgb;
+		float sv = ATROUS_H00 * ATROUS_H00 * c.a, sw = ATROUS_H00;
+		[[unroll]] for (int yy = -ATROUS_RADIUS; yy <= ATROUS_RADIUS; yy++)
+			[[unroll]] for (int xx = -ATROUS_RADIUS; xx <= ATROUS_RADIUS; xx++) {
+				if (xx == 0 && yy == 0)
+					continue;
+				ivec2 q = pix + ivec2(xx, yy) * step;
+				if (inside(q)) {
+					vec4 cq = load_in(q);
+					vec4 nq = imageLoad(geo, q);
+					int ri = xx * xx + yy * yy; // 1 2 4 5 8 -> radius index 1..5
+					int r = ri == 1 ? 1 : ri == 2 ? 2 : ri == 4 ? 3 : ri == 5 ? 4 : 5;
+					float e = abs(ni.w - nq.w) * inv_z[r] + abs(lc - luminance(cq.rgb)) * inv_l;
+					float w = atrous_h[abs(xx)] * atrous_h[abs(yy)] * normal_weight(ni.xyz, nq.xyz) * exp2(-e);
+					sc += w * cq.rgb;
+					sv += w * w * cq.a;
+					sw += w;
+				}
+			}
+		o = vec4(sc / sw, sv / (sw * sw));
+		if (!finite4(o))
+			o = c;
+	}
+	imageStore(out_img, pix, o);
+	if ((pc.q.x & SV_FLAG_WRITE_HIST) != 0u)
+		imageStore(hist_cur, pix, vec4(o.rgb, 0.0));
+}
