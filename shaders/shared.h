@@ -204,6 +204,7 @@ F_STRUCT(BvhTri) {
 #define SV_FIREFLY_K 32.0     /* temporal: a sample is clamped to this times its brightest neighbour */
 #define SV_MAX_ITERATIONS 8   /* a-trous iterations: steps 1..128 */
 #define SV_SC_SIGMA_N_PAPER 0 /* specialization constant: sigma_n is SV_SIGMA_N (seven squarings, no pow) */
+#define SV_SC_VAR_ONCE 1      /* specialization constant, svgf_atrous_3x3: variance prefilter at step 1 only (3x3-once) */
 /* push constants of the SVGF passes */
 #define SV_FLAG_HISTORY 1u    /* previous frame's history is valid */
 #define SV_FLAG_WRITE_HIST 2u /* a-trous: this iteration also writes the colour history */

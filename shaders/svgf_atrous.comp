@@ -1,5 +1,81 @@
 #version 460
-// svgf_atrous.comp: the paper's 5x5 B3-spline a-trous step (--atrous-kernel 5x5)
+// svgf_atrous.comp: one edge-avoiding a-trous iteration (Schied et al. 2017,
+// section 4.3; Dammertz et al. 2010): 5x5 B3-spline taps at pc.q.y pixel
+// spacing, weighted by depth, normal and luminance (scaled by the 3x3
+// Gaussian-prefiltered standard deviation). Variance is carried with the
+// squared weights.
+//
+// Written for lavapipe's SIMD code generator as much as for GPUs: the taps
+// are unrolled (constant kernel weights and distances), and every per-tap
+// division is a per-pixel reciprocal. --atrous-kernel 5x5 (the GPU default);
+// svgf_atrous_3x3.comp has the cheaper kernels.
 #extension GL_GOOGLE_include_directive : require
-#define ATROUS_RADIUS 2
-#include "svgf_atrous.glsl"
+#extension GL_EXT_control_flow_attributes : require
+#include "shared.h"
+#include "svgf_common.glsl"
+
+layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
+layout(set = 0, binding = SV_B_GEO, rgba32f) uniform readonly image2D geo;
+layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
+layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
+layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform writeonly image2D hist_cur;
+
+vec4 load_in(ivec2 q)
+{
+	vec4 v = imageLoad(in_img, q);
+	return finite4(v) ? vec4(v.rgb, max(v.a, 0.0)) : vec4(0.0);
+}
+
+void main()
+{
+	ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
+	if (!inside(pix))
+		return;
+	vec4 c = load_in(pix);
+	vec4 ni = imageLoad(geo, pix); // xyz normal, w depth; 0: sky
+	vec4 o = c;
+	if (ni != vec4(0.0)) {
+		float grad = imageLoad(gb_gm, pix).x;
+		// 3x3 Gaussian (1/4, 1/8, 1/16) of the variance
+		float vf = 0.0, vw = 0.0;
+		[[unroll]] for (int dy = -1; dy <= 1; dy++)
+			[[unroll]] for (int dx = -1; dx <= 1; dx++) {
+				ivec2 q = pix + ivec2(dx, dy);
+				if (inside(q)) {
+					float k = (dx == 0 ? 0.5 : 0.25) * (dy == 0 ? 0.5 : 0.25);
+					vf += k * load_in(q).a;
+					vw += k;
+				}
+			}
+		float inv_l = atrous_inv_l(vf / vw);
+		float lc = luminance(c.rgb);
+		int step = int(pc.q.y);
+		float inv_z[6];
+		atrous_inv_z(grad, ni.w, step, inv_z);
+		const float h[3] = float[3](0.375, 0.25, 0.0625);
+		// the centre: weight h0^2 = 0.140625 >= the sum's floor
+		vec3 sc = 0.140625 * c.rgb;
+		float sv = 0.140625 * 0.140625 * c.a, sw = 0.140625;
+		[[unroll]] for (int yy = -2; yy <= 2; yy++)
+			[[unroll]] for (int xx = -2; xx <= 2; xx++) {
+				if (xx == 0 && yy == 0)
+					continue;
+				ivec2 q = pix + ivec2(xx, yy) * step;
+				if (inside(q)) {
+					vec4 cq = load_in(q);
+					vec4 nq = imageLoad(geo, q);
+					float w = atrous_weight(h[abs(xx)] * h[abs(yy)], ni, nq, inv_z[atrous_radius_index(xx, yy)],
+								lc, cq.rgb, inv_l);
+					sc += w * cq.rgb;
+					sv += w * w * cq.a;
+					sw += w;
+				}
+			}
+		o = vec4(sc / sw, sv / (sw * sw));
+		if (!finite4(o))
+			o = c;
+	}
+	imageStore(out_img, pix, o);
+	if ((pc.q.x & SV_FLAG_WRITE_HIST) != 0u)
+		imageStore(hist_cur, pix, vec4(o.rgb, 0.0));
+}

@@ -1,6 +1,101 @@
 #version 460
-// svgf_atrous_3x3.comp: a 3x3 linear-spline a-trous step, 9 taps for 25
-// (--atrous-kernel 3x3; Q2RTX's A-SVGF filters this way)
+// svgf_atrous_3x3.comp: the a-trous iteration of svgf_atrous.comp with a 3x3
+// linear spline (1/4 1/2 1/4 an axis; Q2RTX's A-SVGF filters this way):
+// 9 taps for 25 (--atrous-kernel 3x3, 3x3-once).
+//
+// On lavapipe an image load costs several times a tap's arithmetic (a call
+// into the image code, 8 lanes of gathers: README, Performance), so this
+// shader counts loads: the taps are loaded first, and at step 1 they are the
+// variance prefilter's 3x3 neighbours too. With the specialization constant
+// SV_SC_VAR_ONCE (3x3-once) the prefilter runs at step 1 only and later
+// iterations take the centre's variance, already filtered by the iterations
+// before: 19 loads a pixel an iteration, against 27 and the 5x5's 59.
 #extension GL_GOOGLE_include_directive : require
-#define ATROUS_RADIUS 1
-#include "svgf_atrous.glsl"
+#extension GL_EXT_control_flow_attributes : require
+#include "shared.h"
+#include "svgf_common.glsl"
+
+layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
+layout(set = 0, binding = SV_B_GEO, rgba32f) uniform readonly image2D geo;
+layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
+layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
+layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform writeonly image2D hist_cur;
+
+layout(constant_id = SV_SC_VAR_ONCE) const bool sc_var_once = false;
+
+vec4 load_in(ivec2 q)
+{
+	vec4 v = imageLoad(in_img, q);
+	return finite4(v) ? vec4(v.rgb, max(v.a, 0.0)) : vec4(0.0);
+}
+
+void main()
+{
+	ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
+	if (!inside(pix))
+		return;
+	vec4 c = load_in(pix);
+	vec4 ni = imageLoad(geo, pix); // xyz normal, w depth; 0: sky
+	vec4 o = c;
+	if (ni != vec4(0.0)) {
+		float grad = imageLoad(gb_gm, pix).x;
+		int step = int(pc.q.y);
+		// tap (x, y) at [(y + 1) * 3 + x + 1]; the centre's stays unused
+		vec4 tc[9], tg[9];
+		bool ok[9];
+		[[unroll]] for (int yy = -1; yy <= 1; yy++)
+			[[unroll]] for (int xx = -1; xx <= 1; xx++) {
+				int t = (yy + 1) * 3 + xx + 1;
+				ivec2 q = pix + ivec2(xx, yy) * step;
+				ok[t] = (xx != 0 || yy != 0) && inside(q);
+				tc[t] = vec4(0.0);
+				tg[t] = vec4(0.0);
+				if (ok[t]) {
+					tc[t] = load_in(q);
+					tg[t] = imageLoad(geo, q);
+				}
+			}
+		// 3x3 Gaussian (1/4, 1/8, 1/16) of the variance
+		float vf = c.a, vw = 1.0;
+		if (step == 1 || !sc_var_once) {
+			vf = 0.0;
+			vw = 0.0;
+			[[unroll]] for (int dy = -1; dy <= 1; dy++)
+				[[unroll]] for (int dx = -1; dx <= 1; dx++) {
+					int t = (dy + 1) * 3 + dx + 1;
+					bool centre = dx == 0 && dy == 0;
+					ivec2 q = pix + ivec2(dx, dy);
+					if (centre || (step == 1 ? ok[t] : inside(q))) {
+						float k = (dx == 0 ? 0.5 : 0.25) * (dy == 0 ? 0.5 : 0.25);
+						vf += k * (centre ? c.a : step == 1 ? tc[t].a : load_in(q).a);
+						vw += k;
+					}
+				}
+		}
+		float inv_l = atrous_inv_l(vf / vw);
+		float lc = luminance(c.rgb);
+		float inv_z[6];
+		atrous_inv_z(grad, ni.w, step, inv_z);
+		const float h[2] = float[2](0.5, 0.25);
+		// the centre: weight h0^2 = 0.25 >= the sum's floor
+		vec3 sc = 0.25 * c.rgb;
+		float sv = 0.25 * 0.25 * c.a, sw = 0.25;
+		[[unroll]] for (int yy = -1; yy <= 1; yy++)
+			[[unroll]] for (int xx = -1; xx <= 1; xx++) {
+				int t = (yy + 1) * 3 + xx + 1;
+				if (ok[t]) {
+					float w = atrous_weight(h[abs(xx)] * h[abs(yy)], ni, tg[t], inv_z[atrous_radius_index(xx, yy)],
+								lc, tc[t].rgb, inv_l);
+					sc += w * tc[t].rgb;
+					sv += w * w * tc[t].a;
+					sw += w;
+				}
+			}
+		o = vec4(sc / sw, sv / (sw * sw));
+		if (!finite4(o))
+			o = c;
+	}
+	imageStore(out_img, pix, o);
+	if ((pc.q.x & SV_FLAG_WRITE_HIST) != 0u)
+		imageStore(hist_cur, pix, vec4(o.rgb, 0.0));
+}

@@ -52,16 +52,42 @@ float depth_sigma(float z, float grad, float dist)
 	return pc.p.z * grad * dist + 1e-3 * abs(z) + 1e-20;
 }
 
-#ifdef ATROUS_RADIUS
-// a-trous kernels (svgf_atrous*.glsl): B-spline weights per axis, centre out
-#if ATROUS_RADIUS == 2
-const float atrous_h[3] = float[3](0.375, 0.25, 0.0625); // the paper's B3 spline
-#elif ATROUS_RADIUS == 1
-const float atrous_h[2] = float[2](0.5, 0.25); // linear spline (Q2RTX's A-SVGF)
-#else
-#error "ATROUS_RADIUS: 1 or 2"
-#endif
-#define ATROUS_H00 (atrous_h[0] * atrous_h[0])
-#endif
+// >>a-trous (svgf_atrous*.comp): exp(-x) as exp2(-x log2(e)), log2(e)
+// folded into the per-pixel reciprocals
+const float ATROUS_LOG2E = 1.4426950408889634;
+
+// the luminance term's reciprocal scale from the (prefiltered) variance
+float atrous_inv_l(float variance)
+{
+	return ATROUS_LOG2E / (pc.p.w * sqrt(max(variance, 0.0)) + 1e-10);
+}
+
+// depth_sigma(z, grad, step * r) = a r + b for the taps' radii r = |(x, y)|,
+// indexed by atrous_radius_index
+void atrous_inv_z(float grad, float z, int step, out float inv_z[6])
+{
+	float za = pc.p.z * grad * float(step), zb = 1e-3 * abs(z) + 1e-20;
+	inv_z[0] = 0.0;
+	inv_z[1] = ATROUS_LOG2E / (za + zb);
+	inv_z[2] = ATROUS_LOG2E / (za * 1.4142135623730951 + zb);
+	inv_z[3] = ATROUS_LOG2E / (za * 2.0 + zb);
+	inv_z[4] = ATROUS_LOG2E / (za * 2.23606797749979 + zb);
+	inv_z[5] = ATROUS_LOG2E / (za * 2.8284271247461903 + zb);
+}
+
+// tap (x, y)'s radius index, |x|, |y| <= 2: x^2 + y^2 = 1 2 4 5 8 -> 1..5
+int atrous_radius_index(int x, int y)
+{
+	int ri = x * x + y * y;
+	return ri == 1 ? 1 : ri == 2 ? 2 : ri == 4 ? 3 : ri == 5 ? 4 : 5;
+}
+
+// a tap's weight: kernel weight kh times the normal, depth and luminance
+// edge-stopping terms (Schied et al. 2017, eq. 3-6)
+float atrous_weight(float kh, vec4 ni, vec4 nq, float inv_z, float lc, vec3 cq, float inv_l)
+{
+	float e = abs(ni.w - nq.w) * inv_z + abs(lc - luminance(cq)) * inv_l;
+	return kh * normal_weight(ni.xyz, nq.xyz) * exp2(-e);
+}
 
 #endif

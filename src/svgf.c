@@ -8,15 +8,14 @@
 #include <string.h>
 
 const char *const svgf_kernel_names[] = {[SVGF_KERNEL_AUTO] = "auto", [SVGF_KERNEL_5X5] = "5x5",
-					  [SVGF_KERNEL_3X3] = "3x3", [SVGF_KERNEL_3X3_TILED] = "3x3-tiled",
-					  [SVGF_KERNEL_5X5_TILED] = "5x5-tiled", [SVGF_KERNEL_ALL] = "all", NULL};
+					  [SVGF_KERNEL_3X3] = "3x3", [SVGF_KERNEL_3X3_ONCE] = "3x3-once", [SVGF_KERNEL_ALL] = "all", NULL};
 
-/* each kernel's a-trous shader: ATROUS_RADIUS and ATROUS_VAR_ONCE in it match these */
+/* each kernel's a-trous shader, its taps' radius (in the shader) and
+ * its specialization */
 const struct svgf_kernel_desc svgf_kernels[] = {
 	[SVGF_KERNEL_5X5] = {"svgf_atrous_comp", 2, false},
 	[SVGF_KERNEL_3X3] = {"svgf_atrous_3x3_comp", 1, false},
-	[SVGF_KERNEL_3X3_TILED] = {"svgf_atrous_3x3t_comp", 1, true, true},
-	[SVGF_KERNEL_5X5_TILED] = {"svgf_atrous_5x5t_comp", 2, true, true},
+	[SVGF_KERNEL_3X3_ONCE] = {"svgf_atrous_3x3_comp", 1, true},
 };
 _Static_assert(sizeof(svgf_kernels) / sizeof(svgf_kernels[0]) == SVGF_KERNEL_LAST + 1, "a shader for every kernel");
 
@@ -230,14 +229,16 @@ svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffe
 	/* the paper's sigma_n takes seven squarings instead of pow: known at
 	 * pipeline creation, the other branch is compiled out (on lavapipe a
 	 * run-time branch costs a fifth of the a-trous time) */
-	const VkBool32 sigma_n_paper = s->o.sigma_n == SV_SIGMA_N;
-	const VkSpecializationMapEntry entry = {SV_SC_SIGMA_N_PAPER, 0, sizeof(VkBool32)};
-	const VkSpecializationInfo spec = {1, &entry, sizeof(sigma_n_paper), &sigma_n_paper};
+	const struct svgf_kernel_desc *k = &svgf_kernels[s->o.kernel];
+	const VkBool32 sc[2] = {s->o.sigma_n == SV_SIGMA_N, k->var_once};
+	const VkSpecializationMapEntry entries[2] = {{SV_SC_SIGMA_N_PAPER, 0, sizeof(VkBool32)},
+						     {SV_SC_VAR_ONCE, sizeof(VkBool32), sizeof(VkBool32)}};
+	const VkSpecializationInfo spec = {2, entries, sizeof(sc), sc};
 	TRY(vkutil_compute_pipeline(g, "svgf_temporal_comp", s->layout, &spec, &s->temporal));
 	TRY(vkutil_compute_pipeline(g, "svgf_remodulate_comp", s->layout, &spec, &s->remodulate));
 	if (s->o.mode == SVGF_MODE_SVGF) {
 		TRY(vkutil_compute_pipeline(g, "svgf_variance_comp", s->layout, &spec, &s->variance));
-		TRY(vkutil_compute_pipeline(g, svgf_kernels[s->o.kernel].shader, s->layout, &spec, &s->atrous));
+		TRY(vkutil_compute_pipeline(g, k->shader, s->layout, &spec, &s->atrous));
 	}
 	return 0;
 }
@@ -327,18 +328,12 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_VARIANCE]);
 	if (svgf)
 		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_ATROUS);
-	bool tiled = svgf_kernels[s->o.kernel].tiled;
 	for (uint32_t k = 0; svgf && k < s->o.iterations; k++) {
 		compute_barrier(cmd);
 		p.q[0] = k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0;
 		p.q[1] = 1u << k;
-		/* a tiled kernel: step x the groups of the step's sub-lattice, an axis */
-		uint32_t step = tiled ? p.q[1] : 1, gw = (s->width + step - 1) / step, gh = (s->height + step - 1) / step;
-		gw = step * ((gw + PT_WORKGROUP_X - 1) / PT_WORKGROUP_X) * PT_WORKGROUP_X;
-		gh = step * ((gh + PT_WORKGROUP_Y - 1) / PT_WORKGROUP_Y) * PT_WORKGROUP_Y;
 		for (uint32_t c = 0; c < n; c++)
-			vkutil_dispatch(cmd, s->atrous, s->layout, ch[c].sets[slot][SVGF_STEP_ATROUS0 + k], &p, sizeof(p),
-					tiled ? gw : s->width, tiled ? gh : s->height);
+			dispatch(s, cmd, s->atrous, ch[c].sets[slot][SVGF_STEP_ATROUS0 + k], &p);
 		if (s->o.readback && k + 1 == s->o.snap_iteration)
 			snapshot(s, s->gm, cmd, ch[0].ping[(k + 1) % 2], s->snap_iter);
 	}

@@ -48,12 +48,11 @@ enum svgf_kernel {
 	SVGF_KERNEL_AUTO = 0,
 	SVGF_KERNEL_5X5,  /* the paper's 5x5 B3 spline, 25 taps */
 	SVGF_KERNEL_3X3,  /* 3x3 linear spline, 9 taps (Q2RTX's A-SVGF) */
-	SVGF_KERNEL_3X3_TILED, /* 3x3, texels once a workgroup, variance prefilter at step 1 */
-	SVGF_KERNEL_5X5_TILED, /* 5x5, the same */
+	SVGF_KERNEL_3X3_ONCE, /* 3x3, the variance prefilter at step 1 only: 19 image loads for 27 */
 	SVGF_KERNEL_ALL,
 };
 #define SVGF_KERNEL_FIRST SVGF_KERNEL_5X5
-#define SVGF_KERNEL_LAST SVGF_KERNEL_5X5_TILED
+#define SVGF_KERNEL_LAST SVGF_KERNEL_3X3_ONCE
 
 struct svgf_options {
 	uint32_t mode;        /* enum svgf_mode */
@@ -113,8 +112,7 @@ struct svgf {
 struct svgf_kernel_desc {
 	const char *shader;  /* shaders.c's name */
 	uint32_t radius;     /* taps: (2 radius + 1)^2 at the step's spacing */
-	bool var_once;       /* variance prefilter at step 1 only, the centre's variance after */
-	bool tiled;          /* a workgroup a 16x16 block of the step's sub-lattice (svgf_atrous_tiled.glsl) */
+	bool var_once;       /* variance prefilter at step 1 only, the centre's variance after (SV_SC_VAR_ONCE) */
 };
 /* enum svgf_kernel's names, "auto" to "all", NULL-terminated */
 extern const char *const svgf_kernel_names[];
