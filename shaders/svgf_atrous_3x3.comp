@@ -9,14 +9,16 @@
 // variance prefilter's 3x3 neighbours too. With the specialization constant
 // SV_SC_VAR_ONCE (3x3-once) the prefilter runs at step 1 only and later
 // iterations take the centre's variance, already filtered by the iterations
-// before: 19 loads a pixel an iteration, against 27 and the 5x5's 59.
+// before: 28 image loads a pixel an iteration (a tap: colour, depth, normal),
+// against 36, and the 5x5 kernel's 84.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "shared.h"
 #include "svgf_common.glsl"
 
 layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
-layout(set = 0, binding = SV_B_GEO, rgba32f) uniform readonly image2D geo;
+#include "svgf_geo.glsl"
+
 layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
 layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform writeonly image2D hist_cur;
@@ -35,7 +37,7 @@ void main()
 	if (!inside(pix))
 		return;
 	vec4 c = load_in(pix);
-	vec4 ni = imageLoad(geo, pix); // xyz normal, w depth; 0: sky
+	vec4 ni = load_geo(pix); // xyz normal, w depth; 0: sky
 	vec4 o = c;
 	if (ni != vec4(0.0)) {
 		float grad = imageLoad(gb_gm, pix).x;
@@ -52,7 +54,7 @@ void main()
 				tg[t] = vec4(0.0);
 				if (ok[t]) {
 					tc[t] = load_in(q);
-					tg[t] = imageLoad(geo, q);
+					tg[t] = load_geo(q);
 				}
 			}
 		// 3x3 Gaussian (1/4, 1/8, 1/16) of the variance

@@ -2,12 +2,14 @@
 #include "settings.h"
 
 #include "accel.h"
+#include "accuracy.h"
 #include "cli.h"
 #include "err.h"
 #include "gbuffer.h"
 #include "kms_select.h"
 #include "mem.h"
 #include "present.h"
+#include "reference.h"
 #include "shared.h"
 #include "svgf.h"
 
@@ -80,9 +82,9 @@ static const struct setting rows[] = {
 	 .arg = "SOURCE", .help = "SVGF G-buffer: a raster pass, or the path tracer's primary hits"},
 	{"--iterations", "iterations", SETTING_U32, OFF(render.iterations), PLANNING, 0, SV_MAX_ITERATIONS, .def = "5",
 	 .arg = "N", .help = "SVGF a-trous iterations"},
-	{"--atrous-kernel", "atrous_kernel", SETTING_ENUM, OFF(render.atrous_kernel), PLANNING | CMD(ACCURACY), .names = svgf_kernel_names,
+	{"--atrous-kernel", "atrous_kernel", SETTING_ENUM, OFF(render.atrous_kernel), PLANNING, .names = svgf_kernel_names,
 	 .def = "auto", .arg = "KERNEL",
-	 .help = "SVGF a-trous taps: 5x5 (the paper's), 3x3 (9 taps; auto: 3x3 on CPUs, 5x5 on GPUs; bench: all side by side)"},
+	 .help = "SVGF a-trous taps: 5x5 (the paper's), 3x3, 3x3-once (variance prefilter at step 1 only) (auto: 3x3-once on CPUs, 5x5 on GPUs; bench: all, side by side)"},
 	{"--history-tap", "history_tap", SETTING_U32, OFF(render.history_tap), RENDERING, 0, SV_MAX_ITERATIONS,
 	 .def = "1", .arg = "K",
 	 .help = "colour history after a-trous iteration K (at most the iterations; 0: unfiltered)"},
@@ -170,6 +172,8 @@ static const struct setting rows[] = {
 	 .help = "raw, temporal, svgf"},
 	{"--iterations", NULL, SETTING_STRING, OFF(acc_iterations), CMD(ACCURACY), .def = "5", .arg = "LIST",
 	 .help = "a-trous iterations, svgf only"},
+	{"--atrous-kernel", NULL, SETTING_STRING, OFF(acc_atrous_kernel), CMD(ACCURACY), .def = "auto", .arg = "LIST",
+	 .help = "a-trous kernels, svgf only (auto: the device's)"},
 	{"--history-tap", NULL, SETTING_STRING, OFF(acc_history_tap), CMD(ACCURACY), .def = "1", .arg = "LIST",
 	 .help = "svgf history tap"},
 	{"--color-alpha", NULL, SETTING_STRING, OFF(acc_color_alpha), CMD(ACCURACY), .def = "0.2", .arg = "LIST",
@@ -178,6 +182,12 @@ static const struct setting rows[] = {
 	 .help = "0 and/or 1, temporal and svgf only"},
 	{"--pixel-filter", NULL, SETTING_STRING, OFF(acc_pixel_filter), CMD(ACCURACY), .def = "box", .arg = "LIST",
 	 .help = "box, gaussian, none (the reference is box-filtered)"},
+	{"--seeds", NULL, SETTING_U32, OFF(acc_seeds), CMD(ACCURACY), 2, 1000, .def = STR(ACCURACY_DEFAULT_SEEDS),
+	 .arg = "K", .help = "independent seeds per configuration: means and 95% intervals over them"},
+	{"--ref-spp", NULL, SETTING_U32, OFF(acc_ref_spp), CMD(ACCURACY), 64, 1u << 20,
+	 .def = "1024", .arg = "N", .help = "samples per pixel of the reference the sweep renders"},
+	{"--ref-bounces", NULL, SETTING_U32, OFF(acc_ref_bounces), CMD(ACCURACY), 0, PT_MAX_BOUNCES, .def = "0",
+	 .arg = "N", .help = "bounces of the reference the sweep renders (0: max(32, the sweep's))"},
 	{"--taa", NULL, SETTING_STRING, OFF(acc_taa), CMD(ACCURACY), .def = "on", .arg = "LIST",
 	 .help = "on and/or off, temporal and svgf only"},
 	/* >>help */
@@ -187,6 +197,7 @@ static const struct setting rows[] = {
 	{"--version", NULL, SETTING_FLAG, OFF(version), ALL, .help = "print the version and exit"},
 	{"--help", NULL, SETTING_FLAG, OFF(help), ALL, .help = "help for the command (also -h)"},
 };
+_Static_assert(REFERENCE_DEFAULT_SPP == 1024, "--ref-spp's default is the reference's");
 _Static_assert(ARRAY_SIZE(rows) <= SETTINGS_MAX, "struct cli keeps an origin per row");
 
 uint32_t
