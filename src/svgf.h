@@ -7,7 +7,8 @@
  *               luminance mean/variance (EMA Welford, fp32-safe)
  *   variance    7x7 bilateral estimate where history < 4 frames (svgf mode)
  *   a-trous     `iterations` edge-avoiding wavelet steps 1, 2, 4, ...
- *               (svgf mode); iteration `history_tap` feeds the next frame
+ *               (svgf mode) of o.kernel's taps (5x5 or 3x3);
+ *               iteration `history_tap` feeds the next frame
  *   remodulate  albedo * filtered + emission into the remodulated image,
  *               which resolve tonemaps
  * Raw mode plans nothing and records only its timestamps.
@@ -41,7 +42,7 @@ enum svgf_mode {
 	SVGF_MODE_SVGF = 2,     /* temporal, variance estimate, a-trous */
 };
 
-/* --atrous-kernel: the a-trous step's tap pattern (shaders/svgf_atrous.glsl).
+/* --atrous-kernel: the a-trous step's taps (svgf_kernels[], README's SVGF).
  * AUTO is the device class's (svgf_kernel_auto); ALL only in faust bench,
  * every kernel side by side. */
 enum svgf_kernel {
