@@ -18,12 +18,8 @@
 const char *
 renderer_timer_name(uint32_t i)
 {
-	static const char *const names[] = {
-#define X(id, name) [RENDER_TIMER_##id] = name,
-		RENDER_TIMER_LIST(X)
-#undef X
-	};
-	return i < ARRAY_SIZE(names) ? names[i] : "?";
+	static const char *const names[] = {RENDER_TIMER_LIST(X_NAME)};
+	return NAME_AT(names, i);
 }
 
 /* >>split lighting: only where there is a filter to split (raw ignores it) */
@@ -185,7 +181,9 @@ memory_create(struct renderer *r)
 static int
 accel_step_create(struct renderer *r)
 {
-	return r->tracer == GPU_TRACER_PIPELINE ? accel_create(&r->ac, r->g, &r->gm) : 0;
+	if (r->tracer == GPU_TRACER_PIPELINE)
+		return accel_create(&r->ac, r->g, &r->gm);
+	return bvhaccel_create(&r->bv, r->g, &r->gm);
 }
 
 static void
@@ -193,6 +191,8 @@ accel_step_destroy(struct renderer *r)
 {
 	if (r->tracer == GPU_TRACER_PIPELINE)
 		accel_destroy(&r->ac, r->g);
+	else
+		bvhaccel_destroy(&r->bv, r->g);
 }
 
 /* >>commands */
@@ -284,8 +284,11 @@ static void
 tracer_types(const struct renderer *r, VkDescriptorType out[B_COUNT])
 {
 	memcpy(out, binding_types, sizeof(binding_types));
-	if (r->tracer == GPU_TRACER_COMPUTE)
+	if (r->tracer == GPU_TRACER_COMPUTE) {
 		out[B_TLAS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+		out[B_BVH_NODES] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+		out[B_BVH_TRIS] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+	}
 }
 
 /* Slot f's set: what each binding points at. */
@@ -310,7 +313,9 @@ set_write(struct renderer *r, uint32_t f)
 	VkDescriptorType types[B_COUNT];
 	tracer_types(r, types);
 	bool rt = r->tracer == GPU_TRACER_PIPELINE;
-	vkutil_set_write_res(r->g, &r->gm, r->sets[f], types, B_COUNT, res_of, rt ? r->ac.tlas[f] : VK_NULL_HANDLE);
+	VkBufferView texel[B_COUNT] = {[B_BVH_NODES] = r->bv.node_view, [B_BVH_TRIS] = r->bv.tri_view};
+	vkutil_set_write_res(r->g, &r->gm, r->sets[f], types, B_COUNT, res_of, rt ? r->ac.tlas[f] : VK_NULL_HANDLE,
+			     texel);
 }
 
 static int
@@ -365,6 +370,7 @@ pipelines_create(struct renderer *r)
 		.tracer = r->tracer,
 		/* one stack for the top level, one for the tree of the instance entered */
 		.stack = r->bv.top_depth > r->bv.bvh.depth ? r->bv.top_depth : r->bv.bvh.depth,
+		.world_root = bvhaccel_world_root(&r->bv),
 	};
 	TRY(pt_create(&r->pt, g, &r->gm, r->layout, &v));
 	TRY(vkutil_compute_pipeline(g, "resolve_comp", r->layout, NULL, &r->resolve_pipeline));
@@ -400,7 +406,7 @@ svgf_step_destroy(struct renderer *r)
  * above it: accel objects need memory, descriptors need the TLAS handles.
  * A destroy takes a partly made step (it skips null handles), so a step
  * that fails is undone like the ones before it. fail_code: what a failure
- * there exits with, for the test hook (renderer.h). */
+ * there exits with, for the test hook (err_init_step). */
 static const struct init_step {
 	const char *name;
 	int (*create)(struct renderer *r);
@@ -416,18 +422,6 @@ static const struct init_step {
 	{"pipelines", pipelines_create, pipelines_destroy, FAUST_EXIT_VULKAN},
 	{"svgf", svgf_step_create, svgf_step_destroy, FAUST_EXIT_VULKAN},
 };
-
-/* FAUST_TEST_FAIL_INIT=N: init step N (1-based) fails once it has made its
- * objects, as if its last call had failed */
-static int
-test_fail_init(uint32_t i)
-{
-	const char *env = getenv("FAUST_TEST_FAIL_INIT");
-	if (!env || strtoul(env, NULL, 10) != i + 1)
-		return 0;
-	return err_fail(init_steps[i].fail_code, "init step %u (%s) failed (FAUST_TEST_FAIL_INIT=%s)", i + 1,
-			init_steps[i].name, env);
-}
 
 /* What renderer_create and renderer_plan_only start from. */
 static void
@@ -453,7 +447,7 @@ renderer_create(struct renderer *r, struct gpu *g, struct mem *mem, const struct
 	for (uint32_t i = 0; i < ARRAY_SIZE(init_steps); i++) {
 		int st = init_steps[i].create(r);
 		if (st == 0)
-			st = test_fail_init(i);
+			st = err_init_step(init_steps[i].name, init_steps[i].fail_code);
 		r->init_done = i + 1; /* a failed step is undone too */
 		if (st != 0) {
 			renderer_destroy(r);
