@@ -59,7 +59,7 @@ static const char *const split_tags[] = {"", " split"};
 static const char *const filter_tags[] = {[PIXEL_FILTER_BOX] = "", [PIXEL_FILTER_GAUSSIAN] = " gaussian",
 					  [PIXEL_FILTER_NONE] = " none"};
 static const char *const taa_tags[] = {[TAA_AUTO] = "", [TAA_ON] = "", [TAA_OFF] = " noTAA"};
-/* auto is resolved to the device's kernel before the labels (build_grid) */
+/* the device's kernel (auto) unnamed, as build_grid labels it */
 static const char *const kernel_tags[] = {[SVGF_KERNEL_AUTO] = "", [SVGF_KERNEL_5X5] = " 5x5",
 					  [SVGF_KERNEL_3X3] = " 3x3", [SVGF_KERNEL_3X3_ONCE] = " 3x3-once",
 					  [SVGF_KERNEL_ALL] = ""};
@@ -776,11 +776,15 @@ build_grid(const struct cli *c, uint32_t auto_kernel, struct config *k, uint32_t
 				q->v[d] = d == D_MODE ? proto.mode
 					  : uses(q, d) || isnan(dims[d].unused) ? l[d].v[at[d]]
 										: dims[d].unused;
-			if (q->v[D_KERNEL] == SVGF_KERNEL_AUTO)
-				q->v[D_KERNEL] = auto_kernel;
 			if (q->v[D_BOUNCES] > *max_bounces)
 				*max_bounces = (uint32_t)q->v[D_BOUNCES];
+			/* auto is the device's kernel, and the label names a kernel
+			 * only where it is another (as labels name what is not the
+			 * default) */
+			double kernel = q->v[D_KERNEL] == SVGF_KERNEL_AUTO ? auto_kernel : q->v[D_KERNEL];
+			q->v[D_KERNEL] = kernel == auto_kernel ? SVGF_KERNEL_AUTO : kernel;
 			config_label(q);
+			q->v[D_KERNEL] = kernel;
 			uint32_t d = D_COUNT;
 			while (d-- > 0 && ++at[d] == turns[d])
 				at[d] = 0;

@@ -22,7 +22,7 @@ if [ "$n" = 3 ]; then ok bench-filter-rows; else bad bench-filter-rows "$n filte
 expect accuracy-dimension 0 '' -- "$F" accuracy --size 16x12 --spp 1 --bounces 1 --nee 0 --mode svgf \
 	--split-lighting 0 --atrous-kernel auto,5x5 --seeds 2 --frames 2 --ref-spp 64 --out "$T/acc"
 if grep -q '"atrous_kernel": "3x3-once"' "$T/acc/accuracy.json" && grep -q '"atrous_kernel": "5x5"' "$T/acc/accuracy.json" &&
-	grep -q 'svgf 1spp b1 i5 3x3-once' "$T/acc/accuracy.md"; then
+	grep -q '| svgf 1spp b1 i5 t1 a0.2 |' "$T/acc/accuracy.md" && grep -q '| svgf 1spp b1 i5 5x5 t1 a0.2 |' "$T/acc/accuracy.md"; then
 	ok accuracy-kernel-column; else bad accuracy-kernel-column "$(head -c 400 "$T/acc/accuracy.md")"; fi
 expect accuracy-bad-kernel 2 "--atrous-kernel: 'all' is not one of auto, 5x5, 3x3, 3x3-once" -- \
 	"$F" accuracy --size 16x12 --mode svgf --atrous-kernel all --out "$T/acc2"

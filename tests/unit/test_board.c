@@ -83,6 +83,7 @@ TEST(parses_every_key)
 		       "sigma_n = 64\n"
 		       "sigma_l = 8\n"
 		       "iterations = 4\n"
+		       "atrous_kernel = 3x3-once\n"
 		       "history_tap = 3\n"
 		       "split_lighting = yes\n"
 		       "pixel_filter = gaussian\n"
@@ -113,6 +114,7 @@ TEST(parses_every_key)
 	CHECK(c.render.sigma_z == 2.0f && c.render.sigma_n == 64.0f && c.render.sigma_l == 8.0f, "sigmas");
 	CHECK(c.render.iterations == 4 && c.render.history_tap == 3, "iterations %u tap %u", c.render.iterations,
 	      c.render.history_tap);
+	CHECK(c.render.atrous_kernel == SVGF_KERNEL_3X3_ONCE, "atrous_kernel %u", c.render.atrous_kernel);
 	CHECK(c.render.split_lighting, "split_lighting = yes not taken");
 	CHECK(c.render.pixel_filter == PIXEL_FILTER_GAUSSIAN && c.render.taa == TAA_OFF, "pixel_filter %u taa %u",
 	      c.render.pixel_filter, c.render.taa);
