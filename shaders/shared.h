@@ -44,6 +44,7 @@
 #define SC_GBUFFER 5          /* --gbuffer trace: raygen writes the SVGF G-buffer from its primary hits */
 #define SC_STACK 6            /* compute tracer: traversal stack entries (the deeper of the top level's bound and the deepest tree) */
 #define SC_WORLD_ROOT 7       /* compute tracer: the world tree's root when nothing moves (no top level to walk); else ~0 */
+#define SC_GRADIENTS 8        /* --temporal-gradients: re-shade last frame's gradient samples, keep this frame's (grad.h) */
 
 /* >>frame flags (FrameUniforms.size.z) */
 #define FRAME_FLAG_ACCUM_RESET 1u   /* accumulation restarts this frame */
@@ -72,7 +73,7 @@
 #define TAA_B_COUNT 6
 #define TAA_ALPHA 0.1         /* weight of the new frame once the history is full (Karis 2014) */
 #define TAA_MAX_HISTORY 16.0  /* alpha = max(TAA_ALPHA, 1/n): a restarted history converges as a plain mean first; n (capped) is what --view taa shows */
-#define TAA_GAMMA 1.0         /* variance clipping: the box is mean +- gamma sigma of the 3x3 (Salvi 2016) */
+#define TAA_GAMMA 2.0         /* variance clipping: the box is mean +- gamma sigma of the 3x3 (Salvi 2016; default of --taa-gamma); 1 darkened noisy input (docs/accuracy.md, Bias) */
 #define TAA_FLAG_HISTORY 1u   /* push constant: the previous frame's history is valid */
 
 /* >>material types (scene.h's enum, repeated for GLSL) */
@@ -94,7 +95,7 @@
 #define B_RESOLVED 11   /* rgba32f: linear result (accumulated mean or this frame) */
 #define B_STATS 12      /* uint[4]: x rays traced this frame (with SC_COUNT_RAYS) */
 #define B_GB_ALBEDO 13  /* rgba8: G-buffer albedo of the visible surface (demodulation) */
-#define B_GB_EMISSION 14 /* rgba16f: G-buffer emission of the visible surface */
+#define B_GB_EMISSION 14 /* b10g11r11 ufloat: G-buffer emission of the visible surface */
 #define B_LIGHTS 15     /* >>NEE: LightHeader then LightTri[] (a one-entry placeholder without --nee) */
 #define B_RADIANCE_IND 16 /* rgba32f: --split-lighting's indirect channel (unsplit: B_RADIANCE's image again, unwritten) */
 #define B_GB_DEPTH 17   /* r32f: with SC_GBUFFER, raygen writes the G-buffer's linear depth (SV_B_GB_DEPTH) */
@@ -104,8 +105,25 @@
 #define B_GB_GM 21      /* rgba16f: with SC_GBUFFER, depth gradient and motion (SV_B_GB_GM) */
 #define B_BVH_NODES 22  /* compute tracer: every tree's BvhNode[], then each slot's top level (pipeline: a placeholder) */
 #define B_BVH_TRIS 23   /* compute tracer: BvhTri[] in leaf order (pipeline: a placeholder) */
+/* >>temporal gradients (grad.h): images of the stratum grid, ceil(w/3) x ceil(h/3); 1x1 when off */
+#define B_GRAD_SAMPLES 24 /* r32ui, this frame: the forward-projected sample of each stratum (grad_key), 0 = none */
+#define B_GRAD_SRC 25     /* rgba32ui, this frame: each stratum's chosen sample: instance + 1, triangle, barycentrics' bits */
+#define B_GRAD_SRC_PREV 26 /* the same, previous frame: what this frame re-shades */
+#define B_GRAD_SEED 27    /* rg32ui, this frame: that sample's RNG seed, its luminance's bits */
+#define B_GRAD_SEED_PREV 28 /* the same, previous frame */
+#define B_GRAD 29         /* rg32f, this frame: re-shaded luminance, the previous frame's; 0, 0 = no sample */
+#define B_GRAD_PING 30    /* rg32f: the a-trous steps on (|difference|, max), ping */
+#define B_GRAD_PONG 31    /* the same, pong */
+#define B_GRAD_ALPHA 32   /* r16f: the per-pixel temporal alpha lambda in [0, 1] (SV_B_GRAD_ALPHA reads it) */
 /* new bindings go here, then B_COUNT = the last + 1 */
-#define B_COUNT 24
+#define B_COUNT 33
+
+/* >>temporal gradients (A-SVGF, Schied et al. 2018; grad.c) */
+#define GRAD_STRATUM 3u       /* one gradient sample per 3x3 pixels, as in the paper */
+#define GRAD_ITERATIONS 4     /* a-trous steps 1, 2, 4, 8 strata on the gradient: 15 strata (45 px) of radius */
+#define GRAD_HISTORY_POW 10.0 /* history length n -> n (1 - lambda)^10 + 1 (Q2RTX's antilag) */
+#define GRAD_MIN_LUM 1e-3     /* lambda = |dL| / max(L, this): black stays black without a 0/0 */
+#define GRAD_FLAG_HISTORY 1u  /* GradPush: the previous frame's samples are valid */
 
 F_STRUCT(FrameUniforms) {
 	F_MAT4(view);
@@ -161,6 +179,8 @@ F_STRUCT(BvhNode) {
 	F_VEC4(hi_r);
 };
 
+#define BVH_STACK_COUNT_SHIFT 29u /* compute traversal stack entry: child | count << 29 (counts <= 4, children < 2^29) */
+
 F_STRUCT(BvhTri) {
 	F_VEC4(v0);          /* xyz first vertex (object space); w mesh-local triangle index */
 	F_VEC4(e1);          /* xyz v1 - v0 */
@@ -176,6 +196,7 @@ F_STRUCT(BvhTri) {
 #define GB_B_INDICES 5
 #define GB_B_COUNT 6
 #define GB_ALBEDO_MIN 0.001   /* demodulation divides by max(albedo, this) */
+#define GB_EMISSION_MAX 64512.0 /* the G-buffer's emission is clamped here: the largest finite value of B10G11R11's 10-bit blue */
 
 #define SV_B_FRAME 0        /* FrameUniforms */
 #define SV_B_RADIANCE 1     /* rgba32f: this frame's (demodulated) radiance, the temporal pass's input */
@@ -185,23 +206,26 @@ F_STRUCT(BvhTri) {
 #define SV_B_GB_NORMAL_PREV 5
 #define SV_B_HIST_PREV 6    /* rgba32f colour history: the temporal pass reads the previous frame's */
 #define SV_B_HIST_CUR 7     /* the same image: the a-trous iteration history_tap writes this frame's */
-#define SV_B_MOM_PREV 8     /* rgba32f moments: x mean luminance, y EMA variance, z history length */
+#define SV_B_MOM_PREV 8     /* rg32f moments: x mean luminance, y EMA variance (the temporal pass reads the previous frame's) */
 #define SV_B_MOM_CUR 9
 #define SV_B_IN 10          /* rgba32f rgb colour, a variance: the pass's input */
 #define SV_B_OUT 11         /* rgba32f: the pass's output */
 #define SV_B_ALBEDO 12      /* rgba8 G-buffer albedo */
-#define SV_B_EMISSION 13    /* rgba16f G-buffer emission */
+#define SV_B_EMISSION 13    /* b10g11r11 ufloat G-buffer emission */
 #define SV_B_IN2 15         /* rgba32f: remodulate with SV_FLAG_SPLIT: the indirect channel's filtered result */
 #define SV_B_GB_ID 16       /* r16ui/r32ui G-buffer, this frame: instance + 1 (0 = sky) */
 #define SV_B_GB_ID_PREV 17  /* the same, previous frame */
 #define SV_B_GB_GM 14       /* rgba16f G-buffer, this frame only: x fwidth(depth), yz motion (px) */
-#define SV_B_COUNT 18
+#define SV_B_LEN_PREV 18    /* r32f history length (frames, fractional: bilinear taps), previous frame */
+#define SV_B_LEN_CUR 19
+#define SV_B_GRAD_ALPHA 20  /* r16f, stratum grid: --temporal-gradients' lambda (grad.h); 1x1 when off */
+#define SV_B_COUNT 21
 #define SV_MAX_HISTORY 32.0   /* history length cap: alpha never falls below 1/32 */
 #define SV_SPATIAL_HISTORY 4.0 /* below this many frames, variance is estimated spatially (7x7) */
 #define SV_SIGMA_N 128.0      /* normal edge-stopping exponent (Schied et al. 2017); normal_weight() squares 7 times */
 #define SV_SIGMA_L 4.0        /* luminance edge-stopping scale (default of --sigma-l) */
 #define SV_SIGMA_Z 1.0        /* depth edge-stopping scale (default of --sigma-z) */
-#define SV_FIREFLY_K 32.0     /* temporal: a sample is clamped to this times its brightest neighbour */
+#define SV_FIREFLY_K 32.0     /* temporal: a sample is clamped to this times its brightest neighbour (default of --firefly-clamp) */
 #define SV_MAX_ITERATIONS 8   /* a-trous iterations: steps 1..128 */
 #define SV_SC_SIGMA_N_PAPER 0 /* specialization constant: sigma_n is SV_SIGMA_N (seven squarings, no pow) */
 #define SV_SC_VAR_ONCE 1      /* specialization constant, svgf_atrous_3x3: variance prefilter at step 1 only (3x3-once) */
@@ -210,6 +234,8 @@ F_STRUCT(BvhTri) {
 #define SV_FLAG_WRITE_HIST 2u /* a-trous: this iteration also writes the colour history */
 #define SV_FLAG_REMODULATE 4u /* remodulate pass: albedo * c + emission (off: copy, test hook) */
 #define SV_FLAG_SPLIT 8u      /* remodulate pass: c is SV_B_IN + SV_B_IN2 (direct + indirect, --split-lighting) */
+#define SV_FLAG_GRADIENTS 16u /* temporal pass: shorten the history by lambda (SV_B_GRAD_ALPHA) */
+#define SV_FLAG_LUM_CENTRE 32u /* a-trous: the luminance scale from the centre's variance alone (the paper; --sigma-l-variance centre) */
 
 
 /* >>push constants (one struct a pass; the shader's block holds it as `pc`) */
@@ -226,11 +252,16 @@ F_STRUCT(TracePush) {
 
 F_STRUCT(SvgfPush) {
 	F_VEC4(p);           /* x colour alpha, y moments alpha, z sigma_z, w sigma_l */
-	F_UVEC4(q);          /* x SV_FLAG_*, y a-trous step, z sigma_n's float bits, w 0 */
+	F_UVEC4(q);          /* x SV_FLAG_*, y a-trous step, z sigma_n's float bits, w the firefly clamp's K (float bits) */
+};
+
+/* >>temporal gradients: the projection and filter passes (renderer's layout, bytes 0-15) */
+F_STRUCT(GradPush) {
+	F_UVEC4(q);          /* x GRAD_FLAG_*, y a-trous iteration, z its step in strata, w 1 on the last */
 };
 
 F_STRUCT(TaaPush) {
-	F_UVEC4(flags);      /* x TAA_FLAG_*, yzw 0 */
+	F_UVEC4(flags);      /* x TAA_FLAG_*, y the clip's gamma (float bits), zw 0 */
 };
 
 F_STRUCT(PresentPush) {
@@ -252,6 +283,7 @@ F_STRUCT(PresentPush) {
 #define SHARED_TRACE_PUSH_SIZE 32
 #define SHARED_PRESENT_PUSH_SIZE 48
 #define SHARED_TAA_PUSH_SIZE 16
+#define SHARED_GRAD_PUSH_SIZE 16
 /* the GLSL layouts (std140/std430, all vec4s) are these sizes: a C struct that differs has padding or a typo */
 _Static_assert(sizeof(struct FrameUniforms) == SHARED_FRAME_UNIFORMS_SIZE, "FrameUniforms layout");
 _Static_assert(sizeof(struct InstanceData) == SHARED_INSTANCE_DATA_SIZE, "InstanceData layout");
@@ -265,6 +297,8 @@ _Static_assert(sizeof(struct SvgfPush) == SHARED_SVGF_PUSH_SIZE, "SvgfPush layou
 _Static_assert(sizeof(struct TracePush) == SHARED_TRACE_PUSH_SIZE, "TracePush layout");
 _Static_assert(sizeof(struct PresentPush) == SHARED_PRESENT_PUSH_SIZE, "PresentPush layout");
 _Static_assert(sizeof(struct TaaPush) == SHARED_TAA_PUSH_SIZE, "TaaPush layout");
+_Static_assert(sizeof(struct GradPush) == SHARED_GRAD_PUSH_SIZE && SHARED_GRAD_PUSH_SIZE <= SHARED_RESOLVE_PUSH_SIZE,
+	       "GradPush layout: within the renderer layout's compute range before TracePush");
 /* Vulkan guarantees maxPushConstantsSize >= 128 */
 _Static_assert(SHARED_PRESENT_PUSH_SIZE <= 128 && SHARED_SVGF_PUSH_SIZE <= 128, "push constants fit everywhere");
 #endif

@@ -7,8 +7,7 @@
 //
 // Written for lavapipe's SIMD code generator as much as for GPUs: the taps
 // are unrolled (constant kernel weights and distances), and every per-tap
-// division is a per-pixel reciprocal. --atrous-kernel 5x5 (the GPU default);
-// svgf_atrous_3x3.comp has the cheaper kernels.
+// division is a per-pixel reciprocal.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "shared.h"
@@ -48,11 +47,20 @@ void main()
 					vw += k;
 				}
 			}
-		float inv_l = atrous_inv_l(vf / vw);
+		// exp(-x) as exp2(-x log2(e)): fold log2(e) into the reciprocals
+		const float LOG2E = 1.4426950408889634;
+		vf = max(vf / vw, 0.0);
+		float inv_l2 = 1.4142135623730951 * LOG2E / pc.p.w; // sqrt(2): the two variances' mean below
+		bool centre = (pc.q.x & SV_FLAG_LUM_CENTRE) != 0u;
+		float inv_lc = LOG2E / (pc.p.w * sqrt(vf) + 1e-10);
 		float lc = luminance(c.rgb);
 		int step = int(pc.q.y);
+		// depth_sigma(z, grad, step * r) = a r + b for the taps' radii r
+		float za = pc.p.z * grad * float(step), zb = 1e-3 * abs(ni.w) + 1e-20;
+		const float radius[6] = float[6](0.0, 1.0, 1.4142135623730951, 2.0, 2.23606797749979, 2.8284271247461903);
 		float inv_z[6];
-		atrous_inv_z(grad, ni.w, step, inv_z);
+		[[unroll]] for (int r = 1; r < 6; r++)
+			inv_z[r] = LOG2E / (za * radius[r] + zb);
 		const float h[3] = float[3](0.375, 0.25, 0.0625);
 		// the centre: weight h0^2 = 0.140625 >= the sum's floor
 		vec3 sc = 0.140625 * c.rgb;
@@ -65,8 +73,15 @@ void main()
 				if (inside(q)) {
 					vec4 cq = load_in(q);
 					vec4 nq = load_geo(q);
-					float w = atrous_weight(h[abs(xx)] * h[abs(yy)], ni, nq, inv_z[atrous_radius_index(xx, yy)],
-								lc, cq.rgb, inv_l);
+					int ri = xx * xx + yy * yy; // 1 2 4 5 8 -> radius index 1..5
+					int r = ri == 1 ? 1 : ri == 2 ? 2 : ri == 4 ? 3 : ri == 5 ? 4 : 5;
+					// the luminance scale from both ends' variance, their mean (symmetric): a bright
+					// sample's own variance lets its dim neighbours take it in,
+					// where the centre's alone made them refuse it and its
+					// energy was lost (docs/accuracy.md, Bias)
+					float il = centre ? inv_lc : inv_l2 * inversesqrt(vf + cq.a + 1e-20);
+					float e = abs(ni.w - nq.w) * inv_z[r] + abs(lc - luminance(cq.rgb)) * il;
+					float w = h[abs(xx)] * h[abs(yy)] * normal_weight(ni.xyz, nq.xyz) * exp2(-e);
 					sc += w * cq.rgb;
 					sv += w * w * cq.a;
 					sw += w;

@@ -65,16 +65,21 @@ void main()
 			[[unroll]] for (int dy = -1; dy <= 1; dy++)
 				[[unroll]] for (int dx = -1; dx <= 1; dx++) {
 					int t = (dy + 1) * 3 + dx + 1;
-					bool centre = dx == 0 && dy == 0;
+					bool mid = dx == 0 && dy == 0;
 					ivec2 q = pix + ivec2(dx, dy);
-					if (centre || (step == 1 ? ok[t] : inside(q))) {
+					if (mid || (step == 1 ? ok[t] : inside(q))) {
 						float k = (dx == 0 ? 0.5 : 0.25) * (dy == 0 ? 0.5 : 0.25);
-						vf += k * (centre ? c.a : step == 1 ? tc[t].a : load_in(q).a);
+						vf += k * (mid ? c.a : step == 1 ? tc[t].a : load_in(q).a);
 						vw += k;
 					}
 				}
 		}
-		float inv_l = atrous_inv_l(vf / vw);
+		// the luminance scale: the paper's from the centre's variance
+		// (SV_FLAG_LUM_CENTRE), else from both ends' mean, as svgf_atrous.comp
+		vf = max(vf / vw, 0.0);
+		bool centre = (pc.q.x & SV_FLAG_LUM_CENTRE) != 0u;
+		float inv_lc = ATROUS_LOG2E / (pc.p.w * sqrt(vf) + 1e-10);
+		float inv_l2 = 1.4142135623730951 * ATROUS_LOG2E / pc.p.w;
 		float lc = luminance(c.rgb);
 		float inv_z[6];
 		atrous_inv_z(grad, ni.w, step, inv_z);
@@ -86,8 +91,9 @@ void main()
 			[[unroll]] for (int xx = -1; xx <= 1; xx++) {
 				int t = (yy + 1) * 3 + xx + 1;
 				if (ok[t]) {
+					float il = centre ? inv_lc : inv_l2 * inversesqrt(vf + tc[t].a + 1e-20);
 					float w = atrous_weight(h[abs(xx)] * h[abs(yy)], ni, tg[t], inv_z[atrous_radius_index(xx, yy)],
-								lc, tc[t].rgb, inv_l);
+								lc, tc[t].rgb, il);
 					sc += w * tc[t].rgb;
 					sv += w * w * tc[t].a;
 					sw += w;

@@ -52,15 +52,9 @@ float depth_sigma(float z, float grad, float dist)
 	return pc.p.z * grad * dist + 1e-3 * abs(z) + 1e-20;
 }
 
-// >>a-trous (svgf_atrous*.comp): exp(-x) as exp2(-x log2(e)), log2(e)
+// >>a-trous (svgf_atrous_3x3.comp): exp(-x) as exp2(-x log2(e)), log2(e)
 // folded into the per-pixel reciprocals
 const float ATROUS_LOG2E = 1.4426950408889634;
-
-// the luminance term's reciprocal scale from the (prefiltered) variance
-float atrous_inv_l(float variance)
-{
-	return ATROUS_LOG2E / (pc.p.w * sqrt(max(variance, 0.0)) + 1e-10);
-}
 
 // depth_sigma(z, grad, step * r) = a r + b for the taps' radii r = |(x, y)|,
 // indexed by atrous_radius_index

@@ -18,14 +18,23 @@ layout(set = 0, binding = SV_B_GB_DEPTH_PREV, r32f) uniform readonly image2D gb_
 layout(set = 0, binding = SV_B_GB_NORMAL_PREV, rg16_snorm) uniform readonly image2D gb_normal_prev;
 layout(set = 0, binding = SV_B_GB_ID_PREV) uniform readonly uimage2D gb_id_prev;
 layout(set = 0, binding = SV_B_HIST_PREV, rgba32f) uniform readonly image2D hist_prev;
-layout(set = 0, binding = SV_B_MOM_PREV, rgba32f) uniform readonly image2D mom_prev;
-layout(set = 0, binding = SV_B_MOM_CUR, rgba32f) uniform writeonly image2D mom_cur;
+layout(set = 0, binding = SV_B_MOM_PREV, rg32f) uniform readonly image2D mom_prev;
+layout(set = 0, binding = SV_B_MOM_CUR, rg32f) uniform writeonly image2D mom_cur;
+layout(set = 0, binding = SV_B_LEN_PREV, r32f) uniform readonly image2D len_prev;
+layout(set = 0, binding = SV_B_LEN_CUR, r32f) uniform writeonly image2D len_cur;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
+layout(set = 0, binding = SV_B_GRAD_ALPHA, r16f) uniform readonly image2D grad_alpha;
 
 vec3 load_radiance(ivec2 q)
 {
 	vec3 x = imageLoad(radiance, q).rgb;
 	return finite3(x) ? x : vec3(0.0); // a NaN or Inf sample would stay in the history forever
+}
+
+// The previous frame's mean, variance and history length at t
+vec3 load_moments(ivec2 t)
+{
+	return vec3(imageLoad(mom_prev, t).xy, imageLoad(len_prev, t).x);
 }
 
 // Is the previous frame's pixel t the same surface as this pixel (depth z,
@@ -48,7 +57,7 @@ void main()
 	if (!inside(pix))
 		return;
 	vec3 x = load_radiance(pix);
-	// Firefly clamp: a sample over SV_FIREFLY_K times the brightest of its 8
+	// Firefly clamp: a sample over K (--firefly-clamp) times the brightest of its 8
 	// neighbours is scaled down to that. Unclamped, one 1e6 sample inflates
 	// the 7x7 variance estimate of every neighbour and the a-trous steps then
 	// spread it over the whole image. No clamp when all neighbours are black
@@ -61,8 +70,9 @@ void main()
 				nmax = max(nmax, luminance(load_radiance(q)));
 		}
 	float lx = luminance(x);
-	if (nmax > 0.0 && lx > SV_FIREFLY_K * nmax)
-		x *= SV_FIREFLY_K * nmax / lx;
+	float fk = uintBitsToFloat(pc.q.w);
+	if (nmax > 0.0 && lx > fk * nmax)
+		x *= fk * nmax / lx;
 	float z = imageLoad(gb_depth, pix).x;
 	vec4 gm = imageLoad(gb_gm, pix); // x depth gradient, yz motion
 	uint id = imageLoad(gb_id, pix).x;
@@ -85,7 +95,7 @@ void main()
 			if (w <= 0.0 || !consistent(b + o, z, gm.x, n, id))
 				continue;
 			vec3 hc = imageLoad(hist_prev, b + o).rgb;
-			vec3 hm = imageLoad(mom_prev, b + o).xyz;
+			vec3 hm = load_moments(b + o);
 			if (!finite3(hc) || !finite3(hm))
 				continue;
 			pc_ += w * hc;
@@ -104,7 +114,7 @@ void main()
 					if (!consistent(t, z, gm.x, n, id))
 						continue;
 					vec3 hc = imageLoad(hist_prev, t).rgb;
-					vec3 hm = imageLoad(mom_prev, t).xyz;
+					vec3 hm = load_moments(t);
 					if (!finite3(hc) || !finite3(hm))
 						continue;
 					pc_ += hc;
@@ -118,7 +128,15 @@ void main()
 	if (wsum > 0.0) {
 		pc_ /= wsum;
 		pm /= wsum;
-		float n = min(pm.z + 1.0, SV_MAX_HISTORY);
+		float hist = pm.z;
+		if ((pc.q.x & SV_FLAG_GRADIENTS) != 0u) {
+			// >>temporal gradients (A-SVGF): where the shading changed by a
+			// fraction lambda, the history counts for n (1 - lambda)^10
+			// frames; lambda 1 restarts it (and its moments) from this frame
+			float lambda = clamp(imageLoad(grad_alpha, pix / int(GRAD_STRATUM)).x, 0.0, 1.0);
+			hist *= pow(1.0 - lambda, GRAD_HISTORY_POW);
+		}
+		float n = min(hist + 1.0, SV_MAX_HISTORY);
 		float ac = max(pc.p.x, 1.0 / n);
 		float am = max(pc.p.y, 1.0 / n);
 		// (1 - a) h + a x, not h + a (x - h): alpha = 1 gives exactly x
@@ -131,5 +149,6 @@ void main()
 		m = vec3(lum, 0.0, 1.0);
 	}
 	imageStore(out_img, pix, vec4(c, m.y));
-	imageStore(mom_cur, pix, vec4(m, 0.0));
+	imageStore(mom_cur, pix, vec4(m.xy, 0.0, 0.0));
+	imageStore(len_cur, pix, vec4(m.z));
 }

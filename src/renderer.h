@@ -14,6 +14,7 @@
 #include "bvhaccel.h"
 #include "geom.h"
 #include "gpumem.h"
+#include "grad.h"
 #include "mem.h"
 #include "pt.h"
 #include "scene.h"
@@ -46,21 +47,27 @@ struct render_options {
 	uint32_t atrous_kernel; /* enum svgf_kernel; AUTO = the device class's (svgf_kernel_auto) */
 	float color_alpha, moments_alpha; /* temporal EMA weights */
 	float sigma_z, sigma_n, sigma_l;  /* a-trous edge-stopping (Schied et al.: 1, 128, 4) */
+	float firefly_k;        /* temporal: a sample is clamped to K x its brightest neighbour (0: SV_FIREFLY_K) */
+	uint32_t sigma_l_variance; /* enum sigma_l_variance: the luminance scale from both ends of a tap, or the centre */
 	bool svgf_test_input;   /* test hook: upload r->sv.test_map instead of tracing */
 	bool svgf_readback;     /* --view/--dump: host readback of the SVGF buffers (svgf.h) */
 	uint32_t svgf_snap_iteration; /* --view iteration:K: the a-trous iteration kept */
 	bool split_lighting;    /* --split-lighting: filter direct and indirect apart (temporal, svgf; raw ignores it) */
+	bool temporal_gradients; /* --temporal-gradients: A-SVGF's per-pixel alpha (grad.h; temporal, svgf; raw ignores it) */
 	bool no_readback;       /* run, bench: no readback buffers and no linear resolved image (renderer_read fails) */
 	/* >>antialiasing (camera.glsl, taa.h) */
 	uint32_t pixel_filter;  /* PIXEL_FILTER_* (shared.h); 0 = box */
 	uint32_t taa;           /* enum taa_setting; 0 = auto: on in temporal and svgf modes */
+	float taa_gamma;        /* TAA's variance clipping: mean +- gamma sigma (0: TAA_GAMMA) */
 };
 
 /* GPU timestamps per pass, in frame order */
 #define RENDER_TIMER_LIST(X) \
 	X(TLAS, "tlas")      \
 	X(GBUFFER, "gbuffer") \
+	X(GRADPROJ, "gradproj") \
 	X(TRACE, "trace")    \
+	X(GRADIENT, "gradient") \
 	X(TEMPORAL, "temporal") \
 	X(VARIANCE, "variance") \
 	X(ATROUS, "atrous")  \
@@ -88,6 +95,7 @@ struct renderer {
 	struct bvhaccel bv;
 	struct pt pt;
 	struct gbuffer gb;
+	struct grad ag;           /* >>temporal gradients */
 	struct svgf sv;
 	struct taa taa;
 

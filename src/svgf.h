@@ -66,8 +66,15 @@ struct svgf_options {
 	uint32_t snap_iteration; /* with readback: a-trous iteration (1-based) copied to snap_iter; 0 none */
 	bool split;             /* --split-lighting: filter direct and indirect apart (two channels) */
 	bool taa;               /* a TAA pass follows: it reads s->remodulated (resolve does otherwise) */
+	float firefly_k;        /* temporal: clamp a sample to K x its brightest neighbour (0: SV_FIREFLY_K) */
+	bool lum_centre;        /* a-trous: luminance scale from the centre's variance (the paper), not both ends' */
+	bool gradients;         /* --temporal-gradients: the temporal pass shortens the history by lambda (grad.h) */
 	uint32_t kernel;        /* enum svgf_kernel, FIRST..LAST (resolved: not AUTO) */
 };
+
+/* --sigma-l-variance: whose variance scales a tap's luminance difference */
+enum sigma_l_variance { SIGMA_L_BOTH, SIGMA_L_CENTRE };
+extern const char *const svgf_sigma_l_variance_names[];
 
 enum { SVGF_TIMER_TEMPORAL, SVGF_TIMER_VARIANCE, SVGF_TIMER_ATROUS, SVGF_TIMER_REMODULATE, SVGF_TIMER_COUNT };
 
@@ -84,7 +91,8 @@ enum { SVGF_CHANNEL_DIRECT, SVGF_CHANNEL_INDIRECT, SVGF_MAX_CHANNELS };
 /* One filtered signal: all of the illumination, or with o.split the direct
  * (channel 0) or the indirect (channel 1) part. */
 struct svgf_channel {
-	uint32_t hist[FRAME_LAG], mom[FRAME_LAG], ping[2]; /* gpumem ids */
+	uint32_t hist[FRAME_LAG], mom[FRAME_LAG], ping[2]; /* gpumem ids; mom: rg32f mean, variance */
+	uint32_t len[FRAME_LAG];                           /* gpumem ids: r32f history length */
 	uint32_t snap_in;        /* gpumem id (o.readback): this frame's filter input */
 	uint32_t radiance;       /* gpumem id of the renderer's image the channel reads (SV_B_RADIANCE) */
 	uint32_t final_ping;     /* ping image remodulate reads */
@@ -99,6 +107,7 @@ struct svgf {
 	uint32_t remodulated;                              /* gpumem id: remodulate's output, resolve's input */
 	uint32_t test_staging, test_readback;              /* gpumem ids, test hook; readback also with o.readback */
 	uint32_t snap_iter;          /* gpumem id (o.readback): channel 0 after iteration snap_iteration */
+	uint32_t grad_alpha;         /* gpumem id: grad.h's lambda (a 1x1 placeholder without o.gradients) */
 	struct gpumem *gm;           /* the renderer's, from svgf_create (snapshots) */
 	float *test_map;         /* test hook: host image uploaded each frame, rgba32f */
 	uint64_t filtered;       /* frames filtered: history valid from the second */
@@ -122,9 +131,10 @@ extern const struct svgf_kernel_desc svgf_kernels[];
 uint32_t svgf_kernel_auto(VkPhysicalDeviceType type);
 int svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h);
 /* radiance[c]: the renderer's image channel c reads (gpumem ids);
- * remodulate writes the result into s->remodulated. */
+ * grad_alpha: grad.h's lambda image; remodulate writes the result into
+ * s->remodulated. */
 int svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
-		const uint32_t radiance[SVGF_MAX_CHANNELS], const uint32_t uniforms[FRAME_LAG]);
+		const uint32_t radiance[SVGF_MAX_CHANNELS], uint32_t grad_alpha, const uint32_t uniforms[FRAME_LAG]);
 /* Test hook: records the upload of test_map into the radiance image, in
  * place of the path tracer. */
 void svgf_record_test_upload(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t radiance);
