@@ -1,0 +1,26 @@
+#!/bin/sh
+# bench.sh: faust bench's alternating rounds, at 16x12: every mode runs
+# --rounds blocks (its JSON lists each round's median frame time), the
+# frame time is the median of those, raw's "vs raw" is exactly 1 and the
+# others' lie within the range of their rounds' ratios; fewer than 3 rounds
+# is refused (exit 2).
+set -u
+. "$(dirname "$0")/../lib.sh"
+
+if "$F" bench --size 16x12 --spp 1 --bounces 1 --frames 3 --rounds 3 --json >"$T/b.json" 2>"$T/err" &&
+	python3 - "$T/b.json" <<'PY' 2>>"$T/err"
+import json, statistics, sys
+d = json.load(open(sys.argv[1]))
+modes = {m['mode']: m for m in d['modes']}
+assert sorted(modes) == ['raw', 'svgf', 'temporal'], modes.keys()
+for m in d['modes']:
+    r = m['round_frame_ms']
+    assert len(r) == 3 and all(x > 0 for x in r), m
+    assert m["frames"] == 3, m
+    assert abs(m['frame_ms'] - statistics.median(r)) <= 1e-3 * m['frame_ms'] + 1e-4, (m['frame_ms'], r)
+    assert m['vs_raw_lo'] <= m['vs_raw'] <= m['vs_raw_hi'], m
+assert modes['raw']['vs_raw'] == 1 and modes['raw']['vs_raw_lo'] == 1, modes['raw']
+PY
+then ok rounds-in-json; else bad_log rounds-in-json "$T/err"; fi
+expect rounds-at-least-3 2 'rounds' -- "$F" bench --size 16x12 --frames 2 --rounds 2
+finish bench_cli
