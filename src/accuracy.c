@@ -4,6 +4,7 @@
 #include "err.h"
 #include "json.h"
 #include "outfile.h"
+#include "settings.h"
 #include "sig.h"
 #include "image.h"
 #include "metrics.h"
@@ -84,16 +85,16 @@ static const struct dim dims[D_COUNT] = {
 		      RO(moments_alpha), F_FLOAT, " m", "", NULL, 0.2},
 	[D_SIGMA_L] = {"--sigma-l", "sigma_l", CLI_LIST(acc_sigma_l), NULL, 0, 1e6, MODE_BIT(SVGF_MODE_SVGF), NAN,
 		       RO(sigma_l), F_FLOAT, " l", "", NULL, SV_SIGMA_L},
-	[D_LVAR] = {"--sigma-l-variance", "sigma_l_variance", CLI_LIST(acc_lvar), svgf_sigma_l_variance_names, SIGMA_L_BOTH,
+	[D_LVAR] = {"--sigma-l-variance", "sigma_l_variance", CLI_LIST(acc_lvar), settings_sigma_l_variance_names, SIGMA_L_BOTH,
 		    SIGMA_L_CENTRE, MODE_BIT(SVGF_MODE_SVGF), NAN, RO(sigma_l_variance), F_U32, NULL, NULL, lvar_tags, 0},
 	[D_FIREFLY] = {"--firefly-clamp", "firefly_clamp", CLI_LIST(acc_firefly), NULL, 1, 1e6, FILTERED_MODES, NAN,
 		       RO(firefly_k), F_FLOAT, " f", "", NULL, SV_FIREFLY_K},
 	/* raw has nothing to split and no TAA */
 	[D_SPLIT] = {"--split-lighting", "split_lighting", CLI_LIST(acc_split), NULL, 0, 1, FILTERED_MODES, 0,
 		     RO(split_lighting), F_BOOL, NULL, NULL, split_tags},
-	[D_FILTER] = {"--pixel-filter", "pixel_filter", CLI_LIST(acc_pixel_filter), renderer_pixel_filter_names,
+	[D_FILTER] = {"--pixel-filter", "pixel_filter", CLI_LIST(acc_pixel_filter), settings_pixel_filter_names,
 		      PIXEL_FILTER_BOX, PIXEL_FILTER_NONE, ALL_MODES, NAN, RO(pixel_filter), F_U32, NULL, NULL, filter_tags},
-	[D_TAA] = {"--taa", "taa", CLI_LIST(acc_taa), renderer_taa_names, TAA_ON, TAA_OFF, FILTERED_MODES, TAA_OFF,
+	[D_TAA] = {"--taa", "taa", CLI_LIST(acc_taa), settings_taa_names, TAA_ON, TAA_OFF, FILTERED_MODES, TAA_OFF,
 		   RO(taa), F_U32, NULL, NULL, taa_tags},
 	[D_GAMMA] = {"--taa-gamma", "taa_gamma", CLI_LIST(acc_taa_gamma), NULL, 0.25, 100, FILTERED_MODES, NAN,
 		     RO(taa_gamma), F_FLOAT, " g", "", NULL, TAA_GAMMA},
@@ -571,7 +572,7 @@ write_md(const char *dir, const struct cli *c, const struct gpu *g, const struct
 		const struct config *q = &k[i];
 		fprintf(f, "| %s | %s | %s | %.2f | %.4g ± %.2g | %.4g ± %.2g | %.4f ± %.2g | %.4f ± %.2g | %.3f ± %.3f | "
 			   "%.2f-%.2f | %.3g | %.3g | %s |\n",
-			q->label, renderer_pixel_filter_names[(uint32_t)q->v[D_FILTER]],
+			q->label, settings_pixel_filter_names[(uint32_t)q->v[D_FILTER]],
 			q->mode != SVGF_MODE_RAW && q->v[D_TAA] == TAA_ON ? "on" : "off", q->ms, q->rmse,
 			(q->rmse_hi - q->rmse_lo) / 2, q->iv[M_RELMSE].mean, q->iv[M_RELMSE].half, q->iv[M_SSIM].mean,
 			q->iv[M_SSIM].half, q->iv[M_SSIM_TM].mean, q->iv[M_SSIM_TM].half, q->iv[M_BRIGHT].mean,

@@ -5,6 +5,7 @@
 #include "err.h"
 #include "json.h"
 #include "outfile.h"
+#include "settings.h"
 #include "sig.h"
 #include "image.h"
 #include "svgf.h"
@@ -54,7 +55,7 @@ write_sidecar(const char *pfm, const struct gpu *g, const struct render_options 
 	json_kv_uint(&w, "seed", o->seed);
 	json_kv_string(&w, "device", g->props.deviceName);
 	json_kv_string(&w, "date", date);
-	json_kv_string(&w, "pixel_filter", renderer_pixel_filter_names[o->pixel_filter]);
+	json_kv_string(&w, "pixel_filter", settings_pixel_filter_names[o->pixel_filter]);
 	json_kv_double(&w, "seconds", seconds, "%.2f");
 	json_finish(&w);
 	return outfile_commit(&of);

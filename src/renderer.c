@@ -29,10 +29,6 @@ split_lighting(const struct renderer *r)
 	return r->o.split_lighting && r->o.mode != SVGF_MODE_RAW;
 }
 
-const char *const renderer_pixel_filter_names[] = {
-	[PIXEL_FILTER_BOX] = "box", [PIXEL_FILTER_GAUSSIAN] = "gaussian", [PIXEL_FILTER_NONE] = "none", NULL};
-const char *const renderer_taa_names[] = {[TAA_AUTO] = "auto", [TAA_ON] = "on", [TAA_OFF] = "off", NULL};
-
 /* >>antialiasing: TAA where frames are filtered; auto: where they are jittered too */
 bool
 renderer_taa_enabled(const struct render_options *o)

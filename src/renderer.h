@@ -152,10 +152,7 @@ void renderer_destroy(struct renderer *r);
 int renderer_plan_only(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
 		       const struct render_options *o);
 const char *renderer_timer_name(uint32_t i);
-/* >>antialiasing: the names of PIXEL_FILTER_* and enum taa_setting, by
- * value, NULL-terminated (options, labels) */
-extern const char *const renderer_pixel_filter_names[];
-extern const char *const renderer_taa_names[];
+/* >>antialiasing (the value names: settings_pixel_filter_names, settings_taa_names) */
 /* Does o run the TAA pass? (--taa on, or auto with a jittering filter; not raw) */
 bool renderer_taa_enabled(const struct render_options *o);
 

@@ -37,6 +37,11 @@ static const char *const tlas_names[] = {"auto", "refit", "rebuild", NULL};     
 static const char *const present_names[] = {"auto", "kms", "vk-display", "headless", NULL}; /* enum present_backend */
 static const char *const route_names[] = {"auto", "copy", "import", NULL};              /* enum present_route */
 static const char *const tracer_names[] = {"auto", "pipeline", "compute", "both", NULL}; /* enum gpu_tracer */
+/* the ones other modules print too (settings.h) */
+const char *const settings_pixel_filter_names[] = {
+	[PIXEL_FILTER_BOX] = "box", [PIXEL_FILTER_GAUSSIAN] = "gaussian", [PIXEL_FILTER_NONE] = "none", NULL};
+const char *const settings_taa_names[] = {[TAA_AUTO] = "auto", [TAA_ON] = "on", [TAA_OFF] = "off", NULL};
+const char *const settings_sigma_l_variance_names[] = {[SIGMA_L_BOTH] = "both", [SIGMA_L_CENTRE] = "centre", NULL};
 _Static_assert(SVGF_MODE_SVGF == 2 && GBUFFER_TRACE == 1 && ACCEL_TLAS_REBUILD == 2 && PRESENT_HEADLESS == 3 &&
 		       PRESENT_ROUTE_IMPORT == 2 && GPU_TRACER_BOTH == 3,
 	       "the name lists follow their enums");
@@ -97,7 +102,7 @@ static const struct setting rows[] = {
 	{"--sigma-l", "sigma_l", SETTING_FLOAT, OFF(render.sigma_l), RENDERING, 0, 1e6, true, .def = "4", .arg = "S",
 	 .help = "SVGF luminance edge-stopping scale"},
 	{"--sigma-l-variance", "sigma_l_variance", SETTING_ENUM, OFF(render.sigma_l_variance), RENDERING,
-	 .names = svgf_sigma_l_variance_names, .def = "both", .arg = "both|centre",
+	 .names = settings_sigma_l_variance_names, .def = "both", .arg = "both|centre",
 	 .help = "svgf: the luminance scale from the mean variance of a tap's two ends, or the centre's alone (the paper's; darker)"},
 	{"--firefly-clamp", "firefly_clamp", SETTING_FLOAT, OFF(render.firefly_k), RENDERING, 1, 1e6,
 	 .def = "32", .arg = "K",
@@ -106,9 +111,9 @@ static const struct setting rows[] = {
 	 .help = "temporal/svgf: filter direct and indirect light apart (raw: no effect)"},
 	/* >>antialiasing (README, Antialiasing) */
 	{"--pixel-filter", "pixel_filter", SETTING_ENUM, OFF(render.pixel_filter), PLANNING | CMD(REFERENCE),
-	 .names = renderer_pixel_filter_names, .def = "box", .arg = "FILTER",
+	 .names = settings_pixel_filter_names, .def = "box", .arg = "FILTER",
 	 .help = "primary rays through the pixel: box (uniform), gaussian (sigma 0.5 px, cut at 1.5), none (its centre)"},
-	{"--taa", "taa", SETTING_ENUM, OFF(render.taa), PLANNING, .names = renderer_taa_names, .def = "auto",
+	{"--taa", "taa", SETTING_ENUM, OFF(render.taa), PLANNING, .names = settings_taa_names, .def = "auto",
 	 .arg = "on|off", .help = "temporal antialiasing after SVGF (auto: on in temporal and svgf modes, unless --pixel-filter none)"},
 	{"--taa-gamma", "taa_gamma", SETTING_FLOAT, OFF(render.taa_gamma), RENDERING, 0.25, 100, .def = "2",
 	 .arg = "G", .help = "TAA clips its history to this frame's 3x3 mean +- G standard deviations"},

@@ -64,6 +64,13 @@ struct cli;
 
 uint32_t settings_count(void);
 const struct setting *settings_at(uint32_t i);
+/* The value names of the enum options that other modules print too (JSON,
+ * labels), indexed by value, NULL-terminated: PIXEL_FILTER_*, enum
+ * taa_setting, enum sigma_l_variance. Here, not with their passes, so that
+ * the table links without the Vulkan code (the board fuzz target). */
+extern const char *const settings_pixel_filter_names[];
+extern const char *const settings_taa_names[];
+extern const char *const settings_sigma_l_variance_names[];
 uint32_t settings_index(const struct setting *s);
 /* Does the row apply to the command? (every keyed row applies to `settings`) */
 bool settings_applies(const struct setting *s, uint32_t command);

@@ -69,8 +69,6 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	return 0;
 }
 
-const char *const svgf_sigma_l_variance_names[] = {[SIGMA_L_BOTH] = "both", [SIGMA_L_CENTRE] = "centre", NULL};
-
 int
 svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h)
 {

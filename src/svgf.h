@@ -57,8 +57,7 @@ struct svgf_options {
 };
 
 /* --sigma-l-variance: whose variance scales a tap's luminance difference */
-enum sigma_l_variance { SIGMA_L_BOTH, SIGMA_L_CENTRE };
-extern const char *const svgf_sigma_l_variance_names[];
+enum sigma_l_variance { SIGMA_L_BOTH, SIGMA_L_CENTRE }; /* names: settings_sigma_l_variance_names */
 
 enum { SVGF_TIMER_TEMPORAL, SVGF_TIMER_VARIANCE, SVGF_TIMER_ATROUS, SVGF_TIMER_REMODULATE, SVGF_TIMER_COUNT };
 

@@ -8,7 +8,9 @@
 FUZZ_CC  ?= clang
 FO       := build/fuzz
 SAN      := -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
-FCFLAGS  := -std=c11 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L -g -O1 $(SAN) -Isrc -Ishaders
+# -MMD: an object is rebuilt when a header it includes changes (a stale
+# settings.o against a grown struct cli read as a stack overflow)
+FCFLAGS  := -std=c11 -D_DEFAULT_SOURCE -D_POSIX_C_SOURCE=200809L -g -O1 $(SAN) -Isrc -Ishaders -MMD -MP
 FUZZ_SRCS := arena err text mesh_load mesh_off mesh_obj mesh_ply scene_parse scene_anim
 # what the scene parser builds once it has read a mesh (generators, Loop
 # subdivision, the triangle order): sanitizers on, no coverage feedback,
@@ -41,3 +43,4 @@ $(FO)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_mesh.h tests/fuzz/fuzz_arena.h
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(FCFLAGS) -fsanitize=fuzzer -o $@ $< $(FUZZ_OBJS) -lm
 .SECONDARY: $(FUZZ_OBJS) $(BOARD_OBJS)
+-include $(wildcard $(FO)/obj/*.d $(FO)/build/*.d $(FO)/*.d)

@@ -4,16 +4,9 @@
 #include "board.h"
 #include "cli.h"
 #include "fuzz_arena.h"
-#include "renderer.h"
 #include "settings.h"
 
 #include <string.h>
-
-/* The settings table names these; renderer.c, which defines them, brings
- * the Vulkan code this target does not link. Same enums, same names. */
-const char *const renderer_pixel_filter_names[] = {
-	[PIXEL_FILTER_BOX] = "box", [PIXEL_FILTER_GAUSSIAN] = "gaussian", [PIXEL_FILTER_NONE] = "none", NULL};
-const char *const renderer_taa_names[] = {[TAA_AUTO] = "auto", [TAA_ON] = "on", [TAA_OFF] = "off", NULL};
 
 #define FUZZ_ARENA (1u << 20) /* a profile is a few hundred bytes */
 
