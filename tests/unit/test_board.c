@@ -87,6 +87,7 @@ TEST(parses_every_key)
 		       "iterations = 4\n"
 		       "history_tap = 3\n"
 		       "split_lighting = yes\n"
+		       "temporal_gradients = yes\n"
 		       "pixel_filter = gaussian\n"
 		       "taa = off\n"
 		       "taa_gamma = 1.5\n"
@@ -120,6 +121,7 @@ TEST(parses_every_key)
 	CHECK(c.render.iterations == 4 && c.render.history_tap == 3, "iterations %u tap %u", c.render.iterations,
 	      c.render.history_tap);
 	CHECK(c.render.split_lighting, "split_lighting = yes not taken");
+	CHECK(c.render.temporal_gradients, "temporal_gradients = yes not taken");
 	CHECK(c.render.pixel_filter == PIXEL_FILTER_GAUSSIAN && c.render.taa == TAA_OFF, "pixel_filter %u taa %u",
 	      c.render.pixel_filter, c.render.taa);
 	/* '#' not after a blank is part of the value */
