@@ -8,7 +8,7 @@
 
 #include <string.h>
 
-#define SPEC_COUNT 8 /* shared.h's SC_*: every one the compute tracer takes */
+#define SPEC_COUNT 9 /* shared.h's SC_*: every one the compute tracer takes */
 
 enum { STAGE_RGEN, STAGE_MISS, STAGE_CHIT, STAGE_COUNT };
 enum { GROUP_RGEN, GROUP_MISS, GROUP_HIT, GROUP_COUNT };
@@ -39,10 +39,10 @@ pt_plan(struct pt *p, struct gpu *g, struct gpumem *m, uint32_t tracer)
 static VkSpecializationInfo
 variant_spec(const struct pt_variant *v, uint32_t data[SPEC_COUNT], VkSpecializationMapEntry entries[SPEC_COUNT])
 {
-	const uint32_t values[SPEC_COUNT] = {v->mirrors, v->emissive, v->russian_roulette, v->count_rays,
-					     v->nee,     v->gbuffer,  v->stack,            v->world_root};
-	static const uint32_t ids[SPEC_COUNT] = {SC_MIRRORS, SC_EMISSIVE, SC_RUSSIAN_ROULETTE, SC_COUNT_RAYS,
-						 SC_NEE,     SC_GBUFFER,  SC_STACK,            SC_WORLD_ROOT};
+	const uint32_t values[SPEC_COUNT] = {v->mirrors, v->emissive, v->russian_roulette, v->count_rays, v->nee,
+					     v->gbuffer, v->gradients, v->stack,            v->world_root};
+	static const uint32_t ids[SPEC_COUNT] = {SC_MIRRORS, SC_EMISSIVE, SC_RUSSIAN_ROULETTE, SC_COUNT_RAYS, SC_NEE,
+						 SC_GBUFFER, SC_GRADIENTS, SC_STACK,            SC_WORLD_ROOT};
 	for (uint32_t i = 0; i < SPEC_COUNT; i++) {
 		data[i] = values[i]; /* VkBool32 and uint32_t alike */
 		entries[i] = (VkSpecializationMapEntry){ids[i], i * 4u, 4};

@@ -69,8 +69,6 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	return 0;
 }
 
-const char *const svgf_sigma_l_variance_names[] = {[SIGMA_L_BOTH] = "both", [SIGMA_L_CENTRE] = "centre", NULL};
-
 int
 svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h)
 {
@@ -131,7 +129,7 @@ static const VkDescriptorType binding_types[SV_B_COUNT] = {
 	[SV_B_MOM_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,   [SV_B_MOM_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,     [SV_B_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[SV_B_IN2] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_IN2] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,        [SV_B_GRAD_ALPHA] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_LEN_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,   [SV_B_LEN_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
@@ -178,7 +176,7 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 				[SV_B_MOM_PREV] = ch->mom[p],   [SV_B_MOM_CUR] = ch->mom[f],
 				[SV_B_IN] = in,                 [SV_B_OUT] = out,
 				[SV_B_ALBEDO] = gb->albedo,     [SV_B_EMISSION] = gb->emission,
-				[SV_B_IN2] = in2,
+				[SV_B_IN2] = in2,               [SV_B_GRAD_ALPHA] = s->grad_alpha,
 				[SV_B_LEN_PREV] = ch->len[p],   [SV_B_LEN_CUR] = ch->len[f],
 			};
 			vkutil_set_write_res(g, m, ch->sets[f][step], binding_types, SV_B_COUNT, res_of, VK_NULL_HANDLE, NULL);
@@ -204,10 +202,11 @@ descriptors_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 
 int
 svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
-	    const uint32_t radiance[SVGF_MAX_CHANNELS], const uint32_t uniforms[FRAME_LAG])
+	    const uint32_t radiance[SVGF_MAX_CHANNELS], uint32_t grad_alpha, const uint32_t uniforms[FRAME_LAG])
 {
 	if (s->o.mode == SVGF_MODE_RAW)
 		return 0;
+	s->grad_alpha = grad_alpha;
 	for (uint32_t c = 0; c < s->channels; c++)
 		s->ch[c].radiance = radiance[c];
 	if (s->o.test_input)
@@ -289,7 +288,7 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	struct SvgfPush p = {{s->o.color_alpha, s->o.moments_alpha, s->o.sigma_z, s->o.sigma_l}, {0, 0, 0, 0}};
 	memcpy(&p.q[2], &s->o.sigma_n, sizeof(float));
 	memcpy(&p.q[3], &s->o.firefly_k, sizeof(float)); /* the temporal pass's; the others ignore it */
-	p.q[0] = s->filtered > 0 ? SV_FLAG_HISTORY : 0;
+	p.q[0] = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) | (s->o.gradients ? SV_FLAG_GRADIENTS : 0);
 	for (uint32_t c = 0; c < n; c++)
 		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p);
 	/* history from the unfiltered colour: the temporal output, copied
