@@ -89,6 +89,7 @@ TEST(parses_every_key)
 		       "temporal_gradients = yes\n"
 		       "history_tap = 3\n"
 		       "split_lighting = yes\n"
+		       "temporal_gradients = yes\n"
 		       "pixel_filter = gaussian\n"
 		       "taa = off\n"
 		       "taa_gamma = 1.5\n"
@@ -124,6 +125,7 @@ TEST(parses_every_key)
 	CHECK(c.render.atrous_kernel == SVGF_KERNEL_3X3_ONCE, "atrous_kernel %u", c.render.atrous_kernel);
 	CHECK(c.render.temporal_gradients, "temporal_gradients = yes not taken");
 	CHECK(c.render.split_lighting, "split_lighting = yes not taken");
+	CHECK(c.render.temporal_gradients, "temporal_gradients = yes not taken");
 	CHECK(c.render.pixel_filter == PIXEL_FILTER_GAUSSIAN && c.render.taa == TAA_OFF, "pixel_filter %u taa %u",
 	      c.render.pixel_filter, c.render.taa);
 	/* '#' not after a blank is part of the value */
