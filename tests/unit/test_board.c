@@ -86,7 +86,6 @@ TEST(parses_every_key)
 		       "firefly_clamp = 16\n"
 		       "iterations = 4\n"
 		       "atrous_kernel = 3x3-once\n"
-		       "temporal_gradients = yes\n"
 		       "history_tap = 3\n"
 		       "split_lighting = yes\n"
 		       "temporal_gradients = yes\n"
@@ -123,7 +122,6 @@ TEST(parses_every_key)
 	CHECK(c.render.iterations == 4 && c.render.history_tap == 3, "iterations %u tap %u", c.render.iterations,
 	      c.render.history_tap);
 	CHECK(c.render.atrous_kernel == SVGF_KERNEL_3X3_ONCE, "atrous_kernel %u", c.render.atrous_kernel);
-	CHECK(c.render.temporal_gradients, "temporal_gradients = yes not taken");
 	CHECK(c.render.split_lighting, "split_lighting = yes not taken");
 	CHECK(c.render.temporal_gradients, "temporal_gradients = yes not taken");
 	CHECK(c.render.pixel_filter == PIXEL_FILTER_GAUSSIAN && c.render.taa == TAA_OFF, "pixel_filter %u taa %u",
