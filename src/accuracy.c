@@ -4,6 +4,7 @@
 #include "err.h"
 #include "json.h"
 #include "outfile.h"
+#include "settings.h"
 #include "sig.h"
 #include "image.h"
 #include "lag.h"
@@ -61,11 +62,15 @@ static const char *const split_tags[] = {"", " split"};
 static const char *const filter_tags[] = {[PIXEL_FILTER_BOX] = "", [PIXEL_FILTER_GAUSSIAN] = " gaussian",
 					  [PIXEL_FILTER_NONE] = " none"};
 static const char *const taa_tags[] = {[TAA_AUTO] = "", [TAA_ON] = "", [TAA_OFF] = " noTAA"};
+/* the device's kernel (auto) unnamed, as build_grid labels it */
+static const char *const kernel_tags[] = {[SVGF_KERNEL_AUTO] = "", [SVGF_KERNEL_5X5] = " 5x5",
+					  [SVGF_KERNEL_3X3] = " 3x3", [SVGF_KERNEL_3X3_ONCE] = " 3x3-once",
+					  [SVGF_KERNEL_ALL] = ""};
 static const char *const lvar_tags[] = {[SIGMA_L_BOTH] = "", [SIGMA_L_CENTRE] = " lcentre"};
 
 enum {
-	D_MODE, D_SPP, D_BOUNCES, D_NEE, D_ITERS, D_TAP, D_ALPHA, D_MALPHA, D_SIGMA_L, D_LVAR, D_FIREFLY, D_SPLIT, D_FILTER,
-	D_TAA, D_GAMMA, D_COUNT
+	D_MODE, D_SPP, D_BOUNCES, D_NEE, D_ITERS, D_KERNEL, D_TAP, D_ALPHA, D_MALPHA, D_SIGMA_L, D_LVAR, D_FIREFLY,
+	D_SPLIT, D_FILTER, D_TAA, D_GAMMA, D_COUNT
 };
 
 static const struct dim dims[D_COUNT] = {
@@ -77,6 +82,9 @@ static const struct dim dims[D_COUNT] = {
 	[D_NEE] = {"--nee", "nee", CLI_LIST(acc_nee), NULL, 0, 1, ALL_MODES, NAN, RO(nee), F_BOOL, NULL, NULL, nee_tags},
 	[D_ITERS] = {"--iterations", "iterations", CLI_LIST(acc_iterations), NULL, 0, SV_MAX_ITERATIONS,
 		     MODE_BIT(SVGF_MODE_SVGF), NAN, RO(iterations), F_U32, " i", "", NULL},
+	[D_KERNEL] = {"--atrous-kernel", "atrous_kernel", CLI_LIST(acc_atrous_kernel), svgf_kernel_names,
+		      SVGF_KERNEL_AUTO, SVGF_KERNEL_LAST, MODE_BIT(SVGF_MODE_SVGF), NAN, RO(atrous_kernel), F_U32, NULL, NULL,
+		      kernel_tags},
 	[D_TAP] = {"--history-tap", "history_tap", CLI_LIST(acc_history_tap), NULL, 0, SV_MAX_ITERATIONS,
 		   MODE_BIT(SVGF_MODE_SVGF), NAN, RO(history_tap), F_U32, " t", "", NULL},
 	[D_ALPHA] = {"--color-alpha", "color_alpha", CLI_LIST(acc_color_alpha), NULL, 0, 1, FILTERED_MODES, NAN,
@@ -85,16 +93,16 @@ static const struct dim dims[D_COUNT] = {
 		      RO(moments_alpha), F_FLOAT, " m", "", NULL, 0.2},
 	[D_SIGMA_L] = {"--sigma-l", "sigma_l", CLI_LIST(acc_sigma_l), NULL, 0, 1e6, MODE_BIT(SVGF_MODE_SVGF), NAN,
 		       RO(sigma_l), F_FLOAT, " l", "", NULL, SV_SIGMA_L},
-	[D_LVAR] = {"--sigma-l-variance", "sigma_l_variance", CLI_LIST(acc_lvar), svgf_sigma_l_variance_names, SIGMA_L_BOTH,
+	[D_LVAR] = {"--sigma-l-variance", "sigma_l_variance", CLI_LIST(acc_lvar), settings_sigma_l_variance_names, SIGMA_L_BOTH,
 		    SIGMA_L_CENTRE, MODE_BIT(SVGF_MODE_SVGF), NAN, RO(sigma_l_variance), F_U32, NULL, NULL, lvar_tags, 0},
 	[D_FIREFLY] = {"--firefly-clamp", "firefly_clamp", CLI_LIST(acc_firefly), NULL, 1, 1e6, FILTERED_MODES, NAN,
 		       RO(firefly_k), F_FLOAT, " f", "", NULL, SV_FIREFLY_K},
 	/* raw has nothing to split and no TAA */
 	[D_SPLIT] = {"--split-lighting", "split_lighting", CLI_LIST(acc_split), NULL, 0, 1, FILTERED_MODES, 0,
 		     RO(split_lighting), F_BOOL, NULL, NULL, split_tags},
-	[D_FILTER] = {"--pixel-filter", "pixel_filter", CLI_LIST(acc_pixel_filter), renderer_pixel_filter_names,
+	[D_FILTER] = {"--pixel-filter", "pixel_filter", CLI_LIST(acc_pixel_filter), settings_pixel_filter_names,
 		      PIXEL_FILTER_BOX, PIXEL_FILTER_NONE, ALL_MODES, NAN, RO(pixel_filter), F_U32, NULL, NULL, filter_tags},
-	[D_TAA] = {"--taa", "taa", CLI_LIST(acc_taa), renderer_taa_names, TAA_ON, TAA_OFF, FILTERED_MODES, TAA_OFF,
+	[D_TAA] = {"--taa", "taa", CLI_LIST(acc_taa), settings_taa_names, TAA_ON, TAA_OFF, FILTERED_MODES, TAA_OFF,
 		   RO(taa), F_U32, NULL, NULL, taa_tags},
 	[D_GAMMA] = {"--taa-gamma", "taa_gamma", CLI_LIST(acc_taa_gamma), NULL, 0.25, 100, FILTERED_MODES, NAN,
 		     RO(taa_gamma), F_FLOAT, " g", "", NULL, TAA_GAMMA},
@@ -572,7 +580,7 @@ write_md(const char *dir, const struct cli *c, const struct gpu *g, const struct
 		const struct config *q = &k[i];
 		fprintf(f, "| %s | %s | %s | %.2f | %.4g ± %.2g | %.4g ± %.2g | %.4f ± %.2g | %.4f ± %.2g | %.3f ± %.3f | "
 			   "%.2f-%.2f | %.3g | %.3g | %s |\n",
-			q->label, renderer_pixel_filter_names[(uint32_t)q->v[D_FILTER]],
+			q->label, settings_pixel_filter_names[(uint32_t)q->v[D_FILTER]],
 			q->mode != SVGF_MODE_RAW && q->v[D_TAA] == TAA_ON ? "on" : "off", q->ms, q->rmse,
 			(q->rmse_hi - q->rmse_lo) / 2, q->iv[M_RELMSE].mean, q->iv[M_RELMSE].half, q->iv[M_SSIM].mean,
 			q->iv[M_SSIM].half, q->iv[M_SSIM_TM].mean, q->iv[M_SSIM_TM].half, q->iv[M_BRIGHT].mean,
@@ -754,7 +762,7 @@ write_recovery(const char *dir, const struct config *k, uint32_t n, uint32_t fra
 /* >>grid: every combination of the lists, per mode; dimensions a mode does
  * not use take their unused value */
 static int
-build_grid(const struct cli *c, struct config *k, uint32_t *count, uint32_t *max_bounces)
+build_grid(const struct cli *c, uint32_t auto_kernel, struct config *k, uint32_t *count, uint32_t *max_bounces)
 {
 	struct list l[D_COUNT];
 	for (uint32_t d = 0; d < D_COUNT; d++)
@@ -787,7 +795,13 @@ build_grid(const struct cli *c, struct config *k, uint32_t *count, uint32_t *max
 										: dims[d].unused;
 			if (q->v[D_BOUNCES] > *max_bounces)
 				*max_bounces = (uint32_t)q->v[D_BOUNCES];
+			/* auto is the device's kernel, and the label names a kernel
+			 * only where it is another (as labels name what is not the
+			 * default) */
+			double kernel = q->v[D_KERNEL] == SVGF_KERNEL_AUTO ? auto_kernel : q->v[D_KERNEL];
+			q->v[D_KERNEL] = kernel == auto_kernel ? SVGF_KERNEL_AUTO : kernel;
 			config_label(q);
+			q->v[D_KERNEL] = kernel;
 			uint32_t d = D_COUNT;
 			while (d-- > 0 && ++at[d] == turns[d])
 				at[d] = 0;
@@ -812,7 +826,7 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 		return err_fail(FAUST_EXIT_USAGE, "--seeds %u: at most %d", seeds, ACCURACY_MAX_SEEDS);
 	struct config *k = arena_push(&m->permanent, struct config, ACCURACY_MAX_CONFIGS);
 	uint32_t n = 0, max_b = 0;
-	TRY(build_grid(c, k, &n, &max_b));
+	TRY(build_grid(c, svgf_kernel_auto(g->props.deviceType), k, &n, &max_b));
 	if ((uint64_t)frames * seeds <= ACCURACY_WARMUP)
 		fprintf(stderr,
 			"faust: accuracy: warning: --frames %u x --seeds %u leaves no timed frame after the %d warm-up "

@@ -15,6 +15,7 @@ enum { COLS = RENDER_TIMER_COUNT + 1, WARMUP = 3 };
 struct bench_result {
 	uint32_t mode;
 	uint32_t tracer;   /* enum gpu_tracer */
+	uint32_t kernel;   /* enum svgf_kernel, resolved (svgf mode) */
 	bool taa;           /* the TAA pass ran (--taa, on by default in temporal and svgf) */
 	bool gradients;     /* the temporal-gradient passes ran (--temporal-gradients) */
 	uint32_t frames;
@@ -82,6 +83,7 @@ summarize(struct run *u, uint32_t n, uint32_t tracer, uint32_t rounds, struct be
 	memset(out, 0, sizeof(*out));
 	out->mode = u->mode;
 	out->tracer = tracer;
+	out->kernel = u->r.sv.o.kernel;
 	out->taa = u->r.taa.enabled;
 	out->gradients = u->r.ag.enabled;
 	out->frames = u->got;
@@ -137,7 +139,7 @@ step(struct gpu *g, const struct scene *s, struct run *u, double *cpu_ms)
  * --rounds times, so a shared machine's load falls on all alike. */
 static int
 bench_rounds(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s, const uint32_t *modes,
-	     uint32_t nm, const uint32_t *tracers, uint32_t nt, struct bench_result *out)
+	     const uint32_t *kernels, uint32_t nm, const uint32_t *tracers, uint32_t nt, struct bench_result *out)
 {
 	uint32_t nr = nm * nt, rounds = c->bench_rounds;
 	uint32_t per = (c->frames + rounds - 1) / rounds, n = per * rounds;
@@ -152,6 +154,7 @@ bench_rounds(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s,
 		struct render_options o = c->render;
 		u->mode = o.mode = modes[made / nt];
 		o.tracer = tracers[made % nt];
+		o.atrous_kernel = kernels[made / nt];
 		/* what the loop below reaches */
 		o.time_end = (double)(WARMUP + FRAME_LAG + (uint64_t)rounds * (per + FRAME_LAG)) * s->time_step;
 		u->ms = arena_push(&m->permanent, double, (size_t)n * COLS);
@@ -211,8 +214,10 @@ pass_runs(const struct bench_result *b, uint32_t k)
 static void
 print_table(const struct bench_result *b)
 {
-	printf("\nmode %s, %s tracer: %u frames in %u rounds, after %u warm-up\n", mode_names[b->mode],
-	       tracer_names[b->tracer], b->frames, b->rounds, (unsigned)WARMUP);
+	printf("\nmode %s, %s tracer", mode_names[b->mode], tracer_names[b->tracer]);
+	if (b->mode == SVGF_MODE_SVGF)
+		printf(", %s a-trous kernel", svgf_kernel_names[b->kernel]);
+	printf(": %u frames in %u rounds, after %u warm-up\n", b->frames, b->rounds, (unsigned)WARMUP);
 	printf("  %-11s %10s %10s %10s\n", "pass", "median ms", "min ms", "max ms");
 	for (uint32_t k = 0; k < COLS; k++) {
 		if (k < RENDER_TIMER_COUNT && !pass_runs(b, k))
@@ -248,6 +253,8 @@ print_json(const struct cli *c, const struct gpu *g, const struct scene *s, cons
 		json_object(&w, 0);
 		json_kv_string(&w, "mode", mode_names[b[i].mode]);
 		json_kv_string(&w, "tracer", tracer_names[b[i].tracer]);
+		if (b[i].mode == SVGF_MODE_SVGF)
+			json_kv_string(&w, "atrous_kernel", svgf_kernel_names[b[i].kernel]);
 		json_kv_uint(&w, "frames", b[i].frames);
 		json_key(&w, "passes");
 		json_object(&w, 0);
@@ -296,6 +303,15 @@ vs_raw(struct bench_result *res, uint32_t n, uint32_t nt)
 	}
 }
 
+/* "svgf 3x3": the mode, and in svgf mode the a-trous kernel */
+static const char *
+entry_name(const struct bench_result *b, char *buf, size_t cap)
+{
+	snprintf(buf, cap, "%s%s%s", mode_names[b->mode], b->mode == SVGF_MODE_SVGF ? " " : "",
+		 b->mode == SVGF_MODE_SVGF ? svgf_kernel_names[b->kernel] : "");
+	return buf;
+}
+
 int
 bench_run(struct cli *c, struct mem *m, struct gpu *g)
 {
@@ -305,13 +321,22 @@ bench_run(struct cli *c, struct mem *m, struct gpu *g)
 	const uint32_t both[2] = {GPU_TRACER_PIPELINE, GPU_TRACER_COMPUTE};
 	uint32_t one[1] = {c->render.tracer}, nt = c->render.tracer == GPU_TRACER_BOTH ? 2 : 1;
 	const uint32_t *tracers = nt == 2 ? both : one;
-	uint32_t modes[3], nm = 0;
-	for (uint32_t mode = SVGF_MODE_RAW; mode <= SVGF_MODE_SVGF; mode++)
-		if (!cli_given(c, "--mode") || mode == c->render.mode)
-			modes[nm++] = mode;
-	struct bench_result res[3 * 2];
+	/* svgf with --atrous-kernel all: one entry a kernel, side by side */
+	enum { ENTRIES = 2 + SVGF_KERNEL_LAST - SVGF_KERNEL_FIRST + 1 };
+	uint32_t modes[ENTRIES], kernels[ENTRIES], nm = 0;
+	for (uint32_t mode = SVGF_MODE_RAW; mode <= SVGF_MODE_SVGF; mode++) {
+		if (cli_given(c, "--mode") && mode != c->render.mode)
+			continue;
+		bool all = mode == SVGF_MODE_SVGF && c->render.atrous_kernel == SVGF_KERNEL_ALL;
+		uint32_t k0 = all ? SVGF_KERNEL_FIRST : c->render.atrous_kernel, k1 = all ? SVGF_KERNEL_LAST : k0;
+		for (uint32_t k = k0; k <= k1; k++) {
+			modes[nm] = mode;
+			kernels[nm++] = k == SVGF_KERNEL_ALL ? SVGF_KERNEL_AUTO : k;
+		}
+	}
+	struct bench_result res[ENTRIES * 2];
 	uint32_t n = nm * nt;
-	TRY(bench_rounds(c, m, g, &s, modes, nm, tracers, nt, res));
+	TRY(bench_rounds(c, m, g, &s, modes, kernels, nm, tracers, nt, res));
 	vs_raw(res, n, nt);
 	if (c->json) {
 		print_json(c, g, &s, res, n);
@@ -325,8 +350,9 @@ bench_run(struct cli *c, struct mem *m, struct gpu *g)
 	/* the reference renderer's table, per tracer: the medians of the rounds */
 	printf("\n  %-10s %-9s %10s %10s %17s %8s %15s\n", "mode", "tracer", "fps", "frame ms", "rounds' range", "vs raw",
 	       "rounds' range");
+	char name[32];
 	for (uint32_t i = n; i-- > 0;)
-		printf("  %-10s %-9s %10.2f %10.3f %8.3f-%-8.3f %7.2fx %7.2f-%-7.2f\n", mode_names[res[i].mode],
+		printf("  %-10s %-9s %10.2f %10.3f %8.3f-%-8.3f %7.2fx %7.2f-%-7.2f\n", entry_name(&res[i], name, sizeof(name)),
 		       tracer_names[res[i].tracer], res[i].fps, res[i].med[RENDER_TIMER_COUNT], res[i].round_lo,
 		       res[i].round_hi, res[i].vs_raw, res[i].vs_raw_lo, res[i].vs_raw_hi);
 	if (nt == 2) {
@@ -337,6 +363,24 @@ bench_run(struct cli *c, struct mem *m, struct gpu *g)
 		for (uint32_t i = 0; i < n; i += 2)
 			printf(" %s %.2fx", mode_names[res[i].mode], res[i].cpu_ms / res[i + 1].cpu_ms);
 		printf("\n");
+	}
+	/* kernels against the first (5x5) with the same tracer: the svgf
+	 * entries come last; filter: the sum of its passes' medians */
+	uint32_t base = n;
+	while (base > 0 && res[base - 1].mode == SVGF_MODE_SVGF)
+		base--;
+	for (uint32_t i = base + nt; i < n; i++) {
+		const struct bench_result *a = &res[base + (i - base) % nt], *b = &res[i];
+		double fa = 0, fb = 0;
+		for (uint32_t k = RENDER_TIMER_TEMPORAL; k <= RENDER_TIMER_REMODULATE; k++) {
+			fa += a->med[k];
+			fb += b->med[k];
+		}
+		printf("%s  %s vs %s kernel, %s tracer, interleaved rounds: atrous %.2fx, filter %.2fx (%.3f vs %.3f ms), "
+		       "frame %.2fx\n",
+		       i == base + nt ? "\n" : "", svgf_kernel_names[b->kernel], svgf_kernel_names[a->kernel],
+		       tracer_names[b->tracer], b->med[RENDER_TIMER_ATROUS] / a->med[RENDER_TIMER_ATROUS], fb / fa, fb, fa,
+		       b->med[RENDER_TIMER_COUNT] / a->med[RENDER_TIMER_COUNT]);
 	}
 	return 0;
 }

@@ -29,10 +29,6 @@ split_lighting(const struct renderer *r)
 	return r->o.split_lighting && r->o.mode != SVGF_MODE_RAW;
 }
 
-const char *const renderer_pixel_filter_names[] = {
-	[PIXEL_FILTER_BOX] = "box", [PIXEL_FILTER_GAUSSIAN] = "gaussian", [PIXEL_FILTER_NONE] = "none", NULL};
-const char *const renderer_taa_names[] = {[TAA_AUTO] = "auto", [TAA_ON] = "on", [TAA_OFF] = "off", NULL};
-
 /* >>antialiasing: TAA where frames are filtered; auto: where they are jittered too */
 bool
 renderer_taa_enabled(const struct render_options *o)
@@ -84,7 +80,10 @@ plan_create(struct renderer *r)
 				  r->o.color_alpha,   r->o.moments_alpha,    r->o.sigma_z,
 				  r->o.sigma_n,       r->o.sigma_l,          r->o.svgf_test_input,
 				  r->o.svgf_readback, r->o.svgf_snap_iteration, split_lighting(r),
-				  taa_enabled(r),     r->o.firefly_k,        r->o.sigma_l_variance == SIGMA_L_CENTRE};
+				  taa_enabled(r),     r->o.firefly_k,        r->o.sigma_l_variance == SIGMA_L_CENTRE,
+				  false,              r->o.atrous_kernel};
+	if (so.kernel == SVGF_KERNEL_AUTO)
+		so.kernel = svgf_kernel_auto(g->props.deviceType);
 	/* the test hook uploads radiance instead of tracing: its G-buffer is the raster's */
 	bool traced = r->o.gbuffer == GBUFFER_TRACE && !r->o.svgf_test_input;
 	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, r->o.width, r->o.height,

@@ -44,6 +44,7 @@ struct render_options {
 	uint32_t gbuffer;       /* enum gbuffer_source: raster pass, or the path tracer's primary hits */
 	uint32_t iterations;    /* a-trous iterations (svgf mode) */
 	uint32_t history_tap;   /* colour history after this iteration (0: unfiltered) */
+	uint32_t atrous_kernel; /* enum svgf_kernel; AUTO = the device class's (svgf_kernel_auto) */
 	float color_alpha, moments_alpha; /* temporal EMA weights */
 	float sigma_z, sigma_n, sigma_l;  /* a-trous edge-stopping (Schied et al.: 1, 128, 4) */
 	float firefly_k;        /* temporal: a sample is clamped to K x its brightest neighbour (0: SV_FIREFLY_K) */
@@ -157,10 +158,7 @@ void renderer_destroy(struct renderer *r);
 int renderer_plan_only(struct renderer *r, struct gpu *g, struct mem *mem, const struct scene *s,
 		       const struct render_options *o);
 const char *renderer_timer_name(uint32_t i);
-/* >>antialiasing: the names of PIXEL_FILTER_* and enum taa_setting, by
- * value, NULL-terminated (options, labels) */
-extern const char *const renderer_pixel_filter_names[];
-extern const char *const renderer_taa_names[];
+/* >>antialiasing (the value names: settings_pixel_filter_names, settings_taa_names) */
 /* Does o run the TAA pass? (--taa on, or auto with a jittering filter; not raw) */
 bool renderer_taa_enabled(const struct render_options *o);
 

@@ -7,6 +7,24 @@
 
 #include <string.h>
 
+const char *const svgf_kernel_names[] = {[SVGF_KERNEL_AUTO] = "auto", [SVGF_KERNEL_5X5] = "5x5",
+					  [SVGF_KERNEL_3X3] = "3x3", [SVGF_KERNEL_3X3_ONCE] = "3x3-once", [SVGF_KERNEL_ALL] = "all", NULL};
+
+/* each kernel's a-trous shader, its taps' radius (in the shader) and
+ * its specialization */
+const struct svgf_kernel_desc svgf_kernels[] = {
+	[SVGF_KERNEL_5X5] = {"svgf_atrous_comp", 2, false},
+	[SVGF_KERNEL_3X3] = {"svgf_atrous_3x3_comp", 1, false},
+	[SVGF_KERNEL_3X3_ONCE] = {"svgf_atrous_3x3_comp", 1, true},
+};
+_Static_assert(sizeof(svgf_kernels) / sizeof(svgf_kernels[0]) == SVGF_KERNEL_LAST + 1, "a shader for every kernel");
+
+uint32_t
+svgf_kernel_auto(VkPhysicalDeviceType type)
+{
+	return type == VK_PHYSICAL_DEVICE_TYPE_CPU ? SVGF_KERNEL_3X3_ONCE : SVGF_KERNEL_5X5;
+}
+
 _Static_assert(SVGF_STEP_COUNT == SVGF_STEP_ATROUS0 + SV_MAX_ITERATIONS, "one set per a-trous iteration");
 
 /* Colour and variance through the filter: the hard cases (test_svgf_hard)
@@ -66,8 +84,6 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	return 0;
 }
 
-const char *const svgf_sigma_l_variance_names[] = {[SIGMA_L_BOTH] = "both", [SIGMA_L_CENTRE] = "centre", NULL};
-
 int
 svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h)
 {
@@ -86,6 +102,8 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 		s->o.iterations = SV_MAX_ITERATIONS;
 	if (s->o.history_tap > s->o.iterations)
 		s->o.history_tap = s->o.iterations;
+	if (s->o.kernel < SVGF_KERNEL_FIRST || s->o.kernel > SVGF_KERNEL_LAST)
+		s->o.kernel = SVGF_KERNEL_5X5; /* code that fills render_options by hand */
 	s->width = w;
 	s->height = h;
 	s->channels = o->split ? 2 : 1;
@@ -213,14 +231,16 @@ svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffe
 	/* the paper's sigma_n takes seven squarings instead of pow: known at
 	 * pipeline creation, the other branch is compiled out (on lavapipe a
 	 * run-time branch costs a fifth of the a-trous time) */
-	const VkBool32 sigma_n_paper = s->o.sigma_n == SV_SIGMA_N;
-	const VkSpecializationMapEntry entry = {SV_SC_SIGMA_N_PAPER, 0, sizeof(VkBool32)};
-	const VkSpecializationInfo spec = {1, &entry, sizeof(sigma_n_paper), &sigma_n_paper};
+	const struct svgf_kernel_desc *k = &svgf_kernels[s->o.kernel];
+	const VkBool32 sc[2] = {s->o.sigma_n == SV_SIGMA_N, k->var_once};
+	const VkSpecializationMapEntry entries[2] = {{SV_SC_SIGMA_N_PAPER, 0, sizeof(VkBool32)},
+						     {SV_SC_VAR_ONCE, sizeof(VkBool32), sizeof(VkBool32)}};
+	const VkSpecializationInfo spec = {2, entries, sizeof(sc), sc};
 	TRY(vkutil_compute_pipeline(g, "svgf_temporal_comp", s->layout, &spec, &s->temporal));
 	TRY(vkutil_compute_pipeline(g, "svgf_remodulate_comp", s->layout, &spec, &s->remodulate));
 	if (s->o.mode == SVGF_MODE_SVGF) {
 		TRY(vkutil_compute_pipeline(g, "svgf_variance_comp", s->layout, &spec, &s->variance));
-		TRY(vkutil_compute_pipeline(g, "svgf_atrous_comp", s->layout, &spec, &s->atrous));
+		TRY(vkutil_compute_pipeline(g, k->shader, s->layout, &spec, &s->atrous));
 	}
 	return 0;
 }
