@@ -21,7 +21,7 @@ layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
 
 layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
-layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform writeonly image2D hist_cur;
+layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform image2D hist_cur; // a: the history length (variance pass)
 
 layout(constant_id = SV_SC_VAR_ONCE) const bool sc_var_once = false;
 
@@ -105,5 +105,5 @@ void main()
 	}
 	imageStore(out_img, pix, o);
 	if ((pc.q.x & SV_FLAG_WRITE_HIST) != 0u)
-		imageStore(hist_cur, pix, vec4(o.rgb, 0.0));
+		imageStore(hist_cur, pix, vec4(o.rgb, imageLoad(hist_cur, pix).a));
 }

@@ -407,6 +407,14 @@ TEST(flat_plane)
 	CHECK(bad == 0, "%u non-finite values", bad);
 	/* renormalised sums of <= 49 taps: a few ulps (ulp(0.7) = 6e-8) */
 	CHECK(worst < 1e-5, "output differs from input by %.3g relative", worst);
+	/* the history length survives the a-trous iteration that writes the
+	 * colour history (it keeps the alpha the variance pass put there) */
+	static float mom[N * 4];
+	CHECK(dump_read_moments(&r, 0, mom) == 0, "moments");
+	uint32_t short_n = 0;
+	for (uint32_t i = 0; i < N; i++)
+		short_n += mom[i * 4 + 2] != 5.0f;
+	CHECK(short_n == 0, "%u pixels without 5 frames of history after 5 frames", short_n);
 	renderer_destroy(&r);
 }
 
