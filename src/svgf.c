@@ -7,6 +7,24 @@
 
 #include <string.h>
 
+const char *const svgf_kernel_names[] = {[SVGF_KERNEL_AUTO] = "auto", [SVGF_KERNEL_5X5] = "5x5",
+					  [SVGF_KERNEL_3X3] = "3x3", [SVGF_KERNEL_3X3_ONCE] = "3x3-once", [SVGF_KERNEL_ALL] = "all", NULL};
+
+/* each kernel's a-trous shader, its taps' radius (in the shader) and
+ * its specialization */
+const struct svgf_kernel_desc svgf_kernels[] = {
+	[SVGF_KERNEL_5X5] = {"svgf_atrous_comp", 2, false},
+	[SVGF_KERNEL_3X3] = {"svgf_atrous_3x3_comp", 1, false},
+	[SVGF_KERNEL_3X3_ONCE] = {"svgf_atrous_3x3_comp", 1, true},
+};
+_Static_assert(sizeof(svgf_kernels) / sizeof(svgf_kernels[0]) == SVGF_KERNEL_LAST + 1, "a shader for every kernel");
+
+uint32_t
+svgf_kernel_auto(VkPhysicalDeviceType type)
+{
+	return type == VK_PHYSICAL_DEVICE_TYPE_CPU ? SVGF_KERNEL_3X3_ONCE : SVGF_KERNEL_5X5;
+}
+
 _Static_assert(SVGF_STEP_COUNT == SVGF_STEP_ATROUS0 + SV_MAX_ITERATIONS, "one set per a-trous iteration");
 
 /* Colour and variance through the filter: the hard cases (test_svgf_hard)
@@ -31,18 +49,15 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	snprintf(name, sizeof(name), "colour history%s", suffix);
 	TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
 			 &ch->hist[0]));
-	gpumem_why(m, ch->hist[0], SVGF_WHY_FP32);
+	gpumem_why(m, ch->hist[0], "colour, a: history length (fractional frames): the 1e-5 EMA and CPU-reference tests need fp32");
 	ch->hist[1] = ch->hist[0];
-	/* moments and history length: the temporal pass reads the previous
-	 * frame's (at reprojected pixels) while it writes this one's; three
-	 * fp32 values, and no three-channel storage format: rg32f + r32f */
+	/* moments: the temporal pass reads the previous frame's (at reprojected
+	 * pixels) while it writes this one's; the history length rides in the
+	 * colour history's alpha and, this frame, in the temporal output's */
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
 		snprintf(name, sizeof(name), "moments history [%u]%s", f, suffix);
 		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32G32_SFLOAT, w, h, st, &ch->mom[f]));
 		gpumem_why(m, ch->mom[f], "mean and variance about it: luminance 1e4 with variance 1 and the 1e-5 EMA test need fp32");
-		snprintf(name, sizeof(name), "history length [%u]%s", f, suffix);
-		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32_SFLOAT, w, h, st, &ch->len[f]));
-		gpumem_why(m, ch->len[f], "frames, fractional (bilinear taps), checked to 1e-5 against the CPU reference: fp32");
 	}
 	snprintf(name, sizeof(name), "SVGF ping%s", suffix);
 	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[0]));
@@ -69,8 +84,6 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	return 0;
 }
 
-const char *const svgf_sigma_l_variance_names[] = {[SIGMA_L_BOTH] = "both", [SIGMA_L_CENTRE] = "centre", NULL};
-
 int
 svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h)
 {
@@ -89,6 +102,8 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 		s->o.iterations = SV_MAX_ITERATIONS;
 	if (s->o.history_tap > s->o.iterations)
 		s->o.history_tap = s->o.iterations;
+	if (s->o.kernel < SVGF_KERNEL_FIRST || s->o.kernel > SVGF_KERNEL_LAST)
+		s->o.kernel = SVGF_KERNEL_5X5; /* code that fills render_options by hand */
 	s->width = w;
 	s->height = h;
 	s->channels = o->split ? 2 : 1;
@@ -132,7 +147,6 @@ static const VkDescriptorType binding_types[SV_B_COUNT] = {
 	[SV_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,     [SV_B_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_IN2] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,        [SV_B_GRAD_ALPHA] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[SV_B_LEN_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,   [SV_B_LEN_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
 /* What each step of a channel reads as SV_B_IN and writes as SV_B_OUT. */
@@ -179,7 +193,6 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 				[SV_B_IN] = in,                 [SV_B_OUT] = out,
 				[SV_B_ALBEDO] = gb->albedo,     [SV_B_EMISSION] = gb->emission,
 				[SV_B_IN2] = in2,               [SV_B_GRAD_ALPHA] = s->grad_alpha,
-				[SV_B_LEN_PREV] = ch->len[p],   [SV_B_LEN_CUR] = ch->len[f],
 			};
 			vkutil_set_write_res(g, m, ch->sets[f][step], binding_types, SV_B_COUNT, res_of, VK_NULL_HANDLE, NULL);
 		}
@@ -218,14 +231,16 @@ svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffe
 	/* the paper's sigma_n takes seven squarings instead of pow: known at
 	 * pipeline creation, the other branch is compiled out (on lavapipe a
 	 * run-time branch costs a fifth of the a-trous time) */
-	const VkBool32 sigma_n_paper = s->o.sigma_n == SV_SIGMA_N;
-	const VkSpecializationMapEntry entry = {SV_SC_SIGMA_N_PAPER, 0, sizeof(VkBool32)};
-	const VkSpecializationInfo spec = {1, &entry, sizeof(sigma_n_paper), &sigma_n_paper};
+	const struct svgf_kernel_desc *k = &svgf_kernels[s->o.kernel];
+	const VkBool32 sc[2] = {s->o.sigma_n == SV_SIGMA_N, k->var_once};
+	const VkSpecializationMapEntry entries[2] = {{SV_SC_SIGMA_N_PAPER, 0, sizeof(VkBool32)},
+						     {SV_SC_VAR_ONCE, sizeof(VkBool32), sizeof(VkBool32)}};
+	const VkSpecializationInfo spec = {2, entries, sizeof(sc), sc};
 	TRY(vkutil_compute_pipeline(g, "svgf_temporal_comp", s->layout, &spec, &s->temporal));
 	TRY(vkutil_compute_pipeline(g, "svgf_remodulate_comp", s->layout, &spec, &s->remodulate));
 	if (s->o.mode == SVGF_MODE_SVGF) {
 		TRY(vkutil_compute_pipeline(g, "svgf_variance_comp", s->layout, &spec, &s->variance));
-		TRY(vkutil_compute_pipeline(g, "svgf_atrous_comp", s->layout, &spec, &s->atrous));
+		TRY(vkutil_compute_pipeline(g, k->shader, s->layout, &spec, &s->atrous));
 	}
 	return 0;
 }
@@ -302,7 +317,8 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	if (svgf) {
 		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_VARIANCE);
 		compute_barrier(cmd);
-		p.q[0] = 0;
+		/* an a-trous iteration writes the colour: the history length goes first */
+		p.q[0] = s->o.history_tap > 0 ? SV_FLAG_WRITE_HIST : 0;
 		for (uint32_t c = 0; c < n; c++)
 			dispatch(s, cmd, s->variance, ch[c].sets[slot][SVGF_STEP_VARIANCE], &p);
 	}

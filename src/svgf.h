@@ -7,7 +7,8 @@
  *               luminance mean/variance (EMA Welford, fp32-safe)
  *   variance    7x7 bilateral estimate where history < 4 frames (svgf mode)
  *   a-trous     `iterations` edge-avoiding wavelet steps 1, 2, 4, ...
- *               (svgf mode); iteration `history_tap` feeds the next frame
+ *               (svgf mode) of o.kernel's taps (5x5 or 3x3);
+ *               iteration `history_tap` feeds the next frame
  *   remodulate  albedo * filtered + emission into the remodulated image,
  *               which resolve tonemaps
  * Raw mode plans nothing and records only its timestamps.
@@ -41,6 +42,19 @@ enum svgf_mode {
 	SVGF_MODE_SVGF = 2,     /* temporal, variance estimate, a-trous */
 };
 
+/* --atrous-kernel: the a-trous step's taps (svgf_kernels[], README's SVGF).
+ * AUTO is the device class's (svgf_kernel_auto); ALL only in faust bench,
+ * every kernel side by side. */
+enum svgf_kernel {
+	SVGF_KERNEL_AUTO = 0,
+	SVGF_KERNEL_5X5,  /* the paper's 5x5 B3 spline, 25 taps */
+	SVGF_KERNEL_3X3,  /* 3x3 linear spline, 9 taps (Q2RTX's A-SVGF) */
+	SVGF_KERNEL_3X3_ONCE, /* 3x3, the variance prefilter at step 1 only: 19 image loads for 27 */
+	SVGF_KERNEL_ALL,
+};
+#define SVGF_KERNEL_FIRST SVGF_KERNEL_5X5
+#define SVGF_KERNEL_LAST SVGF_KERNEL_3X3_ONCE
+
 struct svgf_options {
 	uint32_t mode;        /* enum svgf_mode */
 	uint32_t iterations;  /* a-trous iterations, <= SV_MAX_ITERATIONS */
@@ -55,11 +69,11 @@ struct svgf_options {
 	float firefly_k;        /* temporal: clamp a sample to K x its brightest neighbour (0: SV_FIREFLY_K) */
 	bool lum_centre;        /* a-trous: luminance scale from the centre's variance (the paper), not both ends' */
 	bool gradients;         /* --temporal-gradients: the temporal pass shortens the history by lambda (grad.h) */
+	uint32_t kernel;        /* enum svgf_kernel, FIRST..LAST (resolved: not AUTO) */
 };
 
 /* --sigma-l-variance: whose variance scales a tap's luminance difference */
-enum sigma_l_variance { SIGMA_L_BOTH, SIGMA_L_CENTRE };
-extern const char *const svgf_sigma_l_variance_names[];
+enum sigma_l_variance { SIGMA_L_BOTH, SIGMA_L_CENTRE }; /* names: settings_sigma_l_variance_names */
 
 enum { SVGF_TIMER_TEMPORAL, SVGF_TIMER_VARIANCE, SVGF_TIMER_ATROUS, SVGF_TIMER_REMODULATE, SVGF_TIMER_COUNT };
 
@@ -76,8 +90,7 @@ enum { SVGF_CHANNEL_DIRECT, SVGF_CHANNEL_INDIRECT, SVGF_MAX_CHANNELS };
 /* One filtered signal: all of the illumination, or with o.split the direct
  * (channel 0) or the indirect (channel 1) part. */
 struct svgf_channel {
-	uint32_t hist[FRAME_LAG], mom[FRAME_LAG], ping[2]; /* gpumem ids; mom: rg32f mean, variance */
-	uint32_t len[FRAME_LAG];                           /* gpumem ids: r32f history length */
+	uint32_t hist[FRAME_LAG], mom[FRAME_LAG], ping[2]; /* gpumem ids; hist: colour, history length; mom: mean, variance */
 	uint32_t snap_in;        /* gpumem id (o.readback): this frame's filter input */
 	uint32_t radiance;       /* gpumem id of the renderer's image the channel reads (SV_B_RADIANCE) */
 	uint32_t final_ping;     /* ping image remodulate reads */
@@ -102,6 +115,18 @@ struct svgf {
 	VkPipeline temporal, variance, atrous, remodulate;
 };
 
+/* What a kernel's shader does (tests/svgf_ref.c mirrors it from here). */
+struct svgf_kernel_desc {
+	const char *shader;  /* shaders.c's name */
+	uint32_t radius;     /* taps: (2 radius + 1)^2 at the step's spacing */
+	bool var_once;       /* variance prefilter at step 1 only, the centre's variance after (SV_SC_VAR_ONCE) */
+};
+/* enum svgf_kernel's names, "auto" to "all", NULL-terminated */
+extern const char *const svgf_kernel_names[];
+/* indexed by enum svgf_kernel, FIRST..LAST */
+extern const struct svgf_kernel_desc svgf_kernels[];
+/* The kernel AUTO stands for on a device of this type (README, Performance). */
+uint32_t svgf_kernel_auto(VkPhysicalDeviceType type);
 int svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h);
 /* radiance[c]: the renderer's image channel c reads (gpumem ids);
  * grad_alpha: grad.h's lambda image; remodulate writes the result into

@@ -407,6 +407,14 @@ TEST(flat_plane)
 	CHECK(bad == 0, "%u non-finite values", bad);
 	/* renormalised sums of <= 49 taps: a few ulps (ulp(0.7) = 6e-8) */
 	CHECK(worst < 1e-5, "output differs from input by %.3g relative", worst);
+	/* the history length survives the a-trous iteration that writes the
+	 * colour history (it keeps the alpha the variance pass put there) */
+	static float mom[N * 4];
+	CHECK(dump_read_moments(&r, 0, mom) == 0, "moments");
+	uint32_t short_n = 0;
+	for (uint32_t i = 0; i < N; i++)
+		short_n += mom[i * 4 + 2] != 5.0f;
+	CHECK(short_n == 0, "%u pixels without 5 frames of history after 5 frames", short_n);
 	renderer_destroy(&r);
 }
 
@@ -466,6 +474,10 @@ TEST(cpu_temporal)
 		      "read");
 		struct svgf_ref_gbuf cur = {dmc, nic}, prev = {dmp, nip};
 		svgf_ref_temporal(W, H, in, cur, prev, hist, momp, f > 0, 0.2f, 0.2f, ref_out, ref_mom);
+		/* the pass's alpha is the history length (compared with the moments'
+		 * z), the variance it used to repeat is the moments' y */
+		for (uint32_t i = 0; i < N; i++)
+			out[i * 4 + 3] = mom[i * 4 + 1];
 		wc = fmax(wc, worst_rel(out, ref_out, 4, 1e-3));
 		wm = fmax(wm, worst_rel(mom, ref_mom, 3, 1e-3));
 		for (uint32_t i = 0; i < N; i++) {
@@ -486,8 +498,9 @@ TEST(cpu_temporal)
 }
 
 /* The last a-trous step (iterations k: step 2^(k-1), ping[(k-1)%2] to
- * ping[k%2]) on random input against svgf_ref_atrous. The Cornell box's
- * G-buffer: walls at 90 degrees, a sphere, box edges. */
+ * ping[k%2]) of the kernel under test on random input against
+ * svgf_ref_atrous. The Cornell box's G-buffer: walls at 90 degrees, a
+ * sphere, box edges. */
 TEST(cpu_atrous)
 {
 	for (uint32_t k = 1; k <= 3; k++) {
@@ -496,6 +509,7 @@ TEST(cpu_atrous)
 		struct renderer r;
 		struct render_options o = opts(SVGF_MODE_SVGF, 0.2f, k);
 		CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+		CHECK(r.sv.o.kernel == test_kernel, "kernel %u ran, not %u", r.sv.o.kernel, test_kernel);
 		static float in[N * 4], a[N * 4], b[N * 4], dm[N * 4], ni[N * 4], ref[N * 4];
 		double worst = 0;
 		for (int f = 0; f < 3; f++) {
@@ -505,10 +519,11 @@ TEST(cpu_atrous)
 				      grab_gbuffer(&r, dm, ni) == 0,
 			      "read");
 			struct svgf_ref_gbuf cur = {dm, ni};
-			svgf_ref_atrous(W, H, a, cur, 1 << (k - 1), ref);
+			svgf_ref_atrous(W, H, a, cur, 1 << (k - 1), &svgf_kernels[r.sv.o.kernel], ref);
 			worst = fmax(worst, worst_rel(b, ref, 4, 1e-2));
 		}
-		printf("    a-trous step %u vs CPU: worst %.2g relative\n", 1u << (k - 1), worst);
+		printf("    %s a-trous step %u vs CPU: worst %.2g relative\n", svgf_kernel_names[r.sv.o.kernel],
+		       1u << (k - 1), worst);
 		/* weights through exp (a few ulps on the GPU) and seven squarings
 		 * (exact order on both sides); normalised sums of 25 taps: 1e-5 */
 		CHECK(worst < 1e-5, "a-trous step %u differs from the CPU reference by %.3g relative", 1u << (k - 1),
@@ -604,16 +619,16 @@ main(void)
 {
 	if (test_gpu_open(&M, 384, &G) != 0)
 		return 1;
-	RUN(firefly_1e6);
-	RUN(firefly_1e5);
+	RUN_KERNELS(firefly_1e6);
+	RUN_KERNELS(firefly_1e5);
 	RUN(alpha_one);
 	RUN(alpha_small);
 	RUN(camera_cut);
 	RUN(moving_object);
 	RUN(fast_object);
-	RUN(flat_plane);
+	RUN_KERNELS(flat_plane);
 	RUN(cpu_temporal);
-	RUN(cpu_atrous);
-	RUN(dump_and_view);
+	RUN_KERNELS(cpu_atrous);
+	RUN_KERNELS(dump_and_view);
 	return test_gpu_close(&M, &G, "test_svgf_hard");
 }

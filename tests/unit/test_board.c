@@ -85,8 +85,10 @@ TEST(parses_every_key)
 		       "sigma_l_variance = centre\n"
 		       "firefly_clamp = 16\n"
 		       "iterations = 4\n"
+		       "atrous_kernel = 3x3-once\n"
 		       "history_tap = 3\n"
 		       "split_lighting = yes\n"
+		       "temporal_gradients = yes\n"
 		       "pixel_filter = gaussian\n"
 		       "taa = off\n"
 		       "taa_gamma = 1.5\n"
@@ -119,7 +121,9 @@ TEST(parses_every_key)
 	      (double)c.render.taa_gamma);
 	CHECK(c.render.iterations == 4 && c.render.history_tap == 3, "iterations %u tap %u", c.render.iterations,
 	      c.render.history_tap);
+	CHECK(c.render.atrous_kernel == SVGF_KERNEL_3X3_ONCE, "atrous_kernel %u", c.render.atrous_kernel);
 	CHECK(c.render.split_lighting, "split_lighting = yes not taken");
+	CHECK(c.render.temporal_gradients, "temporal_gradients = yes not taken");
 	CHECK(c.render.pixel_filter == PIXEL_FILTER_GAUSSIAN && c.render.taa == TAA_OFF, "pixel_filter %u taa %u",
 	      c.render.pixel_filter, c.render.taa);
 	/* '#' not after a blank is part of the value */
