@@ -82,7 +82,7 @@ static const struct dim dims[D_COUNT] = {
 	[D_NEE] = {"--nee", "nee", CLI_LIST(acc_nee), NULL, 0, 1, ALL_MODES, NAN, RO(nee), F_BOOL, NULL, NULL, nee_tags},
 	[D_ITERS] = {"--iterations", "iterations", CLI_LIST(acc_iterations), NULL, 0, SV_MAX_ITERATIONS,
 		     MODE_BIT(SVGF_MODE_SVGF), NAN, RO(iterations), F_U32, " i", "", NULL},
-	[D_KERNEL] = {"--atrous-kernel", "atrous_kernel", CLI_LIST(acc_atrous_kernel), svgf_kernel_names,
+	[D_KERNEL] = {"--atrous-kernel", "atrous_kernel", CLI_LIST(acc_atrous_kernel), settings_atrous_kernel_names,
 		      SVGF_KERNEL_AUTO, SVGF_KERNEL_LAST, MODE_BIT(SVGF_MODE_SVGF), NAN, RO(atrous_kernel), F_U32, NULL, NULL,
 		      kernel_tags},
 	[D_TAP] = {"--history-tap", "history_tap", CLI_LIST(acc_history_tap), NULL, 0, SV_MAX_ITERATIONS,

@@ -3,6 +3,7 @@
 
 #include "err.h"
 #include "json.h"
+#include "settings.h"
 #include "svgf.h"
 
 #include <math.h>
@@ -216,7 +217,7 @@ print_table(const struct bench_result *b)
 {
 	printf("\nmode %s, %s tracer", mode_names[b->mode], tracer_names[b->tracer]);
 	if (b->mode == SVGF_MODE_SVGF)
-		printf(", %s a-trous kernel", svgf_kernel_names[b->kernel]);
+		printf(", %s a-trous kernel", settings_atrous_kernel_names[b->kernel]);
 	printf(": %u frames in %u rounds, after %u warm-up\n", b->frames, b->rounds, (unsigned)WARMUP);
 	printf("  %-11s %10s %10s %10s\n", "pass", "median ms", "min ms", "max ms");
 	for (uint32_t k = 0; k < COLS; k++) {
@@ -254,7 +255,7 @@ print_json(const struct cli *c, const struct gpu *g, const struct scene *s, cons
 		json_kv_string(&w, "mode", mode_names[b[i].mode]);
 		json_kv_string(&w, "tracer", tracer_names[b[i].tracer]);
 		if (b[i].mode == SVGF_MODE_SVGF)
-			json_kv_string(&w, "atrous_kernel", svgf_kernel_names[b[i].kernel]);
+			json_kv_string(&w, "atrous_kernel", settings_atrous_kernel_names[b[i].kernel]);
 		json_kv_uint(&w, "frames", b[i].frames);
 		json_key(&w, "passes");
 		json_object(&w, 0);
@@ -308,7 +309,7 @@ static const char *
 entry_name(const struct bench_result *b, char *buf, size_t cap)
 {
 	snprintf(buf, cap, "%s%s%s", mode_names[b->mode], b->mode == SVGF_MODE_SVGF ? " " : "",
-		 b->mode == SVGF_MODE_SVGF ? svgf_kernel_names[b->kernel] : "");
+		 b->mode == SVGF_MODE_SVGF ? settings_atrous_kernel_names[b->kernel] : "");
 	return buf;
 }
 
@@ -378,7 +379,7 @@ bench_run(struct cli *c, struct mem *m, struct gpu *g)
 		}
 		printf("%s  %s vs %s kernel, %s tracer, interleaved rounds: atrous %.2fx, filter %.2fx (%.3f vs %.3f ms), "
 		       "frame %.2fx\n",
-		       i == base + nt ? "\n" : "", svgf_kernel_names[b->kernel], svgf_kernel_names[a->kernel],
+		       i == base + nt ? "\n" : "", settings_atrous_kernel_names[b->kernel], settings_atrous_kernel_names[a->kernel],
 		       tracer_names[b->tracer], b->med[RENDER_TIMER_ATROUS] / a->med[RENDER_TIMER_ATROUS], fb / fa, fb, fa,
 		       b->med[RENDER_TIMER_COUNT] / a->med[RENDER_TIMER_COUNT]);
 	}

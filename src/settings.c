@@ -42,6 +42,9 @@ const char *const settings_pixel_filter_names[] = {
 	[PIXEL_FILTER_BOX] = "box", [PIXEL_FILTER_GAUSSIAN] = "gaussian", [PIXEL_FILTER_NONE] = "none", NULL};
 const char *const settings_taa_names[] = {[TAA_AUTO] = "auto", [TAA_ON] = "on", [TAA_OFF] = "off", NULL};
 const char *const settings_sigma_l_variance_names[] = {[SIGMA_L_BOTH] = "both", [SIGMA_L_CENTRE] = "centre", NULL};
+const char *const settings_atrous_kernel_names[] = {[SVGF_KERNEL_AUTO] = "auto", [SVGF_KERNEL_5X5] = "5x5",
+						    [SVGF_KERNEL_3X3] = "3x3", [SVGF_KERNEL_3X3_ONCE] = "3x3-once",
+						    [SVGF_KERNEL_ALL] = "all", NULL};
 _Static_assert(SVGF_MODE_SVGF == 2 && GBUFFER_TRACE == 1 && ACCEL_TLAS_REBUILD == 2 && PRESENT_HEADLESS == 3 &&
 		       PRESENT_ROUTE_IMPORT == 2 && GPU_TRACER_BOTH == 3,
 	       "the name lists follow their enums");
@@ -88,7 +91,7 @@ static const struct setting rows[] = {
 	 .arg = "SOURCE", .help = "SVGF G-buffer: a raster pass, or the path tracer's primary hits"},
 	{"--iterations", "iterations", SETTING_U32, OFF(render.iterations), PLANNING, 0, SV_MAX_ITERATIONS, .def = "5",
 	 .arg = "N", .help = "SVGF a-trous iterations"},
-	{"--atrous-kernel", "atrous_kernel", SETTING_ENUM, OFF(render.atrous_kernel), PLANNING, .names = svgf_kernel_names,
+	{"--atrous-kernel", "atrous_kernel", SETTING_ENUM, OFF(render.atrous_kernel), PLANNING, .names = settings_atrous_kernel_names,
 	 .def = "auto", .arg = "KERNEL",
 	 .help = "SVGF a-trous taps: 5x5 (the paper's), 3x3, 3x3-once (variance prefilter at step 1 only) (auto: 3x3-once on CPUs, 5x5 on GPUs; bench: all, side by side)"},
 	{"--history-tap", "history_tap", SETTING_U32, OFF(render.history_tap), RENDERING, 0, SV_MAX_ITERATIONS,

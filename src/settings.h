@@ -71,6 +71,7 @@ const struct setting *settings_at(uint32_t i);
 extern const char *const settings_pixel_filter_names[];
 extern const char *const settings_taa_names[];
 extern const char *const settings_sigma_l_variance_names[];
+extern const char *const settings_atrous_kernel_names[];
 uint32_t settings_index(const struct setting *s);
 /* Does the row apply to the command? (every keyed row applies to `settings`) */
 bool settings_applies(const struct setting *s, uint32_t command);

@@ -7,9 +7,6 @@
 
 #include <string.h>
 
-const char *const svgf_kernel_names[] = {[SVGF_KERNEL_AUTO] = "auto", [SVGF_KERNEL_5X5] = "5x5",
-					  [SVGF_KERNEL_3X3] = "3x3", [SVGF_KERNEL_3X3_ONCE] = "3x3-once", [SVGF_KERNEL_ALL] = "all", NULL};
-
 /* each kernel's a-trous shader, its taps' radius (in the shader) and
  * its specialization */
 const struct svgf_kernel_desc svgf_kernels[] = {

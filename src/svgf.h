@@ -121,8 +121,8 @@ struct svgf_kernel_desc {
 	uint32_t radius;     /* taps: (2 radius + 1)^2 at the step's spacing */
 	bool var_once;       /* variance prefilter at step 1 only, the centre's variance after (SV_SC_VAR_ONCE) */
 };
-/* enum svgf_kernel's names, "auto" to "all", NULL-terminated */
-extern const char *const svgf_kernel_names[];
+/* enum svgf_kernel's names: settings_atrous_kernel_names (settings.c, so the
+ * board parser links without Vulkan code) */
 /* indexed by enum svgf_kernel, FIRST..LAST */
 extern const struct svgf_kernel_desc svgf_kernels[];
 /* The kernel AUTO stands for on a device of this type (README, Performance). */

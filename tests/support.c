@@ -2,6 +2,7 @@
 #include "support.h"
 
 #include "scene.h"
+#include "settings.h"
 
 #include <stdarg.h>
 #include <stdlib.h>
@@ -82,7 +83,7 @@ test_run_kernels(const char *name, void (*fn)(void))
 {
 	for (uint32_t k = SVGF_KERNEL_FIRST; k <= SVGF_KERNEL_LAST; k++) {
 		char full[160];
-		snprintf(full, sizeof(full), "%s [%s]", name, svgf_kernel_names[k]);
+		snprintf(full, sizeof(full), "%s [%s]", name, settings_atrous_kernel_names[k]);
 		test_kernel = k;
 		test_run(full, fn);
 	}

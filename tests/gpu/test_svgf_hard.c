@@ -17,6 +17,7 @@
 #include "meshgen.h"
 #include "renderer.h"
 #include "scene.h"
+#include "settings.h"
 #include "shared.h"
 #include "support.h"
 #include "svgf_ref.h"
@@ -522,7 +523,7 @@ TEST(cpu_atrous)
 			svgf_ref_atrous(W, H, a, cur, 1 << (k - 1), &svgf_kernels[r.sv.o.kernel], ref);
 			worst = fmax(worst, worst_rel(b, ref, 4, 1e-2));
 		}
-		printf("    %s a-trous step %u vs CPU: worst %.2g relative\n", svgf_kernel_names[r.sv.o.kernel],
+		printf("    %s a-trous step %u vs CPU: worst %.2g relative\n", settings_atrous_kernel_names[r.sv.o.kernel],
 		       1u << (k - 1), worst);
 		/* weights through exp (a few ulps on the GPU) and seven squarings
 		 * (exact order on both sides); normalised sums of 25 taps: 1e-5 */
