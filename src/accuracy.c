@@ -124,8 +124,10 @@ struct config {
 	double *seed[M_COUNT];    /* per seed */
 	double *tile;             /* per seed, TILES ratios of tile brightness to the reference's */
 	double *mse_frame;        /* frames: MSE per frame since the cut, mean over seeds */
-	double ms;                /* median GPU ms over the timed frames of every seed */
-	uint32_t timed;           /* how many */
+	double ms;                /* GPU ms per frame: the mean of the seeds' (or --times rounds') medians */
+	struct metrics_interval t; /* its 95% interval over those seeds or rounds */
+	uint32_t timed;           /* timed frames */
+	double *round_ms;         /* --timing: each round's median */
 	struct metrics_interval iv[M_COUNT], tile_iv[TILES];
 	double rmse, rmse_lo, rmse_hi;
 	double tile_lo, tile_hi;  /* the darkest and brightest tile's mean ratio */
@@ -259,6 +261,12 @@ run_config(struct mem *m, struct gpu *g, const struct scene *s, const struct ren
 	double *mean = arena_push(&m->permanent, double, px * 3);
 	double *m2 = arena_push(&m->permanent, double, px * 3);
 	double *ms = arena_push(&m->permanent, double, (size_t)frames * seeds);
+	double seed_ms[ACCURACY_MAX_SEEDS];
+	uint32_t timed_seeds = 0;
+	/* raw keeps no history: every frame is a fresh estimate of the same
+	 * image, so one frame a seed measures it (after the renderer's
+	 * warm-up, in the first), and its RMSE per frame is that at every frame */
+	bool raw = k->mode == SVGF_MODE_RAW;
 	memset(mean, 0, px * 3 * sizeof(double));
 	memset(m2, 0, px * 3 * sizeof(double));
 	memset(k->mse_frame, 0, frames * sizeof(double));
@@ -270,7 +278,8 @@ run_config(struct mem *m, struct gpu *g, const struct scene *s, const struct ren
 	for (uint32_t sd = 0; sd < seeds && st == 0; sd++) {
 		if (sd > 0)
 			renderer_restart(&r, base->seed + sd);
-		for (uint32_t f = 0; f < frames && st == 0; f++, done++) {
+		uint32_t first = got, nf = !raw ? frames : sd == 0 ? 1 + ACCURACY_WARMUP : 1;
+		for (uint32_t f = 0; f < nf && st == 0; f++, done++) {
 			const float *hdr;
 			st = renderer_frame(&r, 0.0, 0.0);
 			if (st == 0)
@@ -278,7 +287,8 @@ run_config(struct mem *m, struct gpu *g, const struct scene *s, const struct ren
 			if (st != 0)
 				break;
 			rgba_to_rgb(hdr, rgb, px);
-			k->mse_frame[f] += metrics_mse(rgb, ref->ref, w, h) / seeds;
+			if (!raw)
+				k->mse_frame[f] += metrics_mse(rgb, ref->ref, w, h) / seeds;
 			/* renderer_read waited for this frame: its timestamps */
 			double total = 0;
 			for (uint32_t i = 0; i < RENDER_TIMER_COUNT; i++)
@@ -288,7 +298,13 @@ run_config(struct mem *m, struct gpu *g, const struct scene *s, const struct ren
 		}
 		if (st != 0)
 			break;
+		if (got > first) {
+			qsort(ms + first, got - first, sizeof(double), cmp_double);
+			seed_ms[timed_seeds++] = ms[first + (got - first) / 2];
+		}
 		k->seed[M_MSE][sd] = metrics_mse(rgb, ref->ref, w, h);
+		for (uint32_t f = 0; raw && f < frames; f++)
+			k->mse_frame[f] += k->seed[M_MSE][sd] / seeds;
 		k->seed[M_RELMSE][sd] = metrics_relmse(rgb, ref->ref, w, h);
 		k->seed[M_SSIM][sd] = metrics_ssim(&m->frame, rgb, ref->ref, w, h, 1.0);
 		double tiles[TILES];
@@ -307,8 +323,8 @@ run_config(struct mem *m, struct gpu *g, const struct scene *s, const struct ren
 	}
 	renderer_destroy(&r);
 	if (st == 0) {
-		qsort(ms, got, sizeof(double), cmp_double);
-		k->ms = got ? ms[got / 2] : NAN;
+		metrics_interval(seed_ms, timed_seeds, &k->t);
+		k->ms = k->t.mean;
 		k->timed = got;
 		for (uint32_t i = 0; i < M_COUNT; i++)
 			metrics_interval(k->seed[i], seeds, &k->iv[i]);
@@ -338,6 +354,122 @@ run_config(struct mem *m, struct gpu *g, const struct scene *s, const struct ren
 	}
 	arena_temp_end(t);
 	return st;
+}
+
+/* >>timing: --timing times the grid alone, in alternating rounds (each
+ * configuration's renderer made, warmed up and timed in turn, the order
+ * reversed every other round, so a drifting load falls on all alike);
+ * --times takes those times back into the error sweep. The kiosk's way:
+ * no readback, frames in flight. */
+static int
+time_config(struct mem *m, struct gpu *g, const struct scene *s, const struct render_options *base, uint32_t frames,
+	    uint32_t seed, struct config *q, double *block_ms)
+{
+	struct render_options o = *base;
+	apply(q, &o);
+	o.accumulate = false;
+	o.no_readback = true;
+	o.seed = seed;
+	arena_temp t = arena_temp_begin(&m->frame);
+	double *v = arena_push(&m->frame, double, frames);
+	struct renderer r;
+	int st = renderer_create(&r, g, m, s, &o);
+	if (st != 0) {
+		arena_temp_end(t);
+		return st;
+	}
+	uint32_t got = 0;
+	for (uint32_t f = 0; f < ACCURACY_WARMUP + FRAME_LAG + frames && st == 0; f++) {
+		st = renderer_frame(&r, 0.0, 0.0);
+		/* renderer_frame read the timestamps of the frame FRAME_LAG back */
+		if (st == 0 && f >= ACCURACY_WARMUP + FRAME_LAG && r.timing_ready && got < frames) {
+			double total = 0;
+			for (uint32_t i = 0; i < RENDER_TIMER_COUNT; i++)
+				total += r.last_ms[i];
+			v[got++] = total;
+		}
+	}
+	renderer_destroy(&r);
+	qsort(v, got, sizeof(double), cmp_double);
+	*block_ms = got ? v[got / 2] : NAN;
+	q->timed += got;
+	arena_temp_end(t);
+	return st;
+}
+
+static int
+time_grid(const struct cli *c, struct mem *m, struct gpu *g, const struct scene *s, uint32_t frames,
+	  struct config *k, uint32_t n)
+{
+	uint32_t rounds = c->bench_rounds;
+	for (uint32_t i = 0; i < n; i++)
+		k[i].round_ms = arena_push(&m->permanent, double, rounds);
+	for (uint32_t rd = 0; rd < rounds; rd++) {
+		for (uint32_t j = 0; j < n; j++) {
+			uint32_t i = rd % 2 ? n - 1 - j : j;
+			int st = time_config(m, g, s, &c->render, frames, c->render.seed + rd, &k[i], &k[i].round_ms[rd]);
+			if (st == FAUST_EXIT_STOPPED)
+				fprintf(stderr, "faust: accuracy: stopped by %s in round %u; no timing written\n",
+					sig_name(sig_stop()), rd + 1);
+			TRY(st);
+		}
+		fprintf(stderr, "faust: accuracy: timing round %u of %u done\n", rd + 1, rounds);
+	}
+	for (uint32_t i = 0; i < n; i++) {
+		metrics_interval(k[i].round_ms, rounds, &k[i].t);
+		k[i].ms = k[i].t.mean;
+		fprintf(stderr, "faust: accuracy [%u/%u] %-32s %8.3f ms [%.3f, %.3f] over %u rounds\n", i + 1, n, k[i].label,
+			k[i].ms, k[i].t.lo, k[i].t.hi, rounds);
+	}
+	return 0;
+}
+
+/* k's times from a --timing run's JSON: the same scene and size, and a
+ * time for every label of this grid */
+static int
+read_times(arena *a, const struct cli *c, struct config *k, uint32_t n, uint32_t *rounds)
+{
+	const char *path = c->acc_times;
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return err_fail(FAUST_EXIT_IO, "--times %s: %s", path, strerror(errno));
+	enum { TIMES_MAX = 1 << 20 };
+	char *text = arena_push(a, char, TIMES_MAX);
+	size_t len = fread(text, 1, TIMES_MAX, f);
+	fclose(f);
+	if (len == TIMES_MAX)
+		return err_input(path, 1, "more than %d bytes", TIMES_MAX);
+	struct json_value *v;
+	TRY(json_parse(a, path, text, len, &v));
+	const char *scene = NULL;
+	double w = 0, h = 0, r = 0;
+	const struct json_value *list = json_get(v, "configs");
+	if (!json_get_string(v, "scene", &scene) || !json_get_number(v, "width", &w) || !json_get_number(v, "height", &h) ||
+	    !json_get_number(v, "rounds", &r) || !list || list->type != JSON_ARRAY)
+		return err_input(path, v->line, "not a faust accuracy --timing file (scene, width, height, rounds, configs)");
+	const char *want = c->scene ? c->scene : "builtin:cornell";
+	if (strcmp(scene, want) != 0 || w != c->render.width || h != c->render.height)
+		return err_input(path, v->line, "times %s at %gx%g, the sweep is %s at %ux%u", scene, w, h, want,
+				 c->render.width, c->render.height);
+	*rounds = (uint32_t)r;
+	for (uint32_t i = 0; i < n; i++) {
+		const struct json_value *e = list->child;
+		const char *label = NULL;
+		while (e && !(json_get_string(e, "label", &label) && strcmp(label, k[i].label) == 0))
+			e = e->next;
+		const struct json_value *ci = e ? json_get(e, "gpu_ms_ci95") : NULL;
+		double ms, frames_timed = 0;
+		if (!e || !json_get_number(e, "gpu_ms", &ms) || !ci || ci->type != JSON_ARRAY || ci->count != 2 ||
+		    ci->child->type != JSON_NUMBER || ci->child->next->type != JSON_NUMBER)
+			return err_input(path, e ? e->line : list->line, "no time for '%s' (run --timing with this grid)",
+					 k[i].label);
+		json_get_number(e, "timed_frames", &frames_timed);
+		k[i].ms = ms;
+		k[i].t = (struct metrics_interval){ms, (ci->child->next->num - ci->child->num) / 2, ci->child->num,
+						   ci->child->next->num, *rounds};
+		k[i].timed = (uint32_t)frames_timed;
+	}
+	return 0;
 }
 
 /* >>reference: --ref, or DIR/reference.pfm cached, or rendered now */
@@ -437,21 +569,33 @@ open_out(const char *dir, const char *name, struct outfile *of)
 	return outfile_open(of, path);
 }
 
-/* j dominates i when it is at most as slow and either clearly better (its
- * RMSE interval entirely below i's) or faster and not clearly worse (the
- * intervals overlap: what i's time buys is not measurable). The front is
- * what nothing dominates. */
+/* j dominates i when it is clearly better in one of RMSE and time (its
+ * 95% interval entirely below i's) and not clearly worse in the other
+ * (the intervals overlap: the difference is not measurable). A time
+ * without an interval (one seed or round) counts as its value alone. The
+ * front is what nothing dominates. */
+static bool
+time_bounds(const struct config *q, double *lo, double *hi)
+{
+	bool ok = isfinite(q->t.half);
+	*lo = ok ? q->t.lo : q->ms;
+	*hi = ok ? q->t.hi : q->ms;
+	return isfinite(q->ms);
+}
+
 static void
 mark_pareto(struct config *k, uint32_t n)
 {
 	for (uint32_t i = 0; i < n; i++) {
-		k[i].pareto = isfinite(k[i].ms) && isfinite(k[i].rmse);
+		double ilo, ihi;
+		k[i].pareto = time_bounds(&k[i], &ilo, &ihi) && isfinite(k[i].rmse);
 		for (uint32_t j = 0; j < n && k[i].pareto; j++) {
-			if (j == i || !isfinite(k[j].ms) || !isfinite(k[j].rmse) || k[j].ms > k[i].ms)
+			double jlo, jhi;
+			if (j == i || !time_bounds(&k[j], &jlo, &jhi) || !isfinite(k[j].rmse))
 				continue;
-			bool better = k[j].rmse_hi < k[i].rmse_lo;
-			bool not_worse = k[j].rmse_lo <= k[i].rmse_hi;
-			if (better || (k[j].ms < k[i].ms && not_worse))
+			bool better = k[j].rmse_hi < k[i].rmse_lo, not_worse = k[j].rmse_lo <= k[i].rmse_hi;
+			bool faster = jhi < ilo, not_slower = jlo <= ihi;
+			if ((better && not_slower) || (faster && not_worse))
 				k[i].pareto = false;
 		}
 	}
@@ -475,7 +619,7 @@ write_csv(const char *dir, const struct config *k, uint32_t n, uint32_t frames, 
 	fprintf(f, "label");
 	for (uint32_t d = 0; d < D_COUNT; d++)
 		fprintf(f, ",%s", dims[d].column);
-	fprintf(f, ",frames,seeds,gpu_ms,timed_frames,rmse,rmse_lo,rmse_hi,relmse,relmse_lo,relmse_hi,ssim,ssim_lo,ssim_hi,"
+	fprintf(f, ",frames,seeds,gpu_ms,gpu_ms_lo,gpu_ms_hi,timed_frames,rmse,rmse_lo,rmse_hi,relmse,relmse_lo,relmse_hi,ssim,ssim_lo,ssim_hi,"
 		   "ssim_tonemapped,ssim_tonemapped_lo,ssim_tonemapped_hi,brightness,brightness_lo,brightness_hi,"
 		   "tile_brightness_min,tile_brightness_max,bias_rmse,noise_rmse,pareto\n");
 	for (uint32_t i = 0; i < n; i++) {
@@ -485,7 +629,8 @@ write_csv(const char *dir, const struct config *k, uint32_t n, uint32_t frames, 
 			fputc(',', f);
 			csv_value(f, &dims[d], q->v[d]);
 		}
-		fprintf(f, ",%u,%u,%.4f,%u,%.6g,%.6g,%.6g", frames, seeds, q->ms, q->timed, q->rmse, q->rmse_lo, q->rmse_hi);
+		fprintf(f, ",%u,%u,%.4f,%.4f,%.4f,%u,%.6g,%.6g,%.6g", frames, seeds, q->ms, q->t.lo, q->t.hi, q->timed, q->rmse,
+			q->rmse_lo, q->rmse_hi);
 		for (uint32_t m = M_RELMSE; m < M_COUNT; m++)
 			fprintf(f, ",%.6g,%.6g,%.6g", q->iv[m].mean, q->iv[m].lo, q->iv[m].hi);
 		fprintf(f, ",%.6g,%.6g,%.6g,%.6g,%d\n", q->tile_lo, q->tile_hi, q->bias_rmse, q->noise_rmse, q->pareto);
@@ -540,7 +685,7 @@ write_json(const char *dir, const struct cli *c, const struct gpu *g, const stru
 			else
 				json_kv_double(&w, dims[d].column, q->v[d], "%.3g");
 		}
-		json_kv_double(&w, "gpu_ms", q->ms, "%.6g");
+		json_interval(&w, "gpu_ms", q->ms, q->t.lo, q->t.hi);
 		json_kv_uint(&w, "timed_frames", q->timed);
 		json_interval(&w, "rmse", q->rmse, q->rmse_lo, q->rmse_hi);
 		for (uint32_t m = M_MSE; m < M_COUNT; m++)
@@ -565,8 +710,44 @@ write_json(const char *dir, const struct cli *c, const struct gpu *g, const stru
 }
 
 static int
+write_timing(const char *dir, const struct cli *c, const struct gpu *g, const struct config *k, uint32_t n,
+	     uint32_t frames, const char *date)
+{
+	struct outfile of;
+	TRY(open_out(dir, "timing.json", &of));
+	struct json_writer w;
+	json_init(&w, of.fp);
+	json_object(&w, 0);
+	json_kv_string(&w, "scene", c->scene ? c->scene : "builtin:cornell");
+	json_kv_uint(&w, "width", c->render.width);
+	json_kv_uint(&w, "height", c->render.height);
+	json_kv_uint(&w, "rounds", c->bench_rounds);
+	json_kv_uint(&w, "frames", frames);
+	json_kv_uint(&w, "warmup_frames", ACCURACY_WARMUP);
+	json_kv_string(&w, "device", g->props.deviceName);
+	json_kv_string(&w, "date", date);
+	json_key(&w, "configs");
+	json_array(&w, JSON_LINES);
+	for (uint32_t i = 0; i < n; i++) {
+		json_object(&w, 0);
+		json_kv_string(&w, "label", k[i].label);
+		json_interval(&w, "gpu_ms", k[i].ms, k[i].t.lo, k[i].t.hi);
+		json_kv_uint(&w, "timed_frames", k[i].timed);
+		json_key(&w, "round_ms");
+		json_array(&w, 0);
+		for (uint32_t r = 0; r < c->bench_rounds; r++)
+			json_double(&w, k[i].round_ms[r], "%.4f");
+		json_end(&w);
+		json_end(&w);
+	}
+	json_end(&w);
+	json_finish(&w);
+	return outfile_commit(&of);
+}
+
+static int
 write_md(const char *dir, const struct cli *c, const struct gpu *g, const struct config *k, uint32_t n,
-	 uint32_t frames, uint32_t seeds, const char *date)
+	 uint32_t frames, uint32_t seeds, const char *date, const char *time_note)
 {
 	struct outfile of;
 	TRY(open_out(dir, "accuracy.md", &of));
@@ -578,10 +759,10 @@ write_md(const char *dir, const struct cli *c, const struct gpu *g, const struct
 		   "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | :---: |\n");
 	for (uint32_t i = 0; i < n; i++) {
 		const struct config *q = &k[i];
-		fprintf(f, "| %s | %s | %s | %.2f | %.4g ± %.2g | %.4g ± %.2g | %.4f ± %.2g | %.4f ± %.2g | %.3f ± %.3f | "
+		fprintf(f, "| %s | %s | %s | %.2f ± %.2g | %.4g ± %.2g | %.4g ± %.2g | %.4f ± %.2g | %.4f ± %.2g | %.3f ± %.3f | "
 			   "%.2f-%.2f | %.3g | %.3g | %s |\n",
 			q->label, settings_pixel_filter_names[(uint32_t)q->v[D_FILTER]],
-			q->mode != SVGF_MODE_RAW && q->v[D_TAA] == TAA_ON ? "on" : "off", q->ms, q->rmse,
+			q->mode != SVGF_MODE_RAW && q->v[D_TAA] == TAA_ON ? "on" : "off", q->ms, q->t.half, q->rmse,
 			(q->rmse_hi - q->rmse_lo) / 2, q->iv[M_RELMSE].mean, q->iv[M_RELMSE].half, q->iv[M_SSIM].mean,
 			q->iv[M_SSIM].half, q->iv[M_SSIM_TM].mean, q->iv[M_SSIM_TM].half, q->iv[M_BRIGHT].mean,
 			q->iv[M_BRIGHT].half, q->tile_lo, q->tile_hi, q->bias_rmse, q->noise_rmse, q->pareto ? "yes" : "");
@@ -589,8 +770,9 @@ write_md(const char *dir, const struct cli *c, const struct gpu *g, const struct
 	fprintf(f, "\nMeans over %u seeds, ± the 95%% interval's half-width (RMSE: the root of the MSE's interval). "
 		   "Brightness: mean luminance over the reference's; tiles: the darkest and brightest of %dx%d tiles. "
 		   "Bias and noise RMSE: the error of the seeds' mean image and the seeds' spread about it. "
-		   "GPU ms: median over the timed frames, after %d warm-up frames.\n",
-		seeds, ACCURACY_TILES_X, ACCURACY_TILES_Y, ACCURACY_WARMUP);
+		   "Raw renders one frame a seed (no history: every frame is alike). %s. "
+		   "Pareto: nothing is clearly better in one of RMSE and time and not clearly worse in the other.\n",
+		seeds, ACCURACY_TILES_X, ACCURACY_TILES_Y, time_note);
 	return outfile_commit(&of);
 }
 
@@ -660,7 +842,9 @@ write_scatter(const char *dir, const struct config *k, uint32_t n, uint32_t fram
 	for (uint32_t i = 0; i < n; i++) {
 		if (!isfinite(k[i].ms) || !isfinite(k[i].rmse))
 			continue;
-		xl = fmin(xl, k[i].ms), xh = fmax(xh, k[i].ms);
+		double tl, th;
+		time_bounds(&k[i], &tl, &th);
+		xl = fmin(xl, tl > 0 ? tl : k[i].ms), xh = fmax(xh, th);
 		yl = fmin(yl, k[i].rmse_lo > 0 ? k[i].rmse_lo : k[i].rmse), yh = fmax(yh, k[i].rmse_hi);
 	}
 	if (!(xl <= xh)) {
@@ -672,7 +856,7 @@ write_scatter(const char *dir, const struct config *k, uint32_t n, uint32_t fram
 	ax_fit(&ay, yl, yh, true, SVG_H - MB, MT);
 	char title[160];
 	snprintf(title, sizeof(title),
-		 "RMSE after %u frames (mean of %u seeds, 95%% interval) vs GPU time per frame (Pareto front in red)", frames,
+		 "RMSE after %u frames (mean of %u seeds) vs GPU ms per frame, 95%% intervals (Pareto front in red)", frames,
 		 seeds);
 	svg_axes(f, &ax, &ay, "GPU ms per frame (log)", "RMSE vs reference (log)", title);
 	/* a 33 ms budget line when it is in range */
@@ -706,6 +890,12 @@ write_scatter(const char *dir, const struct config *k, uint32_t n, uint32_t fram
 		double y0 = ax_map(&ay, k[i].rmse_lo > 0 ? k[i].rmse_lo : k[i].rmse), y1 = ax_map(&ay, k[i].rmse_hi);
 		fprintf(f, "<path d=\"M%.1f %.1fV%.1fM%.1f %.1fh6M%.1f %.1fh6\" stroke=\"%s\" fill=\"none\"/>\n", px, y0, y1,
 			px - 3, y0, px - 3, y1, col);
+		/* and the time's */
+		double tl, th;
+		time_bounds(&k[i], &tl, &th);
+		double x0 = ax_map(&ax, tl > 0 ? tl : k[i].ms), x1 = ax_map(&ax, th);
+		fprintf(f, "<path d=\"M%.1f %.1fH%.1fM%.1f %.1fv6M%.1f %.1fv6\" stroke=\"%s\" fill=\"none\"/>\n", x0, py, x1,
+			x0, py - 3, x1, py - 3, col);
 		if (k[i].pareto)
 			fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"4\" fill=\"#c00\"/>\n<text x=\"%.1f\" y=\"%.1f\" "
 				   "fill=\"#c00\">%s</text>\n",
@@ -827,7 +1017,10 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 	struct config *k = arena_push(&m->permanent, struct config, ACCURACY_MAX_CONFIGS);
 	uint32_t n = 0, max_b = 0;
 	TRY(build_grid(c, svgf_kernel_auto(g->props.deviceType), k, &n, &max_b));
-	if ((uint64_t)frames * seeds <= ACCURACY_WARMUP)
+	bool filtered = false;
+	for (uint32_t i = 0; i < n; i++)
+		filtered = filtered || k[i].mode != SVGF_MODE_RAW;
+	if (filtered && (uint64_t)frames * seeds <= ACCURACY_WARMUP)
 		fprintf(stderr,
 			"faust: accuracy: warning: --frames %u x --seeds %u leaves no timed frame after the %d warm-up "
 			"frames: GPU ms will be NaN\n",
@@ -836,6 +1029,21 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 		return err_fail(FAUST_EXIT_IO, "%s: %s", c->out, strerror(errno));
 	struct scene s;
 	TRY(scene_open(&m->permanent, c->scene, &s));
+	char date[32];
+	time_t now = time(NULL);
+	struct tm tm;
+	gmtime_r(&now, &tm);
+	strftime(date, sizeof(date), "%Y-%m-%dT%H:%M:%SZ", &tm);
+	if (c->acc_timing) {
+		TRY(time_grid(c, m, g, &s, frames, k, n));
+		TRY(write_timing(c->out, c, g, k, n, frames, date));
+		fprintf(stderr, "faust: accuracy: %u configurations timed in %u rounds; %s/timing.json\n", n, c->bench_rounds,
+			c->out);
+		return 0;
+	}
+	uint32_t time_rounds = 0;
+	if (c->acc_times)
+		TRY(read_times(&m->permanent, c, k, n, &time_rounds));
 	float *ref = NULL;
 	TRY(get_reference(c, m, g, &s, max_b, &ref));
 	size_t px = (size_t)c->render.width * c->render.height;
@@ -845,7 +1053,11 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 	metrics_tile_luminance(ref, c->render.width, c->render.height, 1, 1, &tg.ref_mean);
 	metrics_tile_luminance(ref, c->render.width, c->render.height, ACCURACY_TILES_X, ACCURACY_TILES_Y, tg.ref_tile);
 	for (uint32_t i = 0; i < n; i++) {
+		struct config keep = k[i];
 		int st = run_config(m, g, &s, &c->render, frames, seeds, &tg, &k[i]);
+		if (c->acc_times) {
+			k[i].ms = keep.ms, k[i].t = keep.t, k[i].timed = keep.timed;
+		}
 		if (st == FAUST_EXIT_STOPPED)
 			fprintf(stderr, "faust: accuracy: stopped by %s in configuration %u of %u; no table written\n",
 				sig_name(sig_stop()), i + 1, n);
@@ -857,14 +1069,20 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 			k[i].iv[M_BRIGHT].mean, k[i].bias_rmse, k[i].noise_rmse);
 	}
 	mark_pareto(k, n);
-	char date[32];
-	time_t now = time(NULL);
-	struct tm tm;
-	gmtime_r(&now, &tm);
-	strftime(date, sizeof(date), "%Y-%m-%dT%H:%M:%SZ", &tm);
+	char time_note[320];
+	if (c->acc_times)
+		snprintf(time_note, sizeof(time_note),
+			 "GPU ms: from %s, a --timing run: the mean of %u alternating rounds' medians, ± the 95%% interval over "
+			 "the rounds",
+			 c->acc_times, time_rounds);
+	else
+		snprintf(time_note, sizeof(time_note),
+			 "GPU ms: the mean of the seeds' medians over their timed frames (after %d warm-up frames), ± the 95%% "
+			 "interval over the seeds",
+			 ACCURACY_WARMUP);
 	TRY(write_csv(c->out, k, n, frames, seeds));
 	TRY(write_json(c->out, c, g, k, n, frames, seeds, date));
-	TRY(write_md(c->out, c, g, k, n, frames, seeds, date));
+	TRY(write_md(c->out, c, g, k, n, frames, seeds, date, time_note));
 	TRY(write_scatter(c->out, k, n, frames, seeds));
 	TRY(write_recovery(c->out, k, n, frames, seeds));
 	fprintf(stderr, "faust: accuracy: %u configurations x %u seeds; %s/accuracy.{csv,json,md,svg}, %s/recovery.svg\n",

@@ -3,6 +3,7 @@
 
 #include "err.h"
 #include "json.h"
+#include "metrics.h"
 #include "settings.h"
 #include "svgf.h"
 
@@ -28,6 +29,7 @@ struct bench_result {
 	uint32_t rounds;
 	double round_ms[BENCH_MAX_ROUNDS]; /* each round's median whole-frame ms */
 	double round_lo, round_hi;         /* their range: the spread across rounds */
+	struct metrics_interval round_iv;  /* their 95% interval (Student's t over the rounds) */
 	double vs_raw, vs_raw_lo, vs_raw_hi; /* median and range of the rounds' raw ms / this ms */
 };
 
@@ -104,6 +106,7 @@ summarize(struct run *u, uint32_t n, uint32_t tracer, uint32_t rounds, struct be
 	out->med[RENDER_TIMER_COUNT] = median(r, rounds);
 	out->round_lo = r[0];
 	out->round_hi = r[rounds - 1];
+	metrics_interval(r, rounds, &out->round_iv);
 	out->rays_per_frame = u->ray_sum / u->got;
 	out->mrays_per_s = out->rays_per_frame / (out->med[RENDER_TIMER_TRACE] * 1e-3) / 1e6;
 	out->fps = 1000.0 / out->med[RENDER_TIMER_COUNT];
@@ -229,7 +232,8 @@ print_table(const struct bench_result *b)
 	printf("  frame ms per round:");
 	for (uint32_t k = 0; k < b->rounds; k++)
 		printf(" %.3f", b->round_ms[k]);
-	printf(" (the frame row's median: theirs)\n");
+	printf(" (the frame row's median: theirs; mean %.3f, 95%% interval %.3f-%.3f)\n", b->round_iv.mean,
+	       b->round_iv.lo, b->round_iv.hi);
 	printf("  %.2f fps, %.0f rays/frame, %.3f Mrays/s in the trace pass; %.1f ms CPU a frame\n", b->fps,
 	       b->rays_per_frame, b->mrays_per_s, b->cpu_ms);
 }
@@ -271,6 +275,13 @@ print_json(const struct cli *c, const struct gpu *g, const struct scene *s, cons
 		}
 		json_end(&w);
 		json_kv_double(&w, "frame_ms", b[i].med[RENDER_TIMER_COUNT], "%.4f");
+		/* the rounds' mean and its 95% interval: what faust accuracy's front compares */
+		json_kv_double(&w, "round_mean_ms", b[i].round_iv.mean, "%.4f");
+		json_key(&w, "round_mean_ms_ci95");
+		json_array(&w, 0);
+		json_double(&w, b[i].round_iv.lo, "%.4f");
+		json_double(&w, b[i].round_iv.hi, "%.4f");
+		json_end(&w);
 		json_key(&w, "round_frame_ms");
 		json_array(&w, 0);
 		for (uint32_t k = 0; k < b[i].rounds; k++)
@@ -348,14 +359,20 @@ bench_run(struct cli *c, struct mem *m, struct gpu *g)
 	       c->render.gbuffer == GBUFFER_TRACE ? "traced" : "raster", c->bench_rounds);
 	for (uint32_t i = 0; i < n; i++)
 		print_table(&res[i]);
-	/* the reference renderer's table, per tracer: the medians of the rounds */
-	printf("\n  %-10s %-9s %10s %10s %17s %8s %15s\n", "mode", "tracer", "fps", "frame ms", "rounds' range", "vs raw",
-	       "rounds' range");
+	/* the reference renderer's table, per tracer: the medians of the rounds;
+	 * "vs raw" only where raw ran (the same tracer's raw entry) */
+	bool have_raw = res[0].mode == SVGF_MODE_RAW;
+	printf("\n  %-13s %-9s %10s %10s %17s %17s", "mode", "tracer", "fps", "frame ms", "rounds' range", "95% interval");
+	printf(have_raw ? " %8s %15s\n" : "\n", "vs raw", "rounds' range");
 	char name[32];
-	for (uint32_t i = n; i-- > 0;)
-		printf("  %-10s %-9s %10.2f %10.3f %8.3f-%-8.3f %7.2fx %7.2f-%-7.2f\n", entry_name(&res[i], name, sizeof(name)),
+	for (uint32_t i = n; i-- > 0;) {
+		printf("  %-13s %-9s %10.2f %10.3f %8.3f-%-8.3f %8.3f-%-8.3f", entry_name(&res[i], name, sizeof(name)),
 		       tracer_names[res[i].tracer], res[i].fps, res[i].med[RENDER_TIMER_COUNT], res[i].round_lo,
-		       res[i].round_hi, res[i].vs_raw, res[i].vs_raw_lo, res[i].vs_raw_hi);
+		       res[i].round_hi, res[i].round_iv.lo, res[i].round_iv.hi);
+		if (have_raw)
+			printf(" %7.2fx %7.2f-%-7.2f", res[i].vs_raw, res[i].vs_raw_lo, res[i].vs_raw_hi);
+		printf("\n");
+	}
 	if (nt == 2) {
 		printf("\n  compute vs pipeline, interleaved frames: trace pass rays/s");
 		for (uint32_t i = 0; i < n; i += 2)

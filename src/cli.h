@@ -80,6 +80,8 @@ struct cli {
 	uint32_t acc_seeds;     /* accuracy --seeds K: independent runs per configuration */
 	uint32_t acc_ref_spp;   /* accuracy --ref-spp N: the rendered reference's samples per pixel */
 	uint32_t acc_ref_bounces; /* accuracy --ref-bounces N; 0: max(32, the sweep's) */
+	bool acc_timing;        /* accuracy --timing: time the grid in --rounds rounds, no errors */
+	const char *acc_times;  /* accuracy --times F.csv: GPU ms from a --timing run */
 	/* help: faust help [COMMAND], --man, --board-keys; --version */
 	uint32_t help_command;  /* CLI_CMD_COUNT: none named */
 	bool man, board_keys, version;

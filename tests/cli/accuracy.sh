@@ -6,7 +6,8 @@
 # split 0 and 1 (finite, labelled), raw rows only split 0; the pixel
 # filter and TAA dimensions (rows, labels, the Markdown table's columns);
 # the seeds: every row's mean inside its 95% interval, brightness and bias
-# columns finite; the warning when no frame is left to time.
+# columns finite; the warning when no frame is left to time; --timing's
+# rounds taken back with --times.
 set -u
 . "$(dirname "$0")/../lib.sh"
 
@@ -30,7 +31,9 @@ assert all(r['split_lighting'] == '0' for r in rows), 'raw has nothing to split'
 for r in rows:
     for k in ('gpu_ms', 'rmse', 'relmse', 'ssim', 'brightness', 'bias_rmse', 'noise_rmse', 'tile_brightness_min'):
         assert math.isfinite(float(r[k])) and float(r[k]) >= 0, (k, r)
-    assert r['seeds'] == '3' and int(r['timed_frames']) == 3 * 4 - 3, r
+    # raw: one frame a seed, after the first seed's 3 warm-up frames
+    assert r['seeds'] == '3' and int(r['timed_frames']) == 3, r
+    assert float(r['gpu_ms_lo']) <= float(r['gpu_ms']) <= float(r['gpu_ms_hi']), r
     for k in ('rmse', 'relmse', 'ssim', 'ssim_tonemapped', 'brightness'):
         assert float(r[k + '_lo']) <= float(r[k]) <= float(r[k + '_hi']), (k, r)
     assert float(r['tile_brightness_min']) * 0.9999 <= float(r['brightness']) <= float(r['tile_brightness_max']) * 1.0001, r
@@ -77,7 +80,30 @@ assert '| configuration | pixel filter | TAA |' in md and '| svgf 1spp b2 nee i5
 PY
 then ok aa-dimensions; else bad_log aa-dimensions "$T/err"; fi
 expect frames-warning 0 'no timed frame after the 3 warm-up' -- \
-	"$F" accuracy --size 16x12 --spp 1 --bounces 1 --nee 1 --mode raw --frames 1 --seeds 2 --out "$T/sw"
+	"$F" accuracy --size 16x12 --spp 1 --bounces 1 --nee 1 --mode temporal --split-lighting 0 --frames 1 --seeds 2 --out "$T/sw"
+# timing apart (--timing, in rounds) and taken back (--times): the sweep's
+# GPU ms and intervals are the timing run's, a grid it did not time or
+# another size is refused (exit 3)
+tg="--size 16x12 --spp 1 --bounces 1 --nee 1 --mode raw,temporal --split-lighting 0"
+if "$F" accuracy $tg --frames 2 --rounds 3 --timing --out "$T/tm" 2>"$T/err" && [ ! -e "$T/tm/accuracy.csv" ] &&
+	"$F" accuracy $tg --frames 3 --seeds 2 --ref "$T/sw/reference.pfm" --times "$T/tm/timing.json" --out "$T/tm" 2>>"$T/err" &&
+	python3 - "$T/tm/timing.json" "$T/tm/accuracy.csv" <<'PY' 2>>"$T/err"
+import csv, json, statistics, sys
+t = {c['label']: c for c in json.load(open(sys.argv[1]))['configs']}
+rows = list(csv.DictReader(open(sys.argv[2])))
+assert sorted(t) == sorted(r['label'] for r in rows), (t.keys(), rows)
+for r in rows:
+    c = t[r['label']]
+    assert len(c['round_ms']) == 3 and c['timed_frames'] == 6, c
+    assert abs(c['gpu_ms'] - statistics.mean(c['round_ms'])) <= 1e-3 * c['gpu_ms'], c
+    for k, v in (('gpu_ms', c['gpu_ms']), ('gpu_ms_lo', c['gpu_ms_ci95'][0]), ('gpu_ms_hi', c['gpu_ms_ci95'][1])):
+        assert abs(float(r[k]) - v) <= 1e-3 * abs(v) + 1e-3, (k, r[k], v)
+PY
+then ok timing-rounds-taken-back; else bad_log timing-rounds-taken-back "$T/err"; fi
+expect times-other-grid 3 "no time for 'svgf" -- \
+	"$F" accuracy $tg --mode svgf --frames 3 --seeds 2 --ref "$T/sw/reference.pfm" --times "$T/tm/timing.json" --out "$T/tm"
+expect times-other-size 3 'the sweep is builtin:cornell at 32x24' -- \
+	"$F" accuracy --size 32x24 --mode raw --frames 3 --seeds 2 --times "$T/tm/timing.json" --out "$T/tm2"
 "$F" accuracy --size 16x12 --pixel-filter box,tent --out "$T/x" 2>"$T/err"; rc=$?
 if [ "$rc" -eq 2 ] && grep -q "'tent' is not one of box, gaussian, none" "$T/err"; then ok bad-filter-refused; else bad_log bad-filter-refused "$T/err"; fi
 "$F" accuracy --size 16x12 --mode svgf --split-lighting 0,2 --out "$T/x" 2>"$T/err"; rc=$?

@@ -2,8 +2,9 @@
 # bench.sh: faust bench's alternating rounds, at 16x12: every mode runs
 # --rounds blocks (its JSON lists each round's median frame time), the
 # frame time is the median of those, raw's "vs raw" is exactly 1 and the
-# others' lie within the range of their rounds' ratios; fewer than 3 rounds
-# is refused (exit 2).
+# others' lie within the range of their rounds' ratios, the rounds' mean
+# has its Student-t interval; without raw there is no "vs raw" column (it
+# printed "nanx"); fewer than 3 rounds is refused (exit 2).
 set -u
 . "$(dirname "$0")/../lib.sh"
 
@@ -20,7 +21,19 @@ for m in d['modes']:
     assert abs(m['frame_ms'] - statistics.median(r)) <= 1e-3 * m['frame_ms'] + 1e-4, (m['frame_ms'], r)
     assert m['vs_raw_lo'] <= m['vs_raw'] <= m['vs_raw_hi'], m
 assert modes['raw']['vs_raw'] == 1 and modes['raw']['vs_raw_lo'] == 1, modes['raw']
+for m in d['modes']:
+    r = m['round_frame_ms']
+    mean = sum(r) / 3
+    lo, hi = m['round_mean_ms_ci95']
+    # Student's t, 2 degrees of freedom: t(0.975, 2) = 4.303
+    half = 4.303 * statistics.stdev(r) / 3 ** 0.5
+    assert abs(m['round_mean_ms'] - mean) <= 1e-3 * mean + 1e-4, m
+    assert abs((hi - lo) / 2 - half) <= 1e-3 * half + 1e-4 and lo <= mean <= hi, (m, half)
 PY
 then ok rounds-in-json; else bad_log rounds-in-json "$T/err"; fi
+# no raw entry: no "vs raw" column (it was "nanx")
+if "$F" bench --size 16x12 --spp 1 --bounces 1 --frames 3 --mode svgf --atrous-kernel all >"$T/k.txt" 2>"$T/err" &&
+	! grep -qi nan "$T/k.txt" && ! grep -q 'vs raw ' "$T/k.txt" && [ "$(grep -c '^  svgf .* compute ' "$T/k.txt")" = 3 ]; then
+	ok no-raw-no-ratio; else bad_log no-raw-no-ratio "$T/k.txt"; fi
 expect rounds-at-least-3 2 'rounds' -- "$F" bench --size 16x12 --frames 2 --rounds 2
 finish bench_cli
