@@ -58,6 +58,7 @@ struct dim {
 static const char *const mode_names[] = {"raw", "temporal", "svgf", NULL};
 static const char *const nee_tags[] = {"", " nee"};
 static const char *const split_tags[] = {"", " split"};
+static const char *const grad_tags[] = {"", " grad"};
 /* >>antialiasing: the defaults (box, TAA in the filtered modes) unnamed */
 static const char *const filter_tags[] = {[PIXEL_FILTER_BOX] = "", [PIXEL_FILTER_GAUSSIAN] = " gaussian",
 					  [PIXEL_FILTER_NONE] = " none"};
@@ -70,7 +71,7 @@ static const char *const lvar_tags[] = {[SIGMA_L_BOTH] = "", [SIGMA_L_CENTRE] = 
 
 enum {
 	D_MODE, D_SPP, D_BOUNCES, D_NEE, D_ITERS, D_KERNEL, D_TAP, D_ALPHA, D_MALPHA, D_SIGMA_L, D_LVAR, D_FIREFLY,
-	D_SPLIT, D_FILTER, D_TAA, D_GAMMA, D_COUNT
+	D_SPLIT, D_GRAD, D_FILTER, D_TAA, D_GAMMA, D_COUNT
 };
 
 static const struct dim dims[D_COUNT] = {
@@ -100,6 +101,8 @@ static const struct dim dims[D_COUNT] = {
 	/* raw has nothing to split and no TAA */
 	[D_SPLIT] = {"--split-lighting", "split_lighting", CLI_LIST(acc_split), NULL, 0, 1, FILTERED_MODES, 0,
 		     RO(split_lighting), F_BOOL, NULL, NULL, split_tags},
+	[D_GRAD] = {"--temporal-gradients", "temporal_gradients", CLI_LIST(acc_gradients), NULL, 0, 1, FILTERED_MODES, 0,
+		    RO(temporal_gradients), F_BOOL, NULL, NULL, grad_tags},
 	[D_FILTER] = {"--pixel-filter", "pixel_filter", CLI_LIST(acc_pixel_filter), settings_pixel_filter_names,
 		      PIXEL_FILTER_BOX, PIXEL_FILTER_NONE, ALL_MODES, NAN, RO(pixel_filter), F_U32, NULL, NULL, filter_tags},
 	[D_TAA] = {"--taa", "taa", CLI_LIST(acc_taa), settings_taa_names, TAA_ON, TAA_OFF, FILTERED_MODES, TAA_OFF,
@@ -424,50 +427,138 @@ time_grid(const struct cli *c, struct mem *m, struct gpu *g, const struct scene 
 	return 0;
 }
 
+/* The JSON file at path (at most 1 MiB), parsed into a. */
+static int
+load_json(arena *a, const char *opt, const char *path, struct json_value **v)
+{
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return err_fail(FAUST_EXIT_IO, "%s %s: %s", opt, path, strerror(errno));
+	enum { JSON_FILE_MAX = 1 << 20 };
+	char *text = arena_push(a, char, JSON_FILE_MAX);
+	size_t len = fread(text, 1, JSON_FILE_MAX, f);
+	fclose(f);
+	if (len == JSON_FILE_MAX)
+		return err_input(path, 1, "more than %d bytes", JSON_FILE_MAX);
+	return json_parse(a, path, text, len, v);
+}
+
+/* The configs of a --timing or accuracy JSON, after checking it is of
+ * this sweep's scene and size (and frames and seeds, where given). */
+static int
+json_sweep(const struct cli *c, const char *path, const struct json_value *v, uint32_t frames, uint32_t seeds,
+	   const struct json_value **list)
+{
+	const char *scene = NULL;
+	double w = 0, h = 0, f = 0, sd = 0;
+	int line = v ? v->line : 1; /* json_parse gave one (the analyzer does not know) */
+	*list = v ? json_get(v, "configs") : NULL;
+	if (!json_get_string(v, "scene", &scene) || !json_get_number(v, "width", &w) || !json_get_number(v, "height", &h) ||
+	    !json_get_number(v, "frames", &f) || !*list || (*list)->type != JSON_ARRAY)
+		return err_input(path, line, "not a faust accuracy file (scene, width, height, frames, configs)");
+	const char *want = c->scene ? c->scene : "builtin:cornell";
+	if (strcmp(scene, want) != 0 || w != c->render.width || h != c->render.height)
+		return err_input(path, line, "it is %s at %gx%g, the sweep is %s at %ux%u", scene, w, h, want,
+				 c->render.width, c->render.height);
+	if (seeds && (!json_get_number(v, "seeds", &sd) || sd != seeds || f != frames))
+		return err_input(path, line, "%g frames x %g seeds, the sweep %u x %u", f, sd, frames, seeds);
+	return 0;
+}
+
+/* The element of list labelled q's label, or an error naming it. */
+static int
+json_config(const char *path, const struct json_value *list, const struct config *q, const char *what,
+	    const struct json_value **e)
+{
+	const char *label = NULL;
+	for (*e = list->child; *e; *e = (*e)->next)
+		if (json_get_string(*e, "label", &label) && strcmp(label, q->label) == 0)
+			return 0;
+	return err_input(path, list->line, "no %s for '%s' (run it with this grid)", what, q->label);
+}
+
+/* key and key_ci95 into iv (NaN where null: an interval of one) */
+static void
+json_interval_get(const struct json_value *e, const char *key, struct metrics_interval *iv)
+{
+	char k2[48];
+	snprintf(k2, sizeof(k2), "%s_ci95", key);
+	const struct json_value *ci = json_get(e, k2);
+	double mean = NAN;
+	json_get_number(e, key, &mean);
+	bool two = ci && ci->type == JSON_ARRAY && ci->count == 2;
+	double lo = two && ci->child->type == JSON_NUMBER ? ci->child->num : NAN;
+	double hi = two && ci->child->next->type == JSON_NUMBER ? ci->child->next->num : NAN;
+	*iv = (struct metrics_interval){mean, (hi - lo) / 2, lo, hi, 0};
+}
+
 /* k's times from a --timing run's JSON: the same scene and size, and a
  * time for every label of this grid */
 static int
 read_times(arena *a, const struct cli *c, struct config *k, uint32_t n, uint32_t *rounds)
 {
-	const char *path = c->acc_times;
-	FILE *f = fopen(path, "rb");
-	if (!f)
-		return err_fail(FAUST_EXIT_IO, "--times %s: %s", path, strerror(errno));
-	enum { TIMES_MAX = 1 << 20 };
-	char *text = arena_push(a, char, TIMES_MAX);
-	size_t len = fread(text, 1, TIMES_MAX, f);
-	fclose(f);
-	if (len == TIMES_MAX)
-		return err_input(path, 1, "more than %d bytes", TIMES_MAX);
-	struct json_value *v;
-	TRY(json_parse(a, path, text, len, &v));
-	const char *scene = NULL;
-	double w = 0, h = 0, r = 0;
-	const struct json_value *list = json_get(v, "configs");
-	if (!json_get_string(v, "scene", &scene) || !json_get_number(v, "width", &w) || !json_get_number(v, "height", &h) ||
-	    !json_get_number(v, "rounds", &r) || !list || list->type != JSON_ARRAY)
-		return err_input(path, v->line, "not a faust accuracy --timing file (scene, width, height, rounds, configs)");
-	const char *want = c->scene ? c->scene : "builtin:cornell";
-	if (strcmp(scene, want) != 0 || w != c->render.width || h != c->render.height)
-		return err_input(path, v->line, "times %s at %gx%g, the sweep is %s at %ux%u", scene, w, h, want,
-				 c->render.width, c->render.height);
+	struct json_value *v = NULL;
+	const struct json_value *list = NULL, *e = NULL;
+	TRY(load_json(a, "--times", c->acc_times, &v));
+	TRY(json_sweep(c, c->acc_times, v, 0, 0, &list));
+	double r = 0;
+	json_get_number(v, "rounds", &r);
 	*rounds = (uint32_t)r;
 	for (uint32_t i = 0; i < n; i++) {
-		const struct json_value *e = list->child;
-		const char *label = NULL;
-		while (e && !(json_get_string(e, "label", &label) && strcmp(label, k[i].label) == 0))
-			e = e->next;
-		const struct json_value *ci = e ? json_get(e, "gpu_ms_ci95") : NULL;
-		double ms, frames_timed = 0;
-		if (!e || !json_get_number(e, "gpu_ms", &ms) || !ci || ci->type != JSON_ARRAY || ci->count != 2 ||
-		    ci->child->type != JSON_NUMBER || ci->child->next->type != JSON_NUMBER)
-			return err_input(path, e ? e->line : list->line, "no time for '%s' (run --timing with this grid)",
-					 k[i].label);
-		json_get_number(e, "timed_frames", &frames_timed);
-		k[i].ms = ms;
-		k[i].t = (struct metrics_interval){ms, (ci->child->next->num - ci->child->num) / 2, ci->child->num,
-						   ci->child->next->num, *rounds};
-		k[i].timed = (uint32_t)frames_timed;
+		TRY(json_config(c->acc_times, list, &k[i], "time", &e));
+		double timed = 0;
+		json_interval_get(e, "gpu_ms", &k[i].t);
+		json_get_number(e, "timed_frames", &timed);
+		k[i].ms = k[i].t.mean;
+		k[i].timed = (uint32_t)timed;
+		if (!isfinite(k[i].ms))
+			return err_input(c->acc_times, e->line, "'%s' has no time", k[i].label);
+	}
+	return 0;
+}
+
+/* k's errors from an earlier sweep's accuracy.json (--errors): the same
+ * scene, size, frames and seeds; what write_json wrote, read back */
+static int
+read_errors(arena *a, const struct cli *c, uint32_t frames, uint32_t seeds, struct config *k, uint32_t n)
+{
+	static const char *const keys[M_COUNT] = {"mse", "relmse", "ssim", "ssim_tonemapped", "brightness"};
+	struct json_value *v = NULL;
+	const struct json_value *list = NULL, *e = NULL;
+	TRY(load_json(a, "--errors", c->acc_errors, &v));
+	TRY(json_sweep(c, c->acc_errors, v, frames, seeds, &list));
+	for (uint32_t i = 0; i < n; i++) {
+		struct config *q = &k[i];
+		TRY(json_config(c->acc_errors, list, q, "errors", &e));
+		struct metrics_interval r;
+		json_interval_get(e, "rmse", &r);
+		q->rmse = r.mean, q->rmse_lo = r.lo, q->rmse_hi = r.hi;
+		for (uint32_t m = 0; m < M_COUNT; m++)
+			json_interval_get(e, keys[m], &q->iv[m]);
+		double timed = 0;
+		json_interval_get(e, "gpu_ms", &q->t);
+		q->ms = q->t.mean;
+		json_get_number(e, "timed_frames", &timed);
+		q->timed = (uint32_t)timed;
+		json_get_number(e, "bias_rmse", &q->bias_rmse);
+		json_get_number(e, "noise_rmse", &q->noise_rmse);
+		const struct json_value *tiles = json_get(e, "tile_brightness");
+		const struct json_value *per = json_get(e, "rmse_per_frame");
+		if (!isfinite(q->rmse) || !tiles || tiles->type != JSON_ARRAY || tiles->count != TILES || !per ||
+		    per->type != JSON_ARRAY || per->count != frames)
+			return err_input(c->acc_errors, e->line, "'%s': no RMSE, %d tiles or %u frames' RMSE", q->label, TILES,
+					 frames);
+		q->tile_lo = INFINITY, q->tile_hi = -INFINITY;
+		const struct json_value *t = tiles->child;
+		for (uint32_t j = 0; j < TILES; j++, t = t->next) {
+			q->tile_iv[j].mean = t->type == JSON_NUMBER ? t->num : NAN;
+			q->tile_lo = fmin(q->tile_lo, q->tile_iv[j].mean);
+			q->tile_hi = fmax(q->tile_hi, q->tile_iv[j].mean);
+		}
+		q->mse_frame = arena_push(a, double, frames);
+		t = per->child;
+		for (uint32_t f = 0; f < frames; f++, t = t->next)
+			q->mse_frame[f] = t->type == JSON_NUMBER ? t->num * t->num : NAN;
 	}
 	return 0;
 }
@@ -490,7 +581,7 @@ sidecar_matches(arena *a, const char *pfm, const char *scene_name, const struct 
 	char *text = arena_push(a, char, SIDECAR_MAX);
 	size_t n = fread(text, 1, SIDECAR_MAX, f);
 	fclose(f);
-	struct json_value *v;
+	struct json_value *v = NULL;
 	const char *scene = NULL;
 	double frame = -1, w = 0, h = 0, b = 0, spp = 0;
 	bool ok = n < SIDECAR_MAX && json_parse(a, path, text, n, &v) == 0;
@@ -1003,6 +1094,39 @@ build_grid(const struct cli *c, uint32_t auto_kernel, struct config *k, uint32_t
 	return 0;
 }
 
+/* Every configuration's errors against the reference (rendered or cached
+ * first); with --times, the times read before are kept. */
+static int
+measure_errors(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s, uint32_t frames, uint32_t seeds,
+	       uint32_t max_b, struct config *k, uint32_t n)
+{
+	float *ref = NULL;
+	TRY(get_reference(c, m, g, s, max_b, &ref));
+	size_t px = (size_t)c->render.width * c->render.height;
+	float *ref_tm = arena_push(&m->permanent, float, px * 3);
+	metrics_tonemap(ref, ref_tm, px * 3);
+	struct target tg = {ref, ref_tm, 0, {0}};
+	metrics_tile_luminance(ref, c->render.width, c->render.height, 1, 1, &tg.ref_mean);
+	metrics_tile_luminance(ref, c->render.width, c->render.height, ACCURACY_TILES_X, ACCURACY_TILES_Y, tg.ref_tile);
+	for (uint32_t i = 0; i < n; i++) {
+		struct config keep = k[i];
+		int st = run_config(m, g, s, &c->render, frames, seeds, &tg, &k[i]);
+		if (c->acc_times) {
+			k[i].ms = keep.ms, k[i].t = keep.t, k[i].timed = keep.timed;
+		}
+		if (st == FAUST_EXIT_STOPPED)
+			fprintf(stderr, "faust: accuracy: stopped by %s in configuration %u of %u; no table written\n",
+				sig_name(sig_stop()), i + 1, n);
+		TRY(st);
+		fprintf(stderr,
+			"faust: accuracy [%u/%u] %-32s %8.2f ms  RMSE %.4g [%.4g, %.4g]  SSIM %.4f  brightness %.3f  bias %.3g "
+			"noise %.3g\n",
+			i + 1, n, k[i].label, k[i].ms, k[i].rmse, k[i].rmse_lo, k[i].rmse_hi, k[i].iv[M_SSIM].mean,
+			k[i].iv[M_BRIGHT].mean, k[i].bias_rmse, k[i].noise_rmse);
+	}
+	return 0;
+}
+
 int
 accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 {
@@ -1042,32 +1166,12 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 		return 0;
 	}
 	uint32_t time_rounds = 0;
+	if (c->acc_errors)
+		TRY(read_errors(&m->permanent, c, frames, seeds, k, n));
 	if (c->acc_times)
 		TRY(read_times(&m->permanent, c, k, n, &time_rounds));
-	float *ref = NULL;
-	TRY(get_reference(c, m, g, &s, max_b, &ref));
-	size_t px = (size_t)c->render.width * c->render.height;
-	float *ref_tm = arena_push(&m->permanent, float, px * 3);
-	metrics_tonemap(ref, ref_tm, px * 3);
-	struct target tg = {ref, ref_tm, 0, {0}};
-	metrics_tile_luminance(ref, c->render.width, c->render.height, 1, 1, &tg.ref_mean);
-	metrics_tile_luminance(ref, c->render.width, c->render.height, ACCURACY_TILES_X, ACCURACY_TILES_Y, tg.ref_tile);
-	for (uint32_t i = 0; i < n; i++) {
-		struct config keep = k[i];
-		int st = run_config(m, g, &s, &c->render, frames, seeds, &tg, &k[i]);
-		if (c->acc_times) {
-			k[i].ms = keep.ms, k[i].t = keep.t, k[i].timed = keep.timed;
-		}
-		if (st == FAUST_EXIT_STOPPED)
-			fprintf(stderr, "faust: accuracy: stopped by %s in configuration %u of %u; no table written\n",
-				sig_name(sig_stop()), i + 1, n);
-		TRY(st);
-		fprintf(stderr,
-			"faust: accuracy [%u/%u] %-32s %8.2f ms  RMSE %.4g [%.4g, %.4g]  SSIM %.4f  brightness %.3f  bias %.3g "
-			"noise %.3g\n",
-			i + 1, n, k[i].label, k[i].ms, k[i].rmse, k[i].rmse_lo, k[i].rmse_hi, k[i].iv[M_SSIM].mean,
-			k[i].iv[M_BRIGHT].mean, k[i].bias_rmse, k[i].noise_rmse);
-	}
+	if (!c->acc_errors)
+		TRY(measure_errors(c, m, g, &s, frames, seeds, max_b, k, n));
 	mark_pareto(k, n);
 	char time_note[320];
 	if (c->acc_times)

@@ -76,12 +76,14 @@ struct cli {
 	const char *acc_iterations, *acc_atrous_kernel, *acc_history_tap, *acc_color_alpha, *acc_split;
 	const char *acc_moments_alpha, *acc_sigma_l, *acc_firefly, *acc_lvar, *acc_taa_gamma;
 	const char *acc_pixel_filter, *acc_taa; /* accuracy: lists of --pixel-filter and --taa values */
+	const char *acc_gradients; /* accuracy: list of --temporal-gradients values */
 	uint32_t bench_rounds;  /* bench --rounds R: alternating rounds of every mode */
 	uint32_t acc_seeds;     /* accuracy --seeds K: independent runs per configuration */
 	uint32_t acc_ref_spp;   /* accuracy --ref-spp N: the rendered reference's samples per pixel */
 	uint32_t acc_ref_bounces; /* accuracy --ref-bounces N; 0: max(32, the sweep's) */
 	bool acc_timing;        /* accuracy --timing: time the grid in --rounds rounds, no errors */
-	const char *acc_times;  /* accuracy --times F.csv: GPU ms from a --timing run */
+	const char *acc_times;  /* accuracy --times F.json: GPU ms from a --timing run */
+	const char *acc_errors; /* accuracy --errors F.json: the errors of an earlier sweep */
 	/* help: faust help [COMMAND], --man, --board-keys; --version */
 	uint32_t help_command;  /* CLI_CMD_COUNT: none named */
 	bool man, board_keys, version;

@@ -7,7 +7,7 @@
 # filter and TAA dimensions (rows, labels, the Markdown table's columns);
 # the seeds: every row's mean inside its 95% interval, brightness and bias
 # columns finite; the warning when no frame is left to time; --timing's
-# rounds taken back with --times.
+# rounds taken back with --times, a sweep's errors with --errors.
 set -u
 . "$(dirname "$0")/../lib.sh"
 
@@ -100,6 +100,15 @@ for r in rows:
         assert abs(float(r[k]) - v) <= 1e-3 * abs(v) + 1e-3, (k, r[k], v)
 PY
 then ok timing-rounds-taken-back; else bad_log timing-rounds-taken-back "$T/err"; fi
+# the errors taken back (--errors, nothing rendered): the same table
+cp "$T/tm/accuracy.json" "$T/tm/errors.json"
+cp "$T/tm/accuracy.md" "$T/tm/first.md"
+if "$F" accuracy $tg --frames 3 --seeds 2 --errors "$T/tm/errors.json" --times "$T/tm/timing.json" --out "$T/tm" 2>"$T/err" &&
+	! grep -q reference "$T/err" && sed 1d "$T/tm/first.md" >"$T/a.md" && sed 1d "$T/tm/accuracy.md" >"$T/b.md" &&
+	diff "$T/a.md" "$T/b.md" >"$T/diff" 2>&1; then
+	ok errors-taken-back; else bad_log errors-taken-back "$T/diff"; fi
+expect errors-other-seeds 3 '3 frames x 2 seeds, the sweep 3 x 4' -- \
+	"$F" accuracy $tg --frames 3 --seeds 4 --errors "$T/tm/errors.json" --out "$T/tm"
 expect times-other-grid 3 "no time for 'svgf" -- \
 	"$F" accuracy $tg --mode svgf --frames 3 --seeds 2 --ref "$T/sw/reference.pfm" --times "$T/tm/timing.json" --out "$T/tm"
 expect times-other-size 3 'the sweep is builtin:cornell at 32x24' -- \
