@@ -44,6 +44,8 @@ option_note(const struct setting *s, uint32_t command, char *buf, size_t cap)
 		snprintf(buf, cap, " (%s)", vals);
 	else if (d && s->type != SETTING_FLAG)
 		snprintf(buf, cap, " (default %s)", d);
+	else if (d && strcmp(d, "yes") == 0)
+		snprintf(buf, cap, " (default on)");
 	else
 		buf[0] = '\0';
 }
@@ -123,9 +125,14 @@ man_option(FILE *out, const struct setting *s)
 		roff(out, vals);
 		fputs(".\n", out);
 	}
-	if (s->def && s->type != SETTING_FLAG) {
+	if ((s->def && s->type != SETTING_FLAG) || s->kiosk_def) {
 		fputs("Default: ", out);
-		roff(out, s->def);
+		roff(out, s->def ? s->def : "no");
+		if (s->kiosk_def) {
+			fputs(" (", out);
+			roff(out, s->kiosk_def);
+			fputs(" for run, the kiosk)", out);
+		}
 		if (s->alt_def) {
 			fputs(" (", out);
 			roff(out, s->alt_def);
@@ -168,7 +175,11 @@ help_man(FILE *out)
 	      "shows it full screen through KMS or VK_KHR_display, without a window system. All host memory is "
 	      "reserved once at start (\\fB\\-\\-arena\\-mib\\fR); device memory follows a plan made before anything "
 	      "is allocated.\n.PP\n"
-	      "Without a command faust runs the kiosk (\\fBrun\\fR). Options override a board profile "
+	      "Without a command faust runs the kiosk (\\fBrun\\fR). The kiosk's defaults are the point the accuracy "
+	      "sweep chose at the default size (temporal accumulation with light sampling at 1 sample and 1 bounce: "
+	      "each option says where run's default differs); the other commands keep the reference renderer's "
+	      "(raw, no light sampling, 4 samples, 32 bounces), so their figures stay comparable. "
+	      "Options override a board profile "
 	      "(\\fB\\-\\-board\\fR), which overrides the defaults below; "
 	      "\\fBfaust settings\\fR prints what is in effect.\n"
 	      ".SH COMMANDS\n",
@@ -258,7 +269,9 @@ help_board_keys(FILE *out)
 		settings_values(s, vals, sizeof(vals));
 		fprintf(out, "| `%s` | ", s->key);
 		md(out, vals);
-		fprintf(out, " | `%s` | ", s->def ? s->def : s->type == SETTING_FLAG ? "no" : "");
+		/* a board configures the kiosk: run's defaults */
+		const char *d = settings_default(s, CLI_CMD_RUN);
+		fprintf(out, " | `%s` | ", d ? d : s->type == SETTING_FLAG ? "no" : "");
 		md(out, s->help);
 		if (s->option)
 			fprintf(out, " (`%s`)", s->option);

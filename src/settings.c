@@ -62,12 +62,17 @@ static const struct setting rows[] = {
 	 .alt_commands = CMD(SELFTEST), .alt_def = "64x48", .arg = "WxH", .help = "internal (render) resolution; scaled to the display"},
 	{"--frames", NULL, SETTING_U32, OFF(frames), RENDERING | CMD(ACCURACY), 1, 100000000, .arg = "N",
 	 .help = "frames to render (render: 1, or 16 with --compare; bench: 30; run: until signalled)"},
+	/* >>kiosk defaults: run's spp, bounces, nee and mode (kiosk_def) are the
+	 * accuracy sweep's pick at the default size within pc-lavapipe's 40 ms
+	 * (docs/accuracy.md, Defaults); every other command keeps the
+	 * reference renderer's (raw, no NEE, 4 spp, 32 bounces) */
 	{"--spp", "spp", SETTING_U32, OFF(render.spp), RENDERING | CMD(SELFTEST) | CMD(REFERENCE), 1, 65536,
-	 .def = STR(PT_DEFAULT_SPP), .arg = "N", .help = "samples per pixel per frame"},
+	 .def = STR(PT_DEFAULT_SPP), .kiosk_def = "1", .arg = "N", .help = "samples per pixel per frame"},
 	{"--bounces", "bounces", SETTING_U32, OFF(render.bounces), RENDERING | CMD(SELFTEST) | CMD(REFERENCE), 0,
-	 PT_MAX_BOUNCES, .def = STR(PT_DEFAULT_BOUNCES), .alt_commands = CMD(SELFTEST), .alt_def = "8", .arg = "N",
+	 PT_MAX_BOUNCES, .def = STR(PT_DEFAULT_BOUNCES), .alt_commands = CMD(SELFTEST), .alt_def = "8", .kiosk_def = "1",
+	 .arg = "N",
 	 .help = "bounces after the primary hit"},
-	{"--nee", "nee", SETTING_FLAG, OFF(render.nee), PLANNING | CMD(SELFTEST) | CMD(REFERENCE),
+	{"--nee", "nee", SETTING_FLAG, OFF(render.nee), PLANNING | CMD(SELFTEST) | CMD(REFERENCE), .kiosk_def = "yes",
 	 .help = "next event estimation: light sampling of the emitters, with MIS"},
 	{"--russian-roulette", "russian_roulette", SETTING_FLAG, OFF(render.russian_roulette), RENDERING | REFACC,
 	 .help = "end paths randomly after 3 bounces (unbiased)"},
@@ -85,7 +90,8 @@ static const struct setting rows[] = {
 	 .def = "auto", .arg = "TRACER",
 	 .help = "ray tracing pipeline, or compute shaders over faust's BVH (auto: compute on CPUs and without ray tracing; bench: both)"},
 	/* >>SVGF */
-	{"--mode", "mode", SETTING_ENUM, OFF(render.mode), PLANNING, .names = mode_names, .def = "raw", .arg = "MODE",
+	{"--mode", "mode", SETTING_ENUM, OFF(render.mode), PLANNING, .names = mode_names, .def = "raw",
+	 .kiosk_def = "temporal", .arg = "MODE",
 	 .help = "denoising: none, temporal accumulation, or SVGF"},
 	{"--gbuffer", "gbuffer", SETTING_ENUM, OFF(render.gbuffer), PLANNING, .names = gbuffer_names, .def = "trace",
 	 .arg = "SOURCE", .help = "SVGF G-buffer: a raster pass, or the path tracer's primary hits"},
@@ -296,9 +302,17 @@ settings_find_key(const char *key)
 	return NULL;
 }
 
+bool
+settings_is_kiosk(uint32_t command)
+{
+	return command == CLI_CMD_RUN || command == CLI_CMD_SETTINGS;
+}
+
 const char *
 settings_default(const struct setting *s, uint32_t command)
 {
+	if (s->kiosk_def && settings_is_kiosk(command))
+		return s->kiosk_def;
 	if (s->alt_def && command < 32 && (s->alt_commands & (1u << command)))
 		return s->alt_def;
 	return s->def;

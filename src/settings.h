@@ -56,6 +56,11 @@ struct setting {
 	const char *def;     /* the default as text; NULL: zero, false, NULL */
 	uint32_t alt_commands; /* these commands default to alt_def instead */
 	const char *alt_def;
+	/* run's default, where it is not def: run is the kiosk (faust alone
+	 * too; settings shows what run would run with), and takes the point
+	 * the accuracy sweep's front chose (docs/accuracy.md, Defaults), while
+	 * render, bench, reference and accuracy keep the reference renderer's */
+	const char *kiosk_def;
 	const char *arg;     /* argument name in help ("N") */
 	const char *help;    /* one line */
 };
@@ -79,8 +84,10 @@ bool settings_applies(const struct setting *s, uint32_t command);
  * command, else any row of that name, else NULL. */
 const struct setting *settings_find_option(const char *name, size_t len, uint32_t command);
 const struct setting *settings_find_key(const char *key);
-/* The default text of s for command (alt_def where it applies); may be NULL. */
+/* The default text of s for command (alt_def or kiosk_def where it applies); may be NULL. */
 const char *settings_default(const struct setting *s, uint32_t command);
+/* Does the command take the kiosk's defaults (run, and settings)? */
+bool settings_is_kiosk(uint32_t command);
 
 /* Every row's default for command into c; origins SETTING_DEFAULT. */
 void settings_defaults(struct cli *c, uint32_t command);

@@ -72,6 +72,19 @@ if "$F" settings --board "$T/nee.conf" --no-nee | grep -q '^nee = no .*# --nee';
 check version sh -c "'$F' --version | grep -qx 'faust $(cat VERSION)\( (git [0-9a-f]*)\)\{0,1\}'"
 check help-lists-commands sh -c "'$F' --help | grep -q '^  settings ' && '$F' -h | grep -q '^exit codes:'"
 check help-command sh -c "'$F' help render | grep -q '^usage: faust render' && '$F' help render | grep -q -- '--spp N .*default 4'"
+# run (the kiosk) takes the accuracy sweep's point, render the reference
+# renderer's (raw, no NEE, 4 spp, 32 bounces): one table, two defaults
+kiosk=$("$F" settings | sed -n 's/^\(spp\|bounces\|nee\|mode\) = \([^ ]*\) .*# default$/\1=\2/p' | tr '\n' ' ')
+if "$F" help render | grep -q -- '--spp N .*default 4)' && "$F" help render | grep -q -- '--bounces N .*default 32)' &&
+	"$F" help render | grep -q -- '--mode raw|temporal|svgf .*(default raw)' &&
+	! "$F" help render | grep -q -- '--\[no-\]nee .*default on' &&
+	[ "$kiosk" != "spp=4 bounces=32 nee=no mode=raw " ] &&
+	"$F" help run | grep -q -- "--spp N .*default $(echo "$kiosk" | sed 's/.*spp=\([0-9]*\).*/\1/'))" &&
+	"$F" help --man | grep -q 'for run, the kiosk'; then
+	ok "run's defaults are the kiosk's ($kiosk), render's the reference renderer's"
+else
+	bad "kiosk defaults: run '$kiosk'"; "$F" help render | grep -E -- '--spp|--bounces|--mode|nee' | sed 's/^/    /'
+fi
 check help-command-is-its-help sh -c "'$F' help run >'$T/h1' && '$F' run --help >'$T/h2' && '$F' run -h >'$T/h3' && cmp '$T/h1' '$T/h2' && cmp '$T/h1' '$T/h3'"
 "$F" help frobnicate >/dev/null 2>"$T/err"; rc=$?
 if [ "$rc" = 2 ] && grep -q "unknown command 'frobnicate'" "$T/err"; then ok "help of an unknown command"; else bad "help frobnicate: $rc"; fi
