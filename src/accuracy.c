@@ -127,10 +127,12 @@ struct config {
 	double *seed[M_COUNT];    /* per seed */
 	double *tile;             /* per seed, TILES ratios of tile brightness to the reference's */
 	double *mse_frame;        /* frames: MSE per frame since the cut, mean over seeds */
-	double ms;                /* GPU ms per frame: the mean of the seeds' (or --times rounds') medians */
+	double ms;                /* ms per frame (--cost): the mean of the seeds' (or --times rounds') */
 	struct metrics_interval t; /* its 95% interval over those seeds or rounds */
 	uint32_t timed;           /* timed frames */
-	double *round_ms;         /* --timing: each round's median */
+	double *round_ms;         /* --timing: each round's median GPU ms, */
+	double *round_cpu;        /* and its process CPU ms a frame */
+	struct metrics_interval cpu; /* --timing: the CPU ms' interval */
 	struct metrics_interval iv[M_COUNT], tile_iv[TILES];
 	double rmse, rmse_lo, rmse_hi;
 	double tile_lo, tile_hi;  /* the darkest and brightest tile's mean ratio */
@@ -364,9 +366,22 @@ run_config(struct mem *m, struct gpu *g, const struct scene *s, const struct ren
  * reversed every other round, so a drifting load falls on all alike);
  * --times takes those times back into the error sweep. The kiosk's way:
  * no readback, frames in flight. */
+/* Waits for the queue, then the process's CPU ms so far. */
+static int
+queue_idle_cpu_ms(struct gpu *g, double *ms)
+{
+	VkResult w = vkQueueWaitIdle(g->queue);
+	if (w != VK_SUCCESS)
+		return gpu_fail(w, "vkQueueWaitIdle", __FILE__, __LINE__);
+	struct timespec ts;
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+	*ms = (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec * 1e-6;
+	return 0;
+}
+
 static int
 time_config(struct mem *m, struct gpu *g, const struct scene *s, const struct render_options *base, uint32_t frames,
-	    uint32_t seed, struct config *q, double *block_ms)
+	    uint32_t seed, struct config *q, double *block_ms, double *block_cpu)
 {
 	struct render_options o = *base;
 	apply(q, &o);
@@ -382,8 +397,15 @@ time_config(struct mem *m, struct gpu *g, const struct scene *s, const struct re
 		return st;
 	}
 	uint32_t got = 0;
+	double c0 = 0;
 	for (uint32_t f = 0; f < ACCURACY_WARMUP + FRAME_LAG + frames && st == 0; f++) {
-		st = renderer_frame(&r, 0.0, 0.0);
+		/* the CPU time of the timed frames' work, every thread's: on
+		 * lavapipe that is the device's, and it moves far less than the
+		 * clock with what else a shared machine runs */
+		if (f == ACCURACY_WARMUP + FRAME_LAG)
+			st = queue_idle_cpu_ms(g, &c0);
+		if (st == 0)
+			st = renderer_frame(&r, 0.0, 0.0);
 		/* renderer_frame read the timestamps of the frame FRAME_LAG back */
 		if (st == 0 && f >= ACCURACY_WARMUP + FRAME_LAG && r.timing_ready && got < frames) {
 			double total = 0;
@@ -392,6 +414,10 @@ time_config(struct mem *m, struct gpu *g, const struct scene *s, const struct re
 			v[got++] = total;
 		}
 	}
+	double c1 = 0;
+	if (st == 0)
+		st = queue_idle_cpu_ms(g, &c1);
+	*block_cpu = (c1 - c0) / frames;
 	renderer_destroy(&r);
 	qsort(v, got, sizeof(double), cmp_double);
 	*block_ms = got ? v[got / 2] : NAN;
@@ -405,12 +431,15 @@ time_grid(const struct cli *c, struct mem *m, struct gpu *g, const struct scene 
 	  struct config *k, uint32_t n)
 {
 	uint32_t rounds = c->bench_rounds;
-	for (uint32_t i = 0; i < n; i++)
+	for (uint32_t i = 0; i < n; i++) {
 		k[i].round_ms = arena_push(&m->permanent, double, rounds);
+		k[i].round_cpu = arena_push(&m->permanent, double, rounds);
+	}
 	for (uint32_t rd = 0; rd < rounds; rd++) {
 		for (uint32_t j = 0; j < n; j++) {
 			uint32_t i = rd % 2 ? n - 1 - j : j;
-			int st = time_config(m, g, s, &c->render, frames, c->render.seed + rd, &k[i], &k[i].round_ms[rd]);
+			int st = time_config(m, g, s, &c->render, frames, c->render.seed + rd, &k[i], &k[i].round_ms[rd],
+					    &k[i].round_cpu[rd]);
 			if (st == FAUST_EXIT_STOPPED)
 				fprintf(stderr, "faust: accuracy: stopped by %s in round %u; no timing written\n",
 					sig_name(sig_stop()), rd + 1);
@@ -420,11 +449,26 @@ time_grid(const struct cli *c, struct mem *m, struct gpu *g, const struct scene 
 	}
 	for (uint32_t i = 0; i < n; i++) {
 		metrics_interval(k[i].round_ms, rounds, &k[i].t);
+		metrics_interval(k[i].round_cpu, rounds, &k[i].cpu);
 		k[i].ms = k[i].t.mean;
-		fprintf(stderr, "faust: accuracy [%u/%u] %-32s %8.3f ms [%.3f, %.3f] over %u rounds\n", i + 1, n, k[i].label,
-			k[i].ms, k[i].t.lo, k[i].t.hi, rounds);
+		fprintf(stderr, "faust: accuracy [%u/%u] %-32s GPU %8.3f ms [%.3f, %.3f], CPU %8.3f ms [%.3f, %.3f] over %u rounds\n",
+			i + 1, n, k[i].label, k[i].ms, k[i].t.lo, k[i].t.hi, k[i].cpu.mean, k[i].cpu.lo, k[i].cpu.hi, rounds);
 	}
 	return 0;
+}
+
+/* "GPU" or "CPU" */
+static const char *
+cost_name(const struct cli *c)
+{
+	return c->acc_cost == ACCURACY_COST_CPU ? "CPU" : "GPU";
+}
+
+/* "gpu_ms" or "cpu_ms": the time --cost names, as the CSV and JSON call it */
+static const char *
+cost_key(const struct cli *c)
+{
+	return c->acc_cost == ACCURACY_COST_CPU ? "cpu_ms" : "gpu_ms";
 }
 
 /* The JSON file at path (at most 1 MiB), parsed into a. */
@@ -507,7 +551,7 @@ read_times(arena *a, const struct cli *c, struct config *k, uint32_t n, uint32_t
 	for (uint32_t i = 0; i < n; i++) {
 		TRY(json_config(c->acc_times, list, &k[i], "time", &e));
 		double timed = 0;
-		json_interval_get(e, "gpu_ms", &k[i].t);
+		json_interval_get(e, cost_key(c), &k[i].t);
 		json_get_number(e, "timed_frames", &timed);
 		k[i].ms = k[i].t.mean;
 		k[i].timed = (uint32_t)timed;
@@ -536,7 +580,7 @@ read_errors(arena *a, const struct cli *c, uint32_t frames, uint32_t seeds, stru
 		for (uint32_t m = 0; m < M_COUNT; m++)
 			json_interval_get(e, keys[m], &q->iv[m]);
 		double timed = 0;
-		json_interval_get(e, "gpu_ms", &q->t);
+		json_interval_get(e, cost_key(c), &q->t);
 		q->ms = q->t.mean;
 		json_get_number(e, "timed_frames", &timed);
 		q->timed = (uint32_t)timed;
@@ -702,7 +746,7 @@ csv_value(FILE *f, const struct dim *d, double v)
 }
 
 static int
-write_csv(const char *dir, const struct config *k, uint32_t n, uint32_t frames, uint32_t seeds)
+write_csv(const char *dir, const struct cli *c, const struct config *k, uint32_t n, uint32_t frames, uint32_t seeds)
 {
 	struct outfile of;
 	TRY(open_out(dir, "accuracy.csv", &of));
@@ -710,7 +754,8 @@ write_csv(const char *dir, const struct config *k, uint32_t n, uint32_t frames, 
 	fprintf(f, "label");
 	for (uint32_t d = 0; d < D_COUNT; d++)
 		fprintf(f, ",%s", dims[d].column);
-	fprintf(f, ",frames,seeds,gpu_ms,gpu_ms_lo,gpu_ms_hi,timed_frames,rmse,rmse_lo,rmse_hi,relmse,relmse_lo,relmse_hi,ssim,ssim_lo,ssim_hi,"
+	fprintf(f, ",frames,seeds,%s,%s_lo,%s_hi,timed_frames,rmse,", cost_key(c), cost_key(c), cost_key(c));
+	fprintf(f, "rmse_lo,rmse_hi,relmse,relmse_lo,relmse_hi,ssim,ssim_lo,ssim_hi,"
 		   "ssim_tonemapped,ssim_tonemapped_lo,ssim_tonemapped_hi,brightness,brightness_lo,brightness_hi,"
 		   "tile_brightness_min,tile_brightness_max,bias_rmse,noise_rmse,pareto\n");
 	for (uint32_t i = 0; i < n; i++) {
@@ -776,7 +821,7 @@ write_json(const char *dir, const struct cli *c, const struct gpu *g, const stru
 			else
 				json_kv_double(&w, dims[d].column, q->v[d], "%.3g");
 		}
-		json_interval(&w, "gpu_ms", q->ms, q->t.lo, q->t.hi);
+		json_interval(&w, cost_key(c), q->ms, q->t.lo, q->t.hi);
 		json_kv_uint(&w, "timed_frames", q->timed);
 		json_interval(&w, "rmse", q->rmse, q->rmse_lo, q->rmse_hi);
 		for (uint32_t m = M_MSE; m < M_COUNT; m++)
@@ -823,11 +868,17 @@ write_timing(const char *dir, const struct cli *c, const struct gpu *g, const st
 		json_object(&w, 0);
 		json_kv_string(&w, "label", k[i].label);
 		json_interval(&w, "gpu_ms", k[i].ms, k[i].t.lo, k[i].t.hi);
+		json_interval(&w, "cpu_ms", k[i].cpu.mean, k[i].cpu.lo, k[i].cpu.hi);
 		json_kv_uint(&w, "timed_frames", k[i].timed);
 		json_key(&w, "round_ms");
 		json_array(&w, 0);
 		for (uint32_t r = 0; r < c->bench_rounds; r++)
 			json_double(&w, k[i].round_ms[r], "%.4f");
+		json_end(&w);
+		json_key(&w, "round_cpu_ms");
+		json_array(&w, 0);
+		for (uint32_t r = 0; r < c->bench_rounds; r++)
+			json_double(&w, k[i].round_cpu[r], "%.4f");
 		json_end(&w);
 		json_end(&w);
 	}
@@ -845,9 +896,10 @@ write_md(const char *dir, const struct cli *c, const struct gpu *g, const struct
 	FILE *f = of.fp;
 	fprintf(f, "# faust accuracy: %s, %ux%u, %u frames, %u seeds, %s, %s\n\n", c->scene ? c->scene : "builtin:cornell",
 		c->render.width, c->render.height, frames, seeds, g->props.deviceName, date);
-	fprintf(f, "| configuration | pixel filter | TAA | GPU ms/frame | RMSE | relMSE | SSIM | SSIM tonemapped | "
+	fprintf(f, "| configuration | pixel filter | TAA | %s ms/frame | RMSE | relMSE | SSIM | SSIM tonemapped | "
 		   "brightness | tiles | bias RMSE | noise RMSE | Pareto |\n"
-		   "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | :---: |\n");
+		   "| --- | --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | :---: |\n",
+		cost_name(c));
 	for (uint32_t i = 0; i < n; i++) {
 		const struct config *q = &k[i];
 		fprintf(f, "| %s | %s | %s | %.2f ± %.2g | %.4g ± %.2g | %.4g ± %.2g | %.4f ± %.2g | %.4f ± %.2g | %.3f ± %.3f | "
@@ -924,7 +976,7 @@ svg_axes(FILE *f, const struct axis *x, const struct axis *y, const char *xl, co
 }
 
 static int
-write_scatter(const char *dir, const struct config *k, uint32_t n, uint32_t frames, uint32_t seeds)
+write_scatter(const char *dir, const struct cli *c, const struct config *k, uint32_t n, uint32_t frames, uint32_t seeds)
 {
 	struct outfile of;
 	TRY(open_out(dir, "accuracy.svg", &of));
@@ -947,9 +999,11 @@ write_scatter(const char *dir, const struct config *k, uint32_t n, uint32_t fram
 	ax_fit(&ay, yl, yh, true, SVG_H - MB, MT);
 	char title[160];
 	snprintf(title, sizeof(title),
-		 "RMSE after %u frames (mean of %u seeds) vs GPU ms per frame, 95%% intervals (Pareto front in red)", frames,
-		 seeds);
-	svg_axes(f, &ax, &ay, "GPU ms per frame (log)", "RMSE vs reference (log)", title);
+		 "RMSE after %u frames (mean of %u seeds) vs %s ms per frame, 95%% intervals (Pareto front in red)", frames,
+		 seeds, cost_name(c));
+	char xlabel[48];
+	snprintf(xlabel, sizeof(xlabel), "%s ms per frame (log)", cost_name(c));
+	svg_axes(f, &ax, &ay, xlabel, "RMSE vs reference (log)", title);
 	/* a 33 ms budget line when it is in range */
 	double b = log10(33.0);
 	if (b > ax.lo && b < ax.hi) {
@@ -1166,6 +1220,10 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 		return 0;
 	}
 	uint32_t time_rounds = 0;
+	if (c->acc_cost == ACCURACY_COST_CPU && !c->acc_times)
+		return err_fail(FAUST_EXIT_USAGE, "--cost cpu: the sweep's own frames are read back and measured on the "
+						  "CPU, so they have no CPU time of their own: time the grid with --timing and "
+						  "pass its --times");
 	if (c->acc_errors)
 		TRY(read_errors(&m->permanent, c, frames, seeds, k, n));
 	if (c->acc_times)
@@ -1176,18 +1234,20 @@ accuracy_run(struct cli *c, struct mem *m, struct gpu *g)
 	char time_note[320];
 	if (c->acc_times)
 		snprintf(time_note, sizeof(time_note),
-			 "GPU ms: from %s, a --timing run: the mean of %u alternating rounds' medians, ± the 95%% interval over "
+			 "%s ms: from %s, a --timing run: the mean over %u alternating rounds (%s), ± the 95%% interval over "
 			 "the rounds",
-			 c->acc_times, time_rounds);
+			 cost_name(c), c->acc_times, time_rounds,
+			 c->acc_cost == ACCURACY_COST_CPU ? "the process's CPU time of a round's frames, every thread's"
+							  : "each round's median of the per-pass timestamps' sum");
 	else
 		snprintf(time_note, sizeof(time_note),
 			 "GPU ms: the mean of the seeds' medians over their timed frames (after %d warm-up frames), ± the 95%% "
 			 "interval over the seeds",
 			 ACCURACY_WARMUP);
-	TRY(write_csv(c->out, k, n, frames, seeds));
+	TRY(write_csv(c->out, c, k, n, frames, seeds));
 	TRY(write_json(c->out, c, g, k, n, frames, seeds, date));
 	TRY(write_md(c->out, c, g, k, n, frames, seeds, date, time_note));
-	TRY(write_scatter(c->out, k, n, frames, seeds));
+	TRY(write_scatter(c->out, c, k, n, frames, seeds));
 	TRY(write_recovery(c->out, k, n, frames, seeds));
 	fprintf(stderr, "faust: accuracy: %u configurations x %u seeds; %s/accuracy.{csv,json,md,svg}, %s/recovery.svg\n",
 		n, seeds, c->out, c->out);

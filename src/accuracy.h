@@ -41,6 +41,12 @@
 #define ACCURACY_TILES_X 3      /* the brightness ratio per region: a 3x3 grid */
 #define ACCURACY_TILES_Y 3
 
+/* --cost: what the front weighs against the error */
+enum accuracy_cost {
+	ACCURACY_COST_GPU, /* the per-pass GPU timestamps' sum: the device's time */
+	ACCURACY_COST_CPU, /* --timing's process CPU time a frame: lavapipe's work, steadier on a shared machine */
+};
+
 int accuracy_run(struct cli *c, struct mem *m, struct gpu *g);
 
 #endif

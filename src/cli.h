@@ -84,6 +84,7 @@ struct cli {
 	bool acc_timing;        /* accuracy --timing: time the grid in --rounds rounds, no errors */
 	const char *acc_times;  /* accuracy --times F.json: GPU ms from a --timing run */
 	const char *acc_errors; /* accuracy --errors F.json: the errors of an earlier sweep */
+	uint32_t acc_cost;      /* accuracy --cost gpu|cpu (enum accuracy_cost) */
 	/* help: faust help [COMMAND], --man, --board-keys; --version */
 	uint32_t help_command;  /* CLI_CMD_COUNT: none named */
 	bool man, board_keys, version;

@@ -37,6 +37,7 @@ static const char *const tlas_names[] = {"auto", "refit", "rebuild", NULL};     
 static const char *const present_names[] = {"auto", "kms", "vk-display", "headless", NULL}; /* enum present_backend */
 static const char *const route_names[] = {"auto", "copy", "import", NULL};              /* enum present_route */
 static const char *const tracer_names[] = {"auto", "pipeline", "compute", "both", NULL}; /* enum gpu_tracer */
+static const char *const cost_names[] = {"gpu", "cpu", NULL};                             /* enum accuracy_cost */
 /* the ones other modules print too (settings.h) */
 const char *const settings_pixel_filter_names[] = {
 	[PIXEL_FILTER_BOX] = "box", [PIXEL_FILTER_GAUSSIAN] = "gaussian", [PIXEL_FILTER_NONE] = "none", NULL};
@@ -45,7 +46,7 @@ const char *const settings_sigma_l_variance_names[] = {[SIGMA_L_BOTH] = "both", 
 const char *const settings_atrous_kernel_names[] = {[SVGF_KERNEL_AUTO] = "auto", [SVGF_KERNEL_5X5] = "5x5",
 						    [SVGF_KERNEL_3X3] = "3x3", [SVGF_KERNEL_3X3_ONCE] = "3x3-once",
 						    [SVGF_KERNEL_ALL] = "all", NULL};
-_Static_assert(SVGF_MODE_SVGF == 2 && GBUFFER_TRACE == 1 && ACCEL_TLAS_REBUILD == 2 && PRESENT_HEADLESS == 3 &&
+_Static_assert(ACCURACY_COST_CPU == 1 && SVGF_MODE_SVGF == 2 && GBUFFER_TRACE == 1 && ACCEL_TLAS_REBUILD == 2 && PRESENT_HEADLESS == 3 &&
 		       PRESENT_ROUTE_IMPORT == 2 && GPU_TRACER_BOTH == 3,
 	       "the name lists follow their enums");
 
@@ -238,6 +239,8 @@ static const struct setting rows[] = {
 	 .help = "time the grid alone, in --rounds alternating rounds (no reference, no errors): DIR/timing.csv, for --times"},
 	{"--times", NULL, SETTING_STRING, OFF(acc_times), CMD(ACCURACY), .arg = "F.json",
 	 .help = "GPU ms and their 95% intervals from a --timing run of the same grid (DIR/timing.json), not from the sweep's own frames"},
+	{"--cost", NULL, SETTING_ENUM, OFF(acc_cost), CMD(ACCURACY), .names = cost_names, .def = "gpu", .arg = "COST",
+	 .help = "the time the front weighs: the GPU timestamps, or (with --times) --timing's process CPU time a frame (lavapipe's work, steadier on a shared machine)"},
 	{"--errors", NULL, SETTING_STRING, OFF(acc_errors), CMD(ACCURACY), .arg = "F.json",
 	 .help = "the errors from an earlier sweep's accuracy.json of the same grid, frames and seeds, not rendered again (with --times: new times, old errors)"},
 	/* >>help */

@@ -7,7 +7,8 @@
 # filter and TAA dimensions (rows, labels, the Markdown table's columns);
 # the seeds: every row's mean inside its 95% interval, brightness and bias
 # columns finite; the warning when no frame is left to time; --timing's
-# rounds taken back with --times, a sweep's errors with --errors.
+# rounds taken back with --times (GPU or, --cost cpu, CPU ms), a sweep's
+# errors with --errors.
 set -u
 . "$(dirname "$0")/../lib.sh"
 
@@ -109,6 +110,19 @@ if "$F" accuracy $tg --frames 3 --seeds 2 --errors "$T/tm/errors.json" --times "
 	ok errors-taken-back; else bad_log errors-taken-back "$T/diff"; fi
 expect errors-other-seeds 3 '3 frames x 2 seeds, the sweep 3 x 4' -- \
 	"$F" accuracy $tg --frames 3 --seeds 4 --errors "$T/tm/errors.json" --out "$T/tm"
+# --cost cpu: the timing run's process CPU ms a frame instead of the GPU ms
+if "$F" accuracy $tg --frames 3 --seeds 2 --errors "$T/tm/errors.json" --times "$T/tm/timing.json" --cost cpu \
+	--out "$T/tm" 2>"$T/err" && python3 - "$T/tm/timing.json" "$T/tm/accuracy.csv" <<'PY' 2>>"$T/err"
+import csv, json, sys
+t = {c['label']: c for c in json.load(open(sys.argv[1]))['configs']}
+for r in csv.DictReader(open(sys.argv[2])):
+    c = t[r['label']]
+    assert 'gpu_ms' not in r and len(c['round_cpu_ms']) == 3 and all(x > 0 for x in c['round_cpu_ms']), (r, c)
+    assert abs(float(r['cpu_ms']) - c['cpu_ms']) <= 1e-3 * c['cpu_ms'] + 1e-3, (r, c)
+    assert float(r['cpu_ms_lo']) <= float(r['cpu_ms']) <= float(r['cpu_ms_hi']), r
+PY
+then ok cost-cpu; else bad_log cost-cpu "$T/err"; fi
+expect cost-cpu-needs-times 2 'time the grid with --timing' -- "$F" accuracy $tg --cost cpu --out "$T/tm"
 expect times-other-grid 3 "no time for 'svgf" -- \
 	"$F" accuracy $tg --mode svgf --frames 3 --seeds 2 --ref "$T/sw/reference.pfm" --times "$T/tm/timing.json" --out "$T/tm"
 expect times-other-size 3 'the sweep is builtin:cornell at 32x24' -- \
