@@ -217,7 +217,8 @@ F_STRUCT(BvhTri) {
 #define SV_B_GB_ID_PREV 17  /* the same, previous frame */
 #define SV_B_GB_GM 14       /* rgba16f G-buffer, this frame only: x fwidth(depth), yz motion (px) */
 #define SV_B_GRAD_ALPHA 18  /* r16f, stratum grid: --temporal-gradients' lambda (grad.h); 1x1 when off */
-#define SV_B_COUNT 19
+#define SV_B_GEO 19         /* rgba32f, with SV_SC_GEO_COPY (CPUs): the variance pass's copy of load_geo (xyz normal, w depth) for the a-trous taps */
+#define SV_B_COUNT 20
 #define SV_MAX_HISTORY 32.0   /* history length cap: alpha never falls below 1/32 */
 #define SV_SPATIAL_HISTORY 4.0 /* below this many frames, variance is estimated spatially (7x7) */
 #define SV_SIGMA_N 128.0      /* normal edge-stopping exponent (Schied et al. 2017); normal_weight() squares 7 times */
@@ -227,6 +228,7 @@ F_STRUCT(BvhTri) {
 #define SV_MAX_ITERATIONS 8   /* a-trous iterations: steps 1..128 */
 #define SV_SC_SIGMA_N_PAPER 0 /* specialization constant: sigma_n is SV_SIGMA_N (seven squarings, no pow) */
 #define SV_SC_VAR_ONCE 1      /* specialization constant, svgf_atrous_3x3: variance prefilter at step 1 only (3x3-once) */
+#define SV_SC_GEO_COPY 2      /* specialization constant: the a-trous taps read SV_B_GEO, one load, not the G-buffer's two and a decode (svgf_geo.glsl) */
 /* push constants of the SVGF passes */
 #define SV_FLAG_HISTORY 1u    /* previous frame's history is valid */
 #define SV_FLAG_WRITE_HIST 2u /* a-trous: this iteration also writes the colour history (keeping its alpha); variance: store the history length there first */
@@ -234,6 +236,7 @@ F_STRUCT(BvhTri) {
 #define SV_FLAG_SPLIT 8u      /* remodulate pass: c is SV_B_IN + SV_B_IN2 (direct + indirect, --split-lighting) */
 #define SV_FLAG_GRADIENTS 16u /* temporal pass: shorten the history by lambda (SV_B_GRAD_ALPHA) */
 #define SV_FLAG_LUM_CENTRE 32u /* a-trous: the luminance scale from the centre's variance alone (the paper; --sigma-l-variance centre) */
+#define SV_FLAG_FINAL 64u     /* a-trous: the last iteration writes the remodulated colour (svgf_remod.glsl) into SV_B_OUT, the remodulate pass's output */
 
 
 /* >>push constants (one struct a pass; the shader's block holds it as `pc`) */

@@ -15,6 +15,7 @@
 #extension GL_EXT_control_flow_attributes : require
 #include "shared.h"
 #include "svgf_common.glsl"
+#include "svgf_remod.glsl"
 
 layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
 #include "svgf_geo.glsl"
@@ -25,10 +26,11 @@ layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform image2D hist_cur; // a
 
 layout(constant_id = SV_SC_VAR_ONCE) const bool sc_var_once = false;
 
+// finite, variance >= 0: the variance pass and every iteration write
+// nothing else (no per-tap checks: a third of a tap's arithmetic)
 vec4 load_in(ivec2 q)
 {
-	vec4 v = imageLoad(in_img, q);
-	return finite4(v) ? vec4(v.rgb, max(v.a, 0.0)) : vec4(0.0);
+	return imageLoad(in_img, q);
 }
 
 void main()
@@ -103,7 +105,7 @@ void main()
 		if (!finite4(o))
 			o = c;
 	}
-	imageStore(out_img, pix, o);
+	imageStore(out_img, pix, (pc.q.x & SV_FLAG_FINAL) != 0u ? remodulate(pix, o.rgb) : o);
 	if ((pc.q.x & SV_FLAG_WRITE_HIST) != 0u)
 		imageStore(hist_cur, pix, vec4(o.rgb, imageLoad(hist_cur, pix).a));
 }

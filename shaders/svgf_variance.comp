@@ -26,9 +26,11 @@ void main()
 	// the a-trous iteration that writes the colour history keeps this alpha
 	if ((pc.q.x & SV_FLAG_WRITE_HIST) != 0u)
 		imageStore(hist_cur, pix, vec4(0.0, 0.0, 0.0, m.z));
-	vec4 ni = load_geo(pix);
+	vec4 ni = load_geo_gbuffer(pix);
+	if (sc_geo_copy)
+		imageStore(geo_copy, pix, ni);
 	if (m.z >= SV_SPATIAL_HISTORY || ni == vec4(0.0)) {
-		vec4 o = vec4(c.rgb, m.y);
+		vec4 o = vec4(c.rgb, max(m.y, 0.0));
 		imageStore(out_img, pix, finite4(o) ? o : vec4(0.0));
 		return;
 	}
@@ -40,7 +42,7 @@ void main()
 			ivec2 q = pix + ivec2(dx, dy);
 			if (!inside(q))
 				continue;
-			vec4 nq = load_geo(q);
+			vec4 nq = load_geo_gbuffer(q); // the copy is this pass's own output
 			float zq = nq.w;
 			vec4 cq = imageLoad(in_img, q);
 			vec4 mq = imageLoad(mom, q);

@@ -45,6 +45,7 @@ struct render_options {
 	uint32_t iterations;    /* a-trous iterations (svgf mode) */
 	uint32_t history_tap;   /* colour history after this iteration (0: unfiltered) */
 	uint32_t atrous_kernel; /* enum svgf_kernel; AUTO = the device class's (svgf_kernel_auto) */
+	uint32_t svgf_geo;      /* tests: enum svgf_geo; AUTO = the device class's (svgf_geo_copy) */
 	float color_alpha, moments_alpha; /* temporal EMA weights */
 	float sigma_z, sigma_n, sigma_l;  /* a-trous edge-stopping (Schied et al.: 1, 128, 4) */
 	float firefly_k;        /* temporal: a sample is clamped to K x its brightest neighbour (0: SV_FIREFLY_K) */

@@ -22,6 +22,12 @@ svgf_kernel_auto(VkPhysicalDeviceType type)
 	return type == VK_PHYSICAL_DEVICE_TYPE_CPU ? SVGF_KERNEL_3X3_ONCE : SVGF_KERNEL_5X5;
 }
 
+bool
+svgf_geo_copy(uint32_t geo, VkPhysicalDeviceType type)
+{
+	return geo == SVGF_GEO_AUTO ? type == VK_PHYSICAL_DEVICE_TYPE_CPU : geo == SVGF_GEO_COPY;
+}
+
 _Static_assert(SVGF_STEP_COUNT == SVGF_STEP_ATROUS0 + SV_MAX_ITERATIONS, "one set per a-trous iteration");
 
 /* Colour and variance through the filter: the hard cases (test_svgf_hard)
@@ -66,11 +72,12 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	 * ping[(k+1)%2]; remodulate reads the last one */
 	bool svgf = s->o.mode == SVGF_MODE_SVGF;
 	uint32_t fin = svgf ? s->o.iterations % 2 : 1;
-	ch->final_ping = ch->ping[fin];
+	ch->final_ping = ch->ping[fin]; /* fused: not written (the last iteration writes the remodulated image) */
 	uint32_t wr[2] = {svgf ? GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS : 0,
 			  GPUMEM_AT_TEMPORAL | (svgf ? GPUMEM_AT_ATROUS : 0)};
 	uint32_t rd[2] = {svgf ? GPUMEM_AT_ATROUS : 0, svgf ? GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS : 0};
-	rd[fin] |= GPUMEM_AT_REMODULATE;
+	if (!s->fused)
+		rd[fin] |= GPUMEM_AT_REMODULATE;
 	for (uint32_t k = 0; k < 2; k++)
 		gpumem_use(m, ch->ping[k], wr[k], rd[k], false);
 	if (s->o.readback) {
@@ -104,6 +111,9 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 	s->width = w;
 	s->height = h;
 	s->channels = o->split ? 2 : 1;
+	/* remodulation in the last a-trous iteration where nothing reads the
+	 * filtered illumination apart and one channel is filtered */
+	s->fused = o->mode == SVGF_MODE_SVGF && s->o.iterations > 0 && !o->split && !o->readback && !o->test_input;
 	if (o->mode == SVGF_MODE_RAW)
 		return 0;
 	if (o->split && o->test_input)
@@ -112,12 +122,18 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 		TRY(channel_plan(s, m, c));
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 	const VkFormat f32 = VK_FORMAT_R32G32B32A32_SFLOAT;
+	s->geo = s->ch[0].ping[0]; /* a stand-in of the binding's format, never accessed */
+	if (o->geo_copy && o->mode == SVGF_MODE_SVGF) {
+		TRY(gpumem_image(m, "SVGF geometry copy", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->geo));
+		gpumem_why(m, s->geo, "decoded normal and depth as the taps compare them: fp32, the G-buffer's values exactly");
+		gpumem_use(m, s->geo, GPUMEM_AT_VARIANCE, GPUMEM_AT_ATROUS, false);
+	}
 	/* its own image, not the path tracer's: the radiance is dead after the
 	 * temporal pass, and the plan gives its memory to whatever fits there */
 	TRY(gpumem_image(m, "remodulated", GPUMEM_PASS_OUTPUT, f32, w, h, st, &s->remodulated));
 	gpumem_why(m, s->remodulated, "radiance (emitters up to 65504 and more) for resolve and readback: fp32");
-	gpumem_use(m, s->remodulated, GPUMEM_AT_REMODULATE, o->taa ? GPUMEM_AT_TAA : GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT,
-		   false);
+	gpumem_use(m, s->remodulated, s->fused ? GPUMEM_AT_ATROUS : GPUMEM_AT_REMODULATE,
+		   o->taa ? GPUMEM_AT_TAA : GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT, false);
 	if (!o->test_input && !o->readback)
 		return 0;
 	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
@@ -144,12 +160,14 @@ static const VkDescriptorType binding_types[SV_B_COUNT] = {
 	[SV_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,     [SV_B_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_IN2] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,        [SV_B_GRAD_ALPHA] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_GEO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
 /* What each step of a channel reads as SV_B_IN and writes as SV_B_OUT. */
 static void
-step_io(const struct svgf_channel *ch, uint32_t remodulated, uint32_t step, uint32_t *in, uint32_t *out)
+step_io(const struct svgf *s, const struct svgf_channel *ch, uint32_t step, uint32_t *in, uint32_t *out)
 {
+	uint32_t remodulated = s->remodulated;
 	if (step == SVGF_STEP_TEMPORAL) {
 		*in = ch->ping[0];
 		*out = ch->ping[1];
@@ -162,7 +180,7 @@ step_io(const struct svgf_channel *ch, uint32_t remodulated, uint32_t step, uint
 	} else {
 		uint32_t k = step - SVGF_STEP_ATROUS0;
 		*in = ch->ping[k % 2];
-		*out = ch->ping[(k + 1) % 2];
+		*out = s->fused && k + 1 == s->o.iterations ? remodulated : ch->ping[(k + 1) % 2];
 	}
 }
 
@@ -178,7 +196,7 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 		uint32_t p = (f + 1) % FRAME_LAG; /* the previous frame's slot */
 		for (uint32_t step = 0; step < SVGF_STEP_COUNT; step++) {
 			uint32_t in, out;
-			step_io(ch, s->remodulated, step, &in, &out);
+			step_io(s, ch, step, &in, &out);
 			const uint32_t res_of[SV_B_COUNT] = {
 				[SV_B_FRAME] = uniforms[f],     [SV_B_RADIANCE] = ch->radiance,
 				[SV_B_GB_DEPTH] = gb->depth[f], [SV_B_GB_NORMAL] = gb->normal[f],
@@ -190,6 +208,7 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 				[SV_B_IN] = in,                 [SV_B_OUT] = out,
 				[SV_B_ALBEDO] = gb->albedo,     [SV_B_EMISSION] = gb->emission,
 				[SV_B_IN2] = in2,               [SV_B_GRAD_ALPHA] = s->grad_alpha,
+				[SV_B_GEO] = s->geo,
 			};
 			vkutil_set_write_res(g, m, ch->sets[f][step], binding_types, SV_B_COUNT, res_of, VK_NULL_HANDLE, NULL);
 		}
@@ -229,10 +248,11 @@ svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffe
 	 * pipeline creation, the other branch is compiled out (on lavapipe a
 	 * run-time branch costs a fifth of the a-trous time) */
 	const struct svgf_kernel_desc *k = &svgf_kernels[s->o.kernel];
-	const VkBool32 sc[2] = {s->o.sigma_n == SV_SIGMA_N, k->var_once};
-	const VkSpecializationMapEntry entries[2] = {{SV_SC_SIGMA_N_PAPER, 0, sizeof(VkBool32)},
-						     {SV_SC_VAR_ONCE, sizeof(VkBool32), sizeof(VkBool32)}};
-	const VkSpecializationInfo spec = {2, entries, sizeof(sc), sc};
+	const VkBool32 sc[3] = {s->o.sigma_n == SV_SIGMA_N, k->var_once, s->o.geo_copy};
+	const VkSpecializationMapEntry entries[3] = {{SV_SC_SIGMA_N_PAPER, 0, sizeof(VkBool32)},
+						     {SV_SC_VAR_ONCE, sizeof(VkBool32), sizeof(VkBool32)},
+						     {SV_SC_GEO_COPY, 2 * sizeof(VkBool32), sizeof(VkBool32)}};
+	const VkSpecializationInfo spec = {3, entries, sizeof(sc), sc};
 	TRY(vkutil_compute_pipeline(g, "svgf_temporal_comp", s->layout, &spec, &s->temporal));
 	TRY(vkutil_compute_pipeline(g, "svgf_remodulate_comp", s->layout, &spec, &s->remodulate));
 	if (s->o.mode == SVGF_MODE_SVGF) {
@@ -324,7 +344,9 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_ATROUS);
 	for (uint32_t k = 0; svgf && k < s->o.iterations; k++) {
 		compute_barrier(cmd);
-		p.q[0] = (k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0) | (s->o.lum_centre ? SV_FLAG_LUM_CENTRE : 0);
+		bool final = s->fused && k + 1 == s->o.iterations;
+		p.q[0] = (k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0) | (s->o.lum_centre ? SV_FLAG_LUM_CENTRE : 0) |
+			 (final ? SV_FLAG_FINAL | SV_FLAG_REMODULATE : 0);
 		p.q[1] = 1u << k;
 		for (uint32_t c = 0; c < n; c++)
 			dispatch(s, cmd, s->atrous, ch[c].sets[slot][SVGF_STEP_ATROUS0 + k], &p);
@@ -333,10 +355,12 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_ATROUS]);
 	gpumem_acquire(s->gm, cmd, GPUMEM_STEP_REMODULATE);
-	compute_barrier(cmd);
-	p.q[0] = (s->o.test_input ? 0 : SV_FLAG_REMODULATE) | (n > 1 ? SV_FLAG_SPLIT : 0);
-	p.q[1] = 0;
-	dispatch(s, cmd, s->remodulate, ch[0].sets[slot][SVGF_STEP_REMODULATE], &p);
+	if (!s->fused) {
+		compute_barrier(cmd);
+		p.q[0] = (s->o.test_input ? 0 : SV_FLAG_REMODULATE) | (n > 1 ? SV_FLAG_SPLIT : 0);
+		p.q[1] = 0;
+		dispatch(s, cmd, s->remodulate, ch[0].sets[slot][SVGF_STEP_REMODULATE], &p);
+	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_REMODULATE]);
 	s->filtered++;
 }

@@ -10,7 +10,9 @@
  *               (svgf mode) of o.kernel's taps (5x5 or 3x3);
  *               iteration `history_tap` feeds the next frame
  *   remodulate  albedo * filtered + emission into the remodulated image,
- *               which resolve tonemaps
+ *               which resolve tonemaps; where one channel is filtered and
+ *               nothing reads it back (s->fused), the last a-trous
+ *               iteration does it and writes that image itself
  * Raw mode plans nothing and records only its timestamps.
  * Split lighting (o.split, --split-lighting; Schied et al. 2017 filter
  * direct and indirect apart): two channels, each with its own histories,
@@ -70,7 +72,11 @@ struct svgf_options {
 	bool lum_centre;        /* a-trous: luminance scale from the centre's variance (the paper), not both ends' */
 	bool gradients;         /* --temporal-gradients: the temporal pass shortens the history by lambda (grad.h) */
 	uint32_t kernel;        /* enum svgf_kernel, FIRST..LAST (resolved: not AUTO) */
+	bool geo_copy;          /* the variance pass copies the decoded geometry for the a-trous taps (svgf_geo_copy) */
 };
+
+/* render_options.svgf_geo (tests): where the a-trous taps read the geometry */
+enum svgf_geo { SVGF_GEO_AUTO, SVGF_GEO_COPY, SVGF_GEO_GBUFFER };
 
 /* --sigma-l-variance: whose variance scales a tap's luminance difference */
 enum sigma_l_variance { SIGMA_L_BOTH, SIGMA_L_CENTRE }; /* names: settings_sigma_l_variance_names */
@@ -101,8 +107,10 @@ struct svgf {
 	struct svgf_options o;
 	uint32_t width, height;
 	uint32_t channels;                                 /* 1, or 2 with o.split */
+	bool fused;        /* the last a-trous iteration remodulates (SV_FLAG_FINAL): not split, read back or tested */
 	struct svgf_channel ch[SVGF_MAX_CHANNELS];
 	uint32_t remodulated;                              /* gpumem id: remodulate's output, resolve's input */
+	uint32_t geo;                /* gpumem id (o.geo_copy): the variance pass's geometry copy (SV_B_GEO); else ping[0] stands in */
 	uint32_t test_staging, test_readback;              /* gpumem ids, test hook; readback also with o.readback */
 	uint32_t snap_iter;          /* gpumem id (o.readback): channel 0 after iteration snap_iteration */
 	uint32_t grad_alpha;         /* gpumem id: grad.h's lambda (a 1x1 placeholder without o.gradients) */
@@ -127,6 +135,10 @@ struct svgf_kernel_desc {
 extern const struct svgf_kernel_desc svgf_kernels[];
 /* The kernel AUTO stands for on a device of this type (README, Performance). */
 uint32_t svgf_kernel_auto(VkPhysicalDeviceType type);
+/* enum svgf_geo on a device of this type: AUTO copies on CPUs, where an
+ * image load is a call and each tap's two G-buffer loads and decode cost
+ * more than the copy's store (README, Performance); GPUs read the G-buffer. */
+bool svgf_geo_copy(uint32_t geo, VkPhysicalDeviceType type);
 int svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h);
 /* radiance[c]: the renderer's image channel c reads (gpumem ids);
  * grad_alpha: grad.h's lambda image; remodulate writes the result into

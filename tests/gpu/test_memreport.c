@@ -349,11 +349,23 @@ TEST(gbuffer_formats)
 		      want[i].name, x ? (int)x->format : -1, x && x->why ? x->why : "none");
 	}
 	CHECK(find_res(&r.gm, "colour history [1]") == NULL, "two colour histories");
-	/* the filter reads the G-buffer itself, not a decoded copy */
-	CHECK(find_res(&r.gm, "SVGF geometry") == NULL, "a decoded geometry image");
+	/* a decoded geometry copy for the a-trous taps on CPUs only (svgf_geo_copy),
+	 * living from the variance pass to the a-trous passes; GPUs read the G-buffer */
+	const struct gpumem_res *geo = find_res(&r.gm, "SVGF geometry copy");
+	if (g.props.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU)
+		CHECK(geo && geo->format == VK_FORMAT_R32G32B32A32_SFLOAT && !geo->frames &&
+			      geo->first == GPUMEM_STEP_VARIANCE && geo->last == GPUMEM_STEP_ATROUS,
+		      "the CPU's geometry copy: rgba32f from the variance to the a-trous step");
+	else
+		CHECK(geo == NULL, "a decoded geometry image on a GPU");
 	/* the history length rides in the colour history's alpha */
 	CHECK(find_res(&r.gm, "history length [0]") == NULL, "a history length image");
 	renderer_destroy(&r);
+	o.svgf_geo = SVGF_GEO_GBUFFER;
+	CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan reading the G-buffer");
+	CHECK(find_res(&r.gm, "SVGF geometry copy") == NULL, "a geometry copy with SVGF_GEO_GBUFFER");
+	renderer_destroy(&r);
+	o.svgf_geo = SVGF_GEO_AUTO;
 	o.taa = TAA_ON;
 	CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan with TAA");
 	const struct gpumem_res *th = find_res(&r.gm, "TAA history"), *tn = find_res(&r.gm, "TAA history (this frame)");

@@ -615,6 +615,38 @@ TEST(dump_and_view)
 	CHECK(system(cmd) == 0, "rm");
 }
 
+/* The remodulation in the last a-trous iteration (svgf.fused: the kiosk's
+ * and bench's path) against the remodulate pass (readback keeps the
+ * filtered image, so the pass runs): the Cornell box traced (albedo and
+ * emission through the real G-buffer), 3 frames, no TAA. The same
+ * arithmetic in both orders, fp32 stores between: equal to 1e-6. */
+TEST(fused_remodulate)
+{
+	static float out[2][N * 4];
+	for (int fused = 0; fused < 2; fused++) {
+		struct scene s;
+		scene_builtin_cornell(&M.permanent, &s);
+		struct render_options o = {.width = W, .height = H, .spp = 1, .bounces = 2, .seed = 5, .taa = TAA_OFF,
+					   .svgf_readback = !fused, .tracer = test_tracer};
+		test_svgf_set(&o, SVGF_MODE_SVGF, 0.2f, 3);
+		struct renderer r;
+		CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+		CHECK(r.sv.fused == (fused == 1), "fused %d with readback %d", r.sv.fused, o.svgf_readback);
+		for (int f = 0; f < 3; f++)
+			CHECK(renderer_frame(&r, f * s.time_step, (f - 1) * s.time_step) == 0, "frame");
+		const float *p;
+		CHECK(renderer_read_radiance(&r, &p) == 0, "read");
+		memcpy(out[fused], p, sizeof(out[fused]));
+		renderer_destroy(&r);
+	}
+	double worst = worst_rel(out[1], out[0], 4, 1e-3), mean = 0;
+	for (uint32_t i = 0; i < N; i++)
+		mean += lum(&out[1][i * 4]) / N;
+	printf("    fused vs separate remodulation: worst %.2g relative (mean luminance %.3g)\n", worst, mean);
+	CHECK(mean > 0.01, "the box is dark (%.3g): nothing compared", mean);
+	CHECK(worst < 1e-6, "the fused remodulation differs from the pass by %.3g relative", worst);
+}
+
 int
 main(void)
 {
@@ -631,5 +663,6 @@ main(void)
 	RUN(cpu_temporal);
 	RUN_KERNELS(cpu_atrous);
 	RUN_KERNELS(dump_and_view);
+	RUN_KERNELS(fused_remodulate);
 	return test_gpu_close(&M, &G, "test_svgf_hard");
 }
