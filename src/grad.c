@@ -109,6 +109,12 @@ grad_record_filter(struct grad *a, VkCommandBuffer cmd, VkPipelineLayout layout,
 }
 
 void
+grad_reset(struct grad *a)
+{
+	a->frames = 0;
+}
+
+void
 grad_destroy(struct grad *a, struct gpu *g)
 {
 	vkutil_pipeline_destroy(g, &a->filter);

@@ -23,7 +23,8 @@
  * Does not: trace (pt_shade.glsl does the keeping and re-shading) or own
  * the history (svgf.c).
  * Lifetime: grad_plan (before gpumem_allocate), grad_create,
- * grad_record_project and grad_record_filter per frame, grad_destroy.
+ * grad_record_project and grad_record_filter per frame (grad_reset at a
+ * camera cut), grad_destroy.
  */
 #ifndef FAUST_GRAD_H
 #define FAUST_GRAD_H
@@ -51,6 +52,8 @@ void grad_record_project(struct grad *a, struct gpumem *m, VkCommandBuffer cmd, 
 			 VkDescriptorSet set);
 /* After the trace, before the temporal pass: the a-trous steps and lambda. */
 void grad_record_filter(struct grad *a, VkCommandBuffer cmd, VkPipelineLayout layout, VkDescriptorSet set);
+/* A camera cut: the next frame has no kept samples to re-shade. */
+void grad_reset(struct grad *a);
 void grad_destroy(struct grad *a, struct gpu *g);
 
 #endif

@@ -25,11 +25,15 @@
  * there (counting K itself: 1 = the change's own frame is already there),
  * besides the mean RMSE from K on and over the LAG_STATIC_FRAMES before it
  * (the scene still until then: gradients must not cost accuracy there);
- * without a change, the mean RMSE after LAG_WARMUP frames. GPU ms per frame: the median of the per-pass
+ * without a change, the mean RMSE after LAG_WARMUP frames and over the
+ * last LAG_STATIC_FRAMES beside the still run's at the last frame's time
+ * (what a filter without lag would reach there: the bound on what
+ * gradients can gain under the motion). GPU ms per frame: the median of the per-pass
  * timestamps' sum after ACCURACY_WARMUP frames, both runs in one process.
  * Writes DIR/lag.md, lag.json and lag.csv (RMSE per frame).
- * Does not: move the camera for the comparison's sake, or keep references
- * between runs (DIR/lag-reference.pfm is scratch).
+ * References are kept as DIR/lag-reference-F.pfm (and its sidecar) and
+ * reused by a later run whose settings fit (reference_fits).
+ * Does not: move the camera for the comparison's sake.
  * Lifetime: everything lives in the permanent arena until the command ends.
  */
 #ifndef FAUST_LAG_H
@@ -44,6 +48,8 @@
 #define LAG_FLOOR 0.01         /* ... plus 1% of the change (plain svgf at alpha 0.2: 0.8^20 = 1.2% after 20 frames) */
 #define LAG_WARMUP 8           /* continuous motion: frames left out of the mean (the history fills) */
 #define LAG_DEFAULT_FRAMES 48
+#define LAG_EMITTER_SPP 16u    /* the seen emitters' image (no bounce): which pixels show an emitter at all */
+#define LAG_EMITTER_PX 1       /* masked around them too: the TAA's 3x3 neighbourhood reaches that far */
 
 int lag_run(struct cli *c, struct mem *m, struct gpu *g);
 

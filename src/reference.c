@@ -61,6 +61,36 @@ write_sidecar(const char *pfm, const struct gpu *g, const struct render_options 
 	return outfile_commit(&of);
 }
 
+bool
+reference_fits(arena *a, const char *pfm, const char *scene_name, uint32_t frame, const struct render_options *o,
+	       uint32_t min_spp)
+{
+	char path[OUTFILE_PATH_MAX + 8];
+	snprintf(path, sizeof(path), "%s.json", pfm);
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return false;
+	enum { SIDECAR_MAX = 64 << 10 };
+	arena_temp t = arena_temp_begin(a);
+	char *text = arena_push(a, char, SIDECAR_MAX);
+	size_t n = fread(text, 1, SIDECAR_MAX, f);
+	fclose(f);
+	struct json_value *v;
+	const char *scene = NULL, *filter = NULL;
+	double fr = -1, w = 0, h = 0, b = 0, spp = 0, seed = -1;
+	bool nee = false;
+	bool ok = n < SIDECAR_MAX && json_parse(a, path, text, n, &v) == 0;
+	ok = ok && json_get_string(v, "scene", &scene) && json_get_number(v, "frame", &fr) &&
+	     json_get_number(v, "width", &w) && json_get_number(v, "height", &h) &&
+	     json_get_number(v, "bounces", &b) && json_get_number(v, "spp", &spp) &&
+	     json_get_number(v, "seed", &seed) && json_get_bool(v, "nee", &nee) &&
+	     json_get_string(v, "pixel_filter", &filter);
+	ok = ok && strcmp(scene, scene_name) == 0 && fr == frame && w == o->width && h == o->height &&
+	     b == o->bounces && nee == o->nee && seed == o->seed && spp >= min_spp && strcmp(filter, "box") == 0;
+	arena_temp_end(t);
+	return ok;
+}
+
 int
 reference_render(struct gpu *g, struct mem *m, const struct scene *s, const struct render_options *o,
 		 const struct reference_options *ro)

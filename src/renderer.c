@@ -482,6 +482,7 @@ renderer_restart(struct renderer *r, uint32_t seed)
 	r->accumulated = 0;
 	svgf_reset(&r->sv);
 	taa_reset(&r->taa);
+	grad_reset(&r->ag);
 }
 
 void
