@@ -30,7 +30,6 @@ layout(constant_id = SC_GRADIENTS) const bool sc_gradients = false;
 
 layout(set = 0, binding = B_FRAME, std140) uniform Frame { FrameUniforms u; };
 #include "camera.glsl"
-layout(set = 0, binding = B_MATERIALS, std430) readonly buffer Materials { MaterialData materials[]; };
 layout(set = 0, binding = B_RADIANCE, rgba32f) uniform writeonly image2D radiance_out;
 // >>split lighting: the indirect channel (FRAME_FLAG_SPLIT only; otherwise B_RADIANCE's image)
 layout(set = 0, binding = B_RADIANCE_IND, rgba32f) uniform writeonly image2D radiance_ind_out;
@@ -60,9 +59,7 @@ float luminance(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
 
 vec3 light_vertex(uint inst, uint v)
 {
-	uint i = 3u * v;
-	vec3 p = vec3(positions[i], positions[i + 1u], positions[i + 2u]);
-	return (instances[inst].model * vec4(p, 1.0)).xyz;
+	return (inst_model(inst) * vec4(vert_position(v), 1.0)).xyz;
 }
 
 // >>NEE: one light sample from surface point x (normal ns, facing side nf),
@@ -86,9 +83,10 @@ vec3 sample_light(vec3 x, vec3 ns, vec3 nf, vec3 albedo, inout uint rng, inout u
 	}
 	LightTri L = lights[lo];
 	uint inst = L.info.x;
-	vec3 p0 = light_vertex(inst, indices[L.info.y] + L.info.z);
-	vec3 p1 = light_vertex(inst, indices[L.info.y + 1u] + L.info.z);
-	vec3 p2 = light_vertex(inst, indices[L.info.y + 2u] + L.info.z);
+	uvec3 v = tri_indices(L.info.y) + L.info.z;
+	vec3 p0 = light_vertex(inst, v.x);
+	vec3 p1 = light_vertex(inst, v.y);
+	vec3 p2 = light_vertex(inst, v.z);
 	float su = sqrt(r1);
 	vec3 y = p0 * (1.0 - su) + p1 * (su * (1.0 - r2)) + p2 * (su * r2);
 	vec3 ny = normalize(cross(p1 - p0, p2 - p0));
@@ -98,7 +96,7 @@ vec3 sample_light(vec3 x, vec3 ns, vec3 nf, vec3 albedo, inout uint rng, inout u
 	vec3 wi = d / dist;
 	float cos_x = dot(ns, wi), cos_y = -dot(ny, wi);
 	// one-sided emission; the light must lie above the geometric plane too
-	vec3 le = materials[L.info.w].emission.rgb;
+	vec3 le = material_at(L.info.w).emission.rgb;
 	if (cos_x <= 0.0 || cos_y <= 0.0 || dot(nf, wi) <= 0.0 || d2 <= 0.0 || !(luminance(le) > 0.0))
 		return vec3(0.0);
 	float p_light = luminance(le) / light_header.total.x * d2 / cos_y; // solid angle
@@ -138,9 +136,9 @@ void write_gbuffer(uvec2 pix, uvec2 size, vec3 org, vec3 dir, HitPayload hit)
 		imageStore(gb_emission, q, vec4(0.0));
 		return;
 	}
-	MaterialData m = materials[floatBitsToUint(hit.ng_mat.w)];
+	MaterialData m = material_at(floatBitsToUint(hit.ng_mat.w));
 	uint id = floatBitsToUint(hit.ns.w);
-	InstanceData inst = instances[id];
+	mat4 model = inst_model(id), prev_model = inst_prev_model(id);
 	vec3 x = hit.pos_t.xyz, ng = hit.ng_mat.xyz;
 	bool front = dot(dir, ng) < 0.0;
 	vec3 nf = front ? ng : -ng;
@@ -154,8 +152,8 @@ void write_gbuffer(uvec2 pix, uvec2 size, vec3 org, vec3 dir, HitPayload hit)
 	// motion: this frame's and the previous frame's clip positions of the
 	// surface point (object space through prev_model, as gbuffer.vert does)
 	vec3 prev = x;
-	if (inst.prev_model != inst.model)
-		prev = (inst.prev_model * (inverse(inst.model) * vec4(x, 1.0))).xyz;
+	if (prev_model != model)
+		prev = (prev_model * (inverse(model) * vec4(x, 1.0))).xyz;
 	vec4 cc = u.view_proj * vec4(x, 1.0), pc = u.prev_view_proj * vec4(prev, 1.0);
 	vec2 mv = (pc.xy / pc.w - cc.xy / cc.w) * 0.5 * vec2(size);
 	imageStore(gb_depth, q, vec4(z));
@@ -281,7 +279,7 @@ void trace_sample(uvec2 pix, uvec2 size, vec3 org0, vec3 dir0, uint s, uint rng,
 			write_gbuffer(pix, size, p.org, p.dir, hit);
 		if (hit.pos_t.w < 0.0)
 			break; // black background
-		MaterialData m = materials[floatBitsToUint(hit.ng_mat.w)];
+		MaterialData m = material_at(floatBitsToUint(hit.ng_mat.w));
 		bool front = dot(p.dir, hit.ng_mat.xyz) < 0.0;
 		if (sc_emissive && front)
 			collect_emission(p, hit, m, depth, split);
@@ -313,7 +311,7 @@ bool gradient_sample(uvec2 pix, uvec2 size, out HitPayload first, out uint seed,
 	uvec2 sd = imageLoad(grad_seed_prev, q).xy;
 	uint inst = src.x - 1u;
 	first = surface_at(inst, src.y, vec2(uintBitsToFloat(src.z), uintBitsToFloat(src.w)), 0.0,
-			   mat4x3(instances[inst].model));
+			   mat4x3(inst_model(inst)));
 	seed = sd.x;
 	lum_old = uintBitsToFloat(sd.y);
 	return true;

@@ -115,8 +115,15 @@
 #define B_GRAD_PING 30    /* rg32f: the a-trous steps on (|difference|, max), ping */
 #define B_GRAD_PONG 31    /* the same, pong */
 #define B_GRAD_ALPHA 32   /* r16f: the per-pixel temporal alpha lambda in [0, 1] (SV_B_GRAD_ALPHA reads it) */
+/* >>compute tracer, texel loads (bvhaccel.h): B_INSTANCES .. B_INDICES again, as uniform texel
+ * buffers of the same memory; else (the pipeline, the storage-buffer fallback) those buffers again, unread */
+#define B_TX_INSTANCES 33 /* rgba32ui: 13 texels an InstanceData */
+#define B_TX_MATERIALS 34 /* rgba32ui: 3 texels a MaterialData */
+#define B_TX_POSITIONS 35 /* rgb32f: a vertex */
+#define B_TX_NORMALS 36   /* rgb32f: a vertex */
+#define B_TX_INDICES 37   /* rgb32ui: a triangle */
 /* new bindings go here, then B_COUNT = the last + 1 */
-#define B_COUNT 33
+#define B_COUNT 38
 
 /* >>temporal gradients (A-SVGF, Schied et al. 2018; grad.c) */
 #define GRAD_STRATUM 3u       /* one gradient sample per 3x3 pixels, as in the paper */

@@ -7,14 +7,74 @@
 #include "err.h"
 #include "vkutil.h"
 
+#include <stdlib.h>
 #include <string.h>
 
+/* The texel formats the views use beyond rgba32ui (mandatory): positions
+ * and normals rgb32f, indices rgb32ui. */
+static bool
+rgb32_texels(const struct gpu *g)
+{
+	static const VkFormat fmts[] = {VK_FORMAT_R32G32B32_SFLOAT, VK_FORMAT_R32G32B32_UINT};
+	for (size_t i = 0; i < ARRAY_SIZE(fmts); i++) {
+		VkFormatProperties fp;
+		vkGetPhysicalDeviceFormatProperties(g->phys, fmts[i], &fp);
+		if (!(fp.bufferFeatures & VK_FORMAT_FEATURE_UNIFORM_TEXEL_BUFFER_BIT))
+			return false;
+	}
+	return true;
+}
+
+/* Texel buffers or storage buffers: every view within the device's limit
+ * (the BVH node view holds the trees and the top levels). */
+static void
+loads_choose(struct bvhaccel *b, const struct gpu *g, const struct scene *s, VkDeviceSize node_bytes,
+	     VkDeviceSize tri_bytes)
+{
+	const uint64_t views[] = {
+		node_bytes / 16u,
+		tri_bytes / 16u,
+		b->geo->vertex_count, /* positions, normals: a vertex a texel */
+		b->geo->index_count / 3u,
+		(uint64_t)s->instance_count * (sizeof(struct InstanceData) / 16u),
+		(uint64_t)s->material_count * (sizeof(struct MaterialData) / 16u),
+	};
+	b->texels_needed = 0;
+	for (size_t i = 0; i < ARRAY_SIZE(views); i++)
+		if (views[i] > b->texels_needed)
+			b->texels_needed = views[i];
+	b->texels_max = g->props.limits.maxTexelBufferElements;
+	const char *env = getenv("FAUST_MAX_TEXELS");
+	if (env && *env) {
+		char *end;
+		unsigned long long v = strtoull(env, &end, 10);
+		if (*end == '\0' && v < b->texels_max)
+			b->texels_max = v;
+	}
+	b->rgb32 = rgb32_texels(g);
+	b->texels = b->rgb32 && b->texels_needed <= b->texels_max;
+}
+
+void
+bvhaccel_loads_describe(const struct bvhaccel *b, char *out, size_t cap)
+{
+	if (b->texels)
+		snprintf(out, cap, "texel buffers (the largest view %llu texels; the device takes %llu)",
+			 (unsigned long long)b->texels_needed, (unsigned long long)b->texels_max);
+	else if (!b->rgb32)
+		snprintf(out, cap, "storage buffers (the device has no rgb32 uniform texel buffers)");
+	else
+		snprintf(out, cap, "storage buffers (a view would need %llu texels; the device takes %llu: "
+			 "maxTexelBufferElements)", (unsigned long long)b->texels_needed, (unsigned long long)b->texels_max);
+}
+
 int
-bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct scene *s, bool enabled, bool dynamic,
-	      uint32_t update_mode)
+bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct scene *s, const struct geom *geo,
+	      bool enabled, bool dynamic, uint32_t update_mode)
 {
 	memset(b, 0, sizeof(*b));
 	b->enabled = enabled;
+	b->geo = geo;
 	b->staging = UINT32_MAX;
 	const VkBufferUsageFlags use = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
 	const VkMemoryPropertyFlags dl = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
@@ -55,17 +115,11 @@ bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct scene
 	VkDeviceSize nbytes = (VkDeviceSize)b->bvh.node_count * sizeof(struct BvhNode);
 	VkDeviceSize tbytes = (VkDeviceSize)(b->bvh.tri_count ? b->bvh.tri_count : 1) * sizeof(struct BvhTri);
 	VkDeviceSize topbytes = (VkDeviceSize)b->top_count * sizeof(struct BvhNode);
-	/* the shader fetches both as texel buffers (uvec4 texels): lavapipe
-	 * gathers a texel in one load a lane, a storage buffer a word at a time */
-	uint64_t max_texels = m->g->props.limits.maxTexelBufferElements;
-	uint64_t texels = (nbytes + FRAME_LAG * topbytes) / 16u > tbytes / 16u ? (nbytes + FRAME_LAG * topbytes) / 16u
-									     : tbytes / 16u;
-	if (texels > max_texels)
-		return err_fail(FAUST_EXIT_NO_DEVICE,
-				"compute tracer: the BVH needs %llu texels in one texel buffer; the device takes %llu "
-				"(maxTexelBufferElements)",
-				(unsigned long long)texels, (unsigned long long)max_texels);
-	const VkBufferUsageFlags tx = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT;
+	/* texel buffers (uvec4 texels) where every view fits: lavapipe gathers
+	 * a texel in one load a lane, a storage buffer a word at a time */
+	loads_choose(b, m->g, s, nbytes + FRAME_LAG * topbytes, tbytes);
+	const VkBufferUsageFlags tx = (b->texels ? VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT : use) |
+				      VK_BUFFER_USAGE_TRANSFER_DST_BIT;
 	TRY(gpumem_buffer(m, "BVH nodes", GPUMEM_PASS_ACCEL, nbytes + FRAME_LAG * topbytes, tx, 0, dl, &b->nodes));
 	TRY(gpumem_buffer(m, "BVH triangles", GPUMEM_PASS_ACCEL, tbytes, tx, 0, dl, &b->tris));
 	TRY(gpumem_buffer(m, "BVH staging", GPUMEM_PASS_UNIFORM, nbytes + tbytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, hv,
@@ -82,11 +136,11 @@ bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct scene
 }
 
 static int
-view_create(struct gpu *g, struct gpumem *m, uint32_t res, VkBufferView *out)
+view_create(struct gpu *g, struct gpumem *m, uint32_t res, VkFormat format, VkBufferView *out)
 {
 	VkBufferViewCreateInfo ci = {VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
 	ci.buffer = gpumem_get(m, res)->buffer;
-	ci.format = VK_FORMAT_R32G32B32A32_UINT;
+	ci.format = format;
 	ci.range = VK_WHOLE_SIZE;
 	VK_CHECK(vkCreateBufferView(g->device, &ci, &g->alloc, out));
 	return 0;
@@ -95,18 +149,35 @@ view_create(struct gpu *g, struct gpumem *m, uint32_t res, VkBufferView *out)
 int
 bvhaccel_create(struct bvhaccel *b, struct gpu *g, struct gpumem *m)
 {
-	if (!b->enabled)
+	if (!b->enabled || !b->texels)
 		return 0;
-	TRY(view_create(g, m, b->nodes, &b->node_view));
-	return view_create(g, m, b->tris, &b->tri_view);
+	const VkFormat u4 = VK_FORMAT_R32G32B32A32_UINT;
+	TRY(view_create(g, m, b->nodes, u4, &b->node_view));
+	TRY(view_create(g, m, b->tris, u4, &b->tri_view));
+	TRY(view_create(g, m, b->geo->positions, VK_FORMAT_R32G32B32_SFLOAT, &b->position_view));
+	TRY(view_create(g, m, b->geo->normals, VK_FORMAT_R32G32B32_SFLOAT, &b->normal_view));
+	TRY(view_create(g, m, b->geo->indices, VK_FORMAT_R32G32B32_UINT, &b->index_view));
+	for (uint32_t f = 0; f < FRAME_LAG; f++) {
+		TRY(view_create(g, m, b->geo->instances[f], u4, &b->instance_view[f]));
+		TRY(view_create(g, m, b->geo->materials[f], u4, &b->material_view[f]));
+	}
+	return 0;
 }
 
 void
 bvhaccel_destroy(struct bvhaccel *b, struct gpu *g)
 {
+	for (uint32_t f = FRAME_LAG; f-- > 0;) {
+		vkDestroyBufferView(g->device, b->material_view[f], &g->alloc);
+		vkDestroyBufferView(g->device, b->instance_view[f], &g->alloc);
+		b->material_view[f] = b->instance_view[f] = VK_NULL_HANDLE;
+	}
+	vkDestroyBufferView(g->device, b->index_view, &g->alloc);
+	vkDestroyBufferView(g->device, b->normal_view, &g->alloc);
+	vkDestroyBufferView(g->device, b->position_view, &g->alloc);
 	vkDestroyBufferView(g->device, b->tri_view, &g->alloc);
 	vkDestroyBufferView(g->device, b->node_view, &g->alloc);
-	b->tri_view = b->node_view = VK_NULL_HANDLE;
+	b->index_view = b->normal_view = b->position_view = b->tri_view = b->node_view = VK_NULL_HANDLE;
 }
 
 void

@@ -8,6 +8,14 @@
  * choice of buffer): built once for a static scene, rebuilt or refit every
  * frame when something moves (--tlas, as accel.h's TLAS). The shader binds
  * B_BVH_NODES and B_BVH_TRIS (shaders/pt_compute.comp).
+ * Loads: the shader reads the BVH and the scene's shading data (geom.h's
+ * buffers: instances, materials, positions, normals, indices) as uniform
+ * texel buffers (pt_compute.comp, B_BVH_* and B_TX_*), which llvmpipe
+ * fetches a texel per lane at a time, where the device's
+ * maxTexelBufferElements holds every view (Vulkan guarantees only 65536:
+ * the showcase needs about a million) and it takes the rgb32 formats;
+ * otherwise as storage buffers (pt_compute_storage.comp), the same values.
+ * FAUST_MAX_TEXELS=N in the environment lowers the limit to N (tests).
  * Disabled (the pipeline tracer): 64-byte placeholders keep the descriptor
  * set valid; nothing is built.
  * Lifetime: bvhaccel_plan (before gpumem_allocate), bvhaccel_create
@@ -26,7 +34,14 @@ struct bvhaccel {
 	struct bvh bvh;
 	double build_ms;          /* host build of every mesh tree, wall clock (clock.h) */
 	uint32_t nodes, tris;     /* gpumem ids */
-	VkBufferView node_view, tri_view; /* what the shader binds: uvec4 texels (bvhaccel_create) */
+	const struct geom *geo;   /* the shading data the texel views show */
+	bool texels;              /* loads through texel buffers; else storage buffers */
+	uint64_t texels_needed;   /* the largest view's texels */
+	uint64_t texels_max;      /* the device's maxTexelBufferElements (or FAUST_MAX_TEXELS) */
+	bool rgb32;               /* the device takes rgb32 uniform texel buffers */
+	/* the views the shader binds with texels (bvhaccel_create): B_BVH_NODES, B_BVH_TRIS, then B_TX_* */
+	VkBufferView node_view, tri_view, position_view, normal_view, index_view;
+	VkBufferView instance_view[FRAME_LAG], material_view[FRAME_LAG];
 	uint32_t staging;         /* gpumem id; UINT32_MAX when disabled */
 	uint32_t top[FRAME_LAG];  /* BvhNode[top_count], host-visible: copied into nodes */
 	uint32_t top_count;       /* nodes of a top level */
@@ -41,12 +56,15 @@ struct bvhaccel {
 	bool top_built[FRAME_LAG];
 };
 
-/* enabled: the compute tracer; dynamic and update_mode as accel_plan's. */
-int bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct scene *s, bool enabled, bool dynamic,
-		  uint32_t update_mode);
-/* The buffers' texel views, once memory is bound (nothing when disabled);
- * destroy takes a partial create. */
+/* enabled: the compute tracer; dynamic and update_mode as accel_plan's;
+ * geo: the scene's planned geometry (its sizes choose the loads). */
+int bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct scene *s, const struct geom *geo,
+		  bool enabled, bool dynamic, uint32_t update_mode);
+/* The texel views, once memory is bound (nothing when disabled or with
+ * storage-buffer loads); destroy takes a partial create. */
 int bvhaccel_create(struct bvhaccel *b, struct gpu *g, struct gpumem *m);
+/* What the loads are and why, for faust info: "texel buffers (...)". */
+void bvhaccel_loads_describe(const struct bvhaccel *b, char *out, size_t cap);
 void bvhaccel_destroy(struct bvhaccel *b, struct gpu *g);
 /* Fills the staging buffer and records its copies (nothing when disabled). */
 void bvhaccel_upload(struct bvhaccel *b, struct gpumem *m, VkCommandBuffer cmd);

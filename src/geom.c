@@ -117,8 +117,10 @@ geom_plan(struct geom *g, struct gpumem *m, arena *a, const struct scene *s, boo
 	if (g->index_count > UINT32_MAX || g->vertex_count > UINT32_MAX / 3)
 		return err_fail(FAUST_EXIT_INPUT, "scene too large: %llu vertices, %llu indices",
 				(unsigned long long)g->vertex_count, (unsigned long long)g->index_count);
-	/* the driver's BLAS builds read them by address (pipeline tracer only) */
-	const VkBufferUsageFlags geo_use = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
+	/* the driver's BLAS builds read them by address (pipeline tracer only);
+	 * the compute tracer may read them as texel buffers (bvhaccel.h) */
+	const VkBufferUsageFlags tx = VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT;
+	const VkBufferUsageFlags geo_use = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | tx |
 					   (m->g->has_rt ? VK_BUFFER_USAGE_SHADER_DEVICE_ADDRESS_BIT |
 								   VK_BUFFER_USAGE_ACCELERATION_STRUCTURE_BUILD_INPUT_READ_ONLY_BIT_KHR
 							 : 0);
@@ -137,7 +139,7 @@ geom_plan(struct geom *g, struct gpumem *m, arena *a, const struct scene *s, boo
 		char name[GPUMEM_NAME_MAX];
 		snprintf(name, sizeof(name), g->emission_keyed ? "materials [%u]" : "materials", k);
 		TRY(gpumem_buffer(m, name, GPUMEM_PASS_GEOMETRY, mbytes,
-				  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+				  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | tx,
 				  g->emission_keyed ? hv : 0, g->emission_keyed ? 0 : dl, &g->materials[k]));
 		g->materials[FRAME_LAG - 1] = g->materials[k];
 	}
@@ -161,7 +163,7 @@ geom_plan(struct geom *g, struct gpumem *m, arena *a, const struct scene *s, boo
 		snprintf(name, sizeof(name), "instance data [%u]", f);
 		TRY(gpumem_buffer(m, name, GPUMEM_PASS_UNIFORM,
 				  (VkDeviceSize)s->instance_count * sizeof(struct InstanceData),
-				  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, hv, 0, &g->instances[f]));
+				  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | tx, hv, 0, &g->instances[f]));
 	}
 	return 0;
 }

@@ -135,7 +135,8 @@ pt_create(struct pt *p, struct gpu *g, struct gpumem *m, VkPipelineLayout layout
 	uint32_t spec_data[SPEC_COUNT];
 	VkSpecializationMapEntry entries[SPEC_COUNT];
 	VkSpecializationInfo spec = variant_spec(v, spec_data, entries);
-	return vkutil_compute_pipeline(g, "pt_compute_comp", layout, &spec, &p->pipeline);
+	return vkutil_compute_pipeline(g, v->texels ? "pt_compute_comp" : "pt_compute_storage_comp", layout, &spec,
+				       &p->pipeline);
 }
 
 void

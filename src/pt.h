@@ -24,6 +24,7 @@ struct pt_variant {
 	uint32_t tracer; /* enum gpu_tracer: PIPELINE or COMPUTE */
 	uint32_t stack; /* compute: entries of each traversal stack (the top level's and the trees' depth bounds) */
 	uint32_t world_root; /* compute: the static world tree's root when nothing moves (no top level); else ~0 */
+	bool texels; /* compute: loads through texel buffers (pt_compute.comp), else storage buffers (bvhaccel.h) */
 };
 
 struct pt {

@@ -73,7 +73,8 @@ plan_create(struct renderer *r)
 	bool compute = r->tracer == GPU_TRACER_COMPUTE;
 	if (!compute)
 		TRY(accel_plan(&r->ac, g, &r->gm, a, &r->geo, r->features.anything_moving, r->o.tlas_update));
-	TRY(bvhaccel_plan(&r->bv, &r->gm, a, r->scene, compute, r->features.anything_moving, r->o.tlas_update));
+	TRY(bvhaccel_plan(&r->bv, &r->gm, a, r->scene, &r->geo, compute, r->features.anything_moving,
+			  r->o.tlas_update));
 	TRY(pt_plan(&r->pt, g, &r->gm, r->tracer));
 	/* >>SVGF: nothing but two 1x1 images in raw mode */
 	struct svgf_options so = {r->o.mode,          r->o.iterations,       r->o.history_tap,
@@ -287,17 +288,26 @@ static const VkDescriptorType binding_types[B_COUNT] = {
 	[B_GRAD_PING] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[B_GRAD_PONG] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[B_GRAD_ALPHA] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_TX_INSTANCES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_TX_MATERIALS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_TX_POSITIONS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_TX_NORMALS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_TX_INDICES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
 };
 
-/* The table for r's tracer: the compute tracer's top level is a buffer. */
+/* The table for r's tracer: the compute tracer's top level is a buffer;
+ * with texel loads (bvhaccel.h) the BVH and B_TX_* are texel buffers. */
 static void
 tracer_types(const struct renderer *r, VkDescriptorType out[B_COUNT])
 {
 	memcpy(out, binding_types, sizeof(binding_types));
-	if (r->tracer == GPU_TRACER_COMPUTE) {
+	if (r->tracer == GPU_TRACER_COMPUTE)
 		out[B_TLAS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-		out[B_BVH_NODES] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-		out[B_BVH_TRIS] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+	if (r->tracer == GPU_TRACER_COMPUTE && r->bv.texels) {
+		static const uint32_t texel_bindings[] = {B_BVH_NODES,    B_BVH_TRIS,     B_TX_INSTANCES, B_TX_MATERIALS,
+							  B_TX_POSITIONS, B_TX_NORMALS, B_TX_INDICES};
+		for (size_t i = 0; i < ARRAY_SIZE(texel_bindings); i++)
+			out[texel_bindings[i]] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
 	}
 }
 
@@ -325,11 +335,20 @@ set_write(struct renderer *r, uint32_t f)
 		[B_GRAD_SEED] = r->ag.seed[f],    [B_GRAD_SEED_PREV] = r->ag.seed[p],
 		[B_GRAD_PING] = r->ag.ping[0],    [B_GRAD_PONG] = r->ag.ping[1],
 		[B_GRAD_ALPHA] = r->ag.alpha,
+		[B_TX_INSTANCES] = r->geo.instances[f], [B_TX_MATERIALS] = r->geo.materials[f],
+		[B_TX_POSITIONS] = r->geo.positions, [B_TX_NORMALS] = r->geo.normals,
+		[B_TX_INDICES] = r->geo.indices,
 	};
 	VkDescriptorType types[B_COUNT];
 	tracer_types(r, types);
 	bool rt = r->tracer == GPU_TRACER_PIPELINE;
-	VkBufferView texel[B_COUNT] = {[B_BVH_NODES] = r->bv.node_view, [B_BVH_TRIS] = r->bv.tri_view};
+	const struct bvhaccel *bv = &r->bv;
+	VkBufferView texel[B_COUNT] = {
+		[B_BVH_NODES] = bv->node_view,           [B_BVH_TRIS] = bv->tri_view,
+		[B_TX_INSTANCES] = bv->instance_view[f], [B_TX_MATERIALS] = bv->material_view[f],
+		[B_TX_POSITIONS] = bv->position_view,    [B_TX_NORMALS] = bv->normal_view,
+		[B_TX_INDICES] = bv->index_view,
+	};
 	vkutil_set_write_res(r->g, &r->gm, r->sets[f], types, B_COUNT, res_of, rt ? r->ac.tlas[f] : VK_NULL_HANDLE,
 			     texel);
 }
@@ -388,6 +407,7 @@ pipelines_create(struct renderer *r)
 		/* one stack for the top level, one for the tree of the instance entered */
 		.stack = r->bv.top_depth > r->bv.bvh.depth ? r->bv.top_depth : r->bv.bvh.depth,
 		.world_root = bvhaccel_world_root(&r->bv),
+		.texels = r->bv.texels,
 	};
 	TRY(pt_create(&r->pt, g, &r->gm, r->layout, &v));
 	TRY(vkutil_compute_pipeline(g, "resolve_comp", r->layout, NULL, &r->resolve_pipeline));

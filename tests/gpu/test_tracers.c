@@ -9,6 +9,11 @@
  * - The traced G-buffer: the same instance at each pixel (but on edges,
  *   where two traversals may round a ray onto either triangle) and the same
  *   depth, with the camera and two instances moving.
+ * - The compute tracer's storage-buffer loads (for devices whose
+ *   maxTexelBufferElements the scene does not fit; FAUST_MAX_TEXELS forces
+ *   them here) give the texel loads' image and G-buffer bit for bit: the
+ *   same values, loaded another way (moving camera and instances, NEE,
+ *   the traced G-buffer).
  * - A device created for the compute tracer has no ray tracing extension
  *   enabled and renders (closed sphere: the furnace's exact answer).
  */
@@ -222,6 +227,48 @@ TEST(traced_gbuffer_ids_and_depths_agree)
 	CHECK(worst_z < 1e-5, "depth differs by %.2g relative", worst_z);
 }
 
+/* The compute tracer with texel loads (loads 0) and with storage-buffer
+ * loads (1, FAUST_MAX_TEXELS=16): radiance, then the G-buffer's two images. */
+TEST(storage_loads_match_texel_loads)
+{
+	enum { SW = 32, SH = 24, SN = SW * SH * 4 };
+	static float img[2][3][SN];
+	for (uint32_t k = 0; k < 2; k++) {
+		arena_temp tmp = arena_temp_begin(&M.permanent);
+		struct scene s;
+		scene_builtin_cornell(&M.permanent, &s);
+		test_path_anim(&M.permanent, &s.camera.anim, 1, 0, 0);
+		s.instances[7].anim = (struct scene_anim){.kind = SCENE_ANIM_SPIN, .axis = {0, 1, 0}, .speed = 3.0f};
+		struct render_options o = {.width = SW, .height = SH, .spp = 1, .bounces = 2, .nee = true,
+					   .mode = SVGF_MODE_TEMPORAL, .color_alpha = 0.2f, .moments_alpha = 0.2f,
+					   .gbuffer = GBUFFER_TRACE, .svgf_readback = true, .tracer = GPU_TRACER_COMPUTE};
+		if (k)
+			setenv("FAUST_MAX_TEXELS", "16", 1);
+		struct renderer r;
+		int st = renderer_create(&r, &G, &M, &s, &o);
+		unsetenv("FAUST_MAX_TEXELS");
+		CHECK(st == 0, "renderer_create");
+		CHECK(r.bv.texels == !k, "loads %u: texels %d", k, r.bv.texels);
+		const float *h;
+		CHECK(renderer_frame(&r, 0.0, 0.0) == 0 && renderer_frame(&r, 0.05, 0.0) == 0, "frames");
+		CHECK(renderer_read_radiance(&r, &h) == 0, "read the radiance");
+		memcpy(img[k][0], h, sizeof(img[k][0]));
+		CHECK(renderer_read(&r, NULL, NULL) == 0 && dump_read_gbuffer(&r, img[k][1], img[k][2]) == 0,
+		      "read the G-buffer");
+		renderer_destroy(&r);
+		arena_temp_end(tmp);
+	}
+	uint32_t differ = 0, lit = 0;
+	for (uint32_t i = 0; i < SN; i++) {
+		lit += img[0][0][i] > 0;
+		for (uint32_t j = 0; j < 3; j++)
+			differ += memcmp(&img[0][j][i], &img[1][j][i], sizeof(float)) != 0;
+	}
+	printf("    %u values lit; %u of %u differ between the loads\n", lit, differ, 3 * SN);
+	CHECK(lit > SN / 4, "only %u of %u radiance values lit", lit, SN);
+	CHECK(differ == 0, "%u of %u values differ between texel and storage-buffer loads", differ, 3 * SN);
+}
+
 /* Last: a device of its own, created for the compute tracer. */
 TEST(compute_tracer_needs_no_ray_tracing)
 {
@@ -271,6 +318,7 @@ main(void)
 	RUN(cornell_converges_to_the_same_image);
 	RUN(showcase_converges_to_the_same_image);
 	RUN(traced_gbuffer_ids_and_depths_agree);
+	RUN(storage_loads_match_texel_loads);
 	RUN(compute_tracer_needs_no_ray_tracing);
 	return test_gpu_close(&M, &G, "test_tracers");
 }

@@ -1,0 +1,6 @@
+#version 460
+// pt_compute_storage.comp: the compute tracer (pt_compute.glsl), its loads
+// from storage buffers: where the scene does not fit the device's texel
+// buffers (bvhaccel.h).
+#extension GL_GOOGLE_include_directive : require
+#include "pt_compute.glsl"
