@@ -524,6 +524,10 @@ gpu_list_devices(FILE *out, heap *driver_heap)
 			fprintf(out, "%-4s (no pipeline: %s)\n", "compute", why);
 		else
 			fprintf(out, "%s\n", gpu_auto_tracer(p.deviceType, true) == GPU_TRACER_PIPELINE ? "pipeline" : "compute");
+		/* the compute tracer's loads (bvhaccel.h): texel buffers where the scene fits this */
+		if (c.compute)
+			fprintf(out, "%-5s compute tracer: texel-buffer loads up to %u texels a view, storage buffers beyond\n",
+				"", p.limits.maxTexelBufferElements);
 	}
 	if (n == 0)
 		fprintf(out, "(no Vulkan devices: install mesa-vulkan-drivers or a GPU driver)\n");

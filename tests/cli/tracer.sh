@@ -8,6 +8,7 @@ set -u
 R="--size 16x12 --frames 1 --spp 1 --bounces 2"
 
 expect devices-lists-tracers 0 'llvmpipe.* pipeline, compute +compute$' -- "$F" devices
+expect devices-texel-limit 0 '^ +compute tracer: texel-buffer loads up to [0-9]+ texels a view, storage buffers beyond$' -- "$F" devices
 expect render-pipeline 0 '' -- "$F" render $R --tracer pipeline --out "$T/p.png"
 expect render-compute 0 '' -- "$F" render $R --tracer compute --out "$T/c.png"
 expect render-compute-svgf-traced 0 '' -- "$F" render $R --tracer compute --mode svgf --gbuffer trace --nee --out "$T/s.png"
