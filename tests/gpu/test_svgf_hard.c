@@ -501,7 +501,8 @@ TEST(cpu_temporal)
 /* The last a-trous step (iterations k: step 2^(k-1), ping[(k-1)%2] to
  * ping[k%2]) of the kernel under test on random input against
  * svgf_ref_atrous. The Cornell box's G-buffer: walls at 90 degrees, a
- * sphere, box edges. */
+ * sphere, box edges. Step 2 reads the geometry from the G-buffer (a GPU's
+ * way), steps 1 and 4 from the variance pass's copy (a CPU's). */
 TEST(cpu_atrous)
 {
 	for (uint32_t k = 1; k <= 3; k++) {
@@ -509,8 +510,10 @@ TEST(cpu_atrous)
 		scene_builtin_cornell(&M.permanent, &s);
 		struct renderer r;
 		struct render_options o = opts(SVGF_MODE_SVGF, 0.2f, k);
+		o.svgf_geo = k == 2 ? SVGF_GEO_GBUFFER : SVGF_GEO_COPY;
 		CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
 		CHECK(r.sv.o.kernel == test_kernel, "kernel %u ran, not %u", r.sv.o.kernel, test_kernel);
+		CHECK(r.sv.o.geo_copy == (k != 2), "geometry copy %d at step %u", r.sv.o.geo_copy, 1u << (k - 1));
 		static float in[N * 4], a[N * 4], b[N * 4], dm[N * 4], ni[N * 4], ref[N * 4];
 		double worst = 0;
 		for (int f = 0; f < 3; f++) {
@@ -523,8 +526,8 @@ TEST(cpu_atrous)
 			svgf_ref_atrous(W, H, a, cur, 1 << (k - 1), &svgf_kernels[r.sv.o.kernel], ref);
 			worst = fmax(worst, worst_rel(b, ref, 4, 1e-2));
 		}
-		printf("    %s a-trous step %u vs CPU: worst %.2g relative\n", settings_atrous_kernel_names[r.sv.o.kernel],
-		       1u << (k - 1), worst);
+		printf("    %s a-trous step %u (geometry from the %s) vs CPU: worst %.2g relative\n",
+		       settings_atrous_kernel_names[r.sv.o.kernel], 1u << (k - 1), k == 2 ? "G-buffer" : "copy", worst);
 		/* weights through exp (a few ulps on the GPU) and seven squarings
 		 * (exact order on both sides); normalised sums of 25 taps: 1e-5 */
 		CHECK(worst < 1e-5, "a-trous step %u differs from the CPU reference by %.3g relative", 1u << (k - 1),
