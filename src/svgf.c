@@ -69,15 +69,16 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[1]));
 	gpumem_why(m, ch->ping[1], SVGF_WHY_FP32);
 	/* temporal writes ping[1]; the variance pass ping[0]; a-trous k
-	 * ping[(k+1)%2]; remodulate reads the last one */
+	 * ping[(k+1)%2]; remodulate reads the last one. Fused, the last
+	 * iteration's output is the remodulated image (s->remodulated is
+	 * that ping: no image of its own), read by TAA or resolve. */
 	bool svgf = s->o.mode == SVGF_MODE_SVGF;
 	uint32_t fin = svgf ? s->o.iterations % 2 : 1;
-	ch->final_ping = ch->ping[fin]; /* fused: not written (the last iteration writes the remodulated image) */
+	ch->final_ping = ch->ping[fin];
 	uint32_t wr[2] = {svgf ? GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS : 0,
 			  GPUMEM_AT_TEMPORAL | (svgf ? GPUMEM_AT_ATROUS : 0)};
 	uint32_t rd[2] = {svgf ? GPUMEM_AT_ATROUS : 0, svgf ? GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS : 0};
-	if (!s->fused)
-		rd[fin] |= GPUMEM_AT_REMODULATE;
+	rd[fin] |= !s->fused ? GPUMEM_AT_REMODULATE : s->o.taa ? GPUMEM_AT_TAA : GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT;
 	for (uint32_t k = 0; k < 2; k++)
 		gpumem_use(m, ch->ping[k], wr[k], rd[k], false);
 	if (s->o.readback) {
@@ -129,11 +130,16 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 		gpumem_use(m, s->geo, GPUMEM_AT_VARIANCE, GPUMEM_AT_ATROUS, false);
 	}
 	/* its own image, not the path tracer's: the radiance is dead after the
-	 * temporal pass, and the plan gives its memory to whatever fits there */
-	TRY(gpumem_image(m, "remodulated", GPUMEM_PASS_OUTPUT, f32, w, h, st, &s->remodulated));
-	gpumem_why(m, s->remodulated, "radiance (emitters up to 65504 and more) for resolve and readback: fp32");
-	gpumem_use(m, s->remodulated, s->fused ? GPUMEM_AT_ATROUS : GPUMEM_AT_REMODULATE,
-		   o->taa ? GPUMEM_AT_TAA : GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT, false);
+	 * temporal pass, and the plan gives its memory to whatever fits there;
+	 * fused, the last a-trous iteration's ping (channel_plan) */
+	if (s->fused) {
+		s->remodulated = s->ch[0].final_ping;
+	} else {
+		TRY(gpumem_image(m, "remodulated", GPUMEM_PASS_OUTPUT, f32, w, h, st, &s->remodulated));
+		gpumem_why(m, s->remodulated, "radiance (emitters up to 65504 and more) for resolve and readback: fp32");
+		gpumem_use(m, s->remodulated, GPUMEM_AT_REMODULATE,
+			   o->taa ? GPUMEM_AT_TAA : GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT, false);
+	}
 	if (!o->test_input && !o->readback)
 		return 0;
 	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
@@ -165,9 +171,8 @@ static const VkDescriptorType binding_types[SV_B_COUNT] = {
 
 /* What each step of a channel reads as SV_B_IN and writes as SV_B_OUT. */
 static void
-step_io(const struct svgf *s, const struct svgf_channel *ch, uint32_t step, uint32_t *in, uint32_t *out)
+step_io(const struct svgf_channel *ch, uint32_t remodulated, uint32_t step, uint32_t *in, uint32_t *out)
 {
-	uint32_t remodulated = s->remodulated;
 	if (step == SVGF_STEP_TEMPORAL) {
 		*in = ch->ping[0];
 		*out = ch->ping[1];
@@ -180,7 +185,7 @@ step_io(const struct svgf *s, const struct svgf_channel *ch, uint32_t step, uint
 	} else {
 		uint32_t k = step - SVGF_STEP_ATROUS0;
 		*in = ch->ping[k % 2];
-		*out = s->fused && k + 1 == s->o.iterations ? remodulated : ch->ping[(k + 1) % 2];
+		*out = ch->ping[(k + 1) % 2]; /* fused, the last one is s->remodulated */
 	}
 }
 
@@ -196,7 +201,7 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 		uint32_t p = (f + 1) % FRAME_LAG; /* the previous frame's slot */
 		for (uint32_t step = 0; step < SVGF_STEP_COUNT; step++) {
 			uint32_t in, out;
-			step_io(s, ch, step, &in, &out);
+			step_io(ch, s->remodulated, step, &in, &out);
 			const uint32_t res_of[SV_B_COUNT] = {
 				[SV_B_FRAME] = uniforms[f],     [SV_B_RADIANCE] = ch->radiance,
 				[SV_B_GB_DEPTH] = gb->depth[f], [SV_B_GB_NORMAL] = gb->normal[f],

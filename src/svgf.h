@@ -109,7 +109,7 @@ struct svgf {
 	uint32_t channels;                                 /* 1, or 2 with o.split */
 	bool fused;        /* the last a-trous iteration remodulates (SV_FLAG_FINAL): not split, read back or tested */
 	struct svgf_channel ch[SVGF_MAX_CHANNELS];
-	uint32_t remodulated;                              /* gpumem id: remodulate's output, resolve's input */
+	uint32_t remodulated;                              /* gpumem id: remodulate's output (fused: the last ping), resolve's input */
 	uint32_t geo;                /* gpumem id (o.geo_copy): the variance pass's geometry copy (SV_B_GEO); else ping[0] stands in */
 	uint32_t test_staging, test_readback;              /* gpumem ids, test hook; readback also with o.readback */
 	uint32_t snap_iter;          /* gpumem id (o.readback): channel 0 after iteration snap_iteration */
