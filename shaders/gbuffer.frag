@@ -1,7 +1,8 @@
 #version 460
 // gbuffer.frag: per pixel linear depth and its screen gradient, the shading
 // normal as the path tracer uses it (two-sided), instance id, motion to the
-// previous frame (pixels), albedo and front-side emission of the surface.
+// previous frame (pixels); the id says which side is seen (the albedo and
+// emission come from its material: gbuffer_pack.glsl).
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
 #include "gbuffer_pack.glsl"
@@ -10,7 +11,6 @@ layout(constant_id = 0) const bool sc_moving = true;
 
 layout(set = 0, binding = GB_B_FRAME, std140) uniform Frame { FrameUniforms u; };
 layout(set = 0, binding = GB_B_INSTANCES, std430) readonly buffer Instances { InstanceData instances[]; };
-layout(set = 0, binding = GB_B_MATERIALS, std430) readonly buffer Materials { MaterialData materials[]; };
 
 layout(location = 0) in vec3 v_world;
 layout(location = 1) in vec3 v_normal;
@@ -25,8 +25,6 @@ layout(location = 0) out float o_depth;
 layout(location = 1) out vec2 o_normal;
 layout(location = 2) out uint o_id;
 layout(location = 3) out vec4 o_gm;
-layout(location = 4) out vec4 o_albedo;
-layout(location = 5) out vec4 o_emission;
 
 void main()
 {
@@ -46,9 +44,6 @@ void main()
 	}
 	o_depth = v_depth;
 	o_normal = oct_encode(ns);
-	o_id = v_inst + 1u;
+	o_id = gb_id_pack(v_inst, front);
 	o_gm = gm_pack(fwidth(v_depth), mv);
-	MaterialData m = materials[instances[v_inst].info.x];
-	o_albedo = vec4(m.albedo.rgb, 1.0);
-	o_emission = vec4(front ? min(m.emission.rgb, vec3(GB_EMISSION_MAX)) : vec3(0.0), 1.0);
 }

@@ -4,7 +4,11 @@
 //   normal: octahedral (Cigolle et al. 2014, "A Survey of Efficient
 //           Representations for Independent Unit Vectors"), two 16-bit
 //           snorm channels; worst angle error 6.5e-5 rad (tests/unit/test_pack.c)
-//   id:     instance + 1, 0 = sky, in a 16-bit (or 32-bit) uint image
+//   id:     (instance + 1) * 2 + 1 where the surface is seen from its back,
+//           0 = sky, in a 16-bit (or 32-bit) uint image; the albedo and
+//           emission come from the instance's material (gb_albedo_of,
+//           gb_emission_of), so demodulation and remodulation compute the
+//           same fp32 values from the same id
 //   gm:     x depth gradient, yz motion in pixels, as half floats, so
 //           clamped into half's range
 #ifndef GBUFFER_PACK_GLSL
@@ -27,6 +31,30 @@ vec3 oct_decode(vec2 e)
 	if (n.z < 0.0)
 		n.xy = (1.0 - abs(n.yx)) * vec2(sign_not_zero(n.x), sign_not_zero(n.y));
 	return normalize(n);
+}
+
+uint gb_id_pack(uint inst, bool front)
+{
+	return ((inst + 1u) << 1) | (front ? 0u : 1u);
+}
+
+// the instance of a G-buffer id other than 0 (the sky)
+uint gb_id_instance(uint id)
+{
+	return (id >> 1) - 1u;
+}
+
+// what demodulation divides by: the sky's 0 as GB_ALBEDO_MIN too
+vec3 gb_albedo_of(MaterialData m, uint id)
+{
+	return max(id == 0u ? vec3(0.0) : m.albedo.rgb, vec3(GB_ALBEDO_MIN));
+}
+
+// what demodulation subtracts: the front side's emission (the path tracer
+// collects no other)
+vec3 gb_emission_of(MaterialData m, uint id)
+{
+	return id == 0u || (id & 1u) != 0u ? vec3(0.0) : m.emission.rgb;
 }
 
 vec4 gm_pack(float grad, vec2 motion)

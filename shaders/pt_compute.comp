@@ -11,6 +11,7 @@
 // with PT_TRI_EPS of barycentric slack. Shadow rays stop at the first hit.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_samplerless_texture_functions : require
+#extension GL_EXT_shader_image_load_formatted : require // demodulation reads the id image: r16ui or r32ui
 #include "shared.h"
 #include "pt_shade.glsl"
 

@@ -37,11 +37,9 @@ layout(set = 0, binding = B_RADIANCE_IND, rgba32f) uniform writeonly image2D rad
 layout(set = 0, binding = B_STATS, std430) buffer Stats { uint stats[]; };
 // >>SVGF: the G-buffer's surface at this pixel: raster at the same
 // (jittered) point, or (sc_gbuffer) written here from the primary hit
-layout(set = 0, binding = B_GB_ALBEDO, rgba8) uniform image2D gb_albedo;
-layout(set = 0, binding = B_GB_EMISSION, r11f_g11f_b10f) uniform image2D gb_emission;
 layout(set = 0, binding = B_GB_DEPTH, r32f) uniform writeonly image2D gb_depth;
 layout(set = 0, binding = B_GB_NORMAL, rg16_snorm) uniform writeonly image2D gb_normal;
-layout(set = 0, binding = B_GB_ID) uniform writeonly uimage2D gb_id; // r16ui or r32ui (gbuffer.h)
+layout(set = 0, binding = B_GB_ID) uniform uimage2D gb_id; // r16ui or r32ui (gbuffer.h): demodulation reads it
 layout(set = 0, binding = B_GB_GM, rgba16f) uniform writeonly image2D gb_gm;
 // >>NEE: light sampling reads the emissive triangles in world space
 layout(set = 0, binding = B_LIGHTS, std430) readonly buffer Lights { LightHeader light_header; LightTri lights[]; };
@@ -134,11 +132,8 @@ void write_gbuffer(uvec2 pix, uvec2 size, vec3 org, vec3 dir, HitPayload hit)
 		imageStore(gb_normal, q, vec4(0.0));
 		imageStore(gb_id, q, uvec4(0u));
 		imageStore(gb_gm, q, vec4(0.0));
-		imageStore(gb_albedo, q, vec4(0.0));
-		imageStore(gb_emission, q, vec4(0.0));
 		return;
 	}
-	MaterialData m = materials[floatBitsToUint(hit.ng_mat.w)];
 	uint id = floatBitsToUint(hit.ns.w);
 	InstanceData inst = instances[id];
 	vec3 x = hit.pos_t.xyz, ng = hit.ng_mat.xyz;
@@ -160,10 +155,8 @@ void write_gbuffer(uvec2 pix, uvec2 size, vec3 org, vec3 dir, HitPayload hit)
 	vec2 mv = (pc.xy / pc.w - cc.xy / cc.w) * 0.5 * vec2(size);
 	imageStore(gb_depth, q, vec4(z));
 	imageStore(gb_normal, q, vec4(oct_encode(ns), 0.0, 0.0));
-	imageStore(gb_id, q, uvec4(id + 1u));
+	imageStore(gb_id, q, uvec4(gb_id_pack(id, front)));
 	imageStore(gb_gm, q, gm_pack(grad, mv));
-	imageStore(gb_albedo, q, vec4(m.albedo.rgb, 1.0));
-	imageStore(gb_emission, q, vec4(front ? min(m.emission.rgb, vec3(GB_EMISSION_MAX)) : vec3(0.0), 1.0));
 }
 
 // One path's state between bounces.
@@ -375,11 +368,13 @@ void pt_shade_pixel(uvec2 pix, uvec2 size)
 	}
 	vec3 result = sum / float(spp);
 	if ((u.size.z & FRAME_FLAG_DEMODULATE) != 0u) {
-		// >>SVGF: illumination only; svgf_remodulate.comp inverts this exactly
-		// the rgba8 and rgba16f values remodulation reads (with sc_gbuffer this
-		// invocation's own stores: program order makes them visible)
-		vec3 e = imageLoad(gb_emission, ivec2(pix)).rgb;
-		vec3 a = max(imageLoad(gb_albedo, ivec2(pix)).rgb, vec3(GB_ALBEDO_MIN));
+		// >>SVGF: illumination only; svgf_remodulate.comp inverts this exactly:
+		// both take albedo and emission from the G-buffer id's material (with
+		// sc_gbuffer this invocation's own store: program order makes it visible)
+		uint gid = imageLoad(gb_id, ivec2(pix)).x;
+		MaterialData gm = materials[gid == 0u ? 0u : instances[gb_id_instance(gid)].info.x];
+		vec3 e = gb_emission_of(gm, gid);
+		vec3 a = gb_albedo_of(gm, gid);
 		result = (result - e) / a;
 		if (split)
 			imageStore(radiance_ind_out, ivec2(pix), vec4(sum_ind / float(spp) / a, 1.0));

@@ -4,11 +4,13 @@
 // Tonemap: ACES filmic fit of Narkowicz (2015) on exposure-scaled linear
 // radiance, then the sRGB transfer function (IEC 61966-2-1).
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_image_load_formatted : require
 #include "shared.h"
 
 layout(local_size_x = PT_WORKGROUP_X, local_size_y = PT_WORKGROUP_Y) in;
 layout(set = 0, binding = B_FRAME, std140) uniform Frame { FrameUniforms u; };
-layout(set = 0, binding = B_RESOLVE_IN, rgba32f) uniform readonly image2D radiance_in;
+// rgba32f, or (TAA without readback) the TAA history's rgba16f: unformatted
+layout(set = 0, binding = B_RESOLVE_IN) uniform readonly image2D radiance_in;
 layout(set = 0, binding = B_ACCUM, rgba32f) uniform image2D accum;
 layout(set = 0, binding = B_ACCUM_C, rgba32f) uniform image2D accum_c;
 layout(set = 0, binding = B_OUTPUT, rgba8) uniform writeonly image2D output_ldr;

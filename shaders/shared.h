@@ -69,12 +69,13 @@
 #define TAA_B_GM 2          /* rgba16f G-buffer gradient/motion, this frame (yz: motion in px) */
 #define TAA_B_HIST_PREV 3   /* rgba16f: rgb antialiased colour, a history length; previous frame */
 #define TAA_B_HIST_CUR 4    /* rgba16f: the same, this frame */
-#define TAA_B_OUT 5         /* rgba32f: the renderer's radiance image, which resolve reads */
+#define TAA_B_OUT 5         /* rgba32f: the renderer's antialiased image, which resolve reads (with TAA_FLAG_OUT; else TAA_B_HIST_CUR's, unwritten) */
 #define TAA_B_COUNT 6
 #define TAA_ALPHA 0.1         /* weight of the new frame once the history is full (Karis 2014) */
 #define TAA_MAX_HISTORY 16.0  /* alpha = max(TAA_ALPHA, 1/n): a restarted history converges as a plain mean first; n (capped) is what --view taa shows */
 #define TAA_GAMMA 2.0         /* variance clipping: the box is mean +- gamma sigma of the 3x3 (Salvi 2016; default of --taa-gamma); 1 darkened noisy input (docs/accuracy.md, Bias) */
 #define TAA_FLAG_HISTORY 1u   /* push constant: the previous frame's history is valid */
+#define TAA_FLAG_OUT 2u       /* push constant: write TAA_B_OUT (else resolve reads TAA_B_HIST_CUR) */
 
 /* >>material types (scene.h's enum, repeated for GLSL) */
 #define MAT_DIFFUSE 0u
@@ -94,29 +95,27 @@
 #define B_OUTPUT 10     /* rgba8: tonemapped, sRGB-encoded result */
 #define B_RESOLVED 11   /* rgba32f: linear result (accumulated mean or this frame) */
 #define B_STATS 12      /* uint[4]: x rays traced this frame (with SC_COUNT_RAYS) */
-#define B_GB_ALBEDO 13  /* rgba8: G-buffer albedo of the visible surface (demodulation) */
-#define B_GB_EMISSION 14 /* b10g11r11 ufloat: G-buffer emission of the visible surface */
-#define B_LIGHTS 15     /* >>NEE: LightHeader then LightTri[] (a one-entry placeholder without --nee) */
-#define B_RADIANCE_IND 16 /* rgba32f: --split-lighting's indirect channel (unsplit: B_RADIANCE's image again, unwritten) */
-#define B_GB_DEPTH 17   /* r32f: with SC_GBUFFER, raygen writes the G-buffer's linear depth (SV_B_GB_DEPTH) */
-#define B_GB_NORMAL 18  /* rg16_snorm: with SC_GBUFFER, the octahedral normal (SV_B_GB_NORMAL) */
-#define B_RESOLVE_IN 19 /* rgba32f: what resolve reads: B_RADIANCE's image (raw), else the remodulated result */
-#define B_GB_ID 20      /* r16ui/r32ui: with SC_GBUFFER, instance + 1 (SV_B_GB_ID) */
-#define B_GB_GM 21      /* rgba16f: with SC_GBUFFER, depth gradient and motion (SV_B_GB_GM) */
-#define B_BVH_NODES 22  /* compute tracer: every tree's BvhNode[], then each slot's top level (pipeline: a placeholder) */
-#define B_BVH_TRIS 23   /* compute tracer: BvhTri[] in leaf order (pipeline: a placeholder) */
+#define B_LIGHTS 13     /* >>NEE: LightHeader then LightTri[] (a one-entry placeholder without --nee) */
+#define B_RADIANCE_IND 14 /* rgba32f: --split-lighting's indirect channel (unsplit: B_RADIANCE's image again, unwritten) */
+#define B_GB_DEPTH 15   /* r32f: with SC_GBUFFER, raygen writes the G-buffer's linear depth (SV_B_GB_DEPTH) */
+#define B_GB_NORMAL 16  /* rg16_snorm: with SC_GBUFFER, the octahedral normal (SV_B_GB_NORMAL) */
+#define B_RESOLVE_IN 17 /* what resolve reads: B_RADIANCE's image (raw), the remodulated or antialiased result (rgba32f), or TAA's history of this frame (rgba16f; no readback) */
+#define B_GB_ID 18      /* r16ui/r32ui: with SC_GBUFFER, gb_id_pack (SV_B_GB_ID); demodulation reads its material */
+#define B_GB_GM 19      /* rgba16f: with SC_GBUFFER, depth gradient and motion (SV_B_GB_GM) */
+#define B_BVH_NODES 20  /* compute tracer: every tree's BvhNode[], then each slot's top level (pipeline: a placeholder) */
+#define B_BVH_TRIS 21   /* compute tracer: BvhTri[] in leaf order (pipeline: a placeholder) */
 /* >>temporal gradients (grad.h): images of the stratum grid, ceil(w/3) x ceil(h/3); 1x1 when off */
-#define B_GRAD_SAMPLES 24 /* r32ui, this frame: the forward-projected sample of each stratum (grad_key), 0 = none */
-#define B_GRAD_SRC 25     /* rgba32ui, this frame: each stratum's chosen sample: instance + 1, triangle, barycentrics' bits */
-#define B_GRAD_SRC_PREV 26 /* the same, previous frame: what this frame re-shades */
-#define B_GRAD_SEED 27    /* rg32ui, this frame: that sample's RNG seed, its luminance's bits */
-#define B_GRAD_SEED_PREV 28 /* the same, previous frame */
-#define B_GRAD 29         /* rg32f, this frame: re-shaded luminance, the previous frame's; 0, 0 = no sample */
-#define B_GRAD_PING 30    /* rg32f: the a-trous steps on (|difference|, max), ping */
-#define B_GRAD_PONG 31    /* the same, pong */
-#define B_GRAD_ALPHA 32   /* r16f: the per-pixel temporal alpha lambda in [0, 1] (SV_B_GRAD_ALPHA reads it) */
+#define B_GRAD_SAMPLES 22 /* r32ui, this frame: the forward-projected sample of each stratum (grad_key), 0 = none */
+#define B_GRAD_SRC 23     /* rgba32ui, this frame: each stratum's chosen sample: instance + 1, triangle, barycentrics' bits */
+#define B_GRAD_SRC_PREV 24 /* the same, previous frame: what this frame re-shades */
+#define B_GRAD_SEED 25    /* rg32ui, this frame: that sample's RNG seed, its luminance's bits */
+#define B_GRAD_SEED_PREV 26 /* the same, previous frame */
+#define B_GRAD 27         /* rg32f, this frame: re-shaded luminance, the previous frame's; 0, 0 = no sample */
+#define B_GRAD_PING 28    /* rg32f: the a-trous steps on (|difference|, max), ping */
+#define B_GRAD_PONG 29    /* the same, pong */
+#define B_GRAD_ALPHA 30   /* r16f: the per-pixel temporal alpha lambda in [0, 1] (SV_B_GRAD_ALPHA reads it) */
 /* new bindings go here, then B_COUNT = the last + 1 */
-#define B_COUNT 33
+#define B_COUNT 31
 
 /* >>temporal gradients (A-SVGF, Schied et al. 2018; grad.c) */
 #define GRAD_STRATUM 3u       /* one gradient sample per 3x3 pixels, as in the paper */
@@ -196,7 +195,6 @@ F_STRUCT(BvhTri) {
 #define GB_B_INDICES 5
 #define GB_B_COUNT 6
 #define GB_ALBEDO_MIN 0.001   /* demodulation divides by max(albedo, this) */
-#define GB_EMISSION_MAX 64512.0 /* the G-buffer's emission is clamped here: the largest finite value of B10G11R11's 10-bit blue */
 
 #define SV_B_FRAME 0        /* FrameUniforms */
 #define SV_B_RADIANCE 1     /* rgba32f: this frame's (demodulated) radiance, the temporal pass's input */
@@ -210,10 +208,10 @@ F_STRUCT(BvhTri) {
 #define SV_B_MOM_CUR 9
 #define SV_B_IN 10          /* rgba32f rgb colour, a variance (the temporal output's a: history length): the pass's input */
 #define SV_B_OUT 11         /* rgba32f: the pass's output */
-#define SV_B_ALBEDO 12      /* rgba8 G-buffer albedo */
-#define SV_B_EMISSION 13    /* b10g11r11 ufloat G-buffer emission */
+#define SV_B_INSTANCES 12   /* InstanceData[], this frame: remodulation takes the G-buffer id's material */
+#define SV_B_MATERIALS 13   /* MaterialData[], this frame (albedo, emission: gbuffer_pack.glsl) */
 #define SV_B_IN2 15         /* rgba32f: remodulate with SV_FLAG_SPLIT: the indirect channel's filtered result */
-#define SV_B_GB_ID 16       /* r16ui/r32ui G-buffer, this frame: instance + 1 (0 = sky) */
+#define SV_B_GB_ID 16       /* r16ui/r32ui G-buffer, this frame: (instance + 1) x 2 + back side (0 = sky; gbuffer_pack.glsl) */
 #define SV_B_GB_ID_PREV 17  /* the same, previous frame */
 #define SV_B_GB_GM 14       /* rgba16f G-buffer, this frame only: x fwidth(depth), yz motion (px) */
 #define SV_B_GRAD_ALPHA 18  /* r16f, stratum grid: --temporal-gradients' lambda (grad.h); 1x1 when off */
@@ -230,7 +228,7 @@ F_STRUCT(BvhTri) {
 /* push constants of the SVGF passes */
 #define SV_FLAG_HISTORY 1u    /* previous frame's history is valid */
 #define SV_FLAG_WRITE_HIST 2u /* a-trous: this iteration also writes the colour history (keeping its alpha); variance: store the history length there first */
-#define SV_FLAG_REMODULATE 4u /* remodulate pass: albedo * c + emission (off: copy, test hook) */
+#define SV_FLAG_REMODULATE 4u /* remodulate pass: albedo * c + emission of the id's material (off: copy, test hook) */
 #define SV_FLAG_SPLIT 8u      /* remodulate pass: c is SV_B_IN + SV_B_IN2 (direct + indirect, --split-lighting) */
 #define SV_FLAG_GRADIENTS 16u /* temporal pass: shorten the history by lambda (SV_B_GRAD_ALPHA) */
 #define SV_FLAG_LUM_CENTRE 32u /* a-trous: the luminance scale from the centre's variance alone (the paper; --sigma-l-variance centre) */

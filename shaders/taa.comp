@@ -10,6 +10,7 @@
 // to the box mean +- gamma sigma of this frame's 3x3 neighbourhood
 // (within its min/max), so what the current frame cannot show leaves it.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_image_load_formatted : require
 #include "shared.h"
 
 layout(local_size_x = PT_WORKGROUP_X, local_size_y = PT_WORKGROUP_Y) in;
@@ -18,7 +19,9 @@ layout(set = 0, binding = TAA_B_IN, rgba32f) uniform readonly image2D in_img;
 layout(set = 0, binding = TAA_B_GM, rgba16f) uniform readonly image2D gb_gm;
 layout(set = 0, binding = TAA_B_HIST_PREV, rgba16f) uniform readonly image2D hist_prev;
 layout(set = 0, binding = TAA_B_HIST_CUR, rgba16f) uniform writeonly image2D hist_cur;
-layout(set = 0, binding = TAA_B_OUT, rgba32f) uniform writeonly image2D out_img; // a: the clip's move, relative
+// rgba32f, a: the clip's move, relative; unformatted: without TAA_FLAG_OUT
+// the history's rgba16f image is bound here, unwritten (resolve reads that)
+layout(set = 0, binding = TAA_B_OUT) uniform writeonly image2D out_img;
 layout(push_constant) uniform Push { TaaPush pc; }; // shared.h
 
 vec3 to_ycocg(vec3 c)
@@ -103,6 +106,7 @@ void main()
 		res = from_ycocg(cur); // first frame, or the history came from off screen
 	}
 	res = max(res, vec3(0.0)); // the YCoCg round trip can leave -1e-8
-	imageStore(out_img, pix, vec4(res, moved)); // a: how far the clip moved the history (--view taa)
+	if ((pc.flags.x & TAA_FLAG_OUT) != 0u)
+		imageStore(out_img, pix, vec4(res, moved)); // a: how far the clip moved the history (--view taa)
 	imageStore(hist_cur, pix, vec4(min(res, vec3(65504.0)), n)); // rgba16f's largest finite value
 }

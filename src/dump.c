@@ -86,10 +86,6 @@ dump_read_image(struct renderer *r, uint32_t image, float *out)
 			o[0] = p[i];
 			o[1] = o[2] = o[3] = 0.0f;
 			break;
-		case VK_FORMAT_B10G11R11_UFLOAT_PACK32:
-			pack_b10g11r11_to_float(u32[i], o);
-			o[3] = 1.0f;
-			break;
 		case VK_FORMAT_R32G32_SFLOAT:
 			o[0] = p[i * 2];
 			o[1] = p[i * 2 + 1];
@@ -136,11 +132,12 @@ dump_read_gbuffer(struct renderer *r, float *dm, float *ni)
 	if (st == 0)
 		st = dump_read_image(r, r->gb.id[s], a);
 	/* the normals decoded as the filter decodes them (pack.c is
-	 * gbuffer_pack.glsl), 0 on the sky as the filter's load_geo gives */
+	 * gbuffer_pack.glsl), 0 on the sky as the filter's load_geo gives;
+	 * the id without its side (gb_id_pack) */
 	if (st == 0)
 		st = dump_read_image(r, r->gb.normal[s], ni);
 	for (size_t i = 0; st == 0 && i < n; i++) {
-		ni[i * 4 + 3] = a[i * 4];
+		ni[i * 4 + 3] = (float)((uint32_t)a[i * 4] >> 1);
 		if (a[i * 4] == 0.0f)
 			memset(&ni[i * 4], 0, 3 * sizeof(float));
 	}
@@ -194,8 +191,8 @@ static const struct dump_buffer buffers[DB_N] = {
 	[DB_MOTION] = {"motion", "offset to the surface point's previous-frame position (x right, y down), 0", "pixels", {2, 3, -1}},
 	[DB_NORMAL] = {"normal", "world shading normal", "unit vector", {0, 1, 2}},
 	[DB_ID] = {"id", "instance id + 1 (0 = sky), in all three channels", "integer", {3, 3, 3}},
-	[DB_ALBEDO] = {"albedo", "albedo of the visible surface (demodulation)", "reflectance", {0, 1, 2}},
-	[DB_EMISSION] = {"emission", "front-side emission of the visible surface", "radiance", {0, 1, 2}},
+	[DB_ALBEDO] = {"albedo", "albedo of the visible surface (demodulation): its instance's material", "reflectance", {0, 1, 2}},
+	[DB_EMISSION] = {"emission", "front-side emission of the visible surface: its instance's material", "radiance", {0, 1, 2}},
 	[DB_MOMENTS] = {"moments", "temporal mean luminance, luminance variance, history length", "luminance, luminance^2, frames", {0, 1, 2}, true},
 	[DB_HISTORY] = {"colour_history", "colour history this frame leaves for the next", "radiance / albedo", {0, 1, 2}, true},
 	[DB_FILTERED] = {"filtered", "filter output before remodulation (rgb); variance dropped", "radiance / albedo", {0, 1, 2}, true},
@@ -210,6 +207,31 @@ static const char *const channel_meaning[SVGF_MAX_CHANNELS] = {
 	"indirect channel (everything after one scattering event at the primary hit): ",
 };
 
+/* The albedo (emission false) or the front-side emission of the visible
+ * surface, as demodulation takes them: the material of the G-buffer id's
+ * instance (gb_id_pack, gbuffer_pack.glsl) at the last frame's time; 0 on
+ * the sky. */
+static int
+read_material(struct renderer *r, bool emission, float *img)
+{
+	const struct scene *sc = r->scene;
+	TRY(dump_read_image(r, r->gb.id[last_slot(r)], img));
+	for (size_t i = 0, n = (size_t)r->o.width * r->o.height; i < n; i++) {
+		uint32_t id = (uint32_t)img[i * 4];
+		float v[3] = {0.0f, 0.0f, 0.0f};
+		if (id != 0 && (id >> 1) - 1 < sc->instance_count) {
+			const struct scene_material *m = &sc->materials[sc->instances[(id >> 1) - 1].material];
+			if (!emission)
+				memcpy(v, m->albedo, sizeof(v));
+			else if ((id & 1u) == 0)
+				scene_material_emission(m, r->frame_t, v);
+		}
+		memcpy(&img[i * 4], v, sizeof(v));
+		img[i * 4 + 3] = 1.0f;
+	}
+	return 0;
+}
+
 static uint32_t
 source(struct renderer *r, uint32_t b, uint32_t c)
 {
@@ -217,8 +239,6 @@ source(struct renderer *r, uint32_t b, uint32_t c)
 	const struct svgf_channel *ch = &r->sv.ch[c];
 	switch (b) {
 	case DB_INPUT: return ch->snap_in;
-	case DB_ALBEDO: return r->gb.albedo;
-	case DB_EMISSION: return r->gb.emission;
 	case DB_HISTORY: return ch->hist[s];
 	case DB_FILTERED: return ch->final_ping;
 	case DB_TAA_HISTORY: return r->taa.hist;
@@ -237,6 +257,8 @@ read_buffer(struct renderer *r, uint32_t b, uint32_t c, float *img, float *scrat
 		return dump_read_gbuffer(r, scratch, img);
 	if (b == DB_MOMENTS)
 		return dump_read_moments(r, c, img);
+	if (b == DB_ALBEDO || b == DB_EMISSION)
+		return read_material(r, b == DB_EMISSION, img);
 	return dump_read_image(r, source(r, b, c), img);
 }
 
@@ -315,11 +337,11 @@ dump_write_view(struct dump *d, struct renderer *r, struct mem *m, const char *p
 	case DUMP_VIEW_DEPTH: gb = DB_DEPTH; c[1] = c[2] = 0; break;
 	case DUMP_VIEW_NORMAL: gb = DB_NORMAL; break;
 	case DUMP_VIEW_ID: gb = DB_ID; c[0] = c[1] = c[2] = 3; break;
-	case DUMP_VIEW_ALBEDO: image = r->gb.albedo; break;
+	case DUMP_VIEW_ALBEDO: gb = DB_ALBEDO; break;
 	/* --split-lighting: the direct channel's (dump_view_help) */
 	case DUMP_VIEW_VARIANCE: gb = DB_MOMENTS; c[0] = c[1] = c[2] = 1; break;
 	case DUMP_VIEW_HISTORY: gb = DB_MOMENTS; c[0] = c[1] = c[2] = 2; break;
-	case DUMP_VIEW_TAA: image = r->radiance; c[0] = c[1] = c[2] = 3; break;
+	case DUMP_VIEW_TAA: image = r->resolve_in; c[0] = c[1] = c[2] = 3; break;
 	default: image = r->sv.snap_iter; break;
 	}
 	arena_temp t = arena_temp_begin(&m->permanent);

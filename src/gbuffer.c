@@ -8,21 +8,19 @@
 #include <string.h>
 
 /* The raster pass's colour attachments, in gbuffer.frag's output order. */
-enum { GB_ATT_DEPTH, GB_ATT_NORMAL, GB_ATT_ID, GB_ATT_GM, GB_ATT_ALBEDO, GB_ATT_EMISSION, GB_COLOR_COUNT };
+enum { GB_ATT_DEPTH, GB_ATT_NORMAL, GB_ATT_ID, GB_ATT_GM, GB_COLOR_COUNT };
 
 /* What each G-buffer image must hold decides its format (memreport shows why). */
 #define GB_WHY_DEPTH "linear depth: the 1% reprojection test and the 1e-3 a-trous floor at 1000 units need fp32"
 #define GB_WHY_NORMAL "octahedral normal, 2 x 16-bit snorm: within 6.5e-5 rad (Cigolle et al. 2014)"
-#define GB_WHY_ID16 "instance + 1: fewer than 65535 instances fit 16 bits"
-#define GB_WHY_ID32 "instance + 1: 65535 instances or more need 32 bits"
+#define GB_WHY_ID16 "(instance + 1) x 2 + back side (albedo, emission: its material): fewer than 32768 instances fit 16 bits"
+#define GB_WHY_ID32 "(instance + 1) x 2 + back side (albedo, emission: its material): 32768 instances or more need 32 bits"
 #define GB_WHY_GM "depth gradient and motion (px): half holds 6e-8..65504 at 11 bits, 1/500 px at 4 px"
-#define GB_WHY_ALBEDO "albedo in [0, 1], 8 bits: demodulation and remodulation read the same stored value"
-#define GB_WHY_EMISSION "emitted radiance up to 64512, 11/11/10-bit floats: demodulation subtracts and remodulation adds the same stored value"
 
 VkFormat
 gbuffer_id_format(uint32_t instances)
 {
-	return instances < 65535u ? VK_FORMAT_R16_UINT : VK_FORMAT_R32_UINT;
+	return instances < GB_ID16_INSTANCES ? VK_FORMAT_R16_UINT : VK_FORMAT_R32_UINT;
 }
 
 int
@@ -38,21 +36,6 @@ gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, ui
 	/* the raster pass's targets need attachment use; traced, the path tracer stores them */
 	const VkImageUsageFlags use = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
 				      (gb->traced ? 0 : VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
-	uint32_t aw = enabled ? w : 1, ah = enabled ? h : 1;
-	/* B10G11R11 storage comes with shaderStorageImageExtendedFormats (gpu.c
-	 * requires it); as a colour attachment it is optional */
-	VkFormatProperties fp;
-	vkGetPhysicalDeviceFormatProperties(m->g->phys, VK_FORMAT_B10G11R11_UFLOAT_PACK32, &fp);
-	if (enabled && !gb->traced && !(fp.optimalTilingFeatures & VK_FORMAT_FEATURE_COLOR_ATTACHMENT_BIT))
-		return err_fail(FAUST_EXIT_NO_DEVICE,
-				"--gbuffer raster: this device cannot render to B10G11R11_UFLOAT_PACK32 (the G-buffer's "
-				"emission); use --gbuffer trace");
-	TRY(gpumem_image(m, "G-buffer albedo", GPUMEM_PASS_GBUFFER, VK_FORMAT_R8G8B8A8_UNORM, aw, ah, use,
-			 &gb->albedo));
-	gpumem_why(m, gb->albedo, GB_WHY_ALBEDO);
-	TRY(gpumem_image(m, "G-buffer emission", GPUMEM_PASS_GBUFFER, VK_FORMAT_B10G11R11_UFLOAT_PACK32, aw, ah, use,
-			 &gb->emission));
-	gpumem_why(m, gb->emission, GB_WHY_EMISSION);
 	uint32_t n = enabled ? FRAME_LAG : 1, gw = enabled ? w : 1, gh = enabled ? h : 1;
 	for (uint32_t f = 0; f < n; f++) {
 		/* raw mode: 1x1 stand-ins keep pt.rgen's bindings valid */
@@ -77,12 +60,11 @@ gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, ui
 	gpumem_why(m, gb->gm, GB_WHY_GM);
 	if (!enabled)
 		return 0;
-	/* this frame's surface: written by the raster pass or the path tracer,
-	 * read by demodulation and remodulation; depth, normal and id live on
-	 * as the next frame's previous surface, the gradient and motion do not */
+	/* this frame's surface: written by the raster pass or the path tracer;
+	 * depth, normal and id live on as the next frame's previous surface
+	 * (the id, its material, is what demodulation and remodulation read),
+	 * the gradient and motion do not */
 	const uint32_t written = gb->traced ? GPUMEM_AT_TRACE : GPUMEM_AT_GBUFFER;
-	gpumem_use(m, gb->albedo, written, GPUMEM_AT_TRACE | GPUMEM_AT_REMODULATE, false);
-	gpumem_use(m, gb->emission, written, GPUMEM_AT_TRACE | GPUMEM_AT_REMODULATE, false);
 	gpumem_use(m, gb->gm, written, GPUMEM_AT_TEMPORAL | GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS | GPUMEM_AT_TAA, false);
 	if (gb->traced)
 		return 0; /* pt.rgen writes the images: no raster, no depth buffer */
@@ -99,7 +81,6 @@ render_pass_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m)
 	const VkFormat formats[GB_COLOR_COUNT] = {
 		[GB_ATT_DEPTH] = VK_FORMAT_R32_SFLOAT,           [GB_ATT_NORMAL] = VK_FORMAT_R16G16_SNORM,
 		[GB_ATT_ID] = gb->id_format,                     [GB_ATT_GM] = VK_FORMAT_R16G16B16A16_SFLOAT,
-		[GB_ATT_ALBEDO] = VK_FORMAT_R8G8B8A8_UNORM,      [GB_ATT_EMISSION] = VK_FORMAT_B10G11R11_UFLOAT_PACK32,
 	};
 	VkAttachmentDescription ad[GB_COLOR_COUNT + 1];
 	VkAttachmentReference cref[GB_COLOR_COUNT];
@@ -160,8 +141,6 @@ render_pass_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m)
 			[GB_ATT_NORMAL] = gpumem_get(m, gb->normal[f])->view,
 			[GB_ATT_ID] = gpumem_get(m, gb->id[f])->view,
 			[GB_ATT_GM] = gpumem_get(m, gb->gm)->view,
-			[GB_ATT_ALBEDO] = gpumem_get(m, gb->albedo)->view,
-			[GB_ATT_EMISSION] = gpumem_get(m, gb->emission)->view,
 			[GB_COLOR_COUNT] = gpumem_get(m, gb->zbuffer)->view,
 		};
 		VkFramebufferCreateInfo fci = {VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};

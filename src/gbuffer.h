@@ -4,10 +4,12 @@
  * from geom's buffers with the frame's camera matrices (FrameUniforms), its
  * projection jittered by the frame's sub-pixel offset (camera.glsl), so each
  * pixel's sample meets pt.rgen's primary rays. Per pixel: linear depth (r32f),
- * the world shading normal (octahedral, rg16 snorm), instance id + 1 (r16ui,
- * or r32ui from 65535 instances), the depth's fwidth and the motion to the
- * previous frame in pixels (gm, rgba16f), albedo (rgba8) and front-side
- * emission (rgba16f); shaders/gbuffer_pack.glsl has the encodings. Depth,
+ * the world shading normal (octahedral, rg16 snorm), the id: (instance + 1)
+ * x 2 + 1 where the back side is seen (r16ui, or r32ui from
+ * GB_ID16_INSTANCES instances; albedo and front-side emission are the
+ * instance's material's), the depth's fwidth and the motion to the
+ * previous frame in pixels (gm, rgba16f); shaders/gbuffer_pack.glsl has
+ * the encodings. Depth,
  * normal and id are ping-ponged by frame parity (the temporal pass reads
  * the previous frame's); the rest is read this frame only.
  * Traced (--gbuffer trace): no raster pass; pt.rgen writes the same images
@@ -15,8 +17,8 @@
  * for GPUs whose raster units are few (an H100's) and for lavapipe, where
  * vertex processing of a big mesh costs more than tracing it.
  * Does not: own descriptor bindings in the renderer's set (renderer.c binds
- * albedo/emission as B_GB_*). Disabled (raw mode): only 1x1 albedo and
- * emission are planned, so the path tracer's bindings stay valid.
+ * the images as B_GB_*). Disabled (raw mode): 1x1 images are planned, so
+ * the path tracer's bindings stay valid.
  * Lifetime: gbuffer_plan (before gpumem_allocate), gbuffer_create,
  * gbuffer_record per frame, gbuffer_destroy.
  */
@@ -33,8 +35,8 @@ struct gbuffer {
 	bool moving; /* motion vectors computed; else written as zero */
 	uint32_t width, height;
 	/* gpumem ids: per frame slot (the temporal pass reads the previous
-	 * frame's): depth, normal, id; this frame's only: gm, albedo, emission */
-	uint32_t depth[FRAME_LAG], normal[FRAME_LAG], id[FRAME_LAG], gm, albedo, emission;
+	 * frame's): depth, normal, id; this frame's only: gm */
+	uint32_t depth[FRAME_LAG], normal[FRAME_LAG], id[FRAME_LAG], gm;
 	uint32_t zbuffer;  /* the raster pass's D32 depth (raster only) */
 	VkFormat id_format;
 	VkRenderPass pass;
@@ -52,7 +54,9 @@ enum gbuffer_source { GBUFFER_RASTER, GBUFFER_TRACE };
  * instances: the scene's (the id image's width) */
 int gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, uint32_t w, uint32_t h,
 		 uint32_t instances);
-/* R16_UINT below 65535 instances, else R32_UINT */
+/* the id's largest 16-bit value is (32766 + 1) x 2 + 1 */
+#define GB_ID16_INSTANCES 32768u
+/* R16_UINT below GB_ID16_INSTANCES instances, else R32_UINT */
 VkFormat gbuffer_id_format(uint32_t instances);
 /* uniforms: the renderer's FrameUniforms buffers (gpumem ids) per slot. */
 int gbuffer_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m, const struct geom *geo,

@@ -11,24 +11,6 @@ pack_half_to_float(uint16_t h)
 	return (h & 0x8000u) ? -v : v;
 }
 
-float
-pack_ufloat_to_float(uint32_t bits, uint32_t mantissa_bits)
-{
-	uint32_t e = (bits >> mantissa_bits) & 31u, m = bits & ((1u << mantissa_bits) - 1u);
-	int mb = (int)mantissa_bits;
-	if (e == 31)
-		return m ? NAN : INFINITY;
-	return e == 0 ? ldexpf((float)m, -14 - mb) : ldexpf((float)(m | (1u << mantissa_bits)), (int)e - 15 - mb);
-}
-
-void
-pack_b10g11r11_to_float(uint32_t v, float rgb[3])
-{
-	rgb[0] = pack_ufloat_to_float(v & 0x7ffu, 6);
-	rgb[1] = pack_ufloat_to_float((v >> 11) & 0x7ffu, 6);
-	rgb[2] = pack_ufloat_to_float(v >> 22, 5);
-}
-
 uint16_t
 pack_float_to_half(float f)
 {

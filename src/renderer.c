@@ -92,7 +92,7 @@ plan_create(struct renderer *r)
 	so.gradients = r->o.temporal_gradients && r->o.mode != SVGF_MODE_RAW && !r->o.svgf_test_input;
 	TRY(grad_plan(&r->ag, &r->gm, so.gradients, r->o.width, r->o.height));
 	TRY(svgf_plan(&r->sv, &r->gm, &so, r->o.width, r->o.height));
-	TRY(taa_plan(&r->taa, &r->gm, taa_enabled(r), r->o.width, r->o.height));
+	TRY(taa_plan(&r->taa, &r->gm, taa_enabled(r), !r->o.no_readback, r->o.width, r->o.height));
 	r->taa.gamma = r->o.taa_gamma;
 	uint32_t w = r->o.width, h = r->o.height;
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
@@ -101,7 +101,9 @@ plan_create(struct renderer *r)
 	gpumem_why(&r->gm, r->radiance, "path tracer output: 1e5 and 1e6 fireflies (the hard cases) exceed half");
 	bool filtered = r->o.mode != SVGF_MODE_RAW;
 	r->resolve_in = filtered ? r->sv.remodulated : r->radiance;
-	if (taa_enabled(r)) {
+	if (taa_enabled(r) && r->o.no_readback) {
+		r->resolve_in = r->taa.hist_new; /* resolve tonemaps this frame's history (taa.h) */
+	} else if (taa_enabled(r)) {
 		/* TAA reads the remodulated image's 3x3 neighbourhood: its own output */
 		TRY(gpumem_image(&r->gm, "antialiased", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, st,
 				 &r->resolve_in));
@@ -267,8 +269,6 @@ static const VkDescriptorType binding_types[B_COUNT] = {
 	[B_OUTPUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[B_RESOLVED] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[B_STATS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-	[B_GB_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[B_GB_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[B_LIGHTS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
 	[B_RADIANCE_IND] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[B_GB_DEPTH] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
@@ -313,7 +313,6 @@ set_write(struct renderer *r, uint32_t f)
 		[B_RADIANCE] = r->radiance,       [B_ACCUM] = r->accum,
 		[B_ACCUM_C] = r->accum_c,         [B_OUTPUT] = r->output,
 		[B_RESOLVED] = r->resolved,       [B_STATS] = r->stats[f],
-		[B_GB_ALBEDO] = r->gb.albedo,     [B_GB_EMISSION] = r->gb.emission,
 		[B_LIGHTS] = r->geo.lights[f],      [B_RADIANCE_IND] = r->radiance_ind,
 		[B_GB_DEPTH] = r->gb.depth[f],    [B_GB_NORMAL] = r->gb.normal[f],
 		[B_GB_ID] = r->gb.id[f],          [B_GB_GM] = r->gb.gm,
@@ -408,7 +407,7 @@ svgf_step_create(struct renderer *r)
 {
 	TRY(gbuffer_create(&r->gb, r->g, &r->gm, &r->geo, r->uniforms, r->features.anything_moving));
 	const uint32_t radiance[SVGF_MAX_CHANNELS] = {r->radiance, r->radiance_ind};
-	TRY(svgf_create(&r->sv, r->g, &r->gm, &r->gb, radiance, r->ag.alpha, r->uniforms));
+	TRY(svgf_create(&r->sv, r->g, &r->gm, &r->gb, &r->geo, radiance, r->ag.alpha, r->uniforms));
 	return taa_create(&r->taa, r->g, &r->gm, &r->gb, r->sv.remodulated, r->resolve_in, r->uniforms);
 }
 
@@ -715,6 +714,7 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	if (r->timing_ready && r->last_ms[RENDER_TIMER_TRACE] > 0) /* >>split: what a pixel costs */
 		r->trace_s_per_px = r->last_ms[RENDER_TIMER_TRACE] * 1e-3 / ((double)r->o.width * r->o.height);
 	arena_reset(&r->mem->frame);
+	r->frame_t = t;
 	write_uniforms(r, slot, t, prev_t);
 	memset(gpumem_get(&r->gm, r->stats[slot])->map, 0, 4 * sizeof(uint32_t));
 	geom_write_instances(&r->geo, &r->gm, slot, t, prev_t);

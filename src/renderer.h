@@ -121,6 +121,7 @@ struct renderer {
 
 	uint32_t init_done;       /* steps of init_steps[] completed */
 	uint64_t frame;           /* frames submitted */
+	double frame_t;           /* the scene time of the last one (dump: its materials' emission) */
 	uint32_t accumulated;     /* frames in the accumulation buffers */
 	double last_ms[RENDER_TIMER_COUNT]; /* GPU ms of the last completed frame */
 	uint64_t last_rays;       /* rays the last completed frame traced (count_rays) */

@@ -142,7 +142,7 @@ static const VkDescriptorType binding_types[SV_B_COUNT] = {
 	[SV_B_HIST_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,  [SV_B_HIST_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_MOM_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,   [SV_B_MOM_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[SV_B_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,     [SV_B_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_INSTANCES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, [SV_B_MATERIALS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
 	[SV_B_IN2] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,        [SV_B_GRAD_ALPHA] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
@@ -169,8 +169,8 @@ step_io(const struct svgf_channel *ch, uint32_t remodulated, uint32_t step, uint
 /* Channel c's sets, one per slot and step. SV_B_IN2 (remodulate's second
  * input) is the last channel's final image: channel 0's own when unsplit. */
 static void
-channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t c,
-		   const uint32_t uniforms[FRAME_LAG])
+channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
+		   const struct geom *geo, uint32_t c, const uint32_t uniforms[FRAME_LAG])
 {
 	const struct svgf_channel *ch = &s->ch[c];
 	uint32_t in2 = s->ch[s->channels - 1].final_ping;
@@ -188,7 +188,7 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 				[SV_B_HIST_PREV] = ch->hist[p], [SV_B_HIST_CUR] = ch->hist[f],
 				[SV_B_MOM_PREV] = ch->mom[p],   [SV_B_MOM_CUR] = ch->mom[f],
 				[SV_B_IN] = in,                 [SV_B_OUT] = out,
-				[SV_B_ALBEDO] = gb->albedo,     [SV_B_EMISSION] = gb->emission,
+				[SV_B_INSTANCES] = geo->instances[f], [SV_B_MATERIALS] = geo->materials[f],
 				[SV_B_IN2] = in2,               [SV_B_GRAD_ALPHA] = s->grad_alpha,
 			};
 			vkutil_set_write_res(g, m, ch->sets[f][step], binding_types, SV_B_COUNT, res_of, VK_NULL_HANDLE, NULL);
@@ -198,7 +198,7 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 
 static int
 descriptors_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
-		   const uint32_t uniforms[FRAME_LAG])
+		   const struct geom *geo, const uint32_t uniforms[FRAME_LAG])
 {
 	TRY(vkutil_set_layout_create(g, binding_types, SV_B_COUNT, VK_SHADER_STAGE_COMPUTE_BIT, &s->set_layout));
 	TRY(vkutil_pipeline_layout_create(g, s->set_layout, sizeof(struct SvgfPush), VK_SHADER_STAGE_COMPUTE_BIT,
@@ -207,13 +207,13 @@ descriptors_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 	TRY(vkutil_pool_create(g, binding_types, SV_B_COUNT, s->channels * per_channel, &s->pool));
 	for (uint32_t c = 0; c < s->channels; c++) {
 		TRY(vkutil_sets_allocate(g, s->pool, s->set_layout, per_channel, &s->ch[c].sets[0][0]));
-		channel_sets_write(s, g, m, gb, c, uniforms);
+		channel_sets_write(s, g, m, gb, geo, c, uniforms);
 	}
 	return 0;
 }
 
 int
-svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
+svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, const struct geom *geo,
 	    const uint32_t radiance[SVGF_MAX_CHANNELS], uint32_t grad_alpha, const uint32_t uniforms[FRAME_LAG])
 {
 	if (s->o.mode == SVGF_MODE_RAW)
@@ -224,7 +224,7 @@ svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffe
 	if (s->o.test_input)
 		s->test_map = gpumem_get(m, s->test_staging)->map;
 	s->gm = m;
-	TRY(descriptors_create(s, g, m, gb, uniforms));
+	TRY(descriptors_create(s, g, m, gb, geo, uniforms));
 	/* the paper's sigma_n takes seven squarings instead of pow: known at
 	 * pipeline creation, the other branch is compiled out (on lavapipe a
 	 * run-time branch costs a fifth of the a-trous time) */

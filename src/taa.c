@@ -8,7 +8,7 @@
 #include <string.h>
 
 int
-taa_plan(struct taa *t, struct gpumem *m, bool enabled, uint32_t w, uint32_t h)
+taa_plan(struct taa *t, struct gpumem *m, bool enabled, bool linear, uint32_t w, uint32_t h)
 {
 	memset(t, 0, sizeof(*t));
 	t->enabled = enabled;
@@ -24,8 +24,12 @@ taa_plan(struct taa *t, struct gpumem *m, bool enabled, uint32_t w, uint32_t h)
 	gpumem_use(m, t->hist, GPUMEM_AT_TAA, GPUMEM_AT_TAA, true);
 	TRY(gpumem_image(m, "TAA history (this frame)", GPUMEM_PASS_TAA, VK_FORMAT_R16G16B16A16_SFLOAT, w, h, use,
 			 &t->hist_new));
-	gpumem_why(m, t->hist_new, "the history's new value until it is copied over it: as the history");
-	gpumem_use(m, t->hist_new, GPUMEM_AT_TAA, GPUMEM_AT_TAA, false);
+	/* without a linear result to read back, resolve tonemaps this frame's
+	 * history: the antialiased colour, which TAA need not write twice */
+	gpumem_why(m, t->hist_new, linear ? "the history's new value until it is copied over it: as the history"
+					  : "the history's new value, copied over it; resolve tonemaps it (no readback)");
+	gpumem_use(m, t->hist_new, GPUMEM_AT_TAA, GPUMEM_AT_TAA | (linear ? 0 : GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT),
+		   false);
 	return 0;
 }
 
@@ -41,6 +45,7 @@ taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer 
 {
 	if (!t->enabled)
 		return 0;
+	t->output = output;
 	TRY(vkutil_set_layout_create(g, binding_types, TAA_B_COUNT, VK_SHADER_STAGE_COMPUTE_BIT, &t->set_layout));
 	TRY(vkutil_pipeline_layout_create(g, t->set_layout, sizeof(struct TaaPush), VK_SHADER_STAGE_COMPUTE_BIT,
 					  &t->layout));
@@ -61,7 +66,8 @@ taa_record(struct taa *t, struct gpumem *m, VkCommandBuffer cmd, uint32_t slot)
 {
 	if (!t->enabled)
 		return;
-	struct TaaPush push = {{t->filtered > 0 ? TAA_FLAG_HISTORY : 0, 0, 0, 0}};
+	struct TaaPush push = {{(t->filtered > 0 ? TAA_FLAG_HISTORY : 0) | (t->output != t->hist_new ? TAA_FLAG_OUT : 0),
+				0, 0, 0}};
 	float gamma = t->gamma > 0 ? t->gamma : TAA_GAMMA;
 	memcpy(&push.flags[1], &gamma, sizeof(float));
 	vkutil_dispatch(cmd, t->pipeline, t->layout, t->sets[slot], &push, sizeof(push), t->width, t->height);

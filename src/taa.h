@@ -3,9 +3,12 @@
  * One compute pass: this frame's remodulated radiance (jittered, camera.glsl)
  * blended with the previous frame's antialiased history, reprojected by the
  * G-buffer's motion and clipped to this frame's 3x3 neighbourhood in YCoCg;
- * the result goes into the renderer's antialiased image, which resolve reads;
- * its alpha is how far the clip moved the history (YCoCg distance over the
- * history's luminance, at most 1: --view taa).
+ * the result goes into the renderer's antialiased image (rgba32f), which
+ * resolve reads; its alpha is how far the clip moved the history (YCoCg
+ * distance over the history's luminance, at most 1: --view taa). Where
+ * nothing reads a linear result back (faust run, bench) there is no such
+ * image: resolve tonemaps this frame's history (rgba16f, clamped to 65504,
+ * which the tonemap saturates long before at any exposure above -13 stops).
  * The history is one rgba16f image (rgb colour, a history length), 8 bytes
  * a pixel across frames: the pass reads it at reprojected pixels, so it
  * writes this frame's into a per-frame image (memory the plan shares with
@@ -28,6 +31,7 @@ struct taa {
 	uint32_t width, height;
 	uint32_t hist;               /* gpumem id: the history (across frames) */
 	uint32_t hist_new;           /* gpumem id: this frame's, copied over hist */
+	uint32_t output;             /* gpumem id: the antialiased image, or hist_new (taa_create) */
 	uint64_t filtered;           /* frames: the history is valid from the second */
 	float gamma;                 /* variance clipping: mean +- gamma sigma (0: TAA_GAMMA); set after taa_plan */
 	VkDescriptorSetLayout set_layout;
@@ -37,8 +41,10 @@ struct taa {
 	VkPipeline pipeline;
 };
 
-int taa_plan(struct taa *t, struct gpumem *m, bool enabled, uint32_t w, uint32_t h);
-/* input: the remodulated image, output: the radiance image (gpumem ids) */
+/* linear: the run reads the linear result back (an antialiased image of its own) */
+int taa_plan(struct taa *t, struct gpumem *m, bool enabled, bool linear, uint32_t w, uint32_t h);
+/* input: the remodulated image, output: the antialiased image, or
+ * t->hist_new where the plan has none (gpumem ids) */
 int taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t input,
 	       uint32_t output, const uint32_t uniforms[FRAME_LAG]);
 /* Records slot's pass and the history copy; a no-op when disabled. */

@@ -268,8 +268,10 @@ TEST(shared_memory_is_never_live_twice)
 }
 
 /* Only what a run uses: no readback buffers for the kiosk (run, bench), a
- * 1x1 linear result; the traced G-buffer plans no raster depth; unsplit,
- * no indirect radiance. */
+ * 1x1 linear result and no antialiased image (resolve tonemaps TAA's
+ * history of the frame); the traced G-buffer plans no raster depth; no
+ * plan has albedo or emission images (the id's material); unsplit, no
+ * indirect radiance. */
 TEST(per_run_resources)
 {
 	for (int kiosk = 0; kiosk < 2; kiosk++) {
@@ -277,20 +279,24 @@ TEST(per_run_resources)
 		o.mode = SVGF_MODE_SVGF;
 		o.gbuffer = kiosk ? GBUFFER_TRACE : GBUFFER_RASTER;
 		o.no_readback = kiosk;
+		o.taa = TAA_ON;
 		struct renderer r;
 		CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan");
 		const struct gpumem_res *ldr = find_res(&r.gm, "readback rgba8"), *hdr = find_res(&r.gm, "readback rgba32f");
 		const struct gpumem_res *lin = find_res(&r.gm, "resolved"), *z = find_res(&r.gm, "G-buffer depth D32");
-		const struct gpumem_res *alb = find_res(&r.gm, "G-buffer albedo");
+		const struct gpumem_res *aa = find_res(&r.gm, "antialiased");
+		CHECK(!find_res(&r.gm, "G-buffer albedo") && !find_res(&r.gm, "G-buffer emission"), "albedo, emission images");
 		if (kiosk) {
 			CHECK(!ldr && !hdr, "the kiosk plans readback buffers");
 			CHECK(lin && lin->width == 1 && lin->height == 1, "the kiosk plans a full linear result");
 			CHECK(!z, "the traced G-buffer plans the raster depth");
-			CHECK(alb && alb->width == 160, "albedo");
+			CHECK(!aa && r.resolve_in == r.taa.hist_new, "the kiosk plans an antialiased image");
 		} else {
 			CHECK(ldr && hdr && ldr->size == 160 * 120 * 4 && hdr->size == 160 * 120 * 16, "readback buffers");
 			CHECK(lin && lin->width == 160, "linear result");
 			CHECK(z && z->format == VK_FORMAT_D32_SFLOAT, "the raster G-buffer's depth");
+			CHECK(aa && aa->format == VK_FORMAT_R32G32B32A32_SFLOAT && r.resolve_in != r.taa.hist_new,
+			      "readback: an fp32 antialiased image");
 		}
 		CHECK(!find_res(&r.gm, "radiance indirect"), "unsplit plans the indirect radiance");
 		/* the upload's staging buffers (both tracers') live in the upload only */
@@ -338,7 +344,6 @@ TEST(gbuffer_formats)
 	} want[] = {
 		{"G-buffer depth [0]", VK_FORMAT_R32_SFLOAT},   {"G-buffer normal [1]", VK_FORMAT_R16G16_SNORM},
 		{"G-buffer id [0]", VK_FORMAT_R16_UINT},        {"G-buffer gradient/motion", VK_FORMAT_R16G16B16A16_SFLOAT},
-		{"G-buffer albedo", VK_FORMAT_R8G8B8A8_UNORM}, {"G-buffer emission", VK_FORMAT_B10G11R11_UFLOAT_PACK32},
 		{"colour history", VK_FORMAT_R32G32B32A32_SFLOAT},
 		{"moments history [1]", VK_FORMAT_R32G32_SFLOAT},
 		{"SVGF ping", VK_FORMAT_R32G32B32A32_SFLOAT},
@@ -360,8 +365,8 @@ TEST(gbuffer_formats)
 	CHECK(th && th->frames && tn && !tn->frames && tn->first == GPUMEM_STEP_TAA && tn->last == GPUMEM_STEP_TAA,
 	      "one TAA history across frames, this frame's for the TAA step only");
 	renderer_destroy(&r);
-	CHECK(gbuffer_id_format(65534) == VK_FORMAT_R16_UINT && gbuffer_id_format(65535) == VK_FORMAT_R32_UINT,
-	      "id format at 65534/65535 instances");
+	CHECK(gbuffer_id_format(32767) == VK_FORMAT_R16_UINT && gbuffer_id_format(32768) == VK_FORMAT_R32_UINT,
+	      "id format at 32767/32768 instances: (32766 + 1) x 2 + 1 = 65535 is the largest 16-bit id");
 }
 
 /* Over budget: the plan says OVER and gpumem_allocate refuses, exit 5. */

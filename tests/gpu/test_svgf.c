@@ -268,7 +268,8 @@ TEST(motion_vectors)
  * the raster pass, with the camera moving sideways, the box spinning and
  * the sphere orbiting: the same instance at each pixel centre (but for
  * pixels on an edge, where raster and ray tracing round differently), the
- * same depth to the raster's interpolation precision, normals, albedo, emission and motion alike,
+ * same depth to the raster's interpolation precision, normals, the side seen (the id's low bit: the
+ * emission demodulation takes) and motion alike,
  * and the depth gradient alike to the difference of one-sided and
  * quad-shared (coarse) differences: 2 grad^2 / z to second order, where
  * depth changes fastest (the floor far off) half as much again from the
@@ -276,7 +277,7 @@ TEST(motion_vectors)
 TEST(traced_gbuffer_matches_raster)
 {
 	enum { GW = 64, GH = 48, N = GW * GH };
-	static float img[2][4][N * 4]; /* source, image (dm, ni, albedo, emission) */
+	static float img[2][3][N * 4]; /* source, image (dm, ni, raw id) */
 	for (uint32_t src = 0; src < 2; src++) {
 		struct scene s;
 		scene_builtin_cornell(&M.permanent, &s);
@@ -295,12 +296,12 @@ TEST(traced_gbuffer_matches_raster)
 		CHECK(renderer_frame(&r, 0.05, 0.0) == 0, "frame 1");
 		CHECK(renderer_read(&r, NULL, NULL) == 0, "read");
 		CHECK(dump_read_gbuffer(&r, img[src][0], img[src][1]) == 0, "read the G-buffer");
-		CHECK(dump_read_image(&r, r.gb.albedo, img[src][2]) == 0 && dump_read_image(&r, r.gb.emission, img[src][3]) == 0,
-		      "read albedo, emission");
+		CHECK(dump_read_image(&r, r.gb.id[(r.frame - 1) % FRAME_LAG], img[src][2]) == 0, "read the id");
 		renderer_destroy(&r);
 	}
 	uint32_t id_mismatch = 0, interior = 0, surface = 0;
-	double worst_z = 0, worst_n = 0, worst_mv = 0, worst_grad = 0, worst_mat = 0, max_mv = 0;
+	uint32_t side_mismatch = 0;
+	double worst_z = 0, worst_n = 0, worst_mv = 0, worst_grad = 0, max_mv = 0;
 	for (int y = 1; y < GH - 1; y++)
 		for (int x = 1; x < GW - 1; x++) {
 			uint32_t i = (uint32_t)(y * GW + x);
@@ -312,9 +313,7 @@ TEST(traced_gbuffer_matches_raster)
 			if (id == 0)
 				continue; /* background in both */
 			surface++;
-			for (uint32_t c = 0; c < 3; c++)
-				worst_mat = fmax(worst_mat, fmax(fabs(img[0][2][i * 4 + c] - img[1][2][i * 4 + c]),
-								 fabs(img[0][3][i * 4 + c] - img[1][3][i * 4 + c])));
+			side_mismatch += img[0][2][i * 4] != img[1][2][i * 4];
 			bool inner = true; /* 3x3 of one instance: no edge in the raster's quad */
 			for (int dy = -1; dy <= 1; dy++)
 				for (int dx = -1; dx <= 1; dx++) {
@@ -334,8 +333,8 @@ TEST(traced_gbuffer_matches_raster)
 			worst_grad = fmax(worst_grad, fabs(a[1] - b[1]) / (a[1] * (second_order + 1e-3) + 1e-6));
 		}
 	printf("    %u surface pixels, %u interior; instance differs at %u; worst: depth %.2g rel, "
-	       "1 - n.n %.2g, motion %.3g px (largest %.2f px), gradient %.2f of its bound, material %.2g\n",
-	       surface, interior, id_mismatch, worst_z, worst_n, worst_mv, max_mv, worst_grad, worst_mat);
+	       "1 - n.n %.2g, motion %.3g px (largest %.2f px), gradient %.2f of its bound, side seen differs at %u\n",
+	       surface, interior, id_mismatch, worst_z, worst_n, worst_mv, max_mv, worst_grad, side_mismatch);
 	CHECK(surface > N / 2 && interior > N / 3, "too few pixels compared: %u, %u", surface, interior);
 	CHECK(id_mismatch <= N / 100, "instance differs at %u pixels (edges only: at most 1%%)", id_mismatch);
 	CHECK(max_mv > 1.0, "the scene did not move (%.2f px)", max_mv);
@@ -345,7 +344,7 @@ TEST(traced_gbuffer_matches_raster)
 	CHECK(worst_n < 1e-3, "normals differ: 1 - n.n = %.2g", worst_n);
 	CHECK(worst_mv < 0.01, "motion differs by %.3g px", worst_mv);
 	CHECK(worst_grad < 1.5, "depth gradient differs by %.2f of its second-order bound", worst_grad);
-	CHECK(worst_mat == 0, "albedo/emission differ by %.2g", worst_mat);
+	CHECK(side_mismatch == 0, "the side seen differs at %u pixels", side_mismatch);
 }
 
 /* Colour bleeding across the red wall / white back wall edge (x = -1,

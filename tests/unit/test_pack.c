@@ -112,39 +112,6 @@ TEST(half_floats)
 	CHECK(fabs(pack_half_to_float(pack_float_to_half((float)m)) - m) < 1.0 / 500.0, "motion at 4 px");
 }
 
-/* Vulkan's unsigned 11/10-bit floats (the G-buffer's emission,
- * B10G11R11_UFLOAT_PACK32): every finite code decodes above the one before
- * it, a step at most 2^-6 (11 bits) or 2^-5 (10 bits) of the value over
- * the normal range, so round-to-nearest is within 2^-7 or 2^-6 relative;
- * the largest finite values are 65024 and 64512 (GB_EMISSION_MAX clamps to
- * the smaller); 1.0 is exponent 15; red sits in the low bits. */
-TEST(ufloat_11_10)
-{
-	static const uint32_t mbits[2] = {6, 5};
-	static const double maxv[2] = {65024.0, 64512.0};
-	for (int k = 0; k < 2; k++) {
-		uint32_t mb = mbits[k], finite = 31u << mb, bad = 0;
-		double worst = 0, prev = -1;
-		for (uint32_t c = 0; c < finite; c++) {
-			double v = pack_ufloat_to_float(c, mb);
-			bad += !(v > prev);
-			if (c > (1u << mb)) /* normal codes: the step from the one below */
-				worst = fmax(worst, (v - prev) / v);
-			prev = v;
-		}
-		printf("    %u-bit unsigned float: worst step %.3g of the value, largest %g\n", mb + 5, worst, prev);
-		CHECK(bad == 0, "%u codes of the %u-bit float do not increase", bad, mb + 5);
-		CHECK(worst <= 1.0 / (double)(1u << mb), "step %.3g over 2^-%u", worst, mb);
-		CHECK(prev == maxv[k], "largest finite %g, expected %g", prev, maxv[k]);
-		CHECK(pack_ufloat_to_float(15u << mb, mb) == 1.0f, "exponent 15 is 1.0");
-		CHECK(isinf(pack_ufloat_to_float(finite, mb)) && isnan(pack_ufloat_to_float(finite | 1u, mb)), "inf, nan");
-	}
-	CHECK((double)GB_EMISSION_MAX == maxv[1], "GB_EMISSION_MAX is the 10-bit maximum");
-	float rgb[3];
-	pack_b10g11r11_to_float((14u << 5 | 16u) << 22 | (16u << 6) << 11 | (15u << 6), rgb);
-	CHECK(rgb[0] == 1.0f && rgb[1] == 2.0f && rgb[2] == 0.75f, "B10G11R11 order: %g %g %g", rgb[0], rgb[1], rgb[2]);
-}
-
 TEST(snorm16)
 {
 	double worst = 0;
@@ -163,7 +130,6 @@ main(void)
 {
 	RUN(octahedral_normals);
 	RUN(half_floats);
-	RUN(ufloat_11_10);
 	RUN(snorm16);
 	return test_summary("test_pack");
 }
