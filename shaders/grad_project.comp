@@ -40,8 +40,8 @@ void main()
 	if (any(lessThan(sp, vec2(0.0))) || any(greaterThanEqual(sp, vec2(u.size.xy))))
 		return;
 	ivec2 c = ivec2(sp);
-	if (imageLoad(gb_id, c).x != src.x)
-		return; // another surface covers it
+	if ((imageLoad(gb_id, c).x >> 1) != src.x)
+		return; // another surface covers it (the id's low bit is the side seen: gb_id_pack)
 	float z = -(u.view * vec4(h.pos_t.xyz, 1.0)).z;
 	float zc = imageLoad(gb_depth, c).x, grad = imageLoad(gb_gm, c).x;
 	if (!(abs(zc - z) <= 3.0 * grad + 0.01 * z))
