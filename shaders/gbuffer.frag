@@ -1,13 +1,12 @@
 #version 460
 // gbuffer.frag: per pixel linear depth and its screen gradient, the shading
-// normal as the path tracer uses it (two-sided), instance id, motion to the
-// previous frame (pixels); the id says which side is seen (the albedo and
-// emission come from its material: gbuffer_pack.glsl).
+// normal as the path tracer uses it (two-sided), instance id; the id says
+// which side is seen (the albedo and emission come from its material:
+// gbuffer_pack.glsl; the motion is derived from depth and id:
+// gbuffer_motion.glsl).
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
 #include "gbuffer_pack.glsl"
-
-layout(constant_id = 0) const bool sc_moving = true;
 
 layout(set = 0, binding = GB_B_FRAME, std140) uniform Frame { FrameUniforms u; };
 layout(set = 0, binding = GB_B_INSTANCES, std430) readonly buffer Instances { InstanceData instances[]; };
@@ -15,8 +14,6 @@ layout(set = 0, binding = GB_B_INSTANCES, std430) readonly buffer Instances { In
 layout(location = 0) in vec3 v_world;
 layout(location = 1) in vec3 v_normal;
 layout(location = 2) in float v_depth;
-layout(location = 3) in vec4 v_clip;
-layout(location = 4) in vec4 v_prev_clip;
 layout(location = 5) flat in vec3 v_ng;
 layout(location = 6) flat in uint v_inst;
 
@@ -24,7 +21,7 @@ layout(location = 6) flat in uint v_inst;
 layout(location = 0) out float o_depth;
 layout(location = 1) out vec2 o_normal;
 layout(location = 2) out uint o_id;
-layout(location = 3) out vec4 o_gm;
+layout(location = 3) out float o_grad;
 
 void main()
 {
@@ -35,15 +32,8 @@ void main()
 	if (any(isnan(ns)))
 		ns = nf;
 	ns = dot(ns, nf) < 0.0 ? reflect(ns, nf) : ns;
-	vec2 mv = vec2(0.0);
-	if (sc_moving) {
-		// both ends from interpolated clip positions: their rounding cancels
-		vec2 cur = v_clip.xy / v_clip.w;
-		vec2 prev = v_prev_clip.xy / v_prev_clip.w;
-		mv = (prev - cur) * 0.5 * vec2(u.size.xy);
-	}
 	o_depth = v_depth;
 	o_normal = oct_encode(ns);
 	o_id = gb_id_pack(v_inst, front);
-	o_gm = gm_pack(fwidth(v_depth), mv);
+	o_grad = grad_pack(fwidth(v_depth)).x;
 }

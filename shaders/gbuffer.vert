@@ -5,8 +5,6 @@
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
 
-layout(constant_id = 0) const bool sc_moving = true;
-
 layout(set = 0, binding = GB_B_FRAME, std140) uniform Frame { FrameUniforms u; };
 #include "camera.glsl"
 layout(set = 0, binding = GB_B_INSTANCES, std430) readonly buffer Instances { InstanceData instances[]; };
@@ -17,8 +15,6 @@ layout(set = 0, binding = GB_B_INDICES, std430) readonly buffer Indices { uint i
 layout(location = 0) out vec3 v_world;
 layout(location = 1) out vec3 v_normal;
 layout(location = 2) out float v_depth;
-layout(location = 3) out vec4 v_clip;
-layout(location = 4) out vec4 v_prev_clip;
 layout(location = 5) flat out vec3 v_ng;
 layout(location = 6) flat out uint v_inst;
 
@@ -41,17 +37,14 @@ void main()
 	for (uint k = 0u; k < 3u; k++)
 		p[k] = (inst.model * vec4(fetch(indices[base + k] + inst.info.z, false), 1.0)).xyz;
 	uint v = indices[base + corner] + inst.info.z;
-	vec3 obj = fetch(v, false);
 	v_world = p[corner];
 	v_normal = mat3(inst.normal_model) * fetch(v, true);
 	v_ng = normalize(cross(p[1] - p[0], p[2] - p[0]));
 	v_inst = id;
 	v_depth = -(u.view * vec4(v_world, 1.0)).z;
-	v_clip = u.view_proj * vec4(v_world, 1.0);
-	v_prev_clip = sc_moving ? u.prev_view_proj * (inst.prev_model * vec4(obj, 1.0)) : v_clip;
 	// the jittered projection: the surface at pixel position c + jitter lands
-	// on the centre c, as pt.rgen's ray through c + jitter meets it. v_clip
-	// stays unjittered, so the motion vectors carry no jitter.
-	gl_Position = v_clip;
-	gl_Position.xy -= frame_jitter() * 2.0 / vec2(u.size.xy) * v_clip.w;
+	// on the centre c, as pt.rgen's ray through c + jitter meets it
+	vec4 clip = u.view_proj * vec4(v_world, 1.0);
+	gl_Position = clip;
+	gl_Position.xy -= frame_jitter() * 2.0 / vec2(u.size.xy) * clip.w;
 }

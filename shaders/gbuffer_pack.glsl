@@ -9,8 +9,9 @@
 //           emission come from the instance's material (gb_albedo_of,
 //           gb_emission_of), so demodulation and remodulation compute the
 //           same fp32 values from the same id
-//   gm:     x depth gradient, yz motion in pixels, as half floats, so
-//           clamped into half's range
+//   grad:   the depth's screen gradient, a half float, so clamped into
+//           half's range; the motion is derived where it is read
+//           (gbuffer_motion.glsl)
 #ifndef GBUFFER_PACK_GLSL
 #define GBUFFER_PACK_GLSL
 
@@ -57,10 +58,9 @@ vec3 gb_emission_of(MaterialData m, uint id)
 	return id == 0u || (id & 1u) != 0u ? vec3(0.0) : m.emission.rgb;
 }
 
-vec4 gm_pack(float grad, vec2 motion)
+vec4 grad_pack(float grad)
 {
-	const float hmax = 65504.0; // largest finite half
-	return vec4(min(grad, hmax), clamp(motion, vec2(-hmax), vec2(hmax)), 0.0);
+	return vec4(min(grad, 65504.0), 0.0, 0.0, 0.0); // largest finite half
 }
 
 #endif

@@ -16,7 +16,7 @@ layout(local_size_x = PT_WORKGROUP_X, local_size_y = PT_WORKGROUP_Y) in;
 layout(set = 0, binding = B_FRAME, std140) uniform Frame { FrameUniforms u; };
 layout(set = 0, binding = B_GB_DEPTH, r32f) uniform readonly image2D gb_depth;
 layout(set = 0, binding = B_GB_ID) uniform readonly uimage2D gb_id;
-layout(set = 0, binding = B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
+layout(set = 0, binding = B_GB_GM, r16f) uniform readonly image2D gb_gm;
 layout(set = 0, binding = B_GRAD_SRC_PREV, rgba32ui) uniform readonly uimage2D grad_src_prev;
 layout(set = 0, binding = B_GRAD_SAMPLES, r32ui) uniform uimage2D grad_samples;
 layout(push_constant) uniform Push { GradPush pc; }; // shared.h

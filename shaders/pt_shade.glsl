@@ -40,7 +40,7 @@ layout(set = 0, binding = B_STATS, std430) buffer Stats { uint stats[]; };
 layout(set = 0, binding = B_GB_DEPTH, r32f) uniform writeonly image2D gb_depth;
 layout(set = 0, binding = B_GB_NORMAL, rg16_snorm) uniform writeonly image2D gb_normal;
 layout(set = 0, binding = B_GB_ID) uniform uimage2D gb_id; // r16ui or r32ui (gbuffer.h): demodulation reads it
-layout(set = 0, binding = B_GB_GM, rgba16f) uniform writeonly image2D gb_gm;
+layout(set = 0, binding = B_GB_GM, r16f) uniform writeonly image2D gb_gm; // the depth's gradient
 // >>NEE: light sampling reads the emissive triangles in world space
 layout(set = 0, binding = B_LIGHTS, std430) readonly buffer Lights { LightHeader light_header; LightTri lights[]; };
 // >>temporal gradients (sc_gradients; grad.h): the stratum grid's samples
@@ -135,7 +135,6 @@ void write_gbuffer(uvec2 pix, uvec2 size, vec3 org, vec3 dir, HitPayload hit)
 		return;
 	}
 	uint id = floatBitsToUint(hit.ns.w);
-	InstanceData inst = instances[id];
 	vec3 x = hit.pos_t.xyz, ng = hit.ng_mat.xyz;
 	bool front = dot(dir, ng) < 0.0;
 	vec3 nf = front ? ng : -ng;
@@ -146,17 +145,10 @@ void write_gbuffer(uvec2 pix, uvec2 size, vec3 org, vec3 dir, HitPayload hit)
 	float grad = abs(zx - z) + abs(zy - z);
 	if (isnan(grad) || isinf(grad) || zx <= 0.0 || zy <= 0.0)
 		grad = z; // a neighbour's ray misses the plane: grazing, the raster's fwidth is large too
-	// motion: this frame's and the previous frame's clip positions of the
-	// surface point (object space through prev_model, as gbuffer.vert does)
-	vec3 prev = x;
-	if (inst.prev_model != inst.model)
-		prev = (inst.prev_model * (inverse(inst.model) * vec4(x, 1.0))).xyz;
-	vec4 cc = u.view_proj * vec4(x, 1.0), pc = u.prev_view_proj * vec4(prev, 1.0);
-	vec2 mv = (pc.xy / pc.w - cc.xy / cc.w) * 0.5 * vec2(size);
 	imageStore(gb_depth, q, vec4(z));
 	imageStore(gb_normal, q, vec4(oct_encode(ns), 0.0, 0.0));
 	imageStore(gb_id, q, uvec4(gb_id_pack(id, front)));
-	imageStore(gb_gm, q, gm_pack(grad, mv));
+	imageStore(gb_gm, q, grad_pack(grad));
 }
 
 // One path's state between bounces.

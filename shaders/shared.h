@@ -66,11 +66,13 @@
 /* >>TAA (taa.c, taa.comp) */
 #define TAA_B_FRAME 0       /* FrameUniforms */
 #define TAA_B_IN 1          /* rgba32f: this frame's remodulated radiance */
-#define TAA_B_GM 2          /* rgba16f G-buffer gradient/motion, this frame (yz: motion in px) */
+#define TAA_B_GB_DEPTH 2    /* r32f G-buffer depth, this frame: with the id, the motion (gbuffer_motion.glsl) */
 #define TAA_B_HIST_PREV 3   /* rgba16f: rgb antialiased colour, a history length; previous frame */
 #define TAA_B_HIST_CUR 4    /* rgba16f: the same, this frame */
 #define TAA_B_OUT 5         /* rgba32f: the renderer's antialiased image, which resolve reads (with TAA_FLAG_OUT; else TAA_B_HIST_CUR's, unwritten) */
-#define TAA_B_COUNT 6
+#define TAA_B_GB_ID 6       /* r16ui/r32ui G-buffer id, this frame */
+#define TAA_B_INSTANCES 7   /* InstanceData[], this frame: the transforms of both frames */
+#define TAA_B_COUNT 8
 #define TAA_ALPHA 0.1         /* weight of the new frame once the history is full (Karis 2014) */
 #define TAA_MAX_HISTORY 16.0  /* alpha = max(TAA_ALPHA, 1/n): a restarted history converges as a plain mean first; n (capped) is what --view taa shows */
 #define TAA_GAMMA 2.0         /* variance clipping: the box is mean +- gamma sigma of the 3x3 (Salvi 2016; default of --taa-gamma); 1 darkened noisy input (docs/accuracy.md, Bias) */
@@ -101,7 +103,7 @@
 #define B_GB_NORMAL 16  /* rg16_snorm: with SC_GBUFFER, the octahedral normal (SV_B_GB_NORMAL) */
 #define B_RESOLVE_IN 17 /* what resolve reads: B_RADIANCE's image (raw), the remodulated or antialiased result (rgba32f), or TAA's history of this frame (rgba16f; no readback) */
 #define B_GB_ID 18      /* r16ui/r32ui: with SC_GBUFFER, gb_id_pack (SV_B_GB_ID); demodulation reads its material */
-#define B_GB_GM 19      /* rgba16f: with SC_GBUFFER, depth gradient and motion (SV_B_GB_GM) */
+#define B_GB_GM 19      /* r16f: with SC_GBUFFER, the depth's screen gradient (SV_B_GB_GM) */
 #define B_BVH_NODES 20  /* compute tracer: every tree's BvhNode[], then each slot's top level (pipeline: a placeholder) */
 #define B_BVH_TRIS 21   /* compute tracer: BvhTri[] in leaf order (pipeline: a placeholder) */
 /* >>temporal gradients (grad.h): images of the stratum grid, ceil(w/3) x ceil(h/3); 1x1 when off */
@@ -213,9 +215,10 @@ F_STRUCT(BvhTri) {
 #define SV_B_IN2 15         /* rgba32f: remodulate with SV_FLAG_SPLIT: the indirect channel's filtered result */
 #define SV_B_GB_ID 16       /* r16ui/r32ui G-buffer, this frame: (instance + 1) x 2 + back side (0 = sky; gbuffer_pack.glsl) */
 #define SV_B_GB_ID_PREV 17  /* the same, previous frame */
-#define SV_B_GB_GM 14       /* rgba16f G-buffer, this frame only: x fwidth(depth), yz motion (px) */
+#define SV_B_GB_GM 14       /* r16f G-buffer, this frame only: fwidth(depth) (the motion: gbuffer_motion.glsl) */
 #define SV_B_GRAD_ALPHA 18  /* r16f, stratum grid: --temporal-gradients' lambda (grad.h); 1x1 when off */
-#define SV_B_COUNT 19
+#define SV_B_MOTION 19      /* rg32f: the temporal pass's derived motion (px), with SV_FLAG_WRITE_MOTION (readback); 1x1 otherwise */
+#define SV_B_COUNT 20
 #define SV_MAX_HISTORY 32.0   /* history length cap: alpha never falls below 1/32 */
 #define SV_SPATIAL_HISTORY 4.0 /* below this many frames, variance is estimated spatially (7x7) */
 #define SV_SIGMA_N 128.0      /* normal edge-stopping exponent (Schied et al. 2017); normal_weight() squares 7 times */
@@ -231,6 +234,7 @@ F_STRUCT(BvhTri) {
 #define SV_FLAG_REMODULATE 4u /* remodulate pass: albedo * c + emission of the id's material (off: copy, test hook) */
 #define SV_FLAG_SPLIT 8u      /* remodulate pass: c is SV_B_IN + SV_B_IN2 (direct + indirect, --split-lighting) */
 #define SV_FLAG_GRADIENTS 16u /* temporal pass: shorten the history by lambda (SV_B_GRAD_ALPHA) */
+#define SV_FLAG_WRITE_MOTION 64u /* temporal pass: store the motion in SV_B_MOTION (dump, tests) */
 #define SV_FLAG_LUM_CENTRE 32u /* a-trous: the luminance scale from the centre's variance alone (the paper; --sigma-l-variance centre) */
 
 

@@ -13,7 +13,7 @@
 #include "shared.h"
 #include "svgf_common.glsl"
 
-layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
+layout(set = 0, binding = SV_B_GB_GM, r16f) uniform readonly image2D gb_gm;
 #include "svgf_geo.glsl"
 
 layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;

@@ -7,13 +7,14 @@
 #extension GL_EXT_shader_image_load_formatted : require // the id image: r16ui or r32ui
 #include "shared.h"
 #include "svgf_common.glsl"
+#include "camera.glsl"
 #include "gbuffer_pack.glsl"
 
 layout(set = 0, binding = SV_B_RADIANCE, rgba32f) uniform readonly image2D radiance;
 layout(set = 0, binding = SV_B_GB_DEPTH, r32f) uniform readonly image2D gb_depth;
 layout(set = 0, binding = SV_B_GB_NORMAL, rg16_snorm) uniform readonly image2D gb_normal;
 layout(set = 0, binding = SV_B_GB_ID) uniform readonly uimage2D gb_id;
-layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
+layout(set = 0, binding = SV_B_GB_GM, r16f) uniform readonly image2D gb_gm; // the depth's gradient
 layout(set = 0, binding = SV_B_GB_DEPTH_PREV, r32f) uniform readonly image2D gb_depth_prev;
 layout(set = 0, binding = SV_B_GB_NORMAL_PREV, rg16_snorm) uniform readonly image2D gb_normal_prev;
 layout(set = 0, binding = SV_B_GB_ID_PREV) uniform readonly uimage2D gb_id_prev;
@@ -22,6 +23,10 @@ layout(set = 0, binding = SV_B_MOM_PREV, rg32f) uniform readonly image2D mom_pre
 layout(set = 0, binding = SV_B_MOM_CUR, rg32f) uniform writeonly image2D mom_cur;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
 layout(set = 0, binding = SV_B_GRAD_ALPHA, r16f) uniform readonly image2D grad_alpha;
+layout(set = 0, binding = SV_B_INSTANCES, std430) readonly buffer Instances { InstanceData instances[]; };
+// readback (SV_FLAG_WRITE_MOTION): the motion as derived here, for dump
+layout(set = 0, binding = SV_B_MOTION, rg32f) uniform writeonly image2D motion_out;
+#include "gbuffer_motion.glsl"
 
 vec3 load_radiance(ivec2 q)
 {
@@ -75,8 +80,10 @@ void main()
 	if (nmax > 0.0 && lx > fk * nmax)
 		x *= fk * nmax / lx;
 	float z = imageLoad(gb_depth, pix).x;
-	vec4 gm = imageLoad(gb_gm, pix); // x depth gradient, yz motion
 	uint id = imageLoad(gb_id, pix).x;
+	vec4 gm = vec4(imageLoad(gb_gm, pix).x, gb_motion(pix, z, id), 0.0); // x depth gradient, yz motion
+	if ((pc.q.x & SV_FLAG_WRITE_MOTION) != 0u)
+		imageStore(motion_out, pix, vec4(gm.yz, 0.0, 0.0));
 	vec3 n = oct_decode(imageLoad(gb_normal, pix).xy);
 	float lum = luminance(x);
 

@@ -10,7 +10,7 @@
 
 #include "svgf_geo.glsl"
 
-layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
+layout(set = 0, binding = SV_B_GB_GM, r16f) uniform readonly image2D gb_gm;
 layout(set = 0, binding = SV_B_MOM_CUR, rg32f) uniform readonly image2D mom; // mean, variance
 layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img; // colour, history length
 layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform writeonly image2D hist_cur;

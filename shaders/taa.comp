@@ -2,7 +2,8 @@
 // taa.comp: temporal antialiasing after remodulation (the SVGF paper's last
 // pass; Karis 2014, variance clipping of Salvi 2016). The frames are
 // jittered (camera.glsl), so blending them integrates the pixel filter. The
-// history is reprojected with the G-buffer's motion, which carries no
+// history is reprojected with the G-buffer's motion (gbuffer_motion.glsl,
+// from its depth and id), which carries no
 // jitter: the history is the pixel's filtered value, centred on the pixel, so
 // a static pixel reads its own history exactly (adding this frame's jitter
 // minus the last one's would resample a still image by a new sub-pixel
@@ -16,13 +17,18 @@
 layout(local_size_x = PT_WORKGROUP_X, local_size_y = PT_WORKGROUP_Y) in;
 layout(set = 0, binding = TAA_B_FRAME, std140) uniform Frame { FrameUniforms u; };
 layout(set = 0, binding = TAA_B_IN, rgba32f) uniform readonly image2D in_img;
-layout(set = 0, binding = TAA_B_GM, rgba16f) uniform readonly image2D gb_gm;
+layout(set = 0, binding = TAA_B_GB_DEPTH, r32f) uniform readonly image2D gb_depth;
+layout(set = 0, binding = TAA_B_GB_ID) uniform readonly uimage2D gb_id; // r16ui or r32ui
+layout(set = 0, binding = TAA_B_INSTANCES, std430) readonly buffer Instances { InstanceData instances[]; };
 layout(set = 0, binding = TAA_B_HIST_PREV, rgba16f) uniform readonly image2D hist_prev;
 layout(set = 0, binding = TAA_B_HIST_CUR, rgba16f) uniform writeonly image2D hist_cur;
 // rgba32f, a: the clip's move, relative; unformatted: without TAA_FLAG_OUT
 // the history's rgba16f image is bound here, unwritten (resolve reads that)
 layout(set = 0, binding = TAA_B_OUT) uniform writeonly image2D out_img;
 layout(push_constant) uniform Push { TaaPush pc; }; // shared.h
+#include "camera.glsl"
+#include "gbuffer_pack.glsl"
+#include "gbuffer_motion.glsl"
 
 vec3 to_ycocg(vec3 c)
 {
@@ -79,7 +85,7 @@ void main()
 	// texels inside the image
 	vec4 h = vec4(0.0);
 	float wsum = 0.0;
-	vec2 mv = imageLoad(gb_gm, pix).yz;
+	vec2 mv = gb_motion(pix, imageLoad(gb_depth, pix).x, imageLoad(gb_id, pix).x);
 	if ((pc.flags.x & TAA_FLAG_HISTORY) != 0u && !any(isnan(mv)) && !any(isinf(mv))) {
 		vec2 prev = vec2(pix) + mv;
 		ivec2 b = ivec2(floor(prev));

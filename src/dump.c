@@ -86,6 +86,10 @@ dump_read_image(struct renderer *r, uint32_t image, float *out)
 			o[0] = p[i];
 			o[1] = o[2] = o[3] = 0.0f;
 			break;
+		case VK_FORMAT_R16_SFLOAT:
+			o[0] = pack_half_to_float(h[i]);
+			o[1] = o[2] = o[3] = 0.0f;
+			break;
 		case VK_FORMAT_R32G32_SFLOAT:
 			o[0] = p[i * 2];
 			o[1] = p[i * 2 + 1];
@@ -124,11 +128,16 @@ dump_read_gbuffer(struct renderer *r, float *dm, float *ni)
 	size_t n = (size_t)r->o.width * r->o.height;
 	arena_temp t = arena_temp_begin(&r->mem->permanent);
 	float *a = arena_push(&r->mem->permanent, float, n * 4);
+	/* the gradient from the G-buffer, the motion as the temporal pass derived it */
 	int st = dump_read_image(r, r->gb.depth[s], dm);
 	if (st == 0)
 		st = dump_read_image(r, r->gb.gm, a);
 	for (size_t i = 0; st == 0 && i < n; i++)
-		memcpy(&dm[i * 4 + 1], &a[i * 4], 3 * sizeof(float));
+		dm[i * 4 + 1] = a[i * 4];
+	if (st == 0)
+		st = dump_read_image(r, r->sv.motion, a);
+	for (size_t i = 0; st == 0 && i < n; i++)
+		memcpy(&dm[i * 4 + 2], &a[i * 4], 2 * sizeof(float));
 	if (st == 0)
 		st = dump_read_image(r, r->gb.id[s], a);
 	/* the normals decoded as the filter decodes them (pack.c is

@@ -15,7 +15,7 @@ enum { GB_ATT_DEPTH, GB_ATT_NORMAL, GB_ATT_ID, GB_ATT_GM, GB_COLOR_COUNT };
 #define GB_WHY_NORMAL "octahedral normal, 2 x 16-bit snorm: within 6.5e-5 rad (Cigolle et al. 2014)"
 #define GB_WHY_ID16 "(instance + 1) x 2 + back side (albedo, emission: its material): fewer than 32768 instances fit 16 bits"
 #define GB_WHY_ID32 "(instance + 1) x 2 + back side (albedo, emission: its material): 32768 instances or more need 32 bits"
-#define GB_WHY_GM "depth gradient and motion (px): half holds 6e-8..65504 at 11 bits, 1/500 px at 4 px"
+#define GB_WHY_GRAD "the depth's screen gradient: half holds 6e-8..65504 at 11 bits (the motion is derived from depth and id)"
 
 VkFormat
 gbuffer_id_format(uint32_t instances)
@@ -55,17 +55,16 @@ gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, ui
 		gb->normal[f] = gb->normal[0];
 		gb->id[f] = gb->id[0];
 	}
-	TRY(gpumem_image(m, "G-buffer gradient/motion", GPUMEM_PASS_GBUFFER, VK_FORMAT_R16G16B16A16_SFLOAT, gw, gh,
-			 use, &gb->gm));
-	gpumem_why(m, gb->gm, GB_WHY_GM);
+	TRY(gpumem_image(m, "G-buffer depth gradient", GPUMEM_PASS_GBUFFER, VK_FORMAT_R16_SFLOAT, gw, gh, use, &gb->gm));
+	gpumem_why(m, gb->gm, GB_WHY_GRAD);
 	if (!enabled)
 		return 0;
 	/* this frame's surface: written by the raster pass or the path tracer;
 	 * depth, normal and id live on as the next frame's previous surface
 	 * (the id, its material, is what demodulation and remodulation read),
-	 * the gradient and motion do not */
+	 * the gradient does not */
 	const uint32_t written = gb->traced ? GPUMEM_AT_TRACE : GPUMEM_AT_GBUFFER;
-	gpumem_use(m, gb->gm, written, GPUMEM_AT_TEMPORAL | GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS | GPUMEM_AT_TAA, false);
+	gpumem_use(m, gb->gm, written, GPUMEM_AT_TEMPORAL | GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS, false);
 	if (gb->traced)
 		return 0; /* pt.rgen writes the images: no raster, no depth buffer */
 	TRY(gpumem_image(m, "G-buffer depth D32", GPUMEM_PASS_GBUFFER, VK_FORMAT_D32_SFLOAT, w, h,
@@ -80,7 +79,7 @@ render_pass_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m)
 {
 	const VkFormat formats[GB_COLOR_COUNT] = {
 		[GB_ATT_DEPTH] = VK_FORMAT_R32_SFLOAT,           [GB_ATT_NORMAL] = VK_FORMAT_R16G16_SNORM,
-		[GB_ATT_ID] = gb->id_format,                     [GB_ATT_GM] = VK_FORMAT_R16G16B16A16_SFLOAT,
+		[GB_ATT_ID] = gb->id_format,                     [GB_ATT_GM] = VK_FORMAT_R16_SFLOAT,
 	};
 	VkAttachmentDescription ad[GB_COLOR_COUNT + 1];
 	VkAttachmentReference cref[GB_COLOR_COUNT];
@@ -188,14 +187,11 @@ pipeline_create(struct gbuffer *gb, struct gpu *g)
 	int st = vkutil_shader_module(g, "gbuffer_vert", &vs);
 	if (st == 0)
 		st = vkutil_shader_module(g, "gbuffer_frag", &fs);
-	VkBool32 moving = gb->moving;
-	VkSpecializationMapEntry entry = {0, 0, sizeof(VkBool32)};
-	VkSpecializationInfo spec = {1, &entry, sizeof(moving), &moving};
 	VkPipelineShaderStageCreateInfo stages[2] = {
 		{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, NULL, 0, VK_SHADER_STAGE_VERTEX_BIT, vs, "main",
-		 &spec},
+		 NULL},
 		{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, NULL, 0, VK_SHADER_STAGE_FRAGMENT_BIT, fs, "main",
-		 &spec},
+		 NULL},
 	};
 	VkPipelineVertexInputStateCreateInfo vi = {VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
 	VkPipelineInputAssemblyStateCreateInfo ia = {VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
@@ -252,9 +248,8 @@ pipeline_create(struct gbuffer *gb, struct gpu *g)
 
 int
 gbuffer_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m, const struct geom *geo,
-	       const uint32_t uniforms[FRAME_LAG], bool moving)
+	       const uint32_t uniforms[FRAME_LAG])
 {
-	gb->moving = moving;
 	if (!gb->enabled || gb->traced)
 		return 0;
 	TRY(render_pass_create(gb, g, m));

@@ -7,9 +7,10 @@
  * the world shading normal (octahedral, rg16 snorm), the id: (instance + 1)
  * x 2 + 1 where the back side is seen (r16ui, or r32ui from
  * GB_ID16_INSTANCES instances; albedo and front-side emission are the
- * instance's material's), the depth's fwidth and the motion to the
- * previous frame in pixels (gm, rgba16f); shaders/gbuffer_pack.glsl has
- * the encodings. Depth,
+ * instance's material's) and the depth's fwidth (gm, r16f; the motion
+ * to the previous frame is derived from depth and id where it is read:
+ * shaders/gbuffer_motion.glsl); shaders/gbuffer_pack.glsl has the
+ * encodings. Depth,
  * normal and id are ping-ponged by frame parity (the temporal pass reads
  * the previous frame's); the rest is read this frame only.
  * Traced (--gbuffer trace): no raster pass; pt.rgen writes the same images
@@ -32,10 +33,9 @@
 struct gbuffer {
 	bool enabled;
 	bool traced; /* the path tracer writes it (no raster pass) */
-	bool moving; /* motion vectors computed; else written as zero */
 	uint32_t width, height;
 	/* gpumem ids: per frame slot (the temporal pass reads the previous
-	 * frame's): depth, normal, id; this frame's only: gm */
+	 * frame's): depth, normal, id; this frame's only: gm (the depth's gradient) */
 	uint32_t depth[FRAME_LAG], normal[FRAME_LAG], id[FRAME_LAG], gm;
 	uint32_t zbuffer;  /* the raster pass's D32 depth (raster only) */
 	VkFormat id_format;
@@ -60,7 +60,7 @@ int gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced
 VkFormat gbuffer_id_format(uint32_t instances);
 /* uniforms: the renderer's FrameUniforms buffers (gpumem ids) per slot. */
 int gbuffer_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m, const struct geom *geo,
-		   const uint32_t uniforms[FRAME_LAG], bool moving);
+		   const uint32_t uniforms[FRAME_LAG]);
 /* Draws slot's G-buffer; a no-op when disabled. Its render pass's
  * dependencies make the result visible to ray tracing and compute shaders. */
 void gbuffer_record(struct gbuffer *gb, VkCommandBuffer cmd, uint32_t slot, const struct scene *s);

@@ -405,10 +405,10 @@ pipelines_destroy(struct renderer *r)
 static int
 svgf_step_create(struct renderer *r)
 {
-	TRY(gbuffer_create(&r->gb, r->g, &r->gm, &r->geo, r->uniforms, r->features.anything_moving));
+	TRY(gbuffer_create(&r->gb, r->g, &r->gm, &r->geo, r->uniforms));
 	const uint32_t radiance[SVGF_MAX_CHANNELS] = {r->radiance, r->radiance_ind};
 	TRY(svgf_create(&r->sv, r->g, &r->gm, &r->gb, &r->geo, radiance, r->ag.alpha, r->uniforms));
-	return taa_create(&r->taa, r->g, &r->gm, &r->gb, r->sv.remodulated, r->resolve_in, r->uniforms);
+	return taa_create(&r->taa, r->g, &r->gm, &r->gb, &r->geo, r->sv.remodulated, r->resolve_in, r->uniforms);
 }
 
 static void

@@ -112,6 +112,12 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 		TRY(channel_plan(s, m, c));
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 	const VkFormat f32 = VK_FORMAT_R32G32B32A32_SFLOAT;
+	/* the G-buffer keeps no motion (gbuffer_motion.glsl derives it): the
+	 * temporal pass stores what it derived where dump reads it */
+	bool rb = o->readback || o->test_input;
+	TRY(gpumem_image(m, "motion (readback)", GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32G32_SFLOAT, rb ? w : 1, rb ? h : 1,
+			 st, &s->motion));
+	gpumem_why(m, s->motion, "the temporal pass's derived motion (px), for dump and the tests only: fp32");
 	/* its own image, not the path tracer's: the radiance is dead after the
 	 * temporal pass, and the plan gives its memory to whatever fits there */
 	TRY(gpumem_image(m, "remodulated", GPUMEM_PASS_OUTPUT, f32, w, h, st, &s->remodulated));
@@ -144,6 +150,7 @@ static const VkDescriptorType binding_types[SV_B_COUNT] = {
 	[SV_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_INSTANCES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, [SV_B_MATERIALS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
 	[SV_B_IN2] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,        [SV_B_GRAD_ALPHA] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_MOTION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
 /* What each step of a channel reads as SV_B_IN and writes as SV_B_OUT. */
@@ -190,6 +197,7 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 				[SV_B_IN] = in,                 [SV_B_OUT] = out,
 				[SV_B_INSTANCES] = geo->instances[f], [SV_B_MATERIALS] = geo->materials[f],
 				[SV_B_IN2] = in2,               [SV_B_GRAD_ALPHA] = s->grad_alpha,
+				[SV_B_MOTION] = s->motion,
 			};
 			vkutil_set_write_res(g, m, ch->sets[f][step], binding_types, SV_B_COUNT, res_of, VK_NULL_HANDLE, NULL);
 		}
@@ -302,7 +310,8 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	struct SvgfPush p = {{s->o.color_alpha, s->o.moments_alpha, s->o.sigma_z, s->o.sigma_l}, {0, 0, 0, 0}};
 	memcpy(&p.q[2], &s->o.sigma_n, sizeof(float));
 	memcpy(&p.q[3], &s->o.firefly_k, sizeof(float)); /* the temporal pass's; the others ignore it */
-	p.q[0] = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) | (s->o.gradients ? SV_FLAG_GRADIENTS : 0);
+	p.q[0] = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) | (s->o.gradients ? SV_FLAG_GRADIENTS : 0) |
+		 (s->o.readback || s->o.test_input ? SV_FLAG_WRITE_MOTION : 0);
 	for (uint32_t c = 0; c < n; c++)
 		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p);
 	/* history from the unfiltered colour: the temporal output, copied

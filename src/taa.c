@@ -35,13 +35,14 @@ taa_plan(struct taa *t, struct gpumem *m, bool enabled, bool linear, uint32_t w,
 
 static const VkDescriptorType binding_types[TAA_B_COUNT] = {
 	[TAA_B_FRAME] = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,    [TAA_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[TAA_B_GM] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,        [TAA_B_HIST_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[TAA_B_GB_DEPTH] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,  [TAA_B_HIST_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[TAA_B_HIST_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,  [TAA_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[TAA_B_GB_ID] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,     [TAA_B_INSTANCES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
 };
 
 int
-taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t input, uint32_t output,
-	   const uint32_t uniforms[FRAME_LAG])
+taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, const struct geom *geo,
+	   uint32_t input, uint32_t output, const uint32_t uniforms[FRAME_LAG])
 {
 	if (!t->enabled)
 		return 0;
@@ -53,8 +54,9 @@ taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer 
 	TRY(vkutil_sets_allocate(g, t->pool, t->set_layout, FRAME_LAG, t->sets));
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
 		const uint32_t res_of[TAA_B_COUNT] = {
-			[TAA_B_FRAME] = uniforms[f],  [TAA_B_IN] = input,               [TAA_B_GM] = gb->gm,
+			[TAA_B_FRAME] = uniforms[f],  [TAA_B_IN] = input,               [TAA_B_GB_DEPTH] = gb->depth[f],
 			[TAA_B_HIST_PREV] = t->hist,  [TAA_B_HIST_CUR] = t->hist_new,   [TAA_B_OUT] = output,
+			[TAA_B_GB_ID] = gb->id[f],    [TAA_B_INSTANCES] = geo->instances[f],
 		};
 		vkutil_set_write_res(g, m, t->sets[f], binding_types, TAA_B_COUNT, res_of, VK_NULL_HANDLE, NULL);
 	}

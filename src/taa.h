@@ -2,7 +2,8 @@
  *
  * One compute pass: this frame's remodulated radiance (jittered, camera.glsl)
  * blended with the previous frame's antialiased history, reprojected by the
- * G-buffer's motion and clipped to this frame's 3x3 neighbourhood in YCoCg;
+ * motion derived from the G-buffer's depth and id and geo's instance
+ * transforms (shaders/gbuffer_motion.glsl) and clipped to this frame's 3x3 neighbourhood in YCoCg;
  * the result goes into the renderer's antialiased image (rgba32f), which
  * resolve reads; its alpha is how far the clip moved the history (YCoCg
  * distance over the history's luminance, at most 1: --view taa). Where
@@ -45,8 +46,8 @@ struct taa {
 int taa_plan(struct taa *t, struct gpumem *m, bool enabled, bool linear, uint32_t w, uint32_t h);
 /* input: the remodulated image, output: the antialiased image, or
  * t->hist_new where the plan has none (gpumem ids) */
-int taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t input,
-	       uint32_t output, const uint32_t uniforms[FRAME_LAG]);
+int taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, const struct geom *geo,
+	       uint32_t input, uint32_t output, const uint32_t uniforms[FRAME_LAG]);
 /* Records slot's pass and the history copy; a no-op when disabled. */
 void taa_record(struct taa *t, struct gpumem *m, VkCommandBuffer cmd, uint32_t slot);
 /* Restarts the history (the next frame has no previous one). */
