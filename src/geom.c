@@ -144,7 +144,7 @@ geom_plan(struct geom *g, struct gpumem *m, arena *a, const struct scene *s, boo
 	TRY(gpumem_buffer(m, "geometry staging", GPUMEM_PASS_UNIFORM, 2 * vbytes + ibytes + mbytes,
 			  VK_BUFFER_USAGE_TRANSFER_SRC_BIT, hv, 0, &g->staging));
 	/* uploads end before the first frame: its memory serves the frames' images */
-	gpumem_use(m, g->staging, GPUMEM_AT_UPLOAD, GPUMEM_AT_UPLOAD, false);
+	gpumem_use(m, g->staging, GPUMEM_AT_GEOMETRY, GPUMEM_AT_GEOMETRY, false);
 	/* >>NEE */
 	if (nee)
 		TRY(lights_build(g, a, s));

@@ -48,9 +48,12 @@ enum gpumem_pass {
 	GPUMEM_PASS_COUNT
 };
 
-/* The steps of a frame in recording order, after the one-time upload.
+/* The steps of a frame in recording order, after the one-time uploads
+ * (the geometry's, then the acceleration structures' and the BVH's: two
+ * submissions, so their staging buffers may share memory).
  * OUTPUT is the readback copy or the present scale after the frame. */
 #define GPUMEM_STEP_LIST(X)           \
+	X(GEOMETRY, "geometry")       \
 	X(UPLOAD, "upload")           \
 	X(TLAS, "tlas")               \
 	X(GBUFFER, "gbuffer")         \

@@ -233,13 +233,17 @@ commands_destroy(struct renderer *r)
 	vkDestroyCommandPool(g->device, r->cmd_pool, &g->alloc);
 }
 
-/* >>upload: geometry, BLAS builds, image layouts; once */
+/* >>upload: geometry, then BLAS builds, the BVH and image layouts; once,
+ * in two submissions (gpumem's GEOMETRY and UPLOAD steps): the BVH staging
+ * buffer may share the geometry staging buffer's memory */
 static int
 upload_create(struct renderer *r)
 {
 	VkCommandBuffer cmd;
 	TRY(gpu_begin_once(r->g, r->cmd_pool, &cmd));
 	geom_upload(&r->geo, &r->gm, cmd);
+	TRY(gpu_end_once(r->g, r->cmd_pool, cmd));
+	TRY(gpu_begin_once(r->g, r->cmd_pool, &cmd));
 	if (r->tracer == GPU_TRACER_PIPELINE)
 		accel_build_blas(&r->ac, r->g, &r->gm, &r->geo, cmd);
 	bvhaccel_upload(&r->bv, &r->gm, cmd);

@@ -308,7 +308,7 @@ TEST(per_run_resources)
 			const char *names[2] = {"geometry staging", t == GPU_TRACER_COMPUTE ? "BVH staging" : "AS build scratch"};
 			for (int k = 0; k < 2; k++) {
 				const struct gpumem_res *x = find_res(&rt.gm, names[k]);
-				CHECK(x && !x->frames && x->first == GPUMEM_STEP_UPLOAD && x->last <= GPUMEM_STEP_TLAS,
+				CHECK(x && !x->frames && x->first <= GPUMEM_STEP_UPLOAD && x->last <= GPUMEM_STEP_TLAS,
 				      "tracer %u: '%s' lives beyond the upload", t, names[k]);
 			}
 			renderer_destroy(&rt);
@@ -343,7 +343,7 @@ TEST(gbuffer_formats)
 		VkFormat format;
 	} want[] = {
 		{"G-buffer depth [0]", VK_FORMAT_R32_SFLOAT},   {"G-buffer normal [1]", VK_FORMAT_R16G16_SNORM},
-		{"G-buffer id [0]", VK_FORMAT_R16_UINT},        {"G-buffer gradient/motion", VK_FORMAT_R16G16B16A16_SFLOAT},
+		{"G-buffer id [0]", VK_FORMAT_R16_UINT},        {"G-buffer depth gradient", VK_FORMAT_R16_SFLOAT},
 		{"colour history", VK_FORMAT_R32G32B32A32_SFLOAT},
 		{"moments history [1]", VK_FORMAT_R32G32_SFLOAT},
 		{"SVGF ping", VK_FORMAT_R32G32B32A32_SFLOAT},
