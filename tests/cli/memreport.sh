@@ -42,7 +42,7 @@ check svgf_sharing python3 -c '
 import json, sys
 d = json.load(open(sys.argv[1]))
 res = {x["name"]: x for x in d["resources"]}
-steps = ["upload", "tlas", "gbuffer", "trace", "temporal", "variance", "a-trous", "remodulate", "taa", "resolve", "output"]
+steps = ["geometry", "upload", "tlas", "gbuffer", "gradproj", "trace", "gradient", "temporal", "variance", "a-trous", "remodulate", "taa", "resolve", "output"]
 shared = [x for x in d["resources"] if x["shares_with"]]
 assert len(shared) >= 3, shared
 for x in shared:
