@@ -13,11 +13,12 @@
 // against 36, and the 5x5 kernel's 84.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
+#extension GL_EXT_shader_image_load_formatted : require // the id image (svgf_remod.glsl): r16ui or r32ui
 #include "shared.h"
 #include "svgf_common.glsl"
 #include "svgf_remod.glsl"
 
-layout(set = 0, binding = SV_B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
+layout(set = 0, binding = SV_B_GB_GM, r16f) uniform readonly image2D gb_gm;
 #include "svgf_geo.glsl"
 
 layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;

@@ -7,6 +7,7 @@
 // With SV_FLAG_SPLIT (--split-lighting) the illumination is the sum of the
 // direct (SV_B_IN) and indirect (SV_B_IN2) channels, filtered apart.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_image_load_formatted : require // the id image: r16ui or r32ui
 #include "shared.h"
 #include "svgf_common.glsl"
 #include "svgf_remod.glsl"

@@ -113,6 +113,7 @@ struct svgf {
 	uint32_t geo;                /* gpumem id (o.geo_copy): the variance pass's geometry copy (SV_B_GEO); else ping[0] stands in */
 	uint32_t test_staging, test_readback;              /* gpumem ids, test hook; readback also with o.readback */
 	uint32_t snap_iter;          /* gpumem id (o.readback): channel 0 after iteration snap_iteration */
+	uint32_t motion;             /* gpumem id: the temporal pass's derived motion (o.readback, test hook; else 1x1) */
 	uint32_t grad_alpha;         /* gpumem id: grad.h's lambda (a 1x1 placeholder without o.gradients) */
 	struct gpumem *gm;           /* the renderer's, from svgf_create (snapshots) */
 	float *test_map;         /* test hook: host image uploaded each frame, rgba32f */
@@ -142,8 +143,9 @@ bool svgf_geo_copy(uint32_t geo, VkPhysicalDeviceType type);
 int svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h);
 /* radiance[c]: the renderer's image channel c reads (gpumem ids);
  * grad_alpha: grad.h's lambda image; remodulate writes the result into
- * s->remodulated. */
-int svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
+ * s->remodulated, with the albedo and emission of geo's instances'
+ * materials. */
+int svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, const struct geom *geo,
 		const uint32_t radiance[SVGF_MAX_CHANNELS], uint32_t grad_alpha, const uint32_t uniforms[FRAME_LAG]);
 /* Test hook: records the upload of test_map into the radiance image, in
  * place of the path tracer. */
