@@ -30,19 +30,16 @@ layout(constant_id = SC_GRADIENTS) const bool sc_gradients = false;
 
 layout(set = 0, binding = B_FRAME, std140) uniform Frame { FrameUniforms u; };
 #include "camera.glsl"
-layout(set = 0, binding = B_MATERIALS, std430) readonly buffer Materials { MaterialData materials[]; };
 layout(set = 0, binding = B_RADIANCE, rgba32f) uniform writeonly image2D radiance_out;
 // >>split lighting: the indirect channel (FRAME_FLAG_SPLIT only; otherwise B_RADIANCE's image)
 layout(set = 0, binding = B_RADIANCE_IND, rgba32f) uniform writeonly image2D radiance_ind_out;
 layout(set = 0, binding = B_STATS, std430) buffer Stats { uint stats[]; };
 // >>SVGF: the G-buffer's surface at this pixel: raster at the same
 // (jittered) point, or (sc_gbuffer) written here from the primary hit
-layout(set = 0, binding = B_GB_ALBEDO, rgba8) uniform image2D gb_albedo;
-layout(set = 0, binding = B_GB_EMISSION, r11f_g11f_b10f) uniform image2D gb_emission;
 layout(set = 0, binding = B_GB_DEPTH, r32f) uniform writeonly image2D gb_depth;
 layout(set = 0, binding = B_GB_NORMAL, rg16_snorm) uniform writeonly image2D gb_normal;
-layout(set = 0, binding = B_GB_ID) uniform writeonly uimage2D gb_id; // r16ui or r32ui (gbuffer.h)
-layout(set = 0, binding = B_GB_GM, rgba16f) uniform writeonly image2D gb_gm;
+layout(set = 0, binding = B_GB_ID) uniform uimage2D gb_id; // r16ui or r32ui (gbuffer.h): demodulation reads it
+layout(set = 0, binding = B_GB_GM, r16f) uniform writeonly image2D gb_gm; // the depth's gradient
 // >>NEE: light sampling reads the emissive triangles in world space
 layout(set = 0, binding = B_LIGHTS, std430) readonly buffer Lights { LightHeader light_header; LightTri lights[]; };
 // >>temporal gradients (sc_gradients; grad.h): the stratum grid's samples
@@ -60,9 +57,7 @@ float luminance(vec3 c) { return dot(c, vec3(0.2126, 0.7152, 0.0722)); }
 
 vec3 light_vertex(uint inst, uint v)
 {
-	uint i = 3u * v;
-	vec3 p = vec3(positions[i], positions[i + 1u], positions[i + 2u]);
-	return (instances[inst].model * vec4(p, 1.0)).xyz;
+	return (inst_model(inst) * vec4(vert_position(v), 1.0)).xyz;
 }
 
 // >>NEE: one light sample from surface point x (normal ns, facing side nf),
@@ -86,9 +81,10 @@ vec3 sample_light(vec3 x, vec3 ns, vec3 nf, vec3 albedo, inout uint rng, inout u
 	}
 	LightTri L = lights[lo];
 	uint inst = L.info.x;
-	vec3 p0 = light_vertex(inst, indices[L.info.y] + L.info.z);
-	vec3 p1 = light_vertex(inst, indices[L.info.y + 1u] + L.info.z);
-	vec3 p2 = light_vertex(inst, indices[L.info.y + 2u] + L.info.z);
+	uvec3 v = tri_indices(L.info.y) + L.info.z;
+	vec3 p0 = light_vertex(inst, v.x);
+	vec3 p1 = light_vertex(inst, v.y);
+	vec3 p2 = light_vertex(inst, v.z);
 	float su = sqrt(r1);
 	vec3 y = p0 * (1.0 - su) + p1 * (su * (1.0 - r2)) + p2 * (su * r2);
 	vec3 ny = normalize(cross(p1 - p0, p2 - p0));
@@ -98,7 +94,7 @@ vec3 sample_light(vec3 x, vec3 ns, vec3 nf, vec3 albedo, inout uint rng, inout u
 	vec3 wi = d / dist;
 	float cos_x = dot(ns, wi), cos_y = -dot(ny, wi);
 	// one-sided emission; the light must lie above the geometric plane too
-	vec3 le = materials[L.info.w].emission.rgb;
+	vec3 le = material_at(L.info.w).emission.rgb;
 	if (cos_x <= 0.0 || cos_y <= 0.0 || dot(nf, wi) <= 0.0 || d2 <= 0.0 || !(luminance(le) > 0.0))
 		return vec3(0.0);
 	float p_light = luminance(le) / light_header.total.x * d2 / cos_y; // solid angle
@@ -134,13 +130,9 @@ void write_gbuffer(uvec2 pix, uvec2 size, vec3 org, vec3 dir, HitPayload hit)
 		imageStore(gb_normal, q, vec4(0.0));
 		imageStore(gb_id, q, uvec4(0u));
 		imageStore(gb_gm, q, vec4(0.0));
-		imageStore(gb_albedo, q, vec4(0.0));
-		imageStore(gb_emission, q, vec4(0.0));
 		return;
 	}
-	MaterialData m = materials[floatBitsToUint(hit.ng_mat.w)];
 	uint id = floatBitsToUint(hit.ns.w);
-	InstanceData inst = instances[id];
 	vec3 x = hit.pos_t.xyz, ng = hit.ng_mat.xyz;
 	bool front = dot(dir, ng) < 0.0;
 	vec3 nf = front ? ng : -ng;
@@ -151,19 +143,10 @@ void write_gbuffer(uvec2 pix, uvec2 size, vec3 org, vec3 dir, HitPayload hit)
 	float grad = abs(zx - z) + abs(zy - z);
 	if (isnan(grad) || isinf(grad) || zx <= 0.0 || zy <= 0.0)
 		grad = z; // a neighbour's ray misses the plane: grazing, the raster's fwidth is large too
-	// motion: this frame's and the previous frame's clip positions of the
-	// surface point (object space through prev_model, as gbuffer.vert does)
-	vec3 prev = x;
-	if (inst.prev_model != inst.model)
-		prev = (inst.prev_model * (inverse(inst.model) * vec4(x, 1.0))).xyz;
-	vec4 cc = u.view_proj * vec4(x, 1.0), pc = u.prev_view_proj * vec4(prev, 1.0);
-	vec2 mv = (pc.xy / pc.w - cc.xy / cc.w) * 0.5 * vec2(size);
 	imageStore(gb_depth, q, vec4(z));
 	imageStore(gb_normal, q, vec4(oct_encode(ns), 0.0, 0.0));
-	imageStore(gb_id, q, uvec4(id + 1u));
-	imageStore(gb_gm, q, gm_pack(grad, mv));
-	imageStore(gb_albedo, q, vec4(m.albedo.rgb, 1.0));
-	imageStore(gb_emission, q, vec4(front ? min(m.emission.rgb, vec3(GB_EMISSION_MAX)) : vec3(0.0), 1.0));
+	imageStore(gb_id, q, uvec4(gb_id_pack(id, front)));
+	imageStore(gb_gm, q, grad_pack(grad));
 }
 
 // One path's state between bounces.
@@ -281,7 +264,7 @@ void trace_sample(uvec2 pix, uvec2 size, vec3 org0, vec3 dir0, uint s, uint rng,
 			write_gbuffer(pix, size, p.org, p.dir, hit);
 		if (hit.pos_t.w < 0.0)
 			break; // black background
-		MaterialData m = materials[floatBitsToUint(hit.ng_mat.w)];
+		MaterialData m = material_at(floatBitsToUint(hit.ng_mat.w));
 		bool front = dot(p.dir, hit.ng_mat.xyz) < 0.0;
 		if (sc_emissive && front)
 			collect_emission(p, hit, m, depth, split);
@@ -313,7 +296,7 @@ bool gradient_sample(uvec2 pix, uvec2 size, out HitPayload first, out uint seed,
 	uvec2 sd = imageLoad(grad_seed_prev, q).xy;
 	uint inst = src.x - 1u;
 	first = surface_at(inst, src.y, vec2(uintBitsToFloat(src.z), uintBitsToFloat(src.w)), 0.0,
-			   mat4x3(instances[inst].model));
+			   mat4x3(inst_model(inst)));
 	seed = sd.x;
 	lum_old = uintBitsToFloat(sd.y);
 	return true;
@@ -375,11 +358,13 @@ void pt_shade_pixel(uvec2 pix, uvec2 size)
 	}
 	vec3 result = sum / float(spp);
 	if ((u.size.z & FRAME_FLAG_DEMODULATE) != 0u) {
-		// >>SVGF: illumination only; svgf_remodulate.comp inverts this exactly
-		// the rgba8 and rgba16f values remodulation reads (with sc_gbuffer this
-		// invocation's own stores: program order makes them visible)
-		vec3 e = imageLoad(gb_emission, ivec2(pix)).rgb;
-		vec3 a = max(imageLoad(gb_albedo, ivec2(pix)).rgb, vec3(GB_ALBEDO_MIN));
+		// >>SVGF: illumination only; svgf_remodulate.comp inverts this exactly:
+		// both take albedo and emission from the G-buffer id's material (with
+		// sc_gbuffer this invocation's own store: program order makes it visible)
+		uint gid = imageLoad(gb_id, ivec2(pix)).x;
+		MaterialData gm = material_at(gid == 0u ? 0u : inst_info(gb_id_instance(gid)).x);
+		vec3 e = gb_emission_of(gm, gid);
+		vec3 a = gb_albedo_of(gm, gid);
 		result = (result - e) / a;
 		if (split)
 			imageStore(radiance_ind_out, ivec2(pix), vec4(sum_ind / float(spp) / a, 1.0));

@@ -73,7 +73,8 @@ plan_create(struct renderer *r)
 	bool compute = r->tracer == GPU_TRACER_COMPUTE;
 	if (!compute)
 		TRY(accel_plan(&r->ac, g, &r->gm, a, &r->geo, r->features.anything_moving, r->o.tlas_update));
-	TRY(bvhaccel_plan(&r->bv, &r->gm, a, r->scene, compute, r->features.anything_moving, r->o.tlas_update));
+	TRY(bvhaccel_plan(&r->bv, &r->gm, a, r->scene, &r->geo, compute, r->features.anything_moving,
+			  r->o.tlas_update));
 	TRY(pt_plan(&r->pt, g, &r->gm, r->tracer));
 	/* >>SVGF: nothing but two 1x1 images in raw mode */
 	struct svgf_options so = {r->o.mode,          r->o.iterations,       r->o.history_tap,
@@ -84,6 +85,7 @@ plan_create(struct renderer *r)
 				  false,              r->o.atrous_kernel};
 	if (so.kernel == SVGF_KERNEL_AUTO)
 		so.kernel = svgf_kernel_auto(g->props.deviceType);
+	so.geo_copy = svgf_geo_copy(r->o.svgf_geo, g->props.deviceType);
 	/* the test hook uploads radiance instead of tracing: its G-buffer is the raster's */
 	bool traced = r->o.gbuffer == GBUFFER_TRACE && !r->o.svgf_test_input;
 	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, r->o.width, r->o.height,
@@ -92,7 +94,7 @@ plan_create(struct renderer *r)
 	so.gradients = r->o.temporal_gradients && r->o.mode != SVGF_MODE_RAW && !r->o.svgf_test_input;
 	TRY(grad_plan(&r->ag, &r->gm, so.gradients, r->o.width, r->o.height));
 	TRY(svgf_plan(&r->sv, &r->gm, &so, r->o.width, r->o.height));
-	TRY(taa_plan(&r->taa, &r->gm, taa_enabled(r), r->o.width, r->o.height));
+	TRY(taa_plan(&r->taa, &r->gm, taa_enabled(r), !r->o.no_readback, r->o.width, r->o.height));
 	r->taa.gamma = r->o.taa_gamma;
 	uint32_t w = r->o.width, h = r->o.height;
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
@@ -101,7 +103,9 @@ plan_create(struct renderer *r)
 	gpumem_why(&r->gm, r->radiance, "path tracer output: 1e5 and 1e6 fireflies (the hard cases) exceed half");
 	bool filtered = r->o.mode != SVGF_MODE_RAW;
 	r->resolve_in = filtered ? r->sv.remodulated : r->radiance;
-	if (taa_enabled(r)) {
+	if (taa_enabled(r) && r->o.no_readback) {
+		r->resolve_in = r->taa.hist_new; /* resolve tonemaps this frame's history (taa.h) */
+	} else if (taa_enabled(r)) {
 		/* TAA reads the remodulated image's 3x3 neighbourhood: its own output */
 		TRY(gpumem_image(&r->gm, "antialiased", GPUMEM_PASS_OUTPUT, VK_FORMAT_R32G32B32A32_SFLOAT, w, h, st,
 				 &r->resolve_in));
@@ -231,13 +235,17 @@ commands_destroy(struct renderer *r)
 	vkDestroyCommandPool(g->device, r->cmd_pool, &g->alloc);
 }
 
-/* >>upload: geometry, BLAS builds, image layouts; once */
+/* >>upload: geometry, then BLAS builds, the BVH and image layouts; once,
+ * in two submissions (gpumem's GEOMETRY and UPLOAD steps): the BVH staging
+ * buffer may share the geometry staging buffer's memory */
 static int
 upload_create(struct renderer *r)
 {
 	VkCommandBuffer cmd;
 	TRY(gpu_begin_once(r->g, r->cmd_pool, &cmd));
 	geom_upload(&r->geo, &r->gm, cmd);
+	TRY(gpu_end_once(r->g, r->cmd_pool, cmd));
+	TRY(gpu_begin_once(r->g, r->cmd_pool, &cmd));
 	if (r->tracer == GPU_TRACER_PIPELINE)
 		accel_build_blas(&r->ac, r->g, &r->gm, &r->geo, cmd);
 	bvhaccel_upload(&r->bv, &r->gm, cmd);
@@ -267,8 +275,6 @@ static const VkDescriptorType binding_types[B_COUNT] = {
 	[B_OUTPUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[B_RESOLVED] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[B_STATS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-	[B_GB_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[B_GB_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[B_LIGHTS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
 	[B_RADIANCE_IND] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[B_GB_DEPTH] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
@@ -287,17 +293,26 @@ static const VkDescriptorType binding_types[B_COUNT] = {
 	[B_GRAD_PING] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[B_GRAD_PONG] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[B_GRAD_ALPHA] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[B_TX_INSTANCES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_TX_MATERIALS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_TX_POSITIONS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_TX_NORMALS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
+	[B_TX_INDICES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
 };
 
-/* The table for r's tracer: the compute tracer's top level is a buffer. */
+/* The table for r's tracer: the compute tracer's top level is a buffer;
+ * with texel loads (bvhaccel.h) the BVH and B_TX_* are texel buffers. */
 static void
 tracer_types(const struct renderer *r, VkDescriptorType out[B_COUNT])
 {
 	memcpy(out, binding_types, sizeof(binding_types));
-	if (r->tracer == GPU_TRACER_COMPUTE) {
+	if (r->tracer == GPU_TRACER_COMPUTE)
 		out[B_TLAS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-		out[B_BVH_NODES] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-		out[B_BVH_TRIS] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+	if (r->tracer == GPU_TRACER_COMPUTE && r->bv.texels) {
+		static const uint32_t texel_bindings[] = {B_BVH_NODES,    B_BVH_TRIS,     B_TX_INSTANCES, B_TX_MATERIALS,
+							  B_TX_POSITIONS, B_TX_NORMALS, B_TX_INDICES};
+		for (size_t i = 0; i < ARRAY_SIZE(texel_bindings); i++)
+			out[texel_bindings[i]] = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
 	}
 }
 
@@ -313,7 +328,6 @@ set_write(struct renderer *r, uint32_t f)
 		[B_RADIANCE] = r->radiance,       [B_ACCUM] = r->accum,
 		[B_ACCUM_C] = r->accum_c,         [B_OUTPUT] = r->output,
 		[B_RESOLVED] = r->resolved,       [B_STATS] = r->stats[f],
-		[B_GB_ALBEDO] = r->gb.albedo,     [B_GB_EMISSION] = r->gb.emission,
 		[B_LIGHTS] = r->geo.lights[f],      [B_RADIANCE_IND] = r->radiance_ind,
 		[B_GB_DEPTH] = r->gb.depth[f],    [B_GB_NORMAL] = r->gb.normal[f],
 		[B_GB_ID] = r->gb.id[f],          [B_GB_GM] = r->gb.gm,
@@ -325,11 +339,20 @@ set_write(struct renderer *r, uint32_t f)
 		[B_GRAD_SEED] = r->ag.seed[f],    [B_GRAD_SEED_PREV] = r->ag.seed[p],
 		[B_GRAD_PING] = r->ag.ping[0],    [B_GRAD_PONG] = r->ag.ping[1],
 		[B_GRAD_ALPHA] = r->ag.alpha,
+		[B_TX_INSTANCES] = r->geo.instances[f], [B_TX_MATERIALS] = r->geo.materials[f],
+		[B_TX_POSITIONS] = r->geo.positions, [B_TX_NORMALS] = r->geo.normals,
+		[B_TX_INDICES] = r->geo.indices,
 	};
 	VkDescriptorType types[B_COUNT];
 	tracer_types(r, types);
 	bool rt = r->tracer == GPU_TRACER_PIPELINE;
-	VkBufferView texel[B_COUNT] = {[B_BVH_NODES] = r->bv.node_view, [B_BVH_TRIS] = r->bv.tri_view};
+	const struct bvhaccel *bv = &r->bv;
+	VkBufferView texel[B_COUNT] = {
+		[B_BVH_NODES] = bv->node_view,           [B_BVH_TRIS] = bv->tri_view,
+		[B_TX_INSTANCES] = bv->instance_view[f], [B_TX_MATERIALS] = bv->material_view[f],
+		[B_TX_POSITIONS] = bv->position_view,    [B_TX_NORMALS] = bv->normal_view,
+		[B_TX_INDICES] = bv->index_view,
+	};
 	vkutil_set_write_res(r->g, &r->gm, r->sets[f], types, B_COUNT, res_of, rt ? r->ac.tlas[f] : VK_NULL_HANDLE,
 			     texel);
 }
@@ -388,6 +411,7 @@ pipelines_create(struct renderer *r)
 		/* one stack for the top level, one for the tree of the instance entered */
 		.stack = r->bv.top_depth > r->bv.bvh.depth ? r->bv.top_depth : r->bv.bvh.depth,
 		.world_root = bvhaccel_world_root(&r->bv),
+		.texels = r->bv.texels,
 	};
 	TRY(pt_create(&r->pt, g, &r->gm, r->layout, &v));
 	TRY(vkutil_compute_pipeline(g, "resolve_comp", r->layout, NULL, &r->resolve_pipeline));
@@ -406,10 +430,10 @@ pipelines_destroy(struct renderer *r)
 static int
 svgf_step_create(struct renderer *r)
 {
-	TRY(gbuffer_create(&r->gb, r->g, &r->gm, &r->geo, r->uniforms, r->features.anything_moving));
+	TRY(gbuffer_create(&r->gb, r->g, &r->gm, &r->geo, r->uniforms));
 	const uint32_t radiance[SVGF_MAX_CHANNELS] = {r->radiance, r->radiance_ind};
-	TRY(svgf_create(&r->sv, r->g, &r->gm, &r->gb, radiance, r->ag.alpha, r->uniforms));
-	return taa_create(&r->taa, r->g, &r->gm, &r->gb, r->sv.remodulated, r->resolve_in, r->uniforms);
+	TRY(svgf_create(&r->sv, r->g, &r->gm, &r->gb, &r->geo, radiance, r->ag.alpha, r->uniforms));
+	return taa_create(&r->taa, r->g, &r->gm, &r->gb, &r->geo, r->sv.remodulated, r->resolve_in, r->uniforms);
 }
 
 static void
@@ -482,6 +506,7 @@ renderer_restart(struct renderer *r, uint32_t seed)
 	r->accumulated = 0;
 	svgf_reset(&r->sv);
 	taa_reset(&r->taa);
+	grad_reset(&r->ag);
 }
 
 void
@@ -715,6 +740,7 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 	if (r->timing_ready && r->last_ms[RENDER_TIMER_TRACE] > 0) /* >>split: what a pixel costs */
 		r->trace_s_per_px = r->last_ms[RENDER_TIMER_TRACE] * 1e-3 / ((double)r->o.width * r->o.height);
 	arena_reset(&r->mem->frame);
+	r->frame_t = t;
 	write_uniforms(r, slot, t, prev_t);
 	memset(gpumem_get(&r->gm, r->stats[slot])->map, 0, 4 * sizeof(uint32_t));
 	geom_write_instances(&r->geo, &r->gm, slot, t, prev_t);

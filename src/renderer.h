@@ -45,6 +45,7 @@ struct render_options {
 	uint32_t iterations;    /* a-trous iterations (svgf mode) */
 	uint32_t history_tap;   /* colour history after this iteration (0: unfiltered) */
 	uint32_t atrous_kernel; /* enum svgf_kernel; AUTO = the device class's (svgf_kernel_auto) */
+	uint32_t svgf_geo;      /* tests: enum svgf_geo; AUTO = the device class's (svgf_geo_copy) */
 	float color_alpha, moments_alpha; /* temporal EMA weights */
 	float sigma_z, sigma_n, sigma_l;  /* a-trous edge-stopping (Schied et al.: 1, 128, 4) */
 	float firefly_k;        /* temporal: a sample is clamped to K x its brightest neighbour (0: SV_FIREFLY_K) */
@@ -121,6 +122,7 @@ struct renderer {
 
 	uint32_t init_done;       /* steps of init_steps[] completed */
 	uint64_t frame;           /* frames submitted */
+	double frame_t;           /* the scene time of the last one (dump: its materials' emission) */
 	uint32_t accumulated;     /* frames in the accumulation buffers */
 	double last_ms[RENDER_TIMER_COUNT]; /* GPU ms of the last completed frame */
 	uint64_t last_rays;       /* rays the last completed frame traced (count_rays) */

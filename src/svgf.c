@@ -22,6 +22,12 @@ svgf_kernel_auto(VkPhysicalDeviceType type)
 	return type == VK_PHYSICAL_DEVICE_TYPE_CPU ? SVGF_KERNEL_3X3_ONCE : SVGF_KERNEL_5X5;
 }
 
+bool
+svgf_geo_copy(uint32_t geo, VkPhysicalDeviceType type)
+{
+	return geo == SVGF_GEO_AUTO ? type == VK_PHYSICAL_DEVICE_TYPE_CPU : geo == SVGF_GEO_COPY;
+}
+
 _Static_assert(SVGF_STEP_COUNT == SVGF_STEP_ATROUS0 + SV_MAX_ITERATIONS, "one set per a-trous iteration");
 
 /* Colour and variance through the filter: the hard cases (test_svgf_hard)
@@ -63,14 +69,16 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[1]));
 	gpumem_why(m, ch->ping[1], SVGF_WHY_FP32);
 	/* temporal writes ping[1]; the variance pass ping[0]; a-trous k
-	 * ping[(k+1)%2]; remodulate reads the last one */
+	 * ping[(k+1)%2]; remodulate reads the last one. Fused, the last
+	 * iteration's output is the remodulated image (s->remodulated is
+	 * that ping: no image of its own), read by TAA or resolve. */
 	bool svgf = s->o.mode == SVGF_MODE_SVGF;
 	uint32_t fin = svgf ? s->o.iterations % 2 : 1;
 	ch->final_ping = ch->ping[fin];
 	uint32_t wr[2] = {svgf ? GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS : 0,
 			  GPUMEM_AT_TEMPORAL | (svgf ? GPUMEM_AT_ATROUS : 0)};
 	uint32_t rd[2] = {svgf ? GPUMEM_AT_ATROUS : 0, svgf ? GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS : 0};
-	rd[fin] |= GPUMEM_AT_REMODULATE;
+	rd[fin] |= !s->fused ? GPUMEM_AT_REMODULATE : s->o.taa ? GPUMEM_AT_TAA : GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT;
 	for (uint32_t k = 0; k < 2; k++)
 		gpumem_use(m, ch->ping[k], wr[k], rd[k], false);
 	if (s->o.readback) {
@@ -104,6 +112,9 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 	s->width = w;
 	s->height = h;
 	s->channels = o->split ? 2 : 1;
+	/* remodulation in the last a-trous iteration where nothing reads the
+	 * filtered illumination apart and one channel is filtered */
+	s->fused = o->mode == SVGF_MODE_SVGF && s->o.iterations > 0 && !o->split && !o->readback && !o->test_input;
 	if (o->mode == SVGF_MODE_RAW)
 		return 0;
 	if (o->split && o->test_input)
@@ -112,12 +123,29 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 		TRY(channel_plan(s, m, c));
 	const VkImageUsageFlags st = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 	const VkFormat f32 = VK_FORMAT_R32G32B32A32_SFLOAT;
+	s->geo = s->ch[0].ping[0]; /* a stand-in of the binding's format, never accessed */
+	if (o->geo_copy && o->mode == SVGF_MODE_SVGF) {
+		TRY(gpumem_image(m, "SVGF geometry copy", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->geo));
+		gpumem_why(m, s->geo, "decoded normal and depth as the taps compare them: fp32, the G-buffer's values exactly");
+		gpumem_use(m, s->geo, GPUMEM_AT_VARIANCE, GPUMEM_AT_ATROUS, false);
+	}
+	/* the G-buffer keeps no motion (gbuffer_motion.glsl derives it): the
+	 * temporal pass stores what it derived where dump reads it */
+	bool rb = o->readback || o->test_input;
+	TRY(gpumem_image(m, "motion (readback)", GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32G32_SFLOAT, rb ? w : 1, rb ? h : 1,
+			 st, &s->motion));
+	gpumem_why(m, s->motion, "the temporal pass's derived motion (px), for dump and the tests only: fp32");
 	/* its own image, not the path tracer's: the radiance is dead after the
-	 * temporal pass, and the plan gives its memory to whatever fits there */
-	TRY(gpumem_image(m, "remodulated", GPUMEM_PASS_OUTPUT, f32, w, h, st, &s->remodulated));
-	gpumem_why(m, s->remodulated, "radiance (emitters up to 65504 and more) for resolve and readback: fp32");
-	gpumem_use(m, s->remodulated, GPUMEM_AT_REMODULATE, o->taa ? GPUMEM_AT_TAA : GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT,
-		   false);
+	 * temporal pass, and the plan gives its memory to whatever fits there;
+	 * fused, the last a-trous iteration's ping (channel_plan) */
+	if (s->fused) {
+		s->remodulated = s->ch[0].final_ping;
+	} else {
+		TRY(gpumem_image(m, "remodulated", GPUMEM_PASS_OUTPUT, f32, w, h, st, &s->remodulated));
+		gpumem_why(m, s->remodulated, "radiance (emitters up to 65504 and more) for resolve and readback: fp32");
+		gpumem_use(m, s->remodulated, GPUMEM_AT_REMODULATE,
+			   o->taa ? GPUMEM_AT_TAA : GPUMEM_AT_RESOLVE | GPUMEM_AT_OUTPUT, false);
+	}
 	if (!o->test_input && !o->readback)
 		return 0;
 	const VkMemoryPropertyFlags hv = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
@@ -142,8 +170,10 @@ static const VkDescriptorType binding_types[SV_B_COUNT] = {
 	[SV_B_HIST_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,  [SV_B_HIST_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_MOM_PREV] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,   [SV_B_MOM_CUR] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 	[SV_B_IN] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,         [SV_B_OUT] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
-	[SV_B_ALBEDO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,     [SV_B_EMISSION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_INSTANCES] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, [SV_B_MATERIALS] = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
 	[SV_B_IN2] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,        [SV_B_GRAD_ALPHA] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_GEO] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+	[SV_B_MOTION] = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
 };
 
 /* What each step of a channel reads as SV_B_IN and writes as SV_B_OUT. */
@@ -162,15 +192,15 @@ step_io(const struct svgf_channel *ch, uint32_t remodulated, uint32_t step, uint
 	} else {
 		uint32_t k = step - SVGF_STEP_ATROUS0;
 		*in = ch->ping[k % 2];
-		*out = ch->ping[(k + 1) % 2];
+		*out = ch->ping[(k + 1) % 2]; /* fused, the last one is s->remodulated */
 	}
 }
 
 /* Channel c's sets, one per slot and step. SV_B_IN2 (remodulate's second
  * input) is the last channel's final image: channel 0's own when unsplit. */
 static void
-channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, uint32_t c,
-		   const uint32_t uniforms[FRAME_LAG])
+channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
+		   const struct geom *geo, uint32_t c, const uint32_t uniforms[FRAME_LAG])
 {
 	const struct svgf_channel *ch = &s->ch[c];
 	uint32_t in2 = s->ch[s->channels - 1].final_ping;
@@ -188,8 +218,10 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 				[SV_B_HIST_PREV] = ch->hist[p], [SV_B_HIST_CUR] = ch->hist[f],
 				[SV_B_MOM_PREV] = ch->mom[p],   [SV_B_MOM_CUR] = ch->mom[f],
 				[SV_B_IN] = in,                 [SV_B_OUT] = out,
-				[SV_B_ALBEDO] = gb->albedo,     [SV_B_EMISSION] = gb->emission,
+				[SV_B_INSTANCES] = geo->instances[f], [SV_B_MATERIALS] = geo->materials[f],
 				[SV_B_IN2] = in2,               [SV_B_GRAD_ALPHA] = s->grad_alpha,
+				[SV_B_GEO] = s->geo,
+				[SV_B_MOTION] = s->motion,
 			};
 			vkutil_set_write_res(g, m, ch->sets[f][step], binding_types, SV_B_COUNT, res_of, VK_NULL_HANDLE, NULL);
 		}
@@ -198,7 +230,7 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 
 static int
 descriptors_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
-		   const uint32_t uniforms[FRAME_LAG])
+		   const struct geom *geo, const uint32_t uniforms[FRAME_LAG])
 {
 	TRY(vkutil_set_layout_create(g, binding_types, SV_B_COUNT, VK_SHADER_STAGE_COMPUTE_BIT, &s->set_layout));
 	TRY(vkutil_pipeline_layout_create(g, s->set_layout, sizeof(struct SvgfPush), VK_SHADER_STAGE_COMPUTE_BIT,
@@ -207,13 +239,13 @@ descriptors_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 	TRY(vkutil_pool_create(g, binding_types, SV_B_COUNT, s->channels * per_channel, &s->pool));
 	for (uint32_t c = 0; c < s->channels; c++) {
 		TRY(vkutil_sets_allocate(g, s->pool, s->set_layout, per_channel, &s->ch[c].sets[0][0]));
-		channel_sets_write(s, g, m, gb, c, uniforms);
+		channel_sets_write(s, g, m, gb, geo, c, uniforms);
 	}
 	return 0;
 }
 
 int
-svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
+svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, const struct geom *geo,
 	    const uint32_t radiance[SVGF_MAX_CHANNELS], uint32_t grad_alpha, const uint32_t uniforms[FRAME_LAG])
 {
 	if (s->o.mode == SVGF_MODE_RAW)
@@ -224,15 +256,16 @@ svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffe
 	if (s->o.test_input)
 		s->test_map = gpumem_get(m, s->test_staging)->map;
 	s->gm = m;
-	TRY(descriptors_create(s, g, m, gb, uniforms));
+	TRY(descriptors_create(s, g, m, gb, geo, uniforms));
 	/* the paper's sigma_n takes seven squarings instead of pow: known at
 	 * pipeline creation, the other branch is compiled out (on lavapipe a
 	 * run-time branch costs a fifth of the a-trous time) */
 	const struct svgf_kernel_desc *k = &svgf_kernels[s->o.kernel];
-	const VkBool32 sc[2] = {s->o.sigma_n == SV_SIGMA_N, k->var_once};
-	const VkSpecializationMapEntry entries[2] = {{SV_SC_SIGMA_N_PAPER, 0, sizeof(VkBool32)},
-						     {SV_SC_VAR_ONCE, sizeof(VkBool32), sizeof(VkBool32)}};
-	const VkSpecializationInfo spec = {2, entries, sizeof(sc), sc};
+	const VkBool32 sc[3] = {s->o.sigma_n == SV_SIGMA_N, k->var_once, s->o.geo_copy};
+	const VkSpecializationMapEntry entries[3] = {{SV_SC_SIGMA_N_PAPER, 0, sizeof(VkBool32)},
+						     {SV_SC_VAR_ONCE, sizeof(VkBool32), sizeof(VkBool32)},
+						     {SV_SC_GEO_COPY, 2 * sizeof(VkBool32), sizeof(VkBool32)}};
+	const VkSpecializationInfo spec = {3, entries, sizeof(sc), sc};
 	TRY(vkutil_compute_pipeline(g, "svgf_temporal_comp", s->layout, &spec, &s->temporal));
 	TRY(vkutil_compute_pipeline(g, "svgf_remodulate_comp", s->layout, &spec, &s->remodulate));
 	if (s->o.mode == SVGF_MODE_SVGF) {
@@ -302,7 +335,8 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	struct SvgfPush p = {{s->o.color_alpha, s->o.moments_alpha, s->o.sigma_z, s->o.sigma_l}, {0, 0, 0, 0}};
 	memcpy(&p.q[2], &s->o.sigma_n, sizeof(float));
 	memcpy(&p.q[3], &s->o.firefly_k, sizeof(float)); /* the temporal pass's; the others ignore it */
-	p.q[0] = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) | (s->o.gradients ? SV_FLAG_GRADIENTS : 0);
+	p.q[0] = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) | (s->o.gradients ? SV_FLAG_GRADIENTS : 0) |
+		 (s->o.readback || s->o.test_input ? SV_FLAG_WRITE_MOTION : 0);
 	for (uint32_t c = 0; c < n; c++)
 		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p);
 	/* history from the unfiltered colour: the temporal output, copied
@@ -324,7 +358,9 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_ATROUS);
 	for (uint32_t k = 0; svgf && k < s->o.iterations; k++) {
 		compute_barrier(cmd);
-		p.q[0] = (k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0) | (s->o.lum_centre ? SV_FLAG_LUM_CENTRE : 0);
+		bool final = s->fused && k + 1 == s->o.iterations;
+		p.q[0] = (k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0) | (s->o.lum_centre ? SV_FLAG_LUM_CENTRE : 0) |
+			 (final ? SV_FLAG_FINAL | SV_FLAG_REMODULATE : 0);
 		p.q[1] = 1u << k;
 		for (uint32_t c = 0; c < n; c++)
 			dispatch(s, cmd, s->atrous, ch[c].sets[slot][SVGF_STEP_ATROUS0 + k], &p);
@@ -333,10 +369,12 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_ATROUS]);
 	gpumem_acquire(s->gm, cmd, GPUMEM_STEP_REMODULATE);
-	compute_barrier(cmd);
-	p.q[0] = (s->o.test_input ? 0 : SV_FLAG_REMODULATE) | (n > 1 ? SV_FLAG_SPLIT : 0);
-	p.q[1] = 0;
-	dispatch(s, cmd, s->remodulate, ch[0].sets[slot][SVGF_STEP_REMODULATE], &p);
+	if (!s->fused) {
+		compute_barrier(cmd);
+		p.q[0] = (s->o.test_input ? 0 : SV_FLAG_REMODULATE) | (n > 1 ? SV_FLAG_SPLIT : 0);
+		p.q[1] = 0;
+		dispatch(s, cmd, s->remodulate, ch[0].sets[slot][SVGF_STEP_REMODULATE], &p);
+	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_REMODULATE]);
 	s->filtered++;
 }
