@@ -241,6 +241,7 @@ F_STRUCT(BvhTri) {
 #define SV_FLAG_REMODULATE 4u /* remodulate pass: albedo * c + emission of the id's material (off: copy, test hook) */
 #define SV_FLAG_SPLIT 8u      /* remodulate pass: c is SV_B_IN + SV_B_IN2 (direct + indirect, --split-lighting) */
 #define SV_FLAG_GRADIENTS 16u /* temporal pass: shorten the history by lambda (SV_B_GRAD_ALPHA) */
+#define SV_FLAG_FIREFLY 128u /* temporal pass, first dispatch: the firefly clamp's scale into the radiance's alpha */
 #define SV_FLAG_WRITE_MOTION 64u /* temporal pass: store the motion in SV_B_MOTION (dump, tests) */
 #define SV_FLAG_LUM_CENTRE 32u /* a-trous: the luminance scale from the centre's variance alone (the paper; --sigma-l-variance centre) */
 

@@ -3,6 +3,10 @@
 // 2017, section 4.1). Colour: EMA with alpha = max(alpha, 1/n). Luminance
 // moments: the EMA form of Welford's algorithm (mean and variance about the
 // running mean), so a bright, quiet signal keeps its variance in fp32.
+// Two dispatches (svgf.c): with SV_FLAG_FIREFLY the clamp's scale goes into
+// the radiance's alpha (the neighbours read only its rgb); then the pass
+// proper reads its own pixel of the radiance alone, so it writes its output
+// over it (SV_B_OUT is the radiance image: 16 B/px less at this step).
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_shader_image_load_formatted : require // the id image: r16ui or r32ui
 #include "shared.h"
@@ -21,17 +25,21 @@ layout(set = 0, binding = SV_B_GB_ID_PREV) uniform readonly uimage2D gb_id_prev;
 layout(set = 0, binding = SV_B_HIST_PREV, rgba32f) uniform readonly image2D hist_prev;
 layout(set = 0, binding = SV_B_MOM_PREV, rg32f) uniform readonly image2D mom_prev;
 layout(set = 0, binding = SV_B_MOM_CUR, rg32f) uniform writeonly image2D mom_cur;
-layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
+layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img; // the radiance image
 layout(set = 0, binding = SV_B_GRAD_ALPHA, r16f) uniform readonly image2D grad_alpha;
 layout(set = 0, binding = SV_B_INSTANCES, std430) readonly buffer Instances { InstanceData instances[]; };
 // readback (SV_FLAG_WRITE_MOTION): the motion as derived here, for dump
 layout(set = 0, binding = SV_B_MOTION, rg32f) uniform writeonly image2D motion_out;
 #include "gbuffer_motion.glsl"
 
+vec3 finite_or_0(vec3 x)
+{
+	return finite3(x) ? x : vec3(0.0); // a NaN or Inf sample would stay in the history forever
+}
+
 vec3 load_radiance(ivec2 q)
 {
-	vec3 x = imageLoad(radiance, q).rgb;
-	return finite3(x) ? x : vec3(0.0); // a NaN or Inf sample would stay in the history forever
+	return finite_or_0(imageLoad(radiance, q).rgb);
 }
 
 // The previous frame's colour and its mean, variance and history length
@@ -62,23 +70,28 @@ void main()
 	ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
 	if (!inside(pix))
 		return;
-	vec3 x = load_radiance(pix);
-	// Firefly clamp: a sample over K (--firefly-clamp) times the brightest of its 8
-	// neighbours is scaled down to that. Unclamped, one 1e6 sample inflates
-	// the 7x7 variance estimate of every neighbour and the a-trous steps then
-	// spread it over the whole image. No clamp when all neighbours are black
-	// (sparse 1-spp samples in dark regions: no scale to compare with).
-	float nmax = 0.0;
-	for (int dy = -1; dy <= 1; dy++)
-		for (int dx = -1; dx <= 1; dx++) {
-			ivec2 q = pix + ivec2(dx, dy);
-			if ((dx != 0 || dy != 0) && inside(q))
-				nmax = max(nmax, luminance(load_radiance(q)));
-		}
-	float lx = luminance(x);
-	float fk = uintBitsToFloat(pc.q.w);
-	if (nmax > 0.0 && lx > fk * nmax)
-		x *= fk * nmax / lx;
+	if ((pc.q.x & SV_FLAG_FIREFLY) != 0u) {
+		// Firefly clamp: a sample over K (--firefly-clamp) times the brightest of its 8
+		// neighbours is scaled down to that. Unclamped, one 1e6 sample inflates
+		// the 7x7 variance estimate of every neighbour and the a-trous steps then
+		// spread it over the whole image. No clamp when all neighbours are black
+		// (sparse 1-spp samples in dark regions: no scale to compare with).
+		vec4 r = imageLoad(radiance, pix);
+		float nmax = 0.0;
+		for (int dy = -1; dy <= 1; dy++)
+			for (int dx = -1; dx <= 1; dx++) {
+				ivec2 q = pix + ivec2(dx, dy);
+				if ((dx != 0 || dy != 0) && inside(q))
+					nmax = max(nmax, luminance(load_radiance(q)));
+			}
+		float lx = luminance(finite_or_0(r.rgb));
+		float fk = uintBitsToFloat(pc.q.w);
+		// the rgb stored back is the one read, bit for bit: what a neighbour reads either way
+		imageStore(out_img, pix, vec4(r.rgb, nmax > 0.0 && lx > fk * nmax ? fk * nmax / lx : 1.0));
+		return;
+	}
+	vec4 r = imageLoad(radiance, pix);
+	vec3 x = finite_or_0(r.rgb) * r.a; // the clamp's scale, 1 when it did not clamp
 	float z = imageLoad(gb_depth, pix).x;
 	uint id = imageLoad(gb_id, pix).x;
 	vec4 gm = vec4(imageLoad(gb_gm, pix).x, gb_motion(pix, z, id), 0.0); // x depth gradient, yz motion

@@ -113,6 +113,9 @@ memreport_totals(const struct gpumem *m, uint32_t width, uint32_t height, struct
 		t->pass_count[p]++;
 		t->used += r->req.size;
 		t->resources++;
+		for (uint32_t s = 0; s < GPUMEM_STEP_COUNT; s++)
+			if (r->frames || (r->first <= s && s <= r->last))
+				t->step_bytes[s] += r->req.size;
 	}
 }
 
@@ -223,6 +226,8 @@ memreport_scale(struct memreport *rep, struct gpu *g, struct mem *m, const struc
 	sc->sum_per_pixel = ((double)big.used - (double)t->used) / dpx;
 	for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++)
 		sc->pass_per_pixel[p] = ((double)big.pass_bytes[p] - (double)t->pass_bytes[p]) / dpx;
+	for (uint32_t k = 0; k < GPUMEM_STEP_COUNT; k++)
+		sc->step_per_pixel[k] = ((double)big.step_bytes[k] - (double)t->step_bytes[k]) / dpx;
 	rep->has_scaling = true;
 	return 0;
 }
@@ -369,6 +374,9 @@ print_totals(FILE *out, const struct memreport *rep)
 		for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++)
 			if (sc->pass_per_pixel[p] != 0.0)
 				fprintf(out, "    %-22s %10.2f B/px\n", gpumem_pass_name(p), sc->pass_per_pixel[p]);
+		fprintf(out, "  %-24s (the plan B/px is the largest)\n", "live in each step");
+		for (uint32_t s = 0; s < GPUMEM_STEP_COUNT; s++)
+			fprintf(out, "    %-22s %10.2f B/px\n", gpumem_step_name(s), sc->step_per_pixel[s]);
 	}
 }
 
@@ -580,6 +588,11 @@ json_resources(struct json_writer *w, const struct memreport *rep)
 	for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++)
 		if (sc->pass_per_pixel[p] != 0.0)
 			json_kv_double(w, gpumem_pass_name(p), sc->pass_per_pixel[p], "%.3f");
+	json_end(w);
+	json_key(w, "steps"); /* bytes per pixel live in each step */
+	json_object(w, 0);
+	for (uint32_t s = 0; s < GPUMEM_STEP_COUNT; s++)
+		json_kv_double(w, gpumem_step_name(s), sc->step_per_pixel[s], "%.3f");
 	json_end(w);
 	json_end(w);
 }

@@ -33,6 +33,7 @@ struct memreport_total {
 	VkDeviceSize peak;                       /* sum over blocks of the most bytes live in one step */
 	VkDeviceSize pass_bytes[GPUMEM_PASS_COUNT];
 	uint32_t pass_count[GPUMEM_PASS_COUNT];
+	VkDeviceSize step_bytes[GPUMEM_STEP_COUNT]; /* resource bytes live in each step (the peak's parts) */
 	uint32_t resources;
 };
 
@@ -77,6 +78,7 @@ struct memreport_scaling {
 	double fixed;                            /* block bytes at zero pixels */
 	double sum_per_pixel;                    /* resource bytes per pixel, before sharing */
 	double pass_per_pixel[GPUMEM_PASS_COUNT];
+	double step_per_pixel[GPUMEM_STEP_COUNT]; /* live in each step: where the plan B/px comes from */
 };
 
 struct memreport {

@@ -41,38 +41,46 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	uint32_t w = s->width, h = s->height;
 	char name[GPUMEM_NAME_MAX];
 	/* one colour history: the temporal pass reads it (at reprojected
-	 * pixels) before anything of this frame writes it (the a-trous
-	 * iteration history_tap, or a copy of the temporal output) */
+	 * pixels); its output (written over the radiance: svgf_temporal.comp)
+	 * is copied into it right after, the variance pass reads it there and
+	 * the a-trous iteration history_tap, if any, writes its colour */
 	snprintf(name, sizeof(name), "colour history%s", suffix);
 	TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, f32, w, h, st | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
 			 &ch->hist[0]));
 	gpumem_why(m, ch->hist[0], "colour, a: history length (fractional frames): the 1e-5 EMA and CPU-reference tests need fp32");
 	ch->hist[1] = ch->hist[0];
-	/* moments: the temporal pass reads the previous frame's (at reprojected
-	 * pixels) while it writes this one's; the history length rides in the
-	 * colour history's alpha and, this frame, in the temporal output's */
-	for (uint32_t f = 0; f < FRAME_LAG; f++) {
-		snprintf(name, sizeof(name), "moments history [%u]%s", f, suffix);
-		TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32G32_SFLOAT, w, h, st, &ch->mom[f]));
-		gpumem_why(m, ch->mom[f], "mean and variance about it: luminance 1e4 with variance 1 and the 1e-5 EMA test need fp32");
-	}
+	/* moments: one history, as the colour's: the temporal pass reads it
+	 * (at reprojected pixels) while it writes this frame's, which is copied
+	 * over it right after; the history length rides in the colour history's
+	 * alpha */
+	snprintf(name, sizeof(name), "moments history%s", suffix);
+	TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32G32_SFLOAT, w, h, st | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+			 &ch->mom[0]));
+	gpumem_why(m, ch->mom[0], "mean and variance about it: luminance 1e4 with variance 1 and the 1e-5 EMA test need fp32");
+	ch->mom[1] = ch->mom[0];
+	snprintf(name, sizeof(name), "moments (this frame)%s", suffix);
+	TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32G32_SFLOAT, w, h, st, &ch->mom_new));
+	gpumem_why(m, ch->mom_new, "the temporal pass's moments until they are copied over the history: as the history");
+	gpumem_use(m, ch->mom_new, GPUMEM_AT_TEMPORAL, GPUMEM_AT_TEMPORAL, false);
+	/* the variance pass writes ping[0]; a-trous k ping[(k+1)%2];
+	 * remodulate reads the last one (temporal mode: the colour history,
+	 * the temporal output; no ping images, 1x1 stand-ins for the sets) */
+	bool svgf = s->o.mode == SVGF_MODE_SVGF;
+	uint32_t pw = svgf ? w : 1, ph = svgf ? h : 1;
 	snprintf(name, sizeof(name), "SVGF ping%s", suffix);
-	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[0]));
+	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, pw, ph, st, &ch->ping[0]));
 	gpumem_why(m, ch->ping[0], SVGF_WHY_FP32);
 	snprintf(name, sizeof(name), "SVGF pong%s", suffix);
-	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st, &ch->ping[1]));
+	TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, pw, ph, st, &ch->ping[1]));
 	gpumem_why(m, ch->ping[1], SVGF_WHY_FP32);
-	/* temporal writes ping[1]; the variance pass ping[0]; a-trous k
-	 * ping[(k+1)%2]; remodulate reads the last one */
-	bool svgf = s->o.mode == SVGF_MODE_SVGF;
-	uint32_t fin = svgf ? s->o.iterations % 2 : 1;
-	ch->final_ping = ch->ping[fin];
-	uint32_t wr[2] = {svgf ? GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS : 0,
-			  GPUMEM_AT_TEMPORAL | (svgf ? GPUMEM_AT_ATROUS : 0)};
-	uint32_t rd[2] = {svgf ? GPUMEM_AT_ATROUS : 0, svgf ? GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS : 0};
-	rd[fin] |= GPUMEM_AT_REMODULATE;
-	for (uint32_t k = 0; k < 2; k++)
-		gpumem_use(m, ch->ping[k], wr[k], rd[k], false);
+	ch->final_ping = svgf ? ch->ping[s->o.iterations % 2] : ch->hist[0];
+	if (svgf) {
+		const uint32_t wr[2] = {GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS, GPUMEM_AT_ATROUS};
+		uint32_t rd[2] = {GPUMEM_AT_ATROUS, GPUMEM_AT_ATROUS};
+		rd[s->o.iterations % 2] |= GPUMEM_AT_REMODULATE;
+		for (uint32_t k = 0; k < 2; k++)
+			gpumem_use(m, ch->ping[k], wr[k], rd[k], false);
+	}
 	if (s->o.readback) {
 		snprintf(name, sizeof(name), "SVGF input copy%s", suffix);
 		TRY(gpumem_image(m, name, GPUMEM_PASS_ATROUS, f32, w, h, st | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
@@ -158,10 +166,10 @@ static void
 step_io(const struct svgf_channel *ch, uint32_t remodulated, uint32_t step, uint32_t *in, uint32_t *out)
 {
 	if (step == SVGF_STEP_TEMPORAL) {
-		*in = ch->ping[0];
-		*out = ch->ping[1];
+		*in = ch->radiance; /* unread: the pass reads SV_B_RADIANCE */
+		*out = ch->radiance; /* and writes its output over it */
 	} else if (step == SVGF_STEP_VARIANCE) {
-		*in = ch->ping[1];
+		*in = ch->hist[0]; /* the temporal output, as copied into the history */
 		*out = ch->ping[0];
 	} else if (step == SVGF_STEP_REMODULATE) {
 		*in = ch->final_ping;
@@ -193,7 +201,8 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 				[SV_B_GB_ID] = gb->id[f],       [SV_B_GB_ID_PREV] = gb->id[p],
 				[SV_B_GB_GM] = gb->gm,
 				[SV_B_HIST_PREV] = ch->hist[p], [SV_B_HIST_CUR] = ch->hist[f],
-				[SV_B_MOM_PREV] = ch->mom[p],   [SV_B_MOM_CUR] = ch->mom[f],
+				[SV_B_MOM_PREV] = ch->mom[p],
+				[SV_B_MOM_CUR] = step == SVGF_STEP_TEMPORAL ? ch->mom_new : ch->mom[f],
 				[SV_B_IN] = in,                 [SV_B_OUT] = out,
 				[SV_B_INSTANCES] = geo->instances[f], [SV_B_MATERIALS] = geo->materials[f],
 				[SV_B_IN2] = in2,               [SV_B_GRAD_ALPHA] = s->grad_alpha,
@@ -312,19 +321,27 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	memcpy(&p.q[3], &s->o.firefly_k, sizeof(float)); /* the temporal pass's; the others ignore it */
 	p.q[0] = (s->filtered > 0 ? SV_FLAG_HISTORY : 0) | (s->o.gradients ? SV_FLAG_GRADIENTS : 0) |
 		 (s->o.readback || s->o.test_input ? SV_FLAG_WRITE_MOTION : 0);
+	/* the firefly clamp's scales first (svgf_temporal.comp) */
+	p.q[0] |= SV_FLAG_FIREFLY;
 	for (uint32_t c = 0; c < n; c++)
 		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p);
-	/* history from the unfiltered colour: the temporal output, copied
-	 * once the pass that reads the history is done with it */
-	if (!svgf || s->o.history_tap == 0)
-		for (uint32_t c = 0; c < n; c++)
-			snapshot(s, s->gm, cmd, ch[c].ping[1], ch[c].hist[0]);
+	compute_barrier(cmd);
+	p.q[0] &= ~SV_FLAG_FIREFLY;
+	for (uint32_t c = 0; c < n; c++)
+		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p);
+	/* the histories from this frame's values (the colour unfiltered; the
+	 * a-trous iteration history_tap may overwrite it), copied once the pass
+	 * that reads them is done with them: what follows reads them there */
+	for (uint32_t c = 0; c < n; c++) {
+		snapshot(s, s->gm, cmd, ch[c].radiance, ch[c].hist[0]);
+		snapshot(s, s->gm, cmd, ch[c].mom_new, ch[c].mom[0]);
+	}
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_TEMPORAL]);
 	if (svgf) {
 		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_VARIANCE);
 		compute_barrier(cmd);
-		/* an a-trous iteration writes the colour: the history length goes first */
-		p.q[0] = s->o.history_tap > 0 ? SV_FLAG_WRITE_HIST : 0;
+		/* the history holds the length already (the copy above) */
+		p.q[0] = 0;
 		for (uint32_t c = 0; c < n; c++)
 			dispatch(s, cmd, s->variance, ch[c].sets[slot][SVGF_STEP_VARIANCE], &p);
 	}

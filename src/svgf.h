@@ -4,7 +4,11 @@
  * (pt.rgen divides by the G-buffer albedo when FRAME_FLAG_DEMODULATE is on):
  *   temporal    reprojection with the G-buffer's motion, 2x2 bilinear then
  *               3x3 consistency-tested history, EMA of colour and of the
- *               luminance mean/variance (EMA Welford, fp32-safe)
+ *               luminance mean/variance (EMA Welford, fp32-safe); two
+ *               dispatches (the firefly clamp's scales, then the pass,
+ *               which writes its output over the radiance), then both
+ *               copied over the one colour and one moments history,
+ *               where the variance pass reads them
  *   variance    7x7 bilateral estimate where history < 4 frames (svgf mode)
  *   a-trous     `iterations` edge-avoiding wavelet steps 1, 2, 4, ...
  *               (svgf mode) of o.kernel's taps (5x5 or 3x3);
@@ -90,10 +94,13 @@ enum { SVGF_CHANNEL_DIRECT, SVGF_CHANNEL_INDIRECT, SVGF_MAX_CHANNELS };
 /* One filtered signal: all of the illumination, or with o.split the direct
  * (channel 0) or the indirect (channel 1) part. */
 struct svgf_channel {
-	uint32_t hist[FRAME_LAG], mom[FRAME_LAG], ping[2]; /* gpumem ids; hist: colour, history length; mom: mean, variance */
+	/* gpumem ids; hist: colour, history length; mom: mean, variance (one
+	 * image each, twice: the previous and this frame's read the same) */
+	uint32_t hist[FRAME_LAG], mom[FRAME_LAG], ping[2];
+	uint32_t mom_new;        /* gpumem id: the temporal pass's moments, copied over mom */
 	uint32_t snap_in;        /* gpumem id (o.readback): this frame's filter input */
 	uint32_t radiance;       /* gpumem id of the renderer's image the channel reads (SV_B_RADIANCE) */
-	uint32_t final_ping;     /* ping image remodulate reads */
+	uint32_t final_ping;     /* image remodulate reads: a ping image, or (temporal mode) the colour history */
 	VkDescriptorSet sets[FRAME_LAG][SVGF_STEP_COUNT];
 };
 

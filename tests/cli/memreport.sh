@@ -56,6 +56,11 @@ t = d["totals"]
 assert t["peak_bytes"] <= t["block_bytes"] < t["used_bytes"], t
 assert res["G-buffer normal [0]"]["format"] == "R16G16_SNORM" and res["G-buffer normal [0]"]["format_why"]
 assert res["radiance"]["last_step"] == "temporal"
+# the plan B/px is that of the busiest step (to the rounding of the granularity), a step of a frame
+pp = d["per_pixel"]
+busiest = max(pp["steps"], key=pp["steps"].get)
+assert abs(pp["steps"][busiest] - pp["plan_bytes_per_pixel"]) < 1.0, pp
+assert busiest not in ("geometry", "upload"), pp
 ' "$T/svgf.json"
 check text_shows_sharing sh -c "'$F' memreport --size 320x240 --mode svgf | grep -q '^  plan peak' &&
 	'$F' memreport --size 320x240 --mode svgf | grep -Eq 'remodulated .*remodulate[.][.](taa|output) +#'"

@@ -345,7 +345,7 @@ TEST(gbuffer_formats)
 		{"G-buffer depth [0]", VK_FORMAT_R32_SFLOAT},   {"G-buffer normal [1]", VK_FORMAT_R16G16_SNORM},
 		{"G-buffer id [0]", VK_FORMAT_R16_UINT},        {"G-buffer depth gradient", VK_FORMAT_R16_SFLOAT},
 		{"colour history", VK_FORMAT_R32G32B32A32_SFLOAT},
-		{"moments history [1]", VK_FORMAT_R32G32_SFLOAT},
+		{"moments history", VK_FORMAT_R32G32_SFLOAT},     {"moments (this frame)", VK_FORMAT_R32G32_SFLOAT},
 		{"SVGF ping", VK_FORMAT_R32G32B32A32_SFLOAT},
 	};
 	for (size_t i = 0; i < ARRAY_SIZE(want); i++) {

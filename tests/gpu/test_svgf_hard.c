@@ -470,7 +470,8 @@ TEST(cpu_temporal)
 		}
 		fill_random(&r, in);
 		CHECK(renderer_frame(&r, t, pt) == 0, "frame");
-		CHECK(grab(&r, r.sv.ch[0].ping[1], out) == 0 && dump_read_moments(&r, 0, mom) == 0 &&
+		/* the temporal output (written over the radiance), as copied into the colour history */
+		CHECK(grab(&r, r.sv.ch[0].hist[0], out) == 0 && dump_read_moments(&r, 0, mom) == 0 &&
 			      grab_gbuffer(&r, dmc, nic) == 0,
 		      "read");
 		struct svgf_ref_gbuf cur = {dmc, nic}, prev = {dmp, nip};
