@@ -35,6 +35,21 @@ mem_init(struct mem *m, size_t mib)
 	return 0;
 }
 
+size_t
+mem_mib_for(size_t permanent, size_t frame, size_t driver)
+{
+	/* the permanent arena's share is what the other two leave: 1 - 1/16 - 1/2 */
+	const size_t whole = MEM_FRAME_SHARE * MEM_DRIVER_SHARE;
+	size_t need = permanent * whole / (whole - MEM_DRIVER_SHARE - MEM_FRAME_SHARE);
+	if (frame * MEM_FRAME_SHARE > need)
+		need = frame * MEM_FRAME_SHARE;
+	if (driver * MEM_DRIVER_SHARE > need)
+		need = driver * MEM_DRIVER_SHARE;
+	need += need / 100 * MEM_MARGIN_PCT;
+	size_t mib = (need + (1u << 20) - 1) >> 20;
+	return mib < MEM_MIN_MIB ? MEM_MIN_MIB : mib;
+}
+
 void
 mem_finish(struct mem *m)
 {

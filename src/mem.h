@@ -19,6 +19,7 @@
 #define MEM_MIN_MIB 1           /* the smallest reservation split into its three parts */
 #define MEM_FRAME_SHARE 16      /* 1/16 of the total for per-frame scratch */
 #define MEM_DRIVER_SHARE 2      /* 1/2 for the driver heap */
+#define MEM_MARGIN_PCT 25       /* mem_mib_for's room over what was measured */
 
 struct mem {
 	void *base;
@@ -30,6 +31,9 @@ struct mem {
 
 /* Reserves mib MiB and lays out the parts. */
 int mem_init(struct mem *m, size_t mib);
+/* The smallest reservation (MiB) whose parts hold these peaks (bytes) with
+ * MEM_MARGIN_PCT of room: what --arena-mib a run that measured them needs. */
+size_t mem_mib_for(size_t permanent, size_t frame, size_t driver);
 void mem_finish(struct mem *m);
 
 #endif

@@ -395,6 +395,10 @@ print_host(FILE *out, const struct memreport *rep)
 	for (uint32_t s = 0; s < HEAP_SCOPES; s++)
 		fprintf(out, "    %-18s %12zu %12zu %10llu\n", memreport_scope_name(s), d->scope_current[s],
 			d->scope_peak[s], (unsigned long long)d->scope_allocs[s]);
+	fprintf(out, "  sized from these peaks %zu MiB (--arena-mib): each part's over its share, + %d%% (%s)\n",
+		mem_mib_for(rep->permanent_peak, rep->frame_peak, d->peak), MEM_MARGIN_PCT,
+		strcmp(rep->source, "plan") == 0 ? "a plan's: faust render --memory-report measures a run"
+						 : "this run's");
 }
 
 void
@@ -604,6 +608,7 @@ json_host(struct json_writer *w, const struct memreport *rep)
 	json_key(w, "host");
 	json_object(w, 0);
 	json_kv_uint(w, "reservation", rep->reservation);
+	json_kv_uint(w, "arena_mib_needed", mem_mib_for(rep->permanent_peak, rep->frame_peak, rep->driver.peak));
 	json_key(w, "permanent");
 	json_object(w, 0);
 	json_kv_uint(w, "capacity", rep->permanent_cap);

@@ -61,6 +61,9 @@ pp = d["per_pixel"]
 busiest = max(pp["steps"], key=pp["steps"].get)
 assert abs(pp["steps"][busiest] - pp["plan_bytes_per_pixel"]) < 1.0, pp
 assert busiest not in ("geometry", "upload"), pp
+# the reservation sized from the measured peaks holds the peak of the permanent arena over its 7/16
+h = d["host"]
+assert h["permanent"]["peak"] * 16 / 7 < h["arena_mib_needed"] * 1048576 <= 2 * h["reservation"], h
 ' "$T/svgf.json"
 check text_shows_sharing sh -c "'$F' memreport --size 320x240 --mode svgf | grep -q '^  plan peak' &&
 	'$F' memreport --size 320x240 --mode svgf | grep -Eq 'remodulated .*remodulate[.][.](taa|output) +#'"

@@ -1,7 +1,9 @@
 /* test_arena: src/arena.c: alignment, zeroing, overflow, temp scopes, reset,
- * and the fatal exhaustion path (in a child process). */
+ * and the fatal exhaustion path (in a child process); src/mem.c's
+ * reservation sized from measured peaks. */
 #include "arena.h"
 #include "err.h"
+#include "mem.h"
 #include "support.h"
 
 #include <stdint.h>
@@ -148,6 +150,35 @@ TEST(exhaustion_is_fatal_and_explained)
 	CHECK(strstr(buf, "--arena-mib") != NULL, "option missing: %s", buf);
 }
 
+/* mem_mib_for: a reservation sized from measured peaks holds each of them
+ * in its part, with MEM_MARGIN_PCT to spare, and is the smallest that does
+ * (in whole MiB): mem_init of that size gives parts at least that big. */
+TEST(reservation_from_peaks)
+{
+	const size_t MiB = (size_t)1 << 20;
+	const size_t cases[][3] = {{36 * MiB, 0, 3 * MiB}, {1 * MiB, 3 * MiB, 1 * MiB}, {0, 0, 90 * MiB}, {0, 0, 0}};
+	for (size_t i = 0; i < sizeof(cases) / sizeof(cases[0]); i++) {
+		const size_t *c = cases[i];
+		size_t mib = mem_mib_for(c[0], c[1], c[2]);
+		struct mem m;
+		CHECK(mem_init(&m, mib) == 0, "mem_init(%zu)", mib);
+		double room = 1.0 + MEM_MARGIN_PCT / 100.0;
+		CHECK((double)m.permanent.cap >= (double)c[0] * room * 0.999 && (double)m.frame.cap >= (double)c[1] * room * 0.999 &&
+			      (double)m.driver.stats.capacity >= (double)c[2] * room * 0.99,
+		      "case %zu: %zu MiB does not hold the peaks with %d%% room", i, mib, MEM_MARGIN_PCT);
+		mem_finish(&m);
+		/* one MiB less would not (unless the minimum) */
+		if (mib > MEM_MIN_MIB) {
+			size_t less = (mib - 1) << 20;
+			bool fits = (double)(less - less / MEM_FRAME_SHARE - less / MEM_DRIVER_SHARE) >= (double)c[0] * room &&
+				    (double)(less / MEM_FRAME_SHARE) >= (double)c[1] * room &&
+				    (double)(less / MEM_DRIVER_SHARE) >= (double)c[2] * room;
+			CHECK(!fits, "case %zu: %zu MiB is not the smallest", i, mib);
+		}
+	}
+	CHECK(mem_mib_for(0, 0, 0) == MEM_MIN_MIB, "nothing measured: the minimum");
+}
+
 int
 main(void)
 {
@@ -157,5 +188,6 @@ main(void)
 	RUN(temp_scopes_restore_pos);
 	RUN(reset_keeps_peak);
 	RUN(exhaustion_is_fatal_and_explained);
+	RUN(reservation_from_peaks);
 	return test_summary("test_arena");
 }
