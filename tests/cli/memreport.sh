@@ -66,7 +66,7 @@ h = d["host"]
 assert h["permanent"]["peak"] * 16 / 7 < h["arena_mib_needed"] * 1048576 <= 2 * h["reservation"], h
 ' "$T/svgf.json"
 check text_shows_sharing sh -c "'$F' memreport --size 320x240 --mode svgf | grep -q '^  plan peak' &&
-	'$F' memreport --size 320x240 --mode svgf | grep -Eq 'remodulated .*remodulate[.][.](taa|output) +#'"
+	'$F' memreport --size 320x240 --mode svgf | grep -Eq 'radiance .*trace[.][.]temporal +#'"
 
 # over the budget: OVER on stdout, the message on stderr, exit 5
 "$F" memreport --size 320x240 --budget-mib 1 >"$T/over" 2>"$T/err"; rc=$?
