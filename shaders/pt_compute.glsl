@@ -110,9 +110,12 @@ bool blas_trace(uint root, uint inst, vec3 o, vec3 d, bool any_hit, inout Hit h)
 	vec3 inv = safe_inv(d);
 	// each step visits one node or tests one leaf: lavapipe runs every
 	// branch some lane takes, so a step with two leaf tests costs both for
-	// all 8 lanes; stack entries are a child and its count (0: a node)
+	// all 8 lanes; stack entries are a child and its count (0: a node).
+	// The last entry pushed stays in top (~0u: none), out of the array:
+	// llvmpipe's array stores and loads go lane by lane, and most pushes
+	// are popped before the next (1% fewer instructions on the box)
 	uint stack[sc_stack];
-	uint sp = 0u, cur = root, count = 0u;
+	uint sp = 0u, cur = root, count = 0u, top = ~0u;
 	for (;;) {
 		if (count != 0u) {
 			if (leaf_test(cur, count, inst, o, d, any_hit, h))
@@ -129,8 +132,11 @@ bool blas_trace(uint root, uint inst, vec3 o, vec3 d, bool any_hit, inout Hit h)
 				uint k = kl; kl = kr; kr = k;
 			}
 			if (tl < FAR) {
-				if (tr < FAR)
-					stack[sp++] = cr | kr << BVH_STACK_COUNT_SHIFT;
+				if (tr < FAR) {
+					if (top != ~0u)
+						stack[sp++] = top;
+					top = cr | kr << BVH_STACK_COUNT_SHIFT;
+				}
 				cur = cl;
 				count = kl;
 				continue;
@@ -141,9 +147,13 @@ bool blas_trace(uint root, uint inst, vec3 o, vec3 d, bool any_hit, inout Hit h)
 				continue;
 			}
 		}
-		if (sp == 0u)
-			return false;
-		uint e = stack[--sp];
+		uint e = top;
+		top = ~0u;
+		if (e == ~0u) {
+			if (sp == 0u)
+				return false;
+			e = stack[--sp];
+		}
 		cur = e & ((1u << BVH_STACK_COUNT_SHIFT) - 1u);
 		count = e >> BVH_STACK_COUNT_SHIFT;
 	}

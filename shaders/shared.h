@@ -186,7 +186,7 @@ F_STRUCT(BvhNode) {
 	F_VEC4(hi_r);
 };
 
-#define BVH_STACK_COUNT_SHIFT 29u /* compute traversal stack entry: child | count << 29 (counts <= 4, children < 2^29) */
+#define BVH_STACK_COUNT_SHIFT 29u /* compute traversal stack entry: child | count << 29 (counts <= 4, children < 2^29: never ~0u, the empty mark) */
 
 F_STRUCT(BvhTri) {
 	F_VEC4(v0);          /* xyz first vertex (object space); w mesh-local triangle index */
