@@ -105,6 +105,7 @@ struct svgf {
 	uint32_t remodulated;                              /* gpumem id: remodulate's output, resolve's input */
 	uint32_t test_staging, test_readback;              /* gpumem ids, test hook; readback also with o.readback */
 	uint32_t snap_iter;          /* gpumem id (o.readback): channel 0 after iteration snap_iteration */
+	uint32_t motion;             /* gpumem id: the temporal pass's derived motion (o.readback, test hook; else 1x1) */
 	uint32_t grad_alpha;         /* gpumem id: grad.h's lambda (a 1x1 placeholder without o.gradients) */
 	struct gpumem *gm;           /* the renderer's, from svgf_create (snapshots) */
 	float *test_map;         /* test hook: host image uploaded each frame, rgba32f */
@@ -130,8 +131,9 @@ uint32_t svgf_kernel_auto(VkPhysicalDeviceType type);
 int svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h);
 /* radiance[c]: the renderer's image channel c reads (gpumem ids);
  * grad_alpha: grad.h's lambda image; remodulate writes the result into
- * s->remodulated. */
-int svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb,
+ * s->remodulated, with the albedo and emission of geo's instances'
+ * materials. */
+int svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffer *gb, const struct geom *geo,
 		const uint32_t radiance[SVGF_MAX_CHANNELS], uint32_t grad_alpha, const uint32_t uniforms[FRAME_LAG]);
 /* Test hook: records the upload of test_map into the radiance image, in
  * place of the path tracer. */
