@@ -12,8 +12,9 @@
  * - The compute tracer's storage-buffer loads (for devices whose
  *   maxTexelBufferElements the scene does not fit; FAUST_MAX_TEXELS forces
  *   them here) give the texel loads' image and G-buffer bit for bit: the
- *   same values, loaded another way (moving camera and instances, NEE,
- *   the traced G-buffer).
+ *   same values, loaded another way (moving camera and instances, so the
+ *   top level and instance transforms; NEE, so the lights' loads and a
+ *   lit image at 1 spp; the traced G-buffer).
  * - A device created for the compute tracer has no ray tracing extension
  *   enabled and renders (closed sphere: the furnace's exact answer).
  */
@@ -179,6 +180,17 @@ TEST(showcase_converges_to_the_same_image)
 	arena_temp_end(t);
 }
 
+/* The Cornell box with the camera and two instances moving. */
+static void
+moving_cornell(struct scene *s)
+{
+	scene_builtin_cornell(&M.permanent, s);
+	test_path_anim(&M.permanent, &s->camera.anim, 1, 0, 0);
+	s->instances[7].anim = (struct scene_anim){.kind = SCENE_ANIM_SPIN, .axis = {0, 1, 0}, .speed = 3.0f};
+	s->instances[6].anim = (struct scene_anim){.kind = SCENE_ANIM_ORBIT, .axis = {0, 1, 0},
+						   .center = {0, 0.33f, 0}, .speed = 2.0f};
+}
+
 /* The traced G-buffer of each tracer, camera and two instances moving:
  * ids and linear depth at each pixel centre. */
 TEST(traced_gbuffer_ids_and_depths_agree)
@@ -188,11 +200,7 @@ TEST(traced_gbuffer_ids_and_depths_agree)
 	for (uint32_t t = 0; t < 2; t++) {
 		arena_temp tmp = arena_temp_begin(&M.permanent);
 		struct scene s;
-		scene_builtin_cornell(&M.permanent, &s);
-		test_path_anim(&M.permanent, &s.camera.anim, 1, 0, 0);
-		s.instances[7].anim = (struct scene_anim){.kind = SCENE_ANIM_SPIN, .axis = {0, 1, 0}, .speed = 3.0f};
-		s.instances[6].anim = (struct scene_anim){.kind = SCENE_ANIM_ORBIT, .axis = {0, 1, 0},
-							  .center = {0, 0.33f, 0}, .speed = 2.0f};
+		moving_cornell(&s);
 		struct render_options o = {.width = GW, .height = GH, .spp = 1, .bounces = 1,
 					   .mode = SVGF_MODE_TEMPORAL, .color_alpha = 0.2f, .moments_alpha = 0.2f,
 					   .gbuffer = GBUFFER_TRACE, .svgf_readback = true,
@@ -236,9 +244,7 @@ TEST(storage_loads_match_texel_loads)
 	for (uint32_t k = 0; k < 2; k++) {
 		arena_temp tmp = arena_temp_begin(&M.permanent);
 		struct scene s;
-		scene_builtin_cornell(&M.permanent, &s);
-		test_path_anim(&M.permanent, &s.camera.anim, 1, 0, 0);
-		s.instances[7].anim = (struct scene_anim){.kind = SCENE_ANIM_SPIN, .axis = {0, 1, 0}, .speed = 3.0f};
+		moving_cornell(&s);
 		struct render_options o = {.width = SW, .height = SH, .spp = 1, .bounces = 2, .nee = true,
 					   .mode = SVGF_MODE_TEMPORAL, .color_alpha = 0.2f, .moments_alpha = 0.2f,
 					   .gbuffer = GBUFFER_TRACE, .svgf_readback = true, .tracer = GPU_TRACER_COMPUTE};
