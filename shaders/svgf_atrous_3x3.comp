@@ -9,8 +9,9 @@
 // variance prefilter's 3x3 neighbours too. With the specialization constant
 // SV_SC_VAR_ONCE (3x3-once) the prefilter runs at step 1 only and later
 // iterations take the centre's variance, already filtered by the iterations
-// before: 28 image loads a pixel an iteration (a tap: colour, depth, normal),
-// against 36, and the 5x5 kernel's 84.
+// before: 19 image loads a pixel an iteration where the geometry is the
+// variance pass's copy (CPUs; a tap: colour, geometry), 28 from the G-buffer
+// (colour, depth, normal), against 3x3's 27 / 36 and the 5x5's 59 / 84.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #extension GL_EXT_shader_image_load_formatted : require // the id image (svgf_remod.glsl): r16ui or r32ui
