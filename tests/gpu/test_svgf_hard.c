@@ -501,7 +501,8 @@ TEST(cpu_temporal)
 /* The last a-trous step (iterations k: step 2^(k-1), ping[(k-1)%2] to
  * ping[k%2]) of the kernel under test on random input against
  * svgf_ref_atrous. The Cornell box's G-buffer: walls at 90 degrees, a
- * sphere, box edges. */
+ * sphere, box edges. Step 2 reads the geometry from the G-buffer (a GPU's
+ * way), steps 1 and 4 from the variance pass's copy (a CPU's). */
 TEST(cpu_atrous)
 {
 	for (uint32_t k = 1; k <= 3; k++) {
@@ -509,8 +510,10 @@ TEST(cpu_atrous)
 		scene_builtin_cornell(&M.permanent, &s);
 		struct renderer r;
 		struct render_options o = opts(SVGF_MODE_SVGF, 0.2f, k);
+		o.svgf_geo = k == 2 ? SVGF_GEO_GBUFFER : SVGF_GEO_COPY;
 		CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
 		CHECK(r.sv.o.kernel == test_kernel, "kernel %u ran, not %u", r.sv.o.kernel, test_kernel);
+		CHECK(r.sv.o.geo_copy == (k != 2), "geometry copy %d at step %u", r.sv.o.geo_copy, 1u << (k - 1));
 		static float in[N * 4], a[N * 4], b[N * 4], dm[N * 4], ni[N * 4], ref[N * 4];
 		double worst = 0;
 		for (int f = 0; f < 3; f++) {
@@ -523,8 +526,8 @@ TEST(cpu_atrous)
 			svgf_ref_atrous(W, H, a, cur, 1 << (k - 1), &svgf_kernels[r.sv.o.kernel], ref);
 			worst = fmax(worst, worst_rel(b, ref, 4, 1e-2));
 		}
-		printf("    %s a-trous step %u vs CPU: worst %.2g relative\n", settings_atrous_kernel_names[r.sv.o.kernel],
-		       1u << (k - 1), worst);
+		printf("    %s a-trous step %u (geometry from the %s) vs CPU: worst %.2g relative\n",
+		       settings_atrous_kernel_names[r.sv.o.kernel], 1u << (k - 1), k == 2 ? "G-buffer" : "copy", worst);
 		/* weights through exp (a few ulps on the GPU) and seven squarings
 		 * (exact order on both sides); normalised sums of 25 taps: 1e-5 */
 		CHECK(worst < 1e-5, "a-trous step %u differs from the CPU reference by %.3g relative", 1u << (k - 1),
@@ -615,6 +618,38 @@ TEST(dump_and_view)
 	CHECK(system(cmd) == 0, "rm");
 }
 
+/* The remodulation in the last a-trous iteration (svgf.fused: the kiosk's
+ * and bench's path) against the remodulate pass (readback keeps the
+ * filtered image, so the pass runs): the Cornell box traced (albedo and
+ * emission through the real G-buffer), 3 frames, no TAA. The same
+ * arithmetic in both orders, fp32 stores between: equal to 1e-6. */
+TEST(fused_remodulate)
+{
+	static float out[2][N * 4];
+	for (int fused = 0; fused < 2; fused++) {
+		struct scene s;
+		scene_builtin_cornell(&M.permanent, &s);
+		struct render_options o = {.width = W, .height = H, .spp = 1, .bounces = 2, .seed = 5, .taa = TAA_OFF,
+					   .svgf_readback = !fused, .tracer = test_tracer};
+		test_svgf_set(&o, SVGF_MODE_SVGF, 0.2f, 3);
+		struct renderer r;
+		CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+		CHECK(r.sv.fused == (fused == 1), "fused %d with readback %d", r.sv.fused, o.svgf_readback);
+		for (int f = 0; f < 3; f++)
+			CHECK(renderer_frame(&r, f * s.time_step, (f - 1) * s.time_step) == 0, "frame");
+		const float *p;
+		CHECK(renderer_read_radiance(&r, &p) == 0, "read");
+		memcpy(out[fused], p, sizeof(out[fused]));
+		renderer_destroy(&r);
+	}
+	double worst = worst_rel(out[1], out[0], 4, 1e-3), mean = 0;
+	for (uint32_t i = 0; i < N; i++)
+		mean += lum(&out[1][i * 4]) / N;
+	printf("    fused vs separate remodulation: worst %.2g relative (mean luminance %.3g)\n", worst, mean);
+	CHECK(mean > 0.01, "the box is dark (%.3g): nothing compared", mean);
+	CHECK(worst < 1e-6, "the fused remodulation differs from the pass by %.3g relative", worst);
+}
+
 int
 main(void)
 {
@@ -631,5 +666,6 @@ main(void)
 	RUN(cpu_temporal);
 	RUN_KERNELS(cpu_atrous);
 	RUN_KERNELS(dump_and_view);
+	RUN_KERNELS(fused_remodulate);
 	return test_gpu_close(&M, &G, "test_svgf_hard");
 }
