@@ -704,11 +704,12 @@ open_out(const char *dir, const char *name, struct outfile *of)
 	return outfile_open(of, path);
 }
 
-/* j dominates i when it is clearly better in one of RMSE and time (its
- * 95% interval entirely below i's) and not clearly worse in the other
- * (the intervals overlap: the difference is not measurable). A time
- * without an interval (one seed or round) counts as its value alone. The
- * front is what nothing dominates. */
+/* j dominates i when it is no worse in both RMSE and time (their means)
+ * and clearly better in one (its 95% interval entirely below i's): a
+ * difference the intervals cannot tell apart removes nothing, and a time
+ * measured with a wide interval removes nothing it is not faster than. A
+ * time without an interval (one seed or round) counts as its value alone.
+ * The front is what nothing dominates. */
 static bool
 time_bounds(const struct config *q, double *lo, double *hi)
 {
@@ -728,9 +729,9 @@ mark_pareto(struct config *k, uint32_t n)
 			double jlo, jhi;
 			if (j == i || !time_bounds(&k[j], &jlo, &jhi) || !isfinite(k[j].rmse))
 				continue;
-			bool better = k[j].rmse_hi < k[i].rmse_lo, not_worse = k[j].rmse_lo <= k[i].rmse_hi;
-			bool faster = jhi < ilo, not_slower = jlo <= ihi;
-			if ((better && not_slower) || (faster && not_worse))
+			bool no_worse = k[j].rmse <= k[i].rmse && k[j].ms <= k[i].ms;
+			bool clearly = k[j].rmse_hi < k[i].rmse_lo || jhi < ilo;
+			if (no_worse && clearly)
 				k[i].pareto = false;
 		}
 	}
@@ -914,7 +915,7 @@ write_md(const char *dir, const struct cli *c, const struct gpu *g, const struct
 		   "Brightness: mean luminance over the reference's; tiles: the darkest and brightest of %dx%d tiles. "
 		   "Bias and noise RMSE: the error of the seeds' mean image and the seeds' spread about it. "
 		   "Raw renders one frame a seed (no history: every frame is alike). %s. "
-		   "Pareto: nothing is clearly better in one of RMSE and time and not clearly worse in the other.\n",
+		   "Pareto: nothing is no worse in both RMSE and time and clearly better (95%% intervals apart) in one.\n",
 		seeds, ACCURACY_TILES_X, ACCURACY_TILES_Y, time_note);
 	return outfile_commit(&of);
 }
