@@ -243,11 +243,12 @@ bool scatter(inout Path p, HitPayload hit, MaterialData m, bool front, uint dept
 
 // Sample s of pixel pix from RNG state rng: its radiance and (split)
 // indirect part, zeroed if not finite (a NaN would poison every later
-// frame's average), and its primary hit. reshade: the primary hit is
-// `first` (a surface sample of the last frame, temporal gradients) instead
-// of the camera ray's.
-void trace_sample(uvec2 pix, uvec2 size, vec3 org0, vec3 dir0, uint s, uint rng, bool reshade, HitPayload first,
-		  bool split, inout uint rays, out vec3 radiance, out vec3 indirect, out HitPayload primary)
+// frame's average), and its primary hit. given: the primary hit is
+// `first`, seen along first_dir (temporal gradients: a surface sample of
+// the last frame, or the camera ray's hit traced already), not traced here.
+void trace_sample(uvec2 pix, uvec2 size, vec3 org0, vec3 dir0, uint s, uint rng, bool given, HitPayload first,
+		  vec3 first_dir, bool split, inout uint rays, out vec3 radiance, out vec3 indirect,
+		  out HitPayload primary)
 {
 	uint bounces = min(u.frame.w, uint(PT_MAX_BOUNCES));
 	Path p;
@@ -263,19 +264,16 @@ void trace_sample(uvec2 pix, uvec2 size, vec3 org0, vec3 dir0, uint s, uint rng,
 	primary = HitPayload(vec4(0.0, 0.0, 0.0, PT_MISS_T), vec4(0.0), vec4(0.0), vec4(0.0));
 	for (uint depth = 0u; depth <= bounces; depth++) {
 		HitPayload hit;
-		if (reshade && depth == 0u) {
-			// >>temporal gradients: the camera's ray to the kept surface point
+		if (given && depth == 0u) {
 			hit = first;
-			vec3 d = hit.pos_t.xyz - p.org;
-			hit.pos_t.w = length(d);
-			p.dir = d / hit.pos_t.w;
+			p.dir = first_dir;
 		} else {
 			hit = trace_closest(p.org, p.dir);
 			rays++;
 		}
 		if (depth == 0u)
 			primary = hit;
-		if (sc_gbuffer && s == 0u && depth == 0u && !reshade)
+		if (sc_gbuffer && s == 0u && depth == 0u && !given)
 			write_gbuffer(pix, size, p.org, p.dir, hit);
 		if (hit.pos_t.w < 0.0)
 			break; // black background
@@ -338,20 +336,34 @@ void pt_shade_pixel(uvec2 pix, uvec2 size)
 	uint seed0 = pcg_hash(pixel_seed ^ pcg_hash(u.frame.x * 65537u)), kept_seed;
 	float lum_old, lum0 = 0.0;
 	bool reshade = sc_gradients && gradient_sample(pix, size, first, kept_seed, lum_old);
+	vec3 first_dir = dir0;
 	if (reshade) {
+		// the camera's ray to the kept surface point
 		seed0 = kept_seed;
-		if (sc_gbuffer) { // the G-buffer is still this pixel's own primary hit
-			write_gbuffer(pix, size, org0, dir0, trace_closest(org0, dir0));
-			rays++;
-		}
+		vec3 d = first.pos_t.xyz - org0;
+		first.pos_t.w = length(d);
+		first_dir = d / first.pos_t.w;
+	}
+	// >>temporal gradients, traced G-buffer: every pixel traces its camera
+	// ray here, re-shading or not, so no SIMD lane or warp waits on the
+	// ninth that would otherwise trace one more for its G-buffer; sample 0
+	// of the others starts from that hit
+	bool given = reshade;
+	if (sc_gradients && sc_gbuffer) {
+		HitPayload cam = trace_closest(org0, dir0);
+		rays++;
+		write_gbuffer(pix, size, org0, dir0, cam);
+		if (!reshade)
+			first = cam;
+		given = true;
 	}
 	HitPayload primary0;
 	for (uint s = 0u; s < spp; s++) {
 		vec3 radiance, indirect;
 		HitPayload primary;
 		uint rng = s == 0u ? seed0 : pcg_hash(pixel_seed ^ pcg_hash(u.frame.x * 65537u + s));
-		trace_sample(pix, size, org0, dir0, s, rng, reshade && s == 0u, first, split, rays, radiance, indirect,
-			     primary);
+		trace_sample(pix, size, org0, dir0, s, rng, given && s == 0u, first, first_dir, split, rays, radiance,
+			     indirect, primary);
 		if (s == 0u) {
 			primary0 = primary;
 			lum0 = luminance(radiance + indirect);

@@ -112,7 +112,7 @@
 #define B_GRAD_SEED 27    /* rg32ui, this frame: that sample's RNG seed, its luminance's bits */
 #define B_GRAD_SEED_PREV 28 /* the same, previous frame */
 #define B_GRAD 29         /* rg32f, this frame: re-shaded luminance, the previous frame's; 0, 0 = no sample */
-#define B_GRAD_PING 30    /* rg32f: the a-trous steps on (|difference|, max), ping */
+#define B_GRAD_PING 30    /* rg32f: the a-trous steps on (relative change, weight), ping */
 #define B_GRAD_PONG 31    /* the same, pong */
 #define B_GRAD_ALPHA 32   /* r16f: the per-pixel temporal alpha lambda in [0, 1] (SV_B_GRAD_ALPHA reads it) */
 /* >>compute tracer, texel loads (bvhaccel.h): B_INSTANCES .. B_INDICES again, as uniform texel
@@ -129,7 +129,8 @@
 #define GRAD_STRATUM 3u       /* one gradient sample per 3x3 pixels, as in the paper */
 #define GRAD_ITERATIONS 4     /* a-trous steps 1, 2, 4, 8 strata on the gradient: 15 strata (45 px) of radius */
 #define GRAD_HISTORY_POW 10.0 /* history length n -> n (1 - lambda)^10 + 1 (Q2RTX's antilag) */
-#define GRAD_MIN_LUM 1e-3     /* lambda = |dL| / max(L, this): black stays black without a 0/0 */
+#define GRAD_MIN_LUM 1e-3     /* a sample's change |dL| / max(L, this): paths darker than this count for less */
+#define GRAD_LAMBDA_FLOOR 0.05 /* mean relative change left to the history: the showcase's moving scene reaches it nowhere */
 #define GRAD_FLAG_HISTORY 1u  /* GradPush: the previous frame's samples are valid */
 
 F_STRUCT(FrameUniforms) {

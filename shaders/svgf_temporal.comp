@@ -129,17 +129,18 @@ void main()
 	if (wsum > 0.0) {
 		pc_ /= wsum;
 		pm /= wsum;
-		float hist = pm.z;
+		float hist = pm.z, lambda = 0.0;
 		if ((pc.q.x & SV_FLAG_GRADIENTS) != 0u) {
 			// >>temporal gradients (A-SVGF): where the shading changed by a
 			// fraction lambda, the history counts for n (1 - lambda)^10
 			// frames; lambda 1 restarts it (and its moments) from this frame
-			float lambda = clamp(imageLoad(grad_alpha, pix / int(GRAD_STRATUM)).x, 0.0, 1.0);
+			lambda = clamp(imageLoad(grad_alpha, pix / int(GRAD_STRATUM)).x, 0.0, 1.0);
 			hist *= pow(1.0 - lambda, GRAD_HISTORY_POW);
 		}
 		float n = min(hist + 1.0, SV_MAX_HISTORY);
-		float ac = max(pc.p.x, 1.0 / n);
-		float am = max(pc.p.y, 1.0 / n);
+		// >>temporal gradients: and the new frame's weight goes lambda of the way to 1 (Q2RTX)
+		float ac = mix(max(pc.p.x, 1.0 / n), 1.0, lambda);
+		float am = mix(max(pc.p.y, 1.0 / n), 1.0, lambda);
 		// (1 - a) h + a x, not h + a (x - h): alpha = 1 gives exactly x
 		c = (1.0 - ac) * pc_ + ac * x;
 		float d = lum - pm.x;

@@ -11,7 +11,7 @@
 #define GRAD_WHY_KEY "a 28-bit stratum index and a 4-bit place, compared by atomicMax: r32ui"
 #define GRAD_WHY_SRC "instance + 1, triangle and fp32 barycentrics: the same surface point, bit for bit"
 #define GRAD_WHY_SEED "a 32-bit RNG state and an fp32 luminance"
-#define GRAD_WHY_SUMS "sums of luminance over up to 225 strata, fireflies included: fp32"
+#define GRAD_WHY_SUMS "weighted sums of relative changes and of weights over up to 225 strata: fp32"
 #define GRAD_WHY_ALPHA "lambda in [0, 1]: half is 1e-3 exact there"
 
 int

@@ -11,10 +11,13 @@
  *   re-shade   the tracer's first sample at that pixel starts from the kept
  *              surface with the kept seed: the same path under this frame's
  *              lights and geometry; (new, old) luminance into raw
- *   filter     GRAD_ITERATIONS a-trous steps over (|new - old|, max) and
- *              lambda = their ratio into alpha (grad_filter.comp)
- * svgf_temporal.comp then shortens the history to n (1 - lambda)^10 + 1, so
- * where lambda is 1 the frame starts over. The re-shaded sample is one of
+ *   filter     GRAD_ITERATIONS a-trous steps over each sample's relative
+ *              change |new - old| / max(new, old) (weight 1 a sample) and
+ *              lambda = their mean less GRAD_LAMBDA_FLOOR, rescaled, into
+ *              alpha (grad_filter.comp)
+ * svgf_temporal.comp then shortens the history to n (1 - lambda)^10 + 1 and
+ * moves the blend weights of colour and moments lambda of the way to 1
+ * (Quake II RTX's antilag), so where lambda is 1 the frame starts over. The re-shaded sample is one of
  * the pixel's samples (no extra path); with the traced G-buffer that pixel
  * also traces its own primary ray for it.
  * The passes run on the renderer's pipeline layout and set 0 (shared.h's
