@@ -377,7 +377,9 @@ static const char *
 pm(char *buf, size_t n, const struct metrics_interval *x)
 {
 	if (isnan(x->half))
-		snprintf(buf, n, "%.4f", x->mean);
+		snprintf(buf, n, "%.4g", x->mean);
+	else if (fabs(x->mean) >= 1000) /* a ratio to an error of 0 */
+		snprintf(buf, n, "%.4g +- %.4g", x->mean, x->half);
 	else
 		snprintf(buf, n, "%.4f +- %.4f", x->mean, x->half);
 	return buf;
