@@ -16,7 +16,7 @@ layout(local_size_x = PT_WORKGROUP_X, local_size_y = PT_WORKGROUP_Y) in;
 layout(set = 0, binding = B_FRAME, std140) uniform Frame { FrameUniforms u; };
 layout(set = 0, binding = B_GB_DEPTH, r32f) uniform readonly image2D gb_depth;
 layout(set = 0, binding = B_GB_ID) uniform readonly uimage2D gb_id;
-layout(set = 0, binding = B_GB_GM, rgba16f) uniform readonly image2D gb_gm;
+layout(set = 0, binding = B_GB_GM, r16f) uniform readonly image2D gb_gm;
 layout(set = 0, binding = B_GRAD_SRC_PREV, rgba32ui) uniform readonly uimage2D grad_src_prev;
 layout(set = 0, binding = B_GRAD_SAMPLES, r32ui) uniform uimage2D grad_samples;
 layout(push_constant) uniform Push { GradPush pc; }; // shared.h
@@ -40,8 +40,8 @@ void main()
 	if (any(lessThan(sp, vec2(0.0))) || any(greaterThanEqual(sp, vec2(u.size.xy))))
 		return;
 	ivec2 c = ivec2(sp);
-	if (imageLoad(gb_id, c).x != src.x)
-		return; // another surface covers it
+	if ((imageLoad(gb_id, c).x >> 1) != src.x)
+		return; // another surface covers it (the id's low bit is the side seen: gb_id_pack)
 	float z = -(u.view * vec4(h.pos_t.xyz, 1.0)).z;
 	float zc = imageLoad(gb_depth, c).x, grad = imageLoad(gb_gm, c).x;
 	if (!(abs(zc - z) <= 3.0 * grad + 0.01 * z))
