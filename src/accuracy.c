@@ -571,32 +571,12 @@ static bool
 sidecar_matches(arena *a, const char *pfm, const char *scene_name, const struct render_options *o,
 		uint32_t bounces, uint32_t min_spp)
 {
-	char path[OUTFILE_PATH_MAX + 8];
-	snprintf(path, sizeof(path), "%s.json", pfm);
-	FILE *f = fopen(path, "rb");
-	if (!f)
-		return false;
-	enum { SIDECAR_MAX = 64 << 10 };
-	arena_temp t = arena_temp_begin(a);
-	char *text = arena_push(a, char, SIDECAR_MAX);
-	size_t n = fread(text, 1, SIDECAR_MAX, f);
-	fclose(f);
-	struct json_value *v = NULL;
-	const char *scene = NULL;
-	double frame = -1, w = 0, h = 0, b = 0, spp = 0;
-	bool ok = n < SIDECAR_MAX && json_parse(a, path, text, n, &v) == 0;
-	const char *filter = NULL;
-	ok = ok && json_get_string(v, "scene", &scene) && json_get_number(v, "frame", &frame) &&
-	     json_get_number(v, "width", &w) && json_get_number(v, "height", &h) &&
-	     json_get_number(v, "bounces", &b) && json_get_number(v, "spp", &spp);
-	/* box-filtered: a reference from before the pixel filter has none (centres) */
-	ok = ok && json_get_string(v, "pixel_filter", &filter) && strcmp(filter, "box") == 0;
-	bool match = ok && strcmp(scene, scene_name) == 0 && frame == 0 && w == o->width && h == o->height &&
-		     b == bounces && spp >= min_spp;
+	struct render_options ro = *o;
+	ro.bounces = bounces;
+	bool match = reference_fits(a, pfm, scene_name, 0, &ro, min_spp);
 	if (!match)
 		fprintf(stderr, "faust: accuracy: %s is not the reference for %s at %ux%u, %u bounces: rendering it again\n",
-			path, scene_name, o->width, o->height, bounces);
-	arena_temp_end(t);
+			pfm, scene_name, o->width, o->height, bounces);
 	return match;
 }
 

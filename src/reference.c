@@ -77,16 +77,15 @@ reference_fits(arena *a, const char *pfm, const char *scene_name, uint32_t frame
 	fclose(f);
 	struct json_value *v;
 	const char *scene = NULL, *filter = NULL;
-	double fr = -1, w = 0, h = 0, b = 0, spp = 0, seed = -1;
-	bool nee = false;
+	double fr = -1, w = 0, h = 0, b = 0, spp = 0;
 	bool ok = n < SIDECAR_MAX && json_parse(a, path, text, n, &v) == 0;
 	ok = ok && json_get_string(v, "scene", &scene) && json_get_number(v, "frame", &fr) &&
 	     json_get_number(v, "width", &w) && json_get_number(v, "height", &h) &&
 	     json_get_number(v, "bounces", &b) && json_get_number(v, "spp", &spp) &&
-	     json_get_number(v, "seed", &seed) && json_get_bool(v, "nee", &nee) &&
 	     json_get_string(v, "pixel_filter", &filter);
+	/* box-filtered: a reference from before the pixel filter has none (centres) */
 	ok = ok && strcmp(scene, scene_name) == 0 && fr == frame && w == o->width && h == o->height &&
-	     b == o->bounces && nee == o->nee && seed == o->seed && spp >= min_spp && strcmp(filter, "box") == 0;
+	     b == o->bounces && spp >= min_spp && strcmp(filter, "box") == 0;
 	arena_temp_end(t);
 	return ok;
 }

@@ -32,10 +32,11 @@ struct reference_options {
  * writes ro->out and its sidecar. */
 int reference_render(struct gpu *g, struct mem *m, const struct scene *s, const struct render_options *o,
 		     const struct reference_options *ro);
-/* Whether pfm exists with a sidecar that says it is frame `frame` of
- * scene_name rendered with o's size, bounces, NEE, seed and box filter, to
- * at least min_spp samples (a cache's test; a sidecar that is not strict
- * JSON is reported and does not fit). Pushes nothing that outlives it. */
+/* Whether pfm's sidecar says it is frame `frame` of scene_name at o's
+ * size and bounces, box-filtered, to at least min_spp samples (a cache's
+ * test: its seed, any converged one, is not part of it; a sidecar that is
+ * not strict JSON is reported and does not fit). Pushes nothing that
+ * outlives it. */
 bool reference_fits(arena *a, const char *pfm, const char *scene_name, uint32_t frame,
 		    const struct render_options *o, uint32_t min_spp);
 /* faust reference */
