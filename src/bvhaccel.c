@@ -39,33 +39,19 @@ loads_choose(struct bvhaccel *b, const struct gpu *g, const struct scene *s, VkD
 		(uint64_t)s->instance_count * (sizeof(struct InstanceData) / 16u),
 		(uint64_t)s->material_count * (sizeof(struct MaterialData) / 16u),
 	};
-	b->texels_needed = 0;
+	uint64_t needed = 0;
 	for (size_t i = 0; i < ARRAY_SIZE(views); i++)
-		if (views[i] > b->texels_needed)
-			b->texels_needed = views[i];
-	b->texels_max = g->props.limits.maxTexelBufferElements;
+		if (views[i] > needed)
+			needed = views[i];
+	uint64_t max = g->props.limits.maxTexelBufferElements;
 	const char *env = getenv("FAUST_MAX_TEXELS");
 	if (env && *env) {
 		char *end;
 		unsigned long long v = strtoull(env, &end, 10);
-		if (*end == '\0' && v < b->texels_max)
-			b->texels_max = v;
+		if (*end == '\0' && v < max)
+			max = v;
 	}
-	b->rgb32 = rgb32_texels(g);
-	b->texels = b->rgb32 && b->texels_needed <= b->texels_max;
-}
-
-void
-bvhaccel_loads_describe(const struct bvhaccel *b, char *out, size_t cap)
-{
-	if (b->texels)
-		snprintf(out, cap, "texel buffers (the largest view %llu texels; the device takes %llu)",
-			 (unsigned long long)b->texels_needed, (unsigned long long)b->texels_max);
-	else if (!b->rgb32)
-		snprintf(out, cap, "storage buffers (the device has no rgb32 uniform texel buffers)");
-	else
-		snprintf(out, cap, "storage buffers (a view would need %llu texels; the device takes %llu: "
-			 "maxTexelBufferElements)", (unsigned long long)b->texels_needed, (unsigned long long)b->texels_max);
+	b->texels = needed <= max && rgb32_texels(g);
 }
 
 int

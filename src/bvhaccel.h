@@ -36,9 +36,6 @@ struct bvhaccel {
 	uint32_t nodes, tris;     /* gpumem ids */
 	const struct geom *geo;   /* the shading data the texel views show */
 	bool texels;              /* loads through texel buffers; else storage buffers */
-	uint64_t texels_needed;   /* the largest view's texels */
-	uint64_t texels_max;      /* the device's maxTexelBufferElements (or FAUST_MAX_TEXELS) */
-	bool rgb32;               /* the device takes rgb32 uniform texel buffers */
 	/* the views the shader binds with texels (bvhaccel_create): B_BVH_NODES, B_BVH_TRIS, then B_TX_* */
 	VkBufferView node_view, tri_view, position_view, normal_view, index_view;
 	VkBufferView instance_view[FRAME_LAG], material_view[FRAME_LAG];
@@ -63,8 +60,6 @@ int bvhaccel_plan(struct bvhaccel *b, struct gpumem *m, arena *a, const struct s
 /* The texel views, once memory is bound (nothing when disabled or with
  * storage-buffer loads); destroy takes a partial create. */
 int bvhaccel_create(struct bvhaccel *b, struct gpu *g, struct gpumem *m);
-/* What the loads are and why, for faust info: "texel buffers (...)". */
-void bvhaccel_loads_describe(const struct bvhaccel *b, char *out, size_t cap);
 void bvhaccel_destroy(struct bvhaccel *b, struct gpu *g);
 /* Fills the staging buffer and records its copies (nothing when disabled). */
 void bvhaccel_upload(struct bvhaccel *b, struct gpumem *m, VkCommandBuffer cmd);
