@@ -37,6 +37,7 @@ static const char *const tlas_names[] = {"auto", "refit", "rebuild", NULL};     
 static const char *const present_names[] = {"auto", "kms", "vk-display", "headless", NULL}; /* enum present_backend */
 static const char *const route_names[] = {"auto", "copy", "import", NULL};              /* enum present_route */
 static const char *const tracer_names[] = {"auto", "pipeline", "compute", "both", NULL}; /* enum gpu_tracer */
+static const char *const cost_names[] = {"gpu", "cpu", NULL};                             /* enum accuracy_cost */
 /* the ones other modules print too (settings.h) */
 const char *const settings_pixel_filter_names[] = {
 	[PIXEL_FILTER_BOX] = "box", [PIXEL_FILTER_GAUSSIAN] = "gaussian", [PIXEL_FILTER_NONE] = "none", NULL};
@@ -45,7 +46,7 @@ const char *const settings_sigma_l_variance_names[] = {[SIGMA_L_BOTH] = "both", 
 const char *const settings_atrous_kernel_names[] = {[SVGF_KERNEL_AUTO] = "auto", [SVGF_KERNEL_5X5] = "5x5",
 						    [SVGF_KERNEL_3X3] = "3x3", [SVGF_KERNEL_3X3_ONCE] = "3x3-once",
 						    [SVGF_KERNEL_ALL] = "all", NULL};
-_Static_assert(SVGF_MODE_SVGF == 2 && GBUFFER_TRACE == 1 && ACCEL_TLAS_REBUILD == 2 && PRESENT_HEADLESS == 3 &&
+_Static_assert(ACCURACY_COST_CPU == 1 && SVGF_MODE_SVGF == 2 && GBUFFER_TRACE == 1 && ACCEL_TLAS_REBUILD == 2 && PRESENT_HEADLESS == 3 &&
 		       PRESENT_ROUTE_IMPORT == 2 && GPU_TRACER_BOTH == 3,
 	       "the name lists follow their enums");
 
@@ -62,12 +63,17 @@ static const struct setting rows[] = {
 	 .alt_commands = CMD(SELFTEST), .alt_def = "64x48", .arg = "WxH", .help = "internal (render) resolution; scaled to the display"},
 	{"--frames", NULL, SETTING_U32, OFF(frames), RENDERING | CMD(ACCURACY), 1, 100000000, .arg = "N",
 	 .help = "frames to render (render: 1, or 16 with --compare; bench: 30; run: until signalled)"},
+	/* >>kiosk defaults: run's spp, bounces, nee and mode (kiosk_def) are the
+	 * accuracy sweep's pick at the default size within pc-lavapipe's 40 ms
+	 * (docs/accuracy.md, Defaults); every other command keeps the
+	 * reference renderer's (raw, no NEE, 4 spp, 32 bounces) */
 	{"--spp", "spp", SETTING_U32, OFF(render.spp), RENDERING | CMD(SELFTEST) | CMD(REFERENCE), 1, 65536,
-	 .def = STR(PT_DEFAULT_SPP), .arg = "N", .help = "samples per pixel per frame"},
+	 .def = STR(PT_DEFAULT_SPP), .kiosk_def = "1", .arg = "N", .help = "samples per pixel per frame"},
 	{"--bounces", "bounces", SETTING_U32, OFF(render.bounces), RENDERING | CMD(SELFTEST) | CMD(REFERENCE), 0,
-	 PT_MAX_BOUNCES, .def = STR(PT_DEFAULT_BOUNCES), .alt_commands = CMD(SELFTEST), .alt_def = "8", .arg = "N",
+	 PT_MAX_BOUNCES, .def = STR(PT_DEFAULT_BOUNCES), .alt_commands = CMD(SELFTEST), .alt_def = "8", .kiosk_def = "1",
+	 .arg = "N",
 	 .help = "bounces after the primary hit"},
-	{"--nee", "nee", SETTING_FLAG, OFF(render.nee), PLANNING | CMD(SELFTEST) | CMD(REFERENCE),
+	{"--nee", "nee", SETTING_FLAG, OFF(render.nee), PLANNING | CMD(SELFTEST) | CMD(REFERENCE), .kiosk_def = "yes",
 	 .help = "next event estimation: light sampling of the emitters, with MIS"},
 	{"--russian-roulette", "russian_roulette", SETTING_FLAG, OFF(render.russian_roulette), RENDERING | REFACC,
 	 .help = "end paths randomly after 3 bounces (unbiased)"},
@@ -85,7 +91,8 @@ static const struct setting rows[] = {
 	 .def = "auto", .arg = "TRACER",
 	 .help = "ray tracing pipeline, or compute shaders over faust's BVH (auto: compute on CPUs and without ray tracing; bench: both)"},
 	/* >>SVGF */
-	{"--mode", "mode", SETTING_ENUM, OFF(render.mode), PLANNING, .names = mode_names, .def = "raw", .arg = "MODE",
+	{"--mode", "mode", SETTING_ENUM, OFF(render.mode), PLANNING, .names = mode_names, .def = "raw",
+	 .kiosk_def = "temporal", .arg = "MODE",
 	 .help = "denoising: none, temporal accumulation, or SVGF"},
 	{"--gbuffer", "gbuffer", SETTING_ENUM, OFF(render.gbuffer), PLANNING, .names = gbuffer_names, .def = "trace",
 	 .arg = "SOURCE", .help = "SVGF G-buffer: a raster pass, or the path tracer's primary hits"},
@@ -232,6 +239,8 @@ static const struct setting rows[] = {
 	 .help = "time the grid alone, in --rounds alternating rounds (no reference, no errors): DIR/timing.csv, for --times"},
 	{"--times", NULL, SETTING_STRING, OFF(acc_times), CMD(ACCURACY), .arg = "F.json",
 	 .help = "GPU ms and their 95% intervals from a --timing run of the same grid (DIR/timing.json), not from the sweep's own frames"},
+	{"--cost", NULL, SETTING_ENUM, OFF(acc_cost), CMD(ACCURACY), .names = cost_names, .def = "gpu", .arg = "COST",
+	 .help = "the time the front weighs: the GPU timestamps, or (with --times) --timing's process CPU time a frame (lavapipe's work, steadier on a shared machine)"},
 	{"--errors", NULL, SETTING_STRING, OFF(acc_errors), CMD(ACCURACY), .arg = "F.json",
 	 .help = "the errors from an earlier sweep's accuracy.json of the same grid, frames and seeds, not rendered again (with --times: new times, old errors)"},
 	/* >>help */
@@ -296,9 +305,17 @@ settings_find_key(const char *key)
 	return NULL;
 }
 
+bool
+settings_is_kiosk(uint32_t command)
+{
+	return command == CLI_CMD_RUN || command == CLI_CMD_SETTINGS;
+}
+
 const char *
 settings_default(const struct setting *s, uint32_t command)
 {
+	if (s->kiosk_def && settings_is_kiosk(command))
+		return s->kiosk_def;
 	if (s->alt_def && command < 32 && (s->alt_commands & (1u << command)))
 		return s->alt_def;
 	return s->def;
