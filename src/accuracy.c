@@ -615,32 +615,12 @@ static bool
 sidecar_matches(arena *a, const char *pfm, const char *scene_name, const struct render_options *o,
 		uint32_t bounces, uint32_t min_spp)
 {
-	char path[OUTFILE_PATH_MAX + 8];
-	snprintf(path, sizeof(path), "%s.json", pfm);
-	FILE *f = fopen(path, "rb");
-	if (!f)
-		return false;
-	enum { SIDECAR_MAX = 64 << 10 };
-	arena_temp t = arena_temp_begin(a);
-	char *text = arena_push(a, char, SIDECAR_MAX);
-	size_t n = fread(text, 1, SIDECAR_MAX, f);
-	fclose(f);
-	struct json_value *v = NULL;
-	const char *scene = NULL;
-	double frame = -1, w = 0, h = 0, b = 0, spp = 0;
-	bool ok = n < SIDECAR_MAX && json_parse(a, path, text, n, &v) == 0;
-	const char *filter = NULL;
-	ok = ok && json_get_string(v, "scene", &scene) && json_get_number(v, "frame", &frame) &&
-	     json_get_number(v, "width", &w) && json_get_number(v, "height", &h) &&
-	     json_get_number(v, "bounces", &b) && json_get_number(v, "spp", &spp);
-	/* box-filtered: a reference from before the pixel filter has none (centres) */
-	ok = ok && json_get_string(v, "pixel_filter", &filter) && strcmp(filter, "box") == 0;
-	bool match = ok && strcmp(scene, scene_name) == 0 && frame == 0 && w == o->width && h == o->height &&
-		     b == bounces && spp >= min_spp;
+	struct render_options ro = *o;
+	ro.bounces = bounces;
+	bool match = reference_fits(a, pfm, scene_name, 0, &ro, min_spp);
 	if (!match)
 		fprintf(stderr, "faust: accuracy: %s is not the reference for %s at %ux%u, %u bounces: rendering it again\n",
-			path, scene_name, o->width, o->height, bounces);
-	arena_temp_end(t);
+			pfm, scene_name, o->width, o->height, bounces);
 	return match;
 }
 
@@ -704,11 +684,12 @@ open_out(const char *dir, const char *name, struct outfile *of)
 	return outfile_open(of, path);
 }
 
-/* j dominates i when it is clearly better in one of RMSE and time (its
- * 95% interval entirely below i's) and not clearly worse in the other
- * (the intervals overlap: the difference is not measurable). A time
- * without an interval (one seed or round) counts as its value alone. The
- * front is what nothing dominates. */
+/* j dominates i when it is no worse in both RMSE and time (their means)
+ * and clearly better in one (its 95% interval entirely below i's): a
+ * difference the intervals cannot tell apart removes nothing, and a time
+ * measured with a wide interval removes nothing it is not faster than. A
+ * time without an interval (one seed or round) counts as its value alone.
+ * The front is what nothing dominates. */
 static bool
 time_bounds(const struct config *q, double *lo, double *hi)
 {
@@ -728,9 +709,9 @@ mark_pareto(struct config *k, uint32_t n)
 			double jlo, jhi;
 			if (j == i || !time_bounds(&k[j], &jlo, &jhi) || !isfinite(k[j].rmse))
 				continue;
-			bool better = k[j].rmse_hi < k[i].rmse_lo, not_worse = k[j].rmse_lo <= k[i].rmse_hi;
-			bool faster = jhi < ilo, not_slower = jlo <= ihi;
-			if ((better && not_slower) || (faster && not_worse))
+			bool no_worse = k[j].rmse <= k[i].rmse && k[j].ms <= k[i].ms;
+			bool clearly = k[j].rmse_hi < k[i].rmse_lo || jhi < ilo;
+			if (no_worse && clearly)
 				k[i].pareto = false;
 		}
 	}
@@ -914,7 +895,7 @@ write_md(const char *dir, const struct cli *c, const struct gpu *g, const struct
 		   "Brightness: mean luminance over the reference's; tiles: the darkest and brightest of %dx%d tiles. "
 		   "Bias and noise RMSE: the error of the seeds' mean image and the seeds' spread about it. "
 		   "Raw renders one frame a seed (no history: every frame is alike). %s. "
-		   "Pareto: nothing is clearly better in one of RMSE and time and not clearly worse in the other.\n",
+		   "Pareto: nothing is no worse in both RMSE and time and clearly better (95%% intervals apart) in one.\n",
 		seeds, ACCURACY_TILES_X, ACCURACY_TILES_Y, time_note);
 	return outfile_commit(&of);
 }
