@@ -214,7 +214,7 @@ F_STRUCT(BvhTri) {
 #define SV_B_GB_NORMAL_PREV 5
 #define SV_B_HIST_PREV 6    /* rgba32f colour history, a: history length (frames, fractional): the temporal pass reads the previous frame's */
 #define SV_B_HIST_CUR 7     /* the same image: the a-trous iteration history_tap writes this frame's */
-#define SV_B_MOM_PREV 8     /* rg32f moments: x mean luminance, y EMA variance (the temporal pass reads the previous frame's) */
+#define SV_B_MOM_PREV 8     /* moments: rg32f x mean luminance, y EMA variance; r32f the variance alone (svgf_moments.glsl) (the temporal pass reads the previous frame's) */
 #define SV_B_MOM_CUR 9
 #define SV_B_IN 10          /* rgba32f rgb colour, a variance (the temporal output's a: history length): the pass's input */
 #define SV_B_OUT 11         /* rgba32f: the pass's output */
@@ -238,6 +238,7 @@ F_STRUCT(BvhTri) {
 #define SV_SC_SIGMA_N_PAPER 0 /* specialization constant: sigma_n is SV_SIGMA_N (seven squarings, no pow) */
 #define SV_SC_VAR_ONCE 1      /* specialization constant, svgf_atrous_3x3: variance prefilter at step 1 only (3x3-once) */
 #define SV_SC_GEO_COPY 2      /* specialization constant: the a-trous taps read SV_B_GEO, one load, not the G-buffer's two and a decode (svgf_geo.glsl) */
+#define SV_SC_MEAN_LUM 3      /* specialization constant: the moments images hold the variance alone, the mean is the colour history's luminance (svgf_moments.glsl) */
 /* push constants of the SVGF passes */
 #define SV_FLAG_HISTORY 1u    /* previous frame's history is valid */
 #define SV_FLAG_WRITE_HIST 2u /* a-trous: this iteration also writes the colour history (keeping its alpha); variance: store the history length there first */

@@ -13,6 +13,7 @@
 #include "svgf_common.glsl"
 #include "camera.glsl"
 #include "gbuffer_pack.glsl"
+#include "svgf_moments.glsl"
 
 layout(set = 0, binding = SV_B_RADIANCE, rgba32f) uniform readonly image2D radiance;
 layout(set = 0, binding = SV_B_GB_DEPTH, r32f) uniform readonly image2D gb_depth;
@@ -23,8 +24,8 @@ layout(set = 0, binding = SV_B_GB_DEPTH_PREV, r32f) uniform readonly image2D gb_
 layout(set = 0, binding = SV_B_GB_NORMAL_PREV, rg16_snorm) uniform readonly image2D gb_normal_prev;
 layout(set = 0, binding = SV_B_GB_ID_PREV) uniform readonly uimage2D gb_id_prev;
 layout(set = 0, binding = SV_B_HIST_PREV, rgba32f) uniform readonly image2D hist_prev;
-layout(set = 0, binding = SV_B_MOM_PREV, rg32f) uniform readonly image2D mom_prev;
-layout(set = 0, binding = SV_B_MOM_CUR, rg32f) uniform writeonly image2D mom_cur;
+layout(set = 0, binding = SV_B_MOM_PREV) uniform readonly image2D mom_prev; // rg32f or r32f: svgf_moments.glsl
+layout(set = 0, binding = SV_B_MOM_CUR) uniform writeonly image2D mom_cur;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img; // the radiance image
 layout(set = 0, binding = SV_B_GRAD_ALPHA, r16f) uniform readonly image2D grad_alpha;
 layout(set = 0, binding = SV_B_INSTANCES, std430) readonly buffer Instances { InstanceData instances[]; };
@@ -48,7 +49,7 @@ void load_history(ivec2 t, out vec3 hc, out vec3 hm)
 {
 	vec4 h = imageLoad(hist_prev, t);
 	hc = h.rgb;
-	hm = vec3(imageLoad(mom_prev, t).xy, h.a);
+	hm = vec3(moments_unpack(imageLoad(mom_prev, t), hc), h.a);
 }
 
 // Is the previous frame's pixel t the same surface as this pixel (depth z,
@@ -173,5 +174,5 @@ void main()
 	// a: the history length, for the variance pass and the colour history
 	// (the variance is in the moments)
 	imageStore(out_img, pix, vec4(c, m.z));
-	imageStore(mom_cur, pix, vec4(m.xy, 0.0, 0.0));
+	imageStore(mom_cur, pix, moments_pack(m.xy));
 }

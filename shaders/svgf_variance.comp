@@ -5,13 +5,15 @@
 // 2017, section 4.2). Moments are combined about the centre's mean (shifted
 // data), so no m2 - m1^2 of large numbers.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_shader_image_load_formatted : require // the moments: rg32f or r32f
 #include "shared.h"
 #include "svgf_common.glsl"
+#include "svgf_moments.glsl"
 
 #include "svgf_geo.glsl"
 
 layout(set = 0, binding = SV_B_GB_GM, r16f) uniform readonly image2D gb_gm;
-layout(set = 0, binding = SV_B_MOM_CUR, rg32f) uniform readonly image2D mom; // mean, variance
+layout(set = 0, binding = SV_B_MOM_CUR) uniform readonly image2D mom; // mean, variance (svgf_moments.glsl)
 layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img; // colour, history length
 layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform writeonly image2D hist_cur;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
@@ -22,7 +24,7 @@ void main()
 	if (!inside(pix))
 		return;
 	vec4 c = imageLoad(in_img, pix);
-	vec4 m = vec4(imageLoad(mom, pix).xy, c.a, 0.0);
+	vec4 m = vec4(moments_unpack(imageLoad(mom, pix), c.rgb), c.a, 0.0);
 	// the a-trous iteration that writes the colour history keeps this alpha
 	if ((pc.q.x & SV_FLAG_WRITE_HIST) != 0u)
 		imageStore(hist_cur, pix, vec4(0.0, 0.0, 0.0, m.z));
@@ -45,7 +47,7 @@ void main()
 			vec4 nq = load_geo_gbuffer(q); // the copy is this pass's own output
 			float zq = nq.w;
 			vec4 cq = imageLoad(in_img, q);
-			vec4 mq = imageLoad(mom, q);
+			vec4 mq = vec4(moments_unpack(imageLoad(mom, q), cq.rgb), 0.0, 0.0);
 			if (!finite4(cq) || !finite4(mq))
 				continue;
 			float dist = length(vec2(dx, dy));

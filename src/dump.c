@@ -170,8 +170,14 @@ dump_read_moments(struct renderer *r, uint32_t c, float *out)
 	int st = dump_read_image(r, r->sv.ch[c].mom[s], out);
 	if (st == 0)
 		st = dump_read_image(r, r->sv.ch[c].hist[s], hist);
-	for (size_t i = 0; st == 0 && i < n; i++)
-		out[i * 4 + 2] = hist[i * 4 + 3];
+	for (size_t i = 0; st == 0 && i < n; i++) {
+		const float *h = &hist[i * 4];
+		if (r->sv.mean_lum) { /* the variance alone: the mean is the colour's luminance (svgf_moments.glsl) */
+			out[i * 4 + 1] = out[i * 4];
+			out[i * 4] = 0.2126f * h[0] + 0.7152f * h[1] + 0.0722f * h[2];
+		}
+		out[i * 4 + 2] = h[3];
+	}
 	arena_temp_end(t);
 	return st;
 }

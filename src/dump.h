@@ -71,8 +71,9 @@ int dump_read_image(struct renderer *r, uint32_t image, float *out);
  * or the test hook. */
 int dump_read_gbuffer(struct renderer *r, float *dm, float *ni);
 /* The last frame's moments of channel c in one w*h*4 float image: mean
- * luminance, its variance (the rg32f moments), history length (the colour
- * history's alpha), 0.
+ * luminance, its variance (the moments; where they hold the variance
+ * alone, the mean is the colour history's luminance, as the shaders take
+ * it), history length (the colour history's alpha), 0.
  * Needs what dump_read_gbuffer needs. */
 int dump_read_moments(struct renderer *r, uint32_t c, float *out);
 

@@ -34,6 +34,20 @@ _Static_assert(SVGF_STEP_COUNT == SVGF_STEP_ATROUS0 + SV_MAX_ITERATIONS, "one se
  * feed 1e5 and 1e6 fireflies, above half's 65504, and check EMAs and the
  * a-trous step against fp32 references to 1e-5, below half's 4.9e-4. */
 #define SVGF_WHY_FP32 "colour + variance: 1e6 fireflies and 1e-5 exactness of the hard cases need fp32"
+/* The moments (svgf_moments.glsl): fp32 for luminance 1e4 with variance 1
+ * (test_svgf) and the 1e-5 EMA tests; the mean only where it is not the
+ * colour history's luminance. */
+#define SVGF_WHY_VARIANCE "variance (1e4 +- 1, 1e-5 EMA tests: fp32); the mean is the colour history's luminance (equal alphas)"
+#define SVGF_WHY_MOMENTS "mean and variance: fp32 (1e4 +- 1, 1e-5 EMA tests); the alphas differ or the history is filtered"
+
+bool
+svgf_mean_from_colour(const struct svgf_options *o)
+{
+	/* history_tap: the colour history is overwritten with filtered colour
+	 * (svgf mode only; svgf_plan clamps it to the iterations) */
+	bool filtered = o->mode == SVGF_MODE_SVGF && o->history_tap > 0 && o->iterations > 0;
+	return o->color_alpha == o->moments_alpha && !filtered;
+}
 
 /* Channel c's images; names carry " indirect" for channel 1, so the
  * unsplit plan's names are unchanged. */
@@ -60,12 +74,12 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	 * over it right after; the history length rides in the colour history's
 	 * alpha */
 	snprintf(name, sizeof(name), "moments history%s", suffix);
-	TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32G32_SFLOAT, w, h, st | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-			 &ch->mom[0]));
-	gpumem_why(m, ch->mom[0], "mean and variance about it: luminance 1e4 with variance 1 and the 1e-5 EMA test need fp32");
+	VkFormat mf = s->mean_lum ? VK_FORMAT_R32_SFLOAT : VK_FORMAT_R32G32_SFLOAT;
+	TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, mf, w, h, st | VK_IMAGE_USAGE_TRANSFER_DST_BIT, &ch->mom[0]));
+	gpumem_why(m, ch->mom[0], s->mean_lum ? SVGF_WHY_VARIANCE : SVGF_WHY_MOMENTS);
 	ch->mom[1] = ch->mom[0];
 	snprintf(name, sizeof(name), "moments (this frame)%s", suffix);
-	TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32G32_SFLOAT, w, h, st, &ch->mom_new));
+	TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, mf, w, h, st, &ch->mom_new));
 	gpumem_why(m, ch->mom_new, "the temporal pass's moments until they are copied over the history: as the history");
 	gpumem_use(m, ch->mom_new, GPUMEM_AT_TEMPORAL, GPUMEM_AT_TEMPORAL, false);
 	/* the variance pass writes ping[0]; a-trous k ping[(k+1)%2];
@@ -122,6 +136,7 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 	s->width = w;
 	s->height = h;
 	s->channels = o->split ? 2 : 1;
+	s->mean_lum = svgf_mean_from_colour(&s->o);
 	/* remodulation in the last a-trous iteration where nothing reads the
 	 * filtered illumination apart and one channel is filtered */
 	s->fused = o->mode == SVGF_MODE_SVGF && s->o.iterations > 0 && !o->split && !o->readback && !o->test_input;
@@ -272,11 +287,12 @@ svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffe
 	 * pipeline creation, the other branch is compiled out (on lavapipe a
 	 * run-time branch costs a fifth of the a-trous time) */
 	const struct svgf_kernel_desc *k = &svgf_kernels[s->o.kernel];
-	const VkBool32 sc[3] = {s->o.sigma_n == SV_SIGMA_N, k->var_once, s->o.geo_copy};
-	const VkSpecializationMapEntry entries[3] = {{SV_SC_SIGMA_N_PAPER, 0, sizeof(VkBool32)},
+	const VkBool32 sc[4] = {s->o.sigma_n == SV_SIGMA_N, k->var_once, s->o.geo_copy, s->mean_lum};
+	const VkSpecializationMapEntry entries[4] = {{SV_SC_SIGMA_N_PAPER, 0, sizeof(VkBool32)},
 						     {SV_SC_VAR_ONCE, sizeof(VkBool32), sizeof(VkBool32)},
-						     {SV_SC_GEO_COPY, 2 * sizeof(VkBool32), sizeof(VkBool32)}};
-	const VkSpecializationInfo spec = {3, entries, sizeof(sc), sc};
+						     {SV_SC_GEO_COPY, 2 * sizeof(VkBool32), sizeof(VkBool32)},
+						     {SV_SC_MEAN_LUM, 3 * sizeof(VkBool32), sizeof(VkBool32)}};
+	const VkSpecializationInfo spec = {4, entries, sizeof(sc), sc};
 	TRY(vkutil_compute_pipeline(g, "svgf_temporal_comp", s->layout, &spec, &s->temporal));
 	TRY(vkutil_compute_pipeline(g, "svgf_remodulate_comp", s->layout, &spec, &s->remodulate));
 	if (s->o.mode == SVGF_MODE_SVGF) {

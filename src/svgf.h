@@ -8,7 +8,9 @@
  *               dispatches (the firefly clamp's scales, then the pass,
  *               which writes its output over the radiance), then both
  *               copied over the one colour and one moments history,
- *               where the variance pass reads them
+ *               where the variance pass reads them (the moments: the
+ *               variance alone where the mean is the colour's luminance,
+ *               svgf_mean_from_colour)
  *   variance    7x7 bilateral estimate where history < 4 frames (svgf mode)
  *   a-trous     `iterations` edge-avoiding wavelet steps 1, 2, 4, ...
  *               (svgf mode) of o.kernel's taps (5x5 or 3x3);
@@ -115,6 +117,7 @@ struct svgf {
 	uint32_t width, height;
 	uint32_t channels;                                 /* 1, or 2 with o.split */
 	bool fused;        /* the last a-trous iteration remodulates (SV_FLAG_FINAL): not split, read back or tested */
+	bool mean_lum;     /* the moments hold the variance alone (svgf_mean_from_colour, SV_SC_MEAN_LUM) */
 	struct svgf_channel ch[SVGF_MAX_CHANNELS];
 	uint32_t remodulated;                              /* gpumem id: remodulate's output (fused: the last ping), resolve's input */
 	uint32_t geo;                /* gpumem id (o.geo_copy): the variance pass's geometry copy (SV_B_GEO); else ping[0] stands in */
@@ -147,6 +150,11 @@ uint32_t svgf_kernel_auto(VkPhysicalDeviceType type);
  * image load is a call and each tap's two G-buffer loads and decode cost
  * more than the copy's store (README, Performance); GPUs read the G-buffer. */
 bool svgf_geo_copy(uint32_t geo, VkPhysicalDeviceType type);
+/* Is the luminance mean's EMA the luminance of the colour history? With
+ * equal alphas and an unfiltered colour history (history_tap 0) it is (the
+ * same weights, taps and lambda; the EMA is linear), so the moments images
+ * hold the variance alone (r32f; svgf_moments.glsl). */
+bool svgf_mean_from_colour(const struct svgf_options *o);
 int svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32_t w, uint32_t h);
 /* radiance[c]: the renderer's image channel c reads (gpumem ids);
  * grad_alpha: grad.h's lambda image; remodulate writes the result into

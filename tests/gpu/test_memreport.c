@@ -345,7 +345,7 @@ TEST(gbuffer_formats)
 		{"G-buffer depth [0]", VK_FORMAT_R32_SFLOAT},   {"G-buffer normal [1]", VK_FORMAT_R16G16_SNORM},
 		{"G-buffer id [0]", VK_FORMAT_R16_UINT},        {"G-buffer depth gradient", VK_FORMAT_R16_SFLOAT},
 		{"colour history", VK_FORMAT_R32G32B32A32_SFLOAT},
-		{"moments history", VK_FORMAT_R32G32_SFLOAT},     {"moments (this frame)", VK_FORMAT_R32G32_SFLOAT},
+		{"moments history", VK_FORMAT_R32_SFLOAT},     {"moments (this frame)", VK_FORMAT_R32_SFLOAT},
 		{"SVGF ping", VK_FORMAT_R32G32B32A32_SFLOAT},
 	};
 	for (size_t i = 0; i < ARRAY_SIZE(want); i++) {
@@ -366,6 +366,20 @@ TEST(gbuffer_formats)
 	/* the history length rides in the colour history's alpha */
 	CHECK(find_res(&r.gm, "history length [0]") == NULL, "a history length image");
 	renderer_destroy(&r);
+	/* the moments' mean is stored only where it is not the colour
+	 * history's luminance: other alphas, or a filtered colour history */
+	for (int k = 0; k < 2; k++) {
+		struct render_options om = o;
+		om.color_alpha = 0.2f;
+		om.moments_alpha = k ? 0.2f : 0.3f;
+		om.iterations = 5;
+		om.history_tap = (uint32_t)k;
+		CHECK(renderer_plan_only(&r, &g, &m, &cornell, &om) == 0, "plan");
+		const struct gpumem_res *mh = find_res(&r.gm, "moments history"), *mn = find_res(&r.gm, "moments (this frame)");
+		CHECK(mh && mn && mh->format == VK_FORMAT_R32G32_SFLOAT && mn->format == VK_FORMAT_R32G32_SFLOAT,
+		      "%s: the moments hold the mean too (rg32f)", k ? "--history-tap 1" : "alphas 0.2, 0.3");
+		renderer_destroy(&r);
+	}
 	o.svgf_geo = SVGF_GEO_GBUFFER;
 	CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan reading the G-buffer");
 	CHECK(find_res(&r.gm, "SVGF geometry copy") == NULL, "a geometry copy with SVGF_GEO_GBUFFER");
