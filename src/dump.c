@@ -124,7 +124,7 @@ dump_read_image(struct renderer *r, uint32_t image, float *out)
 int
 dump_read_gbuffer(struct renderer *r, float *dm, float *ni)
 {
-	uint32_t s = (uint32_t)((r->frame - 1) % FRAME_LAG);
+	const uint32_t s = GB_KEPT; /* the last frame's surface, kept after its temporal pass */
 	size_t n = (size_t)r->o.width * r->o.height;
 	arena_temp t = arena_temp_begin(&r->mem->permanent);
 	float *a = arena_push(&r->mem->permanent, float, n * 4);
@@ -230,7 +230,7 @@ static int
 read_material(struct renderer *r, bool emission, float *img)
 {
 	const struct scene *sc = r->scene;
-	TRY(dump_read_image(r, r->gb.id[last_slot(r)], img));
+	TRY(dump_read_image(r, r->gb.id[GB_KEPT], img));
 	for (size_t i = 0, n = (size_t)r->o.width * r->o.height; i < n; i++) {
 		uint32_t id = (uint32_t)img[i * 4];
 		float v[3] = {0.0f, 0.0f, 0.0f};

@@ -24,8 +24,8 @@ gbuffer_id_format(uint32_t instances)
 }
 
 int
-gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, uint32_t w, uint32_t h,
-	     uint32_t instances)
+gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, bool projected, uint32_t w,
+	     uint32_t h, uint32_t instances)
 {
 	memset(gb, 0, sizeof(*gb));
 	gb->enabled = enabled;
@@ -33,24 +33,26 @@ gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, ui
 	gb->width = w;
 	gb->height = h;
 	gb->id_format = gbuffer_id_format(instances);
-	/* the raster pass's targets need attachment use; traced, the path tracer stores them */
+	/* the raster pass's targets need attachment use; traced, the path
+	 * tracer stores them; the kept ones are copies */
 	const VkImageUsageFlags use = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT |
-				      (gb->traced ? 0 : VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
-	uint32_t n = enabled ? FRAME_LAG : 1, gw = enabled ? w : 1, gh = enabled ? h : 1;
+				      VK_IMAGE_USAGE_TRANSFER_DST_BIT | (gb->traced ? 0 : VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
+	uint32_t n = enabled ? GB_SURFACES : 1, gw = enabled ? w : 1, gh = enabled ? h : 1;
+	static const char *const which[GB_SURFACES] = {[GB_NEW] = "", [GB_KEPT] = " (kept)"};
 	for (uint32_t f = 0; f < n; f++) {
 		/* raw mode: 1x1 stand-ins keep pt.rgen's bindings valid */
 		char name[GPUMEM_NAME_MAX];
-		snprintf(name, sizeof(name), "G-buffer depth [%u]", f);
+		snprintf(name, sizeof(name), "G-buffer depth%s", which[f]);
 		TRY(gpumem_image(m, name, GPUMEM_PASS_GBUFFER, VK_FORMAT_R32_SFLOAT, gw, gh, use, &gb->depth[f]));
 		gpumem_why(m, gb->depth[f], GB_WHY_DEPTH);
-		snprintf(name, sizeof(name), "G-buffer normal [%u]", f);
+		snprintf(name, sizeof(name), "G-buffer normal%s", which[f]);
 		TRY(gpumem_image(m, name, GPUMEM_PASS_GBUFFER, VK_FORMAT_R16G16_SNORM, gw, gh, use, &gb->normal[f]));
 		gpumem_why(m, gb->normal[f], GB_WHY_NORMAL);
-		snprintf(name, sizeof(name), "G-buffer id [%u]", f);
+		snprintf(name, sizeof(name), "G-buffer id%s", which[f]);
 		TRY(gpumem_image(m, name, GPUMEM_PASS_GBUFFER, gb->id_format, gw, gh, use, &gb->id[f]));
 		gpumem_why(m, gb->id[f], gb->id_format == VK_FORMAT_R16_UINT ? GB_WHY_ID16 : GB_WHY_ID32);
 	}
-	for (uint32_t f = n; f < FRAME_LAG; f++) {
+	for (uint32_t f = n; f < GB_SURFACES; f++) {
 		gb->depth[f] = gb->depth[0];
 		gb->normal[f] = gb->normal[0];
 		gb->id[f] = gb->id[0];
@@ -59,12 +61,28 @@ gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, ui
 	gpumem_why(m, gb->gm, GB_WHY_GRAD);
 	if (!enabled)
 		return 0;
-	/* this frame's surface: written by the raster pass or the path tracer;
-	 * depth, normal and id live on as the next frame's previous surface
-	 * (the id, its material, is what demodulation and remodulation read),
-	 * the gradient does not */
+	/* this frame's surface: written by the raster pass or the path tracer
+	 * (which reads the id: demodulation), read by the gradients'
+	 * projection and the temporal pass, then copied over the kept one
+	 * (svgf_record), which the later passes read and the next frame's
+	 * temporal pass as the previous surface; the gradient is not kept.
+	 * Traced with gradients, the projection reads them before the
+	 * tracer writes them: the last frame's, so across frames. */
 	const uint32_t written = gb->traced ? GPUMEM_AT_TRACE : GPUMEM_AT_GBUFFER;
-	gpumem_use(m, gb->gm, written, GPUMEM_AT_TEMPORAL | GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS, false);
+	const uint32_t proj = projected ? GPUMEM_AT_GRADPROJ : 0;
+	bool across = projected && gb->traced;
+	const uint32_t read_new = proj | GPUMEM_AT_TRACE | GPUMEM_AT_TEMPORAL;
+	const uint32_t read_kept =
+		GPUMEM_AT_TEMPORAL | GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS | GPUMEM_AT_REMODULATE | GPUMEM_AT_TAA;
+	for (uint32_t f = 0; f < GB_SURFACES; f++) {
+		const uint32_t ids[3] = {gb->depth[f], gb->normal[f], gb->id[f]};
+		for (uint32_t i = 0; i < 3; i++)
+			if (f == GB_NEW)
+				gpumem_use(m, ids[i], written, read_new, across);
+			else
+				gpumem_use(m, ids[i], GPUMEM_AT_TEMPORAL, read_kept, true);
+	}
+	gpumem_use(m, gb->gm, written, proj | GPUMEM_AT_TEMPORAL | GPUMEM_AT_VARIANCE | GPUMEM_AT_ATROUS, across);
 	if (gb->traced)
 		return 0; /* pt.rgen writes the images: no raster, no depth buffer */
 	TRY(gpumem_image(m, "G-buffer depth D32", GPUMEM_PASS_GBUFFER, VK_FORMAT_D32_SFLOAT, w, h,
@@ -134,23 +152,21 @@ render_pass_create(struct gbuffer *gb, struct gpu *g, struct gpumem *m)
 	ci.dependencyCount = 2;
 	ci.pDependencies = dep;
 	VK_CHECK(vkCreateRenderPass(g->device, &ci, &g->alloc, &gb->pass));
-	for (uint32_t f = 0; f < FRAME_LAG; f++) {
-		VkImageView views[GB_COLOR_COUNT + 1] = {
-			[GB_ATT_DEPTH] = gpumem_get(m, gb->depth[f])->view,
-			[GB_ATT_NORMAL] = gpumem_get(m, gb->normal[f])->view,
-			[GB_ATT_ID] = gpumem_get(m, gb->id[f])->view,
-			[GB_ATT_GM] = gpumem_get(m, gb->gm)->view,
-			[GB_COLOR_COUNT] = gpumem_get(m, gb->zbuffer)->view,
-		};
-		VkFramebufferCreateInfo fci = {VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
-		fci.renderPass = gb->pass;
-		fci.attachmentCount = GB_COLOR_COUNT + 1;
-		fci.pAttachments = views;
-		fci.width = gb->width;
-		fci.height = gb->height;
-		fci.layers = 1;
-		VK_CHECK(vkCreateFramebuffer(g->device, &fci, &g->alloc, &gb->fb[f]));
-	}
+	VkImageView views[GB_COLOR_COUNT + 1] = {
+		[GB_ATT_DEPTH] = gpumem_get(m, gb->depth[GB_NEW])->view,
+		[GB_ATT_NORMAL] = gpumem_get(m, gb->normal[GB_NEW])->view,
+		[GB_ATT_ID] = gpumem_get(m, gb->id[GB_NEW])->view,
+		[GB_ATT_GM] = gpumem_get(m, gb->gm)->view,
+		[GB_COLOR_COUNT] = gpumem_get(m, gb->zbuffer)->view,
+	};
+	VkFramebufferCreateInfo fci = {VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
+	fci.renderPass = gb->pass;
+	fci.attachmentCount = GB_COLOR_COUNT + 1;
+	fci.pAttachments = views;
+	fci.width = gb->width;
+	fci.height = gb->height;
+	fci.layers = 1;
+	VK_CHECK(vkCreateFramebuffer(g->device, &fci, &g->alloc, &gb->fb));
 	return 0;
 }
 
@@ -267,7 +283,7 @@ gbuffer_record(struct gbuffer *gb, VkCommandBuffer cmd, uint32_t slot, const str
 	clear[GB_COLOR_COUNT].depthStencil.depth = 1.0f;
 	VkRenderPassBeginInfo bi = {VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
 	bi.renderPass = gb->pass;
-	bi.framebuffer = gb->fb[slot];
+	bi.framebuffer = gb->fb;
 	bi.renderArea = (VkRect2D){{0, 0}, {gb->width, gb->height}};
 	bi.clearValueCount = GB_COLOR_COUNT + 1;
 	bi.pClearValues = clear;
@@ -286,11 +302,10 @@ gbuffer_destroy(struct gbuffer *gb, struct gpu *g)
 {
 	vkutil_pipeline_destroy(g, &gb->pipeline);
 	vkutil_layouts_destroy(g, &gb->pool, &gb->layout, &gb->set_layout);
-	for (uint32_t f = 0; f < FRAME_LAG; f++)
-		if (gb->fb[f])
-			vkDestroyFramebuffer(g->device, gb->fb[f], &g->alloc);
+	if (gb->fb)
+		vkDestroyFramebuffer(g->device, gb->fb, &g->alloc);
 	if (gb->pass)
 		vkDestroyRenderPass(g->device, gb->pass, &g->alloc);
 	gb->pass = VK_NULL_HANDLE;
-	memset(gb->fb, 0, sizeof(gb->fb));
+	gb->fb = VK_NULL_HANDLE;
 }

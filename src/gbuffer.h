@@ -11,8 +11,16 @@
  * to the previous frame is derived from depth and id where it is read:
  * shaders/gbuffer_motion.glsl); shaders/gbuffer_pack.glsl has the
  * encodings. Depth,
- * normal and id are ping-ponged by frame parity (the temporal pass reads
- * the previous frame's); the rest is read this frame only.
+ * normal and id are written into this frame's images (GB_NEW), which live
+ * only until the temporal pass (it reads them and the kept ones, the
+ * previous frame's surface); right after it they are copied over the
+ * kept images (GB_KEPT; svgf_record copies them with the histories),
+ * which every later pass and
+ * the next frame's temporal pass read: one frame's surface across frames,
+ * not two (10 B/px less from the variance pass on). The gradient is read
+ * this frame only. With --temporal-gradients and the traced G-buffer the
+ * projection reads this frame's images before the tracer writes them, so
+ * they (and the gradient) hold the last frame's and live across frames.
  * Traced (--gbuffer trace): no raster pass; pt.rgen writes the same images
  * from the primary hits of its first sample's ray (SC_GBUFFER; the same point),
  * for GPUs whose raster units are few (an H100's) and for lavapipe, where
@@ -30,17 +38,22 @@
 #include "gpumem.h"
 #include "scene.h"
 
+/* The G-buffer's two surfaces: what the raster pass or the tracer writes
+ * this frame, and the copy kept for the passes after the temporal one
+ * and, as the previous surface, for the next frame's temporal pass. */
+enum gbuffer_surface { GB_NEW, GB_KEPT, GB_SURFACES };
+
 struct gbuffer {
 	bool enabled;
 	bool traced; /* the path tracer writes it (no raster pass) */
 	uint32_t width, height;
-	/* gpumem ids: per frame slot (the temporal pass reads the previous
-	 * frame's): depth, normal, id; this frame's only: gm (the depth's gradient) */
-	uint32_t depth[FRAME_LAG], normal[FRAME_LAG], id[FRAME_LAG], gm;
+	/* gpumem ids: depth, normal, id, this frame's (GB_NEW) and the kept
+	 * copy (GB_KEPT); this frame's only: gm (the depth's gradient) */
+	uint32_t depth[GB_SURFACES], normal[GB_SURFACES], id[GB_SURFACES], gm;
 	uint32_t zbuffer;  /* the raster pass's D32 depth (raster only) */
 	VkFormat id_format;
 	VkRenderPass pass;
-	VkFramebuffer fb[FRAME_LAG];
+	VkFramebuffer fb;
 	VkDescriptorSetLayout set_layout;
 	VkPipelineLayout layout;
 	VkDescriptorPool pool;
@@ -51,9 +64,11 @@ struct gbuffer {
 enum gbuffer_source { GBUFFER_RASTER, GBUFFER_TRACE };
 
 /* enabled: SVGF modes; traced: enum gbuffer_source is GBUFFER_TRACE;
- * instances: the scene's (the id image's width) */
-int gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, uint32_t w, uint32_t h,
-		 uint32_t instances);
+ * instances: the scene's (the id image's width); projected: temporal
+ * gradients project into this frame's images (before a traced G-buffer
+ * is written: then they live across frames) */
+int gbuffer_plan(struct gbuffer *gb, struct gpumem *m, bool enabled, bool traced, bool projected, uint32_t w,
+		 uint32_t h, uint32_t instances);
 /* the id's largest 16-bit value is (32766 + 1) x 2 + 1 */
 #define GB_ID16_INSTANCES 32768u
 /* R16_UINT below GB_ID16_INSTANCES instances, else R32_UINT */

@@ -37,6 +37,12 @@ gpumem_why(struct gpumem *m, uint32_t id, const char *why)
 }
 
 void
+gpumem_optional(struct gpumem *m, uint32_t id, const char *trade)
+{
+	m->res[id].trade = trade;
+}
+
+void
 gpumem_use(struct gpumem *m, uint32_t id, uint32_t writes, uint32_t reads, bool across)
 {
 	struct gpumem_res *r = &m->res[id];
@@ -203,8 +209,8 @@ first_fit(const struct gpumem *m, const struct gpumem_res *r, VkDeviceSize size,
 	}
 }
 
-void
-gpumem_layout(struct gpumem *m)
+static void
+layout_blocks(struct gpumem *m)
 {
 	/* Across-frame resources first: buffers, then images, in each type's
 	 * block: linear and optimal resources then meet at one place only,
@@ -226,7 +232,7 @@ gpumem_layout(struct gpumem *m)
 			bool first = true;
 			for (uint32_t i = 0; i < m->count; i++) {
 				struct gpumem_res *r = &m->res[i];
-				if (r->type != t || !r->frames || r->is_image != (pass_images == 1))
+				if (r->type != t || r->dropped || !r->frames || r->is_image != (pass_images == 1))
 					continue;
 				VkDeviceSize al = r->req.alignment;
 				if (first && pass_images == 1 && at > 0 && gran > al)
@@ -241,7 +247,7 @@ gpumem_layout(struct gpumem *m)
 		uint32_t n = 0;
 		for (uint32_t i = 0; i < m->count; i++) {
 			const struct gpumem_res *r = &m->res[i];
-			if (r->type != t || r->frames)
+			if (r->type != t || r->dropped || r->frames)
 				continue;
 			uint32_t k = n++;
 			while (k > 0 && m->res[m->order[k - 1]].req.size < r->req.size) {
@@ -266,7 +272,7 @@ gpumem_layout(struct gpumem *m)
 			}
 		for (uint32_t i = 0; i < m->count; i++) {
 			const struct gpumem_res *r = &m->res[i];
-			if (r->type != t)
+			if (r->type != t || r->dropped)
 				continue;
 			b.used += r->req.size;
 			b.resources++;
@@ -281,7 +287,7 @@ gpumem_layout(struct gpumem *m)
 			VkDeviceSize live = 0;
 			for (uint32_t i = 0; i < m->count; i++) {
 				const struct gpumem_res *r = &m->res[i];
-				if (r->type == t && (r->frames || (r->first <= s && s <= r->last)))
+				if (r->type == t && !r->dropped && (r->frames || (r->first <= s && s <= r->last)))
 					live += r->req.size;
 			}
 			if (live > b.peak)
@@ -290,6 +296,33 @@ gpumem_layout(struct gpumem *m)
 		b.size = end;
 		m->blocks[m->block_count++] = b;
 	}
+}
+
+static VkDeviceSize
+blocks_total(const struct gpumem *m)
+{
+	VkDeviceSize total = 0;
+	for (uint32_t i = 0; i < m->block_count; i++)
+		total += m->blocks[i].size;
+	return total;
+}
+
+void
+gpumem_layout(struct gpumem *m)
+{
+	/* speed trades first in, and out again where the plan with them is
+	 * over the budget */
+	bool optional = false;
+	for (uint32_t i = 0; i < m->count; i++) {
+		m->res[i].dropped = false;
+		optional |= m->res[i].trade != NULL;
+	}
+	layout_blocks(m);
+	if (!optional || !(m->drop_optional || (m->budget && blocks_total(m) > m->budget)))
+		return;
+	for (uint32_t i = 0; i < m->count; i++)
+		m->res[i].dropped = m->res[i].trade != NULL;
+	layout_blocks(m);
 }
 
 void
@@ -319,9 +352,7 @@ gpumem_allocate(struct gpumem *m)
 {
 	struct gpu *g = m->g;
 	gpumem_layout(m);
-	VkDeviceSize total = 0;
-	for (uint32_t i = 0; i < m->block_count; i++)
-		total += m->blocks[i].size;
+	VkDeviceSize total = blocks_total(m);
 	if (m->budget && total > m->budget)
 		return err_fail(FAUST_EXIT_MEMORY,
 				"device memory plan needs %.2f MiB, over the budget of %.2f MiB by %.2f MiB; "
@@ -352,6 +383,8 @@ gpumem_allocate(struct gpumem *m)
 	m->allocated = true;
 	for (uint32_t i = 0; i < m->count; i++) {
 		struct gpumem_res *r = &m->res[i];
+		if (r->dropped)
+			continue; /* never bound: its owner took the other path */
 		struct gpumem_block *b = NULL;
 		for (uint32_t k = 0; k < m->block_count; k++)
 			if (m->blocks[k].type == r->type)

@@ -16,6 +16,10 @@
  * (first-fit decreasing interval packing inside each type's one block).
  * Memory that changes hands is handed over in gpumem_acquire(): the new
  * owner's images go from UNDEFINED to GENERAL after everything before.
+ * Speed trades (gpumem_optional): a resource that buys speed with memory
+ * is planned only where the plan with it stays within the budget; without
+ * it, it is dropped (never allocated or bound, `dropped`), and its owner
+ * takes the other path (svgf's geometry copy).
  * Does not: decide formats (each pass does, gpumem_image's why says why).
  * Lifetime: gpumem_init, declare..., gpumem_allocate, use, gpumem_finish.
  */
@@ -106,6 +110,8 @@ struct gpumem_res {
 	uint32_t first, last;       /* steps, when !frames */
 	uint32_t enter;             /* the first step of a frame it is used in (gpumem_acquire) */
 	bool shared;                /* layout: shares memory with another resource */
+	const char *trade;          /* gpumem_optional: what it buys (memreport); NULL: required */
+	bool dropped;               /* layout: an optional resource left out (over the budget) */
 };
 
 struct gpumem_block {
@@ -128,6 +134,7 @@ struct gpumem {
 	uint32_t block_count;
 	VkDeviceSize budget;  /* 0: none; else refuse a plan above it */
 	bool no_sharing;      /* images are read back after the frame (tests, --dump): gpumem_use keeps them */
+	bool drop_optional;   /* leave every optional resource out, whatever the budget */
 	bool allocated;
 };
 
@@ -149,6 +156,10 @@ void gpumem_why(struct gpumem *m, uint32_t id, const char *why);
  * the upload on). Undeclared resources live across frames, and so does
  * every resource while no_sharing is set. */
 void gpumem_use(struct gpumem *m, uint32_t id, uint32_t writes, uint32_t reads, bool across);
+/* Makes id a speed trade (trade: what it buys, a string literal): the
+ * layout leaves it out where the plan with it is over the budget (or
+ * drop_optional is set); check `dropped` after gpumem_allocate. */
+void gpumem_optional(struct gpumem *m, uint32_t id, const char *trade);
 /* Do resources a and b ever hold live data in the same step? */
 bool gpumem_overlap(const struct gpumem_res *a, const struct gpumem_res *b);
 /* Records the hand-over of shared memory to the resources first used in
@@ -157,7 +168,8 @@ bool gpumem_overlap(const struct gpumem_res *a, const struct gpumem_res *b);
 void gpumem_acquire(struct gpumem *m, VkCommandBuffer cmd, uint32_t step);
 /* Lays out, checks the budget, allocates, binds, maps, makes views. */
 int gpumem_allocate(struct gpumem *m);
-/* Layout only (no allocation): fills blocks[] sizes; memreport uses it. */
+/* Layout only (no allocation): fills blocks[] sizes and decides the
+ * optional resources; memreport uses it. */
 void gpumem_layout(struct gpumem *m);
 void gpumem_finish(struct gpumem *m);
 

@@ -108,6 +108,8 @@ memreport_totals(const struct gpumem *m, uint32_t width, uint32_t height, struct
 	}
 	for (uint32_t i = 0; i < m->count; i++) {
 		const struct gpumem_res *r = &m->res[i];
+		if (r->dropped)
+			continue; /* not in the plan */
 		uint32_t p = r->pass < GPUMEM_PASS_COUNT ? r->pass : GPUMEM_PASS_UNIFORM;
 		t->pass_bytes[p] += r->req.size;
 		t->pass_count[p]++;
@@ -191,6 +193,9 @@ memreport_collect(struct memreport *rep, arena *a, const struct gpumem *m, const
 		o->last = r->last;
 		o->shared = r->shared;
 		o->why = r->why;
+		o->trade = r->trade;
+		o->dropped = r->dropped;
+		rep->dropped += r->dropped;
 	}
 	memreport_totals(m, width, height, &rep->total);
 	rep->reservation = mem->size;
@@ -210,6 +215,9 @@ memreport_scale(struct memreport *rep, struct gpu *g, struct mem *m, const struc
 	struct render_options o2 = *o;
 	o2.width = 2 * o->width;
 	o2.height = 2 * o->height;
+	/* the same choice of speed trades as this plan's, whatever the budget says at 2W x 2H */
+	o2.device_budget = 0;
+	o2.drop_optional = rep->dropped > 0;
 	arena_temp tmp = arena_temp_begin(&m->permanent);
 	struct renderer r;
 	int st = renderer_plan_only(&r, g, m, s, &o2);
@@ -236,7 +244,9 @@ memreport_scale(struct memreport *rep, struct gpu *g, struct mem *m, const struc
 static const char *
 life_text(char *buf, size_t cap, const struct memreport_res *r)
 {
-	if (r->frames)
+	if (r->dropped)
+		snprintf(buf, cap, "not planned");
+	else if (r->frames)
 		snprintf(buf, cap, "frames");
 	else if (r->first == r->last)
 		snprintf(buf, cap, "%s", gpumem_step_name(r->first));
@@ -249,7 +259,8 @@ life_text(char *buf, size_t cap, const struct memreport_res *r)
 static bool
 same_memory(const struct memreport_res *a, const struct memreport_res *b)
 {
-	return a != b && a->type == b->type && a->offset < b->offset + b->bytes && b->offset < a->offset + a->bytes;
+	return a != b && !a->dropped && !b->dropped && a->type == b->type && a->offset < b->offset + b->bytes &&
+	       b->offset < a->offset + a->bytes;
 }
 
 bool
@@ -333,10 +344,13 @@ print_resources(FILE *out, const struct memreport *rep)
 			for (uint32_t k = 0; k < rep->res_count && at + 8 < sizeof(shares); k++)
 				if (same_memory(r, &rep->res[k]))
 					at += (size_t)snprintf(shares + at, sizeof(shares) - at, "%s#%u", at ? "," : "", k);
-			fprintf(out, "  %3u %-32s %-24s %-22s %11s %12llu %12llu %4u %-22s %-14s %s\n", i, r->name,
+			char offset[24] = "-";
+			if (!r->dropped)
+				snprintf(offset, sizeof(offset), "%llu", (unsigned long long)r->offset);
+			fprintf(out, "  %3u %-32s %-24s %-22s %11s %12llu %12s %4u %-22s %-14s %s%s%s\n", i, r->name,
 				gpumem_pass_name(r->pass), r->is_image ? memreport_format_name(r->format) : "-", ext,
-				(unsigned long long)r->bytes, (unsigned long long)r->offset, r->type,
-				life_text(life, sizeof(life), r), shares, r->why ? r->why : "-");
+				(unsigned long long)r->bytes, offset, r->type, life_text(life, sizeof(life), r), shares,
+				r->why ? r->why : "-", r->trade ? "; a speed trade: " : "", r->trade ? r->trade : "");
 		}
 	}
 }
@@ -364,6 +378,11 @@ print_totals(FILE *out, const struct memreport *rep)
 	print_bytes(out, "saved by sharing", t->used > t->blocks ? t->used - t->blocks : 0);
 	print_bytes(out, "alignment, packing", t->blocks - t->peak);
 	fprintf(out, "  (plan peak: the most bytes live in one step of a frame; bytes in blocks: what is allocated)\n");
+	for (uint32_t i = 0; i < rep->res_count; i++)
+		if (rep->res[i].trade)
+			fprintf(out, "  speed trade %-22s %s (%llu B)\n", rep->res[i].name,
+				rep->res[i].dropped ? "not planned: the plan with it is over the budget" : "planned",
+				(unsigned long long)rep->res[i].bytes);
 	if (rep->has_scaling) {
 		const struct memreport_scaling *sc = &rep->scaling;
 		fprintf(out, "\nper pixel (this plan and one at %ux%u: blocks = fixed + pixels x plan B/px)\n",
@@ -554,6 +573,9 @@ json_resources(struct json_writer *w, const struct memreport *rep)
 		json_end(w);
 		json_key(w, "format_why");
 		r->why ? json_string(w, r->why) : json_null(w);
+		json_key(w, "speed_trade");
+		r->trade ? json_string(w, r->trade) : json_null(w);
+		json_kv_bool(w, "planned", !r->dropped);
 		json_end(w);
 	}
 	json_end(w);

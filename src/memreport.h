@@ -69,6 +69,8 @@ struct memreport_res {
 	uint32_t first, last;                    /* steps, when !frames */
 	bool shared;
 	const char *why;                         /* images: why the format (string literal) */
+	const char *trade;                       /* a speed trade (gpumem_optional): what it buys; NULL: required */
+	bool dropped;                            /* that trade left out: the plan with it is over the budget */
 };
 
 /* What a board integrator sizes from: the plan at W x H and at 2W x 2H,
@@ -92,6 +94,7 @@ struct memreport {
 	uint32_t heap_count;
 	struct memreport_res *res;
 	uint32_t res_count;
+	uint32_t dropped;                        /* speed trades left out (not in the totals) */
 	struct memreport_total total;
 	bool has_scaling;
 	struct memreport_scaling scaling;

@@ -66,6 +66,7 @@ plan_create(struct renderer *r)
 	arena *a = &r->mem->permanent;
 	gpumem_init(&r->gm, g, a, 256);
 	r->gm.budget = r->o.device_budget;
+	r->gm.drop_optional = r->o.drop_optional;
 	/* the test hook and --view/--dump read the filter's images after the frame */
 	r->gm.no_sharing = r->o.svgf_test_input || r->o.svgf_readback;
 	TRY(geom_plan(&r->geo, &r->gm, a, r->scene, r->o.nee && r->features.emissive));
@@ -86,12 +87,13 @@ plan_create(struct renderer *r)
 	if (so.kernel == SVGF_KERNEL_AUTO)
 		so.kernel = svgf_kernel_auto(g->props.deviceType);
 	so.geo_copy = svgf_geo_copy(r->o.svgf_geo, g->props.deviceType);
+	so.geo_optional = r->o.svgf_geo == SVGF_GEO_AUTO; /* a speed trade the budget may refuse */
 	/* the test hook uploads radiance instead of tracing: its G-buffer is the raster's */
 	bool traced = r->o.gbuffer == GBUFFER_TRACE && !r->o.svgf_test_input;
-	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, r->o.width, r->o.height,
-			 r->scene->instance_count));
 	/* >>temporal gradients: where frames are filtered and traced (not the test hook's uploads) */
 	so.gradients = r->o.temporal_gradients && r->o.mode != SVGF_MODE_RAW && !r->o.svgf_test_input;
+	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, so.gradients, r->o.width, r->o.height,
+			 r->scene->instance_count));
 	TRY(grad_plan(&r->ag, &r->gm, so.gradients, r->o.width, r->o.height));
 	TRY(svgf_plan(&r->sv, &r->gm, &so, r->o.width, r->o.height));
 	TRY(taa_plan(&r->taa, &r->gm, taa_enabled(r), !r->o.no_readback, r->o.width, r->o.height));
@@ -251,8 +253,9 @@ upload_create(struct renderer *r)
 	bvhaccel_upload(&r->bv, &r->gm, cmd);
 	for (uint32_t i = 0; i < r->gm.count; i++) {
 		struct gpumem_res *res = gpumem_get(&r->gm, i);
-		/* depth: the render pass's; shared images: gpumem_acquire's, every frame */
-		if (res->is_image && res->format != VK_FORMAT_D32_SFLOAT && !res->shared)
+		/* depth: the render pass's; shared images: gpumem_acquire's, every
+		 * frame; dropped ones have no memory */
+		if (res->is_image && res->format != VK_FORMAT_D32_SFLOAT && !res->shared && !res->dropped)
 			vkutil_image_barrier(cmd, res->image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL,
 					     VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
 					     VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
@@ -329,8 +332,8 @@ set_write(struct renderer *r, uint32_t f)
 		[B_ACCUM_C] = r->accum_c,         [B_OUTPUT] = r->output,
 		[B_RESOLVED] = r->resolved,       [B_STATS] = r->stats[f],
 		[B_LIGHTS] = r->geo.lights[f],      [B_RADIANCE_IND] = r->radiance_ind,
-		[B_GB_DEPTH] = r->gb.depth[f],    [B_GB_NORMAL] = r->gb.normal[f],
-		[B_GB_ID] = r->gb.id[f],          [B_GB_GM] = r->gb.gm,
+		[B_GB_DEPTH] = r->gb.depth[GB_NEW], [B_GB_NORMAL] = r->gb.normal[GB_NEW],
+		[B_GB_ID] = r->gb.id[GB_NEW],     [B_GB_GM] = r->gb.gm,
 		[B_RESOLVE_IN] = r->resolve_in,
 		[B_TLAS] = r->bv.top[f],          [B_BVH_NODES] = r->bv.nodes,
 		[B_BVH_TRIS] = r->bv.tris,

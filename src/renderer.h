@@ -36,7 +36,8 @@ struct render_options {
 	uint32_t tlas_update;   /* enum accel_tlas_update */
 	uint32_t tracer;        /* enum gpu_tracer: PIPELINE, COMPUTE, or AUTO = the device's (gpu.tracer) */
 	double time_end;        /* the last scene time the run reaches: motion is checked finite up to it */
-	VkDeviceSize device_budget; /* bytes, 0 = none */
+	VkDeviceSize device_budget; /* bytes, 0 = none; speed trades are planned only within it (gpumem_optional) */
+	bool drop_optional;     /* plan without the speed trades (memreport's scaling plan, as the first plan chose) */
 	uint32_t display_width, display_height; /* presenting: plan the display-sized copy buffer */
 	bool display_device_copy; /* vk-display: that buffer is device-local, a transfer source */
 	/* >>SVGF (svgf.h) */

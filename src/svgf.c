@@ -153,6 +153,8 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 		TRY(gpumem_image(m, "SVGF geometry copy", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->geo));
 		gpumem_why(m, s->geo, "decoded normal and depth as the taps compare them: fp32, the G-buffer's values exactly");
 		gpumem_use(m, s->geo, GPUMEM_AT_VARIANCE, GPUMEM_AT_ATROUS, false);
+		if (o->geo_optional)
+			gpumem_optional(m, s->geo, "speed on CPUs: one load a tap for two and a decode (not planned over the budget)");
 	}
 	/* the G-buffer keeps no motion (gbuffer_motion.glsl derives it): the
 	 * temporal pass stores what it derived where dump reads it */
@@ -234,11 +236,13 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 		for (uint32_t step = 0; step < SVGF_STEP_COUNT; step++) {
 			uint32_t in, out;
 			step_io(ch, s->remodulated, step, &in, &out);
+			/* this frame's surface until the temporal pass copies it over the kept one */
+			uint32_t cur = step == SVGF_STEP_TEMPORAL ? GB_NEW : GB_KEPT;
 			const uint32_t res_of[SV_B_COUNT] = {
 				[SV_B_FRAME] = uniforms[f],     [SV_B_RADIANCE] = ch->radiance,
-				[SV_B_GB_DEPTH] = gb->depth[f], [SV_B_GB_NORMAL] = gb->normal[f],
-				[SV_B_GB_DEPTH_PREV] = gb->depth[p], [SV_B_GB_NORMAL_PREV] = gb->normal[p],
-				[SV_B_GB_ID] = gb->id[f],       [SV_B_GB_ID_PREV] = gb->id[p],
+				[SV_B_GB_DEPTH] = gb->depth[cur], [SV_B_GB_NORMAL] = gb->normal[cur],
+				[SV_B_GB_DEPTH_PREV] = gb->depth[GB_KEPT], [SV_B_GB_NORMAL_PREV] = gb->normal[GB_KEPT],
+				[SV_B_GB_ID] = gb->id[cur],       [SV_B_GB_ID_PREV] = gb->id[GB_KEPT],
 				[SV_B_GB_GM] = gb->gm,
 				[SV_B_HIST_PREV] = ch->hist[p], [SV_B_HIST_CUR] = ch->hist[f],
 				[SV_B_MOM_PREV] = ch->mom[p],
@@ -282,6 +286,11 @@ svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffe
 	if (s->o.test_input)
 		s->test_map = gpumem_get(m, s->test_staging)->map;
 	s->gm = m;
+	s->gb = gb;
+	if (s->o.geo_copy && gpumem_get(m, s->geo)->dropped) { /* over the budget with it: read the G-buffer */
+		s->o.geo_copy = false;
+		s->geo = s->ch[0].ping[0];
+	}
 	TRY(descriptors_create(s, g, m, gb, geo, uniforms));
 	/* the paper's sigma_n takes seven squarings instead of pow: known at
 	 * pipeline creation, the other branch is compiled out (on lavapipe a
@@ -327,17 +336,25 @@ dispatch(struct svgf *s, VkCommandBuffer cmd, VkPipeline pipe, VkDescriptorSet s
 	vkutil_dispatch(cmd, pipe, s->layout, set, p, sizeof(*p), s->width, s->height);
 }
 
-/* copies image src to dst between compute passes (readback snapshots, the
- * history from the temporal output) */
+/* copies images src[i] over dst[i] between compute passes (readback
+ * snapshots; the histories and the kept surface after the temporal pass),
+ * one barrier before all and one after */
 static void
-snapshot(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t src, uint32_t dst)
+copy_images(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, const uint32_t *src, const uint32_t *dst, uint32_t n)
 {
 	const VkPipelineStageFlags sh = m->g->trace_stages | VK_PIPELINE_STAGE_TRANSFER_BIT;
 	vkutil_barrier(cmd, sh, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
 		VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT);
-	vkutil_copy_image(cmd, gpumem_get(m, src)->image, gpumem_get(m, dst)->image, s->width, s->height);
+	for (uint32_t i = 0; i < n; i++)
+		vkutil_copy_image(cmd, gpumem_get(m, src[i])->image, gpumem_get(m, dst[i])->image, s->width, s->height);
 	vkutil_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
 		VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+}
+
+static void
+snapshot(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t src, uint32_t dst)
+{
+	copy_images(s, m, cmd, &src, &dst, 1);
 }
 
 void
@@ -373,12 +390,20 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	for (uint32_t c = 0; c < n; c++)
 		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p);
 	/* the histories from this frame's values (the colour unfiltered; the
-	 * a-trous iteration history_tap may overwrite it), copied once the pass
-	 * that reads them is done with them: what follows reads them there */
+	 * a-trous iteration history_tap may overwrite it) and this frame's
+	 * surface over the kept one, copied once the pass that reads them is
+	 * done with them: what follows reads them there */
+	const struct gbuffer *gb = s->gb;
+	uint32_t src[2 * SVGF_MAX_CHANNELS + 3] = {gb->depth[GB_NEW], gb->normal[GB_NEW], gb->id[GB_NEW]};
+	uint32_t dst[2 * SVGF_MAX_CHANNELS + 3] = {gb->depth[GB_KEPT], gb->normal[GB_KEPT], gb->id[GB_KEPT]};
+	uint32_t copies = 3;
 	for (uint32_t c = 0; c < n; c++) {
-		snapshot(s, s->gm, cmd, ch[c].radiance, ch[c].hist[0]);
-		snapshot(s, s->gm, cmd, ch[c].mom_new, ch[c].mom[0]);
+		src[copies] = ch[c].radiance;
+		dst[copies++] = ch[c].hist[0];
+		src[copies] = ch[c].mom_new;
+		dst[copies++] = ch[c].mom[0];
 	}
+	copy_images(s, s->gm, cmd, src, dst, copies);
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_TEMPORAL]);
 	if (svgf) {
 		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_VARIANCE);

@@ -7,7 +7,8 @@
  *               luminance mean/variance (EMA Welford, fp32-safe); two
  *               dispatches (the firefly clamp's scales, then the pass,
  *               which writes its output over the radiance), then both
- *               copied over the one colour and one moments history,
+ *               copied over the one colour and one moments history (and
+ *               the G-buffer's surface over the kept one: gbuffer.h),
  *               where the variance pass reads them (the moments: the
  *               variance alone where the mean is the colour's luminance,
  *               svgf_mean_from_colour)
@@ -79,6 +80,7 @@ struct svgf_options {
 	bool gradients;         /* --temporal-gradients: the temporal pass shortens the history by lambda (grad.h) */
 	uint32_t kernel;        /* enum svgf_kernel, FIRST..LAST (resolved: not AUTO) */
 	bool geo_copy;          /* the variance pass copies the decoded geometry for the a-trous taps (svgf_geo_copy) */
+	bool geo_optional;      /* that copy is a speed trade: left out of a plan over the budget (gpumem_optional) */
 };
 
 /* render_options.svgf_geo (tests): where the a-trous taps read the geometry */
@@ -126,6 +128,7 @@ struct svgf {
 	uint32_t motion;             /* gpumem id: the temporal pass's derived motion (o.readback, test hook; else 1x1) */
 	uint32_t grad_alpha;         /* gpumem id: grad.h's lambda (a 1x1 placeholder without o.gradients) */
 	struct gpumem *gm;           /* the renderer's, from svgf_create (snapshots) */
+	const struct gbuffer *gb;    /* the renderer's, from svgf_create: its surface is kept after the temporal pass */
 	float *test_map;         /* test hook: host image uploaded each frame, rgba32f */
 	uint64_t filtered;       /* frames filtered: history valid from the second */
 	VkDescriptorSetLayout set_layout;
@@ -148,7 +151,9 @@ extern const struct svgf_kernel_desc svgf_kernels[];
 uint32_t svgf_kernel_auto(VkPhysicalDeviceType type);
 /* enum svgf_geo on a device of this type: AUTO copies on CPUs, where an
  * image load is a call and each tap's two G-buffer loads and decode cost
- * more than the copy's store (README, Performance); GPUs read the G-buffer. */
+ * more than the copy's store (README, Performance), where the plan with
+ * the copy fits the budget (AUTO makes it optional: svgf_create reads the
+ * G-buffer where the layout dropped it); GPUs read the G-buffer. */
 bool svgf_geo_copy(uint32_t geo, VkPhysicalDeviceType type);
 /* Is the luminance mean's EMA the luminance of the colour history? With
  * equal alphas and an unfiltered colour history (history_tap 0) it is (the

@@ -54,9 +54,9 @@ taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer 
 	TRY(vkutil_sets_allocate(g, t->pool, t->set_layout, FRAME_LAG, t->sets));
 	for (uint32_t f = 0; f < FRAME_LAG; f++) {
 		const uint32_t res_of[TAA_B_COUNT] = {
-			[TAA_B_FRAME] = uniforms[f],  [TAA_B_IN] = input,               [TAA_B_GB_DEPTH] = gb->depth[f],
+			[TAA_B_FRAME] = uniforms[f],  [TAA_B_IN] = input,               [TAA_B_GB_DEPTH] = gb->depth[GB_KEPT],
 			[TAA_B_HIST_PREV] = t->hist,  [TAA_B_HIST_CUR] = t->hist_new,   [TAA_B_OUT] = output,
-			[TAA_B_GB_ID] = gb->id[f],    [TAA_B_INSTANCES] = geo->instances[f],
+			[TAA_B_GB_ID] = gb->id[GB_KEPT],    [TAA_B_INSTANCES] = geo->instances[f],
 		};
 		vkutil_set_write_res(g, m, t->sets[f], binding_types, TAA_B_COUNT, res_of, VK_NULL_HANDLE, NULL);
 	}

@@ -54,7 +54,7 @@ for x in shared:
         assert a[1] < b[0] or b[1] < a[0], (x["name"], y["name"])
 t = d["totals"]
 assert t["peak_bytes"] <= t["block_bytes"] < t["used_bytes"], t
-assert res["G-buffer normal [0]"]["format"] == "R16G16_SNORM" and res["G-buffer normal [0]"]["format_why"]
+assert res["G-buffer normal"]["format"] == "R16G16_SNORM" and res["G-buffer normal"]["format_why"]
 assert res["radiance"]["last_step"] == "temporal"
 # the plan B/px is that of the busiest step (to the rounding of the granularity), a step of a frame
 pp = d["per_pixel"]
@@ -82,6 +82,22 @@ assert b["status"] == "OVER" and b["over_by"] > 0, b
 ' "$T/over.json"
 "$F" memreport --size 320x240 --budget-mib 64 >"$T/fits" 2>&1; rc=$?
 check fits_exit_0 sh -c "[ $rc -eq 0 ] && grep -q '^budget: 64.00 MiB: OK' '$T/fits'"
+
+# a speed trade (the CPU's geometry copy) only within the budget: the box's
+# svgf plan at 320x240 is ~6.5 MiB with it, ~5.3 without (72 B/px)
+"$F" memreport --size 320x240 --mode svgf --budget-mib 6 --json >"$T/trade.json" 2>"$T/err"; rc=$?
+check trade_exit_0 [ "$rc" -eq 0 ]
+check trade_dropped python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))
+geo = [x for x in d["resources"] if x["name"] == "SVGF geometry copy"]
+if geo:  # CPUs plan it
+    assert geo[0]["speed_trade"] and not geo[0]["planned"] and not geo[0]["shares_with"], geo
+    assert d["budget"]["status"] == "OK" and abs(d["per_pixel"]["plan_bytes_per_pixel"] - 72) < 0.5, d["per_pixel"]
+' "$T/trade.json"
+"$F" memreport --size 320x240 --mode svgf >"$T/trade" 2>&1
+check trade_planned_without_budget sh -c "! grep -q 'SVGF geometry copy' '$T/trade' ||
+	grep -q '^  speed trade SVGF geometry copy  *planned' '$T/trade'"
 
 # render refuses the same plan before allocating, exit 5
 "$F" render --size 160x120 --budget-mib 1 --out "$T/x.png" >/dev/null 2>"$T/err"; rc=$?

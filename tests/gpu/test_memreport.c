@@ -10,6 +10,7 @@
 #include "shared.h"
 #include "support.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -199,9 +200,9 @@ check_sharing(const struct gpumem *gm, const char *what)
 	for (uint32_t i = 0; i < gm->count; i++) {
 		const struct gpumem_res *a = &gm->res[i];
 		bool any = false;
-		for (uint32_t k = 0; k < gm->count; k++) {
+		for (uint32_t k = 0; k < gm->count && !a->dropped; k++) {
 			const struct gpumem_res *b = &gm->res[k];
-			if (k == i || a->type != b->type || a->offset >= b->offset + b->req.size ||
+			if (k == i || b->dropped || a->type != b->type || a->offset >= b->offset + b->req.size ||
 			    b->offset >= a->offset + a->req.size)
 				continue;
 			any = true;
@@ -223,7 +224,8 @@ check_sharing(const struct gpumem *gm, const char *what)
 			VkDeviceSize live = 0;
 			for (uint32_t k = 0; k < gm->count; k++) {
 				const struct gpumem_res *r = &gm->res[k];
-				live += r->type == b->type && (r->frames || (r->first <= s && s <= r->last)) ? r->req.size : 0;
+				bool in = !r->dropped && r->type == b->type && (r->frames || (r->first <= s && s <= r->last));
+				live += in ? r->req.size : 0;
 			}
 			worst = live > worst ? live : worst;
 		}
@@ -342,8 +344,8 @@ TEST(gbuffer_formats)
 		const char *name;
 		VkFormat format;
 	} want[] = {
-		{"G-buffer depth [0]", VK_FORMAT_R32_SFLOAT},   {"G-buffer normal [1]", VK_FORMAT_R16G16_SNORM},
-		{"G-buffer id [0]", VK_FORMAT_R16_UINT},        {"G-buffer depth gradient", VK_FORMAT_R16_SFLOAT},
+		{"G-buffer depth", VK_FORMAT_R32_SFLOAT},       {"G-buffer normal (kept)", VK_FORMAT_R16G16_SNORM},
+		{"G-buffer id", VK_FORMAT_R16_UINT},            {"G-buffer depth gradient", VK_FORMAT_R16_SFLOAT},
 		{"colour history", VK_FORMAT_R32G32B32A32_SFLOAT},
 		{"moments history", VK_FORMAT_R32_SFLOAT},     {"moments (this frame)", VK_FORMAT_R32_SFLOAT},
 		{"SVGF ping", VK_FORMAT_R32G32B32A32_SFLOAT},
@@ -354,6 +356,16 @@ TEST(gbuffer_formats)
 		      want[i].name, x ? (int)x->format : -1, x && x->why ? x->why : "none");
 	}
 	CHECK(find_res(&r.gm, "colour history [1]") == NULL, "two colour histories");
+	/* one frame's surface across frames: this frame's lives until the
+	 * temporal pass copies it over the kept one */
+	static const char *const surface[3] = {"G-buffer depth", "G-buffer normal", "G-buffer id"};
+	for (int k = 0; k < 3; k++) {
+		char kept[GPUMEM_NAME_MAX];
+		snprintf(kept, sizeof(kept), "%s (kept)", surface[k]);
+		const struct gpumem_res *n = find_res(&r.gm, surface[k]), *c = find_res(&r.gm, kept);
+		CHECK(n && !n->frames && n->last == GPUMEM_STEP_TEMPORAL && c && c->frames && c->format == n->format,
+		      "'%s': this frame's until the temporal pass, one kept across frames", surface[k]);
+	}
 	/* a decoded geometry copy for the a-trous taps on CPUs only (svgf_geo_copy),
 	 * living from the variance pass to the a-trous passes; GPUs read the G-buffer */
 	const struct gpumem_res *geo = find_res(&r.gm, "SVGF geometry copy");
@@ -391,8 +403,96 @@ TEST(gbuffer_formats)
 	CHECK(th && th->frames && tn && !tn->frames && tn->first == GPUMEM_STEP_TAA && tn->last == GPUMEM_STEP_TAA,
 	      "one TAA history across frames, this frame's for the TAA step only");
 	renderer_destroy(&r);
+	/* traced with temporal gradients, the projection reads this frame's
+	 * images before the tracer writes them: the last frame's, kept */
+	o.gbuffer = GBUFFER_TRACE;
+	o.temporal_gradients = true;
+	CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan with gradients");
+	const struct gpumem_res *gd = find_res(&r.gm, "G-buffer depth"), *gg = find_res(&r.gm, "G-buffer depth gradient");
+	CHECK(gd && gd->frames && gg && gg->frames, "traced, projected: this frame's surface across frames");
+	renderer_destroy(&r);
 	CHECK(gbuffer_id_format(32767) == VK_FORMAT_R16_UINT && gbuffer_id_format(32768) == VK_FORMAT_R32_UINT,
 	      "id format at 32767/32768 instances: (32766 + 1) x 2 + 1 = 65535 is the largest 16-bit id");
+}
+
+/* The CPU's geometry copy is a speed trade: planned without a budget and
+ * where the plan with it fits; left out (and the a-trous taps read the
+ * G-buffer) where it does not, so the plan fits; the scaling plan makes
+ * the same choice. An explicit choice (tests' svgf_geo) is not a trade. */
+TEST(speed_trade_within_budget)
+{
+	if (g.props.deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU) {
+		printf("    (no geometry copy on this device: nothing to trade)\n");
+		return;
+	}
+	const uint32_t w = 160, h = 120;
+	struct render_options o = opts(w, h);
+	o.mode = SVGF_MODE_SVGF;
+	o.iterations = 2;
+	o.no_readback = true;
+	VkDeviceSize with = 0, without = 0;
+	for (int k = 0; k < 2; k++) {
+		o.svgf_geo = k ? SVGF_GEO_GBUFFER : SVGF_GEO_AUTO;
+		struct renderer r;
+		CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan");
+		const struct gpumem_res *geo = find_res(&r.gm, "SVGF geometry copy");
+		CHECK(k || (geo && geo->trade && !geo->dropped), "no budget: the copy is planned, as a trade");
+		struct memreport rep;
+		memreport_collect(&rep, &m.permanent, &r.gm, &m, "plan", cornell.name, w, h, 0);
+		*(k ? &without : &with) = rep.total.blocks;
+		renderer_destroy(&r);
+	}
+	CHECK(with - without >= (VkDeviceSize)w * h * 16, "the copy adds %llu B", (unsigned long long)(with - without));
+	const VkDeviceSize budgets[3] = {with, with - 1, without};
+	o.svgf_geo = SVGF_GEO_AUTO;
+	for (int k = 0; k < 3; k++) {
+		o.device_budget = budgets[k];
+		struct renderer r;
+		CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan");
+		const struct gpumem_res *geo = find_res(&r.gm, "SVGF geometry copy");
+		struct memreport rep;
+		memreport_collect(&rep, &m.permanent, &r.gm, &m, "plan", cornell.name, w, h, o.device_budget);
+		bool dropped = k > 0;
+		CHECK(geo && geo->dropped == dropped && rep.dropped == (uint32_t)dropped, "budget %llu: copy dropped %d",
+		      (unsigned long long)budgets[k], geo ? geo->dropped : -1);
+		CHECK(rep.total.blocks == (dropped ? without : with) && !memreport_over(&rep), "budget %llu: plan %llu B",
+		      (unsigned long long)budgets[k], (unsigned long long)rep.total.blocks);
+		check_sharing(&r.gm, "dropped copy");
+		/* the per-pixel figure from a plan with the same choice */
+		CHECK(memreport_scale(&rep, &g, &m, &cornell, &o) == 0, "scale");
+		double want = dropped ? 0.0 : 16.0;
+		o.svgf_geo = SVGF_GEO_GBUFFER;
+		struct memreport base;
+		renderer_destroy(&r);
+		CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan");
+		memreport_collect(&base, &m.permanent, &r.gm, &m, "plan", cornell.name, w, h, 0);
+		CHECK(memreport_scale(&base, &g, &m, &cornell, &o) == 0, "scale");
+		renderer_destroy(&r);
+		o.svgf_geo = SVGF_GEO_AUTO;
+		double d = rep.scaling.plan_per_pixel - base.scaling.plan_per_pixel;
+		CHECK(fabs(d - want) < 0.5, "budget %llu: %.2f B/px over the G-buffer plan's, want %.0f",
+		      (unsigned long long)budgets[k], d, want);
+	}
+	/* frames without the copy, validation (synchronization too) on */
+	struct render_options small = o;
+	small.width = 32;
+	small.height = 24;
+	small.device_budget = 1; /* only the copy is optional: the plan is refused, */
+	struct renderer r;
+	CHECK(renderer_create(&r, &g, &m, &cornell, &small) == FAUST_EXIT_MEMORY, "create over the budget");
+	small.device_budget = 0;
+	small.drop_optional = true; /* and made without it */
+	o = small;
+	CHECK(renderer_create(&r, &g, &m, &cornell, &o) == 0, "create within the budget");
+	CHECK(!r.sv.o.geo_copy && r.sv.geo == r.sv.ch[0].ping[0], "the a-trous taps read the G-buffer");
+	CHECK(renderer_frame(&r, 0, 0) == 0 && renderer_frame(&r, 0.05, 0) == 0, "frames");
+	renderer_destroy(&r);
+	/* an explicit copy is kept, and a plan over the budget refused */
+	o.svgf_geo = SVGF_GEO_COPY;
+	CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan");
+	const struct gpumem_res *geo = find_res(&r.gm, "SVGF geometry copy");
+	CHECK(geo && !geo->trade && !geo->dropped, "SVGF_GEO_COPY is not a trade");
+	renderer_destroy(&r);
 }
 
 /* Over budget: the plan says OVER and gpumem_allocate refuses, exit 5. */
@@ -445,6 +545,7 @@ main(void)
 	RUN(plan_total_is_affine_in_pixels);
 	RUN(plan_equals_actual);
 	RUN(over_budget_is_refused);
+	RUN(speed_trade_within_budget);
 	RUN(shared_memory_is_never_live_twice);
 	RUN(per_run_resources);
 	RUN(gbuffer_formats);

@@ -296,7 +296,7 @@ TEST(traced_gbuffer_matches_raster)
 		CHECK(renderer_frame(&r, 0.05, 0.0) == 0, "frame 1");
 		CHECK(renderer_read(&r, NULL, NULL) == 0, "read");
 		CHECK(dump_read_gbuffer(&r, img[src][0], img[src][1]) == 0, "read the G-buffer");
-		CHECK(dump_read_image(&r, r.gb.id[(r.frame - 1) % FRAME_LAG], img[src][2]) == 0, "read the id");
+		CHECK(dump_read_image(&r, r.gb.id[GB_KEPT], img[src][2]) == 0, "read the id");
 		renderer_destroy(&r);
 	}
 	uint32_t id_mismatch = 0, interior = 0, surface = 0;
