@@ -563,6 +563,19 @@ read_times(arena *a, const struct cli *c, struct config *k, uint32_t n, uint32_t
 
 /* k's errors from an earlier sweep's accuracy.json (--errors): the same
  * scene, size, frames and seeds; what write_json wrote, read back */
+
+/* The fields accuracy.json and timing.json share: what ran, where, when. */
+static void
+write_json_run(struct json_writer *w, const struct cli *c, const struct gpu *g, uint32_t frames, const char *date)
+{
+	json_kv_string(w, "scene", c->scene ? c->scene : "builtin:cornell");
+	json_kv_uint(w, "width", c->render.width);
+	json_kv_uint(w, "height", c->render.height);
+	json_kv_uint(w, "frames", frames);
+	json_kv_uint(w, "warmup_frames", ACCURACY_WARMUP);
+	json_kv_string(w, "device", g->props.deviceName);
+	json_kv_string(w, "date", date);
+}
 static int
 read_errors(arena *a, const struct cli *c, uint32_t frames, uint32_t seeds, struct config *k, uint32_t n)
 {
@@ -778,16 +791,10 @@ write_json(const char *dir, const struct cli *c, const struct gpu *g, const stru
 	struct json_writer w;
 	json_init(&w, of.fp);
 	json_object(&w, 0);
-	json_kv_string(&w, "scene", c->scene ? c->scene : "builtin:cornell");
-	json_kv_uint(&w, "width", c->render.width);
-	json_kv_uint(&w, "height", c->render.height);
-	json_kv_uint(&w, "frames", frames);
+	write_json_run(&w, c, g, frames, date);
 	json_kv_uint(&w, "seeds", seeds);
-	json_kv_uint(&w, "warmup_frames", ACCURACY_WARMUP);
 	json_kv_uint(&w, "tiles_x", ACCURACY_TILES_X);
 	json_kv_uint(&w, "tiles_y", ACCURACY_TILES_Y);
-	json_kv_string(&w, "device", g->props.deviceName);
-	json_kv_string(&w, "date", date);
 	json_key(&w, "configs");
 	json_array(&w, JSON_LINES);
 	for (uint32_t i = 0; i < n; i++) {
@@ -835,14 +842,8 @@ write_timing(const char *dir, const struct cli *c, const struct gpu *g, const st
 	struct json_writer w;
 	json_init(&w, of.fp);
 	json_object(&w, 0);
-	json_kv_string(&w, "scene", c->scene ? c->scene : "builtin:cornell");
-	json_kv_uint(&w, "width", c->render.width);
-	json_kv_uint(&w, "height", c->render.height);
+	write_json_run(&w, c, g, frames, date);
 	json_kv_uint(&w, "rounds", c->bench_rounds);
-	json_kv_uint(&w, "frames", frames);
-	json_kv_uint(&w, "warmup_frames", ACCURACY_WARMUP);
-	json_kv_string(&w, "device", g->props.deviceName);
-	json_kv_string(&w, "date", date);
 	json_key(&w, "configs");
 	json_array(&w, JSON_LINES);
 	for (uint32_t i = 0; i < n; i++) {
@@ -851,16 +852,8 @@ write_timing(const char *dir, const struct cli *c, const struct gpu *g, const st
 		json_interval(&w, "gpu_ms", k[i].ms, k[i].t.lo, k[i].t.hi);
 		json_interval(&w, "cpu_ms", k[i].cpu.mean, k[i].cpu.lo, k[i].cpu.hi);
 		json_kv_uint(&w, "timed_frames", k[i].timed);
-		json_key(&w, "round_ms");
-		json_array(&w, 0);
-		for (uint32_t r = 0; r < c->bench_rounds; r++)
-			json_double(&w, k[i].round_ms[r], "%.4f");
-		json_end(&w);
-		json_key(&w, "round_cpu_ms");
-		json_array(&w, 0);
-		for (uint32_t r = 0; r < c->bench_rounds; r++)
-			json_double(&w, k[i].round_cpu[r], "%.4f");
-		json_end(&w);
+		json_kv_doubles(&w, "round_ms", k[i].round_ms, c->bench_rounds, "%.4f");
+		json_kv_doubles(&w, "round_cpu_ms", k[i].round_cpu, c->bench_rounds, "%.4f");
 		json_end(&w);
 	}
 	json_end(&w);

@@ -282,11 +282,7 @@ print_json(const struct cli *c, const struct gpu *g, const struct scene *s, cons
 		json_double(&w, b[i].round_iv.lo, "%.4f");
 		json_double(&w, b[i].round_iv.hi, "%.4f");
 		json_end(&w);
-		json_key(&w, "round_frame_ms");
-		json_array(&w, 0);
-		for (uint32_t k = 0; k < b[i].rounds; k++)
-			json_double(&w, b[i].round_ms[k], "%.4f");
-		json_end(&w);
+		json_kv_doubles(&w, "round_frame_ms", b[i].round_ms, b[i].rounds, "%.4f");
 		json_kv_double(&w, "vs_raw", b[i].vs_raw, "%.4f");
 		json_kv_double(&w, "vs_raw_lo", b[i].vs_raw_lo, "%.4f");
 		json_kv_double(&w, "vs_raw_hi", b[i].vs_raw_hi, "%.4f");

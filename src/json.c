@@ -216,6 +216,16 @@ json_kv_double(struct json_writer *w, const char *key, double v, const char *fmt
 }
 
 void
+json_kv_doubles(struct json_writer *w, const char *key, const double *v, size_t n, const char *fmt)
+{
+	json_key(w, key);
+	json_array(w, 0);
+	for (size_t i = 0; i < n; i++)
+		json_double(w, v[i], fmt);
+	json_end(w);
+}
+
+void
 json_kv_bool(struct json_writer *w, const char *key, bool v)
 {
 	json_key(w, key);

@@ -58,6 +58,8 @@ void json_kv_string(struct json_writer *w, const char *key, const char *s);
 void json_kv_uint(struct json_writer *w, const char *key, uint64_t v);
 void json_kv_double(struct json_writer *w, const char *key, double v, const char *fmt);
 void json_kv_bool(struct json_writer *w, const char *key, bool v);
+/* key: [v[0], ..., v[n-1]], each printed with fmt */
+void json_kv_doubles(struct json_writer *w, const char *key, const double *v, size_t n, const char *fmt);
 /* Finishes the document with a newline. */
 void json_finish(struct json_writer *w);
 /* Writes s as a JSON string literal, quotes included. */
