@@ -61,6 +61,44 @@ vec3 clip_box(vec3 lo, vec3 hi, vec3 h)
 	return m > 1.0 ? c + v / m : h;
 }
 
+// Whether a pixel of id has motion 0 for certain: the sky, or a still
+// instance under a still camera (taa.c's flags), so that the common pixel
+// derives none (gb_motion's reconstruction is most of this pass's cost).
+bool taa_still(uint id)
+{
+	if (id == 0u)
+		return true;
+	uint i = min(gb_id_instance(id), 63u);
+	return (pc.flags.x & TAA_FLAG_CAMERA) == 0u && ((i < 32u ? pc.flags.z : pc.flags.w) >> (i & 31u) & 1u) == 0u;
+}
+
+// The motion the history is fetched by: the pixel's own, or at an edge
+// between instances the longest of its own and its 4 neighbours'. A pixel
+// on a moving edge holds a mix of both sides, and the mix moves with the
+// edge; a sample that hit the still side (motion 0) would keep last
+// frame's mix, and the edge's history would trail it (the showcase's light:
+// a pixel it newly covered stayed dark for the history's ~10 frames).
+// Karis 2014 takes the nearest depth's motion: wrong where the mover lies on
+// a surface (the light, 0.01 below a ceiling whose depth changes 0.2 a row).
+vec2 taa_motion(ivec2 pix)
+{
+	if ((pc.flags.x & TAA_FLAG_CAMERA) == 0u && pc.flags.z == 0u && pc.flags.w == 0u)
+		return vec2(0.0); // nothing moves
+	uint id = imageLoad(gb_id, pix).x;
+	vec2 mv = taa_still(id) ? vec2(0.0) : gb_motion(pix, imageLoad(gb_depth, pix).x, id);
+	for (int i = 0; i < 4; i++) {
+		ivec2 q = clamp(pix + ivec2(i == 0 ? -1 : i == 1 ? 1 : 0, i == 2 ? -1 : i == 3 ? 1 : 0), ivec2(0),
+				ivec2(u.size.xy) - 1);
+		uint iq = imageLoad(gb_id, q).x;
+		if ((iq >> 1) == (id >> 1) || taa_still(iq)) // the same rigid motion, or none
+			continue;
+		vec2 mq = gb_motion(q, imageLoad(gb_depth, q).x, iq);
+		if (dot(mq, mq) > dot(mv, mv))
+			mv = mq;
+	}
+	return mv;
+}
+
 void main()
 {
 	ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
@@ -85,7 +123,7 @@ void main()
 	// texels inside the image
 	vec4 h = vec4(0.0);
 	float wsum = 0.0;
-	vec2 mv = gb_motion(pix, imageLoad(gb_depth, pix).x, imageLoad(gb_id, pix).x);
+	vec2 mv = taa_motion(pix);
 	if ((pc.flags.x & TAA_FLAG_HISTORY) != 0u && !any(isnan(mv)) && !any(isinf(mv))) {
 		vec2 prev = vec2(pix) + mv;
 		ivec2 b = ivec2(floor(prev));

@@ -2,6 +2,8 @@
 #include "taa.h"
 
 #include "err.h"
+#include "geom.h"
+#include "scene.h"
 #include "shared.h"
 #include "vkutil.h"
 
@@ -47,6 +49,12 @@ taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer 
 	if (!t->enabled)
 		return 0;
 	t->output = output;
+	/* what can move: a pixel of anything else has motion 0 (the pass derives none there) */
+	const struct scene *s = geo->scene;
+	t->camera_animated = s->camera.anim.kind != SCENE_ANIM_NONE;
+	for (uint32_t i = 0; i < s->instance_count; i++)
+		if (s->instances[i].anim.kind != SCENE_ANIM_NONE)
+			t->animated[i < 63 ? i / 32 : 1] |= 1u << (i < 63 ? i % 32 : 31);
 	TRY(vkutil_set_layout_create(g, binding_types, TAA_B_COUNT, VK_SHADER_STAGE_COMPUTE_BIT, &t->set_layout));
 	TRY(vkutil_pipeline_layout_create(g, t->set_layout, sizeof(struct TaaPush), VK_SHADER_STAGE_COMPUTE_BIT,
 					  &t->layout));
@@ -68,8 +76,9 @@ taa_record(struct taa *t, struct gpumem *m, VkCommandBuffer cmd, uint32_t slot)
 {
 	if (!t->enabled)
 		return;
-	struct TaaPush push = {{(t->filtered > 0 ? TAA_FLAG_HISTORY : 0) | (t->output != t->hist_new ? TAA_FLAG_OUT : 0),
-				0, 0, 0}};
+	struct TaaPush push = {{(t->filtered > 0 ? TAA_FLAG_HISTORY : 0) | (t->output != t->hist_new ? TAA_FLAG_OUT : 0) |
+					(t->camera_animated ? TAA_FLAG_CAMERA : 0),
+				0, t->animated[0], t->animated[1]}};
 	float gamma = t->gamma > 0 ? t->gamma : TAA_GAMMA;
 	memcpy(&push.flags[1], &gamma, sizeof(float));
 	vkutil_dispatch(cmd, t->pipeline, t->layout, t->sets[slot], &push, sizeof(push), t->width, t->height);
