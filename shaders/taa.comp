@@ -99,6 +99,46 @@ vec2 taa_motion(ivec2 pix)
 	return mv;
 }
 
+// Catmull-Rom's weights of the texels at -1, 0, 1, 2 for a point t of
+// [0, 1) past 0 (Keys' cubic, a = -0.5: it reproduces quadratics)
+vec4 catmull_rom(float t)
+{
+	return vec4(t * (-0.5 + t * (1.0 - 0.5 * t)), 1.0 + t * t * (-2.5 + 1.5 * t), t * (0.5 + t * (2.0 - 1.5 * t)),
+		    t * t * (-0.5 + 0.5 * t));
+}
+
+// The history at p (pixel coordinates, centres at integers), over the
+// texels inside the image (wsum: their weight). Catmull-Rom, 4x4 less the
+// corners (Jimenez 2016's footprint): a bilinear fetch at a fraction f of a
+// texel blurs by a variance f (1 - f), and a pixel that moves every frame is
+// fetched again every frame, so its blur adds up until the 3x3 clip stops
+// it; Catmull-Rom's variance is 0 (test_aa's slow edge, 0.1 px a frame:
+// +0.069 px^2 bilinear, +0.03 this, the still edge's residual 0.024). Its
+// ringing is clipped with the rest (main). A still pixel (f = 0) loads its
+// one texel.
+vec4 load_history(vec2 p, out float wsum)
+{
+	ivec2 b = ivec2(floor(p));
+	vec2 f = p - vec2(b);
+	if (f == vec2(0.0)) { // the common still pixel
+		wsum = inside(b) ? 1.0 : 0.0;
+		return inside(b) ? imageLoad(hist_prev, b) : vec4(0.0);
+	}
+	vec4 wx = catmull_rom(f.x), wy = catmull_rom(f.y);
+	vec4 h = vec4(0.0);
+	wsum = 0.0;
+	for (int j = 0; j < 16; j++) {
+		ivec2 o = ivec2(j & 3, j >> 2);
+		float w = wx[o.x] * wy[o.y];
+		bool corner = (o.x == 0 || o.x == 3) && (o.y == 0 || o.y == 3);
+		if (w == 0.0 || corner || !inside(b + o - 1))
+			continue;
+		h += w * imageLoad(hist_prev, b + o - 1);
+		wsum += w;
+	}
+	return h;
+}
+
 void main()
 {
 	ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
@@ -119,31 +159,19 @@ void main()
 	float gamma = uintBitsToFloat(pc.flags.y); // --taa-gamma
 	vec3 blo = max(lo, m1 - gamma * sigma), bhi = min(hi, m1 + gamma * sigma);
 
-	// the history at the pixel centre moved by the motion, bilinear over the
-	// texels inside the image
+	// the history at the pixel centre moved by the motion
 	vec4 h = vec4(0.0);
 	float wsum = 0.0;
 	vec2 mv = taa_motion(pix);
-	if ((pc.flags.x & TAA_FLAG_HISTORY) != 0u && !any(isnan(mv)) && !any(isinf(mv))) {
-		vec2 prev = vec2(pix) + mv;
-		ivec2 b = ivec2(floor(prev));
-		vec2 f = prev - vec2(b);
-		for (int i = 0; i < 4; i++) {
-			ivec2 o = ivec2(i & 1, i >> 1);
-			float w = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
-			if (w <= 0.0 || !inside(b + o))
-				continue;
-			h += w * imageLoad(hist_prev, b + o);
-			wsum += w;
-		}
-	}
+	if ((pc.flags.x & TAA_FLAG_HISTORY) != 0u && !any(isnan(mv)) && !any(isinf(mv)))
+		h = load_history(vec2(pix) + mv, wsum);
 	vec3 res;
 	float n = 1.0, moved = 0.0;
 	if (wsum > 0.5) { // most of the footprint on screen
 		h /= wsum;
 		vec3 hy = to_ycocg(h.rgb), hc = clip_box(blo, bhi, hy);
 		moved = min(length(hy - hc) / max(hy.x, 1e-6), 1.0);
-		n = min(h.a + 1.0, TAA_MAX_HISTORY);
+		n = clamp(h.a + 1.0, 1.0, TAA_MAX_HISTORY); // a ringing length stays a length
 		float a = max(TAA_ALPHA, 1.0 / n);
 		res = from_ycocg(mix(hc, cur, a));
 	} else {

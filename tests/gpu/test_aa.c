@@ -18,6 +18,9 @@
  *   (bounces 0: no noise, so every residual is the pipeline's): after 16
  *   frames, the wall behind it is the wall to 1% of the contrast, and the
  *   block is the block.
+ * - a slow edge: the same block moving 0.1 px a frame (the showcase's light
+ *   moves 0.05-0.1): after 40 frames each vertical edge sits where the
+ *   converged image has it and is as sharp (bounds at the test).
  */
 #include "support.h"
 
@@ -307,6 +310,123 @@ TEST(no_ghost)
 	CHECK(lag <= 0.01 * (block - wall), "the block lags: %.3g off", lag);
 }
 
+/* The edge profile of the block's rows: q(x) = (P(x) - wall) / contrast
+ * averaged over rows y0..y1, and the discrete derivative d(x) = q(x) - q(x-1)
+ * around the edge at column e (x in e-3..e+3; rising or, negated, falling):
+ * its centroid (the edge's place) and variance (its width squared). */
+static void
+edge_moments(const float *img, int y0, int y1, int e, double wall, double contrast, bool falling, double *mu,
+	     double *var)
+{
+	double q[8], m0 = 0, m1 = 0, m2 = 0;
+	for (int k = 0; k < 8; k++) {
+		int x = e - 4 + k;
+		q[k] = 0;
+		for (int y = y0; y <= y1; y++)
+			q[k] += (img[(y * CW + x) * 4 + 1] - wall) / contrast / (y1 - y0 + 1);
+	}
+	for (int k = 1; k < 8; k++) {
+		double d = (q[k] - q[k - 1]) * (falling ? -1 : 1);
+		double x = e - 4 + k - 0.5; /* between the two columns */
+		m0 += d;
+		m1 += d * x;
+		m2 += d * x * x;
+	}
+	*mu = m1 / m0;
+	*var = m2 / m0 - *mu * *mu;
+}
+
+/* A block (Le 4) moving right 0.1 px a frame over a wall (Le 0.25), camera
+ * still, bounces 0 (every sample is 0 or Le: the residual is the jitter's
+ * sampling and TAA's). Where a pixel's jittered sample hits the wall its own
+ * motion is 0; fetched by that, the history of the edge's pixels keeps
+ * older coverage, and the edge trails by up to the history's mean age, 9
+ * frames at alpha 0.1: 0.9 px (measured with that fetch: 0.25 px). Fetched
+ * bilinearly at the fraction f = 0.1 every frame, the history blurs by a
+ * variance f (1 - f) a frame until the 3x3 clip stops it (measured: +0.069
+ * px^2). The still block's residual (the jitter's 16 phases under alpha
+ * 0.1: 0.08 px and 0.024 px^2) is printed beside it; the bounds are about
+ * twice that: the place within 0.15 px of the converged image's (a sixth
+ * of the lag), the variance within 0.05 px^2 of it. */
+TEST(slow_edge_sharp)
+{
+	if (!have_gpu)
+		SKIP("no Vulkan device");
+	static float img[CW * CH * 4], truth[CW * CH * 4];
+	const double wall = 0.25, block = 4.0, v = 0.1;
+	double t = tan(FOV * M_PI / 360.0), aspect = (double)CW / CH;
+	double px = CW / (2.0 * t * aspect); /* pixels per unit at depth 1 */
+	const uint32_t frames = 40;
+	double worst_mu = 0, worst_var = 0;
+	for (int still = 1; still >= 0; still--) {
+		char text[1024];
+		double speed = still ? 0.0 : v / px * 30.0;
+		snprintf(text, sizeof(text),
+			 "camera position 0 0 0 target 0 0 -1 fov %g\n"
+			 "material w diffuse 0 0 0 emission %g %g %g\n"
+			 "material b diffuse 0 0 0 emission %g %g %g\n"
+			 "mesh q quad\n"
+			 "instance wall q w translate 0 0 -2 rotate 90 1 0 0 scale 8\n"
+			 "instance blk q b translate %.9g 0 -1 rotate 90 1 0 0 scale %.9g 1 %.9g\n"
+			 "key blk 0 0 0 0\nkey blk 4 %.9g 0 0\n",
+			 FOV, wall, wall, wall, block, block, block, -2.37 / px, 12.0 / px, 16.0 / px, 4.0 * speed);
+		arena_temp at = arena_temp_begin(&M.permanent);
+		struct scene s;
+		CHECK(parse(text, &s) == 0, "scene");
+		s.time_step = 1.0f / 30.0f;
+		struct render_options o = {.width = CW, .height = CH, .spp = 1, .bounces = 0, .seed = 4};
+		test_svgf_set(&o, SVGF_MODE_SVGF, 0.2f, 5);
+		int st = render_scene(&s, &o, frames, img);
+		CHECK(st == 0, "svgf + TAA: %d", st);
+		/* the truth: the last frame's time, box-filtered, converged */
+		struct render_options ro = {.width = CW, .height = CH, .spp = 1024, .bounces = 0, .accumulate = true};
+		double t_last = (frames - 1) * s.time_step;
+		if (st == 0) {
+			arena_temp t2 = arena_temp_begin(&M.permanent);
+			struct renderer r;
+			st = renderer_create(&r, &G, &M, &s, &ro);
+			for (uint32_t f = 0; st == 0 && f < 4; f++)
+				st = renderer_frame(&r, t_last, t_last);
+			const float *h;
+			if (st == 0)
+				st = renderer_read(&r, NULL, &h);
+			if (st == 0)
+				memcpy(truth, h, sizeof(truth));
+			if (st == 0 || r.init_done)
+				renderer_destroy(&r);
+			arena_temp_end(t2);
+			CHECK(st == 0, "truth: %d", st);
+		}
+		arena_temp_end(at);
+		if (st != 0)
+			return;
+		/* the edges: the first and last columns of the truth's middle row above half the contrast */
+		int left = -1, right = -1, y0 = CH / 2 - 5, y1 = CH / 2 + 5;
+		for (int x = 0; x < CW; x++)
+			if (truth[(CH / 2 * CW + x) * 4 + 1] > wall + 0.5 * (block - wall)) {
+				left = left < 0 ? x : left;
+				right = x;
+			}
+		CHECK(left >= 4 && right + 4 < CW && right - left > 8, "the block's columns %d..%d", left, right);
+		if (!(left >= 4 && right + 4 < CW && right - left > 8))
+			return;
+		for (int k = 0; k < 2; k++) {
+			int e = k ? right + 1 : left;
+			double mi, vi, mt, vt;
+			edge_moments(img, y0, y1, e, wall, block - wall, k == 1, &mi, &vi);
+			edge_moments(truth, y0, y1, e, wall, block - wall, k == 1, &mt, &vt);
+			printf("    %s block, %s edge: at %.3f px (converged %.3f), variance %.3f px^2 (converged %.3f)\n",
+			       still ? "still" : "moving", k ? "leading" : "trailing", mi, mt, vi, vt);
+			if (!still) {
+				worst_mu = fmax(worst_mu, fabs(mi - mt));
+				worst_var = fmax(worst_var, fabs(vi - vt));
+			}
+		}
+	}
+	CHECK(worst_mu <= 0.15, "a slow edge is %.3f px from its place", worst_mu);
+	CHECK(worst_var <= 0.05, "a slow edge's variance is %.3f px^2 off the converged one", worst_var);
+}
+
 int
 main(void)
 {
@@ -319,5 +439,6 @@ main(void)
 	RUN(same_seed_same_bytes);
 	RUN(svgf_taa_converges);
 	RUN(no_ghost);
+	RUN(slow_edge_sharp);
 	return test_gpu_close(&M, &G, "test_aa");
 }
