@@ -24,14 +24,27 @@ poison(void *p, size_t n)
 #endif
 
 void
-arena_init(arena *a, const char *name, void *mem, size_t cap)
+arena_init_untouched(arena *a, const char *name, void *mem, size_t cap)
 {
 	a->base = mem;
 	a->cap = cap;
 	a->pos = 0;
 	a->peak = 0;
 	a->name = name;
+}
+
+void
+arena_init(arena *a, const char *name, void *mem, size_t cap)
+{
+	arena_init_untouched(a, name, mem, cap);
 	poison(mem, cap);
+}
+
+size_t
+arena_limit(arena *a, size_t cap)
+{
+	a->cap = cap > a->pos ? cap : a->pos;
+	return a->cap;
 }
 
 void *

@@ -35,6 +35,12 @@ typedef struct arena_temp {
 
 /* Uses cap bytes at mem; the arena does not own them. */
 void arena_init(arena *a, const char *name, void *mem, size_t cap);
+/* Same over fresh anonymous pages (mem.c's reservation for --arena-mib plan):
+ * they read as zero and are not poisoned, which would touch every page. */
+void arena_init_untouched(arena *a, const char *name, void *mem, size_t cap);
+/* Lowers or raises the capacity (never below pos) within the bytes at base
+ * that the caller owns; returns the new capacity. */
+size_t arena_limit(arena *a, size_t cap);
 /* count elements of elem bytes each, aligned to align (a power of two).
  * Returns NULL if they do not fit or count*elem overflows. Memory is zeroed. */
 void *arena_try_push(arena *a, size_t elem, size_t count, size_t align);

@@ -605,6 +605,13 @@ bvh_instance_box(const struct scene_mesh *m, const float model[16], struct bvh_b
 	}
 }
 
+size_t
+bvh_top_scratch(uint32_t n)
+{
+	/* bvh_top_build's three pushes, each padded to at most 16 bytes */
+	return n ? (3u * sizeof(float) + sizeof(uint32_t) + sizeof(struct task)) * (size_t)n + 3 * 16 : 0;
+}
+
 void
 bvh_top_build(struct BvhNode *out, const struct bvh_box *boxes, const uint32_t *roots, const uint32_t *ids, uint32_t n,
 	      arena *scratch)

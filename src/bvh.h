@@ -83,6 +83,8 @@ void bvh_instance_box(const struct scene_mesh *m, const float model[16], struct 
  * i has box boxes[i], child ids[i] (an instance, or BVH_ANY_INSTANCE for the
  * world tree) and count roots[i] + 1 (its tree's root node + 1).
  * scratch: temporary memory, released before returning. */
+/* The scratch bytes bvh_top_build of n leaves pushes (the frame arena's need). */
+size_t bvh_top_scratch(uint32_t n);
 void bvh_top_build(struct BvhNode *out, const struct bvh_box *boxes, const uint32_t *roots, const uint32_t *ids,
 		   uint32_t n, arena *scratch);
 /* New boxes, the same tree: every node's boxes from its leaves up; a leaf's

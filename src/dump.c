@@ -121,6 +121,12 @@ dump_read_image(struct renderer *r, uint32_t image, float *out)
 	return 0;
 }
 
+size_t
+dump_host_bytes(const struct dump *d, uint32_t width, uint32_t height)
+{
+	return d->view != DUMP_VIEW_NONE || d->dir ? (size_t)width * height * DUMP_HOST_BYTES_PER_PIXEL : 0;
+}
+
 int
 dump_read_gbuffer(struct renderer *r, float *dm, float *ni)
 {

@@ -45,12 +45,19 @@ struct dump {
 	struct json_writer json; /* into index */
 };
 
+/* The most permanent-arena bytes a pixel takes while --dump or --view
+ * writes (an image, a scratch image, the RGB copy, a buffer's decoding). */
+#define DUMP_HOST_BYTES_PER_PIXEL 64
+
 /* What --help says about --view's PNG mapping. */
 extern const char dump_view_help[];
 
 /* Parses view (NULL: none) and checks dir against o; turns on o's readback.
  * Returns 0 or FAUST_EXIT_USAGE after one line. */
 int dump_prepare(struct dump *d, const char *view, const char *dir, struct render_options *o);
+/* Bytes of the permanent arena that d's writes push at width x height (0
+ * without --view and --dump): what the host plan adds for them. */
+size_t dump_host_bytes(const struct dump *d, uint32_t width, uint32_t height);
 /* --dump: writes frame's buffers (the renderer's last frame). No-op without dir. */
 int dump_frame(struct dump *d, struct renderer *r, struct mem *m, uint32_t frame);
 /* --view: writes the chosen buffer of the last frame to path (.pfm or .png). */

@@ -299,6 +299,33 @@ heap_init(heap *h, void *mem, size_t size)
 	return 0;
 }
 
+size_t
+heap_shrink(heap *h, size_t size)
+{
+	uintptr_t lo = (uintptr_t)h->base;
+	struct blk *sentinel = (struct blk *)(lo + h->size - HDR);
+	struct blk *last = (struct blk *)((uintptr_t)sentinel - sentinel->prev_size);
+	if (!blk_free(last))
+		return h->size;
+	/* the new sentinel: a whole free block before it, or none if the cut
+	 * would leave less than one (then the block ends at the old place) */
+	uintptr_t cut = lo + (round_up(size, ALIGN) > HDR ? round_up(size, ALIGN) - HDR : 0);
+	if (cut < (uintptr_t)last + MIN_BLOCK)
+		cut = (uintptr_t)last + MIN_BLOCK;
+	if (cut >= (uintptr_t)sentinel)
+		return h->size;
+	list_remove(h, last);
+	last->size = (size_t)(cut - (uintptr_t)last); /* still free: no free neighbour before it */
+	struct blk *end = (struct blk *)cut;
+	end->prev_size = blk_size(last);
+	end->size = 0;
+	h->size = (size_t)(cut - lo) + HDR;
+	h->stats.capacity = h->size - 2 * HDR;
+	last->size |= FREE_BIT;
+	list_insert(h, last);
+	return h->size;
+}
+
 void *
 heap_alloc(heap *h, size_t size, size_t align, int scope)
 {

@@ -47,6 +47,10 @@ typedef struct heap {
 /* Lays the heap over size bytes at mem (the heap does not own them).
  * Returns 0, or -1 if size is too small to hold one block. */
 int heap_init(heap *h, void *mem, size_t size);
+/* Gives back the end of the heap beyond size bytes from its base: the last
+ * block, if free, is cut short; used blocks are never cut, so the result
+ * (the heap's new size from its base) can be larger than size. Never grows. */
+size_t heap_shrink(heap *h, size_t size);
 /* align: a power of two (any size; 16 is the minimum given). NULL when full
  * or when size is 0. scope: 0..HEAP_SCOPES-1. */
 void *heap_alloc(heap *h, size_t size, size_t align, int scope);

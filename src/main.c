@@ -94,10 +94,12 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 	struct renderer r;
 	c->render.time_end = (double)(c->frames - 1) * s.time_step;
 	TRY(renderer_create(&r, g, m, &s, &c->render));
+	struct memreport rep;
+	int st = c->memory_report ? memreport_renderer_prepare(&rep, &r) : 0; /* its second plan: before the fit */
+	mem_fit(m, renderer_frame_scratch(&r), dump_host_bytes(&dp, r.o.width, r.o.height));
 	bool each = strchr(c->out, '%') != NULL;
 	bool tty = isatty(STDERR_FILENO);
 	double start = clock_now_s();
-	int st = 0;
 	uint32_t done = 0; /* frames rendered (and, with %d, written) */
 	for (uint32_t f = 0; f < c->frames && st == 0; f++) {
 		double t = (double)f * s.time_step;
@@ -127,7 +129,7 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 	if (dump_finish(&dp) != 0 && st == 0)
 		st = FAUST_EXIT_IO;
 	if (st == 0 && c->memory_report)
-		st = memreport_renderer(stdout, &r, c->json);
+		st = memreport_renderer_print(stdout, &rep, &r, c->json);
 	renderer_destroy(&r);
 	return st;
 }
@@ -331,6 +333,8 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 	int st = renderer_create(&r, g, m, &s, &ro);
 	if (st == 0)
 		st = present_create(&p, &r);
+	if (st == 0)
+		mem_fit(m, renderer_frame_scratch(&r), 0);
 	if (st != 0) { /* in mirror order, like the end of the run below */
 		present_destroy(&p);
 		if (r.init_done)
@@ -340,8 +344,9 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 	}
 	char desc[256];
 	present_describe(&p, desc, sizeof(desc));
-	fprintf(stderr, "faust: run: %s, %s, %ux%u, %u spp, %u bounces; board %s; present: %s\n", g->props.deviceName,
-		s.name, ro.width, ro.height, ro.spp, ro.bounces, c->board_path ? c->board_path : "none", desc);
+	fprintf(stderr, "faust: run: %s, %s, %ux%u, %u spp, %u bounces; board %s; present: %s; arena %.1f MiB (%s)\n",
+		g->props.deviceName, s.name, ro.width, ro.height, ro.spp, ro.bounces, c->board_path ? c->board_path : "none",
+		desc, (double)mem_capacity(m) / 1048576.0, m->plan ? "the plan's" : "--arena-mib");
 	double start = clock_now_s(), last_stats = start, prev_t = 0;
 	uint64_t f = 0, stats_frames = 0;
 	struct soak_counters soak_start = {0}, soak_end = {0};

@@ -193,7 +193,18 @@ memreport_collect(struct memreport *rep, arena *a, const struct gpumem *m, const
 		o->why = r->why;
 	}
 	memreport_totals(m, width, height, &rep->total);
+	memreport_collect_host(rep, mem, 0);
+}
+
+void
+memreport_collect_host(struct memreport *rep, const struct mem *mem, size_t frame_need)
+{
+	rep->host_plan = mem->plan;
+	rep->host_fitted = mem->fitted;
 	rep->reservation = mem->size;
+	rep->capacity = mem_capacity(mem);
+	mem_need(mem, frame_need, 0, &rep->need);
+	rep->plan_size = mem_plan_size(&rep->need);
 	rep->permanent_cap = mem->permanent.cap;
 	rep->permanent_used = mem->permanent.pos;
 	rep->permanent_peak = mem->permanent.peak;
@@ -384,7 +395,21 @@ print_totals(FILE *out, const struct memreport *rep)
 static void
 print_host(FILE *out, const struct memreport *rep)
 {
-	fprintf(out, "\nhost memory (one reservation of %.2f MiB, --arena-mib)\n", (double)rep->reservation / MIB);
+	const struct mem_plan *n = &rep->need;
+	if (!rep->host_plan)
+		fprintf(out, "\nhost memory (one reservation of %.2f MiB, --arena-mib)\n", (double)rep->reservation / MIB);
+	else
+		fprintf(out, "\nhost memory (--arena-mib plan: %.2f MiB of address space at start, %s)\n",
+			(double)rep->reservation / MIB,
+			rep->host_fitted ? "fitted to the plan after set-up" : "not fitted: a plan, or a sweep of plans");
+	fprintf(out, "  arena from the plan     %.2f MiB (--arena-mib plan): each part's need + %d%% + %d MiB\n",
+		(double)rep->plan_size / MIB, MEM_MARGIN_PCT, MEM_FLOOR_MIB);
+	fprintf(out, "    permanent arena      need %12zu B (peak), size %12zu B\n", n->permanent,
+		mem_part_size(n->permanent));
+	fprintf(out, "    frame arena          need %12zu B (a frame's scratch), size %12zu B\n", n->frame,
+		mem_part_size(n->frame));
+	fprintf(out, "    driver heap          need %12zu B (peak), size %12zu B\n", n->driver, mem_part_size(n->driver));
+	fprintf(out, "  capacity now           %.2f MiB\n", (double)rep->capacity / MIB);
 	fprintf(out, "  permanent arena        capacity %12zu B, used %12zu B (%.2f MiB)\n", rep->permanent_cap,
 		rep->permanent_used, (double)rep->permanent_used / MIB);
 	fprintf(out, "  frame arena            capacity %12zu B, peak %12zu B\n", rep->frame_cap, rep->frame_peak);
@@ -395,7 +420,7 @@ print_host(FILE *out, const struct memreport *rep)
 	for (uint32_t s = 0; s < HEAP_SCOPES; s++)
 		fprintf(out, "    %-18s %12zu %12zu %10llu\n", memreport_scope_name(s), d->scope_current[s],
 			d->scope_peak[s], (unsigned long long)d->scope_allocs[s]);
-	fprintf(out, "  sized from these peaks %zu MiB (--arena-mib): each part's over its share, + %d%% (%s)\n",
+	fprintf(out, "  --arena-mib N for these peaks %zu MiB: each part's over its share, + %d%% (%s)\n",
 		mem_mib_for(rep->permanent_peak, rep->frame_peak, d->peak), MEM_MARGIN_PCT,
 		strcmp(rep->source, "plan") == 0 ? "a plan's: faust render --memory-report measures a run"
 						 : "this run's");
@@ -607,7 +632,20 @@ json_host(struct json_writer *w, const struct memreport *rep)
 	const struct heap_stats *d = &rep->driver;
 	json_key(w, "host");
 	json_object(w, 0);
+	json_kv_string(w, "arena_mib", rep->host_plan ? "plan" : "fixed");
+	json_kv_bool(w, "fitted", rep->host_fitted);
 	json_kv_uint(w, "reservation", rep->reservation);
+	json_kv_uint(w, "capacity", rep->capacity);
+	json_kv_uint(w, "plan_bytes", rep->plan_size);
+	json_kv_uint(w, "plan_mib", (rep->plan_size + (1u << 20) - 1) >> 20);
+	json_kv_uint(w, "margin_pct", MEM_MARGIN_PCT);
+	json_kv_uint(w, "floor_mib", MEM_FLOOR_MIB);
+	json_key(w, "need");
+	json_object(w, 0);
+	json_kv_uint(w, "permanent", rep->need.permanent);
+	json_kv_uint(w, "frame", rep->need.frame);
+	json_kv_uint(w, "driver_heap", rep->need.driver);
+	json_end(w);
 	json_kv_uint(w, "arena_mib_needed", mem_mib_for(rep->permanent_peak, rep->frame_peak, rep->driver.peak));
 	json_key(w, "permanent");
 	json_object(w, 0);
@@ -834,6 +872,7 @@ memreport_command(struct gpu *g, struct mem *m, const struct scene *s, const str
 	TRY(renderer_plan_only(&r, g, m, s, o));
 	struct memreport rep;
 	memreport_collect(&rep, &m->permanent, &r.gm, m, "plan", s->name, o->width, o->height, o->device_budget);
+	memreport_collect_host(&rep, m, renderer_frame_scratch(&r));
 	renderer_destroy(&r);
 	TRY(memreport_scale(&rep, g, m, s, o));
 	for (uint32_t i = 0; i < n; i++) {
@@ -869,16 +908,28 @@ memreport_command(struct gpu *g, struct mem *m, const struct scene *s, const str
 }
 
 int
-memreport_renderer(FILE *out, struct renderer *r, bool json)
+memreport_renderer_prepare(struct memreport *rep, struct renderer *r)
 {
-	struct memreport rep;
-	memreport_collect(&rep, &r->mem->permanent, &r->gm, r->mem, r->gm.allocated ? "allocated" : "plan",
-			  r->scene->name, r->o.width, r->o.height, r->o.device_budget);
-	TRY(memreport_scale(&rep, r->g, r->mem, r->scene, &r->o));
+	struct mem *m = r->mem;
+	memreport_collect(rep, &m->permanent, &r->gm, m, r->gm.allocated ? "allocated" : "plan", r->scene->name,
+			  r->o.width, r->o.height, r->o.device_budget);
+	/* the second plan is the report's scratch, not the run's: the peaks
+	 * the arena is fitted to stay the run's */
+	size_t peak = m->permanent.peak, heap_peak = m->driver.stats.peak;
+	TRY(memreport_scale(rep, r->g, m, r->scene, &r->o));
+	m->permanent.peak = peak > m->permanent.pos ? peak : m->permanent.pos;
+	m->driver.stats.peak = heap_peak > m->driver.stats.current ? heap_peak : m->driver.stats.current;
+	return 0;
+}
+
+int
+memreport_renderer_print(FILE *out, struct memreport *rep, const struct renderer *r, bool json)
+{
+	memreport_collect_host(rep, r->mem, renderer_frame_scratch(r));
 	if (json)
-		memreport_print_json(out, &rep, NULL, 0);
+		memreport_print_json(out, rep, NULL, 0);
 	else
-		memreport_print(out, &rep);
+		memreport_print(out, rep);
 	fflush(out);
 	return 0;
 }

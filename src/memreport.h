@@ -7,7 +7,8 @@
  * use and the device budget. `--sizes` repeats the plan for several
  * resolutions and prints a table of totals; `--svg` draws bytes per pass.
  * `faust render --memory-report` prints the same report from the allocated
- * blocks after rendering.
+ * blocks after rendering. The host part says what the arena needs and the
+ * size --arena-mib plan gives it (mem.h), and how it is used.
  * Does not: allocate device memory, or decide anything: the budget check that
  * refuses a plan lives in gpumem_allocate().
  * Lifetime: a struct memreport points into the arena it was collected with
@@ -96,8 +97,13 @@ struct memreport {
 	bool has_scaling;
 	struct memreport_scaling scaling;
 	VkDeviceSize budget;                     /* 0: none */
-	/* host */
-	size_t reservation;
+	/* host (memreport_collect_host) */
+	bool host_plan;                          /* --arena-mib plan */
+	bool host_fitted;                        /* mem_fit done: the parts are the plan's size */
+	size_t reservation;                      /* bytes mapped at start: N MiB, or plan mode's ceiling */
+	size_t capacity;                         /* what the parts may use now */
+	struct mem_plan need;                    /* what they need now (mem_need) */
+	size_t plan_size;                        /* what --arena-mib plan gives that need */
 	size_t permanent_cap, permanent_used, permanent_peak;
 	size_t frame_cap, frame_peak;
 	struct heap_stats driver;
@@ -113,6 +119,9 @@ struct memreport_options {
 void memreport_collect(struct memreport *rep, arena *a, const struct gpumem *m, const struct mem *mem,
 		       const char *source, const char *scene, uint32_t width, uint32_t height,
 		       VkDeviceSize budget);
+/* rep's host part from mem now; frame_need: the renderer's per-frame
+ * scratch (renderer_frame_scratch; memreport_collect passes 0). */
+void memreport_collect_host(struct memreport *rep, const struct mem *mem, size_t frame_need);
 /* Totals of a laid-out plan. */
 void memreport_totals(const struct gpumem *m, uint32_t width, uint32_t height, struct memreport_total *t);
 /* rep->scaling from a second plan of the same options at 2W x 2H (plan only). */
@@ -133,8 +142,12 @@ int memreport_parse_sizes(const char *list, struct memreport_total *out, uint32_
  * plan is over the budget (the --sizes rows only say OK/OVER). */
 int memreport_command(struct gpu *g, struct mem *m, const struct scene *s, const struct render_options *o,
 		      const struct memreport_options *mo);
-/* `faust render --memory-report`: the report of the allocated plan. */
-int memreport_renderer(FILE *out, struct renderer *r, bool json);
+/* `faust render --memory-report`: the report of the allocated plan, in two
+ * steps: collected and scaled (a second plan) right after renderer_create,
+ * before mem_fit sizes the arena; printed after rendering, with the host
+ * figures of then. */
+int memreport_renderer_prepare(struct memreport *rep, struct renderer *r);
+int memreport_renderer_print(FILE *out, struct memreport *rep, const struct renderer *r, bool json);
 
 const char *memreport_format_name(VkFormat f);
 /* VkSystemAllocationScope names, and "other" for HEAP_SCOPE_OTHER. */

@@ -107,6 +107,7 @@ reference_render(struct gpu *g, struct mem *m, const struct scene *s, const stru
 		arena_temp_end(t);
 		return st;
 	}
+	mem_fit(m, renderer_frame_scratch(&r), 0);
 	double time = (double)ro->frame * s->time_step;
 	double start = clock_now_s();
 	for (uint32_t f = 0; f < frames && st == 0; f++) {

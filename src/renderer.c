@@ -509,6 +509,12 @@ renderer_restart(struct renderer *r, uint32_t seed)
 	grad_reset(&r->ag);
 }
 
+size_t
+renderer_frame_scratch(const struct renderer *r)
+{
+	return r->bv.enabled ? bvh_top_scratch(r->bv.leaves) : 0;
+}
+
 void
 renderer_destroy(struct renderer *r)
 {

@@ -152,6 +152,9 @@ int renderer_read_radiance(struct renderer *r, const float **hdr);
 /* A camera cut to another seed: the next frame starts with no history
  * (SVGF, TAA, accumulation) and draws its samples from seed. */
 void renderer_restart(struct renderer *r, uint32_t seed);
+/* Bytes of the frame arena a frame pushes (the compute tracer's top level,
+ * built on the host when something moves): the host plan's frame part. */
+size_t renderer_frame_scratch(const struct renderer *r);
 void renderer_destroy(struct renderer *r);
 /* memreport: the plan step alone. Declares every resource (buffers and
  * images are created, their requirements queried) and lays them out with

@@ -352,6 +352,9 @@ static int
 case_memory(struct st_ctx *x, struct st_result *r)
 {
 	struct mem *m = x->m;
+	/* --arena-mib plan: the arena the renders above needed (the last case:
+	 * they are the set-up); the plan below runs inside it */
+	mem_fit(m, 0, 0);
 	struct scene s;
 	scene_builtin_cornell(&m->permanent, &s);
 	arena_temp t = arena_temp_begin(&m->permanent);

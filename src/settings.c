@@ -159,8 +159,8 @@ static const struct setting rows[] = {
 	 .def = "auto", .arg = "NAME|INDEX", .help = "Vulkan device: an index or a name substring (auto: a GPU, else lavapipe)"},
 	{"--validate", NULL, SETTING_FLAG, OFF(validate), PLANNING | CMD(SELFTEST) | REFACC,
 	 .help = "VK_LAYER_KHRONOS_validation on; any error exits 8 (also FAUST_VALIDATE=1)"},
-	{"--arena-mib", "arena_mib", SETTING_U32, OFF(arena_mib), ALL, MEM_MIN_MIB, 1u << 20, .def = STR(MEM_DEFAULT_MIB),
-	 .arg = "N", .help = "host memory reserved at start, MiB"},
+	{"--arena-mib", "arena_mib", SETTING_U32, OFF(arena_mib), ALL, MEM_MIN_MIB, 1u << 20, .none = "plan",
+	 .def = "plan", .arg = "plan|N", .help = "host memory, MiB (plan: what the plan needs, with a margin; memreport prints it)"},
 	{"--budget-mib", "device_budget_mib", SETTING_U32, OFF(budget_mib), PLANNING | CMD(SELFTEST), 0, 1u << 24,
 	 .def = "0", .arg = "N", .help = "device memory budget, MiB: refuse plans above it (0: none)"},
 	{"--board", NULL, SETTING_STRING, OFF(board), PLANNING | CMD(SELFTEST) | CMD(SETTINGS), .arg = "NAME|PATH",
@@ -430,7 +430,7 @@ settings_values(const struct setting *s, char *buf, size_t cap)
 		snprintf(buf, cap, "yes, no");
 		return;
 	case SETTING_U32:
-		snprintf(buf, cap, "%.0f..%.0f", s->min, s->max);
+		snprintf(buf, cap, "%s%s%.0f..%.0f", s->none ? s->none : "", s->none ? ", or " : "", s->min, s->max);
 		return;
 	case SETTING_FLOAT:
 		snprintf(buf, cap, "%s%g, %g]", s->min_open ? "(" : "[", s->min, s->max);
@@ -493,6 +493,10 @@ settings_parse(const struct setting *s, const char *text, struct cli *c, arena *
 		return 0;
 	case SETTING_U32: {
 		unsigned long long v;
+		if (s->none && strcmp(text, s->none) == 0) {
+			*(uint32_t *)field(c, s) = 0;
+			return 0;
+		}
 		if (parse_whole(text, &v) || (double)v < s->min || (double)v > s->max)
 			return fail(err, cap, "'%s' is not a whole number in %s", text, vals);
 		*(uint32_t *)field(c, s) = (uint32_t)v;
@@ -554,7 +558,12 @@ settings_format(const struct setting *s, const struct cli *c, char *buf, size_t 
 	const void *f = cfield(c, s);
 	switch (s->type) {
 	case SETTING_FLAG: snprintf(buf, cap, "%s", *(const bool *)f ? "yes" : "no"); return;
-	case SETTING_U32: snprintf(buf, cap, "%u", *(const uint32_t *)f); return;
+	case SETTING_U32:
+		if (s->none && *(const uint32_t *)f == 0)
+			snprintf(buf, cap, "%s", s->none);
+		else
+			snprintf(buf, cap, "%u", *(const uint32_t *)f);
+		return;
 	case SETTING_FLOAT: snprintf(buf, cap, "%g", (double)*(const float *)f); return;
 	case SETTING_SIZE: {
 		const uint32_t *v = f;

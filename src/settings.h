@@ -29,7 +29,7 @@
 
 enum setting_type {
 	SETTING_FLAG,         /* bool: --x (and --no-x where it has a key); key: yes|no */
-	SETTING_U32,          /* whole number in min..max */
+	SETTING_U32,          /* whole number in min..max; none: the word for 0 */
 	SETTING_FLOAT,        /* finite number in [min, max], or (min, max] with min_open */
 	SETTING_STRING,       /* any text up to max bytes (0: no limit); none: the word for NULL */
 	SETTING_WORD,         /* [A-Za-z0-9._-] up to max bytes; none: the word for NULL */
@@ -52,7 +52,7 @@ struct setting {
 	double min, max;     /* U32, FLOAT, SIZE ranges; STRING/WORD: max length; DISPLAY_MODE: max Hz */
 	bool min_open;       /* FLOAT: min itself is out of range */
 	const char *const *names; /* ENUM: the values, NULL-terminated */
-	const char *none;    /* STRING, WORD, SCENE, DISPLAY_MODE: the word that means NULL */
+	const char *none;    /* STRING, WORD, SCENE, DISPLAY_MODE: the word that means NULL; U32: 0 */
 	const char *def;     /* the default as text; NULL: zero, false, NULL */
 	uint32_t alt_commands; /* these commands default to alt_def instead */
 	const char *alt_def;

@@ -35,7 +35,7 @@ expect missing-arg 2 '--frames needs an argument' -- "$F" render --frames
 expect wrong-command 2 '--out does not apply to .info.' -- "$F" info --out x.png
 expect bad-extension 2 'must end in .png or .pfm' -- "$F" render --out x.jpg
 expect bad-exposure 2 "--exposure: 'nan' is not a number in \[-64, 64\]" -- "$F" render --exposure nan
-expect zero-arena 2 "--arena-mib: '0' is not a whole number in 1\.\." -- "$F" render --arena-mib 0
+expect zero-arena 2 "--arena-mib: '0' is not a whole number in plan, or 1\.\." -- "$F" render --arena-mib 0
 expect no-driver 6 'no Vulkan (driver|device) found' -- env VK_DRIVER_FILES=$T/none.json VK_ICD_FILENAMES= "$F" render --out "$T/x.png"
 expect no-such-device 6 '--device 7: no such device' -- "$F" render --device 7 --out "$T/x.png"
 expect no-such-device-name 6 '--device nvidia: no such device' -- "$F" render --device nvidia --out "$T/x.png"

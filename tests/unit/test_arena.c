@@ -179,6 +179,83 @@ TEST(reservation_from_peaks)
 	CHECK(mem_mib_for(0, 0, 0) == MEM_MIN_MIB, "nothing measured: the minimum");
 }
 
+/* Bytes mapped, and resident, of [lo, hi) (from /proc/self/smaps). */
+static void
+mapped_in(uintptr_t lo, uintptr_t hi, size_t *mapped, size_t *rss)
+{
+	*mapped = *rss = 0;
+	FILE *f = fopen("/proc/self/smaps", "r");
+	if (!f)
+		return;
+	char line[512];
+	bool in = false;
+	while (fgets(line, sizeof(line), f)) {
+		unsigned long a, b, kb;
+		if (sscanf(line, "%lx-%lx ", &a, &b) == 2 && strchr(line, '-') < strchr(line, ' ')) {
+			in = a >= lo && b <= hi;
+			if (in)
+				*mapped += b - a;
+		} else if (in && sscanf(line, "Rss: %lu kB", &kb) == 1) {
+			*rss += kb << 10;
+		}
+	}
+	fclose(f);
+}
+
+/* --arena-mib plan: start-up runs in the ceiling; mem_fit makes each part
+ * its need + MEM_MARGIN_PCT + MEM_FLOOR_MIB and unmaps the rest, so that
+ * what is mapped is the plan's size, and a part stops at it. */
+TEST(plan_mode_fits_the_parts)
+{
+	const size_t MiB = (size_t)1 << 20;
+	struct mem m;
+	CHECK(mem_init(&m, MEM_PLAN) == 0, "mem_init(plan)");
+	CHECK(m.plan && !m.fitted && m.size >= (size_t)MEM_CEILING_MIN_MIB * MiB, "ceiling %zu B", m.size);
+	uint8_t *kept = arena_push(&m.permanent, uint8_t, 3 * MiB);
+	memset(kept, 1, 3 * MiB);
+	arena_temp t = arena_temp_begin(&m.permanent);
+	memset(arena_push(&m.permanent, uint8_t, 20 * MiB), 2, 20 * MiB); /* a set-up peak: touched, then popped */
+	arena_temp_end(t);
+	void *d = heap_alloc(&m.driver, 2 * MiB, 16, 4);
+	void *e = heap_alloc(&m.driver, 1 * MiB, 16, 1);
+	CHECK(d && e, "driver allocations");
+	heap_free(&m.driver, e);
+	struct mem_plan need;
+	mem_need(&m, 5000, 4 * MiB, &need);
+	CHECK(need.permanent == m.permanent.peak && need.frame == 5000 && need.driver == 3 * MiB,
+	      "need %zu %zu %zu", need.permanent, need.frame, need.driver);
+	mem_fit(&m, 5000, 4 * MiB);
+	CHECK(m.fitted, "not fitted");
+	double room = 1.0 + MEM_MARGIN_PCT / 100.0;
+	/* each part: its need with the stated room, to a page */
+	CHECK(m.permanent.cap == mem_part_size(need.permanent) &&
+		      (double)m.permanent.cap >= (double)need.permanent * room + (double)MEM_FLOOR_MIB * MiB,
+	      "permanent cap %zu for a peak of %zu", m.permanent.cap, need.permanent);
+	CHECK(m.frame.cap == mem_part_size(5000), "frame cap %zu", m.frame.cap);
+	CHECK(m.driver.size <= mem_part_size(need.driver) && m.driver.size + 4096 > mem_part_size(need.driver) &&
+		      heap_check(&m.driver) == 0,
+	      "driver heap %zu B for a peak of %zu (check %d)", m.driver.size, need.driver, heap_check(&m.driver));
+	size_t cap = mem_capacity(&m), plan = mem_plan_size(&need);
+	CHECK(cap <= plan && cap + 4096 > plan, "capacity %zu, the plan's size %zu", cap, plan);
+	/* what is mapped of the reservation is the plan's size; resident no more */
+	size_t mapped, rss;
+	mapped_in((uintptr_t)m.base, (uintptr_t)m.base + m.size, &mapped, &rss);
+	CHECK(mapped >= cap && mapped < cap + 3 * 4096, "%zu B mapped after the fit, capacity %zu", mapped, cap);
+	CHECK(rss <= 4 * MiB + 2 * MiB, "%zu B resident: the popped set-up peak was not given back", rss);
+	CHECK(kept[0] == 1 && kept[3 * MiB - 1] == 1, "kept data lost");
+	/* the parts stop at their sizes */
+	CHECK(arena_try_push(&m.permanent, 1, arena_left(&m.permanent) + 1, 1) == NULL, "permanent past its cap");
+	CHECK(arena_try_push(&m.permanent, 1, arena_left(&m.permanent), 1) != NULL, "permanent up to its cap");
+	CHECK(heap_alloc(&m.driver, m.driver.size, 16, 1) == NULL, "driver heap past its size");
+	mem_finish(&m);
+	/* --arena-mib N: fixed; mem_fit leaves it */
+	CHECK(mem_init(&m, 8) == 0 && !m.plan && m.size == 8 * MiB, "mem_init(8)");
+	size_t before = mem_capacity(&m);
+	mem_fit(&m, 0, 0);
+	CHECK(!m.fitted && mem_capacity(&m) == before, "a fixed arena was fitted");
+	mem_finish(&m);
+}
+
 int
 main(void)
 {
@@ -189,5 +266,6 @@ main(void)
 	RUN(reset_keeps_peak);
 	RUN(exhaustion_is_fatal_and_explained);
 	RUN(reservation_from_peaks);
+	RUN(plan_mode_fits_the_parts);
 	return test_summary("test_arena");
 }

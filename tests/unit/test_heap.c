@@ -197,6 +197,35 @@ TEST(exhaustion_and_coalescing)
 	CHECK(heap_check(&h) == 0, "heap_check %d", heap_check(&h));
 }
 
+/* heap_shrink gives back the free end, never a used block: what is left is
+ * a consistent heap of the new size that serves up to its capacity. */
+TEST(shrink_cuts_the_free_end)
+{
+	heap h;
+	fresh(&h, 1u << 20);
+	void *a = heap_alloc(&h, 1000, 16, 1), *b = heap_alloc(&h, 5000, 64, 1), *c = heap_alloc(&h, 300, 16, 1);
+	CHECK(a && b && c, "three blocks");
+	heap_free(&h, b); /* a hole in the middle stays */
+	size_t end_c = (size_t)((uint8_t *)c - h.base) + 300;
+	size_t got = heap_shrink(&h, 64u << 10);
+	CHECK(got >= (64u << 10) && got < (64u << 10) + 256, "shrunk to %zu, asked 65536", got);
+	CHECK(h.size == got && h.stats.capacity < got, "size %zu capacity %zu", h.size, h.stats.capacity);
+	CHECK(heap_check(&h) == 0, "heap_check %d after shrinking", heap_check(&h));
+	CHECK(heap_alloc(&h, 100u << 10, 16, 1) == NULL, "100 KiB from a 64 KiB heap");
+	void *big = heap_alloc(&h, 40u << 10, 16, 1);
+	CHECK(big != NULL && (uint8_t *)big + (40u << 10) <= h.base + h.size, "40 KiB inside the shrunk heap");
+	heap_free(&h, big);
+	/* below the last used block: cut right after it, c stays whole */
+	got = heap_shrink(&h, 16);
+	CHECK(got > end_c && got < end_c + 256, "cut at %zu, c ends at %zu", got, end_c);
+	CHECK(heap_block_size(&h, c) == 300 && heap_check(&h) == 0, "c or the heap damaged: check %d", heap_check(&h));
+	/* asking for more than the heap has changes nothing */
+	CHECK(heap_shrink(&h, 1u << 20) == got && heap_check(&h) == 0, "grew");
+	heap_free(&h, a);
+	heap_free(&h, c);
+	CHECK(heap_check(&h) == 0 && h.stats.live == 0, "heap_check %d", heap_check(&h));
+}
+
 TEST(check_detects_corruption)
 {
 	heap h;
@@ -317,6 +346,7 @@ main(void)
 	RUN(scope_counters);
 	RUN(free_and_realloc_semantics);
 	RUN(exhaustion_and_coalescing);
+	RUN(shrink_cuts_the_free_end);
 	RUN(check_detects_corruption);
 	RUN(fragmentation_random);
 	free(pool_mem);
