@@ -12,11 +12,11 @@
 
 #include "pt_common.glsl"
 
-// inst_model/inst_prev_model: object to world, now and a frame ago;
-// inst_normal3: its inverse transpose (normals); inst_to_object: the first
-// three columns of that, so v * m = inverse(model) * v (the ray into object
-// space); tri_indices: the vertices of the triangle whose first index is
-// first (a multiple of 3), mesh-local.
+// inst_model: object to world; inst_normal3: its inverse transpose
+// (normals); inst_to_object: the first three columns of that, so v * m =
+// inverse(model) * v (the ray into object space); tri_indices: the
+// vertices of the triangle whose first index is first (a multiple of 3),
+// mesh-local.
 #ifdef PT_TEXELS
 layout(set = 0, binding = B_TX_INSTANCES) uniform utextureBuffer instance_texels;
 layout(set = 0, binding = B_TX_MATERIALS) uniform utextureBuffer material_texels;
@@ -24,17 +24,16 @@ layout(set = 0, binding = B_TX_POSITIONS) uniform textureBuffer position_texels;
 layout(set = 0, binding = B_TX_NORMALS) uniform textureBuffer normal_texels;
 layout(set = 0, binding = B_TX_INDICES) uniform utextureBuffer index_texels;
 
-const int INST_TEXELS = 13; // InstanceData: model, prev_model, normal_model (4 each), info
+const int INST_TEXELS = 13; // InstanceData: model, to_prev, normal_model (4 each), info
 const int MAT_TEXELS = 3;   // MaterialData: albedo, emission, info
 
-// column c of instance i's matrix k (0 model, 1 prev_model, 2 normal_model)
+// column c of instance i's matrix k (0 model, 1 to_prev, 2 normal_model)
 vec4 inst_column(uint i, int k, int c) { return uintBitsToFloat(texelFetch(instance_texels, int(i) * INST_TEXELS + 4 * k + c)); }
 mat4 inst_matrix(uint i, int k)
 {
 	return mat4(inst_column(i, k, 0), inst_column(i, k, 1), inst_column(i, k, 2), inst_column(i, k, 3));
 }
 mat4 inst_model(uint i) { return inst_matrix(i, 0); }
-mat4 inst_prev_model(uint i) { return inst_matrix(i, 1); }
 mat3 inst_normal3(uint i) { return mat3(inst_column(i, 2, 0).xyz, inst_column(i, 2, 1).xyz, inst_column(i, 2, 2).xyz); }
 mat3x4 inst_to_object(uint i) { return mat3x4(inst_column(i, 2, 0), inst_column(i, 2, 1), inst_column(i, 2, 2)); }
 uvec4 inst_info(uint i) { return texelFetch(instance_texels, int(i) * INST_TEXELS + 12); }
@@ -55,7 +54,6 @@ layout(set = 0, binding = B_NORMALS, std430) readonly buffer Normals { float nor
 layout(set = 0, binding = B_INDICES, std430) readonly buffer Indices { uint indices[]; };
 
 mat4 inst_model(uint i) { return instances[i].model; }
-mat4 inst_prev_model(uint i) { return instances[i].prev_model; }
 mat3 inst_normal3(uint i) { return mat3(instances[i].normal_model); }
 mat3x4 inst_to_object(uint i) { return mat3x4(instances[i].normal_model); }
 uvec4 inst_info(uint i) { return instances[i].info; }

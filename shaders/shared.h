@@ -54,6 +54,8 @@
 #define FRAME_FLAG_JITTER_SAMPLE 16u /* pixel filter, raw: each sample's primary ray through its own random point */
 #define FRAME_FLAG_JITTER_FRAME 32u  /* pixel filter, temporal/svgf: one Halton point per frame, G-buffer and rays alike */
 #define FRAME_FLAG_GAUSSIAN 64u      /* the points follow the Gaussian filter (else the box) */
+#define FRAME_FLAG_STILL_CAMERA 128u /* view_proj and prev_view_proj are the same bits (gbuffer_motion.glsl) */
+#define FRAME_FLAG_STILL_INSTANCES 256u /* every instance's to_prev is the identity (gbuffer_motion.glsl) */
 
 /* >>pixel filter (camera.glsl; --pixel-filter) */
 #define PIXEL_FILTER_BOX 0u   /* the default (zero in render_options): uniform over the pixel */
@@ -149,7 +151,7 @@ F_STRUCT(FrameUniforms) {
 
 F_STRUCT(InstanceData) {
 	F_MAT4(model);       /* object to world, this frame */
-	F_MAT4(prev_model);  /* object to world, previous frame (motion vectors) */
+	F_MAT4(to_prev);     /* this frame's world to the previous frame's: prev model x model^-1, the identity exactly where still (gbuffer_motion.glsl) */
 	F_MAT4(normal_model);/* inverse transpose of model (upper 3x3 used) */
 	F_UVEC4(info);       /* x material, y first index in B_INDICES, z first vertex, w mesh id */
 };

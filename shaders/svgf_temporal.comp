@@ -86,8 +86,13 @@ void main()
 			}
 		float lx = luminance(finite_or_0(r.rgb));
 		float fk = uintBitsToFloat(pc.q.w);
-		// the rgb stored back is the one read, bit for bit: what a neighbour reads either way
-		imageStore(out_img, pix, vec4(r.rgb, nmax > 0.0 && lx > fk * nmax ? fk * nmax / lx : 1.0));
+		float scale = nmax > 0.0 && lx > fk * nmax ? fk * nmax / lx : 1.0;
+		// stored only where the alpha is not the scale already (the tracer
+		// writes 1: a pixel that is no firefly costs no store, which is
+		// most of this dispatch's time on lavapipe); the rgb stored back is
+		// the one read, bit for bit: what a neighbour reads either way
+		if (r.a != scale)
+			imageStore(out_img, pix, vec4(r.rgb, scale));
 		return;
 	}
 	vec4 r = imageLoad(radiance, pix);

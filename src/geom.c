@@ -205,18 +205,30 @@ geom_upload(struct geom *g, struct gpumem *m, VkCommandBuffer cmd)
 		       VK_ACCESS_SHADER_READ_BIT | (rt ? VK_ACCESS_ACCELERATION_STRUCTURE_READ_BIT_KHR : 0));
 }
 
-void
+bool
 geom_write_instances(struct geom *g, struct gpumem *m, uint32_t slot, double t, double prev_t)
 {
 	const struct scene *s = g->scene;
 	struct InstanceData *d = gpumem_get(m, g->instances[slot])->map;
+	bool moved = false;
 	for (uint32_t i = 0; i < s->instance_count; i++) {
 		const struct scene_instance *in = &s->instances[i];
 		scene_instance_matrix(in, t, d[i].model);
-		scene_instance_matrix(in, prev_t, d[i].prev_model);
-		mat4 mm, inv;
+		mat4 mm, inv, prev, to_prev;
+		float pm[16];
+		scene_instance_matrix(in, prev_t, pm);
+		memcpy(prev, pm, sizeof(prev));
 		memcpy(mm, d[i].model, sizeof(mm));
 		glm_mat4_inv(mm, inv);
+		/* the motion's per-pixel inverse done once here; a still
+		 * instance's is the identity exactly (its pixels move by 0) */
+		if (memcmp(prev, mm, sizeof(mm)) == 0) {
+			glm_mat4_identity(to_prev);
+		} else {
+			glm_mat4_mul(prev, inv, to_prev);
+			moved = true;
+		}
+		memcpy(d[i].to_prev, to_prev, sizeof(to_prev));
 		glm_mat4_transpose(inv);
 		memcpy(d[i].normal_model, inv, sizeof(inv));
 		d[i].info[0] = in->material;
@@ -224,6 +236,7 @@ geom_write_instances(struct geom *g, struct gpumem *m, uint32_t slot, double t, 
 		d[i].info[2] = g->first_vertex[in->mesh];
 		d[i].info[3] = i;
 	}
+	return moved;
 }
 
 void

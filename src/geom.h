@@ -46,8 +46,9 @@ struct geom {
 int geom_plan(struct geom *g, struct gpumem *m, arena *a, const struct scene *s, bool nee);
 /* Records the staging copies into cmd (staging filled on the host first). */
 void geom_upload(struct geom *g, struct gpumem *m, VkCommandBuffer cmd);
-/* Instance data for time t (and t - dt for previous matrices). */
-void geom_write_instances(struct geom *g, struct gpumem *m, uint32_t slot, double t, double prev_t);
+/* Instance data for time t (and prev_t for the move since: to_prev);
+ * whether any instance moved. */
+bool geom_write_instances(struct geom *g, struct gpumem *m, uint32_t slot, double t, double prev_t);
 /* Keyframed emission: slot's materials and light CDF at time t (no-op otherwise). */
 void geom_write_emission(struct geom *g, struct gpumem *m, uint32_t slot, double t);
 

@@ -538,8 +538,9 @@ renderer_plan_only(struct renderer *r, struct gpu *g, struct mem *mem, const str
 }
 
 /* >>frame */
+/* moved: whether any instance moved since prev_t (geom_write_instances) */
 static void
-write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
+write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t, bool moved)
 {
 	struct FrameUniforms *u = gpumem_get(&r->gm, r->uniforms[slot])->map;
 	memset(u, 0, sizeof(*u));
@@ -577,7 +578,9 @@ write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
 	u->size[2] = (r->accumulated == 0 ? FRAME_FLAG_ACCUM_RESET : 0) |
 		     (r->o.accumulate_naive ? FRAME_FLAG_ACCUM_NAIVE : 0) |
 		     (r->o.mode != SVGF_MODE_RAW ? FRAME_FLAG_DEMODULATE : 0) |
-		     (split_lighting(r) ? FRAME_FLAG_SPLIT : 0) | filter_flags(r);
+		     (split_lighting(r) ? FRAME_FLAG_SPLIT : 0) | filter_flags(r) |
+		     (memcmp(vp, pvp, sizeof(mat4)) == 0 ? FRAME_FLAG_STILL_CAMERA : 0) |
+		     (moved ? 0 : FRAME_FLAG_STILL_INSTANCES);
 	u->size[3] = r->accumulated;
 	u->params[0] = r->o.exposure;
 }
@@ -741,9 +744,9 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 		r->trace_s_per_px = r->last_ms[RENDER_TIMER_TRACE] * 1e-3 / ((double)r->o.width * r->o.height);
 	arena_reset(&r->mem->frame);
 	r->frame_t = t;
-	write_uniforms(r, slot, t, prev_t);
+	bool moved = geom_write_instances(&r->geo, &r->gm, slot, t, prev_t);
+	write_uniforms(r, slot, t, prev_t, moved);
 	memset(gpumem_get(&r->gm, r->stats[slot])->map, 0, 4 * sizeof(uint32_t));
-	geom_write_instances(&r->geo, &r->gm, slot, t, prev_t);
 	geom_write_emission(&r->geo, &r->gm, slot, t);
 
 	VkCommandBuffer cmd = r->cmds[slot];
