@@ -18,6 +18,7 @@ struct bench_result {
 	uint32_t mode;
 	uint32_t tracer;   /* enum gpu_tracer */
 	uint32_t kernel;   /* enum svgf_kernel, resolved (svgf mode) */
+	uint32_t iterations; /* a-trous iterations, resolved (svgf mode) */
 	bool taa;           /* the TAA pass ran (--taa, on by default in temporal and svgf) */
 	bool gradients;     /* the temporal-gradient passes ran (--temporal-gradients) */
 	uint32_t frames;
@@ -87,6 +88,7 @@ summarize(struct run *u, uint32_t n, uint32_t tracer, uint32_t rounds, struct be
 	out->mode = u->mode;
 	out->tracer = tracer;
 	out->kernel = u->r.sv.o.kernel;
+	out->iterations = u->r.sv.o.iterations;
 	out->taa = u->r.taa.enabled;
 	out->gradients = u->r.ag.enabled;
 	out->frames = u->got;
@@ -220,7 +222,7 @@ print_table(const struct bench_result *b)
 {
 	printf("\nmode %s, %s tracer", mode_names[b->mode], tracer_names[b->tracer]);
 	if (b->mode == SVGF_MODE_SVGF)
-		printf(", %s a-trous kernel", settings_atrous_kernel_names[b->kernel]);
+		printf(", %s a-trous kernel, %u iterations", settings_atrous_kernel_names[b->kernel], b->iterations);
 	printf(": %u frames in %u rounds, after %u warm-up\n", b->frames, b->rounds, (unsigned)WARMUP);
 	printf("  %-11s %10s %10s %10s\n", "pass", "median ms", "min ms", "max ms");
 	for (uint32_t k = 0; k < COLS; k++) {
@@ -258,8 +260,10 @@ print_json(const struct cli *c, const struct gpu *g, const struct scene *s, cons
 		json_object(&w, 0);
 		json_kv_string(&w, "mode", mode_names[b[i].mode]);
 		json_kv_string(&w, "tracer", tracer_names[b[i].tracer]);
-		if (b[i].mode == SVGF_MODE_SVGF)
+		if (b[i].mode == SVGF_MODE_SVGF) {
 			json_kv_string(&w, "atrous_kernel", settings_atrous_kernel_names[b[i].kernel]);
+			json_kv_uint(&w, "iterations", b[i].iterations);
+		}
 		json_kv_uint(&w, "frames", b[i].frames);
 		json_key(&w, "passes");
 		json_object(&w, 0);

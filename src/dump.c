@@ -53,7 +53,9 @@ dump_prepare(struct dump *d, const char *view, const char *dir, struct render_op
 	}
 	if ((d->view || dir) && o->mode == SVGF_MODE_RAW)
 		return err_fail(FAUST_EXIT_USAGE, "--view and --dump need --mode temporal or svgf");
-	if (d->view == DUMP_VIEW_ITERATION && (o->mode != SVGF_MODE_SVGF || d->iteration > o->iterations))
+	/* under --iterations auto, one of the fewest any device runs (svgf.h) */
+	uint32_t last = o->iterations == SVGF_ITERATIONS_AUTO ? SVGF_ITERATIONS_FEWEST : o->iterations;
+	if (d->view == DUMP_VIEW_ITERATION && (o->mode != SVGF_MODE_SVGF || d->iteration > last))
 		return err_fail(FAUST_EXIT_USAGE, "--view iteration:%u needs --mode svgf and --iterations >= %u",
 				d->iteration, d->iteration);
 	if (d->view == DUMP_VIEW_TAA && !renderer_taa_enabled(o))

@@ -85,6 +85,8 @@ plan_create(struct renderer *r)
 				  false,              r->o.atrous_kernel};
 	if (so.kernel == SVGF_KERNEL_AUTO)
 		so.kernel = svgf_kernel_auto(g->props.deviceType);
+	if (so.iterations == SVGF_ITERATIONS_AUTO)
+		so.iterations = svgf_iterations_auto(g->props.deviceType);
 	so.geo_copy = svgf_geo_copy(r->o.svgf_geo, g->props.deviceType);
 	/* the test hook uploads radiance instead of tracing: its G-buffer is the raster's */
 	bool traced = r->o.gbuffer == GBUFFER_TRACE && !r->o.svgf_test_input;

@@ -49,6 +49,7 @@ const char *const settings_atrous_kernel_names[] = {[SVGF_KERNEL_AUTO] = "auto",
 _Static_assert(ACCURACY_COST_CPU == 1 && SVGF_MODE_SVGF == 2 && GBUFFER_TRACE == 1 && ACCEL_TLAS_REBUILD == 2 && PRESENT_HEADLESS == 3 &&
 		       PRESENT_ROUTE_IMPORT == 2 && GPU_TRACER_BOTH == 3,
 	       "the name lists follow their enums");
+_Static_assert(SVGF_ITERATIONS_AUTO == SETTING_U32_NONE, "--iterations auto is the row's none word");
 
 /* Rows with a key are what a board profile may set (board/README.md's
  * table is generated from them: make docs). Order: the docs' order. */
@@ -96,8 +97,9 @@ static const struct setting rows[] = {
 	 .help = "denoising: none, temporal accumulation, or SVGF"},
 	{"--gbuffer", "gbuffer", SETTING_ENUM, OFF(render.gbuffer), PLANNING, .names = gbuffer_names, .def = "trace",
 	 .arg = "SOURCE", .help = "SVGF G-buffer: a raster pass, or the path tracer's primary hits"},
-	{"--iterations", "iterations", SETTING_U32, OFF(render.iterations), PLANNING, 0, SV_MAX_ITERATIONS, .def = "5",
-	 .arg = "N", .help = "SVGF a-trous iterations"},
+	{"--iterations", "iterations", SETTING_U32, OFF(render.iterations), PLANNING, 0, SV_MAX_ITERATIONS,
+	 .none = "auto", .def = "auto", .arg = "auto|N",
+	 .help = "SVGF a-trous iterations (auto: " STR(SVGF_ITERATIONS_CPU) " on CPUs, " STR(SVGF_ITERATIONS_GPU) " on GPUs)"},
 	{"--atrous-kernel", "atrous_kernel", SETTING_ENUM, OFF(render.atrous_kernel), PLANNING, .names = settings_atrous_kernel_names,
 	 .def = "auto", .arg = "KERNEL",
 	 .help = "SVGF a-trous taps: 5x5 (the paper's), 3x3, 3x3-once (variance prefilter at step 1 only) (auto: 3x3-once on CPUs, 5x5 on GPUs; bench: all, side by side)"},
@@ -430,7 +432,7 @@ settings_values(const struct setting *s, char *buf, size_t cap)
 		snprintf(buf, cap, "yes, no");
 		return;
 	case SETTING_U32:
-		snprintf(buf, cap, "%.0f..%.0f", s->min, s->max);
+		snprintf(buf, cap, "%s%s%.0f..%.0f", s->none ? s->none : "", s->none ? ", " : "", s->min, s->max);
 		return;
 	case SETTING_FLOAT:
 		snprintf(buf, cap, "%s%g, %g]", s->min_open ? "(" : "[", s->min, s->max);
@@ -493,8 +495,16 @@ settings_parse(const struct setting *s, const char *text, struct cli *c, arena *
 		return 0;
 	case SETTING_U32: {
 		unsigned long long v;
-		if (parse_whole(text, &v) || (double)v < s->min || (double)v > s->max)
+		if (s->none && strcmp(text, s->none) == 0) {
+			*(uint32_t *)field(c, s) = SETTING_U32_NONE;
+			return 0;
+		}
+		if (parse_whole(text, &v) || (double)v < s->min || (double)v > s->max) {
+			if (s->none)
+				return fail(err, cap, "'%s' is not %s or a whole number in %.0f..%.0f", text, s->none, s->min,
+					    s->max);
 			return fail(err, cap, "'%s' is not a whole number in %s", text, vals);
+		}
 		*(uint32_t *)field(c, s) = (uint32_t)v;
 		return 0;
 	}
@@ -554,7 +564,12 @@ settings_format(const struct setting *s, const struct cli *c, char *buf, size_t 
 	const void *f = cfield(c, s);
 	switch (s->type) {
 	case SETTING_FLAG: snprintf(buf, cap, "%s", *(const bool *)f ? "yes" : "no"); return;
-	case SETTING_U32: snprintf(buf, cap, "%u", *(const uint32_t *)f); return;
+	case SETTING_U32:
+		if (s->none && *(const uint32_t *)f == SETTING_U32_NONE)
+			snprintf(buf, cap, "%s", s->none);
+		else
+			snprintf(buf, cap, "%u", *(const uint32_t *)f);
+		return;
 	case SETTING_FLOAT: snprintf(buf, cap, "%g", (double)*(const float *)f); return;
 	case SETTING_SIZE: {
 		const uint32_t *v = f;
@@ -598,16 +613,20 @@ settings_check(const struct cli *c)
 	if (!tap || !it)
 		return 0; /* both are rows of the table above */
 	int32_t at = c->origin[settings_index(tap)];
-	/* a tap given past the last iteration is an error; the default
-	 * follows fewer iterations down (cli_finish) */
-	if (at != SETTING_DEFAULT && c->render.history_tap > c->render.iterations) {
+	/* a tap given past the last iteration is an error (under auto, past
+	 * the fewest any device runs); the default follows fewer iterations
+	 * down (cli_finish) */
+	bool autoit = c->render.iterations == SVGF_ITERATIONS_AUTO;
+	uint32_t last = autoit ? SVGF_ITERATIONS_FEWEST : c->render.iterations;
+	if (at != SETTING_DEFAULT && c->render.history_tap > last) {
 		char a[80], b[80];
 		bool board = at > 0;
 		name_value(c, tap, board, a, sizeof(a));
 		name_value(c, it, board, b, sizeof(b));
+		const char *why = autoit ? " (" STR(SVGF_ITERATIONS_CPU) " on CPUs, " STR(SVGF_ITERATIONS_GPU) " on GPUs)" : "";
 		if (board)
-			return err_input(c->board_path, at, "%s must be at most %s", a, b);
-		return err_fail(FAUST_EXIT_USAGE, "%s must be at most %s (see faust --help)", a, b);
+			return err_input(c->board_path, at, "%s must be at most %s%s", a, b, why);
+		return err_fail(FAUST_EXIT_USAGE, "%s must be at most %s%s (see faust --help)", a, b, why);
 	}
 	return 0;
 }

@@ -39,6 +39,9 @@ enum setting_type {
 	SETTING_SCENE,        /* a path, or builtin:cornell (none: NULL) */
 };
 
+/* a U32 row's value for its none word (--iterations auto) */
+#define SETTING_U32_NONE UINT32_MAX
+
 /* where a setting's value came from (struct cli.origin[]); > 0: board line */
 #define SETTING_DEFAULT 0
 #define SETTING_CLI (-1)
@@ -52,7 +55,7 @@ struct setting {
 	double min, max;     /* U32, FLOAT, SIZE ranges; STRING/WORD: max length; DISPLAY_MODE: max Hz */
 	bool min_open;       /* FLOAT: min itself is out of range */
 	const char *const *names; /* ENUM: the values, NULL-terminated */
-	const char *none;    /* STRING, WORD, SCENE, DISPLAY_MODE: the word that means NULL */
+	const char *none;    /* STRING, WORD, SCENE, DISPLAY_MODE: the word that means NULL; U32: SETTING_U32_NONE */
 	const char *def;     /* the default as text; NULL: zero, false, NULL */
 	uint32_t alt_commands; /* these commands default to alt_def instead */
 	const char *alt_def;

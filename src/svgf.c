@@ -22,6 +22,12 @@ svgf_kernel_auto(VkPhysicalDeviceType type)
 	return type == VK_PHYSICAL_DEVICE_TYPE_CPU ? SVGF_KERNEL_3X3_ONCE : SVGF_KERNEL_5X5;
 }
 
+uint32_t
+svgf_iterations_auto(VkPhysicalDeviceType type)
+{
+	return type == VK_PHYSICAL_DEVICE_TYPE_CPU ? SVGF_ITERATIONS_CPU : SVGF_ITERATIONS_GPU;
+}
+
 bool
 svgf_geo_copy(uint32_t geo, VkPhysicalDeviceType type)
 {

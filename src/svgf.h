@@ -61,6 +61,16 @@ enum svgf_kernel {
 #define SVGF_KERNEL_FIRST SVGF_KERNEL_5X5
 #define SVGF_KERNEL_LAST SVGF_KERNEL_3X3_ONCE
 
+/* --iterations auto (the settings row's word: SETTING_U32_NONE): the device
+ * class's count (svgf_iterations_auto), from the accuracy sweep at the
+ * kiosk's point: 2 on a CPU, the paper's 5 elsewhere (docs/accuracy.md,
+ * A-trous kernels). A history tap or --view iteration:K under auto must
+ * name one of the fewest (SVGF_ITERATIONS_FEWEST): it may run on either. */
+#define SVGF_ITERATIONS_AUTO UINT32_MAX
+#define SVGF_ITERATIONS_CPU 2
+#define SVGF_ITERATIONS_GPU 5
+#define SVGF_ITERATIONS_FEWEST (SVGF_ITERATIONS_CPU < SVGF_ITERATIONS_GPU ? SVGF_ITERATIONS_CPU : SVGF_ITERATIONS_GPU)
+
 struct svgf_options {
 	uint32_t mode;        /* enum svgf_mode */
 	uint32_t iterations;  /* a-trous iterations, <= SV_MAX_ITERATIONS */
@@ -143,6 +153,8 @@ struct svgf_kernel_desc {
 extern const struct svgf_kernel_desc svgf_kernels[];
 /* The kernel AUTO stands for on a device of this type (README, Performance). */
 uint32_t svgf_kernel_auto(VkPhysicalDeviceType type);
+/* The iterations SVGF_ITERATIONS_AUTO stands for on a device of this type. */
+uint32_t svgf_iterations_auto(VkPhysicalDeviceType type);
 /* enum svgf_geo on a device of this type: AUTO copies on CPUs, where an
  * image load is a call and each tap's two G-buffer loads and decode cost
  * more than the copy's store (README, Performance); GPUs read the G-buffer. */

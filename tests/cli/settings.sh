@@ -61,9 +61,17 @@ printf 'iterations = 3\nhistory_tap = 5\n' >"$T/tap.conf"
 "$F" run --board "$T/tap.conf" >/dev/null 2>"$T/tap.err"; rc=$?
 if [ "$rc" = 3 ] && grep -qx "$T/tap.conf:2: history_tap 5 must be at most iterations 3" "$T/tap.err"; then
 	ok "board: history_tap past iterations"; else bad "board tap: exit $rc $(cat "$T/tap.err")"; fi
-"$F" render --history-tap 7 >/dev/null 2>"$T/tap.err"; rc=$?
+"$F" render --iterations 5 --history-tap 7 >/dev/null 2>"$T/tap.err"; rc=$?
 if [ "$rc" = 2 ] && grep -qx "faust: --history-tap 7 must be at most --iterations 5 (see faust --help)" "$T/tap.err"; then
 	ok "command line: --history-tap 7 with 5 iterations"; else bad "cli tap: exit $rc $(cat "$T/tap.err")"; fi
+# --iterations auto (the default): a tap must name one of the fewest any device runs
+"$F" render --history-tap 3 >/dev/null 2>"$T/tap.err"; rc=$?
+if [ "$rc" = 2 ] && grep -qx "faust: --history-tap 3 must be at most --iterations auto (2 on CPUs, 5 on GPUs) (see faust --help)" "$T/tap.err"; then
+	ok "command line: --history-tap 3 under --iterations auto"; else bad "cli tap auto: exit $rc $(cat "$T/tap.err")"; fi
+printf 'iterations = auto\nhistory_tap = 2\n' >"$T/auto.conf"
+if "$F" settings --board "$T/auto.conf" | grep -q '^iterations = auto .*auto.conf:1$' &&
+	"$F" settings | grep -q '^iterations = auto .*# default$'; then
+	ok "iterations = auto: a board's and the default"; else bad "iterations auto: $("$F" settings --board "$T/auto.conf" 2>&1 | grep iterations)"; fi
 # a flag a board turned on, turned off on the command line
 printf 'nee = yes\n' >"$T/nee.conf"
 if "$F" settings --board "$T/nee.conf" --no-nee | grep -q '^nee = no .*# --nee'; then ok "--no-nee over a board"; else bad "--no-nee"; fi

@@ -207,12 +207,15 @@ TEST(value_errors)
 	EXPECT_ERROR("spp = -1\n", "t.conf:1: spp: '-1' is not a whole number in 1..65536");
 	EXPECT_ERROR("bounces = 257\n", "t.conf:1: bounces: '257' is not a whole number in 0..256");
 	/* the renderer has 8 a-trous steps: 9 and 10 are errors, not clamped */
-	EXPECT_ERROR("iterations = 10\n", "t.conf:1: iterations: '10' is not a whole number in 0..8");
+	EXPECT_ERROR("iterations = 10\n", "t.conf:1: iterations: '10' is not auto or a whole number in 0..8");
 	EXPECT_ERROR("color_alpha = 1.01\n", "t.conf:1: color_alpha: '1.01' is not a number in [0, 1]");
 	EXPECT_ERROR("moments_alpha = nan\n", "t.conf:1: moments_alpha: 'nan' is not a number in [0, 1]");
 	EXPECT_ERROR("sigma_l = 0\n", "t.conf:1: sigma_l: '0' is not a number in (0, 1e+06]");
 	EXPECT_ERROR("iterations = 3\nhistory_tap = 4\n", "t.conf:2: history_tap 4 must be at most iterations 3");
-	EXPECT_ERROR("history_tap = 6\n", "t.conf:1: history_tap 6 must be at most iterations 5");
+	/* iterations auto (the default): a tap names one of the fewest any device runs */
+	EXPECT_ERROR("history_tap = 3\n", "t.conf:1: history_tap 3 must be at most iterations auto (2 on CPUs, 5 on GPUs)");
+	EXPECT_ERROR("iterations = 5\nhistory_tap = 6\n", "t.conf:2: history_tap 6 must be at most iterations 5");
+	EXPECT_ERROR("iterations = some\n", "t.conf:1: iterations: 'some' is not auto or a whole number in 0..8");
 	EXPECT_ERROR("pixel_filter = tent\n", "t.conf:1: pixel_filter: 'tent' is not one of box, gaussian, none");
 	EXPECT_ERROR("taa = 1\n", "t.conf:1: taa: '1' is not one of auto, on, off");
 	EXPECT_ERROR("size = 64\n", "t.conf:1: size: '64' is not WxH, each side in 1..16384");
