@@ -222,7 +222,10 @@ geom_write_instances(struct geom *g, struct gpumem *m, uint32_t slot, double t, 
 		glm_mat4_inv(mm, inv);
 		/* the motion's per-pixel inverse done once here; a still
 		 * instance's is the identity exactly (its pixels move by 0) */
-		if (memcmp(prev, mm, sizeof(mm)) == 0) {
+		bool still = true;
+		for (int c = 0; c < 4; c++)
+			still = still && glm_vec4_eqv(prev[c], mm[c]);
+		if (still) {
 			glm_mat4_identity(to_prev);
 		} else {
 			glm_mat4_mul(prev, inv, to_prev);

@@ -567,6 +567,9 @@ write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t, bool 
 	memcpy(u->view_inv, inv, sizeof(mat4));
 	glm_mat4_inv(proj, inv);
 	memcpy(u->proj_inv, inv, sizeof(mat4));
+	bool still_camera = true; /* the same values: the motion shader's projections would agree */
+	for (int k = 0; k < 4; k++)
+		still_camera = still_camera && glm_vec4_eqv(vp[k], pvp[k]);
 	memcpy(u->view_proj, vp, sizeof(mat4));
 	memcpy(u->prev_view_proj, pvp, sizeof(mat4));
 	memcpy(u->camera_pos, pos, sizeof(vec3));
@@ -581,7 +584,7 @@ write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t, bool 
 		     (r->o.accumulate_naive ? FRAME_FLAG_ACCUM_NAIVE : 0) |
 		     (r->o.mode != SVGF_MODE_RAW ? FRAME_FLAG_DEMODULATE : 0) |
 		     (split_lighting(r) ? FRAME_FLAG_SPLIT : 0) | filter_flags(r) |
-		     (memcmp(vp, pvp, sizeof(mat4)) == 0 ? FRAME_FLAG_STILL_CAMERA : 0) |
+		     (still_camera ? FRAME_FLAG_STILL_CAMERA : 0) |
 		     (moved ? 0 : FRAME_FLAG_STILL_INSTANCES);
 	u->size[3] = r->accumulated;
 	u->params[0] = r->o.exposure;
