@@ -49,7 +49,6 @@ const char *const settings_atrous_kernel_names[] = {[SVGF_KERNEL_AUTO] = "auto",
 _Static_assert(ACCURACY_COST_CPU == 1 && SVGF_MODE_SVGF == 2 && GBUFFER_TRACE == 1 && ACCEL_TLAS_REBUILD == 2 && PRESENT_HEADLESS == 3 &&
 		       PRESENT_ROUTE_IMPORT == 2 && GPU_TRACER_BOTH == 3,
 	       "the name lists follow their enums");
-_Static_assert(SVGF_ITERATIONS_AUTO == SETTING_U32_NONE, "--iterations auto is the row's none word");
 
 /* Rows with a key are what a board profile may set (board/README.md's
  * table is generated from them: make docs). Order: the docs' order. */
@@ -98,7 +97,7 @@ static const struct setting rows[] = {
 	{"--gbuffer", "gbuffer", SETTING_ENUM, OFF(render.gbuffer), PLANNING, .names = gbuffer_names, .def = "trace",
 	 .arg = "SOURCE", .help = "SVGF G-buffer: a raster pass, or the path tracer's primary hits"},
 	{"--iterations", "iterations", SETTING_U32, OFF(render.iterations), PLANNING, 0, SV_MAX_ITERATIONS,
-	 .none = "auto", .def = "auto", .arg = "auto|N",
+	 .none = "auto", .none_u32 = SVGF_ITERATIONS_AUTO, .def = "auto", .arg = "auto|N",
 	 .help = "SVGF a-trous iterations (auto: " STR(SVGF_ITERATIONS_CPU) " on CPUs, " STR(SVGF_ITERATIONS_GPU) " on GPUs)"},
 	{"--atrous-kernel", "atrous_kernel", SETTING_ENUM, OFF(render.atrous_kernel), PLANNING, .names = settings_atrous_kernel_names,
 	 .def = "auto", .arg = "KERNEL",
@@ -161,8 +160,8 @@ static const struct setting rows[] = {
 	 .def = "auto", .arg = "NAME|INDEX", .help = "Vulkan device: an index or a name substring (auto: a GPU, else lavapipe)"},
 	{"--validate", NULL, SETTING_FLAG, OFF(validate), PLANNING | CMD(SELFTEST) | REFACC,
 	 .help = "VK_LAYER_KHRONOS_validation on; any error exits 8 (also FAUST_VALIDATE=1)"},
-	{"--arena-mib", "arena_mib", SETTING_U32, OFF(arena_mib), ALL, MEM_MIN_MIB, 1u << 20, .def = STR(MEM_DEFAULT_MIB),
-	 .arg = "N", .help = "host memory reserved at start, MiB"},
+	{"--arena-mib", "arena_mib", SETTING_U32, OFF(arena_mib), ALL, MEM_MIN_MIB, 1u << 20, .none = "plan",
+	 .def = "plan", .arg = "plan|N", .help = "host memory, MiB (plan: what the plan needs, with a margin; memreport prints it)"},
 	{"--budget-mib", "device_budget_mib", SETTING_U32, OFF(budget_mib), PLANNING | CMD(SELFTEST), 0, 1u << 24,
 	 .def = "0", .arg = "N", .help = "device memory budget, MiB: refuse plans above it (0: none)"},
 	{"--board", NULL, SETTING_STRING, OFF(board), PLANNING | CMD(SELFTEST) | CMD(SETTINGS), .arg = "NAME|PATH",
@@ -432,7 +431,7 @@ settings_values(const struct setting *s, char *buf, size_t cap)
 		snprintf(buf, cap, "yes, no");
 		return;
 	case SETTING_U32:
-		snprintf(buf, cap, "%s%s%.0f..%.0f", s->none ? s->none : "", s->none ? ", " : "", s->min, s->max);
+		snprintf(buf, cap, "%s%s%.0f..%.0f", s->none ? s->none : "", s->none ? ", or " : "", s->min, s->max);
 		return;
 	case SETTING_FLOAT:
 		snprintf(buf, cap, "%s%g, %g]", s->min_open ? "(" : "[", s->min, s->max);
@@ -496,15 +495,11 @@ settings_parse(const struct setting *s, const char *text, struct cli *c, arena *
 	case SETTING_U32: {
 		unsigned long long v;
 		if (s->none && strcmp(text, s->none) == 0) {
-			*(uint32_t *)field(c, s) = SETTING_U32_NONE;
+			*(uint32_t *)field(c, s) = s->none_u32;
 			return 0;
 		}
-		if (parse_whole(text, &v) || (double)v < s->min || (double)v > s->max) {
-			if (s->none)
-				return fail(err, cap, "'%s' is not %s or a whole number in %.0f..%.0f", text, s->none, s->min,
-					    s->max);
+		if (parse_whole(text, &v) || (double)v < s->min || (double)v > s->max)
 			return fail(err, cap, "'%s' is not a whole number in %s", text, vals);
-		}
 		*(uint32_t *)field(c, s) = (uint32_t)v;
 		return 0;
 	}
@@ -565,7 +560,7 @@ settings_format(const struct setting *s, const struct cli *c, char *buf, size_t 
 	switch (s->type) {
 	case SETTING_FLAG: snprintf(buf, cap, "%s", *(const bool *)f ? "yes" : "no"); return;
 	case SETTING_U32:
-		if (s->none && *(const uint32_t *)f == SETTING_U32_NONE)
+		if (s->none && *(const uint32_t *)f == s->none_u32)
 			snprintf(buf, cap, "%s", s->none);
 		else
 			snprintf(buf, cap, "%u", *(const uint32_t *)f);

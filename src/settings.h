@@ -29,7 +29,7 @@
 
 enum setting_type {
 	SETTING_FLAG,         /* bool: --x (and --no-x where it has a key); key: yes|no */
-	SETTING_U32,          /* whole number in min..max */
+	SETTING_U32,          /* whole number in min..max; none: the word for 0 */
 	SETTING_FLOAT,        /* finite number in [min, max], or (min, max] with min_open */
 	SETTING_STRING,       /* any text up to max bytes (0: no limit); none: the word for NULL */
 	SETTING_WORD,         /* [A-Za-z0-9._-] up to max bytes; none: the word for NULL */
@@ -38,9 +38,6 @@ enum setting_type {
 	SETTING_DISPLAY_MODE, /* WxH or WxH@Hz (Hz 1..max); none ("preferred"): NULL */
 	SETTING_SCENE,        /* a path, or builtin:cornell (none: NULL) */
 };
-
-/* a U32 row's value for its none word (--iterations auto) */
-#define SETTING_U32_NONE UINT32_MAX
 
 /* where a setting's value came from (struct cli.origin[]); > 0: board line */
 #define SETTING_DEFAULT 0
@@ -55,7 +52,8 @@ struct setting {
 	double min, max;     /* U32, FLOAT, SIZE ranges; STRING/WORD: max length; DISPLAY_MODE: max Hz */
 	bool min_open;       /* FLOAT: min itself is out of range */
 	const char *const *names; /* ENUM: the values, NULL-terminated */
-	const char *none;    /* STRING, WORD, SCENE, DISPLAY_MODE: the word that means NULL; U32: SETTING_U32_NONE */
+	const char *none;    /* STRING, WORD, SCENE, DISPLAY_MODE: the word that means NULL; U32: the word for none_u32 */
+	uint32_t none_u32;   /* U32 with none: the value the word stands for (0, where 0 is out of range; --iterations auto: SVGF_ITERATIONS_AUTO) */
 	const char *def;     /* the default as text; NULL: zero, false, NULL */
 	uint32_t alt_commands; /* these commands default to alt_def instead */
 	const char *alt_def;
