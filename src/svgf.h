@@ -61,7 +61,7 @@ enum svgf_kernel {
 #define SVGF_KERNEL_FIRST SVGF_KERNEL_5X5
 #define SVGF_KERNEL_LAST SVGF_KERNEL_3X3_ONCE
 
-/* --iterations auto (the settings row's word: SETTING_U32_NONE): the device
+/* --iterations auto (the settings row's none word, none_u32): the device
  * class's count (svgf_iterations_auto), from the accuracy sweep at the
  * kiosk's point: 2 on a CPU, the paper's 5 elsewhere (docs/accuracy.md,
  * A-trous kernels). A history tap or --view iteration:K under auto must
