@@ -163,7 +163,7 @@ static const struct setting rows[] = {
 	{"--arena-mib", "arena_mib", SETTING_U32, OFF(arena_mib), ALL, MEM_MIN_MIB, 1u << 20, .none = "plan",
 	 .def = "plan", .arg = "plan|N", .help = "host memory, MiB (plan: what the plan needs, with a margin; memreport prints it)"},
 	{"--budget-mib", "device_budget_mib", SETTING_U32, OFF(budget_mib), PLANNING | CMD(SELFTEST), 0, 1u << 24,
-	 .def = "0", .arg = "N", .help = "device memory budget, MiB: refuse plans above it (0: none)"},
+	 .def = "0", .arg = "N", .help = "device memory budget, MiB: refuse plans above it; speed trades (the CPUs' geometry copy) only within it (0: none)"},
 	{"--board", NULL, SETTING_STRING, OFF(board), PLANNING | CMD(SELFTEST) | CMD(SETTINGS), .arg = "NAME|PATH",
 	 .help = "board profile (NAME/board.conf, see board/README.md); options given here override it"},
 	/* >>run: the kiosk */
