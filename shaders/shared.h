@@ -251,6 +251,7 @@ F_STRUCT(BvhTri) {
 #define SV_FLAG_WRITE_MOTION 64u /* temporal pass: store the motion in SV_B_MOTION (dump, tests) */
 #define SV_FLAG_LUM_CENTRE 32u /* a-trous: the luminance scale from the centre's variance alone (the paper; --sigma-l-variance centre) */
 #define SV_FLAG_FINAL 128u    /* a-trous: the last iteration writes the remodulated colour (svgf_remod.glsl) into SV_B_OUT, the remodulate pass's output */
+#define SV_FLAG_VAR_DIRECT 512u /* variance: store only what it filters; a-trous step 1 (3x3 shader): read the rest from the history and moments (svgf.var_direct) */
 
 
 /* >>push constants (one struct a pass; the shader's block holds it as `pc`) */

@@ -25,6 +25,7 @@ layout(set = 0, binding = SV_B_GB_GM, r16f) uniform readonly image2D gb_gm;
 layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
 layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform image2D hist_cur; // a: the history length (variance pass)
+layout(set = 0, binding = SV_B_MOM_CUR, rg32f) uniform readonly image2D mom; // mean, variance (SV_FLAG_VAR_DIRECT)
 
 layout(constant_id = SV_SC_VAR_ONCE) const bool sc_var_once = false;
 
@@ -35,13 +36,31 @@ vec4 load_in(ivec2 q)
 	return imageLoad(in_img, q);
 }
 
+// The variance pass's output at q (geometry g, 0: sky); with
+// SV_FLAG_VAR_DIRECT (step 1 only) the pass stored only what it filtered (under
+// SV_SPATIAL_HISTORY frames of history, not sky: its own condition); the
+// rest of its output is the temporal colour and variance as they are, read
+// here (the colour history, the moments): two loads a tap for a store a
+// pixel, and the young pixels' load is skipped where none is young.
+vec4 load_in_first(ivec2 q, vec4 g)
+{
+	if ((pc.q.x & SV_FLAG_VAR_DIRECT) == 0u)
+		return load_in(q);
+	vec4 h = imageLoad(hist_cur, q);
+	vec4 v = vec4(h.rgb, max(imageLoad(mom, q).y, 0.0));
+	v = finite4(v) ? v : vec4(0.0);
+	if (!(h.a >= SV_SPATIAL_HISTORY || g == vec4(0.0)))
+		v = load_in(q);
+	return v;
+}
+
 void main()
 {
 	ivec2 pix = ivec2(gl_GlobalInvocationID.xy);
 	if (!inside(pix))
 		return;
-	vec4 c = load_in(pix);
 	vec4 ni = load_geo(pix); // xyz normal, w depth; 0: sky
+	vec4 c = load_in_first(pix, ni);
 	vec4 o = c;
 	if (ni != vec4(0.0)) {
 		float grad = imageLoad(gb_gm, pix).x;
@@ -57,8 +76,8 @@ void main()
 				tc[t] = vec4(0.0);
 				tg[t] = vec4(0.0);
 				if (ok[t]) {
-					tc[t] = load_in(q);
 					tg[t] = load_geo(q);
+					tc[t] = load_in_first(q, tg[t]);
 				}
 			}
 		// 3x3 Gaussian (1/4, 1/8, 1/16) of the variance

@@ -30,6 +30,8 @@ void main()
 	if (sc_geo_copy)
 		imageStore(geo_copy, pix, ni);
 	if (m.z >= SV_SPATIAL_HISTORY || ni == vec4(0.0)) {
+		if ((pc.q.x & SV_FLAG_VAR_DIRECT) != 0u)
+			return; // the first a-trous iteration reads it where it is (svgf_atrous_3x3.comp)
 		vec4 o = vec4(c.rgb, max(m.y, 0.0));
 		imageStore(out_img, pix, finite4(o) ? o : vec4(0.0));
 		return;

@@ -10,9 +10,9 @@
 /* each kernel's a-trous shader, its taps' radius (in the shader) and
  * its specialization */
 const struct svgf_kernel_desc svgf_kernels[] = {
-	[SVGF_KERNEL_5X5] = {"svgf_atrous_comp", 2, false},
-	[SVGF_KERNEL_3X3] = {"svgf_atrous_3x3_comp", 1, false},
-	[SVGF_KERNEL_3X3_ONCE] = {"svgf_atrous_3x3_comp", 1, true},
+	[SVGF_KERNEL_5X5] = {"svgf_atrous_comp", 2, false, false},
+	[SVGF_KERNEL_3X3] = {"svgf_atrous_3x3_comp", 1, false, true},
+	[SVGF_KERNEL_3X3_ONCE] = {"svgf_atrous_3x3_comp", 1, true, true},
 };
 _Static_assert(sizeof(svgf_kernels) / sizeof(svgf_kernels[0]) == SVGF_KERNEL_LAST + 1, "a shader for every kernel");
 
@@ -131,6 +131,12 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 	/* remodulation in the last a-trous iteration where nothing reads the
 	 * filtered illumination apart and one channel is filtered */
 	s->fused = o->mode == SVGF_MODE_SVGF && s->o.iterations > 0 && !o->split && !o->readback && !o->test_input;
+	/* the variance pass stores only the pixels it filters (about a third
+	 * of the pass's time on lavapipe) where nothing reads its output apart
+	 * (fused) and the colour history is the temporal output, unwritten
+	 * before step 1 reads it there (history tap 0); test_svgf_hard's
+	 * fused_remodulate checks the two paths agree */
+	s->var_direct = s->fused && s->o.history_tap == 0 && svgf_kernels[s->o.kernel].var_direct;
 	if (o->mode == SVGF_MODE_RAW)
 		return 0;
 	if (o->split && o->test_input)
@@ -374,7 +380,7 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_VARIANCE);
 		compute_barrier(cmd);
 		/* the history holds the length already (the copy above) */
-		p.q[0] = 0;
+		p.q[0] = s->var_direct ? SV_FLAG_VAR_DIRECT : 0;
 		for (uint32_t c = 0; c < n; c++)
 			dispatch(s, cmd, s->variance, ch[c].sets[slot][SVGF_STEP_VARIANCE], &p);
 	}
@@ -385,7 +391,7 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 		compute_barrier(cmd);
 		bool final = s->fused && k + 1 == s->o.iterations;
 		p.q[0] = (k + 1 == s->o.history_tap ? SV_FLAG_WRITE_HIST : 0) | (s->o.lum_centre ? SV_FLAG_LUM_CENTRE : 0) |
-			 (final ? SV_FLAG_FINAL | SV_FLAG_REMODULATE : 0);
+			 (final ? SV_FLAG_FINAL | SV_FLAG_REMODULATE : 0) | (k == 0 && s->var_direct ? SV_FLAG_VAR_DIRECT : 0);
 		p.q[1] = 1u << k;
 		for (uint32_t c = 0; c < n; c++)
 			dispatch(s, cmd, s->atrous, ch[c].sets[slot][SVGF_STEP_ATROUS0 + k], &p);

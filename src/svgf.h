@@ -125,6 +125,7 @@ struct svgf {
 	uint32_t width, height;
 	uint32_t channels;                                 /* 1, or 2 with o.split */
 	bool fused;        /* the last a-trous iteration remodulates (SV_FLAG_FINAL): not split, read back or tested */
+	bool var_direct;   /* fused, history tap 0 and a kernel that can: the variance pass stores only what it filters */
 	struct svgf_channel ch[SVGF_MAX_CHANNELS];
 	uint32_t remodulated;                              /* gpumem id: remodulate's output (fused: the last ping), resolve's input */
 	uint32_t geo;                /* gpumem id (o.geo_copy): the variance pass's geometry copy (SV_B_GEO); else ping[0] stands in */
@@ -146,6 +147,7 @@ struct svgf_kernel_desc {
 	const char *shader;  /* shaders.c's name */
 	uint32_t radius;     /* taps: (2 radius + 1)^2 at the step's spacing */
 	bool var_once;       /* variance prefilter at step 1 only, the centre's variance after (SV_SC_VAR_ONCE) */
+	bool var_direct;     /* its step 1 can read the variance pass's unfiltered pixels where they are (SV_FLAG_VAR_DIRECT) */
 };
 /* enum svgf_kernel's names: settings_atrous_kernel_names (settings.c, so the
  * board parser links without Vulkan code) */

@@ -624,31 +624,50 @@ TEST(dump_and_view)
  * filtered image, so the pass runs): the Cornell box traced (albedo and
  * emission through the real G-buffer), 3 frames, no TAA. The same
  * arithmetic in both orders, fp32 stores between: equal to 1e-6. */
+/* The fused remodulation against the pass, with the history from
+ * iteration 1 and from the temporal output (tap 0: the 3x3 kernels'
+ * variance pass then stores only the pixels it filters, svgf.var_direct,
+ * and step 1 reads the rest from the history), after 3 frames (every
+ * pixel's history under the 4 frames that take it past the variance
+ * pass's filter) and after 5 (every pixel's past them). */
 TEST(fused_remodulate)
 {
-	static float out[2][N * 4];
-	for (int fused = 0; fused < 2; fused++) {
-		struct scene s;
-		scene_builtin_cornell(&M.permanent, &s);
-		struct render_options o = {.width = W, .height = H, .spp = 1, .bounces = 2, .seed = 5, .taa = TAA_OFF,
-					   .svgf_readback = !fused, .tracer = test_tracer};
-		test_svgf_set(&o, SVGF_MODE_SVGF, 0.2f, 3);
-		struct renderer r;
-		CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
-		CHECK(r.sv.fused == (fused == 1), "fused %d with readback %d", r.sv.fused, o.svgf_readback);
-		for (int f = 0; f < 3; f++)
-			CHECK(renderer_frame(&r, f * s.time_step, (f - 1) * s.time_step) == 0, "frame");
-		const float *p;
-		CHECK(renderer_read_radiance(&r, &p) == 0, "read");
-		memcpy(out[fused], p, sizeof(out[fused]));
-		renderer_destroy(&r);
+	static float out[2][2][N * 4]; /* [fused][after 3 frames, after 5] */
+	for (uint32_t tap = 0; tap < 2; tap++) {
+		for (int fused = 0; fused < 2; fused++) {
+			struct scene s;
+			scene_builtin_cornell(&M.permanent, &s);
+			struct render_options o = {.width = W, .height = H, .spp = 1, .bounces = 2, .seed = 5, .taa = TAA_OFF,
+						   .svgf_readback = !fused, .tracer = test_tracer};
+			test_svgf_set(&o, SVGF_MODE_SVGF, 0.2f, 3);
+			o.history_tap = 1 - tap;
+			struct renderer r;
+			CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+			CHECK(r.sv.fused == (fused == 1), "fused %d with readback %d", r.sv.fused, o.svgf_readback);
+			bool direct = fused && o.history_tap == 0 && svgf_kernels[r.sv.o.kernel].var_direct;
+			CHECK(r.sv.var_direct == direct, "var_direct %d, want %d", r.sv.var_direct, direct);
+			for (int f = 0; f < 5; f++) {
+				CHECK(renderer_frame(&r, f * s.time_step, (f - 1) * s.time_step) == 0, "frame");
+				const float *p;
+				if (f == 2 || f == 4) {
+					CHECK(renderer_read_radiance(&r, &p) == 0, "read");
+					memcpy(out[fused][f / 4], p, sizeof(out[fused][0]));
+				}
+			}
+			renderer_destroy(&r);
+		}
+		for (int k = 0; k < 2; k++) {
+			double worst = worst_rel(out[1][k], out[0][k], 4, 1e-3), mean = 0;
+			for (uint32_t i = 0; i < N; i++)
+				mean += lum(&out[1][k][i * 4]) / N;
+			printf("    history tap %u, %d frames: fused vs separate remodulation: worst %.2g relative (mean "
+			       "luminance %.3g)\n",
+			       1 - tap, 3 + 2 * k, worst, mean);
+			CHECK(mean > 0.01, "the box is dark (%.3g): nothing compared", mean);
+			CHECK(worst < 1e-6, "tap %u, %d frames: the fused remodulation differs from the pass by %.3g relative",
+			      1 - tap, 3 + 2 * k, worst);
+		}
 	}
-	double worst = worst_rel(out[1], out[0], 4, 1e-3), mean = 0;
-	for (uint32_t i = 0; i < N; i++)
-		mean += lum(&out[1][i * 4]) / N;
-	printf("    fused vs separate remodulation: worst %.2g relative (mean luminance %.3g)\n", worst, mean);
-	CHECK(mean > 0.01, "the box is dark (%.3g): nothing compared", mean);
-	CHECK(worst < 1e-6, "the fused remodulation differs from the pass by %.3g relative", worst);
 }
 
 int
