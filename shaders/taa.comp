@@ -72,14 +72,19 @@ bool taa_still(uint id)
 	return (pc.flags.x & TAA_FLAG_CAMERA) == 0u && ((i < 32u ? pc.flags.z : pc.flags.w) >> (i & 31u) & 1u) == 0u;
 }
 
-// The motion the history is fetched by: the pixel's own, or at an edge
-// between instances the longest of its own and its 4 neighbours'. A pixel
-// on a moving edge holds a mix of both sides, and the mix moves with the
-// edge; a sample that hit the still side (motion 0) would keep last
-// frame's mix, and the edge's history would trail it (the showcase's light:
-// a pixel it newly covered stayed dark for the history's ~10 frames).
-// Karis 2014 takes the nearest depth's motion: wrong where the mover lies on
-// a surface (the light, 0.01 below a ceiling whose depth changes 0.2 a row).
+// The motion the history is fetched by: the pixel's own, or where a
+// neighbour (of 4) of another instance moves away from it, the longest such.
+// A pixel on a moving edge holds a mix of both sides; where its jittered
+// sample hit the still side (motion 0) it would keep last frame's mix, and
+// the edge behind a mover trails it (its pixels stay too bright for the
+// history's ~10 frames). Not ahead of the mover: fetched by its motion, a
+// pixel there takes the fraction it moved of the partly covered pixel
+// behind it, every frame, though the edge has not reached it (a box-filtered
+// edge is no ramp between pixel centres): the showcase's light leaked into
+// the row ahead of it (at 160x90 0.0253 RMSE against 0.0243; behind only,
+// 0.0235). Karis 2014 takes the nearest depth's motion: wrong where the
+// mover lies on a surface (the light, 0.01 below a ceiling whose depth
+// changes 0.2 a pixel row).
 vec2 taa_motion(ivec2 pix)
 {
 	if ((pc.flags.x & TAA_FLAG_CAMERA) == 0u && pc.flags.z == 0u && pc.flags.w == 0u)
@@ -93,7 +98,8 @@ vec2 taa_motion(ivec2 pix)
 		if ((iq >> 1) == (id >> 1) || taa_still(iq)) // the same rigid motion, or none
 			continue;
 		vec2 mq = gb_motion(q, imageLoad(gb_depth, q).x, iq);
-		if (dot(mq, mq) > dot(mv, mv))
+		// behind the mover only: the fetch moves away from q
+		if (dot(mq, vec2(q - pix)) < 0.0 && dot(mq, mq) > dot(mv, mv))
 			mv = mq;
 	}
 	return mv;
