@@ -54,6 +54,8 @@
 #define FRAME_FLAG_JITTER_SAMPLE 16u /* pixel filter, raw: each sample's primary ray through its own random point */
 #define FRAME_FLAG_JITTER_FRAME 32u  /* pixel filter, temporal/svgf: one Halton point per frame, G-buffer and rays alike */
 #define FRAME_FLAG_GAUSSIAN 64u      /* the points follow the Gaussian filter (else the box) */
+#define FRAME_FLAG_STILL_CAMERA 128u /* view_proj and prev_view_proj are the same bits (gbuffer_motion.glsl) */
+#define FRAME_FLAG_STILL_INSTANCES 256u /* every instance's to_prev is the identity (gbuffer_motion.glsl) */
 
 /* >>pixel filter (camera.glsl; --pixel-filter) */
 #define PIXEL_FILTER_BOX 0u   /* the default (zero in render_options): uniform over the pixel */
@@ -150,7 +152,7 @@ F_STRUCT(FrameUniforms) {
 
 F_STRUCT(InstanceData) {
 	F_MAT4(model);       /* object to world, this frame */
-	F_MAT4(prev_model);  /* object to world, previous frame (motion vectors) */
+	F_MAT4(to_prev);     /* this frame's world to the previous frame's: prev model x model^-1, the identity exactly where still (gbuffer_motion.glsl) */
 	F_MAT4(normal_model);/* inverse transpose of model (upper 3x3 used) */
 	F_UVEC4(info);       /* x material, y first index in B_INDICES, z first vertex, w mesh id */
 };
@@ -215,7 +217,7 @@ F_STRUCT(BvhTri) {
 #define SV_B_GB_NORMAL_PREV 5
 #define SV_B_HIST_PREV 6    /* rgba32f colour history, a: history length (frames, fractional): the temporal pass reads the previous frame's */
 #define SV_B_HIST_CUR 7     /* the same image: the a-trous iteration history_tap writes this frame's */
-#define SV_B_MOM_PREV 8     /* rg32f moments: x mean luminance, y EMA variance (the temporal pass reads the previous frame's) */
+#define SV_B_MOM_PREV 8     /* moments: rg32f x mean luminance, y EMA variance; r32f the variance alone (svgf_moments.glsl) (the temporal pass reads the previous frame's) */
 #define SV_B_MOM_CUR 9
 #define SV_B_IN 10          /* rgba32f rgb colour, a variance (the temporal output's a: history length): the pass's input */
 #define SV_B_OUT 11         /* rgba32f: the pass's output */
@@ -239,6 +241,7 @@ F_STRUCT(BvhTri) {
 #define SV_SC_SIGMA_N_PAPER 0 /* specialization constant: sigma_n is SV_SIGMA_N (seven squarings, no pow) */
 #define SV_SC_VAR_ONCE 1      /* specialization constant, svgf_atrous_3x3: variance prefilter at step 1 only (3x3-once) */
 #define SV_SC_GEO_COPY 2      /* specialization constant: the a-trous taps read SV_B_GEO, one load, not the G-buffer's two and a decode (svgf_geo.glsl) */
+#define SV_SC_MEAN_LUM 3      /* specialization constant: the moments images hold the variance alone, the mean is the colour history's luminance (svgf_moments.glsl) */
 /* push constants of the SVGF passes */
 #define SV_FLAG_HISTORY 1u    /* previous frame's history is valid */
 #define SV_FLAG_WRITE_HIST 2u /* a-trous: this iteration also writes the colour history (keeping its alpha); variance: store the history length there first */

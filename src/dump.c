@@ -53,7 +53,9 @@ dump_prepare(struct dump *d, const char *view, const char *dir, struct render_op
 	}
 	if ((d->view || dir) && o->mode == SVGF_MODE_RAW)
 		return err_fail(FAUST_EXIT_USAGE, "--view and --dump need --mode temporal or svgf");
-	if (d->view == DUMP_VIEW_ITERATION && (o->mode != SVGF_MODE_SVGF || d->iteration > o->iterations))
+	/* under --iterations auto, one of the fewest any device runs (svgf.h) */
+	uint32_t last = o->iterations == SVGF_ITERATIONS_AUTO ? SVGF_ITERATIONS_FEWEST : o->iterations;
+	if (d->view == DUMP_VIEW_ITERATION && (o->mode != SVGF_MODE_SVGF || d->iteration > last))
 		return err_fail(FAUST_EXIT_USAGE, "--view iteration:%u needs --mode svgf and --iterations >= %u",
 				d->iteration, d->iteration);
 	if (d->view == DUMP_VIEW_TAA && !renderer_taa_enabled(o))
@@ -130,7 +132,7 @@ dump_host_bytes(const struct dump *d, uint32_t width, uint32_t height)
 int
 dump_read_gbuffer(struct renderer *r, float *dm, float *ni)
 {
-	uint32_t s = (uint32_t)((r->frame - 1) % FRAME_LAG);
+	const uint32_t s = GB_KEPT; /* the last frame's surface, kept after its temporal pass */
 	size_t n = (size_t)r->o.width * r->o.height;
 	arena_temp t = arena_temp_begin(&r->mem->permanent);
 	float *a = arena_push(&r->mem->permanent, float, n * 4);
@@ -176,8 +178,14 @@ dump_read_moments(struct renderer *r, uint32_t c, float *out)
 	int st = dump_read_image(r, r->sv.ch[c].mom[s], out);
 	if (st == 0)
 		st = dump_read_image(r, r->sv.ch[c].hist[s], hist);
-	for (size_t i = 0; st == 0 && i < n; i++)
-		out[i * 4 + 2] = hist[i * 4 + 3];
+	for (size_t i = 0; st == 0 && i < n; i++) {
+		const float *h = &hist[i * 4];
+		if (r->sv.mean_lum) { /* the variance alone: the mean is the colour's luminance (svgf_moments.glsl) */
+			out[i * 4 + 1] = out[i * 4];
+			out[i * 4] = 0.2126f * h[0] + 0.7152f * h[1] + 0.0722f * h[2];
+		}
+		out[i * 4 + 2] = h[3];
+	}
 	arena_temp_end(t);
 	return st;
 }
@@ -230,7 +238,7 @@ static int
 read_material(struct renderer *r, bool emission, float *img)
 {
 	const struct scene *sc = r->scene;
-	TRY(dump_read_image(r, r->gb.id[last_slot(r)], img));
+	TRY(dump_read_image(r, r->gb.id[GB_KEPT], img));
 	for (size_t i = 0, n = (size_t)r->o.width * r->o.height; i < n; i++) {
 		uint32_t id = (uint32_t)img[i * 4];
 		float v[3] = {0.0f, 0.0f, 0.0f};

@@ -66,6 +66,7 @@ plan_create(struct renderer *r)
 	arena *a = &r->mem->permanent;
 	gpumem_init(&r->gm, g, a, 256);
 	r->gm.budget = r->o.device_budget;
+	r->gm.drop_optional = r->o.drop_optional;
 	/* the test hook and --view/--dump read the filter's images after the frame */
 	r->gm.no_sharing = r->o.svgf_test_input || r->o.svgf_readback;
 	TRY(geom_plan(&r->geo, &r->gm, a, r->scene, r->o.nee && r->features.emissive));
@@ -85,13 +86,16 @@ plan_create(struct renderer *r)
 				  false,              r->o.atrous_kernel};
 	if (so.kernel == SVGF_KERNEL_AUTO)
 		so.kernel = svgf_kernel_auto(g->props.deviceType);
+	if (so.iterations == SVGF_ITERATIONS_AUTO)
+		so.iterations = svgf_iterations_auto(g->props.deviceType);
 	so.geo_copy = svgf_geo_copy(r->o.svgf_geo, g->props.deviceType);
+	so.geo_optional = r->o.svgf_geo == SVGF_GEO_AUTO; /* a speed trade the budget may refuse */
 	/* the test hook uploads radiance instead of tracing: its G-buffer is the raster's */
 	bool traced = r->o.gbuffer == GBUFFER_TRACE && !r->o.svgf_test_input;
-	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, r->o.width, r->o.height,
-			 r->scene->instance_count));
 	/* >>temporal gradients: where frames are filtered and traced (not the test hook's uploads) */
 	so.gradients = r->o.temporal_gradients && r->o.mode != SVGF_MODE_RAW && !r->o.svgf_test_input;
+	TRY(gbuffer_plan(&r->gb, &r->gm, r->o.mode != SVGF_MODE_RAW, traced, so.gradients, r->o.width, r->o.height,
+			 r->scene->instance_count));
 	TRY(grad_plan(&r->ag, &r->gm, so.gradients, r->o.width, r->o.height));
 	TRY(svgf_plan(&r->sv, &r->gm, &so, r->o.width, r->o.height));
 	TRY(taa_plan(&r->taa, &r->gm, taa_enabled(r), !r->o.no_readback, r->o.width, r->o.height));
@@ -251,8 +255,9 @@ upload_create(struct renderer *r)
 	bvhaccel_upload(&r->bv, &r->gm, cmd);
 	for (uint32_t i = 0; i < r->gm.count; i++) {
 		struct gpumem_res *res = gpumem_get(&r->gm, i);
-		/* depth: the render pass's; shared images: gpumem_acquire's, every frame */
-		if (res->is_image && res->format != VK_FORMAT_D32_SFLOAT && !res->shared)
+		/* depth: the render pass's; shared images: gpumem_acquire's, every
+		 * frame; dropped ones have no memory */
+		if (res->is_image && res->format != VK_FORMAT_D32_SFLOAT && !res->shared && !res->dropped)
 			vkutil_image_barrier(cmd, res->image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_GENERAL,
 					     VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, 0, VK_PIPELINE_STAGE_ALL_COMMANDS_BIT,
 					     VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
@@ -329,8 +334,8 @@ set_write(struct renderer *r, uint32_t f)
 		[B_ACCUM_C] = r->accum_c,         [B_OUTPUT] = r->output,
 		[B_RESOLVED] = r->resolved,       [B_STATS] = r->stats[f],
 		[B_LIGHTS] = r->geo.lights[f],      [B_RADIANCE_IND] = r->radiance_ind,
-		[B_GB_DEPTH] = r->gb.depth[f],    [B_GB_NORMAL] = r->gb.normal[f],
-		[B_GB_ID] = r->gb.id[f],          [B_GB_GM] = r->gb.gm,
+		[B_GB_DEPTH] = r->gb.depth[GB_NEW], [B_GB_NORMAL] = r->gb.normal[GB_NEW],
+		[B_GB_ID] = r->gb.id[GB_NEW],     [B_GB_GM] = r->gb.gm,
 		[B_RESOLVE_IN] = r->resolve_in,
 		[B_TLAS] = r->bv.top[f],          [B_BVH_NODES] = r->bv.nodes,
 		[B_BVH_TRIS] = r->bv.tris,
@@ -544,8 +549,9 @@ renderer_plan_only(struct renderer *r, struct gpu *g, struct mem *mem, const str
 }
 
 /* >>frame */
+/* moved: whether any instance moved since prev_t (geom_write_instances) */
 static void
-write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
+write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t, bool moved)
 {
 	struct FrameUniforms *u = gpumem_get(&r->gm, r->uniforms[slot])->map;
 	memset(u, 0, sizeof(*u));
@@ -570,6 +576,9 @@ write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
 	memcpy(u->view_inv, inv, sizeof(mat4));
 	glm_mat4_inv(proj, inv);
 	memcpy(u->proj_inv, inv, sizeof(mat4));
+	bool still_camera = true; /* the same values: the motion shader's projections would agree */
+	for (int k = 0; k < 4; k++)
+		still_camera = still_camera && glm_vec4_eqv(vp[k], pvp[k]);
 	memcpy(u->view_proj, vp, sizeof(mat4));
 	memcpy(u->prev_view_proj, pvp, sizeof(mat4));
 	memcpy(u->camera_pos, pos, sizeof(vec3));
@@ -583,7 +592,9 @@ write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
 	u->size[2] = (r->accumulated == 0 ? FRAME_FLAG_ACCUM_RESET : 0) |
 		     (r->o.accumulate_naive ? FRAME_FLAG_ACCUM_NAIVE : 0) |
 		     (r->o.mode != SVGF_MODE_RAW ? FRAME_FLAG_DEMODULATE : 0) |
-		     (split_lighting(r) ? FRAME_FLAG_SPLIT : 0) | filter_flags(r);
+		     (split_lighting(r) ? FRAME_FLAG_SPLIT : 0) | filter_flags(r) |
+		     (still_camera ? FRAME_FLAG_STILL_CAMERA : 0) |
+		     (moved ? 0 : FRAME_FLAG_STILL_INSTANCES);
 	u->size[3] = r->accumulated;
 	u->params[0] = r->o.exposure;
 }
@@ -747,9 +758,9 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 		r->trace_s_per_px = r->last_ms[RENDER_TIMER_TRACE] * 1e-3 / ((double)r->o.width * r->o.height);
 	arena_reset(&r->mem->frame);
 	r->frame_t = t;
-	write_uniforms(r, slot, t, prev_t);
+	bool moved = geom_write_instances(&r->geo, &r->gm, slot, t, prev_t);
+	write_uniforms(r, slot, t, prev_t, moved);
 	memset(gpumem_get(&r->gm, r->stats[slot])->map, 0, 4 * sizeof(uint32_t));
-	geom_write_instances(&r->geo, &r->gm, slot, t, prev_t);
 	geom_write_emission(&r->geo, &r->gm, slot, t);
 
 	VkCommandBuffer cmd = r->cmds[slot];

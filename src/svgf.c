@@ -22,6 +22,12 @@ svgf_kernel_auto(VkPhysicalDeviceType type)
 	return type == VK_PHYSICAL_DEVICE_TYPE_CPU ? SVGF_KERNEL_3X3_ONCE : SVGF_KERNEL_5X5;
 }
 
+uint32_t
+svgf_iterations_auto(VkPhysicalDeviceType type)
+{
+	return type == VK_PHYSICAL_DEVICE_TYPE_CPU ? SVGF_ITERATIONS_CPU : SVGF_ITERATIONS_GPU;
+}
+
 bool
 svgf_geo_copy(uint32_t geo, VkPhysicalDeviceType type)
 {
@@ -34,6 +40,20 @@ _Static_assert(SVGF_STEP_COUNT == SVGF_STEP_ATROUS0 + SV_MAX_ITERATIONS, "one se
  * feed 1e5 and 1e6 fireflies, above half's 65504, and check EMAs and the
  * a-trous step against fp32 references to 1e-5, below half's 4.9e-4. */
 #define SVGF_WHY_FP32 "colour + variance: 1e6 fireflies and 1e-5 exactness of the hard cases need fp32"
+/* The moments (svgf_moments.glsl): fp32 for luminance 1e4 with variance 1
+ * (test_svgf) and the 1e-5 EMA tests; the mean only where it is not the
+ * colour history's luminance. */
+#define SVGF_WHY_VARIANCE "variance (1e4 +- 1, 1e-5 EMA tests: fp32); the mean is the colour history's luminance (equal alphas)"
+#define SVGF_WHY_MOMENTS "mean and variance: fp32 (1e4 +- 1, 1e-5 EMA tests); the alphas differ or the history is filtered"
+
+bool
+svgf_mean_from_colour(const struct svgf_options *o)
+{
+	/* history_tap: the colour history is overwritten with filtered colour
+	 * (svgf mode only; svgf_plan clamps it to the iterations) */
+	bool filtered = o->mode == SVGF_MODE_SVGF && o->history_tap > 0 && o->iterations > 0;
+	return o->color_alpha == o->moments_alpha && !filtered;
+}
 
 /* Channel c's images; names carry " indirect" for channel 1, so the
  * unsplit plan's names are unchanged. */
@@ -60,12 +80,12 @@ channel_plan(struct svgf *s, struct gpumem *m, uint32_t c)
 	 * over it right after; the history length rides in the colour history's
 	 * alpha */
 	snprintf(name, sizeof(name), "moments history%s", suffix);
-	TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32G32_SFLOAT, w, h, st | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-			 &ch->mom[0]));
-	gpumem_why(m, ch->mom[0], "mean and variance about it: luminance 1e4 with variance 1 and the 1e-5 EMA test need fp32");
+	VkFormat mf = s->mean_lum ? VK_FORMAT_R32_SFLOAT : VK_FORMAT_R32G32_SFLOAT;
+	TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, mf, w, h, st | VK_IMAGE_USAGE_TRANSFER_DST_BIT, &ch->mom[0]));
+	gpumem_why(m, ch->mom[0], s->mean_lum ? SVGF_WHY_VARIANCE : SVGF_WHY_MOMENTS);
 	ch->mom[1] = ch->mom[0];
 	snprintf(name, sizeof(name), "moments (this frame)%s", suffix);
-	TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, VK_FORMAT_R32G32_SFLOAT, w, h, st, &ch->mom_new));
+	TRY(gpumem_image(m, name, GPUMEM_PASS_TEMPORAL, mf, w, h, st, &ch->mom_new));
 	gpumem_why(m, ch->mom_new, "the temporal pass's moments until they are copied over the history: as the history");
 	gpumem_use(m, ch->mom_new, GPUMEM_AT_TEMPORAL, GPUMEM_AT_TEMPORAL, false);
 	/* the variance pass writes ping[0]; a-trous k ping[(k+1)%2];
@@ -122,6 +142,7 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 	s->width = w;
 	s->height = h;
 	s->channels = o->split ? 2 : 1;
+	s->mean_lum = svgf_mean_from_colour(&s->o);
 	/* remodulation in the last a-trous iteration where nothing reads the
 	 * filtered illumination apart and one channel is filtered */
 	s->fused = o->mode == SVGF_MODE_SVGF && s->o.iterations > 0 && !o->split && !o->readback && !o->test_input;
@@ -138,6 +159,8 @@ svgf_plan(struct svgf *s, struct gpumem *m, const struct svgf_options *o, uint32
 		TRY(gpumem_image(m, "SVGF geometry copy", GPUMEM_PASS_ATROUS, f32, w, h, st, &s->geo));
 		gpumem_why(m, s->geo, "decoded normal and depth as the taps compare them: fp32, the G-buffer's values exactly");
 		gpumem_use(m, s->geo, GPUMEM_AT_VARIANCE, GPUMEM_AT_ATROUS, false);
+		if (o->geo_optional)
+			gpumem_optional(m, s->geo, "speed on CPUs: one load a tap for two and a decode (not planned over the budget)");
 	}
 	/* the G-buffer keeps no motion (gbuffer_motion.glsl derives it): the
 	 * temporal pass stores what it derived where dump reads it */
@@ -219,11 +242,13 @@ channel_sets_write(struct svgf *s, struct gpu *g, struct gpumem *m, const struct
 		for (uint32_t step = 0; step < SVGF_STEP_COUNT; step++) {
 			uint32_t in, out;
 			step_io(ch, s->remodulated, step, &in, &out);
+			/* this frame's surface until the temporal pass copies it over the kept one */
+			uint32_t cur = step == SVGF_STEP_TEMPORAL ? GB_NEW : GB_KEPT;
 			const uint32_t res_of[SV_B_COUNT] = {
 				[SV_B_FRAME] = uniforms[f],     [SV_B_RADIANCE] = ch->radiance,
-				[SV_B_GB_DEPTH] = gb->depth[f], [SV_B_GB_NORMAL] = gb->normal[f],
-				[SV_B_GB_DEPTH_PREV] = gb->depth[p], [SV_B_GB_NORMAL_PREV] = gb->normal[p],
-				[SV_B_GB_ID] = gb->id[f],       [SV_B_GB_ID_PREV] = gb->id[p],
+				[SV_B_GB_DEPTH] = gb->depth[cur], [SV_B_GB_NORMAL] = gb->normal[cur],
+				[SV_B_GB_DEPTH_PREV] = gb->depth[GB_KEPT], [SV_B_GB_NORMAL_PREV] = gb->normal[GB_KEPT],
+				[SV_B_GB_ID] = gb->id[cur],       [SV_B_GB_ID_PREV] = gb->id[GB_KEPT],
 				[SV_B_GB_GM] = gb->gm,
 				[SV_B_HIST_PREV] = ch->hist[p], [SV_B_HIST_CUR] = ch->hist[f],
 				[SV_B_MOM_PREV] = ch->mom[p],
@@ -267,16 +292,22 @@ svgf_create(struct svgf *s, struct gpu *g, struct gpumem *m, const struct gbuffe
 	if (s->o.test_input)
 		s->test_map = gpumem_get(m, s->test_staging)->map;
 	s->gm = m;
+	s->gb = gb;
+	if (s->o.geo_copy && gpumem_get(m, s->geo)->dropped) { /* over the budget with it: read the G-buffer */
+		s->o.geo_copy = false;
+		s->geo = s->ch[0].ping[0];
+	}
 	TRY(descriptors_create(s, g, m, gb, geo, uniforms));
 	/* the paper's sigma_n takes seven squarings instead of pow: known at
 	 * pipeline creation, the other branch is compiled out (on lavapipe a
 	 * run-time branch costs a fifth of the a-trous time) */
 	const struct svgf_kernel_desc *k = &svgf_kernels[s->o.kernel];
-	const VkBool32 sc[3] = {s->o.sigma_n == SV_SIGMA_N, k->var_once, s->o.geo_copy};
-	const VkSpecializationMapEntry entries[3] = {{SV_SC_SIGMA_N_PAPER, 0, sizeof(VkBool32)},
+	const VkBool32 sc[4] = {s->o.sigma_n == SV_SIGMA_N, k->var_once, s->o.geo_copy, s->mean_lum};
+	const VkSpecializationMapEntry entries[4] = {{SV_SC_SIGMA_N_PAPER, 0, sizeof(VkBool32)},
 						     {SV_SC_VAR_ONCE, sizeof(VkBool32), sizeof(VkBool32)},
-						     {SV_SC_GEO_COPY, 2 * sizeof(VkBool32), sizeof(VkBool32)}};
-	const VkSpecializationInfo spec = {3, entries, sizeof(sc), sc};
+						     {SV_SC_GEO_COPY, 2 * sizeof(VkBool32), sizeof(VkBool32)},
+						     {SV_SC_MEAN_LUM, 3 * sizeof(VkBool32), sizeof(VkBool32)}};
+	const VkSpecializationInfo spec = {4, entries, sizeof(sc), sc};
 	TRY(vkutil_compute_pipeline(g, "svgf_temporal_comp", s->layout, &spec, &s->temporal));
 	TRY(vkutil_compute_pipeline(g, "svgf_remodulate_comp", s->layout, &spec, &s->remodulate));
 	if (s->o.mode == SVGF_MODE_SVGF) {
@@ -311,17 +342,25 @@ dispatch(struct svgf *s, VkCommandBuffer cmd, VkPipeline pipe, VkDescriptorSet s
 	vkutil_dispatch(cmd, pipe, s->layout, set, p, sizeof(*p), s->width, s->height);
 }
 
-/* copies image src to dst between compute passes (readback snapshots, the
- * history from the temporal output) */
+/* copies images src[i] over dst[i] between compute passes (readback
+ * snapshots; the histories and the kept surface after the temporal pass),
+ * one barrier before all and one after */
 static void
-snapshot(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t src, uint32_t dst)
+copy_images(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, const uint32_t *src, const uint32_t *dst, uint32_t n)
 {
 	const VkPipelineStageFlags sh = m->g->trace_stages | VK_PIPELINE_STAGE_TRANSFER_BIT;
 	vkutil_barrier(cmd, sh, VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
 		VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT);
-	vkutil_copy_image(cmd, gpumem_get(m, src)->image, gpumem_get(m, dst)->image, s->width, s->height);
+	for (uint32_t i = 0; i < n; i++)
+		vkutil_copy_image(cmd, gpumem_get(m, src[i])->image, gpumem_get(m, dst[i])->image, s->width, s->height);
 	vkutil_barrier(cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
 		VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT);
+}
+
+static void
+snapshot(struct svgf *s, struct gpumem *m, VkCommandBuffer cmd, uint32_t src, uint32_t dst)
+{
+	copy_images(s, m, cmd, &src, &dst, 1);
 }
 
 void
@@ -357,12 +396,20 @@ svgf_record(struct svgf *s, VkCommandBuffer cmd, uint32_t slot, VkQueryPool q, c
 	for (uint32_t c = 0; c < n; c++)
 		dispatch(s, cmd, s->temporal, ch[c].sets[slot][SVGF_STEP_TEMPORAL], &p);
 	/* the histories from this frame's values (the colour unfiltered; the
-	 * a-trous iteration history_tap may overwrite it), copied once the pass
-	 * that reads them is done with them: what follows reads them there */
+	 * a-trous iteration history_tap may overwrite it) and this frame's
+	 * surface over the kept one, copied once the pass that reads them is
+	 * done with them: what follows reads them there */
+	const struct gbuffer *gb = s->gb;
+	uint32_t src[2 * SVGF_MAX_CHANNELS + 3] = {gb->depth[GB_NEW], gb->normal[GB_NEW], gb->id[GB_NEW]};
+	uint32_t dst[2 * SVGF_MAX_CHANNELS + 3] = {gb->depth[GB_KEPT], gb->normal[GB_KEPT], gb->id[GB_KEPT]};
+	uint32_t copies = 3;
 	for (uint32_t c = 0; c < n; c++) {
-		snapshot(s, s->gm, cmd, ch[c].radiance, ch[c].hist[0]);
-		snapshot(s, s->gm, cmd, ch[c].mom_new, ch[c].mom[0]);
+		src[copies] = ch[c].radiance;
+		dst[copies++] = ch[c].hist[0];
+		src[copies] = ch[c].mom_new;
+		dst[copies++] = ch[c].mom[0];
 	}
+	copy_images(s, s->gm, cmd, src, dst, copies);
 	vkCmdWriteTimestamp(cmd, stage, q, ts[SVGF_TIMER_TEMPORAL]);
 	if (svgf) {
 		gpumem_acquire(s->gm, cmd, GPUMEM_STEP_VARIANCE);
