@@ -12,31 +12,31 @@
 
 #define MIB (1024.0 * 1024.0)
 
-/* >>names */
+/* >>names: each format with its bytes per texel */
 #define MEMREPORT_FORMAT_LIST(X)              \
-	X(R8_UNORM)                           \
-	X(R8G8_UNORM)                         \
-	X(R8G8B8A8_UNORM)                     \
-	X(R8G8B8A8_SRGB)                      \
-	X(B8G8R8A8_UNORM)                     \
-	X(B8G8R8A8_SRGB)                      \
-	X(A2B10G10R10_UNORM_PACK32)           \
-	X(B10G11R11_UFLOAT_PACK32)            \
-	X(R16_SFLOAT)                         \
-	X(R16_UINT)                           \
-	X(R16G16_SNORM)                       \
-	X(R16G16_SFLOAT)                      \
-	X(R16G16B16A16_SFLOAT)                \
-	X(R16G16B16A16_UNORM)                 \
-	X(R32_SFLOAT)                         \
-	X(R32_UINT)                           \
-	X(R32G32_SFLOAT)                      \
-	X(R32G32_UINT)                        \
-	X(R32G32B32_SFLOAT)                   \
-	X(R32G32B32A32_SFLOAT)                \
-	X(R32G32B32A32_UINT)                  \
-	X(D16_UNORM)                          \
-	X(D32_SFLOAT)
+	X(R8_UNORM, 1)                        \
+	X(R8G8_UNORM, 2)                      \
+	X(R8G8B8A8_UNORM, 4)                  \
+	X(R8G8B8A8_SRGB, 4)                   \
+	X(B8G8R8A8_UNORM, 4)                  \
+	X(B8G8R8A8_SRGB, 4)                   \
+	X(A2B10G10R10_UNORM_PACK32, 4)        \
+	X(B10G11R11_UFLOAT_PACK32, 4)         \
+	X(R16_SFLOAT, 2)                      \
+	X(R16_UINT, 2)                        \
+	X(R16G16_SNORM, 4)                    \
+	X(R16G16_SFLOAT, 4)                   \
+	X(R16G16B16A16_SFLOAT, 8)             \
+	X(R16G16B16A16_UNORM, 8)              \
+	X(R32_SFLOAT, 4)                      \
+	X(R32_UINT, 4)                        \
+	X(R32G32_SFLOAT, 8)                   \
+	X(R32G32_UINT, 8)                     \
+	X(R32G32B32_SFLOAT, 12)               \
+	X(R32G32B32A32_SFLOAT, 16)            \
+	X(R32G32B32A32_UINT, 16)              \
+	X(D16_UNORM, 2)                       \
+	X(D32_SFLOAT, 4)
 
 const char *
 memreport_format_name(VkFormat f)
@@ -44,7 +44,7 @@ memreport_format_name(VkFormat f)
 	switch (f) {
 	case VK_FORMAT_UNDEFINED:
 		return "-";
-#define X(n)                  \
+#define X(n, bytes)           \
 	case VK_FORMAT_##n:   \
 		return #n;
 		MEMREPORT_FORMAT_LIST(X)
@@ -52,6 +52,27 @@ memreport_format_name(VkFormat f)
 	default:
 		return "UNKNOWN_FORMAT";
 	}
+}
+
+uint32_t
+memreport_format_bytes(VkFormat f)
+{
+	switch (f) {
+#define X(n, bytes)           \
+	case VK_FORMAT_##n:   \
+		return bytes;
+		MEMREPORT_FORMAT_LIST(X)
+#undef X
+	default:
+		return 0;
+	}
+}
+
+VkDeviceSize
+memreport_padding(bool is_image, VkFormat format, uint32_t width, uint32_t height, VkDeviceSize bytes)
+{
+	VkDeviceSize texels = (VkDeviceSize)memreport_format_bytes(format) * width * height;
+	return is_image && texels && bytes > texels ? bytes - texels : 0;
 }
 
 const char *
@@ -109,14 +130,25 @@ memreport_totals(const struct gpumem *m, uint32_t width, uint32_t height, struct
 	for (uint32_t i = 0; i < m->count; i++) {
 		const struct gpumem_res *r = &m->res[i];
 		uint32_t p = r->pass < GPUMEM_PASS_COUNT ? r->pass : GPUMEM_PASS_UNIFORM;
+		VkDeviceSize pad = memreport_padding(r->is_image, r->format, r->width, r->height, r->req.size);
 		t->pass_bytes[p] += r->req.size;
+		t->pass_padding[p] += pad;
 		t->pass_count[p]++;
 		t->used += r->req.size;
+		t->padding += pad;
 		t->resources++;
 		for (uint32_t s = 0; s < GPUMEM_STEP_COUNT; s++)
-			if (r->frames || (r->first <= s && s <= r->last))
+			if (r->frames || (r->first <= s && s <= r->last)) {
 				t->step_bytes[s] += r->req.size;
+				t->step_padding[s] += pad;
+			}
 	}
+	/* the padding the blocks hold: that of the step with the most bytes live */
+	uint32_t busiest = 0;
+	for (uint32_t s = 1; s < GPUMEM_STEP_COUNT; s++)
+		if (t->step_bytes[s] > t->step_bytes[busiest])
+			busiest = s;
+	t->block_padding = t->step_padding[busiest] < t->blocks ? t->step_padding[busiest] : t->blocks;
 }
 
 static void
@@ -232,13 +264,19 @@ memreport_scale(struct memreport *rep, struct gpu *g, struct mem *m, const struc
 	const struct memreport_total *t = &rep->total;
 	double px = (double)o->width * o->height, dpx = 3.0 * px;
 	struct memreport_scaling *sc = &rep->scaling;
-	sc->plan_per_pixel = ((double)big.blocks - (double)t->blocks) / dpx;
-	sc->fixed = (double)t->blocks - px * sc->plan_per_pixel;
-	sc->sum_per_pixel = ((double)big.used - (double)t->used) / dpx;
+	/* from the texels: the driver's padding (NVIDIA's) is not affine in
+	 * the pixels, so it is taken out of both plans and reported apart */
+#define TEXELS(f, pad) ((double)(big.f - big.pad) - (double)(t->f - t->pad))
+	sc->plan_per_pixel = TEXELS(blocks, block_padding) / dpx;
+	sc->fixed = (double)(t->blocks - t->block_padding) - px * sc->plan_per_pixel;
+	sc->sum_per_pixel = TEXELS(used, padding) / dpx;
 	for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++)
-		sc->pass_per_pixel[p] = ((double)big.pass_bytes[p] - (double)t->pass_bytes[p]) / dpx;
+		sc->pass_per_pixel[p] = TEXELS(pass_bytes[p], pass_padding[p]) / dpx;
 	for (uint32_t k = 0; k < GPUMEM_STEP_COUNT; k++)
-		sc->step_per_pixel[k] = ((double)big.step_bytes[k] - (double)t->step_bytes[k]) / dpx;
+		sc->step_per_pixel[k] = TEXELS(step_bytes[k], step_padding[k]) / dpx;
+#undef TEXELS
+	sc->padding = (double)t->padding;
+	sc->block_padding = (double)t->block_padding;
 	rep->has_scaling = true;
 	return 0;
 }
@@ -381,6 +419,9 @@ print_totals(FILE *out, const struct memreport *rep)
 			2 * rep->width, 2 * rep->height);
 		fprintf(out, "  %-24s %10.2f B/px\n", "plan (sharing included)", sc->plan_per_pixel);
 		fprintf(out, "  %-24s %10.2f MiB\n", "fixed part", sc->fixed / MIB);
+		fprintf(out, "  %-24s %10.2f MiB (images' bytes over their texels, here; %.2f MiB of it in the blocks; "
+			     "not in the figures above)\n", "driver's image padding", sc->padding / MIB,
+			sc->block_padding / MIB);
 		fprintf(out, "  %-24s %10.2f B/px\n", "sum of sizes", sc->sum_per_pixel);
 		for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++)
 			if (sc->pass_per_pixel[p] != 0.0)
@@ -611,6 +652,8 @@ json_resources(struct json_writer *w, const struct memreport *rep)
 	json_object(w, 0);
 	json_kv_double(w, "plan_bytes_per_pixel", sc->plan_per_pixel, "%.3f");
 	json_kv_double(w, "fixed_bytes", sc->fixed, "%.0f");
+	json_kv_double(w, "padding_bytes", sc->padding, "%.0f");
+	json_kv_double(w, "block_padding_bytes", sc->block_padding, "%.0f");
 	json_kv_double(w, "sum_bytes_per_pixel", sc->sum_per_pixel, "%.3f");
 	json_key(w, "passes");
 	json_object(w, 0);

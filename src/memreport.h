@@ -36,6 +36,12 @@ struct memreport_total {
 	uint32_t pass_count[GPUMEM_PASS_COUNT];
 	VkDeviceSize step_bytes[GPUMEM_STEP_COUNT]; /* resource bytes live in each step (the peak's parts) */
 	uint32_t resources;
+	/* images' bytes over their texels (the driver's row, tile and page
+	 * alignment; 0 on lavapipe): in used, by pass, by step, and in blocks
+	 * (the busiest step's) */
+	VkDeviceSize padding, block_padding;
+	VkDeviceSize pass_padding[GPUMEM_PASS_COUNT];
+	VkDeviceSize step_padding[GPUMEM_STEP_COUNT];
 };
 
 struct memreport_type {
@@ -73,13 +79,16 @@ struct memreport_res {
 };
 
 /* What a board integrator sizes from: the plan at W x H and at 2W x 2H,
- * the difference per pixel and what is left at zero pixels. */
+ * less each one's image padding, the difference per pixel and what is left
+ * at zero pixels; blocks at a size = fixed + pixels x plan_per_pixel + that
+ * size's block padding. */
 struct memreport_scaling {
 	double plan_per_pixel;                   /* block bytes per pixel (the plan, sharing included) */
 	double fixed;                            /* block bytes at zero pixels */
 	double sum_per_pixel;                    /* resource bytes per pixel, before sharing */
 	double pass_per_pixel[GPUMEM_PASS_COUNT];
 	double step_per_pixel[GPUMEM_STEP_COUNT]; /* live in each step: where the plan B/px comes from */
+	double padding, block_padding;           /* this plan's image padding: all, in the blocks */
 };
 
 struct memreport {
@@ -150,6 +159,11 @@ int memreport_renderer_prepare(struct memreport *rep, struct renderer *r);
 int memreport_renderer_print(FILE *out, struct memreport *rep, const struct renderer *r, bool json);
 
 const char *memreport_format_name(VkFormat f);
+/* Bytes per texel of the formats faust uses (0: not in the list). */
+uint32_t memreport_format_bytes(VkFormat f);
+/* An image's bytes over its texels (the driver's padding); 0 for buffers
+ * and formats not in the list. */
+VkDeviceSize memreport_padding(bool is_image, VkFormat format, uint32_t width, uint32_t height, VkDeviceSize bytes);
 /* VkSystemAllocationScope names, and "other" for HEAP_SCOPE_OTHER. */
 const char *memreport_scope_name(uint32_t scope);
 

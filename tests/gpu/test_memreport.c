@@ -10,6 +10,7 @@
 #include "shared.h"
 #include "support.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -120,25 +121,68 @@ TEST(plan_scales_with_pixels_accumulating)
 	check_scaling(true);
 }
 
-/* Used bytes are affine in the pixel count: three sizes on one line. */
+/* What holds on every device: an image never takes less than its texels
+ * (width x height x the format's bytes), and without the driver's padding
+ * over them (NVIDIA's row, tile and page alignment) the used bytes are
+ * affine in the pixel count: three sizes on one line. Where the driver
+ * pads nothing (lavapipe) the raw bytes are, exactly. memreport's
+ * per-pixel figures and fixed part, taken the same way, agree across sizes. */
 TEST(plan_total_is_affine_in_pixels)
 {
-	struct memreport r1, r2, r3;
-	CHECK(plan(64, 64, false, &r1) == 0, "plan");
-	CHECK(plan(320, 240, false, &r2) == 0, "plan");
-	CHECK(plan(1280, 720, false, &r3) == 0, "plan");
+	struct memreport r[3];
+	const uint32_t w[3] = {64, 320, 1280}, h[3] = {64, 240, 720};
+	VkDeviceSize texel_used[3];
+	for (int k = 0; k < 3; k++) {
+		CHECK(plan(w[k], h[k], false, &r[k]) == 0, "plan");
+		VkDeviceSize pad = 0;
+		for (uint32_t i = 0; i < r[k].res_count; i++) {
+			const struct memreport_res *x = &r[k].res[i];
+			if (!x->is_image)
+				continue;
+			VkDeviceSize texels = (VkDeviceSize)memreport_format_bytes(x->format) * x->width * x->height;
+			CHECK(texels > 0, "'%s': format %s has no size in memreport's list", x->name,
+			      memreport_format_name(x->format));
+			CHECK(x->bytes >= texels, "'%s' at %ux%u: %llu B for %llu B of texels", x->name, w[k], h[k],
+			      (unsigned long long)x->bytes, (unsigned long long)texels);
+			pad += memreport_padding(true, x->format, x->width, x->height, x->bytes);
+		}
+		CHECK(pad == r[k].total.padding, "padding %llu, the report's %llu", (unsigned long long)pad,
+		      (unsigned long long)r[k].total.padding);
+		texel_used[k] = r[k].total.used - pad;
+	}
 	uint64_t p1 = 64 * 64, p2 = 320 * 240, p3 = 1280 * 720;
-	uint64_t d2 = r2.total.used - r1.total.used, d3 = r3.total.used - r1.total.used;
-	CHECK(d2 * (p3 - p1) == d3 * (p2 - p1), "used bytes not affine: +%llu, +%llu", (unsigned long long)d2,
+	uint64_t d2 = texel_used[1] - texel_used[0], d3 = texel_used[2] - texel_used[0];
+	CHECK(d2 * (p3 - p1) == d3 * (p2 - p1), "texel bytes not affine: +%llu, +%llu", (unsigned long long)d2,
 	      (unsigned long long)d3);
 	/* per pixel: radiance 16, resolved 16, output 4 (images), readbacks
 	 * 4 + 16: 56 bytes */
 	CHECK(d2 == (p2 - p1) * 56, "%llu bytes for %llu more pixels", (unsigned long long)d2,
 	      (unsigned long long)(p2 - p1));
-	for (uint32_t i = 0; i < r3.type_count; i++)
-		CHECK(r3.types[i].size >= r3.types[i].peak && r3.types[i].lost == r3.types[i].size - r3.types[i].peak,
-		      "type %u: size %llu used %llu", r3.types[i].type, (unsigned long long)r3.types[i].size,
-		      (unsigned long long)r3.types[i].used);
+	/* a driver whose padding does not change with the size (lavapipe pads
+	 * only the 1x1 placeholders, to 256 B): the raw bytes are affine too */
+	bool exact = r[0].total.padding == r[1].total.padding && r[1].total.padding == r[2].total.padding;
+	if (exact)
+		CHECK(r[1].total.used - r[0].total.used == d2 && r[2].total.used - r[0].total.used == d3,
+		      "an exact driver's raw bytes are not the texels'");
+	printf("    image padding at 64x64, 320x240, 1280x720: %llu, %llu, %llu B%s\n",
+	       (unsigned long long)r[0].total.padding, (unsigned long long)r[1].total.padding,
+	       (unsigned long long)r[2].total.padding, exact ? " (the same at every size)" : "");
+	for (uint32_t i = 0; i < r[2].type_count; i++)
+		CHECK(r[2].types[i].size >= r[2].types[i].peak && r[2].types[i].lost == r[2].types[i].size - r[2].types[i].peak,
+		      "type %u: size %llu used %llu", r[2].types[i].type, (unsigned long long)r[2].types[i].size,
+		      (unsigned long long)r[2].types[i].used);
+	/* memreport's scaling from 320x240 and from 1280x720 (each against its
+	 * 2W x 2H plan): the same B/px, the same fixed part, to a byte */
+	struct render_options o1 = opts(320, 240), o2 = opts(1280, 720);
+	CHECK(memreport_scale(&r[1], &g, &m, &cornell, &o1) == 0 && memreport_scale(&r[2], &g, &m, &cornell, &o2) == 0,
+	      "memreport_scale");
+	const struct memreport_scaling *a = &r[1].scaling, *b = &r[2].scaling;
+	CHECK(fabs(a->sum_per_pixel - 56.0) < 1e-9 && fabs(b->sum_per_pixel - 56.0) < 1e-9, "sum B/px %.3f, %.3f",
+	      a->sum_per_pixel, b->sum_per_pixel);
+	CHECK(fabs(a->plan_per_pixel - b->plan_per_pixel) < 0.05, "plan B/px %.3f at 320x240, %.3f at 1280x720",
+	      a->plan_per_pixel, b->plan_per_pixel);
+	CHECK(fabs(a->fixed - b->fixed) < 65536.0, "fixed part %.0f B from 320x240, %.0f B from 1280x720", a->fixed,
+	      b->fixed);
 }
 
 /* The plan is what gets allocated: block sizes, types and every offset. */
