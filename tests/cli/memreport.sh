@@ -32,7 +32,7 @@ assert len(d["host"]["driver_heap"]["scopes"]) == 6
 # plan as run: no readback buffers; the scaling at 320x240 and 640x480
 assert not [x for x in d["resources"] if x["name"].startswith("readback")]
 pp = d["per_pixel"]
-assert abs(pp["fixed_bytes"] + 320 * 240 * pp["plan_bytes_per_pixel"] - d["totals"]["block_bytes"]) < 1
+assert abs(pp["fixed_bytes"] + 320 * 240 * pp["plan_bytes_per_pixel"] + pp["block_padding_bytes"] - d["totals"]["block_bytes"]) < 1
 ' "$T/plan.json"
 
 # SVGF: per-frame images share memory (never live in one step), the G-buffer says why its formats
@@ -65,6 +65,24 @@ assert busiest not in ("geometry", "upload"), pp
 h = d["host"]
 assert h["permanent"]["peak"] * 16 / 7 < h["arena_mib_needed"] * 1048576 <= 2 * h["reservation"], h
 ' "$T/svgf.json"
+# --arena-mib plan (the default): memreport's size is each part's need +
+# 25% + 1 MiB (a page each); a render is fitted to its own, within that
+# margin of memreport's (the render compiles pipelines, the plan does not)
+"$F" render --size 320x240 --mode svgf --frames 2 --out "$T/box.png" --memory-report --json >"$T/run.json" 2>"$T/err"
+check arena_from_the_plan python3 -c '
+import json, sys
+p = json.load(open(sys.argv[1]))["host"]; r = json.load(open(sys.argv[2]))["host"]
+M, page = 1 << 20, 4096
+n = p["need"]
+want = sum(x + x // 100 * p["margin_pct"] + p["floor_mib"] * M for x in (n["permanent"], n["frame"], n["driver_heap"]))
+assert p["margin_pct"] == 25 and p["floor_mib"] == 1, p
+assert p["arena_mib"] == "plan" and not p["fitted"] and want <= p["plan_bytes"] < want + 3 * page, (want, p)
+assert p["plan_mib"] == -(-p["plan_bytes"] // M), p
+assert r["fitted"] and r["plan_bytes"] - 3 * page <= r["capacity"] <= r["plan_bytes"], r
+assert p["plan_bytes"] / 1.25 <= r["capacity"] <= p["plan_bytes"] * 1.25, (p["plan_bytes"], r["capacity"])
+assert 0 <= r["capacity"] - r["permanent"]["capacity"] - r["frame"]["capacity"] - r["driver_heap"]["capacity"] <= 256, r
+assert r["permanent"]["peak"] <= r["permanent"]["capacity"] and r["driver_heap"]["failures"] == 0, r
+' "$T/svgf.json" "$T/run.json"
 check text_shows_sharing sh -c "'$F' memreport --size 320x240 --mode svgf | grep -q '^  plan peak' &&
 	'$F' memreport --size 320x240 --mode svgf | grep -Eq 'radiance .*trace[.][.]temporal +#'"
 

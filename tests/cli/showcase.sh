@@ -22,9 +22,19 @@ for mode in raw temporal svgf; do
 done
 # the traced G-buffer: no raster of 341k triangles (lavapipe's cost here)
 if "$F" render --validate --scene $S --size 48x36 --spp 1 --bounces 2 --frames 3 --mode svgf --gbuffer trace \
-	--out "$T/traced.png" >"$T/log" 2>&1 && [ -s "$T/traced.png" ]; then
+	--out "$T/traced.png" --memory-report --json >"$T/traced.json" 2>"$T/log" && [ -s "$T/traced.png" ]; then
 	ok "render --mode svgf --gbuffer trace"
 else
 	bad "render --mode svgf --gbuffer trace"; head -5 "$T/log"
 fi
+# in the default arena (--arena-mib plan), fitted to the run: the BVH
+# build's 65 MB peak with its 25% + 1 MiB, far from the old 512 MiB
+if python3 -c '
+import json, sys
+h = json.load(open(sys.argv[1]))["host"]
+M = 1 << 20
+assert h["arena_mib"] == "plan" and h["fitted"], h
+assert 60e6 < h["need"]["permanent"] < 80e6, h["need"]
+assert h["capacity"] <= h["plan_bytes"] + 3 * 4096 and h["capacity"] < 128 * M, h
+' "$T/traced.json" 2>"$T/log"; then ok "showcase: the arena is the plan's size"; else bad "showcase arena"; cat "$T/log"; fi
 finish showcase
