@@ -167,18 +167,18 @@ bench_rounds(struct cli *c, struct mem *m, struct gpu *g, const struct scene *s,
 		if (st != 0)
 			break;
 	}
-	/* every renderer made: the host plan (frames reset the frame arena in turn) */
+	double cpu;
+	/* warm-up (lavapipe compiles on first use), interleaved too */
+	for (uint32_t f = 0; st == 0 && f < WARMUP + FRAME_LAG; f++)
+		for (uint32_t i = 0; i < nr && st == 0; i++)
+			st = step(g, s, &runs[i], &cpu);
+	/* set up, warmed up: the host plan (frames reset the frame arena in turn) */
 	size_t frame_need = 0;
 	for (uint32_t i = 0; st == 0 && i < nr; i++)
 		if (renderer_frame_scratch(&runs[i].r) > frame_need)
 			frame_need = renderer_frame_scratch(&runs[i].r);
 	if (st == 0)
 		mem_fit(m, frame_need, 0);
-	double cpu;
-	/* warm-up (lavapipe compiles on first use), interleaved too */
-	for (uint32_t f = 0; st == 0 && f < WARMUP + FRAME_LAG; f++)
-		for (uint32_t i = 0; i < nr && st == 0; i++)
-			st = step(g, s, &runs[i], &cpu);
 	for (uint32_t rd = 0; st == 0 && rd < rounds; rd++)
 		for (uint32_t i = 0; i < nr && st == 0; i++) {
 			/* renderer_frame reads the timestamps of the frame FRAME_LAG

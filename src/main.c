@@ -96,7 +96,6 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 	TRY(renderer_create(&r, g, m, &s, &c->render));
 	struct memreport rep;
 	int st = c->memory_report ? memreport_renderer_prepare(&rep, &r) : 0; /* its second plan: before the fit */
-	mem_fit(m, renderer_frame_scratch(&r), dump_host_bytes(&dp, r.o.width, r.o.height));
 	bool each = strchr(c->out, '%') != NULL;
 	bool tty = isatty(STDERR_FILENO);
 	double start = clock_now_s();
@@ -105,6 +104,8 @@ cmd_render(struct cli *c, struct mem *m, struct gpu *g)
 		double t = (double)f * s.time_step;
 		double prev = f == 0 ? t : t - s.time_step;
 		st = renderer_frame(&r, t, prev);
+		if (f == 0) /* set up: the first frame's driver allocations measured too */
+			mem_fit(m, renderer_frame_scratch(&r), dump_host_bytes(&dp, r.o.width, r.o.height));
 		if (st == 0)
 			st = dump_frame(&dp, &r, m, f);
 		if (st == 0 && each) {
@@ -333,8 +334,6 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 	int st = renderer_create(&r, g, m, &s, &ro);
 	if (st == 0)
 		st = present_create(&p, &r);
-	if (st == 0)
-		mem_fit(m, renderer_frame_scratch(&r), 0);
 	if (st != 0) { /* in mirror order, like the end of the run below */
 		present_destroy(&p);
 		if (r.init_done)
@@ -344,9 +343,9 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 	}
 	char desc[256];
 	present_describe(&p, desc, sizeof(desc));
-	fprintf(stderr, "faust: run: %s, %s, %ux%u, %u spp, %u bounces; board %s; present: %s; arena %.1f MiB (%s)\n",
+	fprintf(stderr, "faust: run: %s, %s, %ux%u, %u spp, %u bounces; board %s; present: %s; arena: %s\n",
 		g->props.deviceName, s.name, ro.width, ro.height, ro.spp, ro.bounces, c->board_path ? c->board_path : "none",
-		desc, (double)mem_capacity(m) / 1048576.0, m->plan ? "the plan's" : "--arena-mib");
+		desc, m->plan ? "the plan's (after the first frame)" : "--arena-mib");
 	double start = clock_now_s(), last_stats = start, prev_t = 0;
 	uint64_t f = 0, stats_frames = 0;
 	struct soak_counters soak_start = {0}, soak_end = {0};
@@ -363,6 +362,12 @@ cmd_run(struct cli *c, struct mem *m, struct gpu *g)
 			st = present_frame(&p, &r);
 		prev_t = t;
 		f++;
+		if (f == 1 && m->plan) { /* set up: the first frame presented, its allocations measured */
+			mem_fit(m, renderer_frame_scratch(&r), 0);
+			fprintf(stderr, "faust: arena fitted to the plan: %.2f MiB (permanent %.2f, frame %.2f, driver heap %.2f)\n",
+				(double)mem_capacity(m) / 1048576.0, (double)m->permanent.cap / 1048576.0,
+				(double)m->frame.cap / 1048576.0, (double)m->driver.size / 1048576.0);
+		}
 		stats_frames++;
 		if (f == 1)
 			notify_ready("presenting");

@@ -107,11 +107,12 @@ reference_render(struct gpu *g, struct mem *m, const struct scene *s, const stru
 		arena_temp_end(t);
 		return st;
 	}
-	mem_fit(m, renderer_frame_scratch(&r), 0);
 	double time = (double)ro->frame * s->time_step;
 	double start = clock_now_s();
 	for (uint32_t f = 0; f < frames && st == 0; f++) {
 		st = renderer_frame(&r, time, time);
+		if (f == 0) /* set up: the first frame measured too */
+			mem_fit(m, renderer_frame_scratch(&r), 0);
 		if (ro->progress && (f % 4 == 3 || f + 1 == frames)) {
 			double el = clock_now_s() - start;
 			double eta = el / (f + 1) * (frames - f - 1);
