@@ -85,6 +85,8 @@ plan_create(struct renderer *r)
 				  false,              r->o.atrous_kernel};
 	if (so.kernel == SVGF_KERNEL_AUTO)
 		so.kernel = svgf_kernel_auto(g->props.deviceType);
+	if (so.iterations == SVGF_ITERATIONS_AUTO)
+		so.iterations = svgf_iterations_auto(g->props.deviceType);
 	so.geo_copy = svgf_geo_copy(r->o.svgf_geo, g->props.deviceType);
 	/* the test hook uploads radiance instead of tracing: its G-buffer is the raster's */
 	bool traced = r->o.gbuffer == GBUFFER_TRACE && !r->o.svgf_test_input;
@@ -544,8 +546,9 @@ renderer_plan_only(struct renderer *r, struct gpu *g, struct mem *mem, const str
 }
 
 /* >>frame */
+/* moved: whether any instance moved since prev_t (geom_write_instances) */
 static void
-write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
+write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t, bool moved)
 {
 	struct FrameUniforms *u = gpumem_get(&r->gm, r->uniforms[slot])->map;
 	memset(u, 0, sizeof(*u));
@@ -570,6 +573,9 @@ write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
 	memcpy(u->view_inv, inv, sizeof(mat4));
 	glm_mat4_inv(proj, inv);
 	memcpy(u->proj_inv, inv, sizeof(mat4));
+	bool still_camera = true; /* the same values: the motion shader's projections would agree */
+	for (int k = 0; k < 4; k++)
+		still_camera = still_camera && glm_vec4_eqv(vp[k], pvp[k]);
 	memcpy(u->view_proj, vp, sizeof(mat4));
 	memcpy(u->prev_view_proj, pvp, sizeof(mat4));
 	memcpy(u->camera_pos, pos, sizeof(vec3));
@@ -583,7 +589,9 @@ write_uniforms(struct renderer *r, uint32_t slot, double t, double prev_t)
 	u->size[2] = (r->accumulated == 0 ? FRAME_FLAG_ACCUM_RESET : 0) |
 		     (r->o.accumulate_naive ? FRAME_FLAG_ACCUM_NAIVE : 0) |
 		     (r->o.mode != SVGF_MODE_RAW ? FRAME_FLAG_DEMODULATE : 0) |
-		     (split_lighting(r) ? FRAME_FLAG_SPLIT : 0) | filter_flags(r);
+		     (split_lighting(r) ? FRAME_FLAG_SPLIT : 0) | filter_flags(r) |
+		     (still_camera ? FRAME_FLAG_STILL_CAMERA : 0) |
+		     (moved ? 0 : FRAME_FLAG_STILL_INSTANCES);
 	u->size[3] = r->accumulated;
 	u->params[0] = r->o.exposure;
 }
@@ -747,9 +755,9 @@ renderer_frame(struct renderer *r, double t, double prev_t)
 		r->trace_s_per_px = r->last_ms[RENDER_TIMER_TRACE] * 1e-3 / ((double)r->o.width * r->o.height);
 	arena_reset(&r->mem->frame);
 	r->frame_t = t;
-	write_uniforms(r, slot, t, prev_t);
+	bool moved = geom_write_instances(&r->geo, &r->gm, slot, t, prev_t);
+	write_uniforms(r, slot, t, prev_t, moved);
 	memset(gpumem_get(&r->gm, r->stats[slot])->map, 0, 4 * sizeof(uint32_t));
-	geom_write_instances(&r->geo, &r->gm, slot, t, prev_t);
 	geom_write_emission(&r->geo, &r->gm, slot, t);
 
 	VkCommandBuffer cmd = r->cmds[slot];

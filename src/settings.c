@@ -96,8 +96,9 @@ static const struct setting rows[] = {
 	 .help = "denoising: none, temporal accumulation, or SVGF"},
 	{"--gbuffer", "gbuffer", SETTING_ENUM, OFF(render.gbuffer), PLANNING, .names = gbuffer_names, .def = "trace",
 	 .arg = "SOURCE", .help = "SVGF G-buffer: a raster pass, or the path tracer's primary hits"},
-	{"--iterations", "iterations", SETTING_U32, OFF(render.iterations), PLANNING, 0, SV_MAX_ITERATIONS, .def = "5",
-	 .arg = "N", .help = "SVGF a-trous iterations"},
+	{"--iterations", "iterations", SETTING_U32, OFF(render.iterations), PLANNING, 0, SV_MAX_ITERATIONS,
+	 .none = "auto", .none_u32 = SVGF_ITERATIONS_AUTO, .def = "auto", .arg = "auto|N",
+	 .help = "SVGF a-trous iterations (auto: " STR(SVGF_ITERATIONS_CPU) " on CPUs, " STR(SVGF_ITERATIONS_GPU) " on GPUs)"},
 	{"--atrous-kernel", "atrous_kernel", SETTING_ENUM, OFF(render.atrous_kernel), PLANNING, .names = settings_atrous_kernel_names,
 	 .def = "auto", .arg = "KERNEL",
 	 .help = "SVGF a-trous taps: 5x5 (the paper's), 3x3, 3x3-once (variance prefilter at step 1 only) (auto: 3x3-once on CPUs, 5x5 on GPUs; bench: all, side by side)"},
@@ -494,7 +495,7 @@ settings_parse(const struct setting *s, const char *text, struct cli *c, arena *
 	case SETTING_U32: {
 		unsigned long long v;
 		if (s->none && strcmp(text, s->none) == 0) {
-			*(uint32_t *)field(c, s) = 0;
+			*(uint32_t *)field(c, s) = s->none_u32;
 			return 0;
 		}
 		if (parse_whole(text, &v) || (double)v < s->min || (double)v > s->max)
@@ -559,7 +560,7 @@ settings_format(const struct setting *s, const struct cli *c, char *buf, size_t 
 	switch (s->type) {
 	case SETTING_FLAG: snprintf(buf, cap, "%s", *(const bool *)f ? "yes" : "no"); return;
 	case SETTING_U32:
-		if (s->none && *(const uint32_t *)f == 0)
+		if (s->none && *(const uint32_t *)f == s->none_u32)
 			snprintf(buf, cap, "%s", s->none);
 		else
 			snprintf(buf, cap, "%u", *(const uint32_t *)f);
@@ -607,16 +608,20 @@ settings_check(const struct cli *c)
 	if (!tap || !it)
 		return 0; /* both are rows of the table above */
 	int32_t at = c->origin[settings_index(tap)];
-	/* a tap given past the last iteration is an error; the default
-	 * follows fewer iterations down (cli_finish) */
-	if (at != SETTING_DEFAULT && c->render.history_tap > c->render.iterations) {
+	/* a tap given past the last iteration is an error (under auto, past
+	 * the fewest any device runs); the default follows fewer iterations
+	 * down (cli_finish) */
+	bool autoit = c->render.iterations == SVGF_ITERATIONS_AUTO;
+	uint32_t last = autoit ? SVGF_ITERATIONS_FEWEST : c->render.iterations;
+	if (at != SETTING_DEFAULT && c->render.history_tap > last) {
 		char a[80], b[80];
 		bool board = at > 0;
 		name_value(c, tap, board, a, sizeof(a));
 		name_value(c, it, board, b, sizeof(b));
+		const char *why = autoit ? " (" STR(SVGF_ITERATIONS_CPU) " on CPUs, " STR(SVGF_ITERATIONS_GPU) " on GPUs)" : "";
 		if (board)
-			return err_input(c->board_path, at, "%s must be at most %s", a, b);
-		return err_fail(FAUST_EXIT_USAGE, "%s must be at most %s (see faust --help)", a, b);
+			return err_input(c->board_path, at, "%s must be at most %s%s", a, b, why);
+		return err_fail(FAUST_EXIT_USAGE, "%s must be at most %s%s (see faust --help)", a, b, why);
 	}
 	return 0;
 }

@@ -52,7 +52,8 @@ struct setting {
 	double min, max;     /* U32, FLOAT, SIZE ranges; STRING/WORD: max length; DISPLAY_MODE: max Hz */
 	bool min_open;       /* FLOAT: min itself is out of range */
 	const char *const *names; /* ENUM: the values, NULL-terminated */
-	const char *none;    /* STRING, WORD, SCENE, DISPLAY_MODE: the word that means NULL; U32: 0 */
+	const char *none;    /* STRING, WORD, SCENE, DISPLAY_MODE: the word that means NULL; U32: the word for none_u32 */
+	uint32_t none_u32;   /* U32 with none: the value the word stands for (0, where 0 is out of range; --iterations auto: SVGF_ITERATIONS_AUTO) */
 	const char *def;     /* the default as text; NULL: zero, false, NULL */
 	uint32_t alt_commands; /* these commands default to alt_def instead */
 	const char *alt_def;
