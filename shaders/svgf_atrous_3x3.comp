@@ -18,6 +18,7 @@
 #include "shared.h"
 #include "svgf_common.glsl"
 #include "svgf_remod.glsl"
+#include "svgf_moments.glsl"
 
 layout(set = 0, binding = SV_B_GB_GM, r16f) uniform readonly image2D gb_gm;
 #include "svgf_geo.glsl"
@@ -25,7 +26,7 @@ layout(set = 0, binding = SV_B_GB_GM, r16f) uniform readonly image2D gb_gm;
 layout(set = 0, binding = SV_B_IN, rgba32f) uniform readonly image2D in_img;
 layout(set = 0, binding = SV_B_OUT, rgba32f) uniform writeonly image2D out_img;
 layout(set = 0, binding = SV_B_HIST_CUR, rgba32f) uniform image2D hist_cur; // a: the history length (variance pass)
-layout(set = 0, binding = SV_B_MOM_CUR, rg32f) uniform readonly image2D mom; // mean, variance (SV_FLAG_VAR_DIRECT)
+layout(set = 0, binding = SV_B_MOM_CUR) uniform readonly image2D mom; // SV_FLAG_VAR_DIRECT: svgf_moments.glsl
 
 layout(constant_id = SV_SC_VAR_ONCE) const bool sc_var_once = false;
 
@@ -47,7 +48,7 @@ vec4 load_in_first(ivec2 q, vec4 g)
 	if ((pc.q.x & SV_FLAG_VAR_DIRECT) == 0u)
 		return load_in(q);
 	vec4 h = imageLoad(hist_cur, q);
-	vec4 v = vec4(h.rgb, max(imageLoad(mom, q).y, 0.0));
+	vec4 v = vec4(h.rgb, max(moments_unpack(imageLoad(mom, q), h.rgb).y, 0.0));
 	v = finite4(v) ? v : vec4(0.0);
 	if (!(h.a >= SV_SPATIAL_HISTORY || g == vec4(0.0)))
 		v = load_in(q);

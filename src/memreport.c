@@ -12,31 +12,31 @@
 
 #define MIB (1024.0 * 1024.0)
 
-/* >>names */
+/* >>names: each format with its bytes per texel */
 #define MEMREPORT_FORMAT_LIST(X)              \
-	X(R8_UNORM)                           \
-	X(R8G8_UNORM)                         \
-	X(R8G8B8A8_UNORM)                     \
-	X(R8G8B8A8_SRGB)                      \
-	X(B8G8R8A8_UNORM)                     \
-	X(B8G8R8A8_SRGB)                      \
-	X(A2B10G10R10_UNORM_PACK32)           \
-	X(B10G11R11_UFLOAT_PACK32)            \
-	X(R16_SFLOAT)                         \
-	X(R16_UINT)                           \
-	X(R16G16_SNORM)                       \
-	X(R16G16_SFLOAT)                      \
-	X(R16G16B16A16_SFLOAT)                \
-	X(R16G16B16A16_UNORM)                 \
-	X(R32_SFLOAT)                         \
-	X(R32_UINT)                           \
-	X(R32G32_SFLOAT)                      \
-	X(R32G32_UINT)                        \
-	X(R32G32B32_SFLOAT)                   \
-	X(R32G32B32A32_SFLOAT)                \
-	X(R32G32B32A32_UINT)                  \
-	X(D16_UNORM)                          \
-	X(D32_SFLOAT)
+	X(R8_UNORM, 1)                        \
+	X(R8G8_UNORM, 2)                      \
+	X(R8G8B8A8_UNORM, 4)                  \
+	X(R8G8B8A8_SRGB, 4)                   \
+	X(B8G8R8A8_UNORM, 4)                  \
+	X(B8G8R8A8_SRGB, 4)                   \
+	X(A2B10G10R10_UNORM_PACK32, 4)        \
+	X(B10G11R11_UFLOAT_PACK32, 4)         \
+	X(R16_SFLOAT, 2)                      \
+	X(R16_UINT, 2)                        \
+	X(R16G16_SNORM, 4)                    \
+	X(R16G16_SFLOAT, 4)                   \
+	X(R16G16B16A16_SFLOAT, 8)             \
+	X(R16G16B16A16_UNORM, 8)              \
+	X(R32_SFLOAT, 4)                      \
+	X(R32_UINT, 4)                        \
+	X(R32G32_SFLOAT, 8)                   \
+	X(R32G32_UINT, 8)                     \
+	X(R32G32B32_SFLOAT, 12)               \
+	X(R32G32B32A32_SFLOAT, 16)            \
+	X(R32G32B32A32_UINT, 16)              \
+	X(D16_UNORM, 2)                       \
+	X(D32_SFLOAT, 4)
 
 const char *
 memreport_format_name(VkFormat f)
@@ -44,7 +44,7 @@ memreport_format_name(VkFormat f)
 	switch (f) {
 	case VK_FORMAT_UNDEFINED:
 		return "-";
-#define X(n)                  \
+#define X(n, bytes)           \
 	case VK_FORMAT_##n:   \
 		return #n;
 		MEMREPORT_FORMAT_LIST(X)
@@ -52,6 +52,27 @@ memreport_format_name(VkFormat f)
 	default:
 		return "UNKNOWN_FORMAT";
 	}
+}
+
+uint32_t
+memreport_format_bytes(VkFormat f)
+{
+	switch (f) {
+#define X(n, bytes)           \
+	case VK_FORMAT_##n:   \
+		return bytes;
+		MEMREPORT_FORMAT_LIST(X)
+#undef X
+	default:
+		return 0;
+	}
+}
+
+VkDeviceSize
+memreport_padding(bool is_image, VkFormat format, uint32_t width, uint32_t height, VkDeviceSize bytes)
+{
+	VkDeviceSize texels = (VkDeviceSize)memreport_format_bytes(format) * width * height;
+	return is_image && texels && bytes > texels ? bytes - texels : 0;
 }
 
 const char *
@@ -108,15 +129,28 @@ memreport_totals(const struct gpumem *m, uint32_t width, uint32_t height, struct
 	}
 	for (uint32_t i = 0; i < m->count; i++) {
 		const struct gpumem_res *r = &m->res[i];
+		if (r->dropped)
+			continue; /* not in the plan */
 		uint32_t p = r->pass < GPUMEM_PASS_COUNT ? r->pass : GPUMEM_PASS_UNIFORM;
+		VkDeviceSize pad = memreport_padding(r->is_image, r->format, r->width, r->height, r->req.size);
 		t->pass_bytes[p] += r->req.size;
+		t->pass_padding[p] += pad;
 		t->pass_count[p]++;
 		t->used += r->req.size;
+		t->padding += pad;
 		t->resources++;
 		for (uint32_t s = 0; s < GPUMEM_STEP_COUNT; s++)
-			if (r->frames || (r->first <= s && s <= r->last))
+			if (r->frames || (r->first <= s && s <= r->last)) {
 				t->step_bytes[s] += r->req.size;
+				t->step_padding[s] += pad;
+			}
 	}
+	/* the padding the blocks hold: that of the step with the most bytes live */
+	uint32_t busiest = 0;
+	for (uint32_t s = 1; s < GPUMEM_STEP_COUNT; s++)
+		if (t->step_bytes[s] > t->step_bytes[busiest])
+			busiest = s;
+	t->block_padding = t->step_padding[busiest] < t->blocks ? t->step_padding[busiest] : t->blocks;
 }
 
 static void
@@ -191,6 +225,9 @@ memreport_collect(struct memreport *rep, arena *a, const struct gpumem *m, const
 		o->last = r->last;
 		o->shared = r->shared;
 		o->why = r->why;
+		o->trade = r->trade;
+		o->dropped = r->dropped;
+		rep->dropped += r->dropped;
 	}
 	memreport_totals(m, width, height, &rep->total);
 	memreport_collect_host(rep, mem, 0);
@@ -221,6 +258,9 @@ memreport_scale(struct memreport *rep, struct gpu *g, struct mem *m, const struc
 	struct render_options o2 = *o;
 	o2.width = 2 * o->width;
 	o2.height = 2 * o->height;
+	/* the same choice of speed trades as this plan's, whatever the budget says at 2W x 2H */
+	o2.device_budget = 0;
+	o2.drop_optional = rep->dropped > 0;
 	arena_temp tmp = arena_temp_begin(&m->permanent);
 	struct renderer r;
 	int st = renderer_plan_only(&r, g, m, s, &o2);
@@ -232,13 +272,19 @@ memreport_scale(struct memreport *rep, struct gpu *g, struct mem *m, const struc
 	const struct memreport_total *t = &rep->total;
 	double px = (double)o->width * o->height, dpx = 3.0 * px;
 	struct memreport_scaling *sc = &rep->scaling;
-	sc->plan_per_pixel = ((double)big.blocks - (double)t->blocks) / dpx;
-	sc->fixed = (double)t->blocks - px * sc->plan_per_pixel;
-	sc->sum_per_pixel = ((double)big.used - (double)t->used) / dpx;
+	/* from the texels: the driver's padding (NVIDIA's) is not affine in
+	 * the pixels, so it is taken out of both plans and reported apart */
+#define TEXELS(f, pad) ((double)(big.f - big.pad) - (double)(t->f - t->pad))
+	sc->plan_per_pixel = TEXELS(blocks, block_padding) / dpx;
+	sc->fixed = (double)(t->blocks - t->block_padding) - px * sc->plan_per_pixel;
+	sc->sum_per_pixel = TEXELS(used, padding) / dpx;
 	for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++)
-		sc->pass_per_pixel[p] = ((double)big.pass_bytes[p] - (double)t->pass_bytes[p]) / dpx;
+		sc->pass_per_pixel[p] = TEXELS(pass_bytes[p], pass_padding[p]) / dpx;
 	for (uint32_t k = 0; k < GPUMEM_STEP_COUNT; k++)
-		sc->step_per_pixel[k] = ((double)big.step_bytes[k] - (double)t->step_bytes[k]) / dpx;
+		sc->step_per_pixel[k] = TEXELS(step_bytes[k], step_padding[k]) / dpx;
+#undef TEXELS
+	sc->padding = (double)t->padding;
+	sc->block_padding = (double)t->block_padding;
 	rep->has_scaling = true;
 	return 0;
 }
@@ -247,7 +293,9 @@ memreport_scale(struct memreport *rep, struct gpu *g, struct mem *m, const struc
 static const char *
 life_text(char *buf, size_t cap, const struct memreport_res *r)
 {
-	if (r->frames)
+	if (r->dropped)
+		snprintf(buf, cap, "not planned");
+	else if (r->frames)
 		snprintf(buf, cap, "frames");
 	else if (r->first == r->last)
 		snprintf(buf, cap, "%s", gpumem_step_name(r->first));
@@ -260,7 +308,8 @@ life_text(char *buf, size_t cap, const struct memreport_res *r)
 static bool
 same_memory(const struct memreport_res *a, const struct memreport_res *b)
 {
-	return a != b && a->type == b->type && a->offset < b->offset + b->bytes && b->offset < a->offset + a->bytes;
+	return a != b && !a->dropped && !b->dropped && a->type == b->type && a->offset < b->offset + b->bytes &&
+	       b->offset < a->offset + a->bytes;
 }
 
 bool
@@ -344,10 +393,13 @@ print_resources(FILE *out, const struct memreport *rep)
 			for (uint32_t k = 0; k < rep->res_count && at + 8 < sizeof(shares); k++)
 				if (same_memory(r, &rep->res[k]))
 					at += (size_t)snprintf(shares + at, sizeof(shares) - at, "%s#%u", at ? "," : "", k);
-			fprintf(out, "  %3u %-32s %-24s %-22s %11s %12llu %12llu %4u %-22s %-14s %s\n", i, r->name,
+			char offset[24] = "-";
+			if (!r->dropped)
+				snprintf(offset, sizeof(offset), "%llu", (unsigned long long)r->offset);
+			fprintf(out, "  %3u %-32s %-24s %-22s %11s %12llu %12s %4u %-22s %-14s %s%s%s\n", i, r->name,
 				gpumem_pass_name(r->pass), r->is_image ? memreport_format_name(r->format) : "-", ext,
-				(unsigned long long)r->bytes, (unsigned long long)r->offset, r->type,
-				life_text(life, sizeof(life), r), shares, r->why ? r->why : "-");
+				(unsigned long long)r->bytes, offset, r->type, life_text(life, sizeof(life), r), shares,
+				r->why ? r->why : "-", r->trade ? "; a speed trade: " : "", r->trade ? r->trade : "");
 		}
 	}
 }
@@ -375,12 +427,20 @@ print_totals(FILE *out, const struct memreport *rep)
 	print_bytes(out, "saved by sharing", t->used > t->blocks ? t->used - t->blocks : 0);
 	print_bytes(out, "alignment, packing", t->blocks - t->peak);
 	fprintf(out, "  (plan peak: the most bytes live in one step of a frame; bytes in blocks: what is allocated)\n");
+	for (uint32_t i = 0; i < rep->res_count; i++)
+		if (rep->res[i].trade)
+			fprintf(out, "  speed trade %-22s %s (%llu B)\n", rep->res[i].name,
+				rep->res[i].dropped ? "not planned: the plan with it is over the budget" : "planned",
+				(unsigned long long)rep->res[i].bytes);
 	if (rep->has_scaling) {
 		const struct memreport_scaling *sc = &rep->scaling;
 		fprintf(out, "\nper pixel (this plan and one at %ux%u: blocks = fixed + pixels x plan B/px)\n",
 			2 * rep->width, 2 * rep->height);
 		fprintf(out, "  %-24s %10.2f B/px\n", "plan (sharing included)", sc->plan_per_pixel);
 		fprintf(out, "  %-24s %10.2f MiB\n", "fixed part", sc->fixed / MIB);
+		fprintf(out, "  %-24s %10.2f MiB (images' bytes over their texels, here; %.2f MiB of it in the blocks; "
+			     "not in the figures above)\n", "driver's image padding", sc->padding / MIB,
+			sc->block_padding / MIB);
 		fprintf(out, "  %-24s %10.2f B/px\n", "sum of sizes", sc->sum_per_pixel);
 		for (uint32_t p = 0; p < GPUMEM_PASS_COUNT; p++)
 			if (sc->pass_per_pixel[p] != 0.0)
@@ -579,6 +639,9 @@ json_resources(struct json_writer *w, const struct memreport *rep)
 		json_end(w);
 		json_key(w, "format_why");
 		r->why ? json_string(w, r->why) : json_null(w);
+		json_key(w, "speed_trade");
+		r->trade ? json_string(w, r->trade) : json_null(w);
+		json_kv_bool(w, "planned", !r->dropped);
 		json_end(w);
 	}
 	json_end(w);
@@ -611,6 +674,8 @@ json_resources(struct json_writer *w, const struct memreport *rep)
 	json_object(w, 0);
 	json_kv_double(w, "plan_bytes_per_pixel", sc->plan_per_pixel, "%.3f");
 	json_kv_double(w, "fixed_bytes", sc->fixed, "%.0f");
+	json_kv_double(w, "padding_bytes", sc->padding, "%.0f");
+	json_kv_double(w, "block_padding_bytes", sc->block_padding, "%.0f");
 	json_kv_double(w, "sum_bytes_per_pixel", sc->sum_per_pixel, "%.3f");
 	json_key(w, "passes");
 	json_object(w, 0);

@@ -32,7 +32,7 @@ assert len(d["host"]["driver_heap"]["scopes"]) == 6
 # plan as run: no readback buffers; the scaling at 320x240 and 640x480
 assert not [x for x in d["resources"] if x["name"].startswith("readback")]
 pp = d["per_pixel"]
-assert abs(pp["fixed_bytes"] + 320 * 240 * pp["plan_bytes_per_pixel"] - d["totals"]["block_bytes"]) < 1
+assert abs(pp["fixed_bytes"] + 320 * 240 * pp["plan_bytes_per_pixel"] + pp["block_padding_bytes"] - d["totals"]["block_bytes"]) < 1
 ' "$T/plan.json"
 
 # SVGF: per-frame images share memory (never live in one step), the G-buffer says why its formats
@@ -54,7 +54,7 @@ for x in shared:
         assert a[1] < b[0] or b[1] < a[0], (x["name"], y["name"])
 t = d["totals"]
 assert t["peak_bytes"] <= t["block_bytes"] < t["used_bytes"], t
-assert res["G-buffer normal [0]"]["format"] == "R16G16_SNORM" and res["G-buffer normal [0]"]["format_why"]
+assert res["G-buffer normal"]["format"] == "R16G16_SNORM" and res["G-buffer normal"]["format_why"]
 assert res["radiance"]["last_step"] == "temporal"
 # the plan B/px is that of the busiest step (to the rounding of the granularity), a step of a frame
 pp = d["per_pixel"]
@@ -65,6 +65,24 @@ assert busiest not in ("geometry", "upload"), pp
 h = d["host"]
 assert h["permanent"]["peak"] * 16 / 7 < h["arena_mib_needed"] * 1048576 <= 2 * h["reservation"], h
 ' "$T/svgf.json"
+# --arena-mib plan (the default): memreport's size is each part's need +
+# 25% + 1 MiB (a page each); a render is fitted to its own, within that
+# margin of memreport's (the render compiles pipelines, the plan does not)
+"$F" render --size 320x240 --mode svgf --frames 2 --out "$T/box.png" --memory-report --json >"$T/run.json" 2>"$T/err"
+check arena_from_the_plan python3 -c '
+import json, sys
+p = json.load(open(sys.argv[1]))["host"]; r = json.load(open(sys.argv[2]))["host"]
+M, page = 1 << 20, 4096
+n = p["need"]
+want = sum(x + x // 100 * p["margin_pct"] + p["floor_mib"] * M for x in (n["permanent"], n["frame"], n["driver_heap"]))
+assert p["margin_pct"] == 25 and p["floor_mib"] == 1, p
+assert p["arena_mib"] == "plan" and not p["fitted"] and want <= p["plan_bytes"] < want + 3 * page, (want, p)
+assert p["plan_mib"] == -(-p["plan_bytes"] // M), p
+assert r["fitted"] and r["plan_bytes"] - 3 * page <= r["capacity"] <= r["plan_bytes"], r
+assert p["plan_bytes"] / 1.25 <= r["capacity"] <= p["plan_bytes"] * 1.25, (p["plan_bytes"], r["capacity"])
+assert 0 <= r["capacity"] - r["permanent"]["capacity"] - r["frame"]["capacity"] - r["driver_heap"]["capacity"] <= 256, r
+assert r["permanent"]["peak"] <= r["permanent"]["capacity"] and r["driver_heap"]["failures"] == 0, r
+' "$T/svgf.json" "$T/run.json"
 check text_shows_sharing sh -c "'$F' memreport --size 320x240 --mode svgf | grep -q '^  plan peak' &&
 	'$F' memreport --size 320x240 --mode svgf | grep -Eq 'radiance .*trace[.][.]temporal +#'"
 
@@ -82,6 +100,22 @@ assert b["status"] == "OVER" and b["over_by"] > 0, b
 ' "$T/over.json"
 "$F" memreport --size 320x240 --budget-mib 64 >"$T/fits" 2>&1; rc=$?
 check fits_exit_0 sh -c "[ $rc -eq 0 ] && grep -q '^budget: 64.00 MiB: OK' '$T/fits'"
+
+# a speed trade (the CPU's geometry copy) only within the budget: the box's
+# svgf plan at 320x240 is ~6.5 MiB with it, ~5.3 without (72 B/px)
+"$F" memreport --size 320x240 --mode svgf --budget-mib 6 --json >"$T/trade.json" 2>"$T/err"; rc=$?
+check trade_exit_0 [ "$rc" -eq 0 ]
+check trade_dropped python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))
+geo = [x for x in d["resources"] if x["name"] == "SVGF geometry copy"]
+if geo:  # CPUs plan it
+    assert geo[0]["speed_trade"] and not geo[0]["planned"] and not geo[0]["shares_with"], geo
+    assert d["budget"]["status"] == "OK" and abs(d["per_pixel"]["plan_bytes_per_pixel"] - 72) < 0.5, d["per_pixel"]
+' "$T/trade.json"
+"$F" memreport --size 320x240 --mode svgf >"$T/trade" 2>&1
+check trade_planned_without_budget sh -c "! grep -q 'SVGF geometry copy' '$T/trade' ||
+	grep -q '^  speed trade SVGF geometry copy  *planned' '$T/trade'"
 
 # render refuses the same plan before allocating, exit 5
 "$F" render --size 160x120 --budget-mib 1 --out "$T/x.png" >/dev/null 2>"$T/err"; rc=$?

@@ -10,6 +10,7 @@
 #include "shared.h"
 #include "support.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -120,25 +121,68 @@ TEST(plan_scales_with_pixels_accumulating)
 	check_scaling(true);
 }
 
-/* Used bytes are affine in the pixel count: three sizes on one line. */
+/* What holds on every device: an image never takes less than its texels
+ * (width x height x the format's bytes), and without the driver's padding
+ * over them (NVIDIA's row, tile and page alignment) the used bytes are
+ * affine in the pixel count: three sizes on one line. Where the driver
+ * pads nothing (lavapipe) the raw bytes are, exactly. memreport's
+ * per-pixel figures and fixed part, taken the same way, agree across sizes. */
 TEST(plan_total_is_affine_in_pixels)
 {
-	struct memreport r1, r2, r3;
-	CHECK(plan(64, 64, false, &r1) == 0, "plan");
-	CHECK(plan(320, 240, false, &r2) == 0, "plan");
-	CHECK(plan(1280, 720, false, &r3) == 0, "plan");
+	struct memreport r[3];
+	const uint32_t w[3] = {64, 320, 1280}, h[3] = {64, 240, 720};
+	VkDeviceSize texel_used[3];
+	for (int k = 0; k < 3; k++) {
+		CHECK(plan(w[k], h[k], false, &r[k]) == 0, "plan");
+		VkDeviceSize pad = 0;
+		for (uint32_t i = 0; i < r[k].res_count; i++) {
+			const struct memreport_res *x = &r[k].res[i];
+			if (!x->is_image || x->dropped)
+				continue;
+			VkDeviceSize texels = (VkDeviceSize)memreport_format_bytes(x->format) * x->width * x->height;
+			CHECK(texels > 0, "'%s': format %s has no size in memreport's list", x->name,
+			      memreport_format_name(x->format));
+			CHECK(x->bytes >= texels, "'%s' at %ux%u: %llu B for %llu B of texels", x->name, w[k], h[k],
+			      (unsigned long long)x->bytes, (unsigned long long)texels);
+			pad += memreport_padding(true, x->format, x->width, x->height, x->bytes);
+		}
+		CHECK(pad == r[k].total.padding, "padding %llu, the report's %llu", (unsigned long long)pad,
+		      (unsigned long long)r[k].total.padding);
+		texel_used[k] = r[k].total.used - pad;
+	}
 	uint64_t p1 = 64 * 64, p2 = 320 * 240, p3 = 1280 * 720;
-	uint64_t d2 = r2.total.used - r1.total.used, d3 = r3.total.used - r1.total.used;
-	CHECK(d2 * (p3 - p1) == d3 * (p2 - p1), "used bytes not affine: +%llu, +%llu", (unsigned long long)d2,
+	uint64_t d2 = texel_used[1] - texel_used[0], d3 = texel_used[2] - texel_used[0];
+	CHECK(d2 * (p3 - p1) == d3 * (p2 - p1), "texel bytes not affine: +%llu, +%llu", (unsigned long long)d2,
 	      (unsigned long long)d3);
 	/* per pixel: radiance 16, resolved 16, output 4 (images), readbacks
 	 * 4 + 16: 56 bytes */
 	CHECK(d2 == (p2 - p1) * 56, "%llu bytes for %llu more pixels", (unsigned long long)d2,
 	      (unsigned long long)(p2 - p1));
-	for (uint32_t i = 0; i < r3.type_count; i++)
-		CHECK(r3.types[i].size >= r3.types[i].peak && r3.types[i].lost == r3.types[i].size - r3.types[i].peak,
-		      "type %u: size %llu used %llu", r3.types[i].type, (unsigned long long)r3.types[i].size,
-		      (unsigned long long)r3.types[i].used);
+	/* a driver whose padding does not change with the size (lavapipe pads
+	 * only the 1x1 placeholders, to 256 B): the raw bytes are affine too */
+	bool exact = r[0].total.padding == r[1].total.padding && r[1].total.padding == r[2].total.padding;
+	if (exact)
+		CHECK(r[1].total.used - r[0].total.used == d2 && r[2].total.used - r[0].total.used == d3,
+		      "an exact driver's raw bytes are not the texels'");
+	printf("    image padding at 64x64, 320x240, 1280x720: %llu, %llu, %llu B%s\n",
+	       (unsigned long long)r[0].total.padding, (unsigned long long)r[1].total.padding,
+	       (unsigned long long)r[2].total.padding, exact ? " (the same at every size)" : "");
+	for (uint32_t i = 0; i < r[2].type_count; i++)
+		CHECK(r[2].types[i].size >= r[2].types[i].peak && r[2].types[i].lost == r[2].types[i].size - r[2].types[i].peak,
+		      "type %u: size %llu used %llu", r[2].types[i].type, (unsigned long long)r[2].types[i].size,
+		      (unsigned long long)r[2].types[i].used);
+	/* memreport's scaling from 320x240 and from 1280x720 (each against its
+	 * 2W x 2H plan): the same B/px, the same fixed part, to a byte */
+	struct render_options o1 = opts(320, 240), o2 = opts(1280, 720);
+	CHECK(memreport_scale(&r[1], &g, &m, &cornell, &o1) == 0 && memreport_scale(&r[2], &g, &m, &cornell, &o2) == 0,
+	      "memreport_scale");
+	const struct memreport_scaling *a = &r[1].scaling, *b = &r[2].scaling;
+	CHECK(fabs(a->sum_per_pixel - 56.0) < 1e-9 && fabs(b->sum_per_pixel - 56.0) < 1e-9, "sum B/px %.3f, %.3f",
+	      a->sum_per_pixel, b->sum_per_pixel);
+	CHECK(fabs(a->plan_per_pixel - b->plan_per_pixel) < 0.05, "plan B/px %.3f at 320x240, %.3f at 1280x720",
+	      a->plan_per_pixel, b->plan_per_pixel);
+	CHECK(fabs(a->fixed - b->fixed) < 65536.0, "fixed part %.0f B from 320x240, %.0f B from 1280x720", a->fixed,
+	      b->fixed);
 }
 
 /* The plan is what gets allocated: block sizes, types and every offset. */
@@ -199,9 +243,9 @@ check_sharing(const struct gpumem *gm, const char *what)
 	for (uint32_t i = 0; i < gm->count; i++) {
 		const struct gpumem_res *a = &gm->res[i];
 		bool any = false;
-		for (uint32_t k = 0; k < gm->count; k++) {
+		for (uint32_t k = 0; k < gm->count && !a->dropped; k++) {
 			const struct gpumem_res *b = &gm->res[k];
-			if (k == i || a->type != b->type || a->offset >= b->offset + b->req.size ||
+			if (k == i || b->dropped || a->type != b->type || a->offset >= b->offset + b->req.size ||
 			    b->offset >= a->offset + a->req.size)
 				continue;
 			any = true;
@@ -223,7 +267,8 @@ check_sharing(const struct gpumem *gm, const char *what)
 			VkDeviceSize live = 0;
 			for (uint32_t k = 0; k < gm->count; k++) {
 				const struct gpumem_res *r = &gm->res[k];
-				live += r->type == b->type && (r->frames || (r->first <= s && s <= r->last)) ? r->req.size : 0;
+				bool in = !r->dropped && r->type == b->type && (r->frames || (r->first <= s && s <= r->last));
+				live += in ? r->req.size : 0;
 			}
 			worst = live > worst ? live : worst;
 		}
@@ -342,10 +387,10 @@ TEST(gbuffer_formats)
 		const char *name;
 		VkFormat format;
 	} want[] = {
-		{"G-buffer depth [0]", VK_FORMAT_R32_SFLOAT},   {"G-buffer normal [1]", VK_FORMAT_R16G16_SNORM},
-		{"G-buffer id [0]", VK_FORMAT_R16_UINT},        {"G-buffer depth gradient", VK_FORMAT_R16_SFLOAT},
+		{"G-buffer depth", VK_FORMAT_R32_SFLOAT},       {"G-buffer normal (kept)", VK_FORMAT_R16G16_SNORM},
+		{"G-buffer id", VK_FORMAT_R16_UINT},            {"G-buffer depth gradient", VK_FORMAT_R16_SFLOAT},
 		{"colour history", VK_FORMAT_R32G32B32A32_SFLOAT},
-		{"moments history", VK_FORMAT_R32G32_SFLOAT},     {"moments (this frame)", VK_FORMAT_R32G32_SFLOAT},
+		{"moments history", VK_FORMAT_R32_SFLOAT},     {"moments (this frame)", VK_FORMAT_R32_SFLOAT},
 		{"SVGF ping", VK_FORMAT_R32G32B32A32_SFLOAT},
 	};
 	for (size_t i = 0; i < ARRAY_SIZE(want); i++) {
@@ -354,6 +399,16 @@ TEST(gbuffer_formats)
 		      want[i].name, x ? (int)x->format : -1, x && x->why ? x->why : "none");
 	}
 	CHECK(find_res(&r.gm, "colour history [1]") == NULL, "two colour histories");
+	/* one frame's surface across frames: this frame's lives until the
+	 * temporal pass copies it over the kept one */
+	static const char *const surface[3] = {"G-buffer depth", "G-buffer normal", "G-buffer id"};
+	for (int k = 0; k < 3; k++) {
+		char kept[GPUMEM_NAME_MAX];
+		snprintf(kept, sizeof(kept), "%s (kept)", surface[k]);
+		const struct gpumem_res *n = find_res(&r.gm, surface[k]), *c = find_res(&r.gm, kept);
+		CHECK(n && !n->frames && n->last == GPUMEM_STEP_TEMPORAL && c && c->frames && c->format == n->format,
+		      "'%s': this frame's until the temporal pass, one kept across frames", surface[k]);
+	}
 	/* a decoded geometry copy for the a-trous taps on CPUs only (svgf_geo_copy),
 	 * living from the variance pass to the a-trous passes; GPUs read the G-buffer */
 	const struct gpumem_res *geo = find_res(&r.gm, "SVGF geometry copy");
@@ -366,6 +421,20 @@ TEST(gbuffer_formats)
 	/* the history length rides in the colour history's alpha */
 	CHECK(find_res(&r.gm, "history length [0]") == NULL, "a history length image");
 	renderer_destroy(&r);
+	/* the moments' mean is stored only where it is not the colour
+	 * history's luminance: other alphas, or a filtered colour history */
+	for (int k = 0; k < 2; k++) {
+		struct render_options om = o;
+		om.color_alpha = 0.2f;
+		om.moments_alpha = k ? 0.2f : 0.3f;
+		om.iterations = 5;
+		om.history_tap = (uint32_t)k;
+		CHECK(renderer_plan_only(&r, &g, &m, &cornell, &om) == 0, "plan");
+		const struct gpumem_res *mh = find_res(&r.gm, "moments history"), *mn = find_res(&r.gm, "moments (this frame)");
+		CHECK(mh && mn && mh->format == VK_FORMAT_R32G32_SFLOAT && mn->format == VK_FORMAT_R32G32_SFLOAT,
+		      "%s: the moments hold the mean too (rg32f)", k ? "--history-tap 1" : "alphas 0.2, 0.3");
+		renderer_destroy(&r);
+	}
 	o.svgf_geo = SVGF_GEO_GBUFFER;
 	CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan reading the G-buffer");
 	CHECK(find_res(&r.gm, "SVGF geometry copy") == NULL, "a geometry copy with SVGF_GEO_GBUFFER");
@@ -377,8 +446,96 @@ TEST(gbuffer_formats)
 	CHECK(th && th->frames && tn && !tn->frames && tn->first == GPUMEM_STEP_TAA && tn->last == GPUMEM_STEP_TAA,
 	      "one TAA history across frames, this frame's for the TAA step only");
 	renderer_destroy(&r);
+	/* traced with temporal gradients, the projection reads this frame's
+	 * images before the tracer writes them: the last frame's, kept */
+	o.gbuffer = GBUFFER_TRACE;
+	o.temporal_gradients = true;
+	CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan with gradients");
+	const struct gpumem_res *gd = find_res(&r.gm, "G-buffer depth"), *gg = find_res(&r.gm, "G-buffer depth gradient");
+	CHECK(gd && gd->frames && gg && gg->frames, "traced, projected: this frame's surface across frames");
+	renderer_destroy(&r);
 	CHECK(gbuffer_id_format(32767) == VK_FORMAT_R16_UINT && gbuffer_id_format(32768) == VK_FORMAT_R32_UINT,
 	      "id format at 32767/32768 instances: (32766 + 1) x 2 + 1 = 65535 is the largest 16-bit id");
+}
+
+/* The CPU's geometry copy is a speed trade: planned without a budget and
+ * where the plan with it fits; left out (and the a-trous taps read the
+ * G-buffer) where it does not, so the plan fits; the scaling plan makes
+ * the same choice. An explicit choice (tests' svgf_geo) is not a trade. */
+TEST(speed_trade_within_budget)
+{
+	if (g.props.deviceType != VK_PHYSICAL_DEVICE_TYPE_CPU) {
+		printf("    (no geometry copy on this device: nothing to trade)\n");
+		return;
+	}
+	const uint32_t w = 160, h = 120;
+	struct render_options o = opts(w, h);
+	o.mode = SVGF_MODE_SVGF;
+	o.iterations = 2;
+	o.no_readback = true;
+	VkDeviceSize with = 0, without = 0;
+	for (int k = 0; k < 2; k++) {
+		o.svgf_geo = k ? SVGF_GEO_GBUFFER : SVGF_GEO_AUTO;
+		struct renderer r;
+		CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan");
+		const struct gpumem_res *geo = find_res(&r.gm, "SVGF geometry copy");
+		CHECK(k || (geo && geo->trade && !geo->dropped), "no budget: the copy is planned, as a trade");
+		struct memreport rep;
+		memreport_collect(&rep, &m.permanent, &r.gm, &m, "plan", cornell.name, w, h, 0);
+		*(k ? &without : &with) = rep.total.blocks;
+		renderer_destroy(&r);
+	}
+	CHECK(with - without >= (VkDeviceSize)w * h * 16, "the copy adds %llu B", (unsigned long long)(with - without));
+	const VkDeviceSize budgets[3] = {with, with - 1, without};
+	o.svgf_geo = SVGF_GEO_AUTO;
+	for (int k = 0; k < 3; k++) {
+		o.device_budget = budgets[k];
+		struct renderer r;
+		CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan");
+		const struct gpumem_res *geo = find_res(&r.gm, "SVGF geometry copy");
+		struct memreport rep;
+		memreport_collect(&rep, &m.permanent, &r.gm, &m, "plan", cornell.name, w, h, o.device_budget);
+		bool dropped = k > 0;
+		CHECK(geo && geo->dropped == dropped && rep.dropped == (uint32_t)dropped, "budget %llu: copy dropped %d",
+		      (unsigned long long)budgets[k], geo ? geo->dropped : -1);
+		CHECK(rep.total.blocks == (dropped ? without : with) && !memreport_over(&rep), "budget %llu: plan %llu B",
+		      (unsigned long long)budgets[k], (unsigned long long)rep.total.blocks);
+		check_sharing(&r.gm, "dropped copy");
+		/* the per-pixel figure from a plan with the same choice */
+		CHECK(memreport_scale(&rep, &g, &m, &cornell, &o) == 0, "scale");
+		double want = dropped ? 0.0 : 16.0;
+		o.svgf_geo = SVGF_GEO_GBUFFER;
+		struct memreport base;
+		renderer_destroy(&r);
+		CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan");
+		memreport_collect(&base, &m.permanent, &r.gm, &m, "plan", cornell.name, w, h, 0);
+		CHECK(memreport_scale(&base, &g, &m, &cornell, &o) == 0, "scale");
+		renderer_destroy(&r);
+		o.svgf_geo = SVGF_GEO_AUTO;
+		double d = rep.scaling.plan_per_pixel - base.scaling.plan_per_pixel;
+		CHECK(fabs(d - want) < 0.5, "budget %llu: %.2f B/px over the G-buffer plan's, want %.0f",
+		      (unsigned long long)budgets[k], d, want);
+	}
+	/* frames without the copy, validation (synchronization too) on */
+	struct render_options small = o;
+	small.width = 32;
+	small.height = 24;
+	small.device_budget = 1; /* only the copy is optional: the plan is refused, */
+	struct renderer r;
+	CHECK(renderer_create(&r, &g, &m, &cornell, &small) == FAUST_EXIT_MEMORY, "create over the budget");
+	small.device_budget = 0;
+	small.drop_optional = true; /* and made without it */
+	o = small;
+	CHECK(renderer_create(&r, &g, &m, &cornell, &o) == 0, "create within the budget");
+	CHECK(!r.sv.o.geo_copy && r.sv.geo == r.sv.ch[0].ping[0], "the a-trous taps read the G-buffer");
+	CHECK(renderer_frame(&r, 0, 0) == 0 && renderer_frame(&r, 0.05, 0) == 0, "frames");
+	renderer_destroy(&r);
+	/* an explicit copy is kept, and a plan over the budget refused */
+	o.svgf_geo = SVGF_GEO_COPY;
+	CHECK(renderer_plan_only(&r, &g, &m, &cornell, &o) == 0, "plan");
+	const struct gpumem_res *geo = find_res(&r.gm, "SVGF geometry copy");
+	CHECK(geo && !geo->trade && !geo->dropped, "SVGF_GEO_COPY is not a trade");
+	renderer_destroy(&r);
 }
 
 /* Over budget: the plan says OVER and gpumem_allocate refuses, exit 5. */
@@ -431,6 +588,7 @@ main(void)
 	RUN(plan_total_is_affine_in_pixels);
 	RUN(plan_equals_actual);
 	RUN(over_budget_is_refused);
+	RUN(speed_trade_within_budget);
 	RUN(shared_memory_is_never_live_twice);
 	RUN(per_run_resources);
 	RUN(gbuffer_formats);
