@@ -241,7 +241,9 @@ TEST(plan_mode_fits_the_parts)
 	size_t mapped, rss;
 	mapped_in((uintptr_t)m.base, (uintptr_t)m.base + m.size, &mapped, &rss);
 	CHECK(mapped >= cap && mapped < cap + 3 * 4096, "%zu B mapped after the fit, capacity %zu", mapped, cap);
-	CHECK(rss <= 4 * MiB + 2 * MiB, "%zu B resident: the popped set-up peak was not given back", rss);
+	/* the 3 MiB kept and at most the heap's 3 MiB (poison builds touch
+	 * what it hands out and frees), not the 20 MiB popped */
+	CHECK(rss <= 7 * MiB, "%zu B resident: the popped set-up peak was not given back", rss);
 	CHECK(kept[0] == 1 && kept[3 * MiB - 1] == 1, "kept data lost");
 	/* the parts stop at their sizes */
 	CHECK(arena_try_push(&m.permanent, 1, arena_left(&m.permanent) + 1, 1) == NULL, "permanent past its cap");
