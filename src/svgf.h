@@ -129,6 +129,7 @@ struct svgf {
 	uint32_t width, height;
 	uint32_t channels;                                 /* 1, or 2 with o.split */
 	bool fused;        /* the last a-trous iteration remodulates (SV_FLAG_FINAL): not split, read back or tested */
+	bool var_direct;   /* fused, history tap 0 and a kernel that can: the variance pass stores only what it filters */
 	bool mean_lum;     /* the moments hold the variance alone (svgf_mean_from_colour, SV_SC_MEAN_LUM) */
 	struct svgf_channel ch[SVGF_MAX_CHANNELS];
 	uint32_t remodulated;                              /* gpumem id: remodulate's output (fused: the last ping), resolve's input */
@@ -152,6 +153,7 @@ struct svgf_kernel_desc {
 	const char *shader;  /* shaders.c's name */
 	uint32_t radius;     /* taps: (2 radius + 1)^2 at the step's spacing */
 	bool var_once;       /* variance prefilter at step 1 only, the centre's variance after (SV_SC_VAR_ONCE) */
+	bool var_direct;     /* its step 1 can read the variance pass's unfiltered pixels where they are (SV_FLAG_VAR_DIRECT) */
 };
 /* enum svgf_kernel's names: settings_atrous_kernel_names (settings.c, so the
  * board parser links without Vulkan code) */
