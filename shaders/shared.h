@@ -80,7 +80,6 @@
 #define TAA_GAMMA 2.0         /* variance clipping: the box is mean +- gamma sigma of the 3x3 (Salvi 2016; default of --taa-gamma); 1 darkened noisy input (docs/accuracy.md, Bias) */
 #define TAA_FLAG_HISTORY 1u   /* push constant: the previous frame's history is valid */
 #define TAA_FLAG_OUT 2u       /* push constant: write TAA_B_OUT (else resolve reads TAA_B_HIST_CUR) */
-#define TAA_FLAG_CAMERA 4u    /* push constant: the camera is animated (else a pixel of a still instance has motion 0: none derived) */
 
 /* >>material types (scene.h's enum, repeated for GLSL) */
 #define MAT_DIFFUSE 0u

@@ -61,15 +61,17 @@ vec3 clip_box(vec3 lo, vec3 hi, vec3 h)
 	return m > 1.0 ? c + v / m : h;
 }
 
-// Whether a pixel of id has motion 0 for certain: the sky, or a still
-// instance under a still camera (taa.c's flags), so that the common pixel
-// derives none (gb_motion's reconstruction is most of this pass's cost).
+// Whether a pixel of id has motion 0 for certain: the sky, or under a
+// still camera (this frame's flags) an instance that is still this frame or
+// never animated (taa.c's mask), so that the common pixel of a moving
+// scene derives none (gb_motion's reconstruction is most of this pass).
 bool taa_still(uint id)
 {
 	if (id == 0u)
 		return true;
 	uint i = min(gb_id_instance(id), 63u);
-	return (pc.flags.x & TAA_FLAG_CAMERA) == 0u && ((i < 32u ? pc.flags.z : pc.flags.w) >> (i & 31u) & 1u) == 0u;
+	bool animated = ((i < 32u ? pc.flags.z : pc.flags.w) >> (i & 31u) & 1u) != 0u;
+	return (u.size.z & FRAME_FLAG_STILL_CAMERA) != 0u && ((u.size.z & FRAME_FLAG_STILL_INSTANCES) != 0u || !animated);
 }
 
 // The motion the history is fetched by: the pixel's own, or where a
@@ -87,8 +89,9 @@ bool taa_still(uint id)
 // changes 0.2 a pixel row).
 vec2 taa_motion(ivec2 pix)
 {
-	if ((pc.flags.x & TAA_FLAG_CAMERA) == 0u && pc.flags.z == 0u && pc.flags.w == 0u)
-		return vec2(0.0); // nothing moves
+	const uint still = FRAME_FLAG_STILL_CAMERA | FRAME_FLAG_STILL_INSTANCES;
+	if ((u.size.z & still) == still)
+		return vec2(0.0); // nothing moves this frame
 	uint id = imageLoad(gb_id, pix).x;
 	vec2 mv = taa_still(id) ? vec2(0.0) : gb_motion(pix, imageLoad(gb_depth, pix).x, id);
 	for (int i = 0; i < 4; i++) {

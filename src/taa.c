@@ -49,9 +49,8 @@ taa_create(struct taa *t, struct gpu *g, struct gpumem *m, const struct gbuffer 
 	if (!t->enabled)
 		return 0;
 	t->output = output;
-	/* what can move: a pixel of anything else has motion 0 (the pass derives none there) */
+	/* what can move: under a still camera a pixel of anything else has motion 0 (none derived) */
 	const struct scene *s = geo->scene;
-	t->camera_animated = s->camera.anim.kind != SCENE_ANIM_NONE;
 	for (uint32_t i = 0; i < s->instance_count; i++)
 		if (s->instances[i].anim.kind != SCENE_ANIM_NONE)
 			t->animated[i < 63 ? i / 32 : 1] |= 1u << (i < 63 ? i % 32 : 31);
@@ -76,8 +75,7 @@ taa_record(struct taa *t, struct gpumem *m, VkCommandBuffer cmd, uint32_t slot)
 {
 	if (!t->enabled)
 		return;
-	struct TaaPush push = {{(t->filtered > 0 ? TAA_FLAG_HISTORY : 0) | (t->output != t->hist_new ? TAA_FLAG_OUT : 0) |
-					(t->camera_animated ? TAA_FLAG_CAMERA : 0),
+	struct TaaPush push = {{(t->filtered > 0 ? TAA_FLAG_HISTORY : 0) | (t->output != t->hist_new ? TAA_FLAG_OUT : 0),
 				0, t->animated[0], t->animated[1]}};
 	float gamma = t->gamma > 0 ? t->gamma : TAA_GAMMA;
 	memcpy(&push.flags[1], &gamma, sizeof(float));

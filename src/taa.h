@@ -36,7 +36,6 @@ struct taa {
 	uint64_t filtered;           /* frames: the history is valid from the second */
 	float gamma;                 /* variance clipping: mean +- gamma sigma (0: TAA_GAMMA); set after taa_plan */
 	uint32_t animated[2];        /* bit i: instance i is animated (bit 63: one from 63 on; taa_create) */
-	bool camera_animated;
 	VkDescriptorSetLayout set_layout;
 	VkPipelineLayout layout;
 	VkDescriptorPool pool;
