@@ -3,7 +3,10 @@
  * One compute pass: this frame's remodulated radiance (jittered, camera.glsl)
  * blended with the previous frame's antialiased history, reprojected by the
  * motion derived from the G-buffer's depth and id and geo's instance
- * transforms (shaders/gbuffer_motion.glsl) and clipped to this frame's 3x3 neighbourhood in YCoCg;
+ * transforms (shaders/gbuffer_motion.glsl; behind a moving instance's edge
+ * the mover's, Catmull-Rom where it is fractional, none derived where the
+ * camera and the instance are still: taa_create keeps which instances are
+ * animated) and clipped to this frame's 3x3 neighbourhood in YCoCg;
  * the result goes into the renderer's antialiased image (rgba32f), which
  * resolve reads; its alpha is how far the clip moved the history (YCoCg
  * distance over the history's luminance, at most 1: --view taa). Where
