@@ -447,15 +447,21 @@ worst_rel(const float *gpu, const float *cpu, int channels, double floor_)
 
 /* The temporal pass on random input against svgf_ref_temporal, with the
  * box moving 2 units (4.2 px) a frame and the camera 0.15 px (bilinear taps, the
- * 3x3 fallback and disocclusions all occur). */
-TEST(cpu_temporal)
+ * 3x3 fallback and disocclusions all occur); moments_alpha equal to the
+ * colour's (the moments hold the variance, the mean is the colour
+ * history's luminance: svgf_moments.glsl) or not (mean and variance). */
+static void
+temporal_vs_cpu(float moments_alpha)
 {
 	struct scene s;
 	build_scene_at(&s, true, 8.0f, 9.95f, 4.0f);
 	test_path_anim(&M.permanent, &s.camera.anim, 0.3f, 0, 0);
 	struct renderer r;
 	struct render_options o = opts(SVGF_MODE_TEMPORAL, 0.2f, 0);
+	o.moments_alpha = moments_alpha;
 	CHECK(renderer_create(&r, &G, &M, &s, &o) == 0, "renderer_create");
+	CHECK(r.sv.mean_lum == (moments_alpha == 0.2f), "moments alpha %g: the mean stored %d", (double)moments_alpha,
+	      !r.sv.mean_lum);
 	static float in[N * 4], hist[N * 4], momp[N * 4], dmp[N * 4], nip[N * 4], dmc[N * 4], nic[N * 4];
 	static float out[N * 4], mom[N * 4], ref_out[N * 4], ref_mom[N * 4];
 	double wc = 0, wm = 0;
@@ -475,7 +481,7 @@ TEST(cpu_temporal)
 			      grab_gbuffer(&r, dmc, nic) == 0,
 		      "read");
 		struct svgf_ref_gbuf cur = {dmc, nic}, prev = {dmp, nip};
-		svgf_ref_temporal(W, H, in, cur, prev, hist, momp, f > 0, 0.2f, 0.2f, ref_out, ref_mom);
+		svgf_ref_temporal(W, H, in, cur, prev, hist, momp, f > 0, 0.2f, moments_alpha, ref_out, ref_mom);
 		/* the pass's alpha is the history length (compared with the moments'
 		 * z), the variance it used to repeat is the moments' y */
 		for (uint32_t i = 0; i < N; i++)
@@ -487,9 +493,9 @@ TEST(cpu_temporal)
 			restarts += f > 0 && ref_mom[i * 4 + 2] == 1.0f;
 		}
 	}
-	printf("    temporal vs CPU, 4 frames: worst colour/variance %.2g, moments %.2g relative; %u pixel-frames "
-	       "with fractional motion, %u disoccluded\n",
-	       wc, wm, partial, restarts);
+	printf("    temporal vs CPU, moments alpha %g, 4 frames: worst colour/variance %.2g, moments %.2g relative; %u "
+	       "pixel-frames with fractional motion, %u disoccluded\n",
+	       (double)moments_alpha, wc, wm, partial, restarts);
 	CHECK(restarts > 0, "no disocclusion in the sequence");
 	CHECK(partial > N, "only %u pixel-frames reproject between pixels", partial);
 	/* the same fp32 operations in the same order; the GPU may fuse
@@ -497,6 +503,12 @@ TEST(cpu_temporal)
 	CHECK(wc < 1e-5, "temporal colour/variance differs from the CPU reference by %.3g relative", wc);
 	CHECK(wm < 1e-5, "temporal moments differ from the CPU reference by %.3g relative", wm);
 	renderer_destroy(&r);
+}
+
+TEST(cpu_temporal)
+{
+	temporal_vs_cpu(0.2f);
+	temporal_vs_cpu(0.3f);
 }
 
 /* The last a-trous step (iterations k: step 2^(k-1), ping[(k-1)%2] to
