@@ -152,6 +152,27 @@ edge_coverage(uint32_t filter, uint32_t frames, uint32_t spp, double tol)
 	CHECK(worst <= tol, "pixel (%u, %u) is %.4g off its coverage %.4f", wi, wj, worst, coverage(filter, wi, wj));
 }
 
+/* A converged image of scene s at time t (4 accumulated frames of ro) into
+ * out: the truth a moving edge is measured against. */
+static int
+render_truth(const struct scene *s, const struct render_options *ro, double t, float *out, size_t bytes)
+{
+	arena_temp t2 = arena_temp_begin(&M.permanent);
+	struct renderer r;
+	int st = renderer_create(&r, &G, &M, s, ro);
+	for (uint32_t f = 0; st == 0 && f < 4; f++)
+		st = renderer_frame(&r, t, t);
+	const float *h;
+	if (st == 0)
+		st = renderer_read(&r, NULL, &h);
+	if (st == 0)
+		memcpy(out, h, bytes);
+	if (st == 0 || r.init_done)
+		renderer_destroy(&r);
+	arena_temp_end(t2);
+	return st;
+}
+
 TEST(edge_coverage_box)
 {
 	if (!have_gpu)
@@ -262,19 +283,7 @@ TEST(no_ghost)
 	struct render_options ro = {.width = CW, .height = CH, .spp = 256, .bounces = 0, .accumulate = true};
 	double t_last = (frames - 1) * s.time_step;
 	if (st == 0) {
-		arena_temp t2 = arena_temp_begin(&M.permanent);
-		struct renderer r;
-		st = renderer_create(&r, &G, &M, &s1, &ro);
-		for (uint32_t f = 0; st == 0 && f < 4; f++)
-			st = renderer_frame(&r, t_last, t_last);
-		const float *h;
-		if (st == 0)
-			st = renderer_read(&r, NULL, &h);
-		if (st == 0)
-			memcpy(truth, h, sizeof(truth));
-		if (st == 0 || r.init_done)
-			renderer_destroy(&r);
-		arena_temp_end(t2);
+		st = render_truth(&s1, &ro, t_last, truth, sizeof(truth));
 		CHECK(st == 0, "truth: %d", st);
 	}
 	arena_temp_end(at);
@@ -385,19 +394,7 @@ TEST(slow_edge_sharp)
 		struct render_options ro = {.width = CW, .height = CH, .spp = 1024, .bounces = 0, .accumulate = true};
 		double t_last = (frames - 1) * s.time_step;
 		if (st == 0) {
-			arena_temp t2 = arena_temp_begin(&M.permanent);
-			struct renderer r;
-			st = renderer_create(&r, &G, &M, &s, &ro);
-			for (uint32_t f = 0; st == 0 && f < 4; f++)
-				st = renderer_frame(&r, t_last, t_last);
-			const float *h;
-			if (st == 0)
-				st = renderer_read(&r, NULL, &h);
-			if (st == 0)
-				memcpy(truth, h, sizeof(truth));
-			if (st == 0 || r.init_done)
-				renderer_destroy(&r);
-			arena_temp_end(t2);
+			st = render_truth(&s, &ro, t_last, truth, sizeof(truth));
 			CHECK(st == 0, "truth: %d", st);
 		}
 		arena_temp_end(at);
