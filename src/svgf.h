@@ -66,11 +66,12 @@ enum svgf_kernel {
 
 /* --iterations auto (the settings row's none word, none_u32): the device
  * class's count (svgf_iterations_auto), from the accuracy sweep at the
- * kiosk's point: 2 on a CPU, the paper's 5 elsewhere (docs/accuracy.md,
+ * kiosk's point, and the picture: 5 on every device (2 on a CPU won the
+ * RMSE sweep but leaves the showcase blotchy; docs/accuracy.md,
  * A-trous kernels). A history tap or --view iteration:K under auto must
  * name one of the fewest (SVGF_ITERATIONS_FEWEST): it may run on either. */
 #define SVGF_ITERATIONS_AUTO UINT32_MAX
-#define SVGF_ITERATIONS_CPU 2
+#define SVGF_ITERATIONS_CPU 5
 #define SVGF_ITERATIONS_GPU 5
 #define SVGF_ITERATIONS_FEWEST (SVGF_ITERATIONS_CPU < SVGF_ITERATIONS_GPU ? SVGF_ITERATIONS_CPU : SVGF_ITERATIONS_GPU)
 

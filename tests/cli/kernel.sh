@@ -20,9 +20,9 @@ expect bench-all 0 '3x3-once vs 5x5 kernel, compute tracer, interleaved rounds: 
 # each kernel's table has its a-trous pass
 n=$(grep -cE '^  atrous +[0-9.]+' "$T/out")
 if [ "$n" = 3 ]; then ok bench-atrous-rows; else bad bench-atrous-rows "$n a-trous rows, want 3"; fi
-# --iterations auto (the default) is the device class's: 2 on lavapipe, every kernel
-n=$(grep -c 'a-trous kernel, 2 iterations:' "$T/out")
-if [ "$n" = 3 ]; then ok bench-iterations-auto; else bad bench-iterations-auto "$n tables at 2 iterations, want 3"; fi
+# --iterations auto (the default) is the device class's: 5 on lavapipe, every kernel
+n=$(grep -c 'a-trous kernel, 5 iterations:' "$T/out")
+if [ "$n" = 3 ]; then ok bench-iterations-auto; else bad bench-iterations-auto "$n tables at 5 iterations, want 3"; fi
 expect accuracy-dimension 0 '' -- "$F" accuracy --size 16x12 --spp 1 --bounces 1 --nee 0 --mode svgf \
 	--split-lighting 0 --atrous-kernel auto,5x5 --seeds 2 --frames 2 --ref-spp 64 --out "$T/acc"
 if grep -q '"atrous_kernel": "3x3-once"' "$T/acc/accuracy.json" && grep -q '"atrous_kernel": "5x5"' "$T/acc/accuracy.json" &&

@@ -65,9 +65,9 @@ if [ "$rc" = 3 ] && grep -qx "$T/tap.conf:2: history_tap 5 must be at most itera
 if [ "$rc" = 2 ] && grep -qx "faust: --history-tap 7 must be at most --iterations 5 (see faust --help)" "$T/tap.err"; then
 	ok "command line: --history-tap 7 with 5 iterations"; else bad "cli tap: exit $rc $(cat "$T/tap.err")"; fi
 # --iterations auto (the default): a tap must name one of the fewest any device runs
-"$F" render --history-tap 3 >/dev/null 2>"$T/tap.err"; rc=$?
-if [ "$rc" = 2 ] && grep -qx "faust: --history-tap 3 must be at most --iterations auto (2 on CPUs, 5 on GPUs) (see faust --help)" "$T/tap.err"; then
-	ok "command line: --history-tap 3 under --iterations auto"; else bad "cli tap auto: exit $rc $(cat "$T/tap.err")"; fi
+"$F" render --history-tap 6 >/dev/null 2>"$T/tap.err"; rc=$?
+if [ "$rc" = 2 ] && grep -qx "faust: --history-tap 6 must be at most --iterations auto (5 on CPUs, 5 on GPUs) (see faust --help)" "$T/tap.err"; then
+	ok "command line: --history-tap 6 under --iterations auto"; else bad "cli tap auto: exit $rc $(cat "$T/tap.err")"; fi
 printf 'iterations = auto\nhistory_tap = 2\n' >"$T/auto.conf"
 if "$F" settings --board "$T/auto.conf" | grep -q '^iterations = auto .*auto.conf:1$' &&
 	"$F" settings | grep -q '^iterations = auto .*# default$'; then

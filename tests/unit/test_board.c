@@ -213,7 +213,7 @@ TEST(value_errors)
 	EXPECT_ERROR("sigma_l = 0\n", "t.conf:1: sigma_l: '0' is not a number in (0, 1e+06]");
 	EXPECT_ERROR("iterations = 3\nhistory_tap = 4\n", "t.conf:2: history_tap 4 must be at most iterations 3");
 	/* iterations auto (the default): a tap names one of the fewest any device runs */
-	EXPECT_ERROR("history_tap = 3\n", "t.conf:1: history_tap 3 must be at most iterations auto (2 on CPUs, 5 on GPUs)");
+	EXPECT_ERROR("history_tap = 6\n", "t.conf:1: history_tap 6 must be at most iterations auto (5 on CPUs, 5 on GPUs)");
 	EXPECT_ERROR("iterations = 5\nhistory_tap = 6\n", "t.conf:2: history_tap 6 must be at most iterations 5");
 	EXPECT_ERROR("iterations = some\n", "t.conf:1: iterations: 'some' is not a whole number in auto, or 0..8");
 	EXPECT_ERROR("pixel_filter = tent\n", "t.conf:1: pixel_filter: 'tent' is not one of box, gaussian, none");
