@@ -28,7 +28,11 @@ for m in d['modes']:
     # Student's t, 2 degrees of freedom: t(0.975, 2) = 4.303
     half = 4.303 * statistics.stdev(r) / 3 ** 0.5
     assert abs(m['round_mean_ms'] - mean) <= 1e-3 * mean + 1e-4, m
-    assert abs((hi - lo) / 2 - half) <= 1e-3 * half + 1e-4 and lo <= mean <= hi, (m, half)
+    # the JSON rounds to 1e-4 ms: each round +-5e-5 moves the stdev by at most
+    # sqrt(3/2) 5e-5, the half-width by 4.303/sqrt(3) times that (1.52e-4), and
+    # lo and hi add +-5e-5: 2.5e-4 in all (a quiet 16x12 run's spread is that small),
+    # and the mean of the rounded rounds may sit 1e-4 outside the rounded lo, hi
+    assert abs((hi - lo) / 2 - half) <= 1e-3 * half + 2.5e-4 and lo - 1e-4 <= mean <= hi + 1e-4, (m['round_frame_ms'], lo, hi, half)
 PY
 then ok rounds-in-json; else bad_log rounds-in-json "$T/err"; fi
 # no raw entry: no "vs raw" column (it was "nanx")
